@@ -1,0 +1,78 @@
+//! No Zeno behavior: the planner's minimum dwell holds between switches, and any window of
+//! length `T` holds at most `1 + T/dwell` switches.
+
+use super::{num, CheckResult};
+use crate::sim::trace::Trace;
+
+/// Times of the switches, with the mission start first.
+fn switch_times(trace: &Trace) -> Vec<f64> {
+    trace.switches.iter().map(|s| s.t).collect()
+}
+
+/// Largest number of switches in any window `[s, s + window)`.
+pub fn max_in_window(times: &[f64], window: f64) -> usize {
+    let mut best = 0;
+    let mut j = 0;
+    for i in 0..times.len() {
+        while j < times.len() && times[j] < times[i] + window {
+            j += 1;
+        }
+        best = best.max(j - i);
+    }
+    best
+}
+
+/// The check against the mission's required minimum dwell `dwell` (the specification,
+/// not what a possibly broken planner enforced) and window length `window`.
+pub fn check(trace: &Trace, dwell: f64, window: f64) -> CheckResult {
+    let times = switch_times(trace);
+    let mut gaps: Vec<f64> = Vec::with_capacity(times.len());
+    let mut previous = trace.t.first().copied().unwrap_or(0.0);
+    for &t in &times {
+        gaps.push(t - previous);
+        previous = t;
+    }
+    let min_gap = gaps.iter().copied().fold(f64::INFINITY, f64::min);
+    let in_window = max_in_window(&times, window);
+    let bound = 1.0 + window / dwell;
+    let dwell_ok = min_gap >= dwell - 1e-9;
+    let window_ok = (in_window as f64) <= bound;
+    let passed = dwell_ok && window_ok && trace.stopped_early.is_none();
+    let summary = if let Some(why) = &trace.stopped_early {
+        format!("Zeno: {why}; {} switches, smallest time between switches {min_gap:.3e} s < dwell {dwell} s", times.len())
+    } else if passed {
+        format!(
+            "{} switches; smallest time between switches {} (dwell {dwell} s); at most {in_window} in any {window} s window (bound {bound:.1})",
+            times.len(),
+            if min_gap.is_finite() { format!("{min_gap:.3} s") } else { "n/a".into() }
+        )
+    } else {
+        format!("{} switches; smallest time between switches {min_gap:.3e} s (dwell {dwell} s); {in_window} in a {window} s window (bound {bound:.1})", times.len())
+    };
+    CheckResult::new(
+        "no_zeno",
+        None,
+        passed,
+        summary,
+        vec![
+            ("switches", times.len().into()),
+            ("min_time_between_switches", num(min_gap)),
+            ("min_dwell", num(dwell)),
+            ("window", num(window)),
+            ("max_switches_in_window", in_window.into()),
+            ("window_bound", num(bound)),
+        ],
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_in_window;
+
+    #[test]
+    fn window_count() {
+        assert_eq!(max_in_window(&[], 1.0), 0);
+        assert_eq!(max_in_window(&[0.0, 0.5, 0.9, 2.0], 1.0), 3);
+        assert_eq!(max_in_window(&[0.0, 1.0, 2.0], 1.0), 1);
+    }
+}

@@ -1,0 +1,189 @@
+//! Behaviors B1 and B2 of the second-order example (ch. 2), with their Lyapunov functions.
+//!
+//! B1 (sec. 2.1) tracks `x1c`:
+//! ```text
+//! x2c_o = -f1 - K1 x1b + x1c'                      (2.6)  -> filter -> x2c, x2c'
+//! xi1'  = -K1 xi1 + (x2c - x2c_o)                  (2.10), xi2 = 0 (2.11)
+//! nu1 = x1b - xi1, nu2 = x2b                       (2.8), (2.9)
+//! u = -f2 - K2 x2b - Ki e + x2c' - nu1/p2          (2.13), (2.23)
+//! V_b1 = 1/2 nu1^2 + 1/2 (Ki p2 e^2 + p2 nu2^2),   V_b1' = -K1 nu1^2 - K2 p2 nu2^2   (2.24)
+//! ```
+//! B2 (sec. 2.2) tracks `x2c` only: `u = -f2 - K2 x2b - Ki e + x2c'` (2.17),
+//! `V_b2 = 1/2 (Ki p2 e^2 + p2 nu2^2)`, `V_b2' = -K2 p2 nu2^2` (2.25).
+//! `P = diag(Ki p2, p2)` is Appendix C's choice, which makes `PA + A^T P = diag(0, -2 K2 p2)`.
+
+use super::filter::CommandFilter;
+use super::{positive_gain, GainError};
+use crate::poly::Poly;
+use crate::real::Real;
+
+/// Gains and filters of behavior B1.
+#[derive(Clone, Debug, PartialEq)]
+pub struct B1Gains {
+    /// `K1` (x1 loop).
+    pub k1: f64,
+    /// `K2` (x2 loop).
+    pub k2: f64,
+    /// `Ki` (integral error).
+    pub ki: f64,
+    /// `p2` of `P = diag(Ki p2, p2)`.
+    pub p2: f64,
+    /// Filter producing `x1c, x1c'` from the planner's `x1c_o`.
+    pub x1c_filter: CommandFilter,
+    /// Filter producing `x2c, x2c'` from `x2c_o` (2.6).
+    pub x2c_filter: CommandFilter,
+}
+
+/// Gains and filter of behavior B2.
+#[derive(Clone, Debug, PartialEq)]
+pub struct B2Gains {
+    /// `K2`.
+    pub k2: f64,
+    /// `Ki`.
+    pub ki: f64,
+    /// `p2`.
+    pub p2: f64,
+    /// Filter producing `x2c, x2c'` from the planner's `x2c_o`.
+    pub x2c_filter: CommandFilter,
+}
+
+impl B1Gains {
+    /// Checks every gain is finite and positive.
+    pub fn validate(&self) -> Result<(), GainError> {
+        positive_gain("b1.k1", self.k1)?;
+        positive_gain("b1.k2", self.k2)?;
+        positive_gain("b1.ki", self.ki)?;
+        positive_gain("b1.p2", self.p2)
+    }
+}
+
+impl B2Gains {
+    /// Checks every gain is finite and positive.
+    pub fn validate(&self) -> Result<(), GainError> {
+        positive_gain("b2.k2", self.k2)?;
+        positive_gain("b2.ki", self.ki)?;
+        positive_gain("b2.p2", self.p2)
+    }
+}
+
+/// The controller's states: the shared integral error and each behavior's filters and `xi`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerState<T> {
+    /// Integral error `e` (2.5), shared by both behaviors.
+    pub e: T,
+    /// `x1c` filter position and rate.
+    pub x1c: (T, T),
+    /// `x2c` filter position and rate.
+    pub x2c: (T, T),
+    /// `xi1` (2.10).
+    pub xi1: T,
+}
+
+/// A behavior's control and the time derivative of the controller states.
+#[derive(Clone, Copy, Debug)]
+pub struct ControlOutput<T> {
+    /// Control `u`.
+    pub u: T,
+    /// Derivative of each controller state.
+    pub d: ControllerState<T>,
+    /// `x2c_o`, the input of the `x2c` filter.
+    pub x2c_o: T,
+}
+
+/// The controller's model of the plant and both behaviors' gains.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SecondOrderController {
+    /// The controller's model of `f1`.
+    pub f1: Poly,
+    /// The controller's model of `f2`.
+    pub f2: Poly,
+    /// B1's gains.
+    pub b1: B1Gains,
+    /// B2's gains.
+    pub b2: B2Gains,
+    /// Fault `drop-backstepping`: leave `-nu1/p2` out of (2.13).
+    pub drop_backstepping: bool,
+}
+
+impl SecondOrderController {
+    /// B1's control and controller dynamics at plant state `(x1, x2)` with raw command
+    /// `x1c_o`. The `x1c` filter, `x2c` filter, `xi1` and `e` evolve; nothing is frozen.
+    pub fn behavior1<T: Real>(&self, x1: T, x2: T, s: &ControllerState<T>, x1c_o: f64) -> ControlOutput<T> {
+        let g = &self.b1;
+        let (x1c, x1c_d) = s.x1c;
+        let (x2c, x2c_d) = s.x2c;
+        let x1b = x1 - x1c;
+        let x2b = x2 - x2c;
+        let x2c_o = -self.f1.eval(&[x1]) - T::c(g.k1) * x1b + x1c_d; // (2.6)
+        let nu1 = x1b - s.xi1;
+        let backstep = if self.drop_backstepping {
+            T::zero()
+        } else {
+            nu1 / T::c(g.p2) // (2.23)
+        };
+        let u = -self.f2.eval(&[x1, x2]) - T::c(g.k2) * x2b - T::c(g.ki) * s.e + x2c_d - backstep; // (2.13)
+        let (d_x1c, d_x1c_d) = g.x1c_filter.derivative(x1c, x1c_d, T::c(x1c_o));
+        let (d_x2c, d_x2c_d) = g.x2c_filter.derivative(x2c, x2c_d, x2c_o);
+        ControlOutput {
+            u,
+            x2c_o,
+            d: ControllerState {
+                e: x2b,
+                x1c: (d_x1c, d_x1c_d),
+                x2c: (d_x2c, d_x2c_d),
+                xi1: -T::c(g.k1) * s.xi1 + (x2c - x2c_o), // (2.10)
+            },
+        }
+    }
+
+    /// B2's control (2.17) and controller dynamics with raw command `x2c_o`; B1's `x1c`
+    /// filter and `xi1` are frozen (they are reset when B1 starts again).
+    pub fn behavior2<T: Real>(&self, x1: T, x2: T, s: &ControllerState<T>, x2c_o: f64) -> ControlOutput<T> {
+        let g = &self.b2;
+        let (x2c, x2c_d) = s.x2c;
+        let x2b = x2 - x2c;
+        let u = -self.f2.eval(&[x1, x2]) - T::c(g.k2) * x2b - T::c(g.ki) * s.e + x2c_d;
+        let (d_x2c, d_x2c_d) = g.x2c_filter.derivative(x2c, x2c_d, T::c(x2c_o));
+        ControlOutput {
+            u,
+            x2c_o: T::c(x2c_o),
+            d: ControllerState {
+                e: x2b,
+                x1c: (T::zero(), T::zero()),
+                x2c: (d_x2c, d_x2c_d),
+                xi1: T::zero(),
+            },
+        }
+    }
+
+    /// `V_b1` (sec. 2.3, proof B1), with the integral error shifted by `e_star`.
+    pub fn v_b1<T: Real>(&self, x1: T, x2: T, s: &ControllerState<T>, e_star: f64) -> T {
+        let g = &self.b1;
+        let nu1 = x1 - s.x1c.0 - s.xi1;
+        let nu2 = x2 - s.x2c.0;
+        let e = s.e - T::c(e_star);
+        T::c(0.5) * nu1 * nu1 + T::c(0.5 * g.ki * g.p2) * e * e + T::c(0.5 * g.p2) * nu2 * nu2
+    }
+
+    /// `W_b1 = K1 nu1^2 + K2 p2 nu2^2` (2.24).
+    pub fn w_b1<T: Real>(&self, x1: T, x2: T, s: &ControllerState<T>) -> T {
+        let g = &self.b1;
+        let nu1 = x1 - s.x1c.0 - s.xi1;
+        let nu2 = x2 - s.x2c.0;
+        T::c(g.k1) * nu1 * nu1 + T::c(g.k2 * g.p2) * nu2 * nu2
+    }
+
+    /// `V_b2` (sec. 2.3, proof B2), with the integral error shifted by `e_star`.
+    pub fn v_b2<T: Real>(&self, x2: T, s: &ControllerState<T>, e_star: f64) -> T {
+        let g = &self.b2;
+        let nu2 = x2 - s.x2c.0;
+        let e = s.e - T::c(e_star);
+        T::c(0.5 * g.ki * g.p2) * e * e + T::c(0.5 * g.p2) * nu2 * nu2
+    }
+
+    /// `W_b2 = K2 p2 nu2^2` (2.25).
+    pub fn w_b2<T: Real>(&self, x2: T, s: &ControllerState<T>) -> T {
+        let nu2 = x2 - s.x2c.0;
+        T::c(self.b2.k2 * self.b2.p2) * nu2 * nu2
+    }
+}

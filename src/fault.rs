@@ -1,0 +1,63 @@
+//! Known defects that can be injected into a run, so that every check is shown to fail on
+//! a broken controller or planner (mutant tests).
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// A deliberately injected defect.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Fault {
+    /// The planner does not apply the Theorem-2/4 reset at a switch (filters keep their
+    /// state, `xi` keeps its value). Caught by `switching_nonincreasing`.
+    SkipFilterReset,
+    /// The backstepping term (`-nu1/p2` in (2.13); `-nu_psi/p2r` in (1.19)) is left out of
+    /// the control. Caught by `lyapunov_derivative`.
+    DropBackstepping,
+    /// The planner drops its minimum dwell and hysteresis and switches on a memoryless
+    /// guard that chatters. Caught by `no_zeno`.
+    ZeroDwell,
+}
+
+impl Fault {
+    /// Every fault, for `--help` texts and tests.
+    pub const ALL: [Fault; 3] = [Fault::SkipFilterReset, Fault::DropBackstepping, Fault::ZeroDwell];
+
+    /// The CLI and scenario name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Fault::SkipFilterReset => "skip-filter-reset",
+            Fault::DropBackstepping => "drop-backstepping",
+            Fault::ZeroDwell => "zero-dwell",
+        }
+    }
+
+    /// The check this fault must make fail.
+    pub fn caught_by(self) -> &'static str {
+        match self {
+            Fault::SkipFilterReset => "switching_nonincreasing",
+            Fault::DropBackstepping => "lyapunov_derivative",
+            Fault::ZeroDwell => "no_zeno",
+        }
+    }
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Fault {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Fault::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Fault::ALL.iter().map(|f| f.name()).collect();
+                format!("unknown fault '{s}' (expected one of {})", names.join(", "))
+            })
+    }
+}

@@ -1,0 +1,195 @@
+//! The mission planner: which behavior runs when, with what commands, and when it may
+//! switch (minimum dwell, guard hysteresis), and whether the Theorem-2 reset is applied.
+
+pub mod signal;
+
+use signal::Signal;
+
+/// A state guard: `sign * (z[state] - threshold(t))` crossing 0 upward ends the segment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Guard {
+    /// Index into the closed loop's state vector.
+    pub state: usize,
+    /// Name of that state, for reports.
+    pub state_name: String,
+    /// The threshold, a function of time.
+    pub threshold: Signal,
+    /// `true`: fires when the state rises above the threshold; `false`: when it falls below.
+    pub rising: bool,
+}
+
+impl Guard {
+    /// The guard's value at `(t, z)`: it fires where this crosses 0 upward.
+    pub fn value(&self, t: f64, z: &[f64]) -> f64 {
+        let d = z[self.state] - self.threshold.eval(t);
+        if self.rising {
+            d
+        } else {
+            -d
+        }
+    }
+}
+
+/// How a segment ends.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SegmentEnd {
+    /// After this many seconds (at least the minimum dwell).
+    Duration(f64),
+    /// When the guard fires (armed by hysteresis, not before the minimum dwell).
+    Guard(Guard),
+}
+
+/// One leg of a mission: a behavior with its commands, and how it ends.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Segment<M> {
+    /// The behavior and its commands.
+    pub mode: M,
+    /// When it ends; the last segment runs until the end of the mission regardless.
+    pub end: SegmentEnd,
+}
+
+/// How the planner picks the active segment.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Supervision {
+    /// Segments in order, each ending as its [`SegmentEnd`] says.
+    Sequence,
+    /// The `zero-dwell` mutant: no memory, no dwell, no hysteresis; segment `high` is
+    /// active wherever `guard >= 0` and segment `low` elsewhere.
+    Memoryless {
+        /// The guard.
+        guard: Guard,
+        /// Segment active where the guard is >= 0.
+        high: usize,
+        /// Segment active where it is < 0.
+        low: usize,
+    },
+}
+
+/// A mission plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Planner<M> {
+    /// The mission's segments.
+    pub segments: Vec<Segment<M>>,
+    /// Minimum time between switches the planner enforces (s).
+    pub min_dwell: f64,
+    /// Hysteresis band on guards: a guard is armed only after its value was <= -hysteresis.
+    pub hysteresis: f64,
+    /// Whether the reset of Theorem 2/4 is applied when a behavior starts after a switch
+    /// (false only under the `skip-filter-reset` fault).
+    pub reset_on_switch: bool,
+    /// How segments are picked.
+    pub supervision: Supervision,
+}
+
+/// The planner's run-time state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannerState {
+    /// Active segment.
+    pub segment: usize,
+    /// When it started.
+    pub t_start: f64,
+    /// Whether its guard is armed (hysteresis).
+    pub armed: bool,
+}
+
+impl<M: Clone> Planner<M> {
+    /// The state at the mission start.
+    pub fn start(&self, t: f64, z: &[f64]) -> PlannerState {
+        let segment = match &self.supervision {
+            Supervision::Sequence => 0,
+            Supervision::Memoryless { guard, high, low } => {
+                if guard.value(t, z) >= 0.0 {
+                    *high
+                } else {
+                    *low
+                }
+            }
+        };
+        self.enter(segment, t, z)
+    }
+
+    /// Enters `segment` at `(t, z)`.
+    pub fn enter(&self, segment: usize, t: f64, z: &[f64]) -> PlannerState {
+        let armed = match self.guard(segment) {
+            Some(g) => g.value(t, z) <= -self.hysteresis,
+            None => false,
+        };
+        PlannerState {
+            segment,
+            t_start: t,
+            armed,
+        }
+    }
+
+    /// The guard that can end `segment`, if any.
+    pub fn guard(&self, segment: usize) -> Option<&Guard> {
+        match &self.supervision {
+            Supervision::Memoryless { guard, .. } => Some(guard),
+            Supervision::Sequence => match &self.segments[segment].end {
+                SegmentEnd::Guard(g) if segment + 1 < self.segments.len() => Some(g),
+                _ => None,
+            },
+        }
+    }
+
+    /// The next time at which the planner must be consulted regardless of the state: the
+    /// end of a timed segment, or the end of the dwell of a guarded one.
+    pub fn next_time_event(&self, s: &PlannerState) -> Option<f64> {
+        match &self.supervision {
+            Supervision::Memoryless { .. } => None,
+            Supervision::Sequence => {
+                if s.segment + 1 >= self.segments.len() {
+                    return None;
+                }
+                match &self.segments[s.segment].end {
+                    SegmentEnd::Duration(d) => Some(s.t_start + d.max(self.min_dwell)),
+                    SegmentEnd::Guard(_) => Some(s.t_start + self.min_dwell),
+                }
+            }
+        }
+    }
+
+    /// Which segment should be active at `(t, z)`, given that the guard was last seen at
+    /// `s`: `Some(next)` means switch now. `at_time_event` says `t` is the time event.
+    pub fn decide(&self, s: &PlannerState, t: f64, z: &[f64], at_time_event: bool) -> Option<usize> {
+        match &self.supervision {
+            Supervision::Memoryless { guard, high, low } => {
+                let want = if guard.value(t, z) >= 0.0 { *high } else { *low };
+                (want != s.segment).then_some(want)
+            }
+            Supervision::Sequence => {
+                let next = s.segment + 1;
+                if next >= self.segments.len() {
+                    return None;
+                }
+                match &self.segments[s.segment].end {
+                    SegmentEnd::Duration(_) => at_time_event.then_some(next),
+                    SegmentEnd::Guard(g) => {
+                        let dwelt = at_time_event || t >= s.t_start + self.min_dwell;
+                        (dwelt && s.armed && g.value(t, z) >= 0.0).then_some(next)
+                    }
+                }
+            }
+        }
+    }
+
+    /// Updates the hysteresis arming from the guard's value at the end of an accepted step.
+    pub fn observe(&self, s: &mut PlannerState, t: f64, z: &[f64]) {
+        if let Some(g) = self.guard(s.segment) {
+            if g.value(t, z) <= -self.hysteresis {
+                s.armed = true;
+            }
+        }
+    }
+
+    /// The `zero-dwell` mutant of this plan: no dwell, no hysteresis, and a memoryless
+    /// guard between segments `high` and `low`.
+    pub fn zero_dwell_mutant(&self, guard: Guard, high: usize, low: usize) -> Self {
+        Self {
+            min_dwell: 0.0,
+            hysteresis: 0.0,
+            supervision: Supervision::Memoryless { guard, high, low },
+            ..self.clone()
+        }
+    }
+}

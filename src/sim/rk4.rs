@@ -1,0 +1,42 @@
+//! Classical fourth-order Runge-Kutta steps of a closed loop in one mode.
+
+use crate::system::ClosedLoop;
+
+/// Reusable buffers for [`Rk4::step`]: no allocation per step.
+#[derive(Clone, Debug)]
+pub struct Rk4 {
+    k: [Vec<f64>; 4],
+    tmp: Vec<f64>,
+}
+
+impl Rk4 {
+    /// Buffers for a state of length `n`.
+    pub fn new(n: usize) -> Self {
+        Self {
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            tmp: vec![0.0; n],
+        }
+    }
+
+    /// Writes into `out` the RK4 step of length `h` from `(t, z)` in `mode`.
+    pub fn step<S: ClosedLoop>(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64], h: f64, out: &mut [f64]) {
+        let [k1, k2, k3, k4] = &mut self.k;
+        let tmp = &mut self.tmp;
+        sys.field(mode, t, z, k1);
+        for i in 0..z.len() {
+            tmp[i] = z[i] + 0.5 * h * k1[i];
+        }
+        sys.field(mode, t + 0.5 * h, tmp, k2);
+        for i in 0..z.len() {
+            tmp[i] = z[i] + 0.5 * h * k2[i];
+        }
+        sys.field(mode, t + 0.5 * h, tmp, k3);
+        for i in 0..z.len() {
+            tmp[i] = z[i] + h * k3[i];
+        }
+        sys.field(mode, t + h, tmp, k4);
+        for i in 0..z.len() {
+            out[i] = z[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+}

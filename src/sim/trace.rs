@@ -1,0 +1,84 @@
+//! What a simulation records: every accepted step, every activation and every switch.
+
+use serde::Serialize;
+
+/// One behavior activation: from its start (after the reset) to the next switch.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Activation {
+    /// Behavior number.
+    pub behavior: usize,
+    /// Planner segment.
+    pub segment: usize,
+    /// Start time (s).
+    pub t_start: f64,
+    /// First row of the activation in [`Trace`].
+    pub row_start: usize,
+    /// One past its last row.
+    pub row_end: usize,
+}
+
+/// A transition between behaviors (the first activation at t = 0 is not one).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Switch {
+    /// Switch time (s).
+    pub t: f64,
+    /// Behavior name before.
+    pub from: String,
+    /// Behavior name after.
+    pub to: String,
+    /// `V` of the new behavior right after the reset.
+    pub v_at_start: f64,
+}
+
+/// A simulated run.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    /// Names of the state entries.
+    pub state_names: Vec<String>,
+    /// Names of the behaviors.
+    pub behavior_names: Vec<String>,
+    /// Row times.
+    pub t: Vec<f64>,
+    /// Active planner segment of each row.
+    pub segment: Vec<usize>,
+    /// States, row after row (`state_names.len()` values each).
+    pub z: Vec<f64>,
+    /// `V_i` of every behavior, row after row (`behavior_names.len()` values each).
+    pub v: Vec<f64>,
+    /// Activations in order; rows of one activation are contiguous.
+    pub activations: Vec<Activation>,
+    /// Switches in order.
+    pub switches: Vec<Switch>,
+    /// Accepted integration steps.
+    pub steps: usize,
+    /// Why the run stopped before its end time, if it did.
+    pub stopped_early: Option<String>,
+}
+
+impl Trace {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// State of row `k`.
+    pub fn state(&self, k: usize) -> &[f64] {
+        let n = self.state_names.len();
+        &self.z[k * n..(k + 1) * n]
+    }
+
+    /// `V` of behavior `b` at row `k`.
+    pub fn v(&self, k: usize, b: usize) -> f64 {
+        self.v[k * self.behavior_names.len() + b]
+    }
+
+    /// Index of the state named `name`.
+    pub fn state_index(&self, name: &str) -> Option<usize> {
+        self.state_names.iter().position(|s| s == name)
+    }
+}

@@ -1,0 +1,172 @@
+//! The second-order example's closed loop (ch. 2): plant (2.1)-(2.2), behaviors B1 and B2,
+//! and the reset of Theorem 2.
+//!
+//! State layout: `[x1, x2, e, x1c, x1c', x2c, x2c', xi1]`.
+
+use super::ClosedLoop;
+use crate::controller::second_order::{ControlOutput, ControllerState, SecondOrderController};
+use crate::planner::signal::Signal;
+use crate::plant::second_order::SecondOrderPlant;
+use crate::real::Real;
+
+/// A second-order behavior with the planner's command for it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SecondOrderMode {
+    /// B1 tracking `x1c_o(t)`.
+    B1 {
+        /// The command `x1c_o`.
+        x1c: Signal,
+    },
+    /// B2 tracking `x2c_o(t)`.
+    B2 {
+        /// The command `x2c_o`.
+        x2c: Signal,
+    },
+}
+
+/// Plant and controller of chapter 2.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SecondOrderLoop {
+    /// The true plant.
+    pub plant: SecondOrderPlant,
+    /// The controller (with its own model of f1, f2).
+    pub controller: SecondOrderController,
+}
+
+const X1: usize = 0;
+const X2: usize = 1;
+const E: usize = 2;
+const X1C: usize = 3;
+const X1C_D: usize = 4;
+const X2C: usize = 5;
+const X2C_D: usize = 6;
+const XI1: usize = 7;
+/// Length of the state vector.
+pub const DIM: usize = 8;
+
+fn unpack<T: Real>(z: &[T]) -> (T, T, ControllerState<T>) {
+    (
+        z[X1],
+        z[X2],
+        ControllerState {
+            e: z[E],
+            x1c: (z[X1C], z[X1C_D]),
+            x2c: (z[X2C], z[X2C_D]),
+            xi1: z[XI1],
+        },
+    )
+}
+
+impl SecondOrderLoop {
+    /// The integral-error equilibrium `e* = A / Ki` of a behavior under Remark 2's model
+    /// error `A` (0 for a perfect model).
+    pub fn integral_equilibrium(&self, behavior: usize) -> f64 {
+        let ki = if behavior == 0 {
+            self.controller.b1.ki
+        } else {
+            self.controller.b2.ki
+        };
+        self.plant.model_error / ki
+    }
+
+    fn control<T: Real>(&self, mode: &SecondOrderMode, t: f64, z: &[T]) -> ControlOutput<T> {
+        let (x1, x2, s) = unpack(z);
+        match mode {
+            SecondOrderMode::B1 { x1c } => self.controller.behavior1(x1, x2, &s, x1c.eval(t)),
+            SecondOrderMode::B2 { x2c } => self.controller.behavior2(x1, x2, &s, x2c.eval(t)),
+        }
+    }
+}
+
+impl ClosedLoop for SecondOrderLoop {
+    type Mode = SecondOrderMode;
+
+    fn state_names(&self) -> Vec<String> {
+        ["x1", "x2", "e", "x1c", "x1c_dot", "x2c", "x2c_dot", "xi1"]
+            .map(String::from)
+            .to_vec()
+    }
+
+    fn behavior_names(&self) -> Vec<String> {
+        vec!["B1".into(), "B2".into()]
+    }
+
+    fn behavior_of(&self, mode: &SecondOrderMode) -> usize {
+        match mode {
+            SecondOrderMode::B1 { .. } => 0,
+            SecondOrderMode::B2 { .. } => 1,
+        }
+    }
+
+    fn field<T: Real>(&self, mode: &SecondOrderMode, t: f64, z: &[T], dz: &mut [T]) {
+        let out = self.control(mode, t, z);
+        let (dx1, dx2) = self.plant.derivative(z[X1], z[X2], out.u);
+        dz[X1] = dx1;
+        dz[X2] = dx2;
+        dz[E] = out.d.e;
+        dz[X1C] = out.d.x1c.0;
+        dz[X1C_D] = out.d.x1c.1;
+        dz[X2C] = out.d.x2c.0;
+        dz[X2C_D] = out.d.x2c.1;
+        dz[XI1] = out.d.xi1;
+    }
+
+    fn reset(&self, mode: &SecondOrderMode, _t: f64, z: &mut [f64]) {
+        let c = &self.controller;
+        let filter = match mode {
+            SecondOrderMode::B1 { .. } => {
+                (z[X1C], z[X1C_D]) = c.b1.x1c_filter.reset_state(z[X1]);
+                z[XI1] = 0.0;
+                &c.b1.x2c_filter
+            }
+            SecondOrderMode::B2 { .. } => &c.b2.x2c_filter,
+        };
+        (z[X2C], z[X2C_D]) = filter.reset_state(z[X2]);
+    }
+
+    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+        let (x1, x2, s) = unpack(z);
+        let e_star = self.integral_equilibrium(behavior);
+        match behavior {
+            0 => self.controller.v_b1(x1, x2, &s, e_star),
+            _ => self.controller.v_b2(x2, &s, e_star),
+        }
+    }
+
+    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+        let (x1, x2, s) = unpack(z);
+        match behavior {
+            0 => self.controller.w_b1(x1, x2, &s),
+            _ => self.controller.w_b2(x2, &s),
+        }
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        ["x1c_o", "x2c_o", "u", "x1b", "x2b", "nu1", "nu2"]
+            .map(String::from)
+            .to_vec()
+    }
+
+    fn outputs(&self, mode: &SecondOrderMode, t: f64, z: &[f64]) -> Vec<(String, f64)> {
+        let out = self.control(mode, t, z);
+        let x1c_o = match mode {
+            SecondOrderMode::B1 { x1c } => x1c.eval(t),
+            SecondOrderMode::B2 { .. } => f64::NAN,
+        };
+        let x1b = z[X1] - z[X1C];
+        let x2b = z[X2] - z[X2C];
+        let values = [x1c_o, out.x2c_o, out.u, x1b, x2b, x1b - z[XI1], x2b];
+        self.output_names().into_iter().zip(values).collect()
+    }
+
+    fn lyapunov_note(&self) -> Option<String> {
+        (self.plant.model_error != 0.0).then(|| {
+            format!(
+                "V is evaluated in the shifted integral coordinate e - e* (Remark 2), e* = A/Ki = {:.6} (B1), {:.6} (B2), with model error A = {}",
+                self.integral_equilibrium(0),
+                self.integral_equilibrium(1),
+                self.plant.model_error
+            )
+        })
+    }
+}
