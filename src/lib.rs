@@ -7,14 +7,15 @@
 //! [`scenario`] reads a mission file into all of these, and [`cli`] is the `cfbs` binary.
 
 pub mod checks;
-//pub mod cli;
+pub mod cli;
 pub mod controller;
 pub mod fault;
 pub mod planner;
 pub mod plant;
 pub mod poly;
 pub mod real;
-//pub mod report;
-//pub mod scenario;
+pub mod report;
+pub mod run;
+pub mod scenario;
 pub mod sim;
 pub mod system;

@@ -14,6 +14,9 @@ pub mod switching;
 pub mod trace_monotone;
 pub mod zeno;
 
+use crate::sim::trace::Trace;
+use crate::sim::Mission;
+use crate::system::ClosedLoop;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
@@ -65,4 +68,32 @@ pub fn trace_tolerance(v_max: f64) -> f64 {
 /// JSON number, or `null` for a non-finite value.
 fn num(x: f64) -> Value {
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
+}
+
+/// Most states at which [`check_mission`] evaluates the exact derivative along a trace.
+pub const MAX_DERIVATIVE_SAMPLES: usize = 20_000;
+
+/// Every check of a simulated mission: per behavior the exact derivative at states along
+/// the trace, `V` along the trace and `V` at the starts; then Zeno.
+pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckResult> {
+    let nb = trace.behavior_names.len();
+    let stride = trace.len().div_ceil(MAX_DERIVATIVE_SAMPLES).max(1);
+    let mut samples: Vec<Vec<lyapunov_derivative::DerivativeSample>> = vec![Vec::new(); nb];
+    for a in &trace.activations {
+        let mode = &m.planner.segments[a.segment].mode;
+        for k in (a.row_start..a.row_end).step_by(stride) {
+            samples[a.behavior].push(lyapunov_derivative::derivative_at(&m.system, mode, trace.t[k], trace.state(k)));
+        }
+    }
+    let mut out = Vec::new();
+    for (b, s) in samples.iter().enumerate() {
+        if s.is_empty() {
+            continue;
+        }
+        out.push(lyapunov_derivative::check(&trace.behavior_names[b], s, "states along the trace"));
+        out.push(trace_monotone::check(trace, b));
+        out.push(switching::check(trace, b));
+    }
+    out.push(zeno::check(trace, m.required_dwell, m.zeno_window));
+    out
 }

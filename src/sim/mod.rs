@@ -52,6 +52,31 @@ pub enum SimError {
     },
 }
 
+/// A mission ready to simulate: closed loop, plan, set-up and the specification the
+/// checks hold it to.
+#[derive(Clone, Debug)]
+pub struct Mission<S: ClosedLoop> {
+    /// The closed loop.
+    pub system: S,
+    /// The plan (possibly a fault's mutant).
+    pub planner: Planner<S::Mode>,
+    /// Initial state (the first activation's reset is applied to it).
+    pub initial: Vec<f64>,
+    /// Step, end time, switch limit.
+    pub config: SimConfig,
+    /// The minimum dwell the mission requires (what the Zeno check holds the run to).
+    pub required_dwell: f64,
+    /// Window length of the Zeno check (s).
+    pub zeno_window: f64,
+}
+
+impl<S: ClosedLoop> Mission<S> {
+    /// Simulates the mission.
+    pub fn simulate(&self) -> Result<Trace, SimError> {
+        simulate(&self.system, &self.planner, &self.initial, &self.config)
+    }
+}
+
 /// Simulates `sys` under `plan` from `z0` (the initial activation's reset is applied to
 /// it first, as the planner does at every behavior start).
 pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg: &SimConfig) -> Result<Trace, SimError> {

@@ -1,0 +1,56 @@
+//! `trace.csv`: one row per output instant, with every state, the closed loop's outputs
+//! (commands, control) and `V` of every behavior. Units are documented in
+//! `docs/TRACE.md`.
+
+use super::write_atomic;
+use crate::sim::trace::Trace;
+use crate::sim::Mission;
+use crate::system::ClosedLoop;
+use std::path::Path;
+
+/// Time between output rows (s): 100 Hz, plus the rows on both sides of every switch.
+pub const OUTPUT_PERIOD: f64 = 0.01;
+
+/// The rows written: the first at or after each multiple of [`OUTPUT_PERIOD`], and the
+/// first and last row of every activation.
+pub fn output_rows(trace: &Trace) -> Vec<usize> {
+    let mut keep = vec![false; trace.len()];
+    for a in &trace.activations {
+        keep[a.row_start] = true;
+        keep[a.row_end - 1] = true;
+    }
+    let mut next = 0.0;
+    for (k, &t) in trace.t.iter().enumerate() {
+        if t >= next - 1e-12 {
+            keep[k] = true;
+            next = (t / OUTPUT_PERIOD + 1e-9).floor() * OUTPUT_PERIOD + OUTPUT_PERIOD;
+        }
+    }
+    (0..trace.len()).filter(|&k| keep[k]).collect()
+}
+
+/// The CSV text of `trace` of mission `m`.
+pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Result<Vec<u8>, String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["t".to_string(), "behavior".into(), "segment".into()];
+    header.extend(trace.state_names.iter().cloned());
+    header.extend(m.system.output_names());
+    header.extend(trace.behavior_names.iter().map(|b| format!("V_{b}")));
+    w.write_record(&header).map_err(|e| e.to_string())?;
+    for k in output_rows(trace) {
+        let seg = trace.segment[k];
+        let mode = &m.planner.segments[seg].mode;
+        let mut rec = vec![format!("{}", trace.t[k]), trace.behavior_names[m.system.behavior_of(mode)].clone(), seg.to_string()];
+        rec.extend(trace.state(k).iter().map(|v| format!("{v}")));
+        rec.extend(m.system.outputs(mode, trace.t[k], trace.state(k)).iter().map(|(_, v)| format!("{v}")));
+        rec.extend((0..trace.behavior_names.len()).map(|b| format!("{}", trace.v(k, b))));
+        w.write_record(&rec).map_err(|e| e.to_string())?;
+    }
+    w.into_inner().map_err(|e| e.to_string())
+}
+
+/// Writes `trace.csv` into `path` atomically.
+pub fn write_trace<S: ClosedLoop>(path: &Path, m: &Mission<S>, trace: &Trace) -> Result<(), String> {
+    let bytes = trace_csv(m, trace)?;
+    write_atomic(path, &bytes).map_err(|e| format!("{}: {e}", path.display()))
+}

@@ -1,0 +1,109 @@
+//! Writing a run's results: `trace.csv`, `report.json`, `report.md` and PNG figures, each
+//! written to a temporary file and renamed into place, so that no output is half-written.
+
+pub mod csv;
+pub mod figures;
+pub mod plot;
+
+use crate::checks::CheckResult;
+use crate::sim::trace::Switch;
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+/// Simulation figures of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimStats {
+    /// Accepted integration steps (all runs of the scenario).
+    pub steps: usize,
+    /// Wall-clock seconds spent simulating.
+    pub seconds: f64,
+    /// `steps / seconds`.
+    pub steps_per_second: f64,
+}
+
+/// What `report.json` holds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunReport {
+    /// cfbs version that made it.
+    pub cfbs_version: &'static str,
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario file.
+    pub file: String,
+    /// Faults injected.
+    pub faults: Vec<String>,
+    /// Whether every check passed.
+    pub passed: bool,
+    /// Every check.
+    pub checks: Vec<CheckResult>,
+    /// Transitions between behaviors (the first activation is not one).
+    pub switches: Vec<Switch>,
+    /// Notes on how the checks were evaluated.
+    pub notes: Vec<String>,
+    /// Simulation figures.
+    pub simulation: SimStats,
+    /// Files written besides `report.json`.
+    pub files: Vec<String>,
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.flush()?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644))?;
+    }
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+impl RunReport {
+    /// The Markdown report.
+    pub fn markdown(&self) -> String {
+        let mut s = format!("# cfbs report: {}\n\n", self.scenario);
+        s += &format!("Scenario file: `{}`  \ncfbs {}\n\n", self.file, self.cfbs_version);
+        if !self.faults.is_empty() {
+            s += &format!("**Faults injected:** {}\n\n", self.faults.join(", "));
+        }
+        s += &format!("**Verdict: {}**\n\n", if self.passed { "all checks passed" } else { "a check failed" });
+        s += "| check | behavior | result | details |\n|---|---|---|---|\n";
+        for c in &self.checks {
+            s += &format!(
+                "| {} | {} | {} | {} |\n",
+                c.name,
+                c.behavior.as_deref().unwrap_or("-"),
+                if c.passed { "passed" } else { "**FAILED**" },
+                c.summary.replace('|', "\\|")
+            );
+        }
+        if !self.switches.is_empty() {
+            s += "\n## Switches\n\n| t (s) | from | to | V at start |\n|---|---|---|---|\n";
+            for w in &self.switches {
+                s += &format!("| {:.9} | {} | {} | {:.6e} |\n", w.t, w.from, w.to, w.v_at_start);
+            }
+        }
+        if !self.notes.is_empty() {
+            s += "\n## Notes\n\n";
+            for n in &self.notes {
+                s += &format!("- {n}\n");
+            }
+        }
+        s += &format!(
+            "\n## Simulation\n\n{} RK4 steps in {:.3} s ({:.0} steps/s).\n",
+            self.simulation.steps, self.simulation.seconds, self.simulation.steps_per_second
+        );
+        let pngs: Vec<&String> = self.files.iter().filter(|f| f.ends_with(".png")).collect();
+        if !pngs.is_empty() {
+            s += "\n## Figures\n\n";
+            for f in pngs {
+                s += &format!("![{f}]({f})\n\n");
+            }
+        }
+        s
+    }
+}

@@ -1,0 +1,182 @@
+//! Stacked time-series panels as PNG (plotters, with an embedded DejaVu font so that text
+//! renders on a machine without fonts).
+
+use super::write_atomic;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+use std::path::Path;
+use std::sync::Once;
+
+/// One curve.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// Abscissae.
+    pub x: Vec<f64>,
+    /// Ordinates; NaN leaves a gap (a signal undefined while another behavior runs).
+    pub y: Vec<f64>,
+    /// Line style.
+    pub style: Style,
+}
+
+/// How a curve is drawn: the paper's convention is actual solid, command dashed, filtered
+/// command dotted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    /// Solid blue.
+    Actual,
+    /// Dashed green.
+    Command,
+    /// Dotted red.
+    Filtered,
+    /// Solid in the n-th extra color.
+    Other(usize),
+}
+
+/// One panel: its title, y-axis label and curves.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    /// Panel title.
+    pub title: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// Curves.
+    pub series: Vec<Series>,
+}
+
+static FONT: Once = Once::new();
+
+fn ensure_font() {
+    FONT.call_once(|| {
+        // Registering the embedded font can only fail on malformed bytes; the DejaVu crate's are fixed.
+        let _ = register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+const EXTRA: [RGBColor; 5] = [
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(0, 0, 0),
+];
+
+fn color(s: Style) -> RGBColor {
+    match s {
+        Style::Actual => RGBColor(31, 119, 180),
+        Style::Command => RGBColor(44, 160, 44),
+        Style::Filtered => RGBColor(214, 39, 40),
+        Style::Other(k) => EXTRA[k % EXTRA.len()],
+    }
+}
+
+/// Finite runs of a curve, so that NaN gaps are not bridged.
+fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for (&a, &b) in x.iter().zip(y) {
+        if a.is_finite() && b.is_finite() {
+            out.last_mut().expect("nonempty").push((a, b));
+        } else if !out.last().expect("nonempty").is_empty() {
+            out.push(Vec::new());
+        }
+    }
+    out.retain(|r| !r.is_empty());
+    out
+}
+
+fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in vals.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
+    (lo - pad, hi + pad)
+}
+
+/// Draws `panels` stacked under `title` into the PNG `path`, with a vertical grey line at
+/// each time in `marks` (switch times).
+pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[f64]) -> Result<(), String> {
+    ensure_font();
+    let height = 60 + 300 * panels.len() as u32;
+    let mut buf = vec![0u8; (1000 * height * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (1000, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root.titled(title, ("sans-serif", 26)).map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((panels.len(), 1));
+        for (area, p) in areas.iter().zip(panels) {
+            let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
+            let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
+            let mut chart = ChartBuilder::on(area)
+                .caption(&p.title, ("sans-serif", 20))
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(80)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(&p.y_label)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 16))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            let switch_color = RGBColor(90, 90, 90);
+            for (k, &m) in marks.iter().filter(|m| (x0..=x1).contains(*m)).enumerate() {
+                let anno = chart
+                    .draw_series(DashedLineSeries::new([(m, y0), (m, y1)], 6, 4, switch_color.stroke_width(1)))
+                    .map_err(|e| e.to_string())?;
+                if k == 0 {
+                    anno.label("switch")
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], switch_color.stroke_width(1)));
+                }
+            }
+            for s in &p.series {
+                let c = color(s.style);
+                let style = c.stroke_width(2);
+                for (k, run) in runs(&s.x, &s.y).into_iter().enumerate() {
+                    let anno = match s.style {
+                        Style::Command => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
+                        Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
+                        _ => chart.draw_series(LineSeries::new(run, style)),
+                    }
+                    .map_err(|e| e.to_string())?;
+                    if k == 0 {
+                        anno.label(s.label.clone())
+                            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+                    }
+                }
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 15))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| e.to_string())?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let img = image_png(&buf, 1000, height)?;
+    write_atomic(path, &img).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Encodes an RGB buffer as PNG.
+fn image_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}

@@ -1,0 +1,186 @@
+//! Scenario files (TOML): a mission for one of the examples, read into a closed loop, a
+//! planner and a simulation set-up, with every field checked.
+//!
+//! A bad file gives a [`ScenarioError`] naming the file, the field (as a dotted path, e.g.
+//! `b1.k1`) and the reason; nothing panics.
+
+pub mod second_order;
+pub mod yaw;
+
+use crate::fault::Fault;
+use std::fmt;
+use std::path::Path;
+
+/// The default scenario `cfbs demo` runs: the paper's 60 s second-order mission (sec. 2.5).
+pub const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/second_order_paper.toml");
+
+/// A rejected scenario: which file, which field, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioError {
+    /// The file (or `<embedded>`).
+    pub file: String,
+    /// Dotted path of the field, or `line N` when only the position is known.
+    pub field: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}: {}", self.file, self.field, self.reason)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// A field-level error before the file name is known.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FieldError {
+    /// Dotted path of the field.
+    pub field: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl FieldError {
+    /// An error on `field`.
+    pub fn new(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// Prefixes the field path with `parent.`.
+    pub fn within(mut self, parent: &str) -> Self {
+        self.field = format!("{parent}.{}", self.field);
+        self
+    }
+}
+
+/// A parsed scenario file.
+#[derive(Clone, Debug)]
+pub enum Scenario {
+    /// The second-order example of chapter 2.
+    SecondOrder(second_order::SecondOrderScenario),
+    /// The land-vehicle yaw study of section 1.2.1.
+    Yaw(yaw::YawScenario),
+}
+
+impl Scenario {
+    /// Its display name.
+    pub fn name(&self) -> &str {
+        match self {
+            Scenario::SecondOrder(s) => &s.name,
+            Scenario::Yaw(s) => &s.name,
+        }
+    }
+}
+
+/// Reads and checks the scenario at `path`.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        file: file.clone(),
+        field: "(file)".into(),
+        reason: format!("cannot read the scenario: {e}"),
+    })?;
+    parse(&text, &file)
+}
+
+/// Parses scenario `text`; `file` names it in errors.
+pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+    let at = |e: FieldError| ScenarioError {
+        file: file.to_string(),
+        field: e.field,
+        reason: e.reason,
+    };
+    let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
+    let example = table
+        .get("example")
+        .and_then(|v| v.as_str())
+        .ok_or_else(|| FieldError::new("example", "missing: say \"second-order\" or \"yaw\""))
+        .map_err(at)?;
+    match example {
+        "second-order" => {
+            let raw = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
+            second_order::build(raw).map(Scenario::SecondOrder).map_err(at)
+        }
+        "yaw" => {
+            let raw = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
+            yaw::build(raw).map(Scenario::Yaw).map_err(at)
+        }
+        other => Err(at(FieldError::new(
+            "example",
+            format!("unknown example \"{other}\" (expected \"second-order\" or \"yaw\")"),
+        ))),
+    }
+}
+
+/// Applies the faults named in the file and on the command line (each once).
+pub fn merge_faults(file_faults: &[Fault], extra: &[Fault]) -> Vec<Fault> {
+    let mut all = file_faults.to_vec();
+    for f in extra {
+        if !all.contains(f) {
+            all.push(*f);
+        }
+    }
+    all
+}
+
+/// Turns a TOML error into a field error: the dotted key at the error's position when it
+/// can be found, else its line.
+fn toml_error(e: &toml::de::Error, text: &str) -> FieldError {
+    let reason = e.message().trim().to_string();
+    let Some(span) = e.span() else {
+        return FieldError::new("(file)", reason);
+    };
+    let line_no = text[..span.start.min(text.len())].matches('\n').count();
+    let lines: Vec<&str> = text.lines().collect();
+    let key = lines
+        .get(line_no)
+        .and_then(|l| l.split_once('='))
+        .map(|(k, _)| k.trim().trim_matches('"').to_string())
+        .filter(|k| !k.is_empty() && !k.starts_with('['));
+    let header = lines[..line_no.min(lines.len())]
+        .iter()
+        .rev()
+        .find_map(|l| {
+            let l = l.trim();
+            l.starts_with('[').then(|| l.trim_matches(|c| c == '[' || c == ']').trim().to_string())
+        });
+    let field = match (header, key) {
+        (Some(h), Some(k)) => format!("{h}.{k}"),
+        (None, Some(k)) => k,
+        (Some(h), None) => h,
+        (None, None) => format!("line {}", line_no + 1),
+    };
+    FieldError::new(field, format!("{reason} (line {})", line_no + 1))
+}
+
+/// `x` if finite and > 0.
+pub(crate) fn positive(field: &str, x: f64) -> Result<f64, FieldError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(FieldError::new(field, format!("must be a finite number > 0, got {x}")))
+    }
+}
+
+/// `x` if finite and >= 0.
+pub(crate) fn nonnegative(field: &str, x: f64) -> Result<f64, FieldError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(FieldError::new(field, format!("must be a finite number >= 0, got {x}")))
+    }
+}
+
+/// `x` if finite.
+pub(crate) fn finite(field: &str, x: f64) -> Result<f64, FieldError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(FieldError::new(field, format!("must be a finite number, got {x}")))
+    }
+}

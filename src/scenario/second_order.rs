@@ -1,0 +1,338 @@
+//! The second-order example's scenario format (ch. 2). See `docs/SCENARIOS.md`.
+
+use super::{finite, nonnegative, positive, FieldError};
+use crate::controller::filter::{CommandFilter, FilterLimits};
+use crate::controller::second_order::{B1Gains, B2Gains, SecondOrderController};
+use crate::fault::Fault;
+use crate::planner::signal::Signal;
+use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
+use crate::plant::second_order::SecondOrderPlant;
+use crate::poly::Poly;
+use crate::sim::{Mission, SimConfig};
+use crate::system::second_order::{SecondOrderLoop, SecondOrderMode};
+use crate::system::ClosedLoop;
+use serde::Deserialize;
+
+/// The file's fields, as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Raw {
+    example: String,
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    description: Option<String>,
+    t_end: f64,
+    dt: f64,
+    #[serde(default)]
+    faults: Vec<Fault>,
+    plant: RawPlant,
+    #[serde(default)]
+    model: Option<RawModel>,
+    #[serde(default)]
+    initial: RawInitial,
+    b1: RawB1,
+    b2: RawB2,
+    planner: RawPlanner,
+    segment: Vec<RawSegment>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlant {
+    f1: String,
+    f2: String,
+    #[serde(default)]
+    model_error: f64,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    f1: String,
+    f2: String,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInitial {
+    #[serde(default)]
+    x1: f64,
+    #[serde(default)]
+    x2: f64,
+    #[serde(default)]
+    e: f64,
+}
+
+/// A command filter's fields.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFilter {
+    wn: f64,
+    zeta: f64,
+    #[serde(default)]
+    min: Option<f64>,
+    #[serde(default)]
+    max: Option<f64>,
+    #[serde(default)]
+    rate: Option<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawB1 {
+    k1: f64,
+    k2: f64,
+    ki: f64,
+    p2: f64,
+    x1c_filter: RawFilter,
+    x2c_filter: RawFilter,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawB2 {
+    k2: f64,
+    ki: f64,
+    p2: f64,
+    x2c_filter: RawFilter,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlanner {
+    min_dwell: f64,
+    #[serde(default)]
+    hysteresis: f64,
+    #[serde(default = "default_window")]
+    zeno_window: f64,
+    #[serde(default = "default_max_switches")]
+    max_switches: usize,
+}
+
+fn default_window() -> f64 {
+    10.0
+}
+
+fn default_max_switches() -> usize {
+    10_000
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSegment {
+    behavior: String,
+    #[serde(default)]
+    duration: Option<f64>,
+    #[serde(default)]
+    until: Option<RawGuard>,
+    #[serde(default)]
+    x1c: Option<Signal>,
+    #[serde(default)]
+    x2c: Option<Signal>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGuard {
+    state: String,
+    #[serde(default)]
+    above: Option<f64>,
+    #[serde(default)]
+    below: Option<f64>,
+}
+
+/// A checked second-order scenario.
+#[derive(Clone, Debug)]
+pub struct SecondOrderScenario {
+    /// Display name.
+    pub name: String,
+    /// Free text from the file.
+    pub description: String,
+    /// The faults the file asks for.
+    pub faults: Vec<Fault>,
+    /// The mission without faults.
+    pub mission: Mission<SecondOrderLoop>,
+}
+
+impl SecondOrderScenario {
+    /// The mission with `faults` injected (see [`Fault`]).
+    pub fn with_faults(&self, faults: &[Fault]) -> Result<Mission<SecondOrderLoop>, FieldError> {
+        let mut m = self.mission.clone();
+        for f in faults {
+            match f {
+                Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
+                Fault::SkipFilterReset => m.planner.reset_on_switch = false,
+                Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
+            }
+        }
+        Ok(m)
+    }
+}
+
+/// The `zero-dwell` mutant: a memoryless planner that runs the first B1 segment where
+/// `x1 >= x1c_o(t)` and the first B2 segment elsewhere, with no dwell and no hysteresis.
+fn zero_dwell(plan: &Planner<SecondOrderMode>) -> Result<Planner<SecondOrderMode>, FieldError> {
+    let b1 = plan.segments.iter().enumerate().find_map(|(k, s)| match &s.mode {
+        SecondOrderMode::B1 { x1c } => Some((k, x1c.clone())),
+        SecondOrderMode::B2 { .. } => None,
+    });
+    let b2 = plan.segments.iter().position(|s| matches!(s.mode, SecondOrderMode::B2 { .. }));
+    let (Some((high, x1c)), Some(low)) = (b1, b2) else {
+        return Err(FieldError::new("faults", "zero-dwell needs a mission with both a B1 and a B2 segment"));
+    };
+    let guard = Guard {
+        state: 0,
+        state_name: "x1".into(),
+        threshold: x1c,
+        rising: true,
+    };
+    Ok(plan.zero_dwell_mutant(guard, high, low))
+}
+
+fn filter(field: &str, f: &RawFilter) -> Result<CommandFilter, FieldError> {
+    let magnitude = match (f.min, f.max) {
+        (None, None) => None,
+        (Some(lo), Some(hi)) => Some((lo, hi)),
+        _ => return Err(FieldError::new(format!("{field}.min"), "give both min and max, or neither")),
+    };
+    CommandFilter::new(f.wn, f.zeta, FilterLimits { magnitude, rate: f.rate })
+        .map_err(|e| FieldError::new(format!("{field}.{}", e.field), e.reason))
+}
+
+fn poly(field: &str, text: &str, vars: &[&str]) -> Result<Poly, FieldError> {
+    Poly::parse(text, vars).map_err(|e| FieldError::new(field, format!("\"{text}\": {e}")))
+}
+
+/// Checks every field and builds the scenario.
+pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
+    debug_assert_eq!(raw.example, "second-order");
+    let f1 = poly("plant.f1", &raw.plant.f1, &["x1"])?;
+    let f2 = poly("plant.f2", &raw.plant.f2, &["x1", "x2"])?;
+    let (m1, m2) = match &raw.model {
+        Some(m) => (poly("model.f1", &m.f1, &["x1"])?, poly("model.f2", &m.f2, &["x1", "x2"])?),
+        None => (f1.clone(), f2.clone()),
+    };
+    let model_error = finite("plant.model_error", raw.plant.model_error)?;
+    let b1 = B1Gains {
+        k1: raw.b1.k1,
+        k2: raw.b1.k2,
+        ki: raw.b1.ki,
+        p2: raw.b1.p2,
+        x1c_filter: filter("b1.x1c_filter", &raw.b1.x1c_filter)?,
+        x2c_filter: filter("b1.x2c_filter", &raw.b1.x2c_filter)?,
+    };
+    let b2 = B2Gains {
+        k2: raw.b2.k2,
+        ki: raw.b2.ki,
+        p2: raw.b2.p2,
+        x2c_filter: filter("b2.x2c_filter", &raw.b2.x2c_filter)?,
+    };
+    b1.validate().map_err(|e| FieldError::new(e.field, e.reason))?;
+    b2.validate().map_err(|e| FieldError::new(e.field, e.reason))?;
+    let system = SecondOrderLoop {
+        plant: SecondOrderPlant { f1, f2, model_error },
+        controller: SecondOrderController {
+            f1: m1,
+            f2: m2,
+            b1,
+            b2,
+            drop_backstepping: false,
+        },
+    };
+    let names = system.state_names();
+    let config = SimConfig {
+        dt: positive("dt", raw.dt)?,
+        t_end: positive("t_end", raw.t_end)?,
+        max_switches: raw.planner.max_switches,
+    };
+    let min_dwell = nonnegative("planner.min_dwell", raw.planner.min_dwell)?;
+    let hysteresis = nonnegative("planner.hysteresis", raw.planner.hysteresis)?;
+    let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window)?;
+    if min_dwell == 0.0 {
+        return Err(FieldError::new("planner.min_dwell", "must be > 0: without a minimum dwell Zeno switching is not excluded"));
+    }
+    if raw.segment.is_empty() {
+        return Err(FieldError::new("segment", "a mission needs at least one [[segment]]"));
+    }
+    let mut segments = Vec::new();
+    for (k, s) in raw.segment.iter().enumerate() {
+        segments.push(segment(s, &names).map_err(|e| e.within(&format!("segment[{k}]")))?);
+    }
+    let mut initial = vec![0.0; names.len()];
+    initial[0] = finite("initial.x1", raw.initial.x1)?;
+    initial[1] = finite("initial.x2", raw.initial.x2)?;
+    initial[2] = finite("initial.e", raw.initial.e)?;
+    let planner = Planner {
+        segments,
+        min_dwell,
+        hysteresis,
+        reset_on_switch: true,
+        supervision: Supervision::Sequence,
+    };
+    let scenario = SecondOrderScenario {
+        name: raw.name.unwrap_or_else(|| "second-order mission".into()),
+        description: raw.description.unwrap_or_default(),
+        faults: raw.faults,
+        mission: Mission {
+            system,
+            planner,
+            initial,
+            config,
+            required_dwell: min_dwell,
+            zeno_window,
+        },
+    };
+    scenario.with_faults(&scenario.faults)?;
+    Ok(scenario)
+}
+
+fn segment(s: &RawSegment, names: &[String]) -> Result<Segment<SecondOrderMode>, FieldError> {
+    let signal = |name: &str, sig: &Option<Signal>| -> Result<Signal, FieldError> {
+        let sig = sig
+            .clone()
+            .ok_or_else(|| FieldError::new(name, format!("behavior {} needs the command {name}", s.behavior)))?;
+        sig.validate().map_err(|r| FieldError::new(name, r))?;
+        Ok(sig)
+    };
+    let mode = match s.behavior.as_str() {
+        "B1" => {
+            if s.x2c.is_some() {
+                return Err(FieldError::new("x2c", "B1 computes x2c_o itself (2.6); give x1c"));
+            }
+            SecondOrderMode::B1 { x1c: signal("x1c", &s.x1c)? }
+        }
+        "B2" => {
+            if s.x1c.is_some() {
+                return Err(FieldError::new("x1c", "B2 does not control x1; give x2c"));
+            }
+            SecondOrderMode::B2 { x2c: signal("x2c", &s.x2c)? }
+        }
+        other => return Err(FieldError::new("behavior", format!("unknown behavior \"{other}\" (expected \"B1\" or \"B2\")"))),
+    };
+    let end = match (&s.duration, &s.until) {
+        (Some(d), None) => SegmentEnd::Duration(positive("duration", *d)?),
+        (None, Some(g)) => SegmentEnd::Guard(guard(g, names).map_err(|e| e.within("until"))?),
+        (None, None) => return Err(FieldError::new("duration", "give a duration or an until guard")),
+        (Some(_), Some(_)) => return Err(FieldError::new("until", "give a duration or an until guard, not both")),
+    };
+    Ok(Segment { mode, end })
+}
+
+fn guard(g: &RawGuard, names: &[String]) -> Result<Guard, FieldError> {
+    let state = names
+        .iter()
+        .position(|n| *n == g.state)
+        .ok_or_else(|| FieldError::new("state", format!("unknown state \"{}\" (expected one of {})", g.state, names.join(", "))))?;
+    let (value, rising) = match (g.above, g.below) {
+        (Some(v), None) => (finite("above", v)?, true),
+        (None, Some(v)) => (finite("below", v)?, false),
+        _ => return Err(FieldError::new("above", "give exactly one of above, below")),
+    };
+    Ok(Guard {
+        state,
+        state_name: g.state.clone(),
+        threshold: Signal::Constant { value },
+        rising,
+    })
+}
