@@ -58,10 +58,7 @@ impl Poly {
 
     fn from_terms(vars: &[&str], mut terms: BTreeMap<Vec<u32>, BigRational>) -> Self {
         terms.retain(|_, c| !c.is_zero());
-        let float_terms = terms
-            .iter()
-            .map(|(e, c)| (e.clone(), rational_to_f64(c)))
-            .collect();
+        let float_terms = terms.iter().map(|(e, c)| (e.clone(), rational_to_f64(c))).collect();
         Self {
             vars: vars.iter().map(|v| v.to_string()).collect(),
             terms,
@@ -81,11 +78,7 @@ impl Poly {
 
     /// Largest total degree (0 for the zero polynomial).
     pub fn degree(&self) -> u32 {
-        self.terms
-            .keys()
-            .map(|e| e.iter().sum())
-            .max()
-            .unwrap_or(0)
+        self.terms.keys().map(|e| e.iter().sum()).max().unwrap_or(0)
     }
 
     /// Evaluates at `x` (one value per variable).
@@ -259,18 +252,13 @@ impl Parser<'_> {
             Some(c) if c.is_ascii_digit() || c == b'.' => self.number(),
             Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
                 let start = self.i;
-                while self.i < self.s.len()
-                    && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_')
-                {
+                while self.i < self.s.len() && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_') {
                     self.i += 1;
                 }
                 let name = std::str::from_utf8(&self.s[start..self.i]).unwrap_or("");
                 let k = self.vars.iter().position(|v| *v == name).ok_or(PolyError {
                     pos: start,
-                    reason: format!(
-                        "unknown variable '{name}' (expected one of {})",
-                        self.vars.join(", ")
-                    ),
+                    reason: format!("unknown variable '{name}' (expected one of {})", self.vars.join(", ")),
                 })?;
                 let mut e = vec![0; self.vars.len()];
                 e[k] = 1;

@@ -36,6 +36,19 @@ impl Real for num_dual::Dual64 {
     }
 }
 
+/// A hyper-dual number: the checks use it for the mixed second derivatives that measure
+/// how rounding of the state moves the identity `V' = -W`.
+impl Real for num_dual::HyperDual64 {
+    #[inline]
+    fn c(x: f64) -> Self {
+        num_dual::HyperDual64::from_re(x)
+    }
+    #[inline]
+    fn value(self) -> f64 {
+        self.re
+    }
+}
+
 /// `x` clipped to `[lo, hi]`, written with comparisons on the real part so that a dual
 /// number's derivative is that of the active branch (0 when clipped).
 #[inline]

@@ -102,7 +102,11 @@ fn simulate_timed<S: ClosedLoop>(m: &Mission<S>) -> (Result<Trace, SimError>, f6
     (trace, start.elapsed().as_secs_f64())
 }
 
-fn run_second_order(s: &SecondOrderScenario, m: &Mission<crate::system::second_order::SecondOrderLoop>, out: Option<&Path>) -> Result<RunReport, RunError> {
+fn run_second_order(
+    s: &SecondOrderScenario,
+    m: &Mission<crate::system::second_order::SecondOrderLoop>,
+    out: Option<&Path>,
+) -> Result<RunReport, RunError> {
     let (trace, seconds) = simulate_timed(m);
     let trace = match trace {
         Ok(t) => t,
@@ -118,7 +122,9 @@ fn run_second_order(s: &SecondOrderScenario, m: &Mission<crate::system::second_o
     if let Some(dir) = out {
         csv::write_trace(&dir.join("trace.csv"), m, &trace).map_err(RunError::Output)?;
         report.files.push("trace.csv".into());
-        report.files.extend(figures::second_order(dir, m, &trace).map_err(RunError::Output)?);
+        report
+            .files
+            .extend(figures::second_order(dir, m, &trace).map_err(RunError::Output)?);
     }
     Ok(report)
 }
@@ -209,7 +215,9 @@ fn run_yaw(s: &YawScenario, out: Option<&Path>) -> Result<RunReport, RunError> {
         let bytes = yaw_csv(&bs, &cfbs).map_err(RunError::Output)?;
         report::write_atomic(&dir.join("trace.csv"), &bytes).map_err(|e| RunError::Output(e.to_string()))?;
         report.files.push("trace.csv".into());
-        report.files.extend(figures::yaw(dir, &curves, &max_diff, slope, intercept).map_err(RunError::Output)?);
+        report
+            .files
+            .extend(figures::yaw(dir, &curves, &max_diff, slope, intercept).map_err(RunError::Output)?);
     }
     Ok(report)
 }

@@ -6,10 +6,18 @@
 //! up to floating-point rounding, no step size). Then `V_i' = sum_k dV_i/dz_k F_k` and the
 //! residual `|V_i' + W_i|` is measured relative to `scale = sum_k |dV_i/dz_k F_k|`, the size
 //! of the terms that must cancel (or `W_i` when larger).
+//!
+//! Where `V'` and `W` are themselves at the rounding level (for example `nu ~ 1e-8` of the
+//! state's size, so that `nu = x - x_c` carries a relative rounding error of 1e-8), a fixed
+//! relative tolerance would call rounding a failure. For such samples the residual is also
+//! compared with its *rounding floor*: `64 eps sum_j (|dV'/dz_j| + |dW/dz_j|) |z_j|`, the
+//! first-order effect on each side of the identity of rounding the state entries (which is
+//! what the cancellation `x - x_c` amplifies), computed exactly with hyper-dual numbers. A sample
+//! holds when its residual is within 1e-9 relative or within that floor.
 
 use super::{num, CheckResult, DERIVATIVE_TOLERANCE};
 use crate::system::ClosedLoop;
-use num_dual::Dual64;
+use num_dual::{Dual64, HyperDual64};
 
 /// `V'`, `W` and the relative residual at one state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,6 +32,32 @@ pub struct DerivativeSample {
     pub scale: f64,
     /// `|V' + W| / max(scale, W)` (0 where both are 0).
     pub residual: f64,
+    /// `|V' + W|` below which the residual is rounding (see the module docs); computed
+    /// only for samples outside the relative tolerance, else 0.
+    pub rounding_floor: f64,
+}
+
+/// `64 eps sum_j (|dV'/dz_j| + |dW/dz_j|) |z_j|`. For each `j`, one dual evaluation of the field
+/// gives `F` and `dF/dz_j`; a hyper-dual evaluation of `V` at
+/// `z + e1 F + e2 u_j + e1 e2 dF/dz_j` then gives `d(grad V . F)/dz_j` exactly.
+fn rounding_floor<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) -> f64 {
+    let b = sys.behavior_of(mode);
+    let n = z.len();
+    let mut zd: Vec<Dual64> = z.iter().map(|&x| Dual64::from_re(x)).collect();
+    let mut fd = vec![Dual64::from_re(0.0); n];
+    let mut sum = 0.0;
+    for j in 0..n {
+        zd[j].eps = 1.0;
+        sys.field(mode, t, &zd, &mut fd);
+        let zh: Vec<HyperDual64> = (0..n)
+            .map(|k| HyperDual64::new(z[k], fd[k].re, if k == j { 1.0 } else { 0.0 }, fd[k].eps))
+            .collect();
+        let d_vdot = sys.lyapunov(b, &zh).eps1eps2;
+        let d_w = sys.decrease(b, &zd).eps;
+        zd[j].eps = 0.0;
+        sum += (d_vdot.abs() + d_w.abs()) * z[j].abs();
+    }
+    64.0 * f64::EPSILON * sum
 }
 
 /// The exact derivative of `V` of `mode`'s behavior at `(t, z)`.
@@ -47,19 +81,26 @@ pub fn derivative_at<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) 
     let w = sys.decrease::<f64>(b, z);
     let denom = scale.max(w.abs());
     let residual = if denom > 0.0 { (vdot + w).abs() / denom } else { 0.0 };
+    let rounding_floor = if residual > DERIVATIVE_TOLERANCE {
+        rounding_floor(sys, mode, t, z)
+    } else {
+        0.0
+    };
     DerivativeSample {
         t,
         vdot,
         w,
         scale,
         residual,
+        rounding_floor,
     }
 }
 
 /// Whether one sample satisfies the theorem: `V' = -W` to [`DERIVATIVE_TOLERANCE`]
-/// relative, and `V'` not positive beyond rounding of the same size.
+/// relative or to its rounding floor, and `V'` not positive beyond the same bound.
 pub fn sample_holds(s: &DerivativeSample) -> bool {
-    s.residual <= DERIVATIVE_TOLERANCE && s.vdot <= DERIVATIVE_TOLERANCE * s.scale.max(s.w)
+    let bound = (DERIVATIVE_TOLERANCE * s.scale.max(s.w)).max(s.rounding_floor);
+    (s.vdot + s.w).abs() <= bound && s.vdot <= bound
 }
 
 /// The check over `samples` of one behavior named `behavior`.

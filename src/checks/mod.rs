@@ -26,7 +26,7 @@ pub const DERIVATIVE_TOLERANCE: f64 = 1e-9;
 /// Rise of `V` accepted along a trace, relative to the largest `V` of the activation
 /// (plus [`TRACE_ABS_TOLERANCE`]): the RK4 local error at the scenario's step, not slack
 /// in the theorem. See `docs/CHECKS.md` for how it was measured.
-pub const TRACE_REL_TOLERANCE: f64 = 1e-7;
+pub const TRACE_REL_TOLERANCE: f64 = 1e-9;
 
 /// Absolute floor of the trace tolerance, for activations where `V` is ~0.
 pub const TRACE_ABS_TOLERANCE: f64 = 1e-12;

@@ -38,10 +38,7 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
             s[k].0
         ),
     };
-    let values: Vec<Value> = s
-        .iter()
-        .map(|(t, v)| serde_json::json!({"t": num(*t), "v": num(*v)}))
-        .collect();
+    let values: Vec<Value> = s.iter().map(|(t, v)| serde_json::json!({"t": num(*t), "v": num(*v)})).collect();
     CheckResult::new(
         "switching_nonincreasing",
         Some(name.clone()),

@@ -39,7 +39,10 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
     let summary = if count == 0 {
         format!("{name} was never active")
     } else if passed {
-        format!("V never rose during {count} activations of {name}: largest rise {worst_rise:.2e} ({:.1}% of tolerance)", 100.0 * worst_ratio)
+        format!(
+            "V never rose during {count} activations of {name}: largest rise {worst_rise:.2e} ({:.1}% of tolerance)",
+            100.0 * worst_ratio
+        )
     } else {
         format!("V rose by {worst_rise:.3e} at t = {worst_t:.6} s during an activation of {name} ({worst_ratio:.1} x the tolerance)")
     };

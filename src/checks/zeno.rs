@@ -39,7 +39,10 @@ pub fn check(trace: &Trace, dwell: f64, window: f64) -> CheckResult {
     let window_ok = (in_window as f64) <= bound;
     let passed = dwell_ok && window_ok && trace.stopped_early.is_none();
     let summary = if let Some(why) = &trace.stopped_early {
-        format!("Zeno: {why}; {} switches, smallest time between switches {min_gap:.3e} s < dwell {dwell} s", times.len())
+        format!(
+            "Zeno: {why}; {} switches, smallest time between switches {min_gap:.3e} s < dwell {dwell} s",
+            times.len()
+        )
     } else if passed {
         format!(
             "{} switches; smallest time between switches {} (dwell {dwell} s); at most {in_window} in any {window} s window (bound {bound:.1})",

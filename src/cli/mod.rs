@@ -46,7 +46,12 @@ pub enum Command {
 pub fn main(cli: Cli) -> ExitCode {
     let (parsed, file, out, faults) = match cli.command {
         Command::Run { scenario, out, faults } => (scenario::load(&scenario), scenario.display().to_string(), out, faults),
-        Command::Demo { out } => (scenario::parse(DEFAULT_SCENARIO, "<embedded second_order_paper.toml>"), "<embedded second_order_paper.toml>".to_string(), out, Vec::new()),
+        Command::Demo { out } => (
+            scenario::parse(DEFAULT_SCENARIO, "<embedded second_order_paper.toml>"),
+            "<embedded second_order_paper.toml>".to_string(),
+            out,
+            Vec::new(),
+        ),
     };
     let scn = match parsed {
         Ok(s) => s,
@@ -80,6 +85,15 @@ fn print_summary(r: &RunReport, out: &std::path::Path) {
         let who = c.behavior.as_deref().map(|b| format!(" [{b}]")).unwrap_or_default();
         println!("  {} {}{}: {}", if c.passed { "PASS" } else { "FAIL" }, c.name, who, c.summary);
     }
-    println!("  {} switches; {} steps in {:.3} s", r.switches.len(), r.simulation.steps, r.simulation.seconds);
-    println!("{} -> {}", if r.passed { "all checks passed" } else { "A CHECK FAILED" }, out.display());
+    println!(
+        "  {} switches; {} steps in {:.3} s",
+        r.switches.len(),
+        r.simulation.steps,
+        r.simulation.seconds
+    );
+    println!(
+        "{} -> {}",
+        if r.passed { "all checks passed" } else { "A CHECK FAILED" },
+        out.display()
+    );
 }

@@ -88,14 +88,20 @@ impl CommandFilter {
         (x2, two_zeta_wn * (rate_cmd - x2))
     }
 
-    /// The state `(x1, x2)` that starts the filter at `value` at rest (Theorem 2's reset:
-    /// the filtered command equals the current state), within the magnitude limit.
-    pub fn reset_state(&self, value: f64) -> (f64, f64) {
+    /// The state `(x1, x2)` that starts the filter at `value` moving at `rate` (Theorem
+    /// 2's reset: the filtered command equals the current state), both within the limits.
+    /// Callers pass the state's own derivative where it is known without the control
+    /// (kinematics), so the switch is bumpless, and 0 elsewhere.
+    pub fn reset_state(&self, value: f64, rate: f64) -> (f64, f64) {
         let v = match self.limits.magnitude {
             Some((lo, hi)) => value.clamp(lo, hi),
             None => value,
         };
-        (v, 0.0)
+        let r = match self.limits.rate {
+            Some(r) => rate.clamp(-r, r),
+            None => rate,
+        };
+        (v, r)
     }
 }
 
@@ -205,7 +211,7 @@ mod tests {
         ) {
             let f = CommandFilter::new(wn, zeta, FilterLimits { magnitude: Some((-1.0, 3.0)), rate: Some(rate) }).unwrap();
             let dt = 0.05 / wn;
-            let (mut x1, mut x2) = f.reset_state(0.0);
+            let (mut x1, mut x2) = f.reset_state(0.0, 0.0);
             for u in inputs {
                 for _ in 0..400 {
                     let d = |a: f64, b: f64| f.derivative(a, b, u);

@@ -44,6 +44,17 @@ pub struct YawOutput<T> {
     pub d_filters: [T; 5],
 }
 
+/// The CFBS controller's filter and compensation states.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CfbsState<T> {
+    /// `(psi_c, psi_c')`.
+    pub psi_c: (T, T),
+    /// `(r_c, r_c')`.
+    pub r_c: (T, T),
+    /// `xi_psi` (1.22).
+    pub xi_psi: T,
+}
+
 /// The yaw controller's model of `f(u, r)`, its gains and the fault switch.
 #[derive(Clone, Debug, PartialEq)]
 pub struct YawController {
@@ -74,9 +85,10 @@ impl YawController {
         }
     }
 
-    /// CFBS (1.18), (1.19), (1.22) with filter states `psi_c = (psi_c, psi_c')`,
-    /// `r_c = (r_c, r_c')`, compensation `xi_psi`, and raw command `psi_c_o`.
-    pub fn cfbs<T: Real>(&self, psi: T, r: T, e_r: T, psi_c: (T, T), r_c: (T, T), xi_psi: T, psi_c_o: T) -> YawOutput<T> {
+    /// CFBS (1.18), (1.19), (1.22) with filter and compensation states `s` and raw command
+    /// `psi_c_o`.
+    pub fn cfbs<T: Real>(&self, psi: T, r: T, e_r: T, s: &CfbsState<T>, psi_c_o: T) -> YawOutput<T> {
+        let CfbsState { psi_c, r_c, xi_psi } = *s;
         let g = &self.gains;
         let psi_b = psi - psi_c.0;
         let r_c_o = -T::c(g.k_psi) * psi_b + psi_c.1; // (1.18)

@@ -68,11 +68,7 @@ impl Signal {
                     base
                 }
             }
-            Signal::Step {
-                time,
-                before,
-                after,
-            } => match order {
+            Signal::Step { time, before, after } => match order {
                 0 if t.value() < time => T::c(before),
                 0 => T::c(after),
                 _ => T::zero(),
@@ -95,17 +91,8 @@ impl Signal {
                 omega,
                 phase,
                 offset,
-            } => vec![
-                ("amplitude", amplitude),
-                ("omega", omega),
-                ("phase", phase),
-                ("offset", offset),
-            ],
-            Signal::Step {
-                time,
-                before,
-                after,
-            } => vec![("time", time), ("before", before), ("after", after)],
+            } => vec![("amplitude", amplitude), ("omega", omega), ("phase", phase), ("offset", offset)],
+            Signal::Step { time, before, after } => vec![("time", time), ("before", before), ("after", after)],
         };
         match fields.iter().find(|(_, v)| !v.is_finite()) {
             Some((name, v)) => Err(format!("{name} must be a finite number, got {v}")),

@@ -19,9 +19,6 @@ impl SecondOrderPlant {
     /// `(x1', x2')` at `(x1, x2)` under control `u`.
     #[inline]
     pub fn derivative<T: Real>(&self, x1: T, x2: T, u: T) -> (T, T) {
-        (
-            self.f1.eval(&[x1]) + x2,
-            self.f2.eval(&[x1, x2]) + T::c(self.model_error) + u,
-        )
+        (self.f1.eval(&[x1]) + x2, self.f2.eval(&[x1, x2]) + T::c(self.model_error) + u)
     }
 }

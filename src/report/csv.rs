@@ -40,9 +40,18 @@ pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Result<Vec<u8>
     for k in output_rows(trace) {
         let seg = trace.segment[k];
         let mode = &m.planner.segments[seg].mode;
-        let mut rec = vec![format!("{}", trace.t[k]), trace.behavior_names[m.system.behavior_of(mode)].clone(), seg.to_string()];
+        let mut rec = vec![
+            format!("{}", trace.t[k]),
+            trace.behavior_names[m.system.behavior_of(mode)].clone(),
+            seg.to_string(),
+        ];
         rec.extend(trace.state(k).iter().map(|v| format!("{v}")));
-        rec.extend(m.system.outputs(mode, trace.t[k], trace.state(k)).iter().map(|(_, v)| format!("{v}")));
+        rec.extend(
+            m.system
+                .outputs(mode, trace.t[k], trace.state(k))
+                .iter()
+                .map(|(_, v)| format!("{v}")),
+        );
         rec.extend((0..trace.behavior_names.len()).map(|b| format!("{}", trace.v(k, b))));
         w.write_record(&rec).map_err(|e| e.to_string())?;
     }

@@ -121,7 +121,13 @@ pub fn second_order<S: ClosedLoop>(dir: &Path, m: &Mission<S>, trace: &Trace) ->
             series: vec![c.series("xi1", c.only_in("xi1", b1), Style::Actual)],
         },
     ];
-    let active_v: Vec<f64> = c.get("V_B1").iter().zip(c.get("V_B2")).zip(&c.behavior).map(|((v1, v2), &b)| if b == 0 { *v1 } else { v2 }).collect();
+    let active_v: Vec<f64> = c
+        .get("V_B1")
+        .iter()
+        .zip(c.get("V_B2"))
+        .zip(&c.behavior)
+        .map(|((v1, v2), &b)| if b == 0 { *v1 } else { v2 })
+        .collect();
     let err_norm: Vec<f64> = c
         .get("x1b")
         .iter()
@@ -204,6 +210,12 @@ pub fn yaw(dir: &Path, curves: &[YawCurve], max_diff: &[f64], slope: f64, interc
         },
     ];
     let name = "yaw_bs_vs_cfbs.png";
-    draw(&dir.join(name), "Yaw control: CFBS approaches BS as 1/wn (sec. 1.2.1)", "time (s)  /  log10 wn (rad/s)", &panels, &[])?;
+    draw(
+        &dir.join(name),
+        "Yaw control: CFBS approaches BS as 1/wn (sec. 1.2.1)",
+        "time (s)  /  log10 wn (rad/s)",
+        &panels,
+        &[],
+    )?;
     Ok(vec![name.to_string()])
 }

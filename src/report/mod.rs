@@ -70,7 +70,10 @@ impl RunReport {
         if !self.faults.is_empty() {
             s += &format!("**Faults injected:** {}\n\n", self.faults.join(", "));
         }
-        s += &format!("**Verdict: {}**\n\n", if self.passed { "all checks passed" } else { "a check failed" });
+        s += &format!(
+            "**Verdict: {}**\n\n",
+            if self.passed { "all checks passed" } else { "a check failed" }
+        );
         s += "| check | behavior | result | details |\n|---|---|---|---|\n";
         for c in &self.checks {
             s += &format!(

@@ -179,7 +179,10 @@ fn zero_dwell(plan: &Planner<SecondOrderMode>) -> Result<Planner<SecondOrderMode
     });
     let b2 = plan.segments.iter().position(|s| matches!(s.mode, SecondOrderMode::B2 { .. }));
     let (Some((high, x1c)), Some(low)) = (b1, b2) else {
-        return Err(FieldError::new("faults", "zero-dwell needs a mission with both a B1 and a B2 segment"));
+        return Err(FieldError::new(
+            "faults",
+            "zero-dwell needs a mission with both a B1 and a B2 segment",
+        ));
     };
     let guard = Guard {
         state: 0,
@@ -250,7 +253,10 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
     let hysteresis = nonnegative("planner.hysteresis", raw.planner.hysteresis)?;
     let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window)?;
     if min_dwell == 0.0 {
-        return Err(FieldError::new("planner.min_dwell", "must be > 0: without a minimum dwell Zeno switching is not excluded"));
+        return Err(FieldError::new(
+            "planner.min_dwell",
+            "must be > 0: without a minimum dwell Zeno switching is not excluded",
+        ));
     }
     if raw.segment.is_empty() {
         return Err(FieldError::new("segment", "a mission needs at least one [[segment]]"));
@@ -300,15 +306,24 @@ fn segment(s: &RawSegment, names: &[String]) -> Result<Segment<SecondOrderMode>,
             if s.x2c.is_some() {
                 return Err(FieldError::new("x2c", "B1 computes x2c_o itself (2.6); give x1c"));
             }
-            SecondOrderMode::B1 { x1c: signal("x1c", &s.x1c)? }
+            SecondOrderMode::B1 {
+                x1c: signal("x1c", &s.x1c)?,
+            }
         }
         "B2" => {
             if s.x1c.is_some() {
                 return Err(FieldError::new("x1c", "B2 does not control x1; give x2c"));
             }
-            SecondOrderMode::B2 { x2c: signal("x2c", &s.x2c)? }
+            SecondOrderMode::B2 {
+                x2c: signal("x2c", &s.x2c)?,
+            }
         }
-        other => return Err(FieldError::new("behavior", format!("unknown behavior \"{other}\" (expected \"B1\" or \"B2\")"))),
+        other => {
+            return Err(FieldError::new(
+                "behavior",
+                format!("unknown behavior \"{other}\" (expected \"B1\" or \"B2\")"),
+            ))
+        }
     };
     let end = match (&s.duration, &s.until) {
         (Some(d), None) => SegmentEnd::Duration(positive("duration", *d)?),
@@ -320,10 +335,12 @@ fn segment(s: &RawSegment, names: &[String]) -> Result<Segment<SecondOrderMode>,
 }
 
 fn guard(g: &RawGuard, names: &[String]) -> Result<Guard, FieldError> {
-    let state = names
-        .iter()
-        .position(|n| *n == g.state)
-        .ok_or_else(|| FieldError::new("state", format!("unknown state \"{}\" (expected one of {})", g.state, names.join(", "))))?;
+    let state = names.iter().position(|n| *n == g.state).ok_or_else(|| {
+        FieldError::new(
+            "state",
+            format!("unknown state \"{}\" (expected one of {})", g.state, names.join(", ")),
+        )
+    })?;
     let (value, rising) = match (g.above, g.below) {
         (Some(v), None) => (finite("above", v)?, true),
         (None, Some(v)) => (finite("below", v)?, false),

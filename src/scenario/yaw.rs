@@ -100,7 +100,10 @@ impl YawScenario {
                     }
                 }
                 Fault::SkipFilterReset | Fault::ZeroDwell => {
-                    return Err(FieldError::new("faults", format!("{f} needs a mission that switches; the yaw study has one behavior")))
+                    return Err(FieldError::new(
+                        "faults",
+                        format!("{f} needs a mission that switches; the yaw study has one behavior"),
+                    ))
                 }
             }
         }
@@ -126,7 +129,10 @@ pub fn build(raw: Raw) -> Result<YawScenario, FieldError> {
     let psi_c = raw.command.psi_c.clone();
     psi_c.validate().map_err(|r| FieldError::new("command.psi_c", r))?;
     if !psi_c.is_smooth() {
-        return Err(FieldError::new("command.psi_c", "conventional backstepping needs two derivatives of the command: use a constant or a sine"));
+        return Err(FieldError::new(
+            "command.psi_c",
+            "conventional backstepping needs two derivatives of the command: use a constant or a sine",
+        ));
     }
     let config = SimConfig {
         dt: positive("dt", raw.dt)?,

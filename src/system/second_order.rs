@@ -2,6 +2,10 @@
 //! and the reset of Theorem 2.
 //!
 //! State layout: `[x1, x2, e, x1c, x1c', x2c, x2c', xi1]`.
+//!
+//! The reset sets `x1c = x1`, `x1c' = f1(x1) + x2` (the state's own derivative, so that
+//! `x2c_o = x2c` at the switch), `x2c = x2`, `x2c' = 0` (x2' would need the control),
+//! `xi1 = 0`, and keeps `e`: then `nu1 = nu2 = 0` and `V = 1/2 Ki p2 e^2` at every start.
 
 use super::ClosedLoop;
 use crate::controller::second_order::{ControlOutput, ControllerState, SecondOrderController};
@@ -115,13 +119,14 @@ impl ClosedLoop for SecondOrderLoop {
         let c = &self.controller;
         let filter = match mode {
             SecondOrderMode::B1 { .. } => {
-                (z[X1C], z[X1C_D]) = c.b1.x1c_filter.reset_state(z[X1]);
+                let x1_dot = c.f1.eval(&[z[X1]]) + z[X2]; // (2.1) with the controller's model
+                (z[X1C], z[X1C_D]) = c.b1.x1c_filter.reset_state(z[X1], x1_dot);
                 z[XI1] = 0.0;
                 &c.b1.x2c_filter
             }
             SecondOrderMode::B2 { .. } => &c.b2.x2c_filter,
         };
-        (z[X2C], z[X2C_D]) = filter.reset_state(z[X2]);
+        (z[X2C], z[X2C_D]) = filter.reset_state(z[X2], 0.0); // x2' needs the control: start at rest
     }
 
     fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
@@ -142,9 +147,7 @@ impl ClosedLoop for SecondOrderLoop {
     }
 
     fn output_names(&self) -> Vec<String> {
-        ["x1c_o", "x2c_o", "u", "x1b", "x2b", "nu1", "nu2"]
-            .map(String::from)
-            .to_vec()
+        ["x1c_o", "x2c_o", "u", "x1b", "x2b", "nu1", "nu2"].map(String::from).to_vec()
     }
 
     fn outputs(&self, mode: &SecondOrderMode, t: f64, z: &[f64]) -> Vec<(String, f64)> {

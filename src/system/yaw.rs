@@ -5,7 +5,7 @@
 //! of the state, so that its exact derivative includes the explicit time dependence.
 
 use super::ClosedLoop;
-use crate::controller::yaw::{YawController, YawOutput};
+use crate::controller::yaw::{CfbsState, YawController, YawOutput};
 use crate::planner::signal::Signal;
 use crate::plant::yaw::YawPlant;
 use crate::real::Real;
@@ -55,15 +55,14 @@ impl YawLoop {
                 let cmd = [0, 1, 2].map(|k| self.command.derivative(t, k));
                 c.backstepping(z[PSI], z[R], z[E], cmd)
             }
-            YawVariant::Cfbs => c.cfbs(
-                z[PSI],
-                z[R],
-                z[E],
-                (z[PSIC], z[PSIC + 1]),
-                (z[RC], z[RC + 1]),
-                z[XI],
-                self.command.eval(z[CLOCK]),
-            ),
+            YawVariant::Cfbs => {
+                let s = CfbsState {
+                    psi_c: (z[PSIC], z[PSIC + 1]),
+                    r_c: (z[RC], z[RC + 1]),
+                    xi_psi: z[XI],
+                };
+                c.cfbs(z[PSI], z[R], z[E], &s, self.command.eval(z[CLOCK]))
+            }
         }
     }
 
@@ -112,8 +111,8 @@ impl ClosedLoop for YawLoop {
     fn reset(&self, _mode: &YawMode, _t: f64, z: &mut [f64]) {
         if self.variant == YawVariant::Cfbs {
             let f = &self.controller.gains.filter;
-            (z[PSIC], z[PSIC + 1]) = f.reset_state(z[PSI]);
-            (z[RC], z[RC + 1]) = f.reset_state(z[R]);
+            (z[PSIC], z[PSIC + 1]) = f.reset_state(z[PSI], z[R]); // psi' = r (1.3)
+            (z[RC], z[RC + 1]) = f.reset_state(z[R], 0.0); // r' needs the control
             z[XI] = 0.0;
         }
     }

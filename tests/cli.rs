@@ -1,0 +1,123 @@
+//! The `cfbs` binary end to end: the paper's mission passes with exactly five switches and
+//! readable figures; each fault makes its matching check fail (exit 1); bad input exits 2
+//! with a message naming the problem, without a panic and without output files.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn cfbs(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cfbs")).args(args).output().expect("run cfbs")
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cfbs-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn report(dir: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(dir.join("report.json")).expect("report.json")).expect("valid JSON")
+}
+
+const PAPER: &str = "scenarios/second_order_paper.toml";
+
+#[test]
+fn paper_mission_passes_with_five_switches_and_figures() {
+    let dir = out_dir("paper");
+    let out = cfbs(&["run", PAPER, "--out", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stdout));
+    let r = report(&dir);
+    let checks = r["checks"].as_array().unwrap();
+    assert!(checks.len() >= 7);
+    for c in checks {
+        assert_eq!(c["passed"], true, "{c}");
+    }
+    let switches = r["switches"].as_array().unwrap();
+    assert_eq!(switches.len(), 5);
+    for (k, s) in switches.iter().enumerate() {
+        let t = s["t"].as_f64().unwrap();
+        assert!((t - 10.0 * (k + 1) as f64).abs() < 1e-9, "switch {k} at {t}");
+        assert!(s["v_at_start"].as_f64().unwrap() >= 0.0);
+    }
+    for f in ["fig2_1_states.png", "fig2_2_errors.png", "fig2_3_lyapunov.png"] {
+        let bytes = std::fs::read(dir.join(f)).unwrap();
+        let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+        let info = dec.read_info().unwrap().info().clone();
+        assert_eq!(info.width, 1000);
+        assert!(info.height > 400);
+    }
+    let csv = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in ["t", "behavior", "x1", "x2", "x1c", "x2c", "x1c_o", "x2c_o", "u", "V_B1", "V_B2"] {
+        assert!(header.split(',').any(|h| h == col), "trace.csv lacks {col}: {header}");
+    }
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("all checks passed"));
+}
+
+#[test]
+fn each_fault_fails_its_check() {
+    for (fault, check) in [
+        ("skip-filter-reset", "switching_nonincreasing"),
+        ("drop-backstepping", "lyapunov_derivative"),
+        ("zero-dwell", "no_zeno"),
+    ] {
+        let dir = out_dir(fault);
+        let out = cfbs(&["run", PAPER, "--out", dir.to_str().unwrap(), "--fault", fault]);
+        assert_eq!(out.status.code(), Some(1), "{fault}: {}", String::from_utf8_lossy(&out.stdout));
+        let r = report(&dir);
+        assert_eq!(r["passed"], false);
+        assert_eq!(r["faults"][0], fault);
+        let failed: Vec<&str> = r["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| c["passed"] == false)
+            .map(|c| c["name"].as_str().unwrap())
+            .collect();
+        assert!(failed.contains(&check), "{fault} failed {failed:?}, not {check}");
+    }
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_problem() {
+    let text = std::fs::read_to_string(PAPER).unwrap();
+    let cases = [
+        ("unknown", text.replacen("k1 = 1.0", "k1 = 1.0\nkx = 2.0", 1), "b1.kx"),
+        ("nan", text.replacen("k1 = 1.0", "k1 = nan", 1), "b1.k1"),
+        ("negative", text.replacen("ki = 0.1", "ki = -0.1", 1), "b1.ki"),
+        ("wn", text.replacen("wn = 100.0", "wn = -3.0", 1), "b1.x2c_filter.wn"),
+        ("poly", text.replacen("f2 = \"1\"", "f2 = \"x3\"", 1), "plant.f2"),
+        ("type", text.replacen("t_end = 60.0", "t_end = \"long\"", 1), "t_end"),
+    ];
+    for (name, body, field) in cases {
+        let file = std::env::temp_dir().join(format!("cfbs-bad-{}-{name}.toml", std::process::id()));
+        std::fs::write(&file, body).unwrap();
+        let dir = out_dir(&format!("bad-{name}"));
+        let out = cfbs(&["run", file.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(field), "{name}: message does not name {field}: {err}");
+        assert!(
+            err.contains(file.file_name().unwrap().to_str().unwrap()),
+            "{name}: message does not name the file: {err}"
+        );
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert!(!dir.exists(), "{name}: output written for bad input");
+    }
+    let out = cfbs(&["run", "does/not/exist.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("does/not/exist.toml"));
+    let out = cfbs(&["run", PAPER, "--fault", "no-such-fault"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn every_command_has_help() {
+    for args in [vec!["--help"], vec!["run", "--help"], vec!["demo", "--help"]] {
+        let out = cfbs(&args);
+        assert_eq!(out.status.code(), Some(0));
+        assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"));
+    }
+}
