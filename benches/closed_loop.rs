@@ -25,7 +25,9 @@ fn benches(c: &mut Criterion) {
         b.iter(|| rk.step(&m.system, mode, black_box(1.0), black_box(&z), 1e-3, &mut out))
     });
     c.bench_function("second_order/paper_mission_60s", |b| b.iter(|| m.simulate().unwrap().steps));
-    c.bench_function("second_order/exact_vdot_check", |b| b.iter(|| derivative_at(&m.system, mode, 1.0, black_box(&z))));
+    c.bench_function("second_order/exact_vdot_check", |b| {
+        b.iter(|| derivative_at(&m.system, mode, 1.0, black_box(&z)))
+    });
 }
 
 criterion_group!(group, benches);

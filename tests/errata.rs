@@ -36,7 +36,12 @@ fn e2_v_at_start_is_half_ki_p2_e_squared() {
     let trace = m.simulate().unwrap();
     let e = trace.state_index("e").unwrap();
     for b in 0..2 {
-        for (a, (_, v)) in trace.activations.iter().filter(|a| a.behavior == b).zip(switching::starts(&trace, b)) {
+        for (a, (_, v)) in trace
+            .activations
+            .iter()
+            .filter(|a| a.behavior == b)
+            .zip(switching::starts(&trace, b))
+        {
             let e_start = trace.state(a.row_start)[e];
             let expected = 0.5 * g.ki * g.p2 * e_start * e_start;
             assert!((v - expected).abs() <= 1e-15 * expected.max(1.0), "{v} vs {expected}");
