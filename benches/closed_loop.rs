@@ -2,13 +2,13 @@
 //! derivative check, for the second-order example.
 
 use cfbs::checks::lyapunov_derivative::derivative_at;
-use cfbs::scenario::{parse, Scenario, DEFAULT_SCENARIO};
+use cfbs::scenario::{parse, Scenario, SECOND_ORDER_PAPER};
 use cfbs::sim::rk4::Rk4;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
 fn paper() -> cfbs::scenario::second_order::SecondOrderScenario {
-    match parse(DEFAULT_SCENARIO, "paper") {
+    match parse(SECOND_ORDER_PAPER, "paper") {
         Ok(Scenario::SecondOrder(s)) => s,
         _ => unreachable!("the embedded scenario is the second-order paper mission"),
     }

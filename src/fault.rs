@@ -18,11 +18,19 @@ pub enum Fault {
     /// The planner drops its minimum dwell and hysteresis and switches on a memoryless
     /// guard that chatters. Caught by `no_zeno`.
     ZeroDwell,
+    /// AUV: the allocation's roll row has the sign of (3.12), opposite to the plant's
+    /// (3.15). Caught by `lyapunov_derivative`.
+    FlipRollSign,
 }
 
 impl Fault {
     /// Every fault, for `--help` texts and tests.
-    pub const ALL: [Fault; 3] = [Fault::SkipFilterReset, Fault::DropBackstepping, Fault::ZeroDwell];
+    pub const ALL: [Fault; 4] = [
+        Fault::SkipFilterReset,
+        Fault::DropBackstepping,
+        Fault::ZeroDwell,
+        Fault::FlipRollSign,
+    ];
 
     /// The CLI and scenario name.
     pub fn name(self) -> &'static str {
@@ -30,6 +38,7 @@ impl Fault {
             Fault::SkipFilterReset => "skip-filter-reset",
             Fault::DropBackstepping => "drop-backstepping",
             Fault::ZeroDwell => "zero-dwell",
+            Fault::FlipRollSign => "flip-roll-sign",
         }
     }
 
@@ -39,6 +48,7 @@ impl Fault {
             Fault::SkipFilterReset => "switching_nonincreasing",
             Fault::DropBackstepping => "lyapunov_derivative",
             Fault::ZeroDwell => "no_zeno",
+            Fault::FlipRollSign => "lyapunov_derivative",
         }
     }
 }

@@ -17,5 +17,6 @@ pub mod real;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod seeded;
 pub mod sim;
 pub mod system;

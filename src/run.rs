@@ -4,11 +4,13 @@
 use crate::checks::{self, lyapunov_derivative, trace_monotone, CheckResult};
 use crate::fault::Fault;
 use crate::report::{self, csv, figures, RunReport, SimStats};
+use crate::scenario::auv::AuvScenario;
 use crate::scenario::second_order::SecondOrderScenario;
 use crate::scenario::yaw::YawScenario;
 use crate::scenario::{self, Scenario, ScenarioError};
 use crate::sim::trace::Trace;
 use crate::sim::{Mission, SimError};
+use crate::system::auv::AuvLoop;
 use crate::system::ClosedLoop;
 use serde_json::json;
 use std::path::Path;
@@ -42,6 +44,11 @@ pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&P
             let mission = s.with_faults(&faults).map_err(input)?;
             (faults.clone(), run_second_order(s, &mission, out)?)
         }
+        Scenario::Auv(s) => {
+            let faults = scenario::merge_faults(&s.faults, faults);
+            let mission = s.with_faults(&faults).map_err(input)?;
+            (faults.clone(), run_auv(s, &mission, out)?)
+        }
         Scenario::Yaw(s) => {
             let faults = scenario::merge_faults(&s.faults, faults);
             let study = s.with_faults(&faults).map_err(input)?;
@@ -56,7 +63,7 @@ pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&P
             .notes
             .push(format!("fault {f} injected on purpose; it must make {} fail", f.caught_by()));
     }
-    report.passed = report.checks.iter().all(|c| c.passed);
+    report.passed = !report.checks.iter().any(|c| c.fails());
     if let Some(dir) = out {
         report.files.push("report.md".into());
         let json = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Output(e.to_string()))?;
@@ -82,18 +89,13 @@ fn empty_report(checks: Vec<CheckResult>, steps: usize, seconds: f64) -> RunRepo
             steps_per_second: if seconds > 0.0 { steps as f64 / seconds } else { 0.0 },
         },
         files: Vec::new(),
+        mission: None,
     }
 }
 
 /// A failed `simulation` check for a run that could not finish.
 fn diverged(e: &SimError) -> CheckResult {
-    CheckResult {
-        name: "simulation",
-        behavior: None,
-        passed: false,
-        summary: e.to_string(),
-        figures: Default::default(),
-    }
+    CheckResult::new("simulation", None, false, e.to_string(), Vec::new())
 }
 
 fn simulate_timed<S: ClosedLoop>(m: &Mission<S>) -> (Result<Trace, SimError>, f64) {
@@ -125,6 +127,28 @@ fn run_second_order(
         report
             .files
             .extend(figures::second_order(dir, m, &trace).map_err(RunError::Output)?);
+    }
+    Ok(report)
+}
+
+fn run_auv(s: &AuvScenario, m: &Mission<AuvLoop>, out: Option<&Path>) -> Result<RunReport, RunError> {
+    let (trace, seconds) = simulate_timed(m);
+    let trace = match trace {
+        Ok(t) => t,
+        Err(e) => return Ok(empty_report(vec![diverged(&e)], 0, seconds)),
+    };
+    let mut report = empty_report(checks::check_mission(m, &trace), trace.steps, seconds);
+    report.switches = trace.switches.clone();
+    report.notes.extend(m.system.lyapunov_note());
+    report.notes.extend(trace.stopped_early.clone());
+    if !s.description.trim().is_empty() {
+        report.notes.push(s.description.trim().replace('\n', " "));
+    }
+    report.mission = Some(crate::report::metrics::auv(m, &trace));
+    if let Some(dir) = out {
+        csv::write_trace(&dir.join("trace.csv"), m, &trace).map_err(RunError::Output)?;
+        report.files.push("trace.csv".into());
+        report.files.extend(figures::auv(dir, m, &trace).map_err(RunError::Output)?);
     }
     Ok(report)
 }
@@ -198,13 +222,15 @@ fn run_yaw(s: &YawScenario, out: Option<&Path>) -> Result<RunReport, RunError> {
     figures_map.insert("max_abs_psi_difference".into(), json!(max_diff));
     figures_map.insert("fitted_slope".into(), json!(slope));
     figures_map.insert("slope_range".into(), json!(s.slope_range));
-    checks_out.push(CheckResult {
-        name: "bs_cfbs_distance",
-        behavior: None,
+    let mut distance = CheckResult::new(
+        "bs_cfbs_distance",
+        None,
         passed,
-        summary: format!("max |psi_CFBS - psi_BS| against wn: fitted log-log slope {slope:.3} (accepted [{lo}, {hi}]; O(1/wn) means -1)"),
-        figures: figures_map,
-    });
+        format!("max |psi_CFBS - psi_BS| against wn: fitted log-log slope {slope:.3} (accepted [{lo}, {hi}]; O(1/wn) means -1)"),
+        Vec::new(),
+    );
+    distance.figures = figures_map;
+    checks_out.push(distance);
     report.checks = checks_out;
     report.simulation = SimStats {
         steps,

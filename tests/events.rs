@@ -16,7 +16,7 @@ fn guarded(dt: f64, threshold: f64, dwell: f64) -> cfbs::sim::Mission<cfbs::syst
     };
     let b1 = SecondOrderMode::B1 { x1c: sine(1.0, 1.0) };
     let mut m = mission(sys, vec![(b2, 1.0), (b1, 5.0)], [0.0, 0.0, 0.5], dwell);
-    m.planner.segments[0].end = SegmentEnd::Guard(Guard {
+    m.planner.segments[0].end = SegmentEnd::Guard(Guard::Threshold {
         state: 0,
         state_name: "x1".into(),
         threshold: Signal::Constant { value: threshold },

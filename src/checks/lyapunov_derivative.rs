@@ -57,7 +57,8 @@ fn rounding_floor<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) -> 
         zd[j].eps = 0.0;
         sum += (d_vdot.abs() + d_w.abs()) * z[j].abs();
     }
-    64.0 * f64::EPSILON * sum
+    let second_order = (1e3 * f64::EPSILON * (1.0 + z.iter().fold(0.0f64, |m, x| m.max(x.abs())))).powi(2);
+    (64.0 * f64::EPSILON * sum).max(second_order)
 }
 
 /// The exact derivative of `V` of `mode`'s behavior at `(t, z)`.
@@ -103,31 +104,43 @@ pub fn sample_holds(s: &DerivativeSample) -> bool {
     (s.vdot + s.w).abs() <= bound && s.vdot <= bound
 }
 
+/// Whether the sample was decided by its rounding floor rather than the relative tolerance.
+fn at_rounding_level(s: &DerivativeSample) -> bool {
+    s.residual > DERIVATIVE_TOLERANCE && (s.vdot + s.w).abs() <= s.rounding_floor
+}
+
 /// The check over `samples` of one behavior named `behavior`.
 pub fn check(behavior: &str, samples: &[DerivativeSample], context: &str) -> CheckResult {
-    let worst = samples.iter().copied().max_by(|a, b| a.residual.total_cmp(&b.residual));
+    let failures: Vec<&DerivativeSample> = samples.iter().filter(|s| !sample_holds(s)).collect();
+    let rounding = samples.iter().filter(|s| at_rounding_level(s)).count();
+    let relative = samples.iter().filter(|s| !at_rounding_level(s));
+    let max_res = relative.map(|s| s.residual).fold(0.0, f64::max);
     let max_vdot = samples.iter().map(|s| s.vdot).fold(f64::NEG_INFINITY, f64::max);
-    let failures = samples.iter().filter(|s| !sample_holds(s)).count();
-    let passed = failures == 0 && !samples.is_empty();
-    let max_res = worst.map_or(f64::NAN, |s| s.residual);
+    let passed = failures.is_empty() && !samples.is_empty();
     let summary = if samples.is_empty() {
         format!("no states of {behavior} were sampled")
-    } else if passed {
+    } else if let Some(w) = failures.iter().max_by(|a, b| a.residual.total_cmp(&b.residual)) {
         format!(
-            "V' = -W at all {} {context}: largest relative residual {max_res:.2e} (tolerance {DERIVATIVE_TOLERANCE:.0e})",
-            samples.len()
-        )
-    } else {
-        let w = worst.expect("nonempty");
-        format!(
-            "V' = -W fails at {failures} of {} {context}: relative residual {:.2e} at t = {:.6} s (V' = {:.6e}, -W = {:.6e})",
+            "V' = -W fails at {} of {} {context}: relative residual {:.2e} at t = {:.6} s (V' = {:.6e}, -W = {:.6e})",
+            failures.len(),
             samples.len(),
             w.residual,
             w.t,
             w.vdot,
             -w.w
         )
+    } else {
+        format!(
+            "V' = -W at all {} {context}: largest relative residual {max_res:.2e} (tolerance {DERIVATIVE_TOLERANCE:.0e}){}",
+            samples.len(),
+            if rounding > 0 {
+                format!("; {rounding} states within their rounding floor")
+            } else {
+                String::new()
+            }
+        )
     };
+    let worst_t = failures.first().map_or(f64::NAN, |s| s.t);
     CheckResult::new(
         "lyapunov_derivative",
         Some(behavior.to_string()),
@@ -135,10 +148,11 @@ pub fn check(behavior: &str, samples: &[DerivativeSample], context: &str) -> Che
         summary,
         vec![
             ("samples", samples.len().into()),
-            ("failures", failures.into()),
+            ("failures", failures.len().into()),
+            ("rounding_level_samples", rounding.into()),
             ("max_relative_residual", num(max_res)),
             ("max_vdot", num(max_vdot)),
-            ("worst_t", num(worst.map_or(f64::NAN, |s| s.t))),
+            ("first_failure_t", num(worst_t)),
             ("tolerance", num(DERIVATIVE_TOLERANCE)),
         ],
     )

@@ -31,6 +31,19 @@ pub const TRACE_REL_TOLERANCE: f64 = 1e-9;
 /// Absolute floor of the trace tolerance, for activations where `V` is ~0.
 pub const TRACE_ABS_TOLERANCE: f64 = 1e-12;
 
+/// A check's verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Status {
+    /// The claim holds on what was checked.
+    Passed,
+    /// The claim fails.
+    Failed,
+    /// The run is outside the theorem's assumptions (noise, current, model error,
+    /// saturation): the figures are reported, not judged.
+    OutsideAssumptions,
+}
+
 /// Outcome of one check.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CheckResult {
@@ -39,8 +52,10 @@ pub struct CheckResult {
     /// The behavior it is about, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub behavior: Option<String>,
-    /// Whether it passed.
+    /// Whether it passed (`status == passed`).
     pub passed: bool,
+    /// The verdict.
+    pub status: Status,
     /// One line a person reads.
     pub summary: String,
     /// The measured figures.
@@ -49,14 +64,29 @@ pub struct CheckResult {
 }
 
 impl CheckResult {
-    fn new(name: &'static str, behavior: Option<String>, passed: bool, summary: String, figures: Vec<(&str, Value)>) -> Self {
+    /// A result with status from `passed`.
+    pub fn new(name: &'static str, behavior: Option<String>, passed: bool, summary: String, figures: Vec<(&str, Value)>) -> Self {
         Self {
             name,
             behavior,
             passed,
+            status: if passed { Status::Passed } else { Status::Failed },
             summary,
             figures: figures.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
         }
+    }
+
+    /// Relabels the result as outside the theorem's assumptions, for `reason`.
+    pub fn outside(mut self, reason: &str) -> Self {
+        self.passed = false;
+        self.status = Status::OutsideAssumptions;
+        self.summary = format!("outside the theorem's assumptions ({reason}): {}", self.summary);
+        self
+    }
+
+    /// Whether this result makes a run fail.
+    pub fn fails(&self) -> bool {
+        self.status == Status::Failed
     }
 }
 
@@ -74,25 +104,78 @@ fn num(x: f64) -> Value {
 pub const MAX_DERIVATIVE_SAMPLES: usize = 20_000;
 
 /// Every check of a simulated mission: per behavior the exact derivative at states along
-/// the trace, `V` along the trace and `V` at the starts; then Zeno.
+/// the trace and at a random perturbation of each ([`ClosedLoop::perturbation_scale`],
+/// seeded by the row, so that the identity is tested where the compensated errors are not
+/// zero), `V` along the trace and `V` at the starts; then Zeno.
+///
+/// The derivative identity is a claim at each state: states where the theorem's
+/// assumptions fail there (a saturated thruster) are left out and counted. `V` along an
+/// activation that ran through such states, and the switching condition of a run that did
+/// anywhere, are reported as outside the assumptions (with the largest rise and where)
+/// instead of judged; so is everything under noise, current or model error.
 pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckResult> {
     let nb = trace.behavior_names.len();
-    let stride = trace.len().div_ceil(MAX_DERIVATIVE_SAMPLES).max(1);
+    let stride = trace.len().div_ceil(MAX_DERIVATIVE_SAMPLES / 2).max(1);
+    let scale = m.system.perturbation_scale();
     let mut samples: Vec<Vec<lyapunov_derivative::DerivativeSample>> = vec![Vec::new(); nb];
+    let mut excluded: Vec<usize> = vec![0; nb];
+    let mut saturated: Vec<Option<(String, f64)>> = vec![None; nb];
+    let mut active = vec![false; nb];
     for a in &trace.activations {
+        active[a.behavior] = true;
         let mode = &m.planner.segments[a.segment].mode;
         for k in (a.row_start..a.row_end).step_by(stride) {
-            samples[a.behavior].push(lyapunov_derivative::derivative_at(&m.system, mode, trace.t[k], trace.state(k)));
+            let (t, z) = (trace.t[k], trace.state(k));
+            if let Some(why) = m.system.outside_assumptions_at(mode, t, z) {
+                saturated[a.behavior].get_or_insert((why, t));
+            }
+            let perturbed: Vec<f64> = z
+                .iter()
+                .zip(&scale)
+                .enumerate()
+                .map(|(i, (x, s))| x + s * crate::seeded::gaussian(0x5eed, k as i64, i as u64))
+                .collect();
+            for state in [z, &perturbed[..]] {
+                if m.system.outside_assumptions_at(mode, t, state).is_some() {
+                    excluded[a.behavior] += 1;
+                } else {
+                    samples[a.behavior].push(lyapunov_derivative::derivative_at(&m.system, mode, t, state));
+                }
+            }
         }
     }
+    let departures = m.system.departures().join(", ");
+    let anywhere = saturated.iter().flatten().next().cloned();
     let mut out = Vec::new();
-    for (b, s) in samples.iter().enumerate() {
-        if s.is_empty() {
+    for b in 0..nb {
+        if !active[b] {
             continue;
         }
-        out.push(lyapunov_derivative::check(&trace.behavior_names[b], s, "states along the trace"));
-        out.push(trace_monotone::check(trace, b));
-        out.push(switching::check(trace, b));
+        let context = "states along the trace and perturbed around it";
+        let mut derivative = lyapunov_derivative::check(&trace.behavior_names[b], &samples[b], context);
+        if excluded[b] > 0 {
+            derivative.summary += &format!(" ({} saturated states left out)", excluded[b]);
+            derivative.figures.insert("saturated_states_left_out".into(), excluded[b].into());
+        }
+        let mut trace_check = trace_monotone::check(trace, b);
+        let mut switch_check = switching::check(m, trace, b);
+        if !departures.is_empty() {
+            derivative = derivative.outside(&departures);
+            trace_check = trace_check.outside(&departures);
+            switch_check = switch_check.outside(&departures);
+        } else {
+            if samples[b].is_empty() {
+                derivative = derivative.outside("every sampled state saturated");
+            }
+            if let Some((why, t)) = &saturated[b] {
+                trace_check = trace_check.outside(&format!("{why} during this behavior, first at t = {t:.3} s"));
+            }
+            let reset_applied = switch_check.figures.get("reset_applied") == Some(&Value::Bool(true));
+            if let (Some((why, t)), true) = (&anywhere, reset_applied) {
+                switch_check = switch_check.outside(&format!("{why} during the run, first at t = {t:.3} s"));
+            }
+        }
+        out.extend([derivative, trace_check, switch_check]);
     }
     out.push(zeno::check(trace, m.required_dwell, m.zeno_window));
     out

@@ -3,6 +3,8 @@
 
 use super::{num, trace_tolerance, CheckResult};
 use crate::sim::trace::Trace;
+use crate::sim::Mission;
+use crate::system::ClosedLoop;
 use serde_json::Value;
 
 /// `(t, V_b)` at every start of behavior `b`.
@@ -15,8 +17,29 @@ pub fn starts(trace: &Trace, b: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The check for behavior `b`.
-pub fn check(trace: &Trace, b: usize) -> CheckResult {
+/// The largest `|V_b(z) - V_b(reset(z))|` over the starts of behavior `b`, relative to
+/// `1 + V`, and where: 0 when the planner applied the Theorem-2/4 reset at every start
+/// (the reset is idempotent), positive when it did not.
+pub fn reset_defect<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> (f64, f64) {
+    let mut worst = (0.0f64, f64::NAN);
+    for a in trace.activations.iter().filter(|a| a.behavior == b) {
+        let mode = &m.planner.segments[a.segment].mode;
+        let z = trace.state(a.row_start);
+        let mut reset = z.to_vec();
+        m.system.reset(mode, a.t_start, &mut reset);
+        let (v, vr) = (m.system.lyapunov::<f64>(b, z), m.system.lyapunov::<f64>(b, &reset));
+        let d = (v - vr).abs() / (1.0 + v.abs());
+        if d > worst.0 {
+            worst = (d, a.t_start);
+        }
+    }
+    worst
+}
+
+/// The check for behavior `b`: the reset was applied at every start (a planner property,
+/// judged even outside the theorem's other assumptions), and `V_b` at successive starts is
+/// non-increasing.
+pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckResult {
     let name = &trace.behavior_names[b];
     let s = starts(trace, b);
     let mut worst: Option<(usize, f64)> = None;
@@ -27,8 +50,10 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
             worst = Some((k, rise));
         }
     }
-    let passed = worst.is_none();
-    let summary = match worst {
+    let (defect, defect_t) = reset_defect(m, trace, b);
+    let reset_ok = defect <= RESET_TOLERANCE;
+    let passed = worst.is_none() && reset_ok;
+    let mut summary = match worst {
         None => format!("V of {name} at its {} starts is non-increasing", s.len()),
         Some((k, rise)) => format!(
             "V of {name} rose from {:.6e} (start at t = {:.6} s) to {:.6e} (start at t = {:.6} s), by {rise:.3e}",
@@ -38,12 +63,22 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
             s[k].0
         ),
     };
+    if !reset_ok {
+        summary = format!("the Theorem-2/4 reset was not applied at the start at t = {defect_t:.6} s (V differs from V after the reset by {defect:.3e} relative); {summary}");
+    }
     let values: Vec<Value> = s.iter().map(|(t, v)| serde_json::json!({"t": num(*t), "v": num(*v)})).collect();
     CheckResult::new(
         "switching_nonincreasing",
         Some(name.clone()),
         passed,
         summary,
-        vec![("starts", Value::Array(values))],
+        vec![
+            ("starts", Value::Array(values)),
+            ("reset_applied", reset_ok.into()),
+            ("reset_defect", num(defect)),
+        ],
     )
 }
+
+/// Largest relative `|V(z) - V(reset(z))|` accepted at a start (rounding only).
+pub const RESET_TOLERANCE: f64 = 1e-12;

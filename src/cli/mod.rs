@@ -3,10 +3,11 @@
 //! Exit codes: 0 every check passed, 1 a check failed, 2 bad input (the message names the
 //! file, the field and the reason) or an output that could not be written.
 
+use crate::checks::Status;
 use crate::fault::Fault;
 use crate::report::RunReport;
 use crate::run::{run_scenario, RunError};
-use crate::scenario::{self, DEFAULT_SCENARIO};
+use crate::scenario::{self, Files, DEFAULT_SCENARIO};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,11 +31,11 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(short, long, default_value = "cfbs-out")]
         out: PathBuf,
-        /// Inject a known defect (repeatable): skip-filter-reset, drop-backstepping, zero-dwell.
+        /// Inject a known defect (repeatable): skip-filter-reset, drop-backstepping, zero-dwell, flip-roll-sign.
         #[arg(long = "fault", value_name = "NAME")]
         faults: Vec<Fault>,
     },
-    /// Run the embedded default scenario (the paper's second-order mission) into ./cfbs-out.
+    /// Run the embedded default scenario (the AUV's triangle in the pool, sec. 5.2.1) into ./cfbs-out.
     Demo {
         /// Output folder.
         #[arg(short, long, default_value = "cfbs-out")]
@@ -47,8 +48,8 @@ pub fn main(cli: Cli) -> ExitCode {
     let (parsed, file, out, faults) = match cli.command {
         Command::Run { scenario, out, faults } => (scenario::load(&scenario), scenario.display().to_string(), out, faults),
         Command::Demo { out } => (
-            scenario::parse(DEFAULT_SCENARIO, "<embedded second_order_paper.toml>"),
-            "<embedded second_order_paper.toml>".to_string(),
+            scenario::parse_with(DEFAULT_SCENARIO, "<embedded auv_triangle.toml>", Files::Embedded),
+            "<embedded auv_triangle.toml>".to_string(),
             out,
             Vec::new(),
         ),
@@ -83,7 +84,12 @@ fn print_summary(r: &RunReport, out: &std::path::Path) {
     }
     for c in &r.checks {
         let who = c.behavior.as_deref().map(|b| format!(" [{b}]")).unwrap_or_default();
-        println!("  {} {}{}: {}", if c.passed { "PASS" } else { "FAIL" }, c.name, who, c.summary);
+        let tag = match c.status {
+            Status::Passed => "PASS",
+            Status::Failed => "FAIL",
+            Status::OutsideAssumptions => "N/A ",
+        };
+        println!("  {tag} {}{who}: {}", c.name, c.summary);
     }
     println!(
         "  {} switches; {} steps in {:.3} s",

@@ -1,5 +1,6 @@
 //! Controllers: the CFBS behaviors, their command filters and their Lyapunov functions.
 
+pub mod auv;
 pub mod filter;
 pub mod second_order;
 pub mod yaw;

@@ -5,27 +5,49 @@ pub mod signal;
 
 use signal::Signal;
 
-/// A state guard: `sign * (z[state] - threshold(t))` crossing 0 upward ends the segment.
+/// A state guard: the segment ends where [`Guard::value`] crosses 0 upward.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Guard {
-    /// Index into the closed loop's state vector.
-    pub state: usize,
-    /// Name of that state, for reports.
-    pub state_name: String,
-    /// The threshold, a function of time.
-    pub threshold: Signal,
-    /// `true`: fires when the state rises above the threshold; `false`: when it falls below.
-    pub rising: bool,
+pub enum Guard {
+    /// `sign * (z[state] - threshold(t))`, sign `+1` when `rising`.
+    Threshold {
+        /// Index into the closed loop's state vector.
+        state: usize,
+        /// Name of that state, for reports.
+        state_name: String,
+        /// The threshold, a function of time.
+        threshold: Signal,
+        /// `true`: fires when the state rises above the threshold; `false`: when it falls below.
+        rising: bool,
+    },
+    /// `radius - |z[states] - target|`: fires on arriving within `radius` of `target`.
+    Arrival {
+        /// Indices of the position states.
+        states: Vec<usize>,
+        /// The waypoint.
+        target: Vec<f64>,
+        /// Arrival tolerance (m).
+        radius: f64,
+    },
 }
 
 impl Guard {
     /// The guard's value at `(t, z)`: it fires where this crosses 0 upward.
     pub fn value(&self, t: f64, z: &[f64]) -> f64 {
-        let d = z[self.state] - self.threshold.eval(t);
-        if self.rising {
-            d
-        } else {
-            -d
+        match self {
+            Guard::Threshold {
+                state, threshold, rising, ..
+            } => {
+                let d = z[*state] - threshold.eval(t);
+                if *rising {
+                    d
+                } else {
+                    -d
+                }
+            }
+            Guard::Arrival { states, target, radius } => {
+                let dist2: f64 = states.iter().zip(target).map(|(&i, &c)| (z[i] - c) * (z[i] - c)).sum();
+                radius - dist2.sqrt()
+            }
         }
     }
 }

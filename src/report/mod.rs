@@ -3,6 +3,7 @@
 
 pub mod csv;
 pub mod figures;
+pub mod metrics;
 pub mod plot;
 
 use crate::checks::CheckResult;
@@ -45,6 +46,9 @@ pub struct RunReport {
     pub simulation: SimStats,
     /// Files written besides `report.json`.
     pub files: Vec<String>,
+    /// Mission figures (AUV: tracking errors per behavior, saturation, arrivals).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mission: Option<metrics::MissionMetrics>,
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder.
@@ -80,7 +84,11 @@ impl RunReport {
                 "| {} | {} | {} | {} |\n",
                 c.name,
                 c.behavior.as_deref().unwrap_or("-"),
-                if c.passed { "passed" } else { "**FAILED**" },
+                match c.status {
+                    crate::checks::Status::Passed => "passed",
+                    crate::checks::Status::Failed => "**FAILED**",
+                    crate::checks::Status::OutsideAssumptions => "outside assumptions",
+                },
                 c.summary.replace('|', "\\|")
             );
         }
@@ -89,6 +97,9 @@ impl RunReport {
             for w in &self.switches {
                 s += &format!("| {:.9} | {} | {} | {:.6e} |\n", w.t, w.from, w.to, w.v_at_start);
             }
+        }
+        if let Some(m) = &self.mission {
+            s += &m.markdown();
         }
         if !self.notes.is_empty() {
             s += "\n## Notes\n\n";

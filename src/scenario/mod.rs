@@ -4,6 +4,7 @@
 //! A bad file gives a [`ScenarioError`] naming the file, the field (as a dotted path, e.g.
 //! `b1.k1`) and the reason; nothing panics.
 
+pub mod auv;
 pub mod second_order;
 pub mod yaw;
 
@@ -11,8 +12,43 @@ use crate::fault::Fault;
 use std::fmt;
 use std::path::Path;
 
-/// The default scenario `cfbs demo` runs: the paper's 60 s second-order mission (sec. 2.5).
-pub const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/second_order_paper.toml");
+/// The paper's 60 s second-order mission (sec. 2.5).
+pub const SECOND_ORDER_PAPER: &str = include_str!("../../scenarios/second_order_paper.toml");
+
+/// The default scenario `cfbs demo` runs: the AUV's triangle in the pool (sec. 5.2.1).
+pub const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/auv_triangle.toml");
+
+/// Files the embedded scenarios refer to, by their path relative to `scenarios/`.
+pub const EMBEDDED_FILES: [(&str, &str); 2] = [
+    ("vehicles/cetus2.toml", include_str!("../../scenarios/vehicles/cetus2.toml")),
+    ("gains/paper.toml", include_str!("../../scenarios/gains/paper.toml")),
+];
+
+/// Where a scenario's referenced files (vehicle, gains) are read from.
+#[derive(Clone, Copy, Debug)]
+pub enum Files<'a> {
+    /// A folder on disk (the scenario file's).
+    Folder(&'a Path),
+    /// The files embedded in the binary ([`EMBEDDED_FILES`]).
+    Embedded,
+}
+
+impl Files<'_> {
+    /// The text of `name`.
+    pub fn read(&self, name: &str) -> Result<String, String> {
+        match self {
+            Files::Folder(dir) => {
+                let p = dir.join(name);
+                std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+            }
+            Files::Embedded => EMBEDDED_FILES
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, t)| t.to_string())
+                .ok_or_else(|| format!("no embedded file {name}")),
+        }
+    }
+}
 
 /// A rejected scenario: which file, which field, and why.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,6 +101,8 @@ pub enum Scenario {
     SecondOrder(second_order::SecondOrderScenario),
     /// The land-vehicle yaw study of section 1.2.1.
     Yaw(yaw::YawScenario),
+    /// An AUV mission (ch. 5).
+    Auv(Box<auv::AuvScenario>),
 }
 
 impl Scenario {
@@ -73,6 +111,7 @@ impl Scenario {
         match self {
             Scenario::SecondOrder(s) => &s.name,
             Scenario::Yaw(s) => &s.name,
+            Scenario::Auv(s) => &s.name,
         }
     }
 }
@@ -85,11 +124,18 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         field: "(file)".into(),
         reason: format!("cannot read the scenario: {e}"),
     })?;
-    parse(&text, &file)
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    parse_with(&text, &file, Files::Folder(dir))
 }
 
-/// Parses scenario `text`; `file` names it in errors.
+/// Parses scenario `text` whose referenced files are in the current folder; `file` names
+/// it in errors.
 pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+    parse_with(text, file, Files::Folder(Path::new(".")))
+}
+
+/// Parses scenario `text`, reading referenced files from `files`.
+pub fn parse_with(text: &str, file: &str, files: Files<'_>) -> Result<Scenario, ScenarioError> {
     let at = |e: FieldError| ScenarioError {
         file: file.to_string(),
         field: e.field,
@@ -99,7 +145,7 @@ pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
     let example = table
         .get("example")
         .and_then(|v| v.as_str())
-        .ok_or_else(|| FieldError::new("example", "missing: say \"second-order\" or \"yaw\""))
+        .ok_or_else(|| FieldError::new("example", "missing: say \"second-order\", \"yaw\" or \"auv\""))
         .map_err(at)?;
     match example {
         "second-order" => {
@@ -110,9 +156,13 @@ pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
             let raw = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
             yaw::build(raw).map(Scenario::Yaw).map_err(at)
         }
+        "auv" => {
+            let raw = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
+            auv::build(raw, files).map(|s| Scenario::Auv(Box::new(s))).map_err(at)
+        }
         other => Err(at(FieldError::new(
             "example",
-            format!("unknown example \"{other}\" (expected \"second-order\" or \"yaw\")"),
+            format!("unknown example \"{other}\" (expected \"second-order\", \"yaw\" or \"auv\")"),
         ))),
     }
 }

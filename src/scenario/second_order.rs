@@ -164,6 +164,12 @@ impl SecondOrderScenario {
                 Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
                 Fault::SkipFilterReset => m.planner.reset_on_switch = false,
                 Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
+                Fault::FlipRollSign => {
+                    return Err(FieldError::new(
+                        "faults",
+                        "flip-roll-sign applies to the AUV's thrust allocation only",
+                    ))
+                }
             }
         }
         Ok(m)
@@ -184,7 +190,7 @@ fn zero_dwell(plan: &Planner<SecondOrderMode>) -> Result<Planner<SecondOrderMode
             "zero-dwell needs a mission with both a B1 and a B2 segment",
         ));
     };
-    let guard = Guard {
+    let guard = Guard::Threshold {
         state: 0,
         state_name: "x1".into(),
         threshold: x1c,
@@ -346,7 +352,7 @@ fn guard(g: &RawGuard, names: &[String]) -> Result<Guard, FieldError> {
         (None, Some(v)) => (finite("below", v)?, false),
         _ => return Err(FieldError::new("above", "give exactly one of above, below")),
     };
-    Ok(Guard {
+    Ok(Guard::Threshold {
         state,
         state_name: g.state.clone(),
         threshold: Signal::Constant { value },

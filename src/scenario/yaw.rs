@@ -99,6 +99,12 @@ impl YawScenario {
                         m.system.controller.drop_backstepping = true;
                     }
                 }
+                Fault::FlipRollSign => {
+                    return Err(FieldError::new(
+                        "faults",
+                        "flip-roll-sign applies to the AUV's thrust allocation only",
+                    ))
+                }
                 Fault::SkipFilterReset | Fault::ZeroDwell => {
                     return Err(FieldError::new(
                         "faults",

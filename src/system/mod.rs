@@ -5,6 +5,7 @@
 //! [`ClosedLoop::lyapunov`] along that same field with dual numbers. Neither has a copy of
 //! the equations of its own.
 
+pub mod auv;
 pub mod second_order;
 pub mod yaw;
 
@@ -51,5 +52,25 @@ pub trait ClosedLoop {
     /// A sentence on the coordinates `V` is evaluated in, when they are not the plain ones.
     fn lyapunov_note(&self) -> Option<String> {
         None
+    }
+
+    /// Why the theorem's assumptions fail at this state (for example a saturated actuator),
+    /// if they do; the checks then report the state instead of judging it.
+    fn outside_assumptions_at(&self, _mode: &Self::Mode, _t: f64, _z: &[f64]) -> Option<String> {
+        None
+    }
+
+    /// Standard deviation of the random perturbation of each state entry that the
+    /// derivative check adds to states along a trace (0 for entries that must not move,
+    /// such as a clock), so that the identity is also tested where the compensated errors
+    /// are not zero. Default 1 for every entry.
+    fn perturbation_scale(&self) -> Vec<f64> {
+        vec![1.0; self.state_names().len()]
+    }
+
+    /// Options that take the whole run outside the theorem's assumptions (noise, current,
+    /// model error); empty for a perfect model.
+    fn departures(&self) -> Vec<String> {
+        Vec::new()
     }
 }

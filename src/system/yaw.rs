@@ -127,6 +127,12 @@ impl ClosedLoop for YawLoop {
         self.controller.lyapunov_and_decrease(nu_psi, nu_r, z[E]).1
     }
 
+    fn perturbation_scale(&self) -> Vec<f64> {
+        let mut s = vec![0.5; DIM];
+        s[CLOCK] = 0.0;
+        s
+    }
+
     fn output_names(&self) -> Vec<String> {
         ["psi_c_o", "r_c_o", "tau"].map(String::from).to_vec()
     }

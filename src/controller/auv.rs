@@ -1,0 +1,409 @@
+//! The AUV controller of chapter 4: the shared speed and angular-rate loops with integral
+//! errors (4.49)-(4.50), the attitude loop (4.41)-(4.45), thrust allocation, and the outer
+//! loops of behaviors B1 (3-D trajectory, sec. 4.3), B2 (depth, attitude and speed,
+//! sec. 4.4) and B3 (surface following, sec. 4.1.3: B1 with the depth command and the
+//! roll/pitch commands taken from the surface).
+//!
+//! Every law is written once, generic over [`Real`], so that the checks differentiate the
+//! code the simulator runs.
+
+use super::filter::CommandFilter;
+use super::{positive_gain, GainError};
+use crate::plant::auv::{body_to_ned, drift, omega_inverse_times, omega_times, omega_transpose_times, AuvParams, AuvState};
+use crate::real::{clip, Real};
+use nalgebra::{Matrix5, Vector5};
+use std::f64::consts::PI;
+
+/// Gains of the AUV behaviors (ch. 5 uses one set for every behavior).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AuvGains {
+    /// `Kn = Ke` (north and east position).
+    pub k_ne: f64,
+    /// `Kd` (depth).
+    pub k_d: f64,
+    /// `Ka` (altitude, B3).
+    pub k_a: f64,
+    /// `K_phi, K_theta, K_psi`.
+    pub k_att: [f64; 3],
+    /// `Ku, Kw`.
+    pub k_vel: [f64; 2],
+    /// `Kp, Kq, Kr`.
+    pub k_rate: [f64; 3],
+    /// `Kiu, Kiw, Kip, Kiq, Kir`.
+    pub ki: [f64; 5],
+    /// `p2u, p2w, p2p, p2q, p2r` (not given in the dissertation; chosen).
+    pub p2: [f64; 5],
+}
+
+/// The command filters of every loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AuvFilters {
+    /// North and east position.
+    pub ne: CommandFilter,
+    /// Depth.
+    pub d: CommandFilter,
+    /// Altitude (B3's depth channel).
+    pub a: CommandFilter,
+    /// Roll, pitch, yaw.
+    pub att: [CommandFilter; 3],
+    /// Surge and heave speed.
+    pub vel: [CommandFilter; 2],
+    /// Roll, pitch and yaw rate.
+    pub rate: [CommandFilter; 3],
+}
+
+impl AuvGains {
+    /// Checks every gain is finite and positive, naming the first that is not.
+    pub fn validate(&self) -> Result<(), GainError> {
+        positive_gain("k_ne", self.k_ne)?;
+        positive_gain("k_d", self.k_d)?;
+        positive_gain("k_a", self.k_a)?;
+        for (name, vals) in [
+            ("k_att", &self.k_att[..]),
+            ("k_vel", &self.k_vel[..]),
+            ("k_rate", &self.k_rate[..]),
+            ("ki", &self.ki[..]),
+            ("p2", &self.p2[..]),
+        ] {
+            for (k, v) in vals.iter().enumerate() {
+                positive_gain(&format!("{name}[{k}]"), *v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The controller's states: filters (position, rate), `xi` signals, integral errors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AuvCtlState<T> {
+    /// `n_c, e_c, d_c` filters.
+    pub pos: [(T, T); 3],
+    /// `phi_c, theta_c, psi_c` filters.
+    pub att: [(T, T); 3],
+    /// `u_c, w_c` filters.
+    pub vel: [(T, T); 2],
+    /// `p_c, q_c, r_c` filters.
+    pub rate: [(T, T); 3],
+    /// `xi_n, xi_e, xi_d`.
+    pub xi_ned: [T; 3],
+    /// `xi_phi, xi_theta, xi_psi`.
+    pub xi_att: [T; 3],
+    /// `e_u, e_w, e_p, e_q, e_r`.
+    pub e: [T; 5],
+}
+
+/// What a behavior's outer loop asks of the shared loops.
+#[derive(Clone, Copy, Debug)]
+pub enum OuterLoop<T> {
+    /// B1 / B3: track `p_c_o` (B3: its depth from the surface), with roll and pitch
+    /// commands; yaw, surge and heave commands from (4.21)-(4.23).
+    Trajectory {
+        /// `n_c_o, e_c_o, d_c_o`.
+        p_c_o: [T; 3],
+        /// `phi_c_o, theta_c_o`.
+        att_c_o: [T; 2],
+        /// Take the yaw solution with `u_c_o < 0`.
+        reverse: bool,
+        /// Use the altitude gain and filter for the depth channel (B3).
+        altitude: bool,
+    },
+    /// B2: depth, attitude and speed commands.
+    Depth {
+        /// `d_c_o`.
+        d_c_o: T,
+        /// `phi_c_o, theta_c_o, psi_c_o`.
+        att_c_o: [T; 3],
+        /// `u_c_o`.
+        u_c_o: T,
+    },
+}
+
+/// The control, the controller derivatives and the raw commands of one evaluation.
+#[derive(Clone, Copy, Debug)]
+pub struct AuvControl<T> {
+    /// Requested wrench `[Fu, Fw, tau_p, tau_q, tau_r]`.
+    pub wrench: Vector5<T>,
+    /// Derivatives of the controller states.
+    pub d: AuvCtlState<T>,
+    /// Raw commands `[n, e, d, phi, theta, psi, u, w, p, q, r]_c^o` (NaN where undefined).
+    pub raw: [f64; 11],
+    /// The yaw equation (4.21) had no exact solution and was clipped, or the desired
+    /// horizontal speed was below Assumption 1's bound and the heading was held.
+    pub yaw_fallback: bool,
+}
+
+/// Assumption 1's bound on the desired horizontal speed `|(a, b)|` in (4.21) (m/s).
+pub const MIN_HORIZONTAL_SPEED: f64 = 1e-3;
+
+/// The AUV controller: model, gains, filters, allocation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AuvController {
+    /// The controller's model of the vehicle.
+    pub model: AuvParams,
+    /// Gains.
+    pub gains: AuvGains,
+    /// Filters.
+    pub filters: AuvFilters,
+    /// Fault `drop-backstepping`: leave out the psi, u, w and omega backstepping terms.
+    pub drop_backstepping: bool,
+    /// Fault `flip-roll-sign`: allocate with the roll row of (3.12) instead of (3.15)'s.
+    pub flip_roll_sign: bool,
+}
+
+/// `g(psib) = [(cos psib - 1)/psib, sin psib / psib]`, with its series near 0.
+pub fn g_of<T: Real>(x: T) -> [T; 2] {
+    if x.value().abs() < 1e-4 {
+        let x2 = x * x;
+        [
+            -x / T::c(2.0) + x * x2 / T::c(24.0),
+            T::one() - x2 / T::c(6.0) + x2 * x2 / T::c(120.0),
+        ]
+    } else {
+        [(x.cos() - T::one()) / x, x.sin() / x]
+    }
+}
+
+impl AuvController {
+    /// The allocation matrix the controller inverts (the plant's, or under the fault the
+    /// printed (3.12) roll row).
+    pub fn allocation(&self) -> Matrix5<f64> {
+        let mut l = self.model.allocation();
+        if self.flip_roll_sign {
+            l[(2, 1)] = -l[(2, 1)];
+            l[(2, 3)] = -l[(2, 3)];
+        }
+        l
+    }
+
+    /// Thrusts (N) for a wrench.
+    pub fn allocate<T: Real>(&self, wrench: &Vector5<T>) -> Vector5<T> {
+        let inv = self.allocation().try_inverse().unwrap_or_else(Matrix5::zeros);
+        inv.map(T::c) * wrench
+    }
+
+    /// One evaluation: measured plant state `y`, controller state `s`, outer loop `outer`.
+    pub fn control<T: Real>(&self, y: &AuvState<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
+        let g = &self.gains;
+        let fl = &self.filters;
+        let [phi, theta, psi] = y.att;
+        let mut d = AuvCtlState {
+            pos: [(T::zero(), T::zero()); 3],
+            att: [(T::zero(), T::zero()); 3],
+            vel: [(T::zero(), T::zero()); 2],
+            rate: [(T::zero(), T::zero()); 3],
+            xi_ned: [T::zero(); 3],
+            xi_att: [T::zero(); 3],
+            e: [T::zero(); 5],
+        };
+        let mut raw = [f64::NAN; 11];
+        let bs = if self.drop_backstepping { T::zero() } else { T::one() };
+        let p2 = g.p2.map(T::c);
+        let att_c: [T; 3] = s.att.map(|f| f.0);
+        let att_c_d: [T; 3] = s.att.map(|f| f.1);
+        let mut yaw_fallback = false;
+
+        // Outer loop: attitude commands, speed commands, backstepping terms.
+        let (att_c_o, u_c_o, w_c_o, att_bs, u_bs, w_bs) = match *outer {
+            OuterLoop::Trajectory {
+                p_c_o,
+                att_c_o,
+                reverse,
+                altitude,
+            } => {
+                let (k_d, f_d) = if altitude { (g.k_a, &fl.a) } else { (g.k_d, &fl.d) };
+                let k = [g.k_ne, g.k_ne, k_d];
+                let filters = [&fl.ne, &fl.ne, f_d];
+                let mut pb = [T::zero(); 3];
+                let mut u_ned_d = [T::zero(); 3];
+                for i in 0..3 {
+                    let (pc, pc_d) = s.pos[i];
+                    d.pos[i] = filters[i].derivative(pc, pc_d, p_c_o[i]);
+                    pb[i] = y.p[i] - pc;
+                    u_ned_d[i] = -T::c(k[i]) * pb[i] + pc_d; // (4.17)
+                    raw[i] = p_c_o[i].value();
+                }
+                let (psi_c_o, fallback) = yaw_command(phi, theta, y.vel[1], u_ned_d, att_c[2], reverse);
+                yaw_fallback = fallback;
+                let body = crate::plant::auv::ned_to_body([phi, theta, psi_c_o], u_ned_d); // (4.22)-(4.23)
+                let psi_c = att_c[2];
+                let psib = psi - psi_c;
+                let gg = g_of(psib);
+                let (sf, cf) = phi.sin_cos();
+                let (st, ct) = theta.sin_cos();
+                let (sp, cp) = psi_c.sin_cos();
+                let [u, v, w] = y.vel;
+                let xv = ct * u + sf * st * v + cf * st * w;
+                let yv = -cf * v + sf * w;
+                let cmat = [[xv * cp + yv * sp, -xv * sp + yv * cp], [xv * sp - yv * cp, xv * cp + yv * sp]];
+                let a_vec = [ct * cp, ct * sp, -st];
+                let b_vec = [sf * sp + cf * st * cp, -sf * cp + cf * st * sp, cf * ct];
+                let u_ned_c = body_to_ned([phi, theta, psi_c], [s.vel[0].0, v, s.vel[1].0]);
+                let nu: [T; 3] = std::array::from_fn(|i| pb[i] - s.xi_ned[i]);
+                let cg = [
+                    cmat[0][0] * gg[0] + cmat[0][1] * gg[1],
+                    cmat[1][0] * gg[0] + cmat[1][1] * gg[1],
+                    T::zero(),
+                ];
+                let xi_psi = s.xi_att[2];
+                for i in 0..3 {
+                    d.xi_ned[i] = -T::c(k[i]) * s.xi_ned[i] + cg[i] * xi_psi + (u_ned_c[i] - u_ned_d[i]);
+                    // (4.36)
+                }
+                let psi_bs = (cg[0] * nu[0] + cg[1] * nu[1]) * bs; // (4.60)
+                let u_bs = (a_vec[0] * nu[0] + a_vec[1] * nu[1] + a_vec[2] * nu[2]) / p2[0] * bs; // (4.61)
+                let w_bs = (b_vec[0] * nu[0] + b_vec[1] * nu[1] + b_vec[2] * nu[2]) / p2[1] * bs; // (4.62)
+                (
+                    [att_c_o[0], att_c_o[1], psi_c_o],
+                    body[0],
+                    body[2],
+                    [T::zero(), T::zero(), psi_bs],
+                    u_bs,
+                    w_bs,
+                )
+            }
+            OuterLoop::Depth { d_c_o, att_c_o, u_c_o } => {
+                let (dc, dc_d) = s.pos[2];
+                d.pos[2] = fl.d.derivative(dc, dc_d, d_c_o);
+                raw[2] = d_c_o.value();
+                let db = y.p[2] - dc;
+                let (sf, cf) = phi.sin_cos();
+                let (st, ct) = theta.sin_cos();
+                let ctcf = ct * cf;
+                let w_c_o = (st * y.vel[0] - ct * sf * y.vel[1] - T::c(g.k_d) * db + dc_d) / ctcf; // (4.66)
+                d.xi_ned[2] = -T::c(g.k_d) * s.xi_ned[2] + ctcf * (s.vel[1].0 - w_c_o); // (4.67) corrected
+                let nu_d = db - s.xi_ned[2];
+                let w_bs = ctcf * nu_d / p2[1] * bs; // (4.82)
+                (att_c_o, u_c_o, w_c_o, [T::zero(); 3], T::zero(), w_bs)
+            }
+        };
+
+        // Attitude loop (4.41)-(4.45), (4.63).
+        let mut x = [T::zero(); 3];
+        let mut nu_att = [T::zero(); 3];
+        for i in 0..3 {
+            d.att[i] = fl.att[i].derivative(att_c[i], att_c_d[i], att_c_o[i]);
+            let attb = y.att[i] - att_c[i];
+            x[i] = -T::c(g.k_att[i]) * attb + att_c_d[i] - att_bs[i];
+            nu_att[i] = attb - s.xi_att[i];
+            raw[3 + i] = att_c_o[i].value();
+        }
+        let w_c_o_rates = omega_inverse_times(phi, theta, x);
+        let rate_c: [T; 3] = s.rate.map(|f| f.0);
+        let comp = omega_times(phi, theta, std::array::from_fn(|i| rate_c[i] - w_c_o_rates[i]));
+        d.xi_att = std::array::from_fn(|i| -T::c(g.k_att[i]) * s.xi_att[i] + comp[i]); // (4.45)
+        let rate_bs = omega_transpose_times(phi, theta, nu_att).map(|v| v * bs);
+
+        // Speed and rate loops (4.49)-(4.50).
+        let (f, _) = drift(&self.model, y);
+        let vel_c_o = [u_c_o, w_c_o];
+        let vel_meas = [y.vel[0], y.vel[2]];
+        let vel_bs = [u_bs, w_bs];
+        let mut wrench = Vector5::zeros();
+        let mass = T::c(self.model.m);
+        for i in 0..2 {
+            let (vc, vc_d) = s.vel[i];
+            d.vel[i] = fl.vel[i].derivative(vc, vc_d, vel_c_o[i]);
+            let vb = vel_meas[i] - vc;
+            d.e[i] = vb;
+            wrench[i] = mass * (-f[i] - T::c(g.k_vel[i]) * vb - T::c(g.ki[i]) * s.e[i] + vc_d - vel_bs[i]);
+            raw[6 + i] = vel_c_o[i].value();
+        }
+        let inertia = [self.model.ixx, self.model.iyy, self.model.izz];
+        for i in 0..3 {
+            let (rc, rc_d) = s.rate[i];
+            d.rate[i] = fl.rate[i].derivative(rc, rc_d, w_c_o_rates[i]);
+            let rb = y.rate[i] - rc;
+            d.e[2 + i] = rb;
+            wrench[2 + i] =
+                T::c(inertia[i]) * (-f[2 + i] - T::c(g.k_rate[i]) * rb - T::c(g.ki[2 + i]) * s.e[2 + i] + rc_d - rate_bs[i] / p2[2 + i]);
+            raw[8 + i] = w_c_o_rates[i].value();
+        }
+        AuvControl {
+            wrench,
+            d,
+            raw,
+            yaw_fallback,
+        }
+    }
+
+    /// Compensated errors `[nu_n, nu_e, nu_d]`, `nu_Theta`, and `nu_k` for u, w, p, q, r,
+    /// from the true plant state `x` and controller state `s`.
+    pub fn compensated<T: Real>(&self, x: &AuvState<T>, s: &AuvCtlState<T>) -> ([T; 3], [T; 3], [T; 5]) {
+        let nu_ned = std::array::from_fn(|i| x.p[i] - s.pos[i].0 - s.xi_ned[i]);
+        let nu_att = std::array::from_fn(|i| x.att[i] - s.att[i].0 - s.xi_att[i]);
+        let meas = [x.vel[0], x.vel[2], x.rate[0], x.rate[1], x.rate[2]];
+        let cmd = [s.vel[0].0, s.vel[1].0, s.rate[0].0, s.rate[1].0, s.rate[2].0];
+        (nu_ned, nu_att, std::array::from_fn(|i| meas[i] - cmd[i]))
+    }
+
+    /// `V` of B1/B3 (`position = Some(altitude?)`) or B2 (`None`), with integral errors
+    /// shifted by `e_star` (sec. 4.3.5, 4.4.4):
+    /// `1/2 |nu_pos|^2 + 1/2 |nu_Theta|^2 + 1/2 sum_k p2k (Kik (e_k - e*_k)^2 + nu_k^2)`.
+    pub fn lyapunov<T: Real>(&self, x: &AuvState<T>, s: &AuvCtlState<T>, full_position: bool, e_star: &[f64; 5]) -> T {
+        let (nu_ned, nu_att, nu_k) = self.compensated(x, s);
+        let half = T::c(0.5);
+        let mut v = if full_position {
+            half * (nu_ned[0] * nu_ned[0] + nu_ned[1] * nu_ned[1] + nu_ned[2] * nu_ned[2])
+        } else {
+            half * nu_ned[2] * nu_ned[2]
+        };
+        v += half * (nu_att[0] * nu_att[0] + nu_att[1] * nu_att[1] + nu_att[2] * nu_att[2]);
+        for k in 0..5 {
+            let e = s.e[k] - T::c(e_star[k]);
+            v += half * T::c(self.gains.p2[k]) * (T::c(self.gains.ki[k]) * e * e + nu_k[k] * nu_k[k]);
+        }
+        v
+    }
+
+    /// `W` of B1/B3 (`full_position`, with the depth gain `k_depth`) or B2.
+    pub fn decrease<T: Real>(&self, x: &AuvState<T>, s: &AuvCtlState<T>, full_position: bool, k_depth: f64) -> T {
+        let g = &self.gains;
+        let (nu_ned, nu_att, nu_k) = self.compensated(x, s);
+        let mut w = T::c(k_depth) * nu_ned[2] * nu_ned[2];
+        if full_position {
+            w += T::c(g.k_ne) * (nu_ned[0] * nu_ned[0] + nu_ned[1] * nu_ned[1]);
+        }
+        for (k, nu) in g.k_att.iter().zip(nu_att) {
+            w += T::c(*k) * nu * nu;
+        }
+        let k = [g.k_vel[0], g.k_vel[1], g.k_rate[0], g.k_rate[1], g.k_rate[2]];
+        for i in 0..5 {
+            w += T::c(k[i] * g.p2[i]) * nu_k[i] * nu_k[i];
+        }
+        w
+    }
+}
+
+/// The yaw command of (4.21): the heading at which the desired NED velocity `u_ned_d` is
+/// reachable with the measured `phi, theta, v`, the solution with forward (or, when
+/// `reverse`, backward) surge, unwrapped next to the filtered `psi_c`. Returns the command
+/// and whether it fell back (clipped arccos, or Assumption 1's horizontal speed bound).
+pub fn yaw_command<T: Real>(phi: T, theta: T, v: T, u_ned_d: [T; 3], psi_c: T, reverse: bool) -> (T, bool) {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let a = sf * st * u_ned_d[0] + cf * u_ned_d[1];
+    let b = sf * st * u_ned_d[1] - cf * u_ned_d[0];
+    let c = v - sf * ct * u_ned_d[2];
+    let norm = (a * a + b * b).sqrt();
+    if norm.value() < MIN_HORIZONTAL_SPEED {
+        return (psi_c, true);
+    }
+    let ratio = c / norm;
+    let clipped = ratio.value().abs() > 1.0;
+    let base = b.atan2(a);
+    let delta = clip(ratio, -1.0, 1.0).acos();
+    let mut best: Option<(T, f64)> = None;
+    for cand in [base + delta, base - delta] {
+        let body = crate::plant::auv::ned_to_body([phi, theta, cand], u_ned_d);
+        let forward = if reverse { -body[0].value() } else { body[0].value() };
+        let k = ((psi_c.value() - cand.value()) / (2.0 * PI)).round();
+        let unwrapped = cand + T::c(2.0 * PI * k);
+        let distance = (unwrapped.value() - psi_c.value()).abs();
+        let score = if forward > 0.0 { distance } else { distance + 1e6 };
+        if best.as_ref().is_none_or(|(_, s)| score < *s) {
+            best = Some((unwrapped, score));
+        }
+    }
+    let (psi_c_o, _) = best.expect("two candidates");
+    (psi_c_o, clipped)
+}

@@ -1,0 +1,96 @@
+//! Surfaces an altimeter sees (sec. 4.1.3, 5.3): the bowl-shaped TRANSDEC pool bottom below
+//! the vehicle and a ship hull above it (a Wigley hull, a standard analytic hull form).
+
+use serde::{Deserialize, Serialize};
+
+/// A surface, as depth (m, positive down) over the horizontal plane.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Surface {
+    /// An elliptic-paraboloid bowl: `rim + (centre - rim)(1 - rho^2)` for `rho <= 1`, where
+    /// `rho^2 = ((n - n0)/a)^2 + ((e - e0)/b)^2`; `rim` outside. TRANSDEC: 300 ft x 200 ft,
+    /// 38 ft (11.6 m) deep at the centre, 16 ft (4.9 m) at the rim.
+    Bowl {
+        /// Centre `[n0, e0]` (m).
+        centre: [f64; 2],
+        /// Half-length along north (m).
+        half_length: f64,
+        /// Half-width along east (m).
+        half_width: f64,
+        /// Depth at the centre (m).
+        centre_depth: f64,
+        /// Depth at the rim (m).
+        rim_depth: f64,
+    },
+    /// A Wigley hull along north: half-breadth `y = B/2 (1 - (2x/L)^2)(1 - (z/T)^2)`; the
+    /// depth of the hull bottom over `(x, y)` is `T sqrt(1 - |y| / (B/2 (1 - (2x/L)^2)))`,
+    /// 0 outside the hull's footprint.
+    WigleyHull {
+        /// Midship position `[n0, e0]` (m).
+        centre: [f64; 2],
+        /// Length `L` (m).
+        length: f64,
+        /// Beam `B` (m).
+        beam: f64,
+        /// Draft `T` (m).
+        draft: f64,
+    },
+}
+
+impl Surface {
+    /// Depth of the surface at `(n, e)`.
+    pub fn depth(&self, n: f64, e: f64) -> f64 {
+        match *self {
+            Surface::Bowl {
+                centre,
+                half_length,
+                half_width,
+                centre_depth,
+                rim_depth,
+            } => {
+                let rho2 = ((n - centre[0]) / half_length).powi(2) + ((e - centre[1]) / half_width).powi(2);
+                rim_depth + (centre_depth - rim_depth) * (1.0 - rho2).max(0.0)
+            }
+            Surface::WigleyHull {
+                centre,
+                length,
+                beam,
+                draft,
+            } => {
+                let x = n - centre[0];
+                let y = (e - centre[1]).abs();
+                let half = 0.5 * beam * (1.0 - (2.0 * x / length).powi(2));
+                if half <= 0.0 || y >= half {
+                    0.0
+                } else {
+                    draft * (1.0 - y / half).sqrt()
+                }
+            }
+        }
+    }
+
+    /// `(d depth/dn, d depth/de)` by central differences of 1 mm (the surface is a terrain
+    /// map here, as an altimeter-derived estimate would be).
+    pub fn gradient(&self, n: f64, e: f64) -> [f64; 2] {
+        let h = 1e-3;
+        [
+            (self.depth(n + h, e) - self.depth(n - h, e)) / (2.0 * h),
+            (self.depth(n, e + h) - self.depth(n, e - h)) / (2.0 * h),
+        ]
+    }
+
+    /// Roll and pitch that put the vehicle parallel to the surface at `(n, e)` when heading
+    /// `psi`, each clipped to +-`limit` rad: pitch `-atan(slope ahead)`, roll
+    /// `atan(slope to starboard)`.
+    pub fn parallel_attitude(&self, n: f64, e: f64, psi: f64, limit: f64) -> [f64; 2] {
+        let [gn, ge] = self.gradient(n, e);
+        let ahead = gn * psi.cos() + ge * psi.sin();
+        let right = -gn * psi.sin() + ge * psi.cos();
+        [right.atan().clamp(-limit, limit), (-ahead.atan()).clamp(-limit, limit)]
+    }
+
+    /// Whether the surface is above the vehicle (a hull) rather than below (a bottom).
+    pub fn is_above(&self) -> bool {
+        matches!(self, Surface::WigleyHull { .. })
+    }
+}

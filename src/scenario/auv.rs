@@ -1,0 +1,675 @@
+//! AUV missions (ch. 5). The vehicle and the gains come from their own files, named
+//! relative to the scenario; see `docs/SCENARIOS.md`. Angles are in degrees here.
+
+use super::{finite, nonnegative, positive, FieldError, Files};
+use crate::controller::auv::{AuvController, AuvFilters, AuvGains};
+use crate::controller::filter::{CommandFilter, FilterLimits};
+use crate::fault::Fault;
+use crate::planner::signal::Signal;
+use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
+use crate::plant::auv::{AuvParams, AuvPlant};
+use crate::plant::surface::Surface;
+use crate::sim::{Mission, SimConfig};
+use crate::system::auv::{AuvLoop, AuvMode, Current, Noise, DIM};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// The file's fields, as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Raw {
+    example: String,
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    description: Option<String>,
+    vehicle: String,
+    gains: String,
+    t_end: f64,
+    dt: f64,
+    #[serde(default = "hundred")]
+    thrust_limit: f64,
+    #[serde(default)]
+    faults: Vec<Fault>,
+    #[serde(default)]
+    initial: RawInitial,
+    planner: RawPlanner,
+    #[serde(default)]
+    environment: RawEnvironment,
+    #[serde(default)]
+    surfaces: BTreeMap<String, Surface>,
+    segment: Vec<RawSegment>,
+}
+
+fn hundred() -> f64 {
+    100.0
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInitial {
+    #[serde(default)]
+    position: [f64; 3],
+    #[serde(default)]
+    attitude: [f64; 3],
+    #[serde(default)]
+    velocity: [f64; 3],
+    #[serde(default)]
+    rates: [f64; 3],
+    #[serde(default)]
+    integral_errors: [f64; 5],
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlanner {
+    min_dwell: f64,
+    #[serde(default)]
+    hysteresis: f64,
+    #[serde(default = "one")]
+    arrival_radius: f64,
+    #[serde(default = "sixty")]
+    zeno_window: f64,
+    #[serde(default = "max_switches")]
+    max_switches: usize,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn sixty() -> f64 {
+    60.0
+}
+fn max_switches() -> usize {
+    10_000
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEnvironment {
+    #[serde(default)]
+    current: Option<RawCurrent>,
+    #[serde(default)]
+    noise: Option<RawNoise>,
+    #[serde(default)]
+    model_error: Option<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCurrent {
+    #[serde(default)]
+    constant: [f64; 3],
+    #[serde(default)]
+    tau: Option<f64>,
+    #[serde(default)]
+    sigma: f64,
+    #[serde(default = "tenth")]
+    period: f64,
+    #[serde(default)]
+    seed: u64,
+}
+
+fn tenth() -> f64 {
+    0.1
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNoise {
+    #[serde(default)]
+    position: f64,
+    #[serde(default)]
+    attitude: f64,
+    #[serde(default)]
+    velocity: f64,
+    #[serde(default)]
+    rate: f64,
+    #[serde(default = "tenth")]
+    period: f64,
+    #[serde(default)]
+    seed: u64,
+}
+
+/// A number or a signal (angles in degrees).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+enum Value {
+    Number(f64),
+    Signal(Signal),
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSegment {
+    behavior: String,
+    #[serde(default)]
+    duration: Option<f64>,
+    #[serde(default)]
+    to: Option<Vec<f64>>,
+    #[serde(default)]
+    speed: Option<Value>,
+    #[serde(default)]
+    depth: Option<Value>,
+    #[serde(default)]
+    attitude: Option<Vec<Value>>,
+    #[serde(default)]
+    reverse: bool,
+    #[serde(default)]
+    standoff: Option<f64>,
+    #[serde(default)]
+    surface: Option<String>,
+}
+
+/// The gains file's AUV section.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGains {
+    k_ne: f64,
+    k_d: f64,
+    k_a: f64,
+    k_att: [f64; 3],
+    k_vel: [f64; 2],
+    k_rate: [f64; 3],
+    ki: [f64; 5],
+    p2: [f64; 5],
+    filters: RawFilters,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFilters {
+    ne: RawFilter,
+    d: RawFilter,
+    a: RawFilter,
+    att: [RawFilter; 3],
+    vel: [RawFilter; 2],
+    rate: [RawFilter; 3],
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFilter {
+    wn: f64,
+    zeta: f64,
+    /// Symmetric magnitude limit on the filtered command.
+    #[serde(default)]
+    limit: Option<f64>,
+    /// Limit on the filtered command's rate.
+    #[serde(default)]
+    rate: Option<f64>,
+}
+
+/// A gains file: the AUV section and (optionally) anything else, which is not ours here.
+#[derive(Clone, Debug, Deserialize)]
+struct GainsFile {
+    auv: RawGains,
+}
+
+/// A checked AUV scenario.
+#[derive(Clone, Debug)]
+pub struct AuvScenario {
+    /// Display name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Faults the file asks for.
+    pub faults: Vec<Fault>,
+    /// The mission without faults.
+    pub mission: Mission<AuvLoop>,
+}
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+impl AuvScenario {
+    /// The mission with `faults` injected.
+    pub fn with_faults(&self, faults: &[Fault]) -> Result<Mission<AuvLoop>, FieldError> {
+        let mut m = self.mission.clone();
+        for f in faults {
+            match f {
+                Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
+                Fault::FlipRollSign => m.system.controller.flip_roll_sign = true,
+                Fault::SkipFilterReset => m.planner.reset_on_switch = false,
+                Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
+            }
+        }
+        Ok(m)
+    }
+}
+
+/// The `zero-dwell` mutant for the AUV: a planner that picks, from the depth alone and
+/// without memory, dwell or hysteresis, between a depth-changing B1 leg and the B2 hold
+/// before it, switching at the leg's mid-depth. The hold pulls the vehicle back across the
+/// switching depth and the leg pushes it forward again: the guard chatters.
+fn zero_dwell(plan: &Planner<AuvMode>) -> Result<Planner<AuvMode>, FieldError> {
+    for k in 1..plan.segments.len() {
+        if let (AuvMode::B2 { .. }, AuvMode::B1 { from, to, .. }) = (&plan.segments[k - 1].mode, &plan.segments[k].mode) {
+            if (to[2] - from[2]).abs() > 0.5 {
+                let guard = Guard::Threshold {
+                    state: 2,
+                    state_name: "d".into(),
+                    threshold: Signal::Constant {
+                        value: 0.5 * (from[2] + to[2]),
+                    },
+                    rising: to[2] > from[2],
+                };
+                return Ok(plan.zero_dwell_mutant(guard, k - 1, k));
+            }
+        }
+    }
+    Err(FieldError::new(
+        "faults",
+        "zero-dwell needs a B1 leg that changes depth by more than 0.5 m right after a B2 segment",
+    ))
+}
+
+fn filter(field: &str, f: &RawFilter) -> Result<CommandFilter, FieldError> {
+    let magnitude = match f.limit {
+        Some(l) => Some((-positive(&format!("{field}.limit"), l)?, l)),
+        None => None,
+    };
+    CommandFilter::new(f.wn, f.zeta, FilterLimits { magnitude, rate: f.rate })
+        .map_err(|e| FieldError::new(format!("{field}.{}", e.field), e.reason))
+}
+
+/// Builds the AUV gains and filters from a gains file's `[auv]` section.
+pub fn gains_from(raw: &RawGains) -> Result<(AuvGains, AuvFilters), FieldError> {
+    let g = AuvGains {
+        k_ne: raw.k_ne,
+        k_d: raw.k_d,
+        k_a: raw.k_a,
+        k_att: raw.k_att,
+        k_vel: raw.k_vel,
+        k_rate: raw.k_rate,
+        ki: raw.ki,
+        p2: raw.p2,
+    };
+    g.validate().map_err(|e| FieldError::new(format!("auv.{}", e.field), e.reason))?;
+    let f = &raw.filters;
+    let arr = |name: &str, fs: &[RawFilter]| -> Result<Vec<CommandFilter>, FieldError> {
+        fs.iter()
+            .enumerate()
+            .map(|(k, x)| filter(&format!("auv.filters.{name}[{k}]"), x))
+            .collect()
+    };
+    let att = arr("att", &f.att)?;
+    let vel = arr("vel", &f.vel)?;
+    let rate = arr("rate", &f.rate)?;
+    let filters = AuvFilters {
+        ne: filter("auv.filters.ne", &f.ne)?,
+        d: filter("auv.filters.d", &f.d)?,
+        a: filter("auv.filters.a", &f.a)?,
+        att: [att[0], att[1], att[2]],
+        vel: [vel[0], vel[1]],
+        rate: [rate[0], rate[1], rate[2]],
+    };
+    Ok((g, filters))
+}
+
+/// Reads the TOML file `name` from `files`, naming `field` in errors.
+fn read_toml<T: serde::de::DeserializeOwned>(files: Files<'_>, name: &str, field: &str) -> Result<T, FieldError> {
+    let text = files.read(name).map_err(|e| FieldError::new(field, e))?;
+    toml::from_str(&text).map_err(|e| FieldError::new(field, format!("{name}: {}", e.message().trim())))
+}
+
+/// Reads the vehicle file `name`.
+pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldError> {
+    let p: AuvParams = read_toml(files, name, "vehicle")?;
+    for (f, v) in p.fields() {
+        finite(&format!("vehicle.{f}"), v)?;
+    }
+    for (f, v) in [
+        ("m", p.m),
+        ("ixx", p.ixx),
+        ("iyy", p.iyy),
+        ("izz", p.izz),
+        ("full_horizontal", p.full_horizontal),
+        ("full_vertical", p.full_vertical),
+    ] {
+        positive(&format!("vehicle.{f}"), v)?;
+    }
+    if p.allocation().try_inverse().is_none() {
+        return Err(FieldError::new(
+            "vehicle",
+            "the thruster allocation matrix is singular (check lrx, lry, lfx, lby)",
+        ));
+    }
+    Ok(p)
+}
+
+/// Reads the `[auv]` gains of the gains file `name`.
+pub fn load_gains(files: Files<'_>, name: &str) -> Result<(AuvGains, AuvFilters), FieldError> {
+    let g: GainsFile = read_toml(files, name, "gains")?;
+    gains_from(&g.auv)
+}
+
+fn value(field: &str, v: &Value, scale: f64) -> Result<Signal, FieldError> {
+    let s = match v {
+        Value::Number(x) => Signal::Constant {
+            value: finite(field, *x)? * scale,
+        },
+        Value::Signal(s) => {
+            s.validate().map_err(|r| FieldError::new(field, r))?;
+            match s.clone() {
+                Signal::Constant { value } => Signal::Constant { value: value * scale },
+                Signal::Sine {
+                    amplitude,
+                    omega,
+                    phase,
+                    offset,
+                } => Signal::Sine {
+                    amplitude: amplitude * scale,
+                    omega,
+                    phase,
+                    offset: offset * scale,
+                },
+                Signal::Step { time, before, after } => Signal::Step {
+                    time,
+                    before: before * scale,
+                    after: after * scale,
+                },
+            }
+        }
+    };
+    Ok(s)
+}
+
+/// The largest absolute value a signal takes.
+fn peak(s: &Signal) -> f64 {
+    match *s {
+        Signal::Constant { value } => value.abs(),
+        Signal::Sine { amplitude, offset, .. } => offset.abs() + amplitude.abs(),
+        Signal::Step { before, after, .. } => before.abs().max(after.abs()),
+    }
+}
+
+/// Rejects roll or pitch commands at or beyond +-90 deg (the pitch singularity of (3.8),
+/// and B2's validity domain).
+fn below_singularity(field: &str, s: &Signal) -> Result<(), FieldError> {
+    if peak(s) >= 90.0 * DEG - 1e-9 {
+        return Err(FieldError::new(
+            field,
+            format!(
+                "{:.1} deg is at or beyond the pitch singularity of Omega (3.8): roll and pitch commands must stay inside +-90 deg",
+                peak(s) / DEG
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks every field and builds the scenario, reading the vehicle and gains from `files`.
+pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
+    debug_assert_eq!(raw.example, "auv");
+    let params = load_vehicle(files, &raw.vehicle)?;
+    let (gains, filters) = load_gains(files, &raw.gains)?;
+    let thrust_limit = positive("thrust_limit", raw.thrust_limit)?;
+    if thrust_limit > 100.0 {
+        return Err(FieldError::new("thrust_limit", format!("{thrust_limit} % is above full thrust")));
+    }
+    let config = SimConfig {
+        dt: positive("dt", raw.dt)?,
+        t_end: positive("t_end", raw.t_end)?,
+        max_switches: raw.planner.max_switches,
+    };
+    let min_dwell = positive("planner.min_dwell", raw.planner.min_dwell)?;
+    let hysteresis = nonnegative("planner.hysteresis", raw.planner.hysteresis)?;
+    let radius = positive("planner.arrival_radius", raw.planner.arrival_radius)?;
+    let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window)?;
+
+    let env = &raw.environment;
+    let current = match &env.current {
+        None => None,
+        Some(c) => {
+            for (k, v) in c.constant.iter().enumerate() {
+                finite(&format!("environment.current.constant[{k}]"), *v)?;
+            }
+            if let Some(t) = c.tau {
+                positive("environment.current.tau", t)?;
+            }
+            Some(Current {
+                constant: c.constant,
+                tau: c.tau,
+                sigma: nonnegative("environment.current.sigma", c.sigma)?,
+                period: positive("environment.current.period", c.period)?,
+                seed: c.seed,
+            })
+        }
+    };
+    let noise = match &env.noise {
+        None => None,
+        Some(n) => Some(Noise {
+            position: nonnegative("environment.noise.position", n.position)?,
+            attitude: nonnegative("environment.noise.attitude", n.attitude)? * DEG,
+            velocity: nonnegative("environment.noise.velocity", n.velocity)?,
+            rate: nonnegative("environment.noise.rate", n.rate)? * DEG,
+            period: positive("environment.noise.period", n.period)?,
+            seed: n.seed,
+        }),
+    };
+    let (plant_params, model_error) = match env.model_error {
+        None => (params.clone(), false),
+        Some(f) => (params.scaled(positive("environment.model_error", f)?), f != 1.0),
+    };
+
+    let ini = &raw.initial;
+    let mut z0 = vec![0.0; DIM];
+    for i in 0..3 {
+        z0[i] = finite(&format!("initial.position[{i}]"), ini.position[i])?;
+        z0[3 + i] = finite(&format!("initial.attitude[{i}]"), ini.attitude[i])? * DEG;
+        z0[6 + i] = finite(&format!("initial.velocity[{i}]"), ini.velocity[i])?;
+        z0[9 + i] = finite(&format!("initial.rates[{i}]"), ini.rates[i])? * DEG;
+    }
+    if z0[4].abs() >= 90.0 * DEG {
+        return Err(FieldError::new(
+            "initial.attitude[1]",
+            "pitch at or beyond the singularity of Omega (3.8)",
+        ));
+    }
+    for k in 0..5 {
+        z0[40 + k] = finite(&format!("initial.integral_errors[{k}]"), ini.integral_errors[k])?;
+    }
+
+    if raw.segment.is_empty() {
+        return Err(FieldError::new("segment", "a mission needs at least one [[segment]]"));
+    }
+    let mut waypoint = [z0[0], z0[1], z0[2]];
+    let mut segments = Vec::new();
+    for (k, s) in raw.segment.iter().enumerate() {
+        let seg = segment(s, &mut waypoint, radius, &raw.surfaces).map_err(|e| e.within(&format!("segment[{k}]")))?;
+        segments.push(seg);
+    }
+    let system = AuvLoop {
+        plant: AuvPlant {
+            params: plant_params,
+            thrust_limit_pct: thrust_limit,
+        },
+        controller: AuvController {
+            model: params,
+            gains,
+            filters,
+            drop_backstepping: false,
+            flip_roll_sign: false,
+        },
+        current,
+        noise,
+        e_star: [0.0; 5],
+        model_error,
+    };
+    let scenario = AuvScenario {
+        name: raw.name.unwrap_or_else(|| "AUV mission".into()),
+        description: raw.description.unwrap_or_default(),
+        faults: raw.faults,
+        mission: Mission {
+            system,
+            planner: Planner {
+                segments,
+                min_dwell,
+                hysteresis,
+                reset_on_switch: true,
+                supervision: Supervision::Sequence,
+            },
+            initial: z0,
+            config,
+            required_dwell: min_dwell,
+            zeno_window,
+        },
+    };
+    scenario.with_faults(&scenario.faults)?;
+    Ok(scenario)
+}
+
+fn segment(
+    s: &RawSegment,
+    waypoint: &mut [f64; 3],
+    radius: f64,
+    surfaces: &BTreeMap<String, Surface>,
+) -> Result<Segment<AuvMode>, FieldError> {
+    let speed_of = |s: &RawSegment| -> Result<f64, FieldError> {
+        match &s.speed {
+            Some(Value::Number(v)) => positive("speed", *v),
+            Some(Value::Signal(_)) => Err(FieldError::new("speed", "a leg's speed is a number (m/s)")),
+            None => Err(FieldError::new("speed", "a leg needs a speed (m/s)")),
+        }
+    };
+    let (mode, arrival) = match s.behavior.as_str() {
+        "B1" => {
+            let to =
+                s.to.as_ref()
+                    .ok_or_else(|| FieldError::new("to", "a B1 leg needs a waypoint [n, e, d] (m)"))?;
+            if to.len() != 3 {
+                return Err(FieldError::new(
+                    "to",
+                    format!("a B1 waypoint has 3 coordinates [n, e, d], got {}", to.len()),
+                ));
+            }
+            let to = [finite("to[0]", to[0])?, finite("to[1]", to[1])?, finite("to[2]", to[2])?];
+            let att = s.attitude.clone().unwrap_or_else(|| vec![Value::Number(0.0), Value::Number(0.0)]);
+            if att.len() != 2 {
+                return Err(FieldError::new(
+                    "attitude",
+                    "a B1 leg takes [roll, pitch] (deg); yaw follows from the leg",
+                ));
+            }
+            let mut a = [0.0; 2];
+            for i in 0..2 {
+                let sig = value(&format!("attitude[{i}]"), &att[i], DEG)?;
+                below_singularity(&format!("attitude[{i}]"), &sig)?;
+                match sig {
+                    Signal::Constant { value } => a[i] = value,
+                    _ => {
+                        return Err(FieldError::new(
+                            format!("attitude[{i}]"),
+                            "a B1 leg's roll and pitch are numbers (deg)",
+                        ))
+                    }
+                }
+            }
+            let mode = AuvMode::B1 {
+                from: *waypoint,
+                to,
+                speed: speed_of(s)?,
+                attitude: a,
+                reverse: s.reverse,
+            };
+            *waypoint = to;
+            (
+                mode,
+                Some(Guard::Arrival {
+                    states: vec![0, 1, 2],
+                    target: to.to_vec(),
+                    radius,
+                }),
+            )
+        }
+        "B2" => {
+            let depth = value(
+                "depth",
+                s.depth.as_ref().ok_or_else(|| FieldError::new("depth", "B2 needs a depth (m)"))?,
+                1.0,
+            )?;
+            let att = s
+                .attitude
+                .clone()
+                .ok_or_else(|| FieldError::new("attitude", "B2 needs [roll, pitch, yaw] (deg)"))?;
+            if att.len() != 3 {
+                return Err(FieldError::new("attitude", "B2 takes [roll, pitch, yaw] (deg)"));
+            }
+            let sig: Vec<Signal> = att
+                .iter()
+                .enumerate()
+                .map(|(i, v)| value(&format!("attitude[{i}]"), v, DEG))
+                .collect::<Result<_, _>>()?;
+            below_singularity("attitude[0]", &sig[0])?;
+            below_singularity("attitude[1]", &sig[1])?;
+            let speed = match &s.speed {
+                Some(v) => value("speed", v, 1.0)?,
+                None => Signal::Constant { value: 0.0 },
+            };
+            if let Signal::Constant { value } = depth {
+                waypoint[2] = value;
+            }
+            (
+                AuvMode::B2 {
+                    depth,
+                    attitude: [sig[0].clone(), sig[1].clone(), sig[2].clone()],
+                    speed,
+                },
+                None,
+            )
+        }
+        "B3" => {
+            let to =
+                s.to.as_ref()
+                    .ok_or_else(|| FieldError::new("to", "a B3 leg needs a waypoint [n, e] (m)"))?;
+            if to.len() != 2 {
+                return Err(FieldError::new(
+                    "to",
+                    format!("a B3 waypoint has 2 coordinates [n, e], got {}", to.len()),
+                ));
+            }
+            let to = [finite("to[0]", to[0])?, finite("to[1]", to[1])?];
+            let name = s
+                .surface
+                .as_ref()
+                .ok_or_else(|| FieldError::new("surface", "B3 needs the name of a [surfaces.NAME] table"))?;
+            let surface = surfaces
+                .get(name)
+                .cloned()
+                .ok_or_else(|| FieldError::new("surface", format!("no [surfaces.{name}] in the scenario")))?;
+            let standoff = positive(
+                "standoff",
+                s.standoff.ok_or_else(|| FieldError::new("standoff", "B3 needs a standoff (m)"))?,
+            )?;
+            let mode = AuvMode::B3 {
+                from: [waypoint[0], waypoint[1]],
+                to,
+                speed: speed_of(s)?,
+                standoff,
+                surface,
+            };
+            waypoint[0] = to[0];
+            waypoint[1] = to[1];
+            (
+                mode,
+                Some(Guard::Arrival {
+                    states: vec![0, 1],
+                    target: to.to_vec(),
+                    radius,
+                }),
+            )
+        }
+        other => {
+            return Err(FieldError::new(
+                "behavior",
+                format!("unknown behavior \"{other}\" (expected \"B1\", \"B2\" or \"B3\")"),
+            ))
+        }
+    };
+    let end = match (s.duration, arrival) {
+        (Some(d), _) => SegmentEnd::Duration(positive("duration", d)?),
+        (None, Some(g)) => SegmentEnd::Guard(g),
+        (None, None) => return Err(FieldError::new("duration", "a B2 segment needs a duration (s)")),
+    };
+    Ok(Segment { mode, end })
+}

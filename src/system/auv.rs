@@ -1,0 +1,436 @@
+//! The AUV closed loop (ch. 3-4): plant, shared inner loops, behaviors B1/B2/B3, the
+//! Theorem-4 reset, and the environment options (current, measurement noise, model error).
+//!
+//! State layout (49 entries):
+//! `0-11` plant `n e d phi theta psi u v w p q r`; `12-33` filters (position, rate) for
+//! `n_c e_c d_c phi_c theta_c psi_c u_c w_c p_c q_c r_c`; `34-39` `xi_n xi_e xi_d xi_phi
+//! xi_theta xi_psi`; `40-44` integral errors `e_u e_w e_p e_q e_r`; `45` the segment clock
+//! (time since the behavior started; the planner's commands are functions of it); `46-48`
+//! the Gauss-Markov current (NED, m/s).
+
+use super::ClosedLoop;
+use crate::controller::auv::{AuvControl, AuvController, AuvCtlState, OuterLoop};
+use crate::planner::signal::Signal;
+use crate::plant::auv::{body_to_ned, omega_times, AuvPlant, AuvState};
+use crate::plant::surface::Surface;
+use crate::real::Real;
+use crate::seeded::gaussian;
+use nalgebra::Vector5;
+
+/// Number of states.
+pub const DIM: usize = 49;
+const FILT: usize = 12;
+const XI: usize = 34;
+const EI: usize = 40;
+const CLOCK: usize = 45;
+const CUR: usize = 46;
+
+/// Largest roll/pitch command B3 derives from a surface (rad): 60 deg.
+pub const SURFACE_ATTITUDE_LIMIT: f64 = std::f64::consts::FRAC_PI_3;
+
+/// A behavior with the planner's commands; command signals are functions of the time since
+/// the behavior started.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AuvMode {
+    /// B1: follow the straight leg `from -> to` (NED, m) at `speed` (m/s), holding roll and
+    /// pitch `attitude` (rad).
+    B1 {
+        /// Leg start.
+        from: [f64; 3],
+        /// Leg end (the waypoint).
+        to: [f64; 3],
+        /// Speed along the leg (m/s).
+        speed: f64,
+        /// `[phi, theta]` commands (rad).
+        attitude: [f64; 2],
+        /// Swim backwards.
+        reverse: bool,
+    },
+    /// B2: depth, attitude and surge speed commands.
+    B2 {
+        /// Depth (m).
+        depth: Signal,
+        /// Roll, pitch, yaw (rad).
+        attitude: [Signal; 3],
+        /// Surge speed (m/s).
+        speed: Signal,
+    },
+    /// B3: follow the horizontal leg `from -> to` at `speed`, at `standoff` (m) from
+    /// `surface` (below: altitude; above: distance under a hull), parallel to it.
+    B3 {
+        /// Leg start `[n, e]`.
+        from: [f64; 2],
+        /// Leg end `[n, e]`.
+        to: [f64; 2],
+        /// Speed (m/s).
+        speed: f64,
+        /// Distance to the surface (m).
+        standoff: f64,
+        /// The surface.
+        surface: Surface,
+    },
+}
+
+/// Measurement noise on what the controller sees: standard deviations, held for `period`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Noise {
+    /// Position (m).
+    pub position: f64,
+    /// Attitude (rad).
+    pub attitude: f64,
+    /// Body velocity (m/s).
+    pub velocity: f64,
+    /// Body rates (rad/s).
+    pub rate: f64,
+    /// Sample-and-hold period (s).
+    pub period: f64,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// An ocean current (NED): constant plus a first-order Gauss-Markov part.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Current {
+    /// Constant part (m/s).
+    pub constant: [f64; 3],
+    /// Gauss-Markov correlation time (s); `None` for no random part.
+    pub tau: Option<f64>,
+    /// Gauss-Markov standard deviation (m/s).
+    pub sigma: f64,
+    /// Driving-noise hold period (s).
+    pub period: f64,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// The AUV closed loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AuvLoop {
+    /// The vehicle.
+    pub plant: AuvPlant,
+    /// The controller.
+    pub controller: AuvController,
+    /// Current, if any.
+    pub current: Option<Current>,
+    /// Noise, if any.
+    pub noise: Option<Noise>,
+    /// Integral-error equilibria `e*` for V's shifted coordinates (0 with a perfect model).
+    pub e_star: [f64; 5],
+    /// The plant's parameters differ from the controller's model (model error).
+    pub model_error: bool,
+}
+
+fn ctl_state<T: Real>(z: &[T]) -> AuvCtlState<T> {
+    let f = |k: usize| (z[FILT + 2 * k], z[FILT + 2 * k + 1]);
+    AuvCtlState {
+        pos: [f(0), f(1), f(2)],
+        att: [f(3), f(4), f(5)],
+        vel: [f(6), f(7)],
+        rate: [f(8), f(9), f(10)],
+        xi_ned: [z[XI], z[XI + 1], z[XI + 2]],
+        xi_att: [z[XI + 3], z[XI + 4], z[XI + 5]],
+        e: [z[EI], z[EI + 1], z[EI + 2], z[EI + 3], z[EI + 4]],
+    }
+}
+
+fn write_ctl<T: Real>(d: &AuvCtlState<T>, dz: &mut [T]) {
+    let filters = [
+        d.pos[0], d.pos[1], d.pos[2], d.att[0], d.att[1], d.att[2], d.vel[0], d.vel[1], d.rate[0], d.rate[1], d.rate[2],
+    ];
+    for (k, (a, b)) in filters.into_iter().enumerate() {
+        dz[FILT + 2 * k] = a;
+        dz[FILT + 2 * k + 1] = b;
+    }
+    dz[XI..XI + 3].copy_from_slice(&d.xi_ned);
+    dz[XI + 3..XI + 6].copy_from_slice(&d.xi_att);
+    dz[EI..EI + 5].copy_from_slice(&d.e);
+}
+
+/// `from + dir * min(speed tau, |to - from|)` and its length.
+fn leg_point<const N: usize>(from: &[f64; N], to: &[f64; N], speed: f64, tau: f64) -> [f64; N] {
+    let len = from.iter().zip(to).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt();
+    if len == 0.0 {
+        return *from;
+    }
+    let s = (speed * tau).clamp(0.0, len) / len;
+    std::array::from_fn(|i| from[i] + s * (to[i] - from[i]))
+}
+
+impl AuvLoop {
+    /// What the controller measures: the plant states plus noise at time `t`.
+    fn measured<T: Real>(&self, t: f64, z: &[T]) -> AuvState<T> {
+        let mut y = AuvState::from_slice(z);
+        if let Some(n) = &self.noise {
+            let k = (t / n.period).floor() as i64;
+            let sd = [n.position, n.attitude, n.velocity, n.rate];
+            let groups: [&mut [T; 3]; 4] = [&mut y.p, &mut y.att, &mut y.vel, &mut y.rate];
+            for (g, (arr, s)) in groups.into_iter().zip(sd).enumerate() {
+                for (i, x) in arr.iter_mut().enumerate() {
+                    *x += T::c(s * gaussian(n.seed, k, (3 * g + i) as u64));
+                }
+            }
+        }
+        y
+    }
+
+    /// The outer-loop commands of `mode` at measured state `y`, segment clock `tau`.
+    fn outer<T: Real>(&self, mode: &AuvMode, y: &AuvState<T>, tau: f64) -> OuterLoop<T> {
+        match mode {
+            AuvMode::B1 {
+                from,
+                to,
+                speed,
+                attitude,
+                reverse,
+            } => OuterLoop::Trajectory {
+                p_c_o: leg_point(from, to, *speed, tau).map(T::c),
+                att_c_o: attitude.map(T::c),
+                reverse: *reverse,
+                altitude: false,
+            },
+            AuvMode::B2 { depth, attitude, speed } => OuterLoop::Depth {
+                d_c_o: T::c(depth.eval(tau)),
+                att_c_o: std::array::from_fn(|i| T::c(attitude[i].eval(tau))),
+                u_c_o: T::c(speed.eval(tau)),
+            },
+            AuvMode::B3 {
+                from,
+                to,
+                speed,
+                standoff,
+                surface,
+            } => {
+                let [n, e] = leg_point(from, to, *speed, tau);
+                let (yn, ye) = (y.p[0].value(), y.p[1].value());
+                let ground = surface.depth(yn, ye);
+                let d_c_o = if surface.is_above() { ground + standoff } else { ground - standoff };
+                let att = surface.parallel_attitude(yn, ye, y.att[2].value(), SURFACE_ATTITUDE_LIMIT);
+                OuterLoop::Trajectory {
+                    p_c_o: [T::c(n), T::c(e), T::c(d_c_o)],
+                    att_c_o: att.map(T::c),
+                    reverse: false,
+                    altitude: true,
+                }
+            }
+        }
+    }
+
+    /// Controller output and the thrusts: requested (N) and applied after saturation (N).
+    pub fn control<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
+        let y = self.measured(t, z);
+        let outer = self.outer(mode, &y, z[CLOCK].value());
+        let out = self.controller.control(&y, &ctl_state(z), &outer);
+        let requested = self.controller.allocate(&out.wrench);
+        let applied = self.plant.saturate(requested);
+        (out, requested, applied)
+    }
+
+    /// The NED current at `z`.
+    fn current_at<T: Real>(&self, z: &[T]) -> [T; 3] {
+        match &self.current {
+            None => [T::zero(); 3],
+            Some(c) => std::array::from_fn(|i| T::c(c.constant[i]) + z[CUR + i]),
+        }
+    }
+
+    fn full_position(mode_behavior: usize) -> bool {
+        mode_behavior != 1
+    }
+
+    /// Altitude above the mode's surface (B3), NaN otherwise.
+    pub fn standoff(mode: &AuvMode, z: &[f64]) -> f64 {
+        match mode {
+            AuvMode::B3 { surface, .. } => {
+                let s = surface.depth(z[0], z[1]);
+                if surface.is_above() {
+                    z[2] - s
+                } else {
+                    s - z[2]
+                }
+            }
+            _ => f64::NAN,
+        }
+    }
+}
+
+impl ClosedLoop for AuvLoop {
+    type Mode = AuvMode;
+
+    fn state_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = ["n", "e", "d", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
+            .map(String::from)
+            .to_vec();
+        for f in ["n_c", "e_c", "d_c", "phi_c", "theta_c", "psi_c", "u_c", "w_c", "p_c", "q_c", "r_c"] {
+            names.push(f.to_string());
+            names.push(format!("{f}_dot"));
+        }
+        names.extend(
+            [
+                "xi_n",
+                "xi_e",
+                "xi_d",
+                "xi_phi",
+                "xi_theta",
+                "xi_psi",
+                "e_u",
+                "e_w",
+                "e_p",
+                "e_q",
+                "e_r",
+                "clock",
+                "current_n",
+                "current_e",
+                "current_d",
+            ]
+            .map(String::from),
+        );
+        names
+    }
+
+    fn behavior_names(&self) -> Vec<String> {
+        vec!["B1".into(), "B2".into(), "B3".into()]
+    }
+
+    fn behavior_of(&self, mode: &AuvMode) -> usize {
+        match mode {
+            AuvMode::B1 { .. } => 0,
+            AuvMode::B2 { .. } => 1,
+            AuvMode::B3 { .. } => 2,
+        }
+    }
+
+    fn field<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T], dz: &mut [T]) {
+        let (out, _, applied) = self.control(mode, t, z);
+        let x = AuvState::from_slice(z);
+        self.plant.derivative(&x, &applied, self.current_at(z), &mut dz[..12]);
+        write_ctl(&out.d, dz);
+        dz[CLOCK] = T::one();
+        match &self.current {
+            Some(Current {
+                tau: Some(tau),
+                sigma,
+                period,
+                seed,
+                ..
+            }) => {
+                let k = (t / period).floor() as i64;
+                for i in 0..3 {
+                    let w = gaussian(*seed, k, 100 + i as u64) / period.sqrt();
+                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(sigma * (2.0 / tau).sqrt() * w);
+                }
+            }
+            _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
+        }
+    }
+
+    fn reset(&self, _mode: &AuvMode, t: f64, z: &mut [f64]) {
+        let y = self.measured(t, z);
+        let f = &self.controller.filters;
+        let pd = body_to_ned(y.att, y.vel);
+        let ad = omega_times(y.att[0], y.att[1], y.rate);
+        let pos_filters = [&f.ne, &f.ne, &f.d];
+        let mut set = |k: usize, (a, b): (f64, f64)| {
+            z[FILT + 2 * k] = a;
+            z[FILT + 2 * k + 1] = b;
+        };
+        for i in 0..3 {
+            set(i, pos_filters[i].reset_state(y.p[i], pd[i])); // p' = R v (3.1)
+            set(3 + i, f.att[i].reset_state(y.att[i], ad[i])); // Theta' = Omega w (3.2)
+            set(8 + i, f.rate[i].reset_state(y.rate[i], 0.0));
+        }
+        set(6, f.vel[0].reset_state(y.vel[0], 0.0));
+        set(7, f.vel[1].reset_state(y.vel[2], 0.0));
+        z[XI..XI + 6].iter_mut().for_each(|x| *x = 0.0);
+        z[CLOCK] = 0.0;
+    }
+
+    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+        self.controller
+            .lyapunov(&AuvState::from_slice(z), &ctl_state(z), Self::full_position(behavior), &self.e_star)
+    }
+
+    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+        let g = &self.controller.gains;
+        let k_depth = if behavior == 2 { g.k_a } else { g.k_d };
+        self.controller
+            .decrease(&AuvState::from_slice(z), &ctl_state(z), Self::full_position(behavior), k_depth)
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = ["T0", "T1", "T2", "T3", "T4"].map(String::from).to_vec();
+        names.extend(["T0_pct", "T1_pct", "T2_pct", "T3_pct", "T4_pct"].map(String::from));
+        names.extend(
+            [
+                "n_c_o",
+                "e_c_o",
+                "d_c_o",
+                "phi_c_o",
+                "theta_c_o",
+                "psi_c_o",
+                "u_c_o",
+                "w_c_o",
+                "p_c_o",
+                "q_c_o",
+                "r_c_o",
+            ]
+            .map(String::from),
+        );
+        names.extend(["standoff", "saturated", "yaw_fallback"].map(String::from));
+        names
+    }
+
+    fn outputs(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Vec<(String, f64)> {
+        let (out, requested, applied) = self.control(mode, t, z);
+        let a = &self.plant.params;
+        let mut v: Vec<f64> = applied.iter().copied().collect();
+        v.extend((0..5).map(|k| 100.0 * applied[k] / a.full_thrust(k)));
+        v.extend(out.raw);
+        v.push(Self::standoff(mode, z));
+        v.push(if (requested - applied).amax() > 0.0 { 1.0 } else { 0.0 });
+        v.push(if out.yaw_fallback { 1.0 } else { 0.0 });
+        self.output_names().into_iter().zip(v).collect()
+    }
+
+    fn outside_assumptions_at(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Option<String> {
+        let (_, requested, applied) = self.control(mode, t, z);
+        ((requested - applied).amax() > 0.0).then(|| "thruster saturation".to_string())
+    }
+
+    fn perturbation_scale(&self) -> Vec<f64> {
+        let mut s = vec![0.0; DIM];
+        let plant = [1.0, 1.0, 0.5, 0.1, 0.1, 0.3, 0.05, 0.05, 0.05, 0.02, 0.02, 0.02];
+        s[..12].copy_from_slice(&plant);
+        for k in 0..11 {
+            s[FILT + 2 * k] = if k < 3 {
+                0.5
+            } else if k < 6 {
+                0.1
+            } else {
+                0.03
+            };
+            s[FILT + 2 * k + 1] = 0.02;
+        }
+        s[XI..XI + 3].iter_mut().for_each(|x| *x = 0.3);
+        s[XI + 3..XI + 6].iter_mut().for_each(|x| *x = 0.05);
+        s[EI..EI + 5].iter_mut().for_each(|x| *x = 0.01);
+        s
+    }
+
+    fn departures(&self) -> Vec<String> {
+        let mut d = Vec::new();
+        if self.noise.is_some() {
+            d.push("measurement noise".to_string());
+        }
+        if self.current.is_some() {
+            d.push("ocean current".to_string());
+        }
+        if self.model_error {
+            d.push("model error (plant parameters differ from the controller's model)".to_string());
+        }
+        d
+    }
+
+    fn lyapunov_note(&self) -> Option<String> {
+        (self.e_star.iter().any(|e| *e != 0.0)).then(|| format!("V in shifted integral coordinates e - e*, e* = {:?}", self.e_star))
+    }
+}
