@@ -6,7 +6,7 @@
 //! limit.
 
 use crate::real::Real;
-use nalgebra::{Matrix5, Vector3, Vector5};
+use nalgebra::{Matrix5, Vector5};
 use serde::{Deserialize, Serialize};
 
 /// Table 3.1, plus the sway drag `Xv`, `Xvv` the table does not give.
@@ -288,9 +288,4 @@ impl AuvPlant {
         out[10] = f[3] + wrench[3] / T::c(a.iyy);
         out[11] = f[4] + wrench[4] / T::c(a.izz);
     }
-}
-
-/// A vector of three.
-pub fn v3<T: Real>(x: [T; 3]) -> Vector3<T> {
-    Vector3::new(x[0], x[1], x[2])
 }
