@@ -19,11 +19,14 @@ pub fn output_rows(trace: &Trace) -> Vec<usize> {
         keep[a.row_start] = true;
         keep[a.row_end - 1] = true;
     }
+    // a row within a millionth of a period before a multiple counts as on it (time is a
+    // sum of steps and carries rounding)
+    let slack = 1e-6;
     let mut next = 0.0;
     for (k, &t) in trace.t.iter().enumerate() {
-        if t >= next - 1e-12 {
+        if t / OUTPUT_PERIOD >= next - slack {
             keep[k] = true;
-            next = (t / OUTPUT_PERIOD + 1e-9).floor() * OUTPUT_PERIOD + OUTPUT_PERIOD;
+            next = (t / OUTPUT_PERIOD + slack).floor() + 1.0;
         }
     }
     (0..trace.len()).filter(|&k| keep[k]).collect()

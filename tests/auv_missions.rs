@@ -1,0 +1,97 @@
+//! The chapter-5 AUV missions: every check passes; the triangle and surface missions meet
+//! the figures the issue asks for; each fault is caught by its check.
+
+use cfbs::checks::Status;
+use cfbs::fault::Fault;
+use cfbs::report::RunReport;
+use cfbs::run::run_scenario;
+use cfbs::scenario::{load, Files};
+use std::path::Path;
+
+fn run(name: &str, faults: &[Fault]) -> RunReport {
+    let file = format!("scenarios/{name}.toml");
+    let scn = load(Path::new(&file)).unwrap_or_else(|e| panic!("{e}"));
+    run_scenario(&scn, &file, faults, None).unwrap()
+}
+
+#[test]
+fn every_chapter5_mission_passes_every_check() {
+    for name in [
+        "auv_b2_attitude",
+        "auv_triangle",
+        "auv_attitude_legs",
+        "auv_surface",
+        "auv_switching",
+    ] {
+        let r = run(name, &[]);
+        for c in &r.checks {
+            assert_eq!(c.status, Status::Passed, "{name}: {} [{:?}]: {}", c.name, c.behavior, c.summary);
+        }
+        assert!(r.passed);
+    }
+}
+
+#[test]
+fn triangle_alternates_reaches_corners_without_saturation_and_ends_at_4_m() {
+    let r = run("auv_triangle", &[]);
+    let seq: Vec<(&str, &str)> = r.switches.iter().map(|s| (s.from.as_str(), s.to.as_str())).collect();
+    for (k, (from, to)) in seq.iter().enumerate() {
+        let expected = if k % 2 == 0 { ("B2", "B1") } else { ("B1", "B2") };
+        assert_eq!((*from, *to), expected, "switch {k}");
+    }
+    assert_eq!(seq.len(), 8);
+    let m = r.mission.as_ref().unwrap();
+    assert_eq!(m.arrivals.len(), 4);
+    for a in &m.arrivals {
+        assert!(a.distance <= 1.0 + 1e-9, "corner reached at {} m", a.distance);
+    }
+    assert_eq!(m.saturated_seconds, 0.0);
+    assert!(m.peak_thrust_pct.iter().all(|p| *p < 100.0), "{:?}", m.peak_thrust_pct);
+    assert!((m.final_depth - 4.0).abs() < 0.1, "final depth {}", m.final_depth);
+}
+
+#[test]
+fn surface_legs_hold_altitude_within_20_cm_after_10_s() {
+    let r = run("auv_surface", &[]);
+    let m = r.mission.as_ref().unwrap();
+    assert_eq!(m.standoff_errors.len(), 3);
+    for e in &m.standoff_errors {
+        assert!(*e < 0.2, "altitude error {e} m");
+    }
+}
+
+fn failed(r: &RunReport) -> Vec<&'static str> {
+    r.checks.iter().filter(|c| c.fails()).map(|c| c.name).collect()
+}
+
+#[test]
+fn faults_are_caught_by_their_checks() {
+    for (fault, check) in [
+        (Fault::FlipRollSign, "lyapunov_derivative"),
+        (Fault::DropBackstepping, "lyapunov_derivative"),
+        (Fault::SkipFilterReset, "switching_nonincreasing"),
+        (Fault::ZeroDwell, "no_zeno"),
+    ] {
+        let r = run("auv_triangle", &[fault]);
+        assert!(!r.passed, "{fault} passed");
+        assert!(failed(&r).contains(&check), "{fault}: failed {:?}", failed(&r));
+    }
+}
+
+#[test]
+fn a_pitch_command_at_the_singularity_is_rejected_by_name() {
+    let text = std::fs::read_to_string("scenarios/auv_attitude_legs.toml").unwrap().replacen(
+        "attitude = [0.0, -60.0]",
+        "attitude = [0.0, -90.0]",
+        1,
+    );
+    let parse = |t: &str| cfbs::scenario::parse_with(t, "singular.toml", Files::Folder(Path::new("scenarios")));
+    let err = parse(&text).unwrap_err();
+    assert_eq!(err.field, "segment[1].attitude[1]");
+    assert!(err.reason.contains("singularity"), "{}", err.reason);
+    let ok = std::fs::read_to_string("scenarios/auv_attitude_legs.toml").unwrap();
+    let err = parse(&ok.replacen("speed = 0.3", "speed = -0.3", 1)).unwrap_err();
+    assert_eq!(err.field, "segment[1].speed", "{err}");
+    let err = parse(&ok.replacen("gains = \"gains/paper.toml\"", "gains = \"gains/missing.toml\"", 1)).unwrap_err();
+    assert_eq!(err.field, "gains", "{err}");
+}
