@@ -30,5 +30,34 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-criterion_group!(group, benches);
+fn auv_benches(c: &mut Criterion) {
+    let Ok(Scenario::Auv(s)) = cfbs::scenario::load(std::path::Path::new("scenarios/auv_triangle.toml")) else {
+        unreachable!("the triangle scenario is an AUV mission")
+    };
+    let m = &s.mission;
+    let mode = &m.planner.segments[1].mode;
+    let trace = m.simulate().unwrap();
+    let k = trace.len() / 4;
+    let z = trace.state(k).to_vec();
+    let mut rk = Rk4::new(z.len());
+    let mut out = vec![0.0; z.len()];
+    c.bench_function("auv/rk4_step", |b| {
+        b.iter(|| rk.step(&m.system, mode, black_box(trace.t[k]), black_box(&z), 0.01, &mut out))
+    });
+    c.bench_function("auv/exact_vdot_check", |b| {
+        b.iter(|| derivative_at(&m.system, mode, trace.t[k], black_box(&z)))
+    });
+    let mut g = c.benchmark_group("auv");
+    g.sample_size(20);
+    g.bench_function("triangle_mission_400s", |b| b.iter(|| m.simulate().unwrap().steps));
+    g.bench_function("triangle_mission_400s_with_checks", |b| {
+        b.iter(|| {
+            let t = m.simulate().unwrap();
+            cfbs::checks::check_mission(m, &t).len()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(group, benches, auv_benches);
 criterion_main!(group);

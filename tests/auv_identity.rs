@@ -139,3 +139,84 @@ fn allocation_and_plant_use_one_matrix() {
     flipped.controller.flip_roll_sign = true;
     assert_ne!(flipped.controller.allocation(), plant_l);
 }
+
+/// The AUV errata of EQUATIONS.md (proofs/ERRATA.md, A1-A5): each printed form, switched on
+/// alone, breaks `V' = -W` at most random states of the behavior it belongs to; the
+/// corrected forms (the default, tested above) hold.
+#[test]
+fn each_printed_form_breaks_the_identity() {
+    use cfbs::controller::auv::PrintedForms;
+    use proptest::strategy::ValueTree;
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let b1 = |z: &[f64]| AuvMode::B1 {
+        from: [0.0, 0.0, 2.0],
+        to: [z[0] + 10.0, z[1] - 5.0, 3.0],
+        speed: 0.5,
+        attitude: [0.3, -0.2],
+        reverse: false,
+    };
+    let b2 = |_: &[f64]| AuvMode::B2 {
+        depth: Signal::Constant { value: 3.0 },
+        attitude: [
+            Signal::Constant { value: 0.2 },
+            Signal::Constant { value: -0.3 },
+            Signal::Constant { value: 1.0 },
+        ],
+        speed: Signal::Constant { value: 0.3 },
+    };
+    type ModeFn = fn(&[f64]) -> AuvMode;
+    let cases: [(&str, PrintedForms, ModeFn); 5] = [
+        (
+            "(4.5)-(4.6) F = M(F_n - ...)",
+            PrintedForms {
+                force_law: true,
+                ..Default::default()
+            },
+            b1,
+        ),
+        (
+            "(4.5)-(4.6) F = M(F_n - ...) in B2",
+            PrintedForms {
+                force_law: true,
+                ..Default::default()
+            },
+            b2,
+        ),
+        (
+            "(4.62) w_bs = Omega^T nu / p2w",
+            PrintedForms {
+                w_backstep: true,
+                ..Default::default()
+            },
+            b1,
+        ),
+        (
+            "(4.67) xi_d' with w - w_c_o",
+            PrintedForms {
+                xi_d: true,
+                ..Default::default()
+            },
+            b2,
+        ),
+        (
+            "T_nc with commanded angles",
+            PrintedForms {
+                t_nc_commanded: true,
+                ..Default::default()
+            },
+            b1,
+        ),
+    ];
+    for (name, printed, mode) in cases {
+        let mut sys = vehicle();
+        sys.controller.printed = printed;
+        let mut caught = 0;
+        for _ in 0..100 {
+            let z = state().new_tree(&mut runner).unwrap().current();
+            if !sample_holds(&derivative_at(&sys, &mode(&z), 10.0, &z)) {
+                caught += 1;
+            }
+        }
+        assert!(caught > 90, "{name}: only {caught} of 100 random states broke the identity");
+    }
+}

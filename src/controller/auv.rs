@@ -132,6 +132,21 @@ pub struct AuvControl<T> {
     pub yaw_fallback: bool,
 }
 
+/// Forms of the control law as the dissertation prints them, where they differ from the
+/// forms that make the Lyapunov algebra close (`proofs/ERRATA.md`). All `false` in normal
+/// use; the errata tests switch one on to show the printed form breaks `V' = -W`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PrintedForms {
+    /// (4.5)-(4.6): `F = M(F_n - ...)`, the drift force scaled by the mass.
+    pub force_law: bool,
+    /// (4.62): `w_bs = (Omega^T nu_Theta)_3 / p2w` instead of `B^T nu_ned / p2w`.
+    pub w_backstep: bool,
+    /// (4.67)/(4.69): `xi_d' = -Kd xi_d + (w - w_c_o)` instead of `c(theta)c(phi)(w_c - w_c_o)`.
+    pub xi_d: bool,
+    /// Notation section: `T_nc` with the filtered `phi_c, theta_c` instead of the measured angles.
+    pub t_nc_commanded: bool,
+}
+
 /// Assumption 1's bound on the desired horizontal speed `|(a, b)|` in (4.21) (m/s).
 pub const MIN_HORIZONTAL_SPEED: f64 = 1e-3;
 
@@ -148,6 +163,8 @@ pub struct AuvController {
     pub drop_backstepping: bool,
     /// Fault `flip-roll-sign`: allocate with the roll row of (3.12) instead of (3.15)'s.
     pub flip_roll_sign: bool,
+    /// The dissertation's printed forms (errata), all off by default.
+    pub printed: PrintedForms,
 }
 
 /// `g(psib) = [(cos psib - 1)/psib, sin psib / psib]`, with its series near 0.
@@ -237,7 +254,12 @@ impl AuvController {
                 let cmat = [[xv * cp + yv * sp, -xv * sp + yv * cp], [xv * sp - yv * cp, xv * cp + yv * sp]];
                 let a_vec = [ct * cp, ct * sp, -st];
                 let b_vec = [sf * sp + cf * st * cp, -sf * cp + cf * st * sp, cf * ct];
-                let u_ned_c = body_to_ned([phi, theta, psi_c], [s.vel[0].0, v, s.vel[1].0]);
+                let t_nc_att = if self.printed.t_nc_commanded {
+                    [att_c[0], att_c[1], psi_c]
+                } else {
+                    [phi, theta, psi_c]
+                };
+                let u_ned_c = body_to_ned(t_nc_att, [s.vel[0].0, v, s.vel[1].0]);
                 let nu: [T; 3] = std::array::from_fn(|i| pb[i] - s.xi_ned[i]);
                 let cg = [
                     cmat[0][0] * gg[0] + cmat[0][1] * gg[1],
@@ -251,7 +273,13 @@ impl AuvController {
                 }
                 let psi_bs = (cg[0] * nu[0] + cg[1] * nu[1]) * bs; // (4.60)
                 let u_bs = (a_vec[0] * nu[0] + a_vec[1] * nu[1] + a_vec[2] * nu[2]) / p2[0] * bs; // (4.61)
-                let w_bs = (b_vec[0] * nu[0] + b_vec[1] * nu[1] + b_vec[2] * nu[2]) / p2[1] * bs; // (4.62)
+                let w_bs = if self.printed.w_backstep {
+                    let nu_att: [T; 3] = std::array::from_fn(|i| y.att[i] - att_c[i] - s.xi_att[i]);
+                    omega_transpose_times(phi, theta, nu_att)[2] / p2[1] * bs
+                } else {
+                    (b_vec[0] * nu[0] + b_vec[1] * nu[1] + b_vec[2] * nu[2]) / p2[1] * bs
+                    // (4.62) corrected
+                };
                 (
                     [att_c_o[0], att_c_o[1], psi_c_o],
                     body[0],
@@ -270,7 +298,11 @@ impl AuvController {
                 let (st, ct) = theta.sin_cos();
                 let ctcf = ct * cf;
                 let w_c_o = (st * y.vel[0] - ct * sf * y.vel[1] - T::c(g.k_d) * db + dc_d) / ctcf; // (4.66)
-                d.xi_ned[2] = -T::c(g.k_d) * s.xi_ned[2] + ctcf * (s.vel[1].0 - w_c_o); // (4.67) corrected
+                d.xi_ned[2] = if self.printed.xi_d {
+                    -T::c(g.k_d) * s.xi_ned[2] + (y.vel[2] - w_c_o)
+                } else {
+                    -T::c(g.k_d) * s.xi_ned[2] + ctcf * (s.vel[1].0 - w_c_o) // (4.67) corrected
+                };
                 let nu_d = db - s.xi_ned[2];
                 let w_bs = ctcf * nu_d / p2[1] * bs; // (4.82)
                 (att_c_o, u_c_o, w_c_o, [T::zero(); 3], T::zero(), w_bs)
@@ -300,12 +332,14 @@ impl AuvController {
         let vel_bs = [u_bs, w_bs];
         let mut wrench = Vector5::zeros();
         let mass = T::c(self.model.m);
+        // (4.49)-(4.50): F = F_n + M(...); printed as F = M(F_n - ...), the drift force times M
+        let drift_scale = |inertia: f64| if self.printed.force_law { T::c(inertia) } else { T::one() };
         for i in 0..2 {
             let (vc, vc_d) = s.vel[i];
             d.vel[i] = fl.vel[i].derivative(vc, vc_d, vel_c_o[i]);
             let vb = vel_meas[i] - vc;
             d.e[i] = vb;
-            wrench[i] = mass * (-f[i] - T::c(g.k_vel[i]) * vb - T::c(g.ki[i]) * s.e[i] + vc_d - vel_bs[i]);
+            wrench[i] = mass * (-f[i] * drift_scale(self.model.m) - T::c(g.k_vel[i]) * vb - T::c(g.ki[i]) * s.e[i] + vc_d - vel_bs[i]);
             raw[6 + i] = vel_c_o[i].value();
         }
         let inertia = [self.model.ixx, self.model.iyy, self.model.izz];

@@ -490,6 +490,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
             filters,
             drop_backstepping: false,
             flip_roll_sign: false,
+            printed: Default::default(),
         },
         current,
         noise,
