@@ -104,6 +104,9 @@ pub fn sample_holds(s: &DerivativeSample) -> bool {
     (s.vdot + s.w).abs() <= bound && s.vdot <= bound
 }
 
+/// `W` above which a sample is clear of rounding for the summary's figure.
+pub const CLEAR_OF_ROUNDING: f64 = 1e-6;
+
 /// Whether the sample was decided by its rounding floor rather than the relative tolerance.
 fn at_rounding_level(s: &DerivativeSample) -> bool {
     s.residual > DERIVATIVE_TOLERANCE && (s.vdot + s.w).abs() <= s.rounding_floor
@@ -116,6 +119,7 @@ pub fn check(behavior: &str, samples: &[DerivativeSample], context: &str) -> Che
     let relative = samples.iter().filter(|s| !at_rounding_level(s));
     let max_res = relative.map(|s| s.residual).fold(0.0, f64::max);
     let max_vdot = samples.iter().map(|s| s.vdot).fold(f64::NEG_INFINITY, f64::max);
+    let max_res_clear = samples.iter().filter(|s| s.w > CLEAR_OF_ROUNDING).map(|s| s.residual).fold(0.0, f64::max);
     let passed = failures.is_empty() && !samples.is_empty();
     let summary = if samples.is_empty() {
         format!("no states of {behavior} were sampled")
@@ -131,7 +135,7 @@ pub fn check(behavior: &str, samples: &[DerivativeSample], context: &str) -> Che
         )
     } else {
         format!(
-            "V' = -W at all {} {context}: largest relative residual {max_res:.2e} (tolerance {DERIVATIVE_TOLERANCE:.0e}){}",
+            "V' = -W at all {} {context}: largest relative residual {max_res_clear:.2e} where W > {CLEAR_OF_ROUNDING:.0e}, {max_res:.2e} overall (tolerance {DERIVATIVE_TOLERANCE:.0e}){}",
             samples.len(),
             if rounding > 0 {
                 format!("; {rounding} states within their rounding floor")
@@ -151,6 +155,7 @@ pub fn check(behavior: &str, samples: &[DerivativeSample], context: &str) -> Che
             ("failures", failures.len().into()),
             ("rounding_level_samples", rounding.into()),
             ("max_relative_residual", num(max_res)),
+            ("max_relative_residual_w_gt_1e-6", num(max_res_clear)),
             ("max_vdot", num(max_vdot)),
             ("first_failure_t", num(worst_t)),
             ("tolerance", num(DERIVATIVE_TOLERANCE)),
