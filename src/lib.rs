@@ -10,6 +10,7 @@ pub mod checks;
 pub mod cli;
 pub mod controller;
 pub mod fault;
+pub mod gains;
 pub mod planner;
 pub mod plant;
 pub mod poly;

@@ -119,7 +119,11 @@ pub fn check(behavior: &str, samples: &[DerivativeSample], context: &str) -> Che
     let relative = samples.iter().filter(|s| !at_rounding_level(s));
     let max_res = relative.map(|s| s.residual).fold(0.0, f64::max);
     let max_vdot = samples.iter().map(|s| s.vdot).fold(f64::NEG_INFINITY, f64::max);
-    let max_res_clear = samples.iter().filter(|s| s.w > CLEAR_OF_ROUNDING).map(|s| s.residual).fold(0.0, f64::max);
+    let max_res_clear = samples
+        .iter()
+        .filter(|s| s.w > CLEAR_OF_ROUNDING)
+        .map(|s| s.residual)
+        .fold(0.0, f64::max);
     let passed = failures.is_empty() && !samples.is_empty();
     let summary = if samples.is_empty() {
         format!("no states of {behavior} were sampled")

@@ -118,6 +118,17 @@ pub enum OuterLoop<T> {
     },
 }
 
+impl<T> OuterLoop<T> {
+    /// The behavior this outer loop belongs to: 0 B1, 1 B2, 2 B3.
+    pub fn behavior(&self) -> usize {
+        match self {
+            OuterLoop::Trajectory { altitude: false, .. } => 0,
+            OuterLoop::Depth { .. } => 1,
+            OuterLoop::Trajectory { altitude: true, .. } => 2,
+        }
+    }
+}
+
 /// The control, the controller derivatives and the raw commands of one evaluation.
 #[derive(Clone, Copy, Debug)]
 pub struct AuvControl<T> {
@@ -155,8 +166,8 @@ pub const MIN_HORIZONTAL_SPEED: f64 = 1e-3;
 pub struct AuvController {
     /// The controller's model of the vehicle.
     pub model: AuvParams,
-    /// Gains.
-    pub gains: AuvGains,
+    /// Gains of B1, B2, B3 (chapter 5 uses one set for all three).
+    pub gains: [AuvGains; 3],
     /// Filters.
     pub filters: AuvFilters,
     /// Fault `drop-backstepping`: leave out the psi, u, w and omega backstepping terms.
@@ -200,7 +211,7 @@ impl AuvController {
 
     /// One evaluation: measured plant state `y`, controller state `s`, outer loop `outer`.
     pub fn control<T: Real>(&self, y: &AuvState<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
-        let g = &self.gains;
+        let g = &self.gains[outer.behavior()];
         let fl = &self.filters;
         let [phi, theta, psi] = y.att;
         let mut d = AuvCtlState {
@@ -370,10 +381,12 @@ impl AuvController {
         (nu_ned, nu_att, std::array::from_fn(|i| meas[i] - cmd[i]))
     }
 
-    /// `V` of B1/B3 (`position = Some(altitude?)`) or B2 (`None`), with integral errors
-    /// shifted by `e_star` (sec. 4.3.5, 4.4.4):
-    /// `1/2 |nu_pos|^2 + 1/2 |nu_Theta|^2 + 1/2 sum_k p2k (Kik (e_k - e*_k)^2 + nu_k^2)`.
-    pub fn lyapunov<T: Real>(&self, x: &AuvState<T>, s: &AuvCtlState<T>, full_position: bool, e_star: &[f64; 5]) -> T {
+    /// `V` of behavior `b` (0 B1, 1 B2, 2 B3), with integral errors shifted by `e_star`
+    /// (sec. 4.3.5, 4.4.4): `1/2 |nu_pos|^2 + 1/2 |nu_Theta|^2 + 1/2 sum_k p2k (Kik (e_k - e*_k)^2 + nu_k^2)`,
+    /// `nu_pos` all of `nu_ned` for B1 and B3 and `nu_d` for B2.
+    pub fn lyapunov<T: Real>(&self, b: usize, x: &AuvState<T>, s: &AuvCtlState<T>, e_star: &[f64; 5]) -> T {
+        let full_position = b != 1;
+        let g = &self.gains[b];
         let (nu_ned, nu_att, nu_k) = self.compensated(x, s);
         let half = T::c(0.5);
         let mut v = if full_position {
@@ -384,14 +397,16 @@ impl AuvController {
         v += half * (nu_att[0] * nu_att[0] + nu_att[1] * nu_att[1] + nu_att[2] * nu_att[2]);
         for k in 0..5 {
             let e = s.e[k] - T::c(e_star[k]);
-            v += half * T::c(self.gains.p2[k]) * (T::c(self.gains.ki[k]) * e * e + nu_k[k] * nu_k[k]);
+            v += half * T::c(g.p2[k]) * (T::c(g.ki[k]) * e * e + nu_k[k] * nu_k[k]);
         }
         v
     }
 
-    /// `W` of B1/B3 (`full_position`, with the depth gain `k_depth`) or B2.
-    pub fn decrease<T: Real>(&self, x: &AuvState<T>, s: &AuvCtlState<T>, full_position: bool, k_depth: f64) -> T {
-        let g = &self.gains;
+    /// `W` of behavior `b` (B3's depth channel has the altitude gain `Ka`).
+    pub fn decrease<T: Real>(&self, b: usize, x: &AuvState<T>, s: &AuvCtlState<T>) -> T {
+        let full_position = b != 1;
+        let g = &self.gains[b];
+        let k_depth = if b == 2 { g.k_a } else { g.k_d };
         let (nu_ned, nu_att, nu_k) = self.compensated(x, s);
         let mut w = T::c(k_depth) * nu_ned[2] * nu_ned[2];
         if full_position {

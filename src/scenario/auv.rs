@@ -2,9 +2,9 @@
 //! relative to the scenario; see `docs/SCENARIOS.md`. Angles are in degrees here.
 
 use super::{finite, nonnegative, positive, FieldError, Files};
-use crate::controller::auv::{AuvController, AuvFilters, AuvGains};
-use crate::controller::filter::{CommandFilter, FilterLimits};
+use crate::controller::auv::AuvController;
 use crate::fault::Fault;
+use crate::gains::AuvGainSet;
 use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use crate::plant::auv::{AuvParams, AuvPlant};
@@ -161,51 +161,6 @@ struct RawSegment {
     surface: Option<String>,
 }
 
-/// The gains file's AUV section.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawGains {
-    k_ne: f64,
-    k_d: f64,
-    k_a: f64,
-    k_att: [f64; 3],
-    k_vel: [f64; 2],
-    k_rate: [f64; 3],
-    ki: [f64; 5],
-    p2: [f64; 5],
-    filters: RawFilters,
-}
-
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawFilters {
-    ne: RawFilter,
-    d: RawFilter,
-    a: RawFilter,
-    att: [RawFilter; 3],
-    vel: [RawFilter; 2],
-    rate: [RawFilter; 3],
-}
-
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawFilter {
-    wn: f64,
-    zeta: f64,
-    /// Symmetric magnitude limit on the filtered command.
-    #[serde(default)]
-    limit: Option<f64>,
-    /// Limit on the filtered command's rate.
-    #[serde(default)]
-    rate: Option<f64>,
-}
-
-/// A gains file: the AUV section and (optionally) anything else, which is not ours here.
-#[derive(Clone, Debug, Deserialize)]
-struct GainsFile {
-    auv: RawGains,
-}
-
 /// A checked AUV scenario.
 #[derive(Clone, Debug)]
 pub struct AuvScenario {
@@ -263,49 +218,6 @@ fn zero_dwell(plan: &Planner<AuvMode>) -> Result<Planner<AuvMode>, FieldError> {
     ))
 }
 
-fn filter(field: &str, f: &RawFilter) -> Result<CommandFilter, FieldError> {
-    let magnitude = match f.limit {
-        Some(l) => Some((-positive(&format!("{field}.limit"), l)?, l)),
-        None => None,
-    };
-    CommandFilter::new(f.wn, f.zeta, FilterLimits { magnitude, rate: f.rate })
-        .map_err(|e| FieldError::new(format!("{field}.{}", e.field), e.reason))
-}
-
-/// Builds the AUV gains and filters from a gains file's `[auv]` section.
-pub fn gains_from(raw: &RawGains) -> Result<(AuvGains, AuvFilters), FieldError> {
-    let g = AuvGains {
-        k_ne: raw.k_ne,
-        k_d: raw.k_d,
-        k_a: raw.k_a,
-        k_att: raw.k_att,
-        k_vel: raw.k_vel,
-        k_rate: raw.k_rate,
-        ki: raw.ki,
-        p2: raw.p2,
-    };
-    g.validate().map_err(|e| FieldError::new(format!("auv.{}", e.field), e.reason))?;
-    let f = &raw.filters;
-    let arr = |name: &str, fs: &[RawFilter]| -> Result<Vec<CommandFilter>, FieldError> {
-        fs.iter()
-            .enumerate()
-            .map(|(k, x)| filter(&format!("auv.filters.{name}[{k}]"), x))
-            .collect()
-    };
-    let att = arr("att", &f.att)?;
-    let vel = arr("vel", &f.vel)?;
-    let rate = arr("rate", &f.rate)?;
-    let filters = AuvFilters {
-        ne: filter("auv.filters.ne", &f.ne)?,
-        d: filter("auv.filters.d", &f.d)?,
-        a: filter("auv.filters.a", &f.a)?,
-        att: [att[0], att[1], att[2]],
-        vel: [vel[0], vel[1]],
-        rate: [rate[0], rate[1], rate[2]],
-    };
-    Ok((g, filters))
-}
-
 /// Reads the TOML file `name` from `files`, naming `field` in errors.
 fn read_toml<T: serde::de::DeserializeOwned>(files: Files<'_>, name: &str, field: &str) -> Result<T, FieldError> {
     let text = files.read(name).map_err(|e| FieldError::new(field, e))?;
@@ -338,9 +250,11 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldErro
 }
 
 /// Reads the `[auv]` gains of the gains file `name`.
-pub fn load_gains(files: Files<'_>, name: &str) -> Result<(AuvGains, AuvFilters), FieldError> {
-    let g: GainsFile = read_toml(files, name, "gains")?;
-    gains_from(&g.auv)
+pub fn load_gains(files: Files<'_>, name: &str) -> Result<AuvGainSet, FieldError> {
+    let text = files.read(name).map_err(|e| FieldError::new("gains", e))?;
+    let set = crate::gains::parse(&text).map_err(|e| FieldError::new(format!("gains ({name}): {}", e.field), e.reason))?;
+    set.auv
+        .ok_or_else(|| FieldError::new("gains", format!("{name} has no [auv] section")))
 }
 
 fn value(field: &str, v: &Value, scale: f64) -> Result<Signal, FieldError> {
@@ -402,7 +316,9 @@ fn below_singularity(field: &str, s: &Signal) -> Result<(), FieldError> {
 pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     debug_assert_eq!(raw.example, "auv");
     let params = load_vehicle(files, &raw.vehicle)?;
-    let (gains, filters) = load_gains(files, &raw.gains)?;
+    let AuvGainSet {
+        behaviors: gains, filters, ..
+    } = load_gains(files, &raw.gains)?;
     let thrust_limit = positive("thrust_limit", raw.thrust_limit)?;
     if thrust_limit > 100.0 {
         return Err(FieldError::new("thrust_limit", format!("{thrust_limit} % is above full thrust")));

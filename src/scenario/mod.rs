@@ -206,8 +206,8 @@ fn toml_error(e: &toml::de::Error, text: &str) -> FieldError {
     FieldError::new(field, format!("{reason} (line {})", line_no + 1))
 }
 
-/// `x` if finite and > 0.
-pub(crate) fn positive(field: &str, x: f64) -> Result<f64, FieldError> {
+/// `x` if finite and > 0, else an error on `field`.
+pub fn positive(field: &str, x: f64) -> Result<f64, FieldError> {
     if x.is_finite() && x > 0.0 {
         Ok(x)
     } else {
@@ -215,8 +215,8 @@ pub(crate) fn positive(field: &str, x: f64) -> Result<f64, FieldError> {
     }
 }
 
-/// `x` if finite and >= 0.
-pub(crate) fn nonnegative(field: &str, x: f64) -> Result<f64, FieldError> {
+/// `x` if finite and >= 0, else an error on `field`.
+pub fn nonnegative(field: &str, x: f64) -> Result<f64, FieldError> {
     if x.is_finite() && x >= 0.0 {
         Ok(x)
     } else {
@@ -224,8 +224,8 @@ pub(crate) fn nonnegative(field: &str, x: f64) -> Result<f64, FieldError> {
     }
 }
 
-/// `x` if finite.
-pub(crate) fn finite(field: &str, x: f64) -> Result<f64, FieldError> {
+/// `x` if finite, else an error on `field`.
+pub fn finite(field: &str, x: f64) -> Result<f64, FieldError> {
     if x.is_finite() {
         Ok(x)
     } else {

@@ -233,10 +233,6 @@ impl AuvLoop {
         }
     }
 
-    fn full_position(mode_behavior: usize) -> bool {
-        mode_behavior != 1
-    }
-
     /// Altitude above the mode's surface (B3), NaN otherwise.
     pub fn standoff(mode: &AuvMode, z: &[f64]) -> f64 {
         match mode {
@@ -346,14 +342,11 @@ impl ClosedLoop for AuvLoop {
 
     fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
         self.controller
-            .lyapunov(&AuvState::from_slice(z), &ctl_state(z), Self::full_position(behavior), &self.e_star)
+            .lyapunov(behavior, &AuvState::from_slice(z), &ctl_state(z), &self.e_star)
     }
 
     fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T {
-        let g = &self.controller.gains;
-        let k_depth = if behavior == 2 { g.k_a } else { g.k_d };
-        self.controller
-            .decrease(&AuvState::from_slice(z), &ctl_state(z), Self::full_position(behavior), k_depth)
+        self.controller.decrease(behavior, &AuvState::from_slice(z), &ctl_state(z))
     }
 
     fn output_names(&self) -> Vec<String> {
