@@ -9,6 +9,7 @@
 pub mod checks;
 pub mod cli;
 pub mod controller;
+pub mod exact;
 pub mod fault;
 pub mod gains;
 pub mod planner;
@@ -18,6 +19,7 @@ pub mod real;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod sdp;
 pub mod seeded;
 pub mod sim;
 pub mod system;

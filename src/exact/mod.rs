@@ -1,0 +1,265 @@
+//! Exact rational linear algebra for re-checking certificates: rationals from decimal text,
+//! symmetric matrices, and an exact LDL^T that decides positive (semi)definiteness and, when
+//! the answer is no, returns an exact witness `v` with `v^T M v < 0`.
+
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::{One, Signed, Zero};
+
+/// An exact rational.
+pub type Q = BigRational;
+
+/// A dense rational matrix, row-major.
+pub type QMatrix = Vec<Vec<Q>>;
+
+/// The rational whose decimal expansion is `x`'s shortest round-trip text (so `0.1` is
+/// exactly 1/10, as a user wrote it).
+pub fn from_f64(x: f64) -> Q {
+    parse(&format!("{x:e}")).unwrap_or_else(|| Q::zero())
+}
+
+/// Parses `"3"`, `"-1/7"`, `"0.25"`, `"1e-3"`, `"2.5E2"` exactly.
+pub fn parse(s: &str) -> Option<Q> {
+    let s = s.trim();
+    if let Some((n, d)) = s.split_once('/') {
+        let (n, d): (BigInt, BigInt) = (n.trim().parse().ok()?, d.trim().parse().ok()?);
+        return (!d.is_zero()).then(|| Q::new(n, d));
+    }
+    let (mantissa, exp) = match s.find(['e', 'E']) {
+        Some(i) => (&s[..i], s[i + 1..].parse::<i64>().ok()?),
+        None => (s, 0),
+    };
+    let neg = mantissa.starts_with('-');
+    let m = mantissa.trim_start_matches(['-', '+']);
+    let (int, frac) = m.split_once('.').unwrap_or((m, ""));
+    if int.is_empty() && frac.is_empty() || !int.chars().chain(frac.chars()).all(|c| c.is_ascii_digit()) {
+        return None;
+    }
+    let digits: BigInt = format!("{int}{frac}").parse().ok()?;
+    let scale = exp - frac.len() as i64;
+    if scale.abs() > 4000 {
+        return None;
+    }
+    let ten = BigInt::from(10);
+    let mut q = if scale >= 0 {
+        Q::from_integer(digits * num_traits::pow(ten, scale as usize))
+    } else {
+        Q::new(digits, num_traits::pow(ten, (-scale) as usize))
+    };
+    if neg {
+        q = -q;
+    }
+    Some(q)
+}
+
+/// `q` as text: `"n"` or `"n/d"`.
+pub fn to_string(q: &Q) -> String {
+    if q.denom().is_one() {
+        q.numer().to_string()
+    } else {
+        format!("{}/{}", q.numer(), q.denom())
+    }
+}
+
+/// The nearest `f64`.
+pub fn to_f64(q: &Q) -> f64 {
+    crate::poly::rational_to_f64(q)
+}
+
+/// `x` rounded to `digits` significant decimal digits, as an exact rational: the rounding
+/// step of Peyrl and Parrilo's rationalization.
+pub fn round(x: f64, digits: usize) -> Q {
+    parse(&format!("{x:.*e}", digits.saturating_sub(1))).unwrap_or_else(Q::zero)
+}
+
+/// `q` rounded down to a rational with denominator `10^digits`.
+pub fn floor_decimal(q: &Q, digits: u32) -> Q {
+    let scale = Q::from_integer(num_traits::pow(BigInt::from(10), digits as usize));
+    (q * &scale).floor() / scale
+}
+
+/// The zero `n x n` matrix.
+pub fn zeros(n: usize, m: usize) -> QMatrix {
+    vec![vec![Q::zero(); m]; n]
+}
+
+/// `a * b`.
+pub fn mul(a: &QMatrix, b: &QMatrix) -> QMatrix {
+    let (n, k, m) = (a.len(), b.len(), b.first().map_or(0, |r| r.len()));
+    let mut out = zeros(n, m);
+    for i in 0..n {
+        for l in 0..k {
+            if a[i][l].is_zero() {
+                continue;
+            }
+            for j in 0..m {
+                if !b[l][j].is_zero() {
+                    out[i][j] += &a[i][l] * &b[l][j];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// `a^T`.
+pub fn transpose(a: &QMatrix) -> QMatrix {
+    let (n, m) = (a.len(), a.first().map_or(0, |r| r.len()));
+    (0..m).map(|j| (0..n).map(|i| a[i][j].clone()).collect()).collect()
+}
+
+/// `a + s b`.
+pub fn add_scaled(a: &QMatrix, b: &QMatrix, s: &Q) -> QMatrix {
+    a.iter().zip(b).map(|(ra, rb)| ra.iter().zip(rb).map(|(x, y)| x + s * y).collect()).collect()
+}
+
+/// Whether every entry is 0.
+pub fn is_zero(a: &QMatrix) -> bool {
+    a.iter().all(|r| r.iter().all(|x| x.is_zero()))
+}
+
+/// `v^T M v`.
+pub fn quad(m: &QMatrix, v: &[Q]) -> Q {
+    let mut s = Q::zero();
+    for (i, row) in m.iter().enumerate() {
+        for (j, x) in row.iter().enumerate() {
+            if !x.is_zero() && !v[i].is_zero() && !v[j].is_zero() {
+                s += x * &v[i] * &v[j];
+            }
+        }
+    }
+    s
+}
+
+/// The verdict of an exact definiteness test.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Definiteness {
+    /// Every pivot positive: `v^T M v > 0` for `v != 0`.
+    PositiveDefinite {
+        /// The smallest pivot of the LDL^T factorization.
+        min_pivot: Q,
+    },
+    /// Positive semidefinite, singular.
+    PositiveSemidefinite,
+    /// Not PSD: `witness^T M witness = value < 0`, exactly.
+    Indefinite {
+        /// The witness vector.
+        witness: Vec<Q>,
+        /// `witness^T M witness`.
+        value: Q,
+    },
+    /// The matrix is not symmetric (entry `(i, j)`).
+    NotSymmetric(usize, usize),
+}
+
+/// Decides the definiteness of the symmetric rational matrix `m` exactly, by an LDL^T with
+/// symmetric pivoting on the Schur complements. The elimination keeps, for each remaining
+/// index, the vector in the original coordinates it stands for, so that a negative pivot
+/// (or a zero pivot with a nonzero row) gives an exact witness.
+pub fn definiteness(m: &QMatrix) -> Definiteness {
+    let n = m.len();
+    for i in 0..n {
+        for j in 0..i {
+            if m[i][j] != m[j][i] {
+                return Definiteness::NotSymmetric(i, j);
+            }
+        }
+    }
+    let mut s = m.clone(); // Schur complement on `rest`
+    let mut basis: Vec<Vec<Q>> = (0..n).map(|i| (0..n).map(|j| if i == j { Q::one() } else { Q::zero() }).collect()).collect();
+    let mut rest: Vec<usize> = (0..n).collect();
+    let mut min_pivot: Option<Q> = None;
+    let mut singular = false;
+    while !rest.is_empty() {
+        // a negative diagonal is a witness
+        if let Some(&i) = rest.iter().find(|&&i| s[i][i].is_negative()) {
+            let w = basis[i].clone();
+            let value = quad(m, &w);
+            return Definiteness::Indefinite { witness: w, value };
+        }
+        let pivot = rest.iter().copied().filter(|&i| s[i][i].is_positive()).max_by(|&a, &b| s[a][a].cmp(&s[b][b]));
+        let Some(p) = pivot else {
+            // all remaining diagonals are 0: PSD only if the block is 0
+            for &i in &rest {
+                for &j in &rest {
+                    if i != j && !s[i][j].is_zero() {
+                        // (e_i - sign(s_ij) e_j): value -2|s_ij| < 0
+                        let sign = if s[i][j].is_positive() { -Q::one() } else { Q::one() };
+                        let w: Vec<Q> = (0..n).map(|k| &basis[i][k] + &sign * &basis[j][k]).collect();
+                        let value = quad(m, &w);
+                        return Definiteness::Indefinite { witness: w, value };
+                    }
+                }
+            }
+            singular = true;
+            break;
+        };
+        let d = s[p][p].clone();
+        min_pivot = Some(match min_pivot {
+            Some(mp) if mp < d => mp,
+            _ => d.clone(),
+        });
+        rest.retain(|&i| i != p);
+        for &i in &rest {
+            let f = &s[i][p] / &d;
+            if f.is_zero() {
+                continue;
+            }
+            for &j in &rest {
+                let delta = &f * &s[p][j];
+                s[i][j] -= delta;
+            }
+            let bp = basis[p].clone();
+            for k in 0..n {
+                let delta = &f * &bp[k];
+                basis[i][k] -= delta;
+            }
+        }
+    }
+    if singular {
+        Definiteness::PositiveSemidefinite
+    } else {
+        Definiteness::PositiveDefinite {
+            min_pivot: min_pivot.unwrap_or_else(Q::one),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q(s: &str) -> Q {
+        parse(s).unwrap()
+    }
+
+    #[test]
+    fn decimals_and_fractions_parse_exactly() {
+        assert_eq!(q("0.1"), Q::new(1.into(), 10.into()));
+        assert_eq!(q("-3/6"), Q::new((-1).into(), 2.into()));
+        assert_eq!(q("2.5e-3"), Q::new(1.into(), 400.into()));
+        assert_eq!(from_f64(0.1), q("1/10"));
+        assert_eq!(to_string(&q("0.75")), "3/4");
+        assert!(parse("1/0").is_none() && parse("abc").is_none());
+    }
+
+    #[test]
+    fn definiteness_with_witnesses() {
+        let pd = vec![vec![q("2"), q("1")], vec![q("1"), q("2")]];
+        assert!(matches!(definiteness(&pd), Definiteness::PositiveDefinite { .. }));
+        let psd = vec![vec![q("1"), q("1")], vec![q("1"), q("1")]];
+        assert_eq!(definiteness(&psd), Definiteness::PositiveSemidefinite);
+        let ind = vec![vec![q("1"), q("2")], vec![q("2"), q("1")]];
+        match definiteness(&ind) {
+            Definiteness::Indefinite { witness, value } => {
+                assert!(value.is_negative());
+                assert_eq!(quad(&ind, &witness), value);
+            }
+            d => panic!("{d:?}"),
+        }
+        let zero_diag = vec![vec![q("0"), q("1")], vec![q("1"), q("0")]];
+        assert!(matches!(definiteness(&zero_diag), Definiteness::Indefinite { .. }));
+        let asym = vec![vec![q("1"), q("0")], vec![q("1"), q("1")]];
+        assert_eq!(definiteness(&asym), Definiteness::NotSymmetric(1, 0));
+    }
+}
