@@ -213,7 +213,7 @@ impl AuvController {
     pub fn control<T: Real>(&self, y: &AuvState<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
         let g = &self.gains[outer.behavior()];
         let fl = &self.filters;
-        let [phi, theta, psi] = y.att;
+        let [phi, theta, _] = y.att;
         let mut d = AuvCtlState {
             pos: [(T::zero(), T::zero()); 3],
             att: [(T::zero(), T::zero()); 3],
@@ -254,17 +254,8 @@ impl AuvController {
                 yaw_fallback = fallback;
                 let body = crate::plant::auv::ned_to_body([phi, theta, psi_c_o], u_ned_d); // (4.22)-(4.23)
                 let psi_c = att_c[2];
-                let psib = psi - psi_c;
-                let gg = g_of(psib);
-                let (sf, cf) = phi.sin_cos();
-                let (st, ct) = theta.sin_cos();
-                let (sp, cp) = psi_c.sin_cos();
-                let [u, v, w] = y.vel;
-                let xv = ct * u + sf * st * v + cf * st * w;
-                let yv = -cf * v + sf * w;
-                let cmat = [[xv * cp + yv * sp, -xv * sp + yv * cp], [xv * sp - yv * cp, xv * cp + yv * sp]];
-                let a_vec = [ct * cp, ct * sp, -st];
-                let b_vec = [sf * sp + cf * st * cp, -sf * cp + cf * st * sp, cf * ct];
+                let v = y.vel[1];
+                let (cg, a_vec, b_vec) = position_coupling(y.att, psi_c, y.vel);
                 let t_nc_att = if self.printed.t_nc_commanded {
                     [att_c[0], att_c[1], psi_c]
                 } else {
@@ -272,11 +263,6 @@ impl AuvController {
                 };
                 let u_ned_c = body_to_ned(t_nc_att, [s.vel[0].0, v, s.vel[1].0]);
                 let nu: [T; 3] = std::array::from_fn(|i| pb[i] - s.xi_ned[i]);
-                let cg = [
-                    cmat[0][0] * gg[0] + cmat[0][1] * gg[1],
-                    cmat[1][0] * gg[0] + cmat[1][1] * gg[1],
-                    T::zero(),
-                ];
                 let xi_psi = s.xi_att[2];
                 for i in 0..3 {
                     d.xi_ned[i] = -T::c(k[i]) * s.xi_ned[i] + cg[i] * xi_psi + (u_ned_c[i] - u_ned_d[i]);
@@ -421,6 +407,29 @@ impl AuvController {
         }
         w
     }
+}
+
+/// The coefficients that couple the position errors to the yaw, surge and heave errors in
+/// B1/B3 (appendix B): `C g(psi - psi_c)` (4.36), `A` and `B` (4.61)-(4.62), at the
+/// measured attitude and velocity and the filtered yaw `psi_c`. Returns `(C g, A, B)`.
+pub fn position_coupling<T: Real>(att: [T; 3], psi_c: T, vel: [T; 3]) -> ([T; 3], [T; 3], [T; 3]) {
+    let [phi, theta, psi] = att;
+    let gg = g_of(psi - psi_c);
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let (sp, cp) = psi_c.sin_cos();
+    let [u, v, w] = vel;
+    let xv = ct * u + sf * st * v + cf * st * w;
+    let yv = -cf * v + sf * w;
+    let cmat = [[xv * cp + yv * sp, -xv * sp + yv * cp], [xv * sp - yv * cp, xv * cp + yv * sp]];
+    let cg = [
+        cmat[0][0] * gg[0] + cmat[0][1] * gg[1],
+        cmat[1][0] * gg[0] + cmat[1][1] * gg[1],
+        T::zero(),
+    ];
+    let a = [ct * cp, ct * sp, -st];
+    let b = [sf * sp + cf * st * cp, -sf * cp + cf * st * sp, cf * ct];
+    (cg, a, b)
 }
 
 /// The yaw command of (4.21): the heading at which the desired NED velocity `u_ned_d` is

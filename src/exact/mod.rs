@@ -110,7 +110,10 @@ pub fn transpose(a: &QMatrix) -> QMatrix {
 
 /// `a + s b`.
 pub fn add_scaled(a: &QMatrix, b: &QMatrix, s: &Q) -> QMatrix {
-    a.iter().zip(b).map(|(ra, rb)| ra.iter().zip(rb).map(|(x, y)| x + s * y).collect()).collect()
+    a.iter()
+        .zip(b)
+        .map(|(ra, rb)| ra.iter().zip(rb).map(|(x, y)| x + s * y).collect())
+        .collect()
 }
 
 /// Whether every entry is 0.
@@ -166,7 +169,9 @@ pub fn definiteness(m: &QMatrix) -> Definiteness {
         }
     }
     let mut s = m.clone(); // Schur complement on `rest`
-    let mut basis: Vec<Vec<Q>> = (0..n).map(|i| (0..n).map(|j| if i == j { Q::one() } else { Q::zero() }).collect()).collect();
+    let mut basis: Vec<Vec<Q>> = (0..n)
+        .map(|i| (0..n).map(|j| if i == j { Q::one() } else { Q::zero() }).collect())
+        .collect();
     let mut rest: Vec<usize> = (0..n).collect();
     let mut min_pivot: Option<Q> = None;
     let mut singular = false;
@@ -177,7 +182,11 @@ pub fn definiteness(m: &QMatrix) -> Definiteness {
             let value = quad(m, &w);
             return Definiteness::Indefinite { witness: w, value };
         }
-        let pivot = rest.iter().copied().filter(|&i| s[i][i].is_positive()).max_by(|&a, &b| s[a][a].cmp(&s[b][b]));
+        let pivot = rest
+            .iter()
+            .copied()
+            .filter(|&i| s[i][i].is_positive())
+            .max_by(|&a, &b| s[a][a].cmp(&s[b][b]));
         let Some(p) = pivot else {
             // all remaining diagonals are 0: PSD only if the block is 0
             for &i in &rest {

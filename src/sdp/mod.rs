@@ -163,7 +163,11 @@ impl Sdp {
         }
         let a = csc(b.len(), n, &rows);
         let p = CscMatrix::zeros((n, n));
-        let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().expect("valid settings");
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(200)
+            .build()
+            .expect("valid settings");
         let start = std::time::Instant::now();
         match DefaultSolver::new(&p, &c, &a, &b, &cones, settings) {
             Ok(mut solver) => {

@@ -427,3 +427,41 @@ impl ClosedLoop for AuvLoop {
         (self.e_star.iter().any(|e| *e != 0.0)).then(|| format!("V in shifted integral coordinates e - e*, e* = {:?}", self.e_star))
     }
 }
+
+impl super::Structured for AuvLoop {
+    fn structure(&self, behavior: usize) -> crate::controller::structure::ErrorStructure {
+        let g = &self.controller.gains[behavior];
+        match behavior {
+            1 => crate::controller::structure::auv_depth(g),
+            b => crate::controller::structure::auv_trajectory(g, b == 2),
+        }
+    }
+
+    fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T> {
+        let (nu_ned, nu_att, nu_k) = self.controller.compensated(&AuvState::from_slice(z), &ctl_state(z));
+        let mut v: Vec<T> = if behavior == 1 { vec![nu_ned[2]] } else { nu_ned.to_vec() };
+        v.extend(nu_att);
+        v.extend(nu_k);
+        v.extend((0..5).map(|k| z[EI + k] - T::c(self.e_star[k])));
+        v
+    }
+
+    fn sigma(&self, behavior: usize, z: &[f64]) -> Vec<f64> {
+        let x = AuvState::from_slice(z);
+        let (phi, theta) = (x.att[0], x.att[1]);
+        let (sf, cf) = phi.sin_cos();
+        let (tt, ct) = (theta.tan(), theta.cos());
+        let omega = [1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct];
+        let mut s = if behavior == 1 {
+            vec![ct * cf]
+        } else {
+            let (cg, a, b) = crate::controller::auv::position_coupling(x.att, z[FILT + 10], x.vel);
+            let mut s = vec![cg[0], cg[1]];
+            s.extend(a);
+            s.extend(b);
+            s
+        };
+        s.extend(omega);
+        s
+    }
+}

@@ -173,3 +173,25 @@ impl ClosedLoop for SecondOrderLoop {
         })
     }
 }
+
+impl super::Structured for SecondOrderLoop {
+    fn structure(&self, behavior: usize) -> crate::controller::structure::ErrorStructure {
+        match behavior {
+            0 => crate::controller::structure::second_order_b1(&self.controller.b1),
+            _ => crate::controller::structure::second_order_b2(&self.controller.b2),
+        }
+    }
+
+    fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T> {
+        let e = z[E] - T::c(self.integral_equilibrium(behavior));
+        let nu2 = z[X2] - z[X2C];
+        match behavior {
+            0 => vec![z[X1] - z[X1C] - z[XI1], nu2, e],
+            _ => vec![nu2, e],
+        }
+    }
+
+    fn sigma(&self, _behavior: usize, _z: &[f64]) -> Vec<f64> {
+        Vec::new()
+    }
+}

@@ -1,0 +1,200 @@
+//! The compensated-error dynamics of each behavior, `nu' = (-K + S(sigma)) nu`, as exact
+//! rational matrices built from the gains: `S(sigma) = S_0 + sum_j sigma_j S_j` is linear
+//! in the state-dependent coefficients `sigma` (the `A`, `B`, `C g`, `Omega`,
+//! `c(theta)c(phi)` entries), and `V = 1/2 nu^T P nu` with `P` diagonal (Theorems 1, 3).
+//!
+//! This is what the behaviors' code implements; `tests/structure.rs` confirms it: at random
+//! states, the exact time derivative of the closed loop's `nu` equals `(-K + S(sigma)) nu`.
+
+use super::auv::AuvGains;
+use super::second_order::{B1Gains, B2Gains};
+use crate::exact::{from_f64, zeros, QMatrix, Q};
+use num_traits::{One, Zero};
+
+/// `nu' = (-diag(k) + constant + sum_j sigma_j sigma_matrices[j]) nu`, `V = 1/2 nu^T diag(p) nu`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ErrorStructure {
+    /// Names of the coordinates of `nu` (compensated errors, then integral errors).
+    pub names: Vec<String>,
+    /// Diagonal of `P`.
+    pub p: Vec<Q>,
+    /// Diagonal of `K` (0 on the integral errors).
+    pub k: Vec<Q>,
+    /// `S_0`.
+    pub constant: QMatrix,
+    /// `(name, S_j)` for each coefficient `sigma_j`.
+    pub sigma: Vec<(String, QMatrix)>,
+}
+
+impl ErrorStructure {
+    /// `-K + S_0 + sum_j sigma_j S_j` in floating point, at coefficients `sigma`.
+    pub fn matrix_at(&self, sigma: &[f64]) -> Vec<Vec<f64>> {
+        let n = self.p.len();
+        let f = crate::exact::to_f64;
+        let mut a: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| f(&self.constant[i][j])).collect()).collect();
+        for (i, row) in a.iter_mut().enumerate() {
+            row[i] -= f(&self.k[i]);
+        }
+        for ((_, s), x) in self.sigma.iter().zip(sigma) {
+            for i in 0..n {
+                for j in 0..n {
+                    if !s[i][j].is_zero() {
+                        a[i][j] += x * f(&s[i][j]);
+                    }
+                }
+            }
+        }
+        a
+    }
+}
+
+fn q(x: f64) -> Q {
+    from_f64(x)
+}
+
+/// Second-order B1 (sec. 2.1): `nu = [nu1, nu2, e]`; (2.12), (2.15) with (2.23), `e' = nu2`.
+pub fn second_order_b1(g: &B1Gains) -> ErrorStructure {
+    let (k1, k2, ki, p2) = (q(g.k1), q(g.k2), q(g.ki), q(g.p2));
+    let mut s = zeros(3, 3);
+    s[0][1] = Q::one();
+    s[1][0] = -Q::one() / &p2;
+    s[1][2] = -ki.clone();
+    s[2][1] = Q::one();
+    ErrorStructure {
+        names: vec!["nu1".into(), "nu2".into(), "e".into()],
+        p: vec![Q::one(), p2.clone(), &ki * &p2],
+        k: vec![k1, k2, Q::zero()],
+        constant: s,
+        sigma: Vec::new(),
+    }
+}
+
+/// Second-order B2 (sec. 2.2): `nu = [nu2, e]`; (2.18), `e' = nu2`.
+pub fn second_order_b2(g: &B2Gains) -> ErrorStructure {
+    let (k2, ki, p2) = (q(g.k2), q(g.ki), q(g.p2));
+    let mut s = zeros(2, 2);
+    s[0][1] = -ki.clone();
+    s[1][0] = Q::one();
+    ErrorStructure {
+        names: vec!["nu2".into(), "e".into()],
+        p: vec![p2.clone(), &ki * &p2],
+        k: vec![k2, Q::zero()],
+        constant: s,
+        sigma: Vec::new(),
+    }
+}
+
+/// Names of the AUV's inner-loop compensated errors and integral errors.
+const INNER: [&str; 5] = ["u", "w", "p", "q", "r"];
+
+/// AUV B1 (`altitude = false`) or B3 (`true`), sec. 4.3: `nu = [nu_n, nu_e, nu_d, nu_phi,
+/// nu_theta, nu_psi, nu_u, nu_w, nu_p, nu_q, nu_r, e_u, e_w, e_p, e_q, e_r]`;
+/// `sigma = [(C g)_n, (C g)_e, A_1..3, B_1..3, Omega_11..33]`.
+pub fn auv_trajectory(g: &AuvGains, altitude: bool) -> ErrorStructure {
+    let n = 16;
+    let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
+    let ki: Vec<Q> = g.ki.iter().map(|x| q(*x)).collect();
+    let mut names: Vec<String> = ["nu_n", "nu_e", "nu_d", "nu_phi", "nu_theta", "nu_psi"].map(String::from).to_vec();
+    names.extend(INNER.iter().map(|k| format!("nu_{k}")));
+    names.extend(INNER.iter().map(|k| format!("e_{k}")));
+    let mut p = vec![Q::one(); 6];
+    p.extend(p2.iter().cloned());
+    p.extend((0..5).map(|k| &p2[k] * &ki[k]));
+    let depth_gain = if altitude { g.k_a } else { g.k_d };
+    let mut k: Vec<Q> = [g.k_ne, g.k_ne, depth_gain]
+        .iter()
+        .chain(&g.k_att)
+        .chain(&g.k_vel)
+        .chain(&g.k_rate)
+        .map(|x| q(*x))
+        .collect();
+    k.extend((0..5).map(|_| Q::zero()));
+    let mut constant = zeros(n, n);
+    for kk in 0..5 {
+        constant[6 + kk][11 + kk] = -ki[kk].clone(); // nu_k' = ... - Kik e_k
+        constant[11 + kk][6 + kk] = Q::one(); // e_k' = nu_k
+    }
+    let mut sigma = Vec::new();
+    let mut entry = |name: String, cells: Vec<(usize, usize, Q)>| {
+        let mut m = zeros(n, n);
+        for (i, j, v) in cells {
+            m[i][j] = v;
+        }
+        sigma.push((name, m));
+    };
+    for i in 0..2 {
+        // nu_ned_i' += (C g)_i nu_psi (4.36); nu_psi' -= psi_bs = (C g)^T nu_ned (4.60)
+        entry(format!("Cg_{}", ["n", "e"][i]), vec![(i, 5, Q::one()), (5, i, -Q::one())]);
+    }
+    for i in 0..3 {
+        // nu_ned_i' += A_i nu_u; nu_u' -= u_bs = A^T nu_ned / p2u (4.61)
+        entry(format!("A_{}", i + 1), vec![(i, 6, Q::one()), (6, i, -Q::one() / &p2[0])]);
+    }
+    for i in 0..3 {
+        // nu_ned_i' += B_i nu_w; nu_w' -= w_bs = B^T nu_ned / p2w (4.62)
+        entry(format!("B_{}", i + 1), vec![(i, 7, Q::one()), (7, i, -Q::one() / &p2[1])]);
+    }
+    for j in 0..3 {
+        for kk in 0..3 {
+            // nu_Theta_j' += Omega_jk nu_omega_k (4.45); nu_omega_k' -= (Omega^T nu_Theta)_k / p2k (4.63)
+            entry(
+                format!("Omega_{}{}", j + 1, kk + 1),
+                vec![(3 + j, 8 + kk, Q::one()), (8 + kk, 3 + j, -Q::one() / &p2[2 + kk])],
+            );
+        }
+    }
+    ErrorStructure {
+        names,
+        p,
+        k,
+        constant,
+        sigma,
+    }
+}
+
+/// AUV B2 (sec. 4.4): `nu = [nu_d, nu_phi, nu_theta, nu_psi, nu_u, nu_w, nu_p, nu_q, nu_r,
+/// e_u, e_w, e_p, e_q, e_r]`; `sigma = [c(theta)c(phi), Omega_11..33]`.
+pub fn auv_depth(g: &AuvGains) -> ErrorStructure {
+    let n = 14;
+    let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
+    let ki: Vec<Q> = g.ki.iter().map(|x| q(*x)).collect();
+    let mut names: Vec<String> = ["nu_d", "nu_phi", "nu_theta", "nu_psi"].map(String::from).to_vec();
+    names.extend(INNER.iter().map(|k| format!("nu_{k}")));
+    names.extend(INNER.iter().map(|k| format!("e_{k}")));
+    let mut p = vec![Q::one(); 4];
+    p.extend(p2.iter().cloned());
+    p.extend((0..5).map(|k| &p2[k] * &ki[k]));
+    let mut k: Vec<Q> = [g.k_d]
+        .iter()
+        .chain(&g.k_att)
+        .chain(&g.k_vel)
+        .chain(&g.k_rate)
+        .map(|x| q(*x))
+        .collect();
+    k.extend((0..5).map(|_| Q::zero()));
+    let mut constant = zeros(n, n);
+    for kk in 0..5 {
+        constant[4 + kk][9 + kk] = -ki[kk].clone();
+        constant[9 + kk][4 + kk] = Q::one();
+    }
+    let mut sigma = Vec::new();
+    let mut m = zeros(n, n);
+    m[0][5] = Q::one(); // nu_d' += c(theta)c(phi) nu_w
+    m[5][0] = -Q::one() / &p2[1]; // nu_w' -= w_bs = c(theta)c(phi) nu_d / p2w (4.82)
+    sigma.push(("ctheta_cphi".to_string(), m));
+    for j in 0..3 {
+        for kk in 0..3 {
+            let mut m = zeros(n, n);
+            m[1 + j][6 + kk] = Q::one();
+            m[6 + kk][1 + j] = -Q::one() / &p2[2 + kk];
+            sigma.push((format!("Omega_{}{}", j + 1, kk + 1), m));
+        }
+    }
+    ErrorStructure {
+        names,
+        p,
+        k,
+        constant,
+        sigma,
+    }
+}

@@ -1,0 +1,71 @@
+//! The compensated-error structure that certificates use is the one the code implements:
+//! at random states, the exact time derivative (dual numbers along the closed loop's field)
+//! of each behavior's error vector `nu` equals `(-K + S(sigma)) nu` with the behavior's
+//! exposed matrices and the coefficients at that state.
+
+use cfbs::scenario::{load, parse, Scenario, SECOND_ORDER_PAPER};
+use cfbs::system::Structured;
+use num_dual::Dual64;
+use std::path::Path;
+
+fn check_structure<S: Structured>(sys: &S, behavior: usize, mode: &S::Mode, t: f64, z: &[f64]) -> f64 {
+    let mut f = vec![0.0; z.len()];
+    sys.field(mode, t, z, &mut f);
+    let zd: Vec<Dual64> = z.iter().zip(&f).map(|(&x, &dx)| Dual64::new(x, dx)).collect();
+    let nu_dot: Vec<f64> = sys.errors(behavior, &zd).iter().map(|d| d.eps).collect();
+    let nu: Vec<f64> = sys.errors(behavior, z);
+    let a = sys.structure(behavior).matrix_at(&sys.sigma(behavior, z));
+    let mut worst: f64 = 0.0;
+    for (i, row) in a.iter().enumerate() {
+        let predicted: f64 = row.iter().zip(&nu).map(|(aij, v)| aij * v).sum();
+        let scale: f64 = 1.0 + row.iter().zip(&nu).map(|(aij, v)| (aij * v).abs()).sum::<f64>();
+        worst = worst.max((predicted - nu_dot[i]).abs() / scale);
+    }
+    worst
+}
+
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+#[test]
+fn second_order_behaviors_have_their_exposed_structure() {
+    let Ok(Scenario::SecondOrder(s)) = parse(SECOND_ORDER_PAPER, "paper") else {
+        panic!()
+    };
+    let m = &s.mission;
+    let mut seed = 1;
+    for _ in 0..200 {
+        let z: Vec<f64> = (0..8).map(|_| 3.0 * lcg(&mut seed)).collect();
+        for (b, seg) in [(0, 0), (1, 1)] {
+            let w = check_structure(&m.system, b, &m.planner.segments[seg].mode, 1.7, &z);
+            assert!(w < 1e-12, "B{}: {w:e}", b + 1);
+        }
+    }
+}
+
+#[test]
+fn auv_behaviors_have_their_exposed_structure() {
+    for (file, seg, b) in [
+        ("scenarios/auv_triangle.toml", 1, 0),
+        ("scenarios/auv_triangle.toml", 0, 1),
+        ("scenarios/auv_surface.toml", 1, 2),
+    ] {
+        let Ok(Scenario::Auv(s)) = load(Path::new(file)) else { panic!() };
+        let mut sys = s.mission.system.clone();
+        sys.plant.thrust_limit_pct = f64::INFINITY;
+        let mode = &s.mission.planner.segments[seg].mode;
+        let mut seed = 7 + b as u64;
+        for _ in 0..200 {
+            let mut z: Vec<f64> = (0..cfbs::system::auv::DIM).map(|_| 0.5 * lcg(&mut seed)).collect();
+            z[2] = 3.0 + z[2];
+            z[3] *= 2.0;
+            z[4] *= 2.0;
+            z[45] = 5.0;
+            z[46..49].iter_mut().for_each(|c| *c = 0.0);
+            let w = check_structure(&sys, b, mode, 3.0, &z);
+            assert!(w < 1e-12, "{file} B{}: {w:e}", b + 1);
+        }
+    }
+}
