@@ -6,6 +6,7 @@
 //! closed-loop and Lyapunov code on the states and the trace; [`report`] writes the results.
 //! [`scenario`] reads a mission file into all of these, and [`cli`] is the `cfbs` binary.
 
+pub mod certify;
 pub mod checks;
 pub mod cli;
 pub mod controller;

@@ -35,6 +35,22 @@ pub enum Command {
         #[arg(long = "fault", value_name = "NAME")]
         faults: Vec<Fault>,
     },
+    /// Certify a gain set: every stability claim, found with clarabel and re-verified in exact arithmetic.
+    Certify {
+        /// The gains file (TOML).
+        gains: PathBuf,
+        /// Where to write the certificate (JSON).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Re-verify a certificate exactly, without any solver (and, with --gains, that it is for those gains).
+    Check {
+        /// The certificate (JSON).
+        certificate: PathBuf,
+        /// A gains file the certificate must be for.
+        #[arg(long)]
+        gains: Option<PathBuf>,
+    },
     /// Run the embedded default scenario (the AUV's triangle in the pool, sec. 5.2.1) into ./cfbs-out.
     Demo {
         /// Output folder.
@@ -46,6 +62,8 @@ pub enum Command {
 /// Runs the CLI on parsed arguments.
 pub fn main(cli: Cli) -> ExitCode {
     let (parsed, file, out, faults) = match cli.command {
+        Command::Certify { gains, output } => return certify_cmd(&gains, &output),
+        Command::Check { certificate, gains } => return check_cmd(&certificate, gains.as_deref()),
         Command::Run { scenario, out, faults } => (scenario::load(&scenario), scenario.display().to_string(), out, faults),
         Command::Demo { out } => (
             scenario::parse_with(DEFAULT_SCENARIO, "<embedded auv_triangle.toml>", Files::Embedded),
@@ -102,4 +120,75 @@ fn print_summary(r: &RunReport, out: &std::path::Path) {
         if r.passed { "all checks passed" } else { "A CHECK FAILED" },
         out.display()
     );
+}
+
+fn certify_cmd(gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
+    let start = std::time::Instant::now();
+    let cert = match crate::certify::certify_file(gains) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("cfbs: bad gains: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let json = match serde_json::to_vec_pretty(&cert) {
+        Ok(j) => j,
+        Err(e) => {
+            eprintln!("cfbs: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = crate::report::write_atomic(output, &json) {
+        eprintln!("cfbs: cannot write {}: {e}", output.display());
+        return ExitCode::from(2);
+    }
+    for c in &cert.claims {
+        println!("  {:<9} {}: {}", format!("{:?}", c.verdict).to_uppercase(), c.id, c.detail);
+    }
+    let proved = cert.claims.iter().filter(|c| c.verdict == crate::certify::Verdict::Proved).count();
+    println!(
+        "{proved} of {} claims proved in {:.2} s -> {}",
+        cert.claims.len(),
+        start.elapsed().as_secs_f64(),
+        output.display()
+    );
+    ExitCode::from(if cert.all_proved() { 0 } else { 1 })
+}
+
+fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCode {
+    let start = std::time::Instant::now();
+    let cert: crate::certify::Certificate = match std::fs::read(path)
+        .map_err(|e| e.to_string())
+        .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()))
+    {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("cfbs: cannot read the certificate {}: {e}", path.display());
+            return ExitCode::from(2);
+        }
+    };
+    let gains = match gains.map(|g| {
+        std::fs::read_to_string(g)
+            .map_err(|e| format!("{}: {e}", g.display()))
+            .and_then(|t| crate::gains::parse(&t).map_err(|e| format!("{}: {}: {}", g.display(), e.field, e.reason)))
+    }) {
+        Some(Err(e)) => {
+            eprintln!("cfbs: bad gains: {e}");
+            return ExitCode::from(2);
+        }
+        Some(Ok(g)) => Some(g),
+        None => None,
+    };
+    let report = crate::certify::check(&cert, gains.as_ref());
+    for p in &report.problems {
+        println!("  FAIL {p}");
+    }
+    println!(
+        "{} of {} claims re-verified exactly as proved in {:.2} s; gains SHA-256 {}",
+        report.proved,
+        report.total,
+        start.elapsed().as_secs_f64(),
+        cert.gains_sha256
+    );
+    ExitCode::from(if report.problems.is_empty() { 0 } else { 1 })
 }
