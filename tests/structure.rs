@@ -59,7 +59,7 @@ fn auv_behaviors_have_their_exposed_structure() {
         let mut seed = 7 + b as u64;
         for _ in 0..200 {
             let mut z: Vec<f64> = (0..cfbs::system::auv::DIM).map(|_| 0.5 * lcg(&mut seed)).collect();
-            z[2] = 3.0 + z[2];
+            z[2] += 3.0;
             z[3] *= 2.0;
             z[4] *= 2.0;
             z[45] = 5.0;

@@ -2,6 +2,9 @@
 //! [`all`] builds them (using the solver where needed); [`verify`] re-derives everything
 //! from the gains and the claim's exact data, with no solver.
 
+// Matrix code indexes rows and columns together; index loops read better here.
+#![allow(clippy::needless_range_loop)]
+
 use super::rates::{self, Envelope};
 use super::{Claim, Verdict};
 use crate::controller::structure::{self, ErrorStructure};

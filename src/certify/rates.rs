@@ -15,6 +15,9 @@
 //! integral-error side), so `M(c) + sum_j r_j G_j <= 0` at the box centre `c` with radii `r`
 //! proves `M(sigma) <= 0` on the whole box. The verifier rebuilds every matrix from the gains.
 
+// Matrix code indexes rows and columns together; index loops read better here.
+#![allow(clippy::needless_range_loop)]
+
 use crate::controller::structure::ErrorStructure;
 use crate::exact::{self, definiteness, Definiteness, QMatrix, Q};
 use crate::sdp::{bisect, MatExpr, Sdp};
@@ -48,9 +51,9 @@ fn lyapunov_sdp(a: &[Vec<f64>], alpha: f64) -> (Sdp, crate::sdp::SymVar, usize) 
             pos.add_term(p.index[i][j], i, j, 1.0);
             cap.add_term(p.index[i][j], i, j, -1.0);
             // -(A^T P + P A + 2 alpha P)_{ij} - t delta_ij
-            for k in 0..n {
-                lyap.add_term(p.index[k][j], i, j, -a[k][i]);
-                lyap.add_term(p.index[i][k], i, j, -a[k][j]);
+            for (k, row) in a.iter().enumerate() {
+                lyap.add_term(p.index[k][j], i, j, -row[i]);
+                lyap.add_term(p.index[i][k], i, j, -row[j]);
             }
             lyap.add_term(p.index[i][j], i, j, -2.0 * alpha);
         }
@@ -79,7 +82,7 @@ pub fn spectral_abscissa(a: &[Vec<f64>]) -> f64 {
 /// The best quadratic decay rate of `x' = a x`, with `P`, by SDP bisection.
 pub fn search(a: &[Vec<f64>]) -> Option<RateSearch> {
     let abscissa = spectral_abscissa(a);
-    if !(abscissa > 0.0) {
+    if abscissa.is_nan() || abscissa <= 0.0 {
         return None;
     }
     let (mut solves, mut seconds) = (0, 0.0);
@@ -174,8 +177,8 @@ fn is_integral(s: &ErrorStructure, i: usize) -> bool {
 pub fn augmented_p(s: &ErrorStructure, eps: &Q) -> QMatrix {
     let n = s.p.len();
     let mut p = exact::zeros(n, n);
-    for i in 0..n {
-        p[i][i] = s.p[i].clone();
+    for (i, pi) in s.p.iter().enumerate() {
+        p[i][i] = pi.clone();
     }
     for (i, name) in s.names.iter().enumerate() {
         if let Some(loop_name) = name.strip_prefix("e_") {

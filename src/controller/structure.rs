@@ -6,6 +6,9 @@
 //! This is what the behaviors' code implements; `tests/structure.rs` confirms it: at random
 //! states, the exact time derivative of the closed loop's `nu` equals `(-K + S(sigma)) nu`.
 
+// Matrix code indexes rows and columns together; index loops read better here.
+#![allow(clippy::needless_range_loop)]
+
 use super::auv::AuvGains;
 use super::second_order::{B1Gains, B2Gains};
 use crate::exact::{from_f64, zeros, QMatrix, Q};

@@ -2,6 +2,9 @@
 //! symmetric matrices, and an exact LDL^T that decides positive (semi)definiteness and, when
 //! the answer is no, returns an exact witness `v` with `v^T M v < 0`.
 
+// Matrix code indexes rows and columns together; index loops read better here.
+#![allow(clippy::needless_range_loop)]
+
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
@@ -15,7 +18,7 @@ pub type QMatrix = Vec<Vec<Q>>;
 /// The rational whose decimal expansion is `x`'s shortest round-trip text (so `0.1` is
 /// exactly 1/10, as a user wrote it).
 pub fn from_f64(x: f64) -> Q {
-    parse(&format!("{x:e}")).unwrap_or_else(|| Q::zero())
+    parse(&format!("{x:e}")).unwrap_or_else(Q::zero)
 }
 
 /// Parses `"3"`, `"-1/7"`, `"0.25"`, `"1e-3"`, `"2.5E2"` exactly.

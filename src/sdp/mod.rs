@@ -6,6 +6,9 @@
 //! size `m` is a `PSDTriangleConeT(m)` whose rows are the upper triangle column by column
 //! (`X11, X12, X22, X13, ...`) with off-diagonal entries scaled by `sqrt(2)`.
 
+// Matrix code indexes rows and columns together; index loops read better here.
+#![allow(clippy::needless_range_loop)]
+
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
