@@ -13,7 +13,10 @@ fn paper() -> cfbs::gains::GainSet {
 
 fn cfbs(args: &[&str]) -> (i32, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_cfbs")).args(args).output().unwrap();
-    (out.status.code().unwrap_or(-1), format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr)))
+    (
+        out.status.code().unwrap_or(-1),
+        format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr)),
+    )
 }
 
 /// The slowest decay of `s^2 + K s + Ki`: `-max Re(root)`.
@@ -32,7 +35,13 @@ fn paper_gains_are_certified_and_rates_are_tight() {
     cert.assert_proved();
     let a = paper().auv.unwrap();
     let g = &a.behaviors[1];
-    let loops = [("u", g.k_vel[0], g.ki[0]), ("w", g.k_vel[1], g.ki[1]), ("p", g.k_rate[0], g.ki[2]), ("q", g.k_rate[1], g.ki[3]), ("r", g.k_rate[2], g.ki[4])];
+    let loops = [
+        ("u", g.k_vel[0], g.ki[0]),
+        ("w", g.k_vel[1], g.ki[1]),
+        ("p", g.k_rate[0], g.ki[2]),
+        ("q", g.k_rate[1], g.ki[3]),
+        ("r", g.k_rate[2], g.ki[4]),
+    ];
     for (name, k, ki) in loops {
         let c = cert.claim(&format!("auv/B2/integral-rate/{name}")).unwrap();
         let alpha = cfbs::exact::to_f64(&cfbs::exact::parse(c.data["alpha"].as_str().unwrap()).unwrap());
@@ -110,10 +119,16 @@ fn the_committed_certificate_rechecks_and_regenerates_the_same() {
 
 #[test]
 fn a_mismatched_integral_weight_leaves_the_switching_claim_undecided() {
-    let text = std::fs::read_to_string("scenarios/gains/paper.toml").unwrap().replace("[auv.planner]", "[auv.b2]\nki = [12.0, 9.0, 1.0, 1.0, 16.0]\n\n[auv.planner]");
+    let text = std::fs::read_to_string("scenarios/gains/paper.toml")
+        .unwrap()
+        .replace("[auv.planner]", "[auv.b2]\nki = [12.0, 9.0, 1.0, 1.0, 16.0]\n\n[auv.planner]");
     let cert = certify(&cfbs::gains::parse(&text).unwrap());
     let sw = cert.claim("auv/switching").unwrap();
     assert_eq!(sw.verdict, Verdict::Undecided);
     assert!(sw.detail.contains("e_u"), "{}", sw.detail);
-    assert!(cert.claims.iter().filter(|c| c.id.contains("integral-rate")).all(|c| c.verdict == Verdict::Proved));
+    assert!(cert
+        .claims
+        .iter()
+        .filter(|c| c.id.contains("integral-rate"))
+        .all(|c| c.verdict == Verdict::Proved));
 }

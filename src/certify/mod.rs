@@ -9,6 +9,7 @@
 
 pub mod claims;
 pub mod rates;
+pub mod regress;
 
 use crate::gains::{self, GainSet};
 use serde::{Deserialize, Serialize};

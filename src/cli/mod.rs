@@ -51,6 +51,24 @@ pub enum Command {
         #[arg(long)]
         gains: Option<PathBuf>,
     },
+    /// Compare a gain change: certify both, run the AUV scenarios with each, side by side.
+    Regress {
+        /// The gains in use.
+        #[arg(long)]
+        baseline: PathBuf,
+        /// The proposed gains.
+        #[arg(long)]
+        candidate: PathBuf,
+        /// Folder of scenarios (every AUV scenario in it is run with both gain sets).
+        #[arg(long, default_value = "scenarios")]
+        scenarios: PathBuf,
+        /// Allowed relative worsening of a tracking error (0.25 = 25 %).
+        #[arg(long, default_value_t = 0.25)]
+        threshold: f64,
+        /// Also write the comparison as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
     /// Run the embedded default scenario (the AUV's triangle in the pool, sec. 5.2.1) into ./cfbs-out.
     Demo {
         /// Output folder.
@@ -64,6 +82,13 @@ pub fn main(cli: Cli) -> ExitCode {
     let (parsed, file, out, faults) = match cli.command {
         Command::Certify { gains, output } => return certify_cmd(&gains, &output),
         Command::Check { certificate, gains } => return check_cmd(&certificate, gains.as_deref()),
+        Command::Regress {
+            baseline,
+            candidate,
+            scenarios,
+            threshold,
+            json,
+        } => return regress_cmd(&baseline, &candidate, &scenarios, threshold, json.as_deref()),
         Command::Run { scenario, out, faults } => (scenario::load(&scenario), scenario.display().to_string(), out, faults),
         Command::Demo { out } => (
             scenario::parse_with(DEFAULT_SCENARIO, "<embedded auv_triangle.toml>", Files::Embedded),
@@ -191,4 +216,38 @@ fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCod
         cert.gains_sha256
     );
     ExitCode::from(if report.problems.is_empty() { 0 } else { 1 })
+}
+
+fn regress_cmd(
+    baseline: &std::path::Path,
+    candidate: &std::path::Path,
+    scenarios: &std::path::Path,
+    threshold: f64,
+    json: Option<&std::path::Path>,
+) -> ExitCode {
+    if !(threshold.is_finite() && threshold >= 0.0) {
+        eprintln!("cfbs: --threshold must be a finite number >= 0, got {threshold}");
+        return ExitCode::from(2);
+    }
+    let t = crate::certify::regress::Thresholds {
+        relative: threshold,
+        ..Default::default()
+    };
+    match crate::certify::regress::regress(baseline, candidate, scenarios, t) {
+        Err(e) => {
+            eprintln!("cfbs: bad input: {e}");
+            ExitCode::from(2)
+        }
+        Ok(r) => {
+            print!("{}", r.markdown());
+            if let Some(path) = json {
+                let bytes = serde_json::to_vec_pretty(&r).unwrap_or_default();
+                if let Err(e) = crate::report::write_atomic(path, &bytes) {
+                    eprintln!("cfbs: cannot write {}: {e}", path.display());
+                    return ExitCode::from(2);
+                }
+            }
+            ExitCode::from(if r.regressed { 1 } else { 0 })
+        }
+    }
 }

@@ -1,0 +1,237 @@
+//! Regression check of a gain change: certify both gain sets, run a scenario set with each,
+//! and compare claim by claim and metric by metric.
+
+use super::{certify, Certificate, Verdict};
+use crate::gains::{self, GainSet};
+use crate::run::run_scenario;
+use crate::scenario::{parse_with, Files};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// How much worse a metric may get before it counts as a regression. The absolute floors
+/// default to 2 cm and 0.5 deg, well under the accuracy the dissertation reports from the
+/// field (about 5 cm in depth, 4 deg in roll, 2 deg in pitch): smaller changes are not a
+/// regression a vehicle would show.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Thresholds {
+    /// Allowed relative increase (0.25 = 25 %).
+    pub relative: f64,
+    /// Allowed absolute increase in metres.
+    pub metres: f64,
+    /// Allowed absolute increase in degrees.
+    pub degrees: f64,
+    /// Allowed increase of time in thruster saturation (s).
+    pub saturation_seconds: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Self {
+            relative: 0.25,
+            metres: 0.02,
+            degrees: 0.5,
+            saturation_seconds: 0.5,
+        }
+    }
+}
+
+/// One claim side by side.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ClaimRow {
+    /// Claim id.
+    pub id: String,
+    /// Baseline verdict and rate (for rate claims).
+    pub baseline: (Verdict, Option<f64>),
+    /// Candidate verdict and rate.
+    pub candidate: (Verdict, Option<f64>),
+    /// Proved before, not proved now.
+    pub lost: bool,
+}
+
+/// One metric of one scenario side by side.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MetricRow {
+    /// Scenario file.
+    pub scenario: String,
+    /// Metric name.
+    pub metric: String,
+    /// Baseline value.
+    pub baseline: f64,
+    /// Candidate value.
+    pub candidate: f64,
+    /// Worse than the thresholds allow.
+    pub regressed: bool,
+}
+
+/// The whole comparison.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Regression {
+    /// Claims.
+    pub claims: Vec<ClaimRow>,
+    /// Metrics.
+    pub metrics: Vec<MetricRow>,
+    /// Thresholds used.
+    pub thresholds: Thresholds,
+    /// Whether anything regressed (a claim lost or a metric past its threshold).
+    pub regressed: bool,
+}
+
+fn rate_of(c: &super::Claim) -> Option<f64> {
+    c.data
+        .get("alpha")
+        .and_then(|a| a.as_str())
+        .and_then(crate::exact::parse)
+        .map(|q| crate::exact::to_f64(&q))
+}
+
+/// Compares two certificates claim by claim.
+pub fn compare_claims(a: &Certificate, b: &Certificate) -> Vec<ClaimRow> {
+    a.claims
+        .iter()
+        .map(|ca| {
+            let cb = b.claim(&ca.id);
+            let cand = cb.map_or((Verdict::Undecided, None), |c| (c.verdict.clone(), rate_of(c)));
+            ClaimRow {
+                id: ca.id.clone(),
+                lost: ca.verdict == Verdict::Proved && cand.0 != Verdict::Proved,
+                baseline: (ca.verdict.clone(), rate_of(ca)),
+                candidate: cand,
+            }
+        })
+        .collect()
+}
+
+/// The AUV scenario files in `dir`.
+pub fn auv_scenarios(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
+        let p = entry.map_err(|e| e.to_string())?.path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            if text.lines().any(|l| l.trim() == "example = \"auv\"") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Scenario metrics: failed checks, largest tracking errors, time in saturation.
+fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, &'static str)>, String> {
+    let text = std::fs::read_to_string(scenario).map_err(|e| format!("{}: {e}", scenario.display()))?;
+    let mut table: toml::Table = toml::from_str(&text).map_err(|e| format!("{}: {e}", scenario.display()))?;
+    let abs = std::fs::canonicalize(gains_path).map_err(|e| format!("{}: {e}", gains_path.display()))?;
+    table.insert("gains".into(), toml::Value::String(abs.display().to_string()));
+    let dir = scenario.parent().unwrap_or(Path::new("."));
+    let file = scenario.display().to_string();
+    let scn = parse_with(&toml::to_string(&table).map_err(|e| e.to_string())?, &file, Files::Folder(dir)).map_err(|e| e.to_string())?;
+    let r = run_scenario(&scn, &file, &[], None).map_err(|e| e.to_string())?;
+    let mut out = vec![(
+        "failed checks".to_string(),
+        r.checks.iter().filter(|c| c.fails()).count() as f64,
+        "count",
+    )];
+    if let Some(m) = &r.mission {
+        for (signal, unit) in [
+            ("depth_m", "m"),
+            ("horizontal_m", "m"),
+            ("roll_deg", "deg"),
+            ("pitch_deg", "deg"),
+            ("yaw_deg", "deg"),
+        ] {
+            let worst = m
+                .tracking
+                .values()
+                .filter_map(|s| s.get(signal))
+                .map(|e| e.max)
+                .fold(f64::NAN, f64::max);
+            if worst.is_finite() {
+                out.push((format!("max {signal}"), worst, unit));
+            }
+        }
+        out.push(("saturated seconds".into(), m.saturated_seconds, "s"));
+    }
+    Ok(out)
+}
+
+/// Certifies both gain files and runs every AUV scenario in `scenarios` with each.
+pub fn regress(baseline: &Path, candidate: &Path, scenarios: &Path, t: Thresholds) -> Result<Regression, String> {
+    let load = |p: &Path| -> Result<GainSet, String> {
+        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        gains::parse(&text).map_err(|e| format!("{}: {}: {}", p.display(), e.field, e.reason))
+    };
+    let (ga, gb) = (load(baseline)?, load(candidate)?);
+    let claims = compare_claims(&certify(&ga), &certify(&gb));
+    let mut rows = Vec::new();
+    for s in auv_scenarios(scenarios)? {
+        let (ma, mb) = (metrics(&s, baseline)?, metrics(&s, candidate)?);
+        for ((name, a, unit), (_, b, _)) in ma.into_iter().zip(mb) {
+            let floor = match unit {
+                "m" => t.metres,
+                "deg" => t.degrees,
+                "s" => t.saturation_seconds,
+                _ => 0.0,
+            };
+            let regressed = if unit == "count" || unit == "s" {
+                b > a + floor
+            } else {
+                b > a * (1.0 + t.relative) + floor
+            };
+            rows.push(MetricRow {
+                scenario: s.file_name().map(|f| f.to_string_lossy().to_string()).unwrap_or_default(),
+                metric: name,
+                baseline: a,
+                candidate: b,
+                regressed,
+            });
+        }
+    }
+    let regressed = claims.iter().any(|c| c.lost) || rows.iter().any(|r| r.regressed);
+    Ok(Regression {
+        claims,
+        metrics: rows,
+        thresholds: t,
+        regressed,
+    })
+}
+
+impl Regression {
+    /// The side-by-side Markdown table.
+    pub fn markdown(&self) -> String {
+        let v = |x: &(Verdict, Option<f64>)| match x.1 {
+            Some(a) => format!("{:?} (rate {a:.6})", x.0),
+            None => format!("{:?}", x.0),
+        };
+        let mut s = String::from("| claim | baseline | candidate | |\n|---|---|---|---|\n");
+        for c in &self.claims {
+            s += &format!(
+                "| {} | {} | {} | {} |\n",
+                c.id,
+                v(&c.baseline),
+                v(&c.candidate),
+                if c.lost { "**LOST**" } else { "" }
+            );
+        }
+        s += "\n| scenario | metric | baseline | candidate | |\n|---|---|---|---|---|\n";
+        for m in &self.metrics {
+            s += &format!(
+                "| {} | {} | {:.4} | {:.4} | {} |\n",
+                m.scenario,
+                m.metric,
+                m.baseline,
+                m.candidate,
+                if m.regressed { "**REGRESSED**" } else { "" }
+            );
+        }
+        s += &format!(
+            "\nThresholds: +{:.0} % relative plus {} m / {} deg; saturation +{} s; any newly failed check.\n\n**{}**\n",
+            100.0 * self.thresholds.relative,
+            self.thresholds.metres,
+            self.thresholds.degrees,
+            self.thresholds.saturation_seconds,
+            if self.regressed { "REGRESSION" } else { "no regression" }
+        );
+        s
+    }
+}

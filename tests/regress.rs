@@ -1,0 +1,40 @@
+//! `cfbs regress`: a copy of the paper's gains where only B2's Kiu differs loses the
+//! switching claim (exit 1, named); a copy with Kne = 0.25 in every behavior keeps every
+//! claim and no scenario metric regresses (exit 0).
+
+use std::process::Command;
+
+fn variant(name: &str, edit: impl Fn(&str) -> String) -> String {
+    let text = std::fs::read_to_string("scenarios/gains/paper.toml").unwrap();
+    let path = std::env::temp_dir().join(format!("cfbs-regress-{}-{name}.toml", std::process::id()));
+    std::fs::write(&path, edit(&text)).unwrap();
+    path.display().to_string()
+}
+
+fn regress(candidate: &str) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cfbs"))
+        .args(["regress", "--baseline", "scenarios/gains/paper.toml", "--candidate", candidate])
+        .output()
+        .unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).to_string())
+}
+
+#[test]
+fn b2_kiu_change_loses_the_switching_claim() {
+    let c = variant("kiu", |t| {
+        t.replace("[auv.planner]", "[auv.b2]\nki = [12.0, 9.0, 1.0, 1.0, 16.0]\n\n[auv.planner]")
+    });
+    let (code, text) = regress(&c);
+    assert_eq!(code, 1, "{text}");
+    let lost: Vec<&str> = text.lines().filter(|l| l.contains("**LOST**")).collect();
+    assert!(lost.iter().any(|l| l.contains("auv/switching")), "{text}");
+}
+
+#[test]
+fn kne_025_everywhere_is_no_regression() {
+    let c = variant("kne", |t| t.replace("k_ne = 0.2\n", "k_ne = 0.25\n"));
+    let (code, text) = regress(&c);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("no regression"));
+    assert!(!text.contains("**LOST**"));
+}
