@@ -23,4 +23,5 @@ pub mod scenario;
 pub mod sdp;
 pub mod seeded;
 pub mod sim;
+pub mod sos;
 pub mod system;

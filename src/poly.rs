@@ -56,6 +56,11 @@ impl Poly {
         Self::from_terms(vars, terms)
     }
 
+    /// The polynomial with these exact terms (zero coefficients dropped).
+    pub fn from_terms_exact(vars: &[&str], terms: BTreeMap<Vec<u32>, BigRational>) -> Self {
+        Self::from_terms(vars, terms)
+    }
+
     fn from_terms(vars: &[&str], mut terms: BTreeMap<Vec<u32>, BigRational>) -> Self {
         terms.retain(|_, c| !c.is_zero());
         let float_terms = terms.iter().map(|(e, c)| (e.clone(), rational_to_f64(c))).collect();

@@ -20,3 +20,12 @@ fn a_gain_change_is_held_to_the_same_checks() {
     let report = run_scenario(&parse(&retuned, "retuned").unwrap(), "retuned", &[], None).unwrap();
     assert!(report.passed, "{:#?}", report.checks);
 }
+
+/// A user's test that a gain set keeps every certified claim.
+#[test]
+fn a_users_gain_set_is_certified() {
+    let gains = cfbs::gains::parse(&std::fs::read_to_string("scenarios/gains/paper.toml").unwrap()).unwrap();
+    let cert = cfbs::certify::certify(&gains);
+    cert.assert_proved();
+    assert!(cfbs::certify::check(&cert, Some(&gains)).problems.is_empty());
+}

@@ -69,6 +69,11 @@ pub enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
     },
+    /// Search a polynomial Lyapunov function by SOS and prove it in exact arithmetic.
+    Sos {
+        /// The problem file (TOML: variables, field, degree, epsilon?, strict?).
+        problem: PathBuf,
+    },
     /// Run the embedded default scenario (the AUV's triangle in the pool, sec. 5.2.1) into ./cfbs-out.
     Demo {
         /// Output folder.
@@ -82,6 +87,7 @@ pub fn main(cli: Cli) -> ExitCode {
     let (parsed, file, out, faults) = match cli.command {
         Command::Certify { gains, output } => return certify_cmd(&gains, &output),
         Command::Check { certificate, gains } => return check_cmd(&certificate, gains.as_deref()),
+        Command::Sos { problem } => return sos_cmd(&problem),
         Command::Regress {
             baseline,
             candidate,
@@ -250,4 +256,36 @@ fn regress_cmd(
             ExitCode::from(if r.regressed { 1 } else { 0 })
         }
     }
+}
+
+fn sos_cmd(path: &std::path::Path) -> ExitCode {
+    let parsed = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read: {e}"))
+        .and_then(|t| crate::sos::parse(&t).map_err(|e| format!("{}: {}", e.field, e.reason)));
+    let (problem, field) = match parsed {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("cfbs: bad problem: {}: {e}", path.display());
+            return ExitCode::from(2);
+        }
+    };
+    let start = std::time::Instant::now();
+    let r = crate::sos::solve(&problem, &field);
+    if let Some(v) = &r.v {
+        println!("V = {v}");
+    }
+    println!("{}", r.detail);
+    println!(
+        "{} ({} SDP solves, Gram bases {} and {}, {:.3} s)",
+        if r.proved {
+            "PROVED: V is a Lyapunov function (exact rational certificate)"
+        } else {
+            "NOT PROVED"
+        },
+        r.solves,
+        r.gram_sizes.0,
+        r.gram_sizes.1,
+        start.elapsed().as_secs_f64()
+    );
+    ExitCode::from(if r.proved { 0 } else { 1 })
 }

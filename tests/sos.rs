@@ -1,0 +1,67 @@
+//! `cfbs sos`: proves known globally stable polynomial systems (exact rational Gram
+//! certificates), including the second-order example with polynomial f1; does not prove an
+//! unstable one; rejects a malformed problem with exit 2.
+
+use std::process::Command;
+
+fn sos(path: &str) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cfbs")).args(["sos", path]).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr)),
+    )
+}
+
+#[test]
+fn stable_systems_are_proved_and_the_unstable_one_is_not() {
+    for f in ["stable_quadratic", "stable_cubic", "second_order_b2"] {
+        let (code, text) = sos(&format!("scenarios/sos/{f}.toml"));
+        assert_eq!(code, 0, "{f}: {text}");
+        assert!(text.contains("PROVED") && text.contains("V = "), "{text}");
+    }
+    let (code, text) = sos("scenarios/sos/unstable.toml");
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("NOT PROVED"));
+}
+
+#[test]
+fn the_proved_v_really_is_a_lyapunov_function() {
+    // independent of the Gram certificate: evaluate V and V' of the printed V on a grid
+    let text = std::fs::read_to_string("scenarios/sos/stable_quadratic.toml").unwrap();
+    let (p, f) = cfbs::sos::parse(&text).unwrap();
+    let r = cfbs::sos::solve(&p, &f);
+    assert!(r.proved, "{}", r.detail);
+    let v = r.v.unwrap();
+    let h = 1e-6;
+    for i in -10..=10 {
+        for j in -10..=10 {
+            let x = [i as f64 * 0.3, j as f64 * 0.3];
+            if i == 0 && j == 0 {
+                continue;
+            }
+            let grad = [
+                (v.eval(&[x[0] + h, x[1]]) - v.eval(&[x[0] - h, x[1]])) / (2.0 * h),
+                (v.eval(&[x[0], x[1] + h]) - v.eval(&[x[0], x[1] - h])) / (2.0 * h),
+            ];
+            let vdot = grad[0] * f[0].eval(&x) + grad[1] * f[1].eval(&x);
+            assert!(v.eval(&x) > 0.0 && vdot < 0.0, "at {x:?}: V = {}, V' = {vdot}", v.eval(&x));
+        }
+    }
+}
+
+#[test]
+fn malformed_problems_exit_2() {
+    let dir = std::env::temp_dir();
+    for (name, body) in [
+        ("odd", "variables = [\"x\"]\nfield = [\"-x\"]\ndegree = 3\n"),
+        ("count", "variables = [\"x\", \"y\"]\nfield = [\"-x\"]\ndegree = 2\n"),
+        ("constant", "variables = [\"x\"]\nfield = [\"1 - x\"]\ndegree = 2\n"),
+        ("unknown", "variables = [\"x\"]\nfield = [\"-y\"]\ndegree = 2\n"),
+    ] {
+        let p = dir.join(format!("cfbs-sos-{}-{name}.toml", std::process::id()));
+        std::fs::write(&p, body).unwrap();
+        let (code, text) = sos(p.to_str().unwrap());
+        assert_eq!(code, 2, "{name}: {text}");
+        assert!(!text.contains("panicked"));
+    }
+}
