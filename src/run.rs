@@ -104,10 +104,13 @@ fn simulate_timed<S: ClosedLoop>(m: &Mission<S>) -> (Result<Trace, SimError>, f6
     (trace, start.elapsed().as_secs_f64())
 }
 
-fn run_second_order(
-    s: &SecondOrderScenario,
-    m: &Mission<crate::system::second_order::SecondOrderLoop>,
+/// Simulates a switching mission, runs every check and writes the trace; `extra` adds the
+/// example's own figures (and mission metrics) once the trace exists.
+fn run_mission<S: ClosedLoop>(
+    description: &str,
+    m: &Mission<S>,
     out: Option<&Path>,
+    extra: impl FnOnce(&Trace, &mut RunReport, Option<&Path>) -> Result<(), String>,
 ) -> Result<RunReport, RunError> {
     let (trace, seconds) = simulate_timed(m);
     let trace = match trace {
@@ -118,39 +121,38 @@ fn run_second_order(
     report.switches = trace.switches.clone();
     report.notes.extend(m.system.lyapunov_note());
     report.notes.extend(trace.stopped_early.clone());
-    if !s.description.trim().is_empty() {
-        report.notes.push(s.description.trim().replace('\n', " "));
+    if !description.trim().is_empty() {
+        report.notes.push(description.trim().replace('\n', " "));
     }
     if let Some(dir) = out {
         csv::write_trace(&dir.join("trace.csv"), m, &trace).map_err(RunError::Output)?;
         report.files.push("trace.csv".into());
-        report
-            .files
-            .extend(figures::second_order(dir, m, &trace).map_err(RunError::Output)?);
     }
+    extra(&trace, &mut report, out).map_err(RunError::Output)?;
     Ok(report)
 }
 
+fn run_second_order(
+    s: &SecondOrderScenario,
+    m: &Mission<crate::system::second_order::SecondOrderLoop>,
+    out: Option<&Path>,
+) -> Result<RunReport, RunError> {
+    run_mission(&s.description, m, out, |trace, report, out| {
+        if let Some(dir) = out {
+            report.files.extend(figures::second_order(dir, m, trace)?);
+        }
+        Ok(())
+    })
+}
+
 fn run_auv(s: &AuvScenario, m: &Mission<AuvLoop>, out: Option<&Path>) -> Result<RunReport, RunError> {
-    let (trace, seconds) = simulate_timed(m);
-    let trace = match trace {
-        Ok(t) => t,
-        Err(e) => return Ok(empty_report(vec![diverged(&e)], 0, seconds)),
-    };
-    let mut report = empty_report(checks::check_mission(m, &trace), trace.steps, seconds);
-    report.switches = trace.switches.clone();
-    report.notes.extend(m.system.lyapunov_note());
-    report.notes.extend(trace.stopped_early.clone());
-    if !s.description.trim().is_empty() {
-        report.notes.push(s.description.trim().replace('\n', " "));
-    }
-    report.mission = Some(crate::report::metrics::auv(m, &trace));
-    if let Some(dir) = out {
-        csv::write_trace(&dir.join("trace.csv"), m, &trace).map_err(RunError::Output)?;
-        report.files.push("trace.csv".into());
-        report.files.extend(figures::auv(dir, m, &trace).map_err(RunError::Output)?);
-    }
-    Ok(report)
+    run_mission(&s.description, m, out, |trace, report, out| {
+        report.mission = Some(crate::report::metrics::auv(m, trace));
+        if let Some(dir) = out {
+            report.files.extend(figures::auv(dir, m, trace)?);
+        }
+        Ok(())
+    })
 }
 
 /// Least-squares slope and intercept of `log10 y` against `log10 x`.

@@ -7,36 +7,9 @@ mod common;
 use cfbs::checks::lyapunov_derivative::{derivative_at, sample_holds};
 use cfbs::planner::signal::Signal;
 use cfbs::system::second_order::{SecondOrderLoop, SecondOrderMode, DIM};
-use common::{second_order_loop, sine, Gains};
+use common::{gains_strategy, second_order_loop, sine, Gains};
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
-
-fn gains() -> impl Strategy<Value = Gains> {
-    (
-        0.2f64..5.0,
-        0.1f64..5.0,
-        0.1f64..5.0,
-        0.05f64..2.0,
-        0.2f64..5.0,
-        1.0f64..50.0,
-        5.0f64..100.0,
-        0.5f64..20.0,
-        0.6f64..1.5,
-        prop::option::of(0.5f64..20.0),
-    )
-        .prop_map(|(k1, k2_b1, k2_b2, ki, p2, wn_x1c, wn_x2c_b1, wn_x2c_b2, zeta, rate_x2c)| Gains {
-            k1,
-            k2_b1,
-            k2_b2,
-            ki,
-            p2,
-            wn_x1c,
-            wn_x2c_b1,
-            wn_x2c_b2,
-            zeta,
-            rate_x2c,
-        })
-}
 
 fn model() -> impl Strategy<Value = (String, String)> {
     (-2.0f64..2.0, -1.0f64..0.5, -1.0f64..1.0, -0.5f64..0.5)
@@ -58,7 +31,7 @@ proptest! {
     /// B1 and B2: V' = -W within 1e-9 relative at random states, commands, gains, filter
     /// limits, models, and constant model errors (V in the shifted coordinate e - A/Ki).
     #[test]
-    fn second_order_identity_holds(g in gains(), (f1, f2) in model(), a in -1.0f64..1.0, z in state(), t in 0.0f64..60.0, amp in 0.0f64..3.0, c in -5.0f64..5.0) {
+    fn second_order_identity_holds(g in gains_strategy(), (f1, f2) in model(), a in -1.0f64..1.0, z in state(), t in 0.0f64..60.0, amp in 0.0f64..3.0, c in -5.0f64..5.0) {
         let sys = second_order_loop(&f1, &f2, a, &g);
         for mode in [SecondOrderMode::B1 { x1c: sine(amp, 1.0) }, SecondOrderMode::B2 { x2c: Signal::Constant { value: c } }] {
             let (res, ok) = largest_residual(&sys, &mode, t, &z);

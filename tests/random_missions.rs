@@ -7,7 +7,7 @@ mod common;
 use cfbs::checks::check_mission;
 use cfbs::planner::signal::Signal;
 use cfbs::system::second_order::SecondOrderMode;
-use common::{mission, second_order_loop, Gains};
+use common::{gains_strategy, mission, second_order_loop};
 use proptest::prelude::*;
 
 fn signal() -> impl Strategy<Value = Signal> {
@@ -34,39 +34,12 @@ fn segment() -> impl Strategy<Value = (SecondOrderMode, f64)> {
     })
 }
 
-fn gains() -> impl Strategy<Value = Gains> {
-    (
-        0.2f64..5.0,
-        0.1f64..5.0,
-        0.1f64..5.0,
-        0.05f64..2.0,
-        0.2f64..5.0,
-        1.0f64..40.0,
-        5.0f64..80.0,
-        0.5f64..20.0,
-        0.6f64..1.5,
-        prop::option::of(1.0f64..30.0),
-    )
-        .prop_map(|(k1, k2_b1, k2_b2, ki, p2, wn_x1c, wn_x2c_b1, wn_x2c_b2, zeta, rate_x2c)| Gains {
-            k1,
-            k2_b1,
-            k2_b2,
-            ki,
-            p2,
-            wn_x1c,
-            wn_x2c_b1,
-            wn_x2c_b2,
-            zeta,
-            rate_x2c,
-        })
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
     #[test]
     fn every_check_holds_on_random_missions(
-        g in gains(),
+        g in gains_strategy(),
         segments in prop::collection::vec(segment(), 1..7),
         f1 in (-1.0f64..1.0, -0.5f64..0.0).prop_map(|(a, b)| format!("{a} + {b}*x1")),
         f2 in (-1.0f64..1.0).prop_map(|c| format!("{c}*x1*x2 - 0.2*x2")),

@@ -9,6 +9,7 @@ use cfbs::plant::second_order::SecondOrderPlant;
 use cfbs::poly::Poly;
 use cfbs::sim::{Mission, SimConfig};
 use cfbs::system::second_order::{SecondOrderLoop, SecondOrderMode, DIM};
+use proptest::prelude::*;
 
 /// Gains of both behaviors; `ki`, `p2` are shared so that Theorem 2's weights agree.
 #[derive(Clone, Debug)]
@@ -116,4 +117,32 @@ pub fn sine(amplitude: f64, omega: f64) -> Signal {
         phase: 0.0,
         offset: 0.0,
     }
+}
+
+/// Gains and filters in their valid ranges, `ki` and `p2` shared by B1 and B2.
+pub fn gains_strategy() -> impl Strategy<Value = Gains> {
+    (
+        0.2f64..5.0,
+        0.1f64..5.0,
+        0.1f64..5.0,
+        0.05f64..2.0,
+        0.2f64..5.0,
+        1.0f64..40.0,
+        5.0f64..80.0,
+        0.5f64..20.0,
+        0.6f64..1.5,
+        prop::option::of(1.0f64..30.0),
+    )
+        .prop_map(|(k1, k2_b1, k2_b2, ki, p2, wn_x1c, wn_x2c_b1, wn_x2c_b2, zeta, rate_x2c)| Gains {
+            k1,
+            k2_b1,
+            k2_b2,
+            ki,
+            p2,
+            wn_x1c,
+            wn_x2c_b1,
+            wn_x2c_b2,
+            zeta,
+            rate_x2c,
+        })
 }
