@@ -83,16 +83,24 @@ struct RawAuvFilters {
     rate: [RawFilter; 3],
 }
 
+/// A second-order command filter's fields (Appendix A; limits of Remark 3 optional).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawSoFilter {
+pub struct RawSoFilter {
     wn: f64,
     zeta: f64,
+    #[serde(default)]
+    min: Option<f64>,
+    #[serde(default)]
+    max: Option<f64>,
+    #[serde(default)]
+    rate: Option<f64>,
 }
 
+/// The second-order example's B1 gains, as written (in a gains file or a scenario).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawSoB1 {
+pub struct RawSoB1 {
     k1: f64,
     k2: f64,
     ki: f64,
@@ -101,9 +109,10 @@ struct RawSoB1 {
     x2c_filter: RawSoFilter,
 }
 
+/// The second-order example's B2 gains, as written.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct RawSoB2 {
+pub struct RawSoB2 {
     k2: f64,
     ki: f64,
     p2: f64,
@@ -320,28 +329,41 @@ fn auv_set(raw: &RawAuvGains) -> Result<AuvGainSet, FieldError> {
 }
 
 fn so_filter(field: &str, f: &RawSoFilter) -> Result<CommandFilter, FieldError> {
-    CommandFilter::new(f.wn, f.zeta, FilterLimits::NONE).map_err(|e| FieldError::new(format!("{field}.{}", e.field), e.reason))
+    let magnitude = match (f.min, f.max) {
+        (None, None) => None,
+        (Some(lo), Some(hi)) => Some((lo, hi)),
+        _ => return Err(FieldError::new(format!("{field}.min"), "give both min and max, or neither")),
+    };
+    CommandFilter::new(f.wn, f.zeta, FilterLimits { magnitude, rate: f.rate })
+        .map_err(|e| FieldError::new(format!("{field}.{}", e.field), e.reason))
+}
+
+/// Builds and checks B1's and B2's gains; `prefix` (e.g. `"second_order."`) starts every
+/// field name in errors.
+pub fn second_order_gains(b1: &RawSoB1, b2: &RawSoB2, prefix: &str) -> Result<(B1Gains, B2Gains), FieldError> {
+    let g1 = B1Gains {
+        k1: b1.k1,
+        k2: b1.k2,
+        ki: b1.ki,
+        p2: b1.p2,
+        x1c_filter: so_filter(&format!("{prefix}b1.x1c_filter"), &b1.x1c_filter)?,
+        x2c_filter: so_filter(&format!("{prefix}b1.x2c_filter"), &b1.x2c_filter)?,
+    };
+    let g2 = B2Gains {
+        k2: b2.k2,
+        ki: b2.ki,
+        p2: b2.p2,
+        x2c_filter: so_filter(&format!("{prefix}b2.x2c_filter"), &b2.x2c_filter)?,
+    };
+    g1.validate()
+        .map_err(|e| FieldError::new(format!("{prefix}{}", e.field), e.reason))?;
+    g2.validate()
+        .map_err(|e| FieldError::new(format!("{prefix}{}", e.field), e.reason))?;
+    Ok((g1, g2))
 }
 
 fn so_set(raw: &RawSecondOrder) -> Result<SecondOrderGainSet, FieldError> {
-    let b1 = B1Gains {
-        k1: raw.b1.k1,
-        k2: raw.b1.k2,
-        ki: raw.b1.ki,
-        p2: raw.b1.p2,
-        x1c_filter: so_filter("second_order.b1.x1c_filter", &raw.b1.x1c_filter)?,
-        x2c_filter: so_filter("second_order.b1.x2c_filter", &raw.b1.x2c_filter)?,
-    };
-    let b2 = B2Gains {
-        k2: raw.b2.k2,
-        ki: raw.b2.ki,
-        p2: raw.b2.p2,
-        x2c_filter: so_filter("second_order.b2.x2c_filter", &raw.b2.x2c_filter)?,
-    };
-    b1.validate()
-        .map_err(|e| FieldError::new(format!("second_order.{}", e.field), e.reason))?;
-    b2.validate()
-        .map_err(|e| FieldError::new(format!("second_order.{}", e.field), e.reason))?;
+    let (b1, b2) = second_order_gains(&raw.b1, &raw.b2, "second_order.")?;
     Ok(SecondOrderGainSet {
         b1,
         b2,

@@ -1,9 +1,9 @@
 //! The second-order example's scenario format (ch. 2). See `docs/SCENARIOS.md`.
 
 use super::{finite, nonnegative, positive, FieldError};
-use crate::controller::filter::{CommandFilter, FilterLimits};
-use crate::controller::second_order::{B1Gains, B2Gains, SecondOrderController};
+use crate::controller::second_order::SecondOrderController;
 use crate::fault::Fault;
+use crate::gains::{second_order_gains, RawSoB1, RawSoB2};
 use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use crate::plant::second_order::SecondOrderPlant;
@@ -31,8 +31,8 @@ pub struct Raw {
     model: Option<RawModel>,
     #[serde(default)]
     initial: RawInitial,
-    b1: RawB1,
-    b2: RawB2,
+    b1: RawSoB1,
+    b2: RawSoB2,
     planner: RawPlanner,
     segment: Vec<RawSegment>,
 }
@@ -62,40 +62,6 @@ struct RawInitial {
     x2: f64,
     #[serde(default)]
     e: f64,
-}
-
-/// A command filter's fields.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawFilter {
-    wn: f64,
-    zeta: f64,
-    #[serde(default)]
-    min: Option<f64>,
-    #[serde(default)]
-    max: Option<f64>,
-    #[serde(default)]
-    rate: Option<f64>,
-}
-
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawB1 {
-    k1: f64,
-    k2: f64,
-    ki: f64,
-    p2: f64,
-    x1c_filter: RawFilter,
-    x2c_filter: RawFilter,
-}
-
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawB2 {
-    k2: f64,
-    ki: f64,
-    p2: f64,
-    x2c_filter: RawFilter,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -199,16 +165,6 @@ fn zero_dwell(plan: &Planner<SecondOrderMode>) -> Result<Planner<SecondOrderMode
     Ok(plan.zero_dwell_mutant(guard, high, low))
 }
 
-fn filter(field: &str, f: &RawFilter) -> Result<CommandFilter, FieldError> {
-    let magnitude = match (f.min, f.max) {
-        (None, None) => None,
-        (Some(lo), Some(hi)) => Some((lo, hi)),
-        _ => return Err(FieldError::new(format!("{field}.min"), "give both min and max, or neither")),
-    };
-    CommandFilter::new(f.wn, f.zeta, FilterLimits { magnitude, rate: f.rate })
-        .map_err(|e| FieldError::new(format!("{field}.{}", e.field), e.reason))
-}
-
 fn poly(field: &str, text: &str, vars: &[&str]) -> Result<Poly, FieldError> {
     Poly::parse(text, vars).map_err(|e| FieldError::new(field, format!("\"{text}\": {e}")))
 }
@@ -223,22 +179,7 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
         None => (f1.clone(), f2.clone()),
     };
     let model_error = finite("plant.model_error", raw.plant.model_error)?;
-    let b1 = B1Gains {
-        k1: raw.b1.k1,
-        k2: raw.b1.k2,
-        ki: raw.b1.ki,
-        p2: raw.b1.p2,
-        x1c_filter: filter("b1.x1c_filter", &raw.b1.x1c_filter)?,
-        x2c_filter: filter("b1.x2c_filter", &raw.b1.x2c_filter)?,
-    };
-    let b2 = B2Gains {
-        k2: raw.b2.k2,
-        ki: raw.b2.ki,
-        p2: raw.b2.p2,
-        x2c_filter: filter("b2.x2c_filter", &raw.b2.x2c_filter)?,
-    };
-    b1.validate().map_err(|e| FieldError::new(e.field, e.reason))?;
-    b2.validate().map_err(|e| FieldError::new(e.field, e.reason))?;
+    let (b1, b2) = second_order_gains(&raw.b1, &raw.b2, "")?;
     let system = SecondOrderLoop {
         plant: SecondOrderPlant { f1, f2, model_error },
         controller: SecondOrderController {
