@@ -95,3 +95,26 @@ fn a_pitch_command_at_the_singularity_is_rejected_by_name() {
     let err = parse(&ok.replacen("gains = \"gains/paper.toml\"", "gains = \"gains/missing.toml\"", 1)).unwrap_err();
     assert_eq!(err.field, "gains", "{err}");
 }
+
+/// Outside the theorem: with measurement noise, a Gauss-Markov current and model error the
+/// run completes, nothing is NaN, and the Lyapunov checks are labeled outside the
+/// assumptions with their figures instead of judged.
+#[test]
+fn noise_current_and_model_error_are_reported_outside_the_assumptions() {
+    let text = std::fs::read_to_string("scenarios/auv_switching.toml").unwrap()
+        + "\n[environment]\nmodel_error = 1.2\ncurrent = { constant = [0.03, -0.02, 0.0], tau = 20.0, sigma = 0.02, seed = 3 }\nnoise = { position = 0.02, attitude = 0.2, velocity = 0.01, rate = 0.2, seed = 5 }\n";
+    let scn = cfbs::scenario::parse_with(&text, "noisy.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+    let r = run_scenario(&scn, "noisy.toml", &[], None).unwrap();
+    assert!(r.passed, "{:#?}", r.checks);
+    for c in r.checks.iter().filter(|c| c.name != "no_zeno") {
+        assert_eq!(c.status, Status::OutsideAssumptions, "{}: {}", c.name, c.summary);
+        assert!(
+            c.summary.contains("measurement noise") && c.summary.contains("model error"),
+            "{}",
+            c.summary
+        );
+    }
+    let trace_check = r.checks.iter().find(|c| c.name == "lyapunov_trace").unwrap();
+    assert!(trace_check.figures["max_rise"].as_f64().unwrap().is_finite());
+    assert!(r.mission.as_ref().unwrap().final_depth.is_finite());
+}

@@ -121,3 +121,20 @@ fn every_command_has_help() {
         assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"));
     }
 }
+
+#[test]
+fn demo_runs_the_embedded_triangle_into_cfbs_out() {
+    let dir = out_dir("demo");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cfbs"))
+        .arg("demo")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stdout));
+    let r = report(&dir.join("cfbs-out"));
+    assert_eq!(r["passed"], true);
+    assert!(r["scenario"].as_str().unwrap().contains("triangle"));
+    assert_eq!(r["switches"].as_array().unwrap().len(), 8);
+    assert!(dir.join("cfbs-out/auv_track.png").exists());
+}

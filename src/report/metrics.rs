@@ -54,6 +54,9 @@ pub struct MissionMetrics {
     pub settle: f64,
     /// Seconds during which at least one thruster was at its limit.
     pub saturated_seconds: f64,
+    /// Seconds during which B1/B3's yaw equation (4.21) was clipped or Assumption 1's
+    /// horizontal-speed bound held the heading (the trace's `yaw_fallback` column).
+    pub yaw_fallback_seconds: f64,
     /// Largest |thrust| of each thruster, percent of full thrust.
     pub peak_thrust_pct: [f64; 5],
     /// Arrivals at B1/B3 waypoints.
@@ -76,7 +79,7 @@ pub fn auv(m: &Mission<AuvLoop>, trace: &Trace) -> MissionMetrics {
     let deg = 180.0 / std::f64::consts::PI;
     let names = m.system.output_names();
     let col = |n: &str| names.iter().position(|x| x == n).expect("output exists");
-    let (sat, pct0, stand) = (col("saturated"), col("T0_pct"), col("standoff"));
+    let (sat, pct0, stand, fallback) = (col("saturated"), col("T0_pct"), col("standoff"), col("yaw_fallback"));
     for a in &trace.activations {
         let mode = &m.planner.segments[a.segment].mode;
         let b = trace.behavior_names[a.behavior].clone();
@@ -84,8 +87,14 @@ pub fn auv(m: &Mission<AuvLoop>, trace: &Trace) -> MissionMetrics {
         for k in a.row_start..a.row_end {
             let z = trace.state(k);
             let o: Vec<f64> = m.system.outputs(mode, trace.t[k], z).into_iter().map(|(_, v)| v).collect();
-            if k + 1 < a.row_end && o[sat] > 0.0 {
-                out.saturated_seconds += trace.t[k + 1] - trace.t[k];
+            if k + 1 < a.row_end {
+                let dt = trace.t[k + 1] - trace.t[k];
+                if o[sat] > 0.0 {
+                    out.saturated_seconds += dt;
+                }
+                if o[fallback] > 0.0 {
+                    out.yaw_fallback_seconds += dt;
+                }
             }
             for i in 0..5 {
                 out.peak_thrust_pct[i] = out.peak_thrust_pct[i].max(o[pct0 + i].abs());
@@ -136,8 +145,9 @@ impl MissionMetrics {
             }
         }
         s += &format!(
-            "\nThruster saturation: {:.2} s. Peak thrust (% of full): {}.  \nFinal depth: {:.3} m.\n",
+            "\nThruster saturation: {:.2} s. Yaw command clipped or held (4.21, Assumption 1): {:.2} s. Peak thrust (% of full): {}.  \nFinal depth: {:.3} m.\n",
             self.saturated_seconds,
+            self.yaw_fallback_seconds,
             self.peak_thrust_pct
                 .iter()
                 .map(|p| format!("{p:.1}"))
