@@ -5,6 +5,17 @@
 //! the switches; the [`sim`]ulator integrates the loop; the [`checks`] evaluate the same
 //! closed-loop and Lyapunov code on the states and the trace; [`report`] writes the results.
 //! [`scenario`] reads a mission file into all of these, and [`cli`] is the `cfbs` binary.
+//! [`certify`] turns a gain set ([`gains`]) into claims re-verified in exact arithmetic
+//! ([`exact`]), with floating-point search on clarabel ([`sdp`], [`sos`]).
+//!
+//! For a user's own tests:
+//!
+//! ```no_run
+//! let gains = cfbs::gains::parse(&std::fs::read_to_string("scenarios/gains/paper.toml").unwrap()).unwrap();
+//! cfbs::certify(&gains).assert_proved();
+//! let scenario = cfbs::scenario::load(std::path::Path::new("scenarios/auv_triangle.toml")).unwrap();
+//! assert!(cfbs::run_scenario(&scenario, "auv_triangle.toml", &[], None).unwrap().passed);
+//! ```
 
 pub mod certify;
 pub mod checks;
@@ -25,3 +36,7 @@ pub mod seeded;
 pub mod sim;
 pub mod sos;
 pub mod system;
+
+pub use certify::certify;
+pub use certify::regress::regress;
+pub use run::run_scenario;

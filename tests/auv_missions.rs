@@ -118,3 +118,53 @@ fn noise_current_and_model_error_are_reported_outside_the_assumptions() {
     assert!(trace_check.figures["max_rise"].as_f64().unwrap().is_finite());
     assert!(r.mission.as_ref().unwrap().final_depth.is_finite());
 }
+
+/// B3 under a ship hull (a Wigley hull, 40 m x 8 m x 4 m): a leg along the hull off its
+/// centreline at 1.5 m standoff; every check passes and the standoff holds within 0.2 m
+/// after the first 10 s.
+#[test]
+fn surface_following_under_a_wigley_hull() {
+    let text = r#"
+example = "auv"
+vehicle = "vehicles/cetus2.toml"
+gains = "gains/paper.toml"
+t_end = 140.0
+dt = 0.01
+[initial]
+position = [10.0, 1.5, 4.33]
+integral_errors = [0.01, 0.01, 0.002, 0.002, 0.002]
+[planner]
+min_dwell = 5.0
+hysteresis = 0.2
+[surfaces.hull]
+kind = "wigley-hull"
+centre = [20.0, 0.0]
+length = 40.0
+beam = 8.0
+draft = 4.0
+[[segment]]
+behavior = "B2"
+duration = 20.0
+depth = 4.33
+attitude = [0.0, 0.0, 0.0]
+[[segment]]
+behavior = "B3"
+to = [30.0, 1.5]
+speed = 0.2
+standoff = 1.5
+surface = "hull"
+[[segment]]
+behavior = "B2"
+duration = 10.0
+depth = 4.33
+attitude = [0.0, 0.0, 0.0]
+"#;
+    let scn = cfbs::scenario::parse_with(text, "hull.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+    let r = run_scenario(&scn, "hull.toml", &[], None).unwrap();
+    for c in &r.checks {
+        assert_eq!(c.status, Status::Passed, "{} [{:?}]: {}", c.name, c.behavior, c.summary);
+    }
+    let m = r.mission.unwrap();
+    assert_eq!(m.standoff_errors.len(), 1);
+    assert!(m.standoff_errors[0] < 0.2, "standoff error {}", m.standoff_errors[0]);
+}
