@@ -49,13 +49,6 @@ impl Poly {
         Ok(Self::from_terms(vars, terms))
     }
 
-    /// The constant polynomial `c` in `vars`.
-    pub fn constant(vars: &[&str], c: BigRational) -> Self {
-        let mut terms = BTreeMap::new();
-        terms.insert(vec![0; vars.len()], c);
-        Self::from_terms(vars, terms)
-    }
-
     /// The polynomial with these exact terms (zero coefficients dropped).
     pub fn from_terms_exact(vars: &[&str], terms: BTreeMap<Vec<u32>, BigRational>) -> Self {
         Self::from_terms(vars, terms)

@@ -119,11 +119,6 @@ pub fn add_scaled(a: &QMatrix, b: &QMatrix, s: &Q) -> QMatrix {
         .collect()
 }
 
-/// Whether every entry is 0.
-pub fn is_zero(a: &QMatrix) -> bool {
-    a.iter().all(|r| r.iter().all(|x| x.is_zero()))
-}
-
 /// `v^T M v`.
 pub fn quad(m: &QMatrix, v: &[Q]) -> Q {
     let mut s = Q::zero();
