@@ -158,8 +158,10 @@ pub struct PrintedForms {
     pub t_nc_commanded: bool,
 }
 
-/// Assumption 1's bound on the desired horizontal speed `|(a, b)|` in (4.21) (m/s).
-pub const MIN_HORIZONTAL_SPEED: f64 = 1e-3;
+/// Assumption 1's bound on the desired horizontal speed `|(a, b)|` in (4.21) (m/s): below
+/// it the heading is held. At a leg start the desired speed ramps up from 0, and at large
+/// roll a small lateral drift would otherwise swing the yaw command by tens of degrees.
+pub const MIN_HORIZONTAL_SPEED: f64 = 0.05;
 
 /// The AUV controller: model, gains, filters, allocation.
 #[derive(Clone, Debug, PartialEq)]
