@@ -121,20 +121,26 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Integrates the filter alone with classical RK4 for a constant input.
+    /// One classical RK4 step of the filter alone for a constant input.
+    fn rk4(f: &CommandFilter, (x1, x2): (f64, f64), input: f64, dt: f64) -> (f64, f64) {
+        let d = |a: f64, b: f64| f.derivative(a, b, input);
+        let k1 = d(x1, x2);
+        let k2 = d(x1 + 0.5 * dt * k1.0, x2 + 0.5 * dt * k1.1);
+        let k3 = d(x1 + 0.5 * dt * k2.0, x2 + 0.5 * dt * k2.1);
+        let k4 = d(x1 + dt * k3.0, x2 + dt * k3.1);
+        (
+            x1 + dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+            x2 + dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+        )
+    }
+
+    /// Integrates the filter from rest for a constant input: `(t, x1, x2)` at every step.
     fn run(f: &CommandFilter, input: f64, t_end: f64, dt: f64) -> Vec<(f64, f64, f64)> {
-        let (mut x1, mut x2) = (0.0, 0.0);
-        let mut out = vec![(0.0, x1, x2)];
-        let n = (t_end / dt).round() as usize;
-        for k in 0..n {
-            let d = |a: f64, b: f64| f.derivative(a, b, input);
-            let k1 = d(x1, x2);
-            let k2 = d(x1 + 0.5 * dt * k1.0, x2 + 0.5 * dt * k1.1);
-            let k3 = d(x1 + 0.5 * dt * k2.0, x2 + 0.5 * dt * k2.1);
-            let k4 = d(x1 + dt * k3.0, x2 + dt * k3.1);
-            x1 += dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
-            x2 += dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
-            out.push(((k + 1) as f64 * dt, x1, x2));
+        let mut x = (0.0, 0.0);
+        let mut out = vec![(0.0, x.0, x.1)];
+        for k in 0..(t_end / dt).round() as usize {
+            x = rk4(f, x, input, dt);
+            out.push(((k + 1) as f64 * dt, x.0, x.1));
         }
         out
     }
@@ -214,13 +220,7 @@ mod tests {
             let (mut x1, mut x2) = f.reset_state(0.0, 0.0);
             for u in inputs {
                 for _ in 0..400 {
-                    let d = |a: f64, b: f64| f.derivative(a, b, u);
-                    let k1 = d(x1, x2);
-                    let k2 = d(x1 + 0.5 * dt * k1.0, x2 + 0.5 * dt * k1.1);
-                    let k3 = d(x1 + 0.5 * dt * k2.0, x2 + 0.5 * dt * k2.1);
-                    let k4 = d(x1 + dt * k3.0, x2 + dt * k3.1);
-                    x1 += dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
-                    x2 += dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+                    (x1, x2) = rk4(&f, (x1, x2), u, dt);
                     prop_assert!(x2.abs() <= rate * (1.0 + 1e-12), "rate {x2} > {rate}");
                     prop_assert!((-1.0 - 1e-9..=3.0 + 1e-9).contains(&x1), "position {x1}");
                 }

@@ -1,7 +1,7 @@
 //! AUV missions (ch. 5). The vehicle and the gains come from their own files, named
 //! relative to the scenario; see `docs/SCENARIOS.md`. Angles are in degrees here.
 
-use super::{finite, nonnegative, positive, FieldError, Files};
+use super::{finite, nonnegative, positive, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::controller::auv::AuvController;
 use crate::fault::Fault;
 use crate::gains::AuvGainSet;
@@ -58,30 +58,6 @@ struct RawInitial {
     rates: [f64; 3],
     #[serde(default)]
     integral_errors: [f64; 5],
-}
-
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawPlanner {
-    min_dwell: f64,
-    #[serde(default)]
-    hysteresis: f64,
-    #[serde(default = "one")]
-    arrival_radius: f64,
-    #[serde(default = "sixty")]
-    zeno_window: f64,
-    #[serde(default = "max_switches")]
-    max_switches: usize,
-}
-
-fn one() -> f64 {
-    1.0
-}
-fn sixty() -> f64 {
-    60.0
-}
-fn max_switches() -> usize {
-    10_000
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -326,12 +302,12 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     let config = SimConfig {
         dt: positive("dt", raw.dt)?,
         t_end: positive("t_end", raw.t_end)?,
-        max_switches: raw.planner.max_switches,
+        max_switches: raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES),
     };
     let min_dwell = positive("planner.min_dwell", raw.planner.min_dwell)?;
     let hysteresis = nonnegative("planner.hysteresis", raw.planner.hysteresis)?;
-    let radius = positive("planner.arrival_radius", raw.planner.arrival_radius)?;
-    let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window)?;
+    let radius = positive("planner.arrival_radius", raw.planner.arrival_radius.unwrap_or(1.0))?;
+    let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window.unwrap_or(60.0))?;
 
     let env = &raw.environment;
     let current = match &env.current {

@@ -94,6 +94,29 @@ impl FieldError {
     }
 }
 
+/// The `[planner]` table of a mission file.
+#[derive(Clone, Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPlanner {
+    /// Required minimum time between switches (s).
+    pub min_dwell: f64,
+    /// Guard hysteresis.
+    #[serde(default)]
+    pub hysteresis: f64,
+    /// Arrival tolerance of waypoint guards (AUV missions).
+    #[serde(default)]
+    pub arrival_radius: Option<f64>,
+    /// Window of the Zeno count (s).
+    #[serde(default)]
+    pub zeno_window: Option<f64>,
+    /// The run stops after this many switches.
+    #[serde(default)]
+    pub max_switches: Option<usize>,
+}
+
+/// Default of `planner.max_switches`.
+pub const DEFAULT_MAX_SWITCHES: usize = 10_000;
+
 /// A parsed scenario file.
 #[derive(Clone, Debug)]
 pub enum Scenario {

@@ -1,6 +1,6 @@
 //! The second-order example's scenario format (ch. 2). See `docs/SCENARIOS.md`.
 
-use super::{finite, nonnegative, positive, FieldError};
+use super::{finite, nonnegative, positive, FieldError, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::controller::second_order::SecondOrderController;
 use crate::fault::Fault;
 use crate::gains::{second_order_gains, RawSoB1, RawSoB2};
@@ -62,26 +62,6 @@ struct RawInitial {
     x2: f64,
     #[serde(default)]
     e: f64,
-}
-
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawPlanner {
-    min_dwell: f64,
-    #[serde(default)]
-    hysteresis: f64,
-    #[serde(default = "default_window")]
-    zeno_window: f64,
-    #[serde(default = "default_max_switches")]
-    max_switches: usize,
-}
-
-fn default_window() -> f64 {
-    10.0
-}
-
-fn default_max_switches() -> usize {
-    10_000
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -194,11 +174,17 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
     let config = SimConfig {
         dt: positive("dt", raw.dt)?,
         t_end: positive("t_end", raw.t_end)?,
-        max_switches: raw.planner.max_switches,
+        max_switches: raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES),
     };
     let min_dwell = nonnegative("planner.min_dwell", raw.planner.min_dwell)?;
     let hysteresis = nonnegative("planner.hysteresis", raw.planner.hysteresis)?;
-    let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window)?;
+    let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window.unwrap_or(10.0))?;
+    if raw.planner.arrival_radius.is_some() {
+        return Err(FieldError::new(
+            "planner.arrival_radius",
+            "only AUV missions have waypoint arrival guards",
+        ));
+    }
     if min_dwell == 0.0 {
         return Err(FieldError::new(
             "planner.min_dwell",
