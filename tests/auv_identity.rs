@@ -138,6 +138,8 @@ fn allocation_and_plant_use_one_matrix() {
     let mut flipped = sys.clone();
     flipped.controller.flip_roll_sign = true;
     assert_ne!(flipped.controller.allocation(), plant_l);
+    let back = flipped.controller.allocation() * flipped.controller.allocate(&wrench);
+    assert!((back - wrench).amax() < 1e-12, "the fault's allocation inverts its own matrix");
 }
 
 /// The AUV errata of EQUATIONS.md (proofs/ERRATA.md, A1-A5): each printed form, switched on

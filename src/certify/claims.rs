@@ -193,21 +193,24 @@ fn rate_claim(g: &GainSet, id: &str, statement: String) -> Claim {
         Some(r) => {
             let data = json!({"a": matrix_json(&a), "alpha": s(&r.alpha), "p": matrix_json(&r.p), "spectral_abscissa": r.abscissa});
             let solver = json!({"solver": "clarabel", "solves": r.solves, "seconds": r.seconds});
-            let mut c = Claim {
-                id: id.into(),
-                kind: kind.into(),
-                statement,
-                data,
-                verdict: Verdict::Undecided,
-                detail: String::new(),
-                solver,
-            };
-            let (v, d) = verify(g, &c);
-            c.verdict = v;
-            c.detail = d;
-            c
+            verified(g, id, kind, statement, data, solver)
         }
     }
+}
+
+/// A claim with its data, its verdict given by the same exact [`verify`] that `check` runs.
+fn verified(g: &GainSet, id: &str, kind: &str, statement: String, data: Value, solver: Value) -> Claim {
+    let mut c = Claim {
+        id: id.into(),
+        kind: kind.into(),
+        statement,
+        data,
+        verdict: Verdict::Undecided,
+        detail: String::new(),
+        solver,
+    };
+    (c.verdict, c.detail) = verify(g, &c);
+    c
 }
 
 fn undecided(id: &str, kind: &str, statement: String, why: &str) -> Claim {
@@ -277,19 +280,7 @@ fn robust_claim(g: &GainSet, id: &str, b: usize) -> Claim {
                 "envelope": env.boxes.iter().zip(&st.sigma).map(|((c, r), (n, _))| json!({"coefficient": n, "centre": s(c), "radius": s(r)})).collect::<Vec<_>>()});
             let solver =
                 json!({"search": "bisection on the largest eigenvalue over a grid of eps, tau", "seconds": start.elapsed().as_secs_f64()});
-            let mut c = Claim {
-                id: id.into(),
-                kind: "error-rate".into(),
-                statement,
-                data,
-                verdict: Verdict::Undecided,
-                detail: String::new(),
-                solver,
-            };
-            let (v, d) = verify(g, &c);
-            c.verdict = v;
-            c.detail = d;
-            c
+            verified(g, id, "error-rate", statement, data, solver)
         }
     }
 }

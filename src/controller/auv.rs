@@ -205,10 +205,26 @@ impl AuvController {
         l
     }
 
-    /// Thrusts (N) for a wrench.
+    /// Thrusts (N) for a wrench `[Fu, Fw, tau_p, tau_q, tau_r]`: the inverse of
+    /// [`AuvController::allocation`] in closed form (the horizontal pair from `Fu`, `tau_r`;
+    /// `T4` from `Fw`, `tau_q`; the forward vertical pair from the rest and `tau_p`), so the
+    /// integration hot path inverts no matrix. The vehicle file is checked to make it regular.
     pub fn allocate<T: Real>(&self, wrench: &Vector5<T>) -> Vector5<T> {
-        let inv = self.allocation().try_inverse().unwrap_or_else(Matrix5::zeros);
-        inv.map(T::c) * wrench
+        let a = &self.model;
+        let two = T::c(2.0);
+        let roll_sign = if self.flip_roll_sign { -1.0 } else { 1.0 };
+        let [fu, fw, tp, tq, tr] = [wrench[0], wrench[1], wrench[2], wrench[3], wrench[4]];
+        let t4 = (tq + T::c(a.lrx) * fw) / T::c(a.lrx + a.lfx);
+        let pair = fw - t4; // T1 + T3
+        let diff = tp * T::c(roll_sign / a.lry); // T1 - T3
+        let horizontal = tr / T::c(a.lby); // T0 - T2
+        Vector5::new(
+            (fu + horizontal) / two,
+            (pair + diff) / two,
+            (fu - horizontal) / two,
+            (pair - diff) / two,
+            t4,
+        )
     }
 
     /// One evaluation: measured plant state `y`, controller state `s`, outer loop `outer`.

@@ -90,33 +90,45 @@ pub fn second_order_b2(g: &B2Gains) -> ErrorStructure {
 /// Names of the AUV's inner-loop compensated errors and integral errors.
 const INNER: [&str; 5] = ["u", "w", "p", "q", "r"];
 
+/// The part every AUV behavior shares: names, `P`, `K` and the integrator couplings, for
+/// outer coordinates `outer` with gains `outer_k`, then the five inner loops and their
+/// integral errors (`nu_k' = ... - Kik e_k`, `e_k' = nu_k`). `sigma` is left empty.
+fn auv_base(outer: &[&str], outer_k: &[f64], g: &AuvGains) -> ErrorStructure {
+    let m = outer.len();
+    let n = m + 10;
+    let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
+    let ki: Vec<Q> = g.ki.iter().map(|x| q(*x)).collect();
+    let mut names: Vec<String> = outer.iter().map(|s| s.to_string()).collect();
+    names.extend(INNER.iter().map(|k| format!("nu_{k}")));
+    names.extend(INNER.iter().map(|k| format!("e_{k}")));
+    let mut p = vec![Q::one(); m];
+    p.extend(p2.iter().cloned());
+    p.extend((0..5).map(|k| &p2[k] * &ki[k]));
+    let mut k: Vec<Q> = outer_k.iter().chain(&g.k_vel).chain(&g.k_rate).map(|x| q(*x)).collect();
+    k.extend((0..5).map(|_| Q::zero()));
+    let mut constant = zeros(n, n);
+    for kk in 0..5 {
+        constant[m + kk][m + 5 + kk] = -ki[kk].clone();
+        constant[m + 5 + kk][m + kk] = Q::one();
+    }
+    ErrorStructure {
+        names,
+        p,
+        k,
+        constant,
+        sigma: Vec::new(),
+    }
+}
+
 /// AUV B1 (`altitude = false`) or B3 (`true`), sec. 4.3: `nu = [nu_n, nu_e, nu_d, nu_phi,
 /// nu_theta, nu_psi, nu_u, nu_w, nu_p, nu_q, nu_r, e_u, e_w, e_p, e_q, e_r]`;
 /// `sigma = [(C g)_n, (C g)_e, A_1..3, B_1..3, Omega_11..33]`.
 pub fn auv_trajectory(g: &AuvGains, altitude: bool) -> ErrorStructure {
-    let n = 16;
-    let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
-    let ki: Vec<Q> = g.ki.iter().map(|x| q(*x)).collect();
-    let mut names: Vec<String> = ["nu_n", "nu_e", "nu_d", "nu_phi", "nu_theta", "nu_psi"].map(String::from).to_vec();
-    names.extend(INNER.iter().map(|k| format!("nu_{k}")));
-    names.extend(INNER.iter().map(|k| format!("e_{k}")));
-    let mut p = vec![Q::one(); 6];
-    p.extend(p2.iter().cloned());
-    p.extend((0..5).map(|k| &p2[k] * &ki[k]));
     let depth_gain = if altitude { g.k_a } else { g.k_d };
-    let mut k: Vec<Q> = [g.k_ne, g.k_ne, depth_gain]
-        .iter()
-        .chain(&g.k_att)
-        .chain(&g.k_vel)
-        .chain(&g.k_rate)
-        .map(|x| q(*x))
-        .collect();
-    k.extend((0..5).map(|_| Q::zero()));
-    let mut constant = zeros(n, n);
-    for kk in 0..5 {
-        constant[6 + kk][11 + kk] = -ki[kk].clone(); // nu_k' = ... - Kik e_k
-        constant[11 + kk][6 + kk] = Q::one(); // e_k' = nu_k
-    }
+    let outer_k = [g.k_ne, g.k_ne, depth_gain, g.k_att[0], g.k_att[1], g.k_att[2]];
+    let mut st = auv_base(&["nu_n", "nu_e", "nu_d", "nu_phi", "nu_theta", "nu_psi"], &outer_k, g);
+    let n = st.p.len();
+    let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
     let mut sigma = Vec::new();
     let mut entry = |name: String, cells: Vec<(usize, usize, Q)>| {
         let mut m = zeros(n, n);
@@ -146,40 +158,17 @@ pub fn auv_trajectory(g: &AuvGains, altitude: bool) -> ErrorStructure {
             );
         }
     }
-    ErrorStructure {
-        names,
-        p,
-        k,
-        constant,
-        sigma,
-    }
+    st.sigma = sigma;
+    st
 }
 
 /// AUV B2 (sec. 4.4): `nu = [nu_d, nu_phi, nu_theta, nu_psi, nu_u, nu_w, nu_p, nu_q, nu_r,
 /// e_u, e_w, e_p, e_q, e_r]`; `sigma = [c(theta)c(phi), Omega_11..33]`.
 pub fn auv_depth(g: &AuvGains) -> ErrorStructure {
-    let n = 14;
+    let outer_k = [g.k_d, g.k_att[0], g.k_att[1], g.k_att[2]];
+    let mut st = auv_base(&["nu_d", "nu_phi", "nu_theta", "nu_psi"], &outer_k, g);
+    let n = st.p.len();
     let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
-    let ki: Vec<Q> = g.ki.iter().map(|x| q(*x)).collect();
-    let mut names: Vec<String> = ["nu_d", "nu_phi", "nu_theta", "nu_psi"].map(String::from).to_vec();
-    names.extend(INNER.iter().map(|k| format!("nu_{k}")));
-    names.extend(INNER.iter().map(|k| format!("e_{k}")));
-    let mut p = vec![Q::one(); 4];
-    p.extend(p2.iter().cloned());
-    p.extend((0..5).map(|k| &p2[k] * &ki[k]));
-    let mut k: Vec<Q> = [g.k_d]
-        .iter()
-        .chain(&g.k_att)
-        .chain(&g.k_vel)
-        .chain(&g.k_rate)
-        .map(|x| q(*x))
-        .collect();
-    k.extend((0..5).map(|_| Q::zero()));
-    let mut constant = zeros(n, n);
-    for kk in 0..5 {
-        constant[4 + kk][9 + kk] = -ki[kk].clone();
-        constant[9 + kk][4 + kk] = Q::one();
-    }
     let mut sigma = Vec::new();
     let mut m = zeros(n, n);
     m[0][5] = Q::one(); // nu_d' += c(theta)c(phi) nu_w
@@ -193,11 +182,6 @@ pub fn auv_depth(g: &AuvGains) -> ErrorStructure {
             sigma.push((format!("Omega_{}{}", j + 1, kk + 1), m));
         }
     }
-    ErrorStructure {
-        names,
-        p,
-        k,
-        constant,
-        sigma,
-    }
+    st.sigma = sigma;
+    st
 }
