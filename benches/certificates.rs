@@ -10,7 +10,7 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("certificates");
     g.sample_size(10);
     g.bench_function("certify_paper_gains", |b| b.iter(|| certify(&gains).claims.len()));
-    g.bench_function("check_paper_certificate", |b| b.iter(|| check(&cert, Some(&gains)).proved));
+    g.bench_function("check_paper_certificate", |b| b.iter(|| check(&cert, Some(&gains)).proved()));
     g.finish();
 }
 

@@ -6,7 +6,7 @@
 //! closed-loop and Lyapunov code on the states and the trace; [`report`] writes the results.
 //! [`scenario`] reads a mission file into all of these, and [`cli`] is the `cfbs` binary.
 //! [`certify`] turns a gain set ([`gains`]) into claims re-verified in exact arithmetic
-//! ([`exact`]), with floating-point search on clarabel ([`sdp`], [`sos`]).
+//! ([`kernel`], the trusted base), with floating-point search on clarabel ([`sdp`], [`sos`]).
 //!
 //! For a user's own tests:
 //!
@@ -21,7 +21,6 @@ pub mod certify;
 pub mod checks;
 pub mod cli;
 pub mod controller;
-pub mod exact;
 pub mod fault;
 pub mod gains;
 pub mod planner;
@@ -36,6 +35,8 @@ pub mod seeded;
 pub mod sim;
 pub mod sos;
 pub mod system;
+
+pub use cfbs_kernel as kernel;
 
 pub use certify::certify;
 pub use certify::regress::regress;

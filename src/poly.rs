@@ -9,7 +9,7 @@
 use crate::real::Real;
 use num_bigint::BigInt;
 use num_rational::BigRational;
-use num_traits::{One, ToPrimitive, Zero};
+use num_traits::{One, Zero};
 use std::collections::BTreeMap;
 use std::fmt;
 
@@ -56,7 +56,7 @@ impl Poly {
 
     fn from_terms(vars: &[&str], mut terms: BTreeMap<Vec<u32>, BigRational>) -> Self {
         terms.retain(|_, c| !c.is_zero());
-        let float_terms = terms.iter().map(|(e, c)| (e.clone(), rational_to_f64(c))).collect();
+        let float_terms = terms.iter().map(|(e, c)| (e.clone(), crate::kernel::rational::to_f64(c))).collect();
         Self {
             vars: vars.iter().map(|v| v.to_string()).collect(),
             terms,
@@ -124,15 +124,6 @@ impl fmt::Display for Poly {
             write!(f, "{}", monomial.join("*"))?;
         }
         Ok(())
-    }
-}
-
-/// Nearest `f64` to an exact rational.
-pub fn rational_to_f64(r: &BigRational) -> f64 {
-    let (n, d) = (r.numer().to_f64(), r.denom().to_f64());
-    match (n, d) {
-        (Some(n), Some(d)) if n.is_finite() && d.is_finite() => n / d,
-        _ => f64::NAN,
     }
 }
 

@@ -47,7 +47,9 @@ pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&P
         Scenario::Auv(s) => {
             let faults = scenario::merge_faults(&s.faults, faults);
             let mission = s.with_faults(&faults).map_err(input)?;
-            (faults.clone(), run_auv(s, &mission, out)?)
+            let mut report = run_auv(s, &mission, out)?;
+            report.notes.insert(0, s.dwell_source.clone());
+            (faults.clone(), report)
         }
         Scenario::Yaw(s) => {
             let faults = scenario::merge_faults(&s.faults, faults);

@@ -1,8 +1,7 @@
 //! Regression check of a gain change: certify both gain sets, run a scenario set with each,
 //! and compare claim by claim and metric by metric.
 
-use super::{certify, Certificate, Verdict};
-use crate::gains::{self, GainSet};
+use super::{certify, check, read_gains, Certificate, Verdict};
 use crate::run::run_scenario;
 use crate::scenario::{parse_with, Files};
 use serde::Serialize;
@@ -76,42 +75,54 @@ pub struct Regression {
     pub regressed: bool,
 }
 
-fn rate_of(c: &super::Claim) -> Option<f64> {
-    c.data
-        .get("alpha")
-        .and_then(|a| a.as_str())
-        .and_then(crate::exact::parse)
-        .map(|q| crate::exact::to_f64(&q))
-}
-
-/// Compares two certificates claim by claim.
+/// Compares two certificates claim by claim, with the verdicts and rates the kernel
+/// verifies (not the ones the files record).
 pub fn compare_claims(a: &Certificate, b: &Certificate) -> Vec<ClaimRow> {
-    a.claims
-        .iter()
-        .map(|ca| {
-            let cb = b.claim(&ca.id);
-            let cand = cb.map_or((Verdict::Undecided, None), |c| (c.verdict.clone(), rate_of(c)));
+    let verified = |c: &Certificate| {
+        check(c, None)
+            .claims
+            .into_iter()
+            .map(|x| {
+                (
+                    x.id.to_string(),
+                    (x.outcome.verdict, x.outcome.rate.as_ref().map(crate::kernel::rational::to_f64)),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let (va, vb) = (verified(a), verified(b));
+    va.into_iter()
+        .map(|(id, base)| {
+            let cand = vb.iter().find(|(i, _)| *i == id).map_or((Verdict::Undecided, None), |(_, v)| *v);
             ClaimRow {
-                id: ca.id.clone(),
-                lost: ca.verdict == Verdict::Proved && cand.0 != Verdict::Proved,
-                baseline: (ca.verdict.clone(), rate_of(ca)),
+                lost: base.0 == Verdict::Proved && cand.0 != Verdict::Proved,
+                id,
+                baseline: base,
                 candidate: cand,
             }
         })
         .collect()
 }
 
-/// The AUV scenario files in `dir`.
+/// The AUV scenario files in `dir` (those whose `example` is `"auv"`); an error when there
+/// are none, since a regression check over no scenario says nothing.
 pub fn auv_scenarios(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let mut out = Vec::new();
     for entry in std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
         let p = entry.map_err(|e| e.to_string())?.path();
         if p.extension().is_some_and(|x| x == "toml") {
             let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-            if text.lines().any(|l| l.trim() == "example = \"auv\"") {
+            let table: toml::Table = toml::from_str(&text).map_err(|e| format!("{}: {}", p.display(), e.message().trim()))?;
+            if table.get("example").and_then(|v| v.as_str()) == Some("auv") {
                 out.push(p);
             }
         }
+    }
+    if out.is_empty() {
+        return Err(format!(
+            "{}: no AUV scenario (a .toml file with example = \"auv\") to run",
+            dir.display()
+        ));
     }
     out.sort();
     Ok(out)
@@ -157,10 +168,7 @@ fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, &'sta
 
 /// Certifies both gain files and runs every AUV scenario in `scenarios` with each.
 pub fn regress(baseline: &Path, candidate: &Path, scenarios: &Path, t: Thresholds) -> Result<Regression, String> {
-    let load = |p: &Path| -> Result<GainSet, String> {
-        let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-        gains::parse(&text).map_err(|e| format!("{}: {}: {}", p.display(), e.field, e.reason))
-    };
+    let load = |p: &Path| read_gains(p).map_err(|e| e.to_string());
     let (ga, gb) = (load(baseline)?, load(candidate)?);
     let claims = compare_claims(&certify(&ga), &certify(&gb));
     let mut rows = Vec::new();

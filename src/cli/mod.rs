@@ -155,6 +155,10 @@ fn print_summary(r: &RunReport, out: &std::path::Path) {
 
 fn certify_cmd(gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
     let start = std::time::Instant::now();
+    if let Err(e) = crate::report::check_destination(output) {
+        eprintln!("cfbs: cannot write the certificate: {e}");
+        return ExitCode::from(2);
+    }
     let cert = match crate::certify::certify_file(gains) {
         Ok(c) => c,
         Err(e) => {
@@ -178,7 +182,7 @@ fn certify_cmd(gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
     }
     let proved = cert.claims.iter().filter(|c| c.verdict == crate::certify::Verdict::Proved).count();
     println!(
-        "{proved} of {} claims proved in {:.2} s -> {}",
+        "{proved} of {} claims proved in {:.3} s -> {}",
         cert.claims.len(),
         start.elapsed().as_secs_f64(),
         output.display()
@@ -188,21 +192,17 @@ fn certify_cmd(gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
 
 fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCode {
     let start = std::time::Instant::now();
-    let cert: crate::certify::Certificate = match std::fs::read(path)
+    let cert = match std::fs::read(path)
         .map_err(|e| e.to_string())
-        .and_then(|b| serde_json::from_slice(&b).map_err(|e| e.to_string()))
+        .and_then(|b| crate::certify::read(&b).map_err(|e| e.to_string()))
     {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("cfbs: cannot read the certificate {}: {e}", path.display());
+            eprintln!("cfbs: bad certificate: {}: {e}", path.display());
             return ExitCode::from(2);
         }
     };
-    let gains = match gains.map(|g| {
-        std::fs::read_to_string(g)
-            .map_err(|e| format!("{}: {e}", g.display()))
-            .and_then(|t| crate::gains::parse(&t).map_err(|e| format!("{}: {}: {}", g.display(), e.field, e.reason)))
-    }) {
+    let gains = match gains.map(crate::certify::read_gains) {
         Some(Err(e)) => {
             eprintln!("cfbs: bad gains: {e}");
             return ExitCode::from(2);
@@ -211,17 +211,36 @@ fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCod
         None => None,
     };
     let report = crate::certify::check(&cert, gains.as_ref());
+    for c in &report.claims {
+        let o = &c.outcome;
+        let rate = o
+            .rate
+            .as_ref()
+            .map(|r| {
+                format!(
+                    " rate {:.6} ({})",
+                    crate::kernel::rational::to_f64(r),
+                    crate::kernel::rational::to_string(r)
+                )
+            })
+            .unwrap_or_default();
+        println!("  {:<9} {}{rate}", format!("{:?}", o.verdict).to_uppercase(), c.id);
+        if o.verdict != crate::certify::Verdict::Proved {
+            println!("            {}", o.detail);
+        }
+    }
     for p in &report.problems {
-        println!("  FAIL {p}");
+        println!("  REJECTED  {p}");
     }
     println!(
-        "{} of {} claims re-verified exactly as proved in {:.2} s; gains SHA-256 {}",
-        report.proved,
-        report.total,
+        "{} of {} claims re-verified exactly as proved, {} problem(s), in {:.3} s; gains SHA-256 {}",
+        report.proved(),
+        report.claims.len(),
+        report.problems.len(),
         start.elapsed().as_secs_f64(),
         cert.gains_sha256
     );
-    ExitCode::from(if report.problems.is_empty() { 0 } else { 1 })
+    ExitCode::from(if report.passed() { 0 } else { 1 })
 }
 
 fn regress_cmd(

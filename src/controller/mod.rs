@@ -3,7 +3,6 @@
 pub mod auv;
 pub mod filter;
 pub mod second_order;
-pub mod structure;
 pub mod yaw;
 
 /// A gain that failed validation: which one and why.

@@ -51,6 +51,32 @@ pub struct RunReport {
     pub mission: Option<metrics::MissionMetrics>,
 }
 
+/// Checks, before any work, that `path` can take a file written by [`write_atomic`]: its
+/// folder exists, and `path` is missing or a regular file (not a folder, a symlink or a
+/// device, which a rename would replace).
+pub fn check_destination(path: &Path) -> Result<(), String> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(format!("{}: the folder {} does not exist", path.display(), dir.display()));
+    }
+    match std::fs::symlink_metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(format!("{}: {e}", path.display())),
+        Ok(m) if m.file_type().is_file() => Ok(()),
+        Ok(m) => Err(format!(
+            "{}: is a {}, not a regular file; refusing to replace it",
+            path.display(),
+            if m.is_dir() {
+                "folder"
+            } else if m.file_type().is_symlink() {
+                "symbolic link"
+            } else {
+                "special file"
+            }
+        )),
+    }
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));

@@ -4,7 +4,7 @@
 use super::{finite, nonnegative, positive, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::controller::auv::AuvController;
 use crate::fault::Fault;
-use crate::gains::AuvGainSet;
+use crate::kernel::gains::AuvGains as ExactAuvGains;
 use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use crate::plant::auv::{AuvParams, AuvPlant};
@@ -148,6 +148,8 @@ pub struct AuvScenario {
     pub faults: Vec<Fault>,
     /// The mission without faults.
     pub mission: Mission<AuvLoop>,
+    /// Where the planner's dwell comes from, and whether it is the certified one.
+    pub dwell_source: String,
 }
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -226,7 +228,7 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldErro
 }
 
 /// Reads the `[auv]` gains of the gains file `name`.
-pub fn load_gains(files: Files<'_>, name: &str) -> Result<AuvGainSet, FieldError> {
+pub fn load_gains(files: Files<'_>, name: &str) -> Result<ExactAuvGains, FieldError> {
     let text = files.read(name).map_err(|e| FieldError::new("gains", e))?;
     let set = crate::gains::parse(&text).map_err(|e| FieldError::new(format!("gains ({name}): {}", e.field), e.reason))?;
     set.auv
@@ -288,13 +290,50 @@ fn below_singularity(field: &str, s: &Signal) -> Result<(), FieldError> {
     Ok(())
 }
 
+/// The planner's dwell and hysteresis: one value with one source. The gains file's
+/// `[auv.planner]` is what `cfbs certify` certifies (the zeno claim), so a scenario flies it
+/// unless its own `[planner]` sets a value; one that does is flown and said to differ.
+fn one_dwell(raw: &Raw, certified: Option<&crate::kernel::gains::Dwell>) -> Result<(f64, f64, String), FieldError> {
+    let certified = certified.map(crate::gains::DwellSpec::from);
+    let min_dwell = match (raw.planner.min_dwell, certified) {
+        (Some(x), _) => positive("planner.min_dwell", x)?,
+        (None, Some(c)) => c.min_dwell,
+        (None, None) => {
+            return Err(FieldError::new(
+                "planner.min_dwell",
+                format!("missing, and the gains file {} has no [auv.planner] min_dwell", raw.gains),
+            ))
+        }
+    };
+    let hysteresis = match (raw.planner.hysteresis, certified) {
+        (Some(h), _) => nonnegative("planner.hysteresis", h)?,
+        (None, Some(c)) if raw.planner.min_dwell.is_none() => c.hysteresis,
+        (None, _) => 0.0,
+    };
+    let source = match certified {
+        Some(c) if c.min_dwell == min_dwell && c.hysteresis == hysteresis => format!(
+            "planner dwell {min_dwell} s, hysteresis {hysteresis}: the certified [auv.planner] of {}",
+            raw.gains
+        ),
+        Some(c) => format!(
+            "planner dwell {min_dwell} s, hysteresis {hysteresis} from the scenario's [planner]: NOT the certified [auv.planner] of {} (min_dwell {} s, hysteresis {}), so the certificate's zeno claim does not cover this run",
+            raw.gains, c.min_dwell, c.hysteresis
+        ),
+        None => format!(
+            "planner dwell {min_dwell} s from the scenario's [planner]; {} certifies no dwell",
+            raw.gains
+        ),
+    };
+    Ok((min_dwell, hysteresis, source))
+}
+
 /// Checks every field and builds the scenario, reading the vehicle and gains from `files`.
 pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     debug_assert_eq!(raw.example, "auv");
     let params = load_vehicle(files, &raw.vehicle)?;
-    let AuvGainSet {
-        behaviors: gains, filters, ..
-    } = load_gains(files, &raw.gains)?;
+    let exact = load_gains(files, &raw.gains)?;
+    let gains = exact.behaviors.each_ref().map(crate::gains::auv_gains);
+    let filters = crate::gains::auv_filters(&exact.filters);
     let thrust_limit = positive("thrust_limit", raw.thrust_limit)?;
     if thrust_limit > 100.0 {
         return Err(FieldError::new("thrust_limit", format!("{thrust_limit} % is above full thrust")));
@@ -304,8 +343,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         t_end: positive("t_end", raw.t_end)?,
         max_switches: raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES),
     };
-    let min_dwell = positive("planner.min_dwell", raw.planner.min_dwell)?;
-    let hysteresis = nonnegative("planner.hysteresis", raw.planner.hysteresis)?;
+    let (min_dwell, hysteresis, dwell_source) = one_dwell(&raw, exact.dwell.as_ref())?;
     let radius = positive("planner.arrival_radius", raw.planner.arrival_radius.unwrap_or(1.0))?;
     let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window.unwrap_or(60.0))?;
 
@@ -393,6 +431,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         name: raw.name.unwrap_or_else(|| "AUV mission".into()),
         description: raw.description.unwrap_or_default(),
         faults: raw.faults,
+        dwell_source,
         mission: Mission {
             system,
             planner: Planner {

@@ -69,40 +69,19 @@ impl fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
-/// A field-level error before the file name is known.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FieldError {
-    /// Dotted path of the field.
-    pub field: String,
-    /// What is wrong.
-    pub reason: String,
-}
-
-impl FieldError {
-    /// An error on `field`.
-    pub fn new(field: impl Into<String>, reason: impl Into<String>) -> Self {
-        Self {
-            field: field.into(),
-            reason: reason.into(),
-        }
-    }
-
-    /// Prefixes the field path with `parent.`.
-    pub fn within(mut self, parent: &str) -> Self {
-        self.field = format!("{parent}.{}", self.field);
-        self
-    }
-}
+pub use crate::kernel::FieldError;
 
 /// The `[planner]` table of a mission file.
 #[derive(Clone, Debug, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawPlanner {
-    /// Required minimum time between switches (s).
-    pub min_dwell: f64,
+    /// Required minimum time between switches (s); AUV missions default to the gains
+    /// file's certified `[auv.planner]`.
+    #[serde(default)]
+    pub min_dwell: Option<f64>,
     /// Guard hysteresis.
     #[serde(default)]
-    pub hysteresis: f64,
+    pub hysteresis: Option<f64>,
     /// Arrival tolerance of waypoint guards (AUV missions).
     #[serde(default)]
     pub arrival_radius: Option<f64>,

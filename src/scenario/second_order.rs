@@ -176,8 +176,13 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
         t_end: positive("t_end", raw.t_end)?,
         max_switches: raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES),
     };
-    let min_dwell = nonnegative("planner.min_dwell", raw.planner.min_dwell)?;
-    let hysteresis = nonnegative("planner.hysteresis", raw.planner.hysteresis)?;
+    let min_dwell = nonnegative(
+        "planner.min_dwell",
+        raw.planner
+            .min_dwell
+            .ok_or_else(|| FieldError::new("planner.min_dwell", "missing: a second-order mission states its dwell"))?,
+    )?;
+    let hysteresis = nonnegative("planner.hysteresis", raw.planner.hysteresis.unwrap_or(0.0))?;
     let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window.unwrap_or(10.0))?;
     if raw.planner.arrival_radius.is_some() {
         return Err(FieldError::new(

@@ -1,6 +1,6 @@
 //! A small semidefinite-programming layer over clarabel: scalar variables, symmetric
 //! matrix variables, affine LMI constraints `F0 + sum_i x_i F_i >= 0`, linear equalities,
-//! a linear objective, and bisection on a scalar. It is not a modeling language.
+//! and a linear objective. It is not a modeling language.
 //!
 //! clarabel's form is `min c^T x` s.t. `s = b - A x` in a product of cones; an LMI block of
 //! size `m` is a `PSDTriangleConeT(m)` whose rows are the upper triangle column by column
@@ -222,26 +222,6 @@ fn csc(m: usize, n: usize, triplets: &[(usize, usize, f64)]) -> CscMatrix<f64> {
     CscMatrix::new(m, n, colptr, rowval, nzval)
 }
 
-/// The largest `alpha` in `[lo, hi]` for which `feasible(alpha)` holds, to `tol`, by
-/// bisection (assuming feasibility is monotone); `None` when `lo` is infeasible.
-pub fn bisect(lo: f64, hi: f64, tol: f64, mut feasible: impl FnMut(f64) -> bool) -> Option<f64> {
-    if !feasible(lo) {
-        return None;
-    }
-    let (mut a, mut b) = (lo, hi);
-    if feasible(b) {
-        return Some(b);
-    }
-    while b - a > tol {
-        let mid = 0.5 * (a + b);
-        if feasible(mid) {
-            a = mid;
-        } else {
-            b = mid;
-        }
-    }
-    Some(a)
-}
 
 #[cfg(test)]
 mod tests {

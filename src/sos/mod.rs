@@ -13,7 +13,7 @@
 // Matrix code indexes rows and columns together; index loops read better here.
 #![allow(clippy::needless_range_loop)]
 
-use crate::exact::{self, definiteness, Definiteness, QMatrix, Q};
+use crate::kernel::rational::{self as exact, definiteness, Definiteness, QMatrix, Q};
 use crate::poly::Poly;
 use crate::scenario::FieldError;
 use crate::sdp::{MatExpr, Sdp};
@@ -477,7 +477,7 @@ fn exact_check(
             )),
             other => Err(format!(
                 "{name}: the rounded, projected Gram matrix is not PSD ({})",
-                crate::certify::rates::describe(&other)
+                crate::kernel::rate::describe(&other)
             )),
         }
     };

@@ -10,6 +10,7 @@
 
 use super::ClosedLoop;
 use crate::controller::auv::{AuvControl, AuvController, AuvCtlState, OuterLoop};
+use crate::kernel::structure::{self, ErrorStructure};
 use crate::planner::signal::Signal;
 use crate::plant::auv::{body_to_ned, omega_times, AuvPlant, AuvState};
 use crate::plant::surface::Surface;
@@ -429,11 +430,11 @@ impl ClosedLoop for AuvLoop {
 }
 
 impl super::Structured for AuvLoop {
-    fn structure(&self, behavior: usize) -> crate::controller::structure::ErrorStructure {
-        let g = &self.controller.gains[behavior];
+    fn structure(&self, behavior: usize) -> ErrorStructure {
+        let g = crate::gains::exact_auv_gains(&self.controller.gains[behavior]);
         match behavior {
-            1 => crate::controller::structure::auv_depth(g),
-            b => crate::controller::structure::auv_trajectory(g, b == 2),
+            1 => structure::auv_depth(&g),
+            b => structure::auv_trajectory(&g, b == 2),
         }
     }
 

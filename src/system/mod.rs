@@ -78,8 +78,8 @@ pub trait ClosedLoop {
 /// A closed loop whose behaviors expose their compensated-error structure (for the
 /// certificates): the exact matrices, and the error vector and coefficients at a state.
 pub trait Structured: ClosedLoop {
-    /// The structure of behavior `behavior` (see [`crate::controller::structure`]).
-    fn structure(&self, behavior: usize) -> crate::controller::structure::ErrorStructure;
+    /// The structure of behavior `behavior` (see [`crate::kernel::structure`]).
+    fn structure(&self, behavior: usize) -> crate::kernel::structure::ErrorStructure;
 
     /// The error vector `nu` of `behavior` at `z`, in the structure's coordinate order.
     fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T>;

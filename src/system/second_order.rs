@@ -9,6 +9,7 @@
 
 use super::ClosedLoop;
 use crate::controller::second_order::{ControlOutput, ControllerState, SecondOrderController};
+use crate::kernel::structure::{self, ErrorStructure};
 use crate::planner::signal::Signal;
 use crate::plant::second_order::SecondOrderPlant;
 use crate::real::Real;
@@ -175,10 +176,10 @@ impl ClosedLoop for SecondOrderLoop {
 }
 
 impl super::Structured for SecondOrderLoop {
-    fn structure(&self, behavior: usize) -> crate::controller::structure::ErrorStructure {
+    fn structure(&self, behavior: usize) -> ErrorStructure {
         match behavior {
-            0 => crate::controller::structure::second_order_b1(&self.controller.b1),
-            _ => crate::controller::structure::second_order_b2(&self.controller.b2),
+            0 => structure::second_order_b1(&crate::gains::exact_b1_gains(&self.controller.b1)),
+            _ => structure::second_order_b2(&crate::gains::exact_b2_gains(&self.controller.b2)),
         }
     }
 

@@ -3,15 +3,16 @@
 //! in the state-dependent coefficients `sigma` (the `A`, `B`, `C g`, `Omega`,
 //! `c(theta)c(phi)` entries), and `V = 1/2 nu^T P nu` with `P` diagonal (Theorems 1, 3).
 //!
-//! This is what the behaviors' code implements; `tests/structure.rs` confirms it: at random
-//! states, the exact time derivative of the closed loop's `nu` equals `(-K + S(sigma)) nu`.
+//! The matrices are built here from the exact gains, once, for the certificates and for
+//! the simulator's behaviors alike: the behaviors expose them (`cfbs::system::Structured`),
+//! and cfbs's `tests/structure.rs` confirms that at random states the exact time derivative
+//! of the closed loop's `nu` equals `(-K + S(sigma)) nu`.
 
 // Matrix code indexes rows and columns together; index loops read better here.
 #![allow(clippy::needless_range_loop)]
 
-use super::auv::AuvGains;
-use super::second_order::{B1Gains, B2Gains};
-use crate::exact::{from_f64, zeros, QMatrix, Q};
+use crate::gains::{AuvLoopGains, SoB1Gains, SoB2Gains};
+use crate::rational::{zeros, QMatrix, Q};
 use num_traits::{One, Zero};
 
 /// `nu' = (-diag(k) + constant + sum_j sigma_j sigma_matrices[j]) nu`, `V = 1/2 nu^T diag(p) nu`.
@@ -33,7 +34,7 @@ impl ErrorStructure {
     /// `-K + S_0 + sum_j sigma_j S_j` in floating point, at coefficients `sigma`.
     pub fn matrix_at(&self, sigma: &[f64]) -> Vec<Vec<f64>> {
         let n = self.p.len();
-        let f = crate::exact::to_f64;
+        let f = crate::rational::to_f64;
         let mut a: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| f(&self.constant[i][j])).collect()).collect();
         for (i, row) in a.iter_mut().enumerate() {
             row[i] -= f(&self.k[i]);
@@ -51,13 +52,9 @@ impl ErrorStructure {
     }
 }
 
-fn q(x: f64) -> Q {
-    from_f64(x)
-}
-
 /// Second-order B1 (sec. 2.1): `nu = [nu1, nu2, e]`; (2.12), (2.15) with (2.23), `e' = nu2`.
-pub fn second_order_b1(g: &B1Gains) -> ErrorStructure {
-    let (k1, k2, ki, p2) = (q(g.k1), q(g.k2), q(g.ki), q(g.p2));
+pub fn second_order_b1(g: &SoB1Gains) -> ErrorStructure {
+    let (k1, k2, ki, p2) = (g.k1.clone(), g.k2.clone(), g.ki.clone(), g.p2.clone());
     let mut s = zeros(3, 3);
     s[0][1] = Q::one();
     s[1][0] = -Q::one() / &p2;
@@ -73,8 +70,8 @@ pub fn second_order_b1(g: &B1Gains) -> ErrorStructure {
 }
 
 /// Second-order B2 (sec. 2.2): `nu = [nu2, e]`; (2.18), `e' = nu2`.
-pub fn second_order_b2(g: &B2Gains) -> ErrorStructure {
-    let (k2, ki, p2) = (q(g.k2), q(g.ki), q(g.p2));
+pub fn second_order_b2(g: &SoB2Gains) -> ErrorStructure {
+    let (k2, ki, p2) = (g.k2.clone(), g.ki.clone(), g.p2.clone());
     let mut s = zeros(2, 2);
     s[0][1] = -ki.clone();
     s[1][0] = Q::one();
@@ -93,18 +90,17 @@ const INNER: [&str; 5] = ["u", "w", "p", "q", "r"];
 /// The part every AUV behavior shares: names, `P`, `K` and the integrator couplings, for
 /// outer coordinates `outer` with gains `outer_k`, then the five inner loops and their
 /// integral errors (`nu_k' = ... - Kik e_k`, `e_k' = nu_k`). `sigma` is left empty.
-fn auv_base(outer: &[&str], outer_k: &[f64], g: &AuvGains) -> ErrorStructure {
+fn auv_base(outer: &[&str], outer_k: &[Q], g: &AuvLoopGains) -> ErrorStructure {
     let m = outer.len();
     let n = m + 10;
-    let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
-    let ki: Vec<Q> = g.ki.iter().map(|x| q(*x)).collect();
+    let (p2, ki) = (&g.p2, &g.ki);
     let mut names: Vec<String> = outer.iter().map(|s| s.to_string()).collect();
     names.extend(INNER.iter().map(|k| format!("nu_{k}")));
     names.extend(INNER.iter().map(|k| format!("e_{k}")));
     let mut p = vec![Q::one(); m];
     p.extend(p2.iter().cloned());
     p.extend((0..5).map(|k| &p2[k] * &ki[k]));
-    let mut k: Vec<Q> = outer_k.iter().chain(&g.k_vel).chain(&g.k_rate).map(|x| q(*x)).collect();
+    let mut k: Vec<Q> = outer_k.iter().chain(&g.k_vel).chain(&g.k_rate).cloned().collect();
     k.extend((0..5).map(|_| Q::zero()));
     let mut constant = zeros(n, n);
     for kk in 0..5 {
@@ -123,12 +119,12 @@ fn auv_base(outer: &[&str], outer_k: &[f64], g: &AuvGains) -> ErrorStructure {
 /// AUV B1 (`altitude = false`) or B3 (`true`), sec. 4.3: `nu = [nu_n, nu_e, nu_d, nu_phi,
 /// nu_theta, nu_psi, nu_u, nu_w, nu_p, nu_q, nu_r, e_u, e_w, e_p, e_q, e_r]`;
 /// `sigma = [(C g)_n, (C g)_e, A_1..3, B_1..3, Omega_11..33]`.
-pub fn auv_trajectory(g: &AuvGains, altitude: bool) -> ErrorStructure {
-    let depth_gain = if altitude { g.k_a } else { g.k_d };
-    let outer_k = [g.k_ne, g.k_ne, depth_gain, g.k_att[0], g.k_att[1], g.k_att[2]];
+pub fn auv_trajectory(g: &AuvLoopGains, altitude: bool) -> ErrorStructure {
+    let depth_gain = if altitude { &g.k_a } else { &g.k_d };
+    let outer_k = [&g.k_ne, &g.k_ne, depth_gain, &g.k_att[0], &g.k_att[1], &g.k_att[2]].map(Q::clone);
     let mut st = auv_base(&["nu_n", "nu_e", "nu_d", "nu_phi", "nu_theta", "nu_psi"], &outer_k, g);
     let n = st.p.len();
-    let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
+    let p2 = &g.p2;
     let mut sigma = Vec::new();
     let mut entry = |name: String, cells: Vec<(usize, usize, Q)>| {
         let mut m = zeros(n, n);
@@ -164,11 +160,11 @@ pub fn auv_trajectory(g: &AuvGains, altitude: bool) -> ErrorStructure {
 
 /// AUV B2 (sec. 4.4): `nu = [nu_d, nu_phi, nu_theta, nu_psi, nu_u, nu_w, nu_p, nu_q, nu_r,
 /// e_u, e_w, e_p, e_q, e_r]`; `sigma = [c(theta)c(phi), Omega_11..33]`.
-pub fn auv_depth(g: &AuvGains) -> ErrorStructure {
-    let outer_k = [g.k_d, g.k_att[0], g.k_att[1], g.k_att[2]];
+pub fn auv_depth(g: &AuvLoopGains) -> ErrorStructure {
+    let outer_k = [&g.k_d, &g.k_att[0], &g.k_att[1], &g.k_att[2]].map(Q::clone);
     let mut st = auv_base(&["nu_d", "nu_phi", "nu_theta", "nu_psi"], &outer_k, g);
     let n = st.p.len();
-    let p2: Vec<Q> = g.p2.iter().map(|x| q(*x)).collect();
+    let p2 = &g.p2;
     let mut sigma = Vec::new();
     let mut m = zeros(n, n);
     m[0][5] = Q::one(); // nu_d' += c(theta)c(phi) nu_w

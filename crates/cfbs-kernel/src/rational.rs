@@ -21,11 +21,22 @@ pub fn from_f64(x: f64) -> Q {
     parse(&format!("{x:e}")).unwrap_or_else(Q::zero)
 }
 
-/// Parses `"3"`, `"-1/7"`, `"0.25"`, `"1e-3"`, `"2.5E2"` exactly.
+/// The longest rational text [`parse`] reads: a longer one is refused before any
+/// arithmetic, so that a hostile file cannot make the checker parse a million digits.
+pub const MAX_TEXT: usize = 4096;
+
+/// The largest power of ten [`parse`] expands (`|exponent - fraction digits|`).
+pub const MAX_SCALE: i64 = 4000;
+
+/// Parses `"3"`, `"-1/7"`, `"0.25"`, `"1e-3"`, `"2.5E2"` exactly; `None` for anything else,
+/// for text longer than [`MAX_TEXT`] and for a decimal scale beyond [`MAX_SCALE`].
 pub fn parse(s: &str) -> Option<Q> {
     let s = s.trim();
+    if s.len() > MAX_TEXT {
+        return None;
+    }
     if let Some((n, d)) = s.split_once('/') {
-        let (n, d): (BigInt, BigInt) = (n.trim().parse().ok()?, d.trim().parse().ok()?);
+        let (n, d) = (integer(n.trim())?, integer(d.trim())?);
         return (!d.is_zero()).then(|| Q::new(n, d));
     }
     let (mantissa, exp) = match s.find(['e', 'E']) {
@@ -33,14 +44,14 @@ pub fn parse(s: &str) -> Option<Q> {
         None => (s, 0),
     };
     let neg = mantissa.starts_with('-');
-    let m = mantissa.trim_start_matches(['-', '+']);
+    let m = mantissa.strip_prefix(['-', '+']).unwrap_or(mantissa);
     let (int, frac) = m.split_once('.').unwrap_or((m, ""));
     if int.is_empty() && frac.is_empty() || !int.chars().chain(frac.chars()).all(|c| c.is_ascii_digit()) {
         return None;
     }
     let digits: BigInt = format!("{int}{frac}").parse().ok()?;
-    let scale = exp - frac.len() as i64;
-    if scale.abs() > 4000 {
+    let scale = exp.checked_sub(i64::try_from(frac.len()).ok()?)?;
+    if !(-MAX_SCALE..=MAX_SCALE).contains(&scale) {
         return None;
     }
     let ten = BigInt::from(10);
@@ -55,6 +66,46 @@ pub fn parse(s: &str) -> Option<Q> {
     Some(q)
 }
 
+/// An optionally signed run of decimal digits.
+fn integer(s: &str) -> Option<BigInt> {
+    let digits = s.strip_prefix(['-', '+']).unwrap_or(s);
+    if digits.is_empty() || !digits.chars().all(|c| c.is_ascii_digit()) {
+        return None;
+    }
+    s.parse().ok()
+}
+
+/// `q` as an exact decimal (`"-12.5"`, `"0.001"`, `"7"`: no exponent, no trailing zeros),
+/// or `None` when its denominator has a prime factor other than 2 and 5.
+pub fn to_decimal(q: &Q) -> Option<String> {
+    let mut d = q.denom().clone();
+    let (two, five) = (BigInt::from(2), BigInt::from(5));
+    let mut places = 0usize;
+    let (mut twos, mut fives) = (0usize, 0usize);
+    while (&d % &two).is_zero() {
+        d /= &two;
+        twos += 1;
+    }
+    while (&d % &five).is_zero() {
+        d /= &five;
+        fives += 1;
+    }
+    if !d.is_one() {
+        return None;
+    }
+    places += twos.max(fives);
+    let scaled = (q * Q::from_integer(num_traits::pow(BigInt::from(10), places))).to_integer();
+    let neg = scaled.is_negative();
+    let mut text = scaled.abs().to_string();
+    if places > 0 {
+        if text.len() <= places {
+            text = format!("{}{text}", "0".repeat(places + 1 - text.len()));
+        }
+        text.insert(text.len() - places, '.');
+    }
+    Some(if neg { format!("-{text}") } else { text })
+}
+
 /// `q` as text: `"n"` or `"n/d"`.
 pub fn to_string(q: &Q) -> String {
     if q.denom().is_one() {
@@ -64,9 +115,14 @@ pub fn to_string(q: &Q) -> String {
     }
 }
 
-/// The nearest `f64`.
+/// The `f64` nearest to `q` (up to the rounding of one division; `NaN` when the numerator
+/// or denominator is beyond `f64`'s range).
 pub fn to_f64(q: &Q) -> f64 {
-    crate::poly::rational_to_f64(q)
+    use num_traits::ToPrimitive;
+    match (q.numer().to_f64(), q.denom().to_f64()) {
+        (Some(n), Some(d)) if n.is_finite() && d.is_finite() => n / d,
+        _ => f64::NAN,
+    }
 }
 
 /// `x` rounded to `digits` significant decimal digits, as an exact rational: the rounding
@@ -248,6 +304,27 @@ mod tests {
         assert_eq!(from_f64(0.1), q("1/10"));
         assert_eq!(to_string(&q("0.75")), "3/4");
         assert!(parse("1/0").is_none() && parse("abc").is_none());
+        assert!(parse("1/+").is_none() && parse("-").is_none() && parse("1e").is_none());
+    }
+
+    #[test]
+    fn hostile_texts_are_refused_without_work() {
+        assert!(parse("1e-9223372036854775808").is_none());
+        assert!(parse("1.5e9223372036854775807").is_none());
+        assert!(parse(&"9".repeat(MAX_TEXT + 1)).is_none());
+        assert!(parse("1e4000").is_some() && parse("1e4001").is_none());
+        assert!(parse("0.1e-3999").is_some() && parse("0.1e-4000").is_none());
+    }
+
+    #[test]
+    fn decimals_round_trip() {
+        for t in ["0", "7", "-12.5", "0.001", "9.0000000000000000001", "6.283185307179586", "-0.5"] {
+            assert_eq!(to_decimal(&q(t)).as_deref(), Some(t), "{t}");
+        }
+        assert_eq!(to_decimal(&q("1e-3")).as_deref(), Some("0.001"));
+        assert_eq!(to_decimal(&q("2.50")).as_deref(), Some("2.5"));
+        assert_eq!(to_decimal(&q("3/8")).as_deref(), Some("0.375"));
+        assert_eq!(to_decimal(&q("1/3")), None);
     }
 
     #[test]

@@ -1,0 +1,344 @@
+//! The certificate file and its check.
+//!
+//! [`check`] derives the complete list of claims from the certificate's gains alone and
+//! takes from the file only evidence. The file is refused, with a named reason, for a claim
+//! the kernel did not derive, a derived claim it lacks, a duplicate, a kind, statement,
+//! derived object, verdict or detail that differs from the kernel's, an unknown key, gains
+//! that are not in canonical form or do not match their hash (or the `--gains` file).
+
+use crate::claim::ClaimId;
+use crate::gains::{self, GainSet};
+use crate::statement::{self, Statement};
+use crate::verify::{self, Evidence, Outcome, Verdict};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::HashMap;
+
+/// `format` of a certificate.
+pub const FORMAT: &str = "cfbs-certificate";
+
+/// The certificate format's version.
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The largest certificate file [`read`] accepts.
+pub const MAX_BYTES: usize = 16 << 20;
+
+/// The most claims a certificate may list.
+pub const MAX_CLAIMS: usize = 1000;
+
+/// One claim as the file records it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClaimRecord {
+    /// The claim's id (see [`ClaimId`]).
+    pub id: String,
+    /// Its kind.
+    pub kind: String,
+    /// What is claimed (the kernel's words).
+    pub statement: String,
+    /// The objects the claim is about, as the kernel derives them from the gains.
+    pub derived: Value,
+    /// The evidence: the only part of a claim the kernel takes from the file.
+    pub evidence: Value,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Why (the kernel's words, from verified numbers).
+    pub detail: String,
+    /// How the evidence was found (informative: the kernel never reads it).
+    #[serde(default)]
+    pub solver: Value,
+}
+
+/// A certificate file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Certificate {
+    /// [`FORMAT`].
+    pub format: String,
+    /// [`FORMAT_VERSION`].
+    pub version: u32,
+    /// The cfbs version that wrote it (informative).
+    pub cfbs_version: String,
+    /// The gains in canonical form.
+    pub gains: Value,
+    /// SHA-256 of the canonical gains' compact JSON.
+    pub gains_sha256: String,
+    /// The claims.
+    pub claims: Vec<ClaimRecord>,
+}
+
+impl Certificate {
+    /// Writes the certificate of `g` from `evidence` (one per derived statement, in order)
+    /// with the kernel's own verdicts and texts; `solver` notes are informative.
+    pub fn assemble(g: &GainSet, evidence: Vec<(Evidence, Value)>, cfbs_version: &str) -> Certificate {
+        let statements = statement::derive(g);
+        let (ev, notes): (Vec<Evidence>, Vec<Value>) = evidence.into_iter().unzip();
+        let outcomes = verify::evaluate(&statements, &ev);
+        let claims = statements
+            .iter()
+            .zip(ev.iter().zip(notes))
+            .zip(outcomes)
+            .map(|((s, (e, solver)), o)| ClaimRecord {
+                id: s.id.to_string(),
+                kind: s.id.kind.name().into(),
+                statement: s.text.clone(),
+                derived: s.subject.to_json(),
+                evidence: e.to_json(),
+                verdict: o.verdict,
+                detail: o.detail,
+                solver,
+            })
+            .collect();
+        Certificate {
+            format: FORMAT.into(),
+            version: FORMAT_VERSION,
+            cfbs_version: cfbs_version.into(),
+            gains: g.canonical.clone(),
+            gains_sha256: g.sha256(),
+            claims,
+        }
+    }
+
+    /// Whether every claim is recorded as proved (use [`check`] to know whether it is).
+    pub fn all_proved(&self) -> bool {
+        self.claims.iter().all(|c| c.verdict == Verdict::Proved)
+    }
+
+    /// Panics with the list of claims that are not proved: for users' own tests.
+    pub fn assert_proved(&self) {
+        let open: Vec<String> = self
+            .claims
+            .iter()
+            .filter(|c| c.verdict != Verdict::Proved)
+            .map(|c| format!("{} ({:?}: {})", c.id, c.verdict, c.detail))
+            .collect();
+        assert!(open.is_empty(), "claims not proved: {}", open.join("; "));
+    }
+
+    /// A claim by id.
+    pub fn claim(&self, id: &str) -> Option<&ClaimRecord> {
+        self.claims.iter().find(|c| c.id == id)
+    }
+}
+
+/// Why a certificate could not be read at all.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReadError {
+    /// Where (a JSON path, or `(file)`).
+    pub field: String,
+    /// Why.
+    pub reason: String,
+}
+
+impl std::fmt::Display for ReadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.field, self.reason)
+    }
+}
+
+/// Reads a certificate file's bytes: at most [`MAX_BYTES`] and [`MAX_CLAIMS`] claims, no
+/// unknown key, every field of its type.
+pub fn read(bytes: &[u8]) -> Result<Certificate, ReadError> {
+    if bytes.len() > MAX_BYTES {
+        return Err(ReadError {
+            field: "(file)".into(),
+            reason: format!("{} bytes; a certificate is at most {MAX_BYTES}", bytes.len()),
+        });
+    }
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let cert: Certificate = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        ReadError {
+            field: if path == "." || path == "?" { "(file)".into() } else { path },
+            reason: e.into_inner().to_string(),
+        }
+    })?;
+    de.end().map_err(|e| ReadError {
+        field: "(file)".into(),
+        reason: e.to_string(),
+    })?;
+    if cert.claims.len() > MAX_CLAIMS {
+        return Err(ReadError {
+            field: "claims".into(),
+            reason: format!("{} claims; a certificate lists at most {MAX_CLAIMS}", cert.claims.len()),
+        });
+    }
+    Ok(cert)
+}
+
+/// One thing wrong with a certificate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// The claim id or field it is about.
+    pub at: String,
+    /// Why.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.at, self.reason)
+    }
+}
+
+/// One derived claim as the kernel decided it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checked {
+    /// The claim.
+    pub id: ClaimId,
+    /// The kernel's outcome (undecided when the file's record of it was refused).
+    pub outcome: Outcome,
+}
+
+/// The result of [`check`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckReport {
+    /// Every derived claim, in order (empty when the gains could not be read).
+    pub claims: Vec<Checked>,
+    /// Everything that is wrong with the file (empty for an honest certificate).
+    pub problems: Vec<Problem>,
+}
+
+impl CheckReport {
+    /// Claims proved.
+    pub fn proved(&self) -> usize {
+        self.claims.iter().filter(|c| c.outcome.verdict == Verdict::Proved).count()
+    }
+
+    /// Whether the certificate is honest and proves every claim.
+    pub fn passed(&self) -> bool {
+        self.problems.is_empty() && !self.claims.is_empty() && self.proved() == self.claims.len()
+    }
+}
+
+fn problem(at: impl Into<String>, reason: impl Into<String>) -> Problem {
+    Problem {
+        at: at.into(),
+        reason: reason.into(),
+    }
+}
+
+/// Compares one record with the kernel's statement; `Err` names the first difference.
+fn record_matches(s: &Statement, r: &ClaimRecord) -> Result<Evidence, String> {
+    if r.kind != s.id.kind.name() {
+        return Err(format!("kind {:?}, but this claim is of kind {:?}", r.kind, s.id.kind.name()));
+    }
+    if r.statement != s.text {
+        return Err("the statement is not the kernel's".into());
+    }
+    if r.derived != s.subject.to_json() {
+        return Err("the derived objects are not the ones the gains give".into());
+    }
+    Evidence::from_json(&s.subject, &r.evidence)
+}
+
+/// Re-verifies `cert` exactly: the gains (canonical form and hash, and `gains_file`'s when
+/// given), the complete list of claims derived from them, and each claim from its evidence.
+pub fn check(cert: &Certificate, gains_file: Option<&GainSet>) -> CheckReport {
+    let mut problems = Vec::new();
+    if cert.format != FORMAT || cert.version != FORMAT_VERSION {
+        problems.push(problem(
+            "format",
+            format!(
+                "not a {FORMAT} of version {FORMAT_VERSION} (format {:?}, version {})",
+                cert.format, cert.version
+            ),
+        ));
+    }
+    let g = match gains::from_canonical(&cert.gains) {
+        Ok(g) => g,
+        Err(e) => {
+            problems.push(problem(format!("gains.{}", e.field), e.reason));
+            return CheckReport {
+                claims: Vec::new(),
+                problems,
+            };
+        }
+    };
+    if g.canonical != cert.gains {
+        problems.push(problem(
+            "gains",
+            "not in canonical form (numbers as exact decimals without exponent or trailing zeros)",
+        ));
+    }
+    let hash = g.sha256();
+    if hash != cert.gains_sha256 {
+        problems.push(problem(
+            "gains_sha256",
+            format!(
+                "the gains' SHA-256 is {hash}, the certificate says {} (gains altered)",
+                cert.gains_sha256
+            ),
+        ));
+    }
+    if let Some(f) = gains_file {
+        if f.sha256() != hash {
+            problems.push(problem(
+                "gains",
+                format!("the gains file (SHA-256 {}) is not the certified gain set ({hash})", f.sha256()),
+            ));
+        }
+    }
+    let statements = statement::derive(&g);
+    let mut by_id: HashMap<&str, &ClaimRecord> = HashMap::with_capacity(cert.claims.len());
+    for (k, r) in cert.claims.iter().enumerate() {
+        if by_id.insert(r.id.as_str(), r).is_some() {
+            problems.push(problem(format!("claims[{k}]"), format!("{} is listed twice", r.id)));
+        }
+    }
+    let derived: HashMap<String, ()> = statements.iter().map(|s| (s.id.to_string(), ())).collect();
+    for (k, r) in cert.claims.iter().enumerate() {
+        if !derived.contains_key(&r.id) {
+            let why = match r.id.parse::<ClaimId>() {
+                Err(e) => e.0,
+                Ok(_) => "not a claim these gains give".into(),
+            };
+            problems.push(problem(format!("claims[{k}]"), format!("{}: {why}", r.id)));
+        }
+    }
+    let mut evidence = Vec::with_capacity(statements.len());
+    let mut refused = vec![false; statements.len()];
+    for (i, s) in statements.iter().enumerate() {
+        let id = s.id.to_string();
+        match by_id.get(id.as_str()) {
+            None => {
+                problems.push(problem(&id, "missing from the certificate"));
+                refused[i] = true;
+                evidence.push(Evidence::None);
+            }
+            Some(r) => match record_matches(s, r) {
+                Ok(e) => evidence.push(e),
+                Err(why) => {
+                    problems.push(problem(&id, why));
+                    refused[i] = true;
+                    evidence.push(Evidence::None);
+                }
+            },
+        }
+    }
+    let outcomes = verify::evaluate(&statements, &evidence);
+    let mut claims = Vec::with_capacity(statements.len());
+    for ((s, o), refused) in statements.iter().zip(outcomes).zip(refused) {
+        let id = s.id.to_string();
+        let outcome = if refused {
+            Outcome {
+                verdict: Verdict::Undecided,
+                detail: "the certificate's record of this claim was refused".into(),
+                rate: None,
+            }
+        } else {
+            let r = by_id[id.as_str()];
+            if r.verdict != o.verdict {
+                problems.push(problem(
+                    &id,
+                    format!("recorded as {:?}, the kernel finds {:?}: {}", r.verdict, o.verdict, o.detail),
+                ));
+            } else if r.detail != o.detail {
+                problems.push(problem(&id, format!("the detail is not the kernel's (which reads: {})", o.detail)));
+            }
+            o
+        };
+        claims.push(Checked { id: s.id, outcome });
+    }
+    CheckReport { claims, problems }
+}

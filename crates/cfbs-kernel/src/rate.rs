@@ -1,0 +1,157 @@
+//! Exact decay-rate checks.
+//!
+//! *A fixed matrix* (`x' = A x`): `V = x^T P x` decays at rate `alpha` when `P > 0` and
+//! `-(A^T P + P A + 2 alpha P) >= 0`, both decided by exact LDL^T.
+//!
+//! *A behavior's whole error system on an envelope* (`nu' = (-K + S(sigma)) nu`, `sigma` in a
+//! box of centres `c` and radii `r`): `P~ = P + eps E`, `E` pairing each inner loop's `nu_k`
+//! with its integral error `e_k` (the Lyapunov function's own `P` gives only `V' <= 0`).
+//! Since `P S_j + S_j^T P = 0`, the part of `A(sigma)^T P~ + P~ A(sigma)` that varies with
+//! `sigma` is `eps sum_j sigma_j N_j`, `N_j = E S_j + S_j^T E`; each off-diagonal pair
+//! `n (e_a e_b^T + e_b e_a^T)` of `N_j` is bounded by `|n| (tau e_a e_a^T + e_b e_b^T / tau)`
+//! (tau on the integral-error side), so `M(c) + sum_j r_j G_j <= 0` at the box centre proves
+//! `M(sigma) <= 0` on the whole box.
+
+// Matrix code indexes rows and columns together; index loops read better here.
+#![allow(clippy::needless_range_loop)]
+
+use crate::envelope::Envelope;
+use crate::rational::{self, definiteness, Definiteness, QMatrix, Q};
+use crate::structure::ErrorStructure;
+use num_traits::{One, Signed, Zero};
+
+/// Exact check that `V = x^T P x` decays at rate `alpha` along `x' = a x`. `Ok` carries
+/// the sentence of what was verified, `Err` the reason (with a witness).
+pub fn verify(a: &QMatrix, p: &QMatrix, alpha: &Q) -> Result<String, String> {
+    if p.len() != a.len() || p.iter().any(|r| r.len() != a.len()) {
+        return Err(format!("P must be {n}x{n}", n = a.len()));
+    }
+    match definiteness(p) {
+        Definiteness::PositiveDefinite { .. } => {}
+        Definiteness::NotSymmetric(i, j) => return Err(format!("P is not symmetric at ({i}, {j})")),
+        d => return Err(format!("P is not positive definite: {}", describe(&d))),
+    }
+    let at = rational::transpose(a);
+    let lhs = rational::add_scaled(
+        &rational::add_scaled(&rational::mul(&at, p), &rational::mul(p, a), &Q::one()),
+        p,
+        &(Q::from_integer(2.into()) * alpha),
+    );
+    let m: QMatrix = lhs.iter().map(|r| r.iter().map(|x| -x).collect()).collect();
+    match definiteness(&m) {
+        Definiteness::PositiveDefinite { min_pivot } => Ok(format!(
+            "exact LDL^T: P > 0, -(A^T P + P A + 2 alpha P) > 0 (smallest pivot {:.3e})",
+            rational::to_f64(&min_pivot)
+        )),
+        Definiteness::PositiveSemidefinite => Ok("exact LDL^T: P > 0, -(A^T P + P A + 2 alpha P) >= 0 (singular)".into()),
+        d => Err(format!("-(A^T P + P A + 2 alpha P) is not PSD: {}", describe(&d))),
+    }
+}
+
+/// A sentence for a failed definiteness test.
+pub fn describe(d: &Definiteness) -> String {
+    match d {
+        Definiteness::Indefinite { witness, value } => format!(
+            "witness v = [{}] gives v^T M v = {} < 0",
+            witness.iter().map(rational::to_string).collect::<Vec<_>>().join(", "),
+            rational::to_string(value)
+        ),
+        Definiteness::NotSymmetric(i, j) => format!("not symmetric at ({i}, {j})"),
+        Definiteness::PositiveDefinite { .. } => "positive definite".into(),
+        Definiteness::PositiveSemidefinite => "positive semidefinite and singular".into(),
+    }
+}
+
+/// Whether coordinate `i` of the structure is an integral error (`e_...`).
+fn is_integral(s: &ErrorStructure, i: usize) -> bool {
+    s.names[i].starts_with("e_")
+}
+
+/// `P~ = P + eps E`.
+pub fn augmented_p(s: &ErrorStructure, eps: &Q) -> QMatrix {
+    let n = s.p.len();
+    let mut p = rational::zeros(n, n);
+    for (i, pi) in s.p.iter().enumerate() {
+        p[i][i] = pi.clone();
+    }
+    for (i, name) in s.names.iter().enumerate() {
+        if let Some(loop_name) = name.strip_prefix("e_") {
+            if let Some(j) = s.names.iter().position(|x| x == &format!("nu_{loop_name}")) {
+                p[i][j] = eps.clone();
+                p[j][i] = eps.clone();
+            }
+        }
+    }
+    p
+}
+
+/// `M = A(c)^T P~ + P~ A(c) + 2 alpha P~ + sum_j r_j G_j` (must be <= 0).
+pub fn robust_matrix(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q) -> QMatrix {
+    let pt = augmented_p(s, eps);
+    rational::add_scaled(&robust_base(s, env, eps, tau), &pt, &(Q::from_integer(2.into()) * alpha))
+}
+
+/// `M` without its `2 alpha P~` term: `A(c)^T P~ + P~ A(c) + sum_j r_j G_j`.
+pub fn robust_base(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q) -> QMatrix {
+    let n = s.p.len();
+    let pt = augmented_p(s, eps);
+    // A(c) = -K + S0 + sum c_j S_j
+    let mut a = s.constant.clone();
+    for i in 0..n {
+        a[i][i] -= &s.k[i];
+    }
+    for ((_, sj), (c, _)) in s.sigma.iter().zip(&env.boxes) {
+        a = rational::add_scaled(&a, sj, c);
+    }
+    let at = rational::transpose(&a);
+    let mut m = rational::add_scaled(&rational::mul(&at, &pt), &rational::mul(&pt, &a), &Q::one());
+    for ((_, sj), (_, r)) in s.sigma.iter().zip(&env.boxes) {
+        if r.is_zero() {
+            continue;
+        }
+        let nj = rational::add_scaled(&rational::mul(&rational::transpose(sj), &pt), &rational::mul(&pt, sj), &Q::one());
+        for a_ in 0..n {
+            if !nj[a_][a_].is_zero() {
+                m[a_][a_] += r * nj[a_][a_].abs();
+            }
+            for b in (a_ + 1)..n {
+                let v = &nj[a_][b];
+                if v.is_zero() {
+                    continue;
+                }
+                let (ta, tb) = match (is_integral(s, a_), is_integral(s, b)) {
+                    (true, false) => (tau.clone(), Q::one() / tau),
+                    (false, true) => (Q::one() / tau, tau.clone()),
+                    _ => (Q::one(), Q::one()),
+                };
+                m[a_][a_] += r * v.abs() * ta;
+                m[b][b] += r * v.abs() * tb;
+            }
+        }
+    }
+    m
+}
+
+/// Exact check of a whole-system rate on an envelope: `P~ > 0` and `-M >= 0`.
+pub fn verify_robust(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q) -> Result<String, String> {
+    if !tau.is_positive() {
+        return Err("tau must be positive".into());
+    }
+    if env.boxes.len() != s.sigma.len() {
+        return Err("the envelope does not bound every coefficient".into());
+    }
+    match definiteness(&augmented_p(s, eps)) {
+        Definiteness::PositiveDefinite { .. } => {}
+        d => return Err(format!("P~ is not positive definite: {}", describe(&d))),
+    }
+    let m = robust_matrix(s, env, eps, tau, alpha);
+    let neg: QMatrix = m.iter().map(|r| r.iter().map(|x| -x).collect()).collect();
+    match definiteness(&neg) {
+        Definiteness::PositiveDefinite { min_pivot } => Ok(format!(
+            "exact LDL^T: P~ > 0 and the bounded LMI holds on the whole box (smallest pivot {:.3e})",
+            rational::to_f64(&min_pivot)
+        )),
+        Definiteness::PositiveSemidefinite => Ok("exact LDL^T: P~ > 0 and the bounded LMI holds on the whole box (singular)".into()),
+        d => Err(format!("the bounded LMI fails: {}", describe(&d))),
+    }
+}

@@ -1,0 +1,315 @@
+//! Verdicts: a derived [`Statement`] and the evidence a certificate offers for it give an
+//! [`Outcome`], decided in exact arithmetic. The evidence is only ever numbers to check
+//! (`P`, `alpha`, `eps`, `tau`); what they must satisfy comes from the statement.
+
+use crate::claim::{ClaimKind, Loop};
+use crate::rate;
+use crate::rational::{self, QMatrix, Q};
+use crate::statement::{Coupling, Statement, Subject};
+use crate::structure::ErrorStructure;
+use num_traits::{Signed, Zero};
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+/// A claim's verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Verified exactly.
+    Proved,
+    /// Disproved by an exact counter-witness.
+    Refuted,
+    /// Neither (the detail says why).
+    Undecided,
+}
+
+/// The longest rational text accepted as evidence.
+pub const MAX_EVIDENCE_TEXT: usize = 1000;
+
+/// What a certificate offers in support of a claim.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Evidence {
+    /// Nothing (structure, switching and zeno claims need none; a rate claim without
+    /// evidence is undecided).
+    None,
+    /// `V = x^T P x` decays at `alpha`.
+    Rate {
+        /// The rate.
+        alpha: Q,
+        /// `P`.
+        p: QMatrix,
+    },
+    /// `P~ = P + eps E` decays at `alpha` on the envelope, with bound parameter `tau`.
+    EnvelopeRate {
+        /// The rate.
+        alpha: Q,
+        /// The coupling weight.
+        eps: Q,
+        /// The splitting parameter.
+        tau: Q,
+    },
+}
+
+fn q(x: &Q) -> Value {
+    Value::String(rational::to_string(x))
+}
+
+impl Evidence {
+    /// As a certificate writes it.
+    pub fn to_json(&self) -> Value {
+        match self {
+            Evidence::None => json!({}),
+            Evidence::Rate { alpha, p } => json!({
+                "alpha": q(alpha),
+                "p": p.iter().map(|r| r.iter().map(q).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            }),
+            Evidence::EnvelopeRate { alpha, eps, tau } => json!({"alpha": q(alpha), "eps": q(eps), "tau": q(tau)}),
+        }
+    }
+
+    /// Reads the evidence a certificate gives for `subject`: exactly the keys that kind of
+    /// claim takes (or none), every number an exact rational of bounded size.
+    pub fn from_json(subject: &Subject, v: &Value) -> Result<Evidence, String> {
+        let obj = v.as_object().ok_or("evidence must be an object")?;
+        if obj.is_empty() {
+            return Ok(Evidence::None);
+        }
+        let keys: &[&str] = match subject {
+            Subject::LinearRate { .. } => &["alpha", "p"],
+            Subject::EnvelopeRate { .. } => &["alpha", "eps", "tau"],
+            _ => &[],
+        };
+        if let Some(k) = obj.keys().find(|k| !keys.contains(&k.as_str())) {
+            return Err(format!(
+                "evidence has the key {k:?}; this kind of claim takes {}",
+                if keys.is_empty() { "none".to_string() } else { keys.join(", ") }
+            ));
+        }
+        if let Some(k) = keys.iter().find(|k| !obj.contains_key(**k)) {
+            return Err(format!("evidence lacks {k}"));
+        }
+        Ok(match subject {
+            Subject::LinearRate { a } => {
+                let n = a.len();
+                let rows = obj["p"].as_array().ok_or("evidence.p must be an array of rows")?;
+                if rows.len() != n {
+                    return Err(format!("evidence.p must be {n}x{n}"));
+                }
+                let p = rows
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| {
+                        let r = r.as_array().filter(|r| r.len() == n).ok_or(format!("evidence.p must be {n}x{n}"))?;
+                        r.iter()
+                            .enumerate()
+                            .map(|(j, x)| number(x, &format!("evidence.p[{i}][{j}]")))
+                            .collect()
+                    })
+                    .collect::<Result<_, String>>()?;
+                Evidence::Rate {
+                    alpha: number(&obj["alpha"], "evidence.alpha")?,
+                    p,
+                }
+            }
+            Subject::EnvelopeRate { .. } => Evidence::EnvelopeRate {
+                alpha: number(&obj["alpha"], "evidence.alpha")?,
+                eps: number(&obj["eps"], "evidence.eps")?,
+                tau: number(&obj["tau"], "evidence.tau")?,
+            },
+            _ => unreachable!("no keys are allowed for the other kinds"),
+        })
+    }
+}
+
+fn number(v: &Value, field: &str) -> Result<Q, String> {
+    let s = v.as_str().ok_or(format!("{field} must be a rational as a string"))?;
+    if s.len() > MAX_EVIDENCE_TEXT {
+        return Err(format!("{field} is longer than {MAX_EVIDENCE_TEXT} characters"));
+    }
+    rational::parse(s).ok_or(format!("{field}: {s:?} is not a rational"))
+}
+
+/// The kernel's verdict on one claim.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Why, in words (regenerated from verified numbers).
+    pub detail: String,
+    /// The verified decay rate (rate claims that are proved).
+    pub rate: Option<Q>,
+}
+
+impl Outcome {
+    fn undecided(why: impl Into<String>) -> Self {
+        Outcome {
+            verdict: Verdict::Undecided,
+            detail: why.into(),
+            rate: None,
+        }
+    }
+}
+
+/// `P S + S^T P` for diagonal `P`: the first nonzero entry.
+fn skew_defect(p: &[Q], m: &QMatrix) -> Option<(usize, usize)> {
+    let n = p.len();
+    for i in 0..n {
+        for j in 0..n {
+            if !(&p[i] * &m[i][j] + &p[j] * &m[j][i]).is_zero() {
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
+/// Theorems 1 and 3's structure: `P > 0`, `K >= 0`, every `P S_j + S_j^T P = 0`.
+pub fn structure_holds(st: &ErrorStructure) -> Result<String, String> {
+    if let Some(i) = st.p.iter().position(|x| !x.is_positive()) {
+        return Err(format!("P entry {} is not positive", st.names[i]));
+    }
+    if let Some(i) = st.k.iter().position(|x| x.is_negative()) {
+        return Err(format!("K entry {} is negative", st.names[i]));
+    }
+    if let Some((i, j)) = skew_defect(&st.p, &st.constant) {
+        return Err(format!("P S0 + S0^T P is not 0 at ({}, {})", st.names[i], st.names[j]));
+    }
+    for (name, m) in &st.sigma {
+        if let Some((i, j)) = skew_defect(&st.p, m) {
+            return Err(format!("P S_{name} + S_{name}^T P is not 0 at ({}, {})", st.names[i], st.names[j]));
+        }
+    }
+    Ok(format!(
+        "exact: P > 0 diagonal, K >= 0, P S_j + S_j^T P = 0 for S_0 and all {} coefficient matrices, so V' = -nu^T P K nu <= 0 for every sigma",
+        st.sigma.len()
+    ))
+}
+
+fn rate_outcome(alpha: &Q, result: Result<String, String>, refuted: impl FnOnce(String) -> String) -> Outcome {
+    match result {
+        Ok(d) => Outcome {
+            verdict: Verdict::Proved,
+            detail: format!("alpha = {} ({:.6}); {d}", rational::to_string(alpha), rational::to_f64(alpha)),
+            rate: Some(alpha.clone()),
+        },
+        Err(e) => Outcome {
+            verdict: Verdict::Refuted,
+            detail: refuted(e),
+            rate: None,
+        },
+    }
+}
+
+fn switching(structures: &[ErrorStructure], coupling: &Coupling) -> Outcome {
+    if let Some(i) = structures.iter().position(|st| structure_holds(st).is_err()) {
+        return Outcome::undecided(format!(
+            "the structure claim of B{} is not proved, so V_i' <= 0 is not established",
+            i + 1
+        ));
+    }
+    match coupling {
+        Coupling::SharedIntegrator { weights } if weights.iter().all(Q::is_positive) => Outcome {
+            verdict: Verdict::Proved,
+            detail: "one shared integrator: after the reset V_i = 1/2 w_i e^2 with w_i > 0; V_i >= 1/2 w_i e^2 and V_i' <= 0 keep |e| non-increasing in every behavior, so each V_i(start) is non-increasing".into(),
+            rate: None,
+        },
+        Coupling::SharedIntegrator { .. } => Outcome::undecided("an integral weight Ki p2 is not positive"),
+        Coupling::IntegralWeights { weights } if weights.windows(2).all(|p| p[0] == p[1]) => Outcome {
+            verdict: Verdict::Proved,
+            detail: "the integral-error weights p2k Kik agree exactly across B1, B2, B3: after the reset every V_i equals the same 1/2 sum_k w_k e_k^2, and V_i' <= 0 in between".into(),
+            rate: None,
+        },
+        Coupling::IntegralWeights { weights } => {
+            let diff: Vec<String> = Loop::ALL
+                .iter()
+                .filter(|l| weights.iter().any(|r| r[l.index()] != weights[0][l.index()]))
+                .map(|l| {
+                    format!(
+                        "e_{}: {}",
+                        l.name(),
+                        weights.iter().map(|r| rational::to_string(&r[l.index()])).collect::<Vec<_>>().join(" / ")
+                    )
+                })
+                .collect();
+            Outcome::undecided(format!(
+                "the integral-error weights p2k Kik differ between behaviors ({}); V at the starts of one behavior can then rise after another ran. The average-dwell-time fallback needs a common quadratic V over the behaviors' different error coordinates, which cfbs does not construct",
+                diff.join("; ")
+            ))
+        }
+    }
+}
+
+fn zeno(subject_dwell: Option<&crate::gains::Dwell>, system: &str, switching: Option<&Outcome>) -> Outcome {
+    let Some(d) = subject_dwell else {
+        return Outcome::undecided(format!("no [{system}.planner] min_dwell in the gains"));
+    };
+    if !d.min_dwell.is_positive() {
+        return Outcome::undecided("the minimum dwell is not positive");
+    }
+    match switching.map(|s| s.verdict) {
+        Some(Verdict::Proved) => Outcome {
+            verdict: Verdict::Proved,
+            detail: format!(
+                "tau_d = {} > 0 (hysteresis {}): switches are at least tau_d apart, so at most 1 + T/tau_d in any window T; the switching claim holds for every switching signal (mu = 1), so any tau_d > 0 meets it",
+                rational::to_string(&d.min_dwell),
+                rational::to_string(&d.hysteresis)
+            ),
+            rate: None,
+        },
+        _ => Outcome::undecided("the switching claim is not proved, so there is no dwell bound to meet"),
+    }
+}
+
+/// Decides every claim of `statements` (as [`crate::statement::derive`] gives them) from its
+/// evidence. Switching claims use the structure verdicts the kernel reaches itself, zeno
+/// claims the switching verdict of the same system.
+pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome> {
+    let mut out: Vec<Outcome> = Vec::with_capacity(statements.len());
+    for (s, e) in statements.iter().zip(evidence) {
+        let outcome = match (&s.subject, e) {
+            (Subject::Structure(st), _) => match structure_holds(st) {
+                Ok(d) => Outcome {
+                    verdict: Verdict::Proved,
+                    detail: d,
+                    rate: None,
+                },
+                Err(e) => Outcome::undecided(e),
+            },
+            (Subject::LinearRate { .. } | Subject::EnvelopeRate { .. }, Evidence::None) => {
+                Outcome::undecided("the certificate offers no evidence for this rate")
+            }
+            (Subject::LinearRate { a }, Evidence::Rate { alpha, p }) => {
+                if alpha.is_positive() {
+                    rate_outcome(alpha, rate::verify(a, p, alpha), |e| {
+                        format!("V = q^T P q does not decay at rate alpha = {}: {e}", rational::to_string(alpha))
+                    })
+                } else {
+                    Outcome::undecided("alpha is not positive")
+                }
+            }
+            (Subject::EnvelopeRate { structure, envelope }, Evidence::EnvelopeRate { alpha, eps, tau }) => match envelope {
+                Err(why) => Outcome::undecided(why.clone()),
+                Ok(_) if !alpha.is_positive() => Outcome::undecided("alpha is not positive"),
+                Ok(env) => rate_outcome(alpha, rate::verify_robust(structure, env, eps, tau, alpha), |e| {
+                    format!(
+                        "V~ with eps = {} does not decay at rate {} on the box: {e}",
+                        rational::to_string(eps),
+                        rational::to_string(alpha)
+                    )
+                }),
+            },
+            (Subject::Switching { structures, coupling }, _) => switching(structures, coupling),
+            (Subject::Zeno { dwell }, _) => {
+                let sw = statements
+                    .iter()
+                    .zip(&out)
+                    .find(|(x, _)| x.id.system == s.id.system && x.id.kind == ClaimKind::Switching)
+                    .map(|(_, o)| o);
+                zeno(dwell.as_ref(), s.id.system.name(), sw)
+            }
+            (_, _) => Outcome::undecided("the evidence is not of the kind this claim takes"),
+        };
+        out.push(outcome);
+    }
+    out
+}
