@@ -19,6 +19,13 @@ fn stable_systems_are_proved_and_the_unstable_one_is_not() {
         assert_eq!(code, 0, "{f}: {text}");
         assert!(text.contains("PROVED") && text.contains("V = "), "{text}");
     }
+    let (code, text) = sos("scenarios/sos/stable_quadratic.toml");
+    assert!(text.contains("globally asymptotically stable"), "strict: {text}");
+    let (code2, text2) = sos("scenarios/sos/stable_cubic.toml");
+    assert!(
+        code == 0 && code2 == 0 && text2.contains("NOT shown asymptotically stable"),
+        "non-strict: {text2}"
+    );
     let (code, text) = sos("scenarios/sos/unstable.toml");
     assert_eq!(code, 1, "{text}");
     assert!(text.contains("NOT PROVED"));
@@ -47,6 +54,23 @@ fn the_proved_v_really_is_a_lyapunov_function() {
             assert!(v.eval(&x) > 0.0 && vdot < 0.0, "at {x:?}: V = {}, V' = {vdot}", v.eval(&x));
         }
     }
+}
+
+#[test]
+fn a_center_is_stable_but_not_asymptotically() {
+    let dir = tempfile::tempdir().unwrap();
+    let center = "variables = [\"x1\", \"x2\"]\nfield = [\"x2\", \"-x1\"]\ndegree = 2\n";
+    let p = dir.path().join("center.toml");
+    std::fs::write(&p, center).unwrap();
+    let (code, text) = sos(p.to_str().unwrap());
+    assert_eq!(code, 0, "{text}");
+    assert!(
+        text.contains("NOT shown asymptotically stable") && !text.contains("globally asymptotically stable"),
+        "{text}"
+    );
+    std::fs::write(&p, format!("{center}strict = true\n")).unwrap();
+    let (code, text) = sos(p.to_str().unwrap());
+    assert_eq!(code, 1, "a center has no strict Lyapunov function: {text}");
 }
 
 #[test]

@@ -27,5 +27,5 @@ fn a_users_gain_set_is_certified() {
     let gains = cfbs::gains::parse(&std::fs::read_to_string("scenarios/gains/paper.toml").unwrap()).unwrap();
     let cert = cfbs::certify::certify(&gains);
     cert.assert_proved();
-    assert!(cfbs::certify::check(&cert, Some(&gains)).problems.is_empty());
+    assert!(cfbs::certify::check(&cert, Some(&gains)).passed());
 }

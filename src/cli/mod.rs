@@ -294,6 +294,9 @@ fn sos_cmd(path: &std::path::Path) -> ExitCode {
         println!("V = {v}");
     }
     println!("{}", r.detail);
+    if r.proved {
+        println!("{}", r.conclusion);
+    }
     println!(
         "{} ({} SDP solves, Gram bases {} and {}, {:.3} s)",
         if r.proved {

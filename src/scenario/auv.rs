@@ -291,8 +291,9 @@ fn below_singularity(field: &str, s: &Signal) -> Result<(), FieldError> {
 }
 
 /// The planner's dwell and hysteresis: one value with one source. The gains file's
-/// `[auv.planner]` is what `cfbs certify` certifies (the zeno claim), so a scenario flies it
-/// unless its own `[planner]` sets a value; one that does is flown and said to differ.
+/// `[auv.planner]` is what `cfbs certify` certifies (the zeno claim), so a scenario flies
+/// its `min_dwell` and `hysteresis` unless its own `[planner]` sets them; one that sets a
+/// different value is flown, and the report says it is not the certified dwell.
 fn one_dwell(raw: &Raw, certified: Option<&crate::kernel::gains::Dwell>) -> Result<(f64, f64, String), FieldError> {
     let certified = certified.map(crate::gains::DwellSpec::from);
     let min_dwell = match (raw.planner.min_dwell, certified) {
@@ -307,8 +308,8 @@ fn one_dwell(raw: &Raw, certified: Option<&crate::kernel::gains::Dwell>) -> Resu
     };
     let hysteresis = match (raw.planner.hysteresis, certified) {
         (Some(h), _) => nonnegative("planner.hysteresis", h)?,
-        (None, Some(c)) if raw.planner.min_dwell.is_none() => c.hysteresis,
-        (None, _) => 0.0,
+        (None, Some(c)) => c.hysteresis,
+        (None, None) => 0.0,
     };
     let source = match certified {
         Some(c) if c.min_dwell == min_dwell && c.hysteresis == hysteresis => format!(

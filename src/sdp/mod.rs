@@ -222,7 +222,6 @@ fn csc(m: usize, n: usize, triplets: &[(usize, usize, f64)]) -> CscMatrix<f64> {
     CscMatrix::new(m, n, colptr, rowval, nzval)
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -51,6 +51,10 @@ pub struct SosResult {
     pub v: Option<Poly>,
     /// What happened, in words.
     pub detail: String,
+    /// What the proof shows about the origin (empty when nothing was proved): with `-V'`
+    /// SOS only, Lyapunov stability (a center passes); with `-V' - eps |x|^2` SOS, global
+    /// asymptotic stability with the decay it certifies.
+    pub conclusion: String,
     /// Gram matrix sizes (V, -V').
     pub gram_sizes: (usize, usize),
     /// SDP solves.
@@ -343,6 +347,7 @@ pub fn solve(problem: &Problem, field: &[Poly]) -> SosResult {
                     "no Lyapunov function of degree {d} found: the SDP is {} (a floating answer; nothing is claimed)",
                     sol.status
                 ),
+                conclusion: String::new(),
                 gram_sizes: (basis_v.len(), basis_d.len()),
                 solves,
             };
@@ -372,6 +377,11 @@ pub fn solve(problem: &Problem, field: &[Poly]) -> SosResult {
 
 fn unit(n: usize, i: usize) -> Vec<u32> {
     (0..n).map(|k| u32::from(k == i)).collect()
+}
+
+/// The `eps` of `eps |x|^2`.
+fn eps_of(eps_sq: &P) -> Q {
+    eps_sq.values().next().cloned().unwrap_or_else(Q::zero)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -430,6 +440,7 @@ fn exact_check(
                     proved: false,
                     v: None,
                     detail: "the coefficient constraints no Gram entry can meet are inconsistent".into(),
+                    conclusion: String::new(),
                     gram_sizes: (v.0.len(), dv.0.len()),
                     solves,
                 }
@@ -487,6 +498,17 @@ fn exact_check(
             proved: true,
             v: Some(v_poly),
             detail: format!("{a}; {b}"),
+            conclusion: if problem.strict {
+                format!(
+                    "the origin is globally asymptotically stable: V >= eps |x|^2 and V' <= -eps |x|^2 with eps = {}",
+                    exact::to_string(&eps_of(eps_sq))
+                )
+            } else {
+                format!(
+                    "the origin is stable (Lyapunov), NOT shown asymptotically stable: V >= eps |x|^2 with eps = {} and V' <= 0 only (a center satisfies this; set strict = true to certify decay)",
+                    exact::to_string(&eps_of(eps_sq))
+                )
+            },
             gram_sizes: sizes,
             solves,
         },
@@ -494,6 +516,7 @@ fn exact_check(
             proved: false,
             v: Some(v_poly),
             detail: [a, b].into_iter().filter_map(|r| r.err()).collect::<Vec<_>>().join("; "),
+            conclusion: String::new(),
             gram_sizes: sizes,
             solves,
         },
