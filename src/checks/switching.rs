@@ -36,20 +36,28 @@ pub fn reset_defect<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> (
     worst
 }
 
+/// The largest rise of `V` between successive starts beyond [`trace_tolerance`] of the
+/// larger value, as `(index of the later start, rise)`; `None` when the values are
+/// non-increasing.
+pub fn worst_rise(starts: &[(f64, f64)]) -> Option<(usize, f64)> {
+    let mut worst: Option<(usize, f64)> = None;
+    for k in 1..starts.len() {
+        let rise = starts[k].1 - starts[k - 1].1;
+        let tol = trace_tolerance(starts[k - 1].1.max(starts[k].1));
+        if rise > tol && worst.is_none_or(|(_, r)| rise > r) {
+            worst = Some((k, rise));
+        }
+    }
+    worst
+}
+
 /// The check for behavior `b`: the reset was applied at every start (a planner property,
 /// judged even outside the theorem's other assumptions), and `V_b` at successive starts is
 /// non-increasing.
 pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckResult {
     let name = &trace.behavior_names[b];
     let s = starts(trace, b);
-    let mut worst: Option<(usize, f64)> = None;
-    for k in 1..s.len() {
-        let rise = s[k].1 - s[k - 1].1;
-        let tol = trace_tolerance(s[k - 1].1.max(s[k].1));
-        if rise > tol && worst.is_none_or(|(_, r)| rise > r) {
-            worst = Some((k, rise));
-        }
-    }
+    let worst = worst_rise(&s);
     let (defect, defect_t) = reset_defect(m, trace, b);
     let reset_ok = defect <= RESET_TOLERANCE;
     let passed = worst.is_none() && reset_ok;

@@ -1,0 +1,121 @@
+//! The checks are checked: each comparison a check makes is pinned by a synthetic input
+//! just past and just short of its tolerance, so that a disabled comparison or a loosened
+//! tolerance fails here; and the planner's minimum dwell is shown to hold on random missions
+//! whose timed and guarded segments are shorter and longer than the dwell.
+
+mod common;
+
+use cfbs::checks::lyapunov_derivative::{sample_holds, DerivativeSample};
+use cfbs::checks::switching::worst_rise;
+use cfbs::checks::{trace_tolerance, DERIVATIVE_TOLERANCE};
+use cfbs::planner::signal::Signal;
+use cfbs::planner::{Guard, SegmentEnd};
+use cfbs::system::second_order::SecondOrderMode;
+use common::{mission, second_order_loop, sine, Gains};
+use proptest::prelude::*;
+
+fn sample(vdot: f64, w: f64) -> DerivativeSample {
+    DerivativeSample {
+        t: 0.0,
+        vdot,
+        w,
+        scale: w,
+        residual: (vdot + w).abs() / w,
+        rounding_floor: 0.0,
+    }
+}
+
+#[test]
+fn the_derivative_tolerance_is_what_the_docs_say_and_is_enforced() {
+    // docs/CHECKS.md: V' = -W to 1e-9 relative
+    assert!(
+        DERIVATIVE_TOLERANCE <= 1e-9,
+        "the tolerance was loosened to {DERIVATIVE_TOLERANCE:e}"
+    );
+    assert!(sample_holds(&sample(-1.0, 1.0)));
+    assert!(sample_holds(&sample(-1.0 + 0.5e-9, 1.0)), "just inside the tolerance");
+    assert!(!sample_holds(&sample(-1.0 + 2e-9, 1.0)), "just outside the tolerance");
+    assert!(!sample_holds(&sample(-1.0 - 2e-9, 1.0)), "just outside, below");
+    // a 1e-4 gain error in one loop gives a residual of order 1e-4: far outside
+    assert!(!sample_holds(&sample(-(1.0 - 1e-4), 1.0)));
+    // V' > 0 is never accepted, whatever W says
+    assert!(!sample_holds(&DerivativeSample {
+        vdot: 1e-6,
+        w: 0.0,
+        scale: 1e-6,
+        residual: 1.0,
+        ..sample(0.0, 1.0)
+    }));
+}
+
+#[test]
+fn a_start_value_that_rises_once_fails_the_switching_comparison() {
+    let v = 2.0;
+    let tol = trace_tolerance(v);
+    assert!(tol <= 1e-9 * v + 1e-12, "the trace tolerance was loosened to {tol:e}");
+    let flat = [(0.0, v), (10.0, v), (20.0, v - 1.0)];
+    assert_eq!(worst_rise(&flat), None);
+    let just_under = [(0.0, v), (10.0, v + 0.5 * tol)];
+    assert_eq!(worst_rise(&just_under), None);
+    let just_over = [(0.0, v), (10.0, v + 2.0 * tol)];
+    assert_eq!(worst_rise(&just_over).map(|(k, _)| k), Some(1));
+    let once = [(0.0, 3.0), (10.0, 2.0), (20.0, 1.0), (30.0, 1.5), (40.0, 0.5)];
+    let (k, rise) = worst_rise(&once).unwrap();
+    assert_eq!(k, 3);
+    assert!((rise - 0.5).abs() < 1e-15);
+}
+
+/// A random second-order mission: alternating behaviors, each segment timed or (for B2)
+/// guarded on `x1` crossing a level, durations and the dwell drawn around each other.
+fn random_mission() -> impl Strategy<Value = (Vec<(bool, f64, Option<f64>)>, f64)> {
+    (
+        prop::collection::vec((any::<bool>(), 0.2f64..8.0, prop::option::of(-0.5f64..0.5)), 2..7),
+        0.5f64..5.0,
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn no_two_switches_are_closer_than_the_dwell((segments, dwell) in random_mission()) {
+        let sys = second_order_loop("1", "1", 0.0, &Gains::paper());
+        let modes: Vec<(SecondOrderMode, f64)> = segments
+            .iter()
+            .enumerate()
+            .map(|(k, (_, d, _))| {
+                let m = if k % 2 == 0 {
+                    SecondOrderMode::B1 { x1c: sine(1.0, 1.0) }
+                } else {
+                    SecondOrderMode::B2 { x2c: Signal::Constant { value: 2.0 } }
+                };
+                (m, *d)
+            })
+            .collect();
+        let mut m = mission(sys, modes, [0.0, 0.0, 0.5], dwell);
+        for (k, (guarded, _, level)) in segments.iter().enumerate() {
+            if let (true, Some(level), 1) = (guarded, level, k % 2) {
+                m.planner.segments[k].end = SegmentEnd::Guard(Guard::Threshold {
+                    state: 0,
+                    state_name: "x1".into(),
+                    threshold: Signal::Constant { value: *level },
+                    rising: true,
+                });
+            }
+        }
+        m.config.dt = 1e-2;
+        m.config.t_end = segments.iter().map(|s| s.1.max(dwell)).sum::<f64>() + 1.0;
+        let trace = m.simulate().unwrap();
+        let mut last = 0.0;
+        for s in &trace.switches {
+            prop_assert!(s.t - last >= dwell - 1e-9, "{} -> {} at {} s, {} s after the previous switch (dwell {dwell})", s.from, s.to, s.t, s.t - last);
+            last = s.t;
+        }
+        // timed segments shorter than the dwell are held for the dwell, longer ones end on time
+        let timed_first = matches!(m.planner.segments[0].end, SegmentEnd::Duration(_));
+        if timed_first {
+            let expected = segments[0].1.max(dwell);
+            prop_assert!(trace.switches.first().is_none_or(|s| (s.t - expected).abs() < 1e-9), "first switch at {:?}, expected {expected}", trace.switches.first().map(|s| s.t));
+        }
+    }
+}
