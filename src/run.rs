@@ -66,6 +66,7 @@ pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&P
             .push(format!("fault {f} injected on purpose; it must make {} fail", f.caught_by()));
     }
     report.passed = !report.checks.iter().any(|c| c.fails());
+    report.verdict = report::RunVerdict::of(&report.checks);
     if let Some(dir) = out {
         report.files.push("report.md".into());
         let json = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Output(e.to_string()))?;
@@ -82,6 +83,7 @@ fn empty_report(checks: Vec<CheckResult>, steps: usize, seconds: f64) -> RunRepo
         file: String::new(),
         faults: Vec::new(),
         passed: false,
+        verdict: report::RunVerdict::Failed,
         checks,
         switches: Vec::new(),
         notes: Vec::new(),

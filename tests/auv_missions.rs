@@ -106,6 +106,9 @@ fn noise_current_and_model_error_are_reported_outside_the_assumptions() {
     let scn = cfbs::scenario::parse_with(&text, "noisy.toml", Files::Folder(Path::new("scenarios"))).unwrap();
     let r = run_scenario(&scn, "noisy.toml", &[], None).unwrap();
     assert!(r.passed, "{:#?}", r.checks);
+    assert_eq!(r.verdict, cfbs::report::RunVerdict::NotVerified, "N/A is never passed");
+    assert_eq!(r.verdict.exit_code(), 3);
+    assert!(r.verdict.headline(&r.checks).starts_with("NOT VERIFIED") && r.markdown().contains("NOT VERIFIED"));
     for c in r.checks.iter().filter(|c| c.name != "no_zeno") {
         assert_eq!(c.status, Status::OutsideAssumptions, "{}: {}", c.name, c.summary);
         assert!(

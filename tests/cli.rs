@@ -138,3 +138,24 @@ fn demo_runs_the_embedded_triangle_into_cfbs_out() {
     assert_eq!(r["switches"].as_array().unwrap().len(), 8);
     assert!(dir.join("cfbs-out/auv_track.png").exists());
 }
+
+/// Outside the theorem's assumptions (an AUV with measurement noise and a current) no
+/// check fails, but the run is not verified: exit 3, never "all checks passed".
+#[test]
+fn a_run_outside_the_assumptions_is_not_verified() {
+    let dir = out_dir("not-verified");
+    let here = std::env::current_dir().unwrap().join("scenarios");
+    let text = std::fs::read_to_string("scenarios/auv_b2_attitude.toml")
+        .unwrap()
+        .replace("\"vehicles/", &format!("\"{}/vehicles/", here.display()))
+        .replace("\"gains/", &format!("\"{}/gains/", here.display()))
+        + "\n[environment]\ncurrent = { constant = [0.05, 0.0, 0.0] }\nnoise = { position = 0.02, attitude = 0.2, velocity = 0.01, rate = 0.2, seed = 5 }\n";
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("noisy.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = cfbs(&["run", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("NOT VERIFIED") && !stdout.contains("all checks passed"), "{stdout}");
+    assert_eq!(report(&dir.join("out"))["verdict"], "not-verified");
+}

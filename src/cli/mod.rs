@@ -1,7 +1,8 @@
 //! The `cfbs` command line: `run`, `demo`.
 //!
-//! Exit codes: 0 every check passed, 1 a check failed, 2 bad input (the message names the
-//! file, the field and the reason) or an output that could not be written.
+//! Exit codes of `run`/`demo`: 0 every check passed, 1 a check failed, 2 bad input (the
+//! message names the file, the field and the reason) or an output that could not be
+//! written, 3 not verified (no check failed, but one was outside the theorem's assumptions).
 
 use crate::checks::Status;
 use crate::fault::Fault;
@@ -113,7 +114,7 @@ pub fn main(cli: Cli) -> ExitCode {
     match run_scenario(&scn, &file, &faults, Some(&out)) {
         Ok(report) => {
             print_summary(&report, &out);
-            ExitCode::from(if report.passed { 0 } else { 1 })
+            ExitCode::from(report.verdict.exit_code())
         }
         Err(e @ RunError::Input(_)) => {
             eprintln!("cfbs: bad input: {e}");
@@ -146,11 +147,7 @@ fn print_summary(r: &RunReport, out: &std::path::Path) {
         r.simulation.steps,
         r.simulation.seconds
     );
-    println!(
-        "{} -> {}",
-        if r.passed { "all checks passed" } else { "A CHECK FAILED" },
-        out.display()
-    );
+    println!("{} -> {}", r.verdict.headline(&r.checks), out.display());
 }
 
 fn certify_cmd(gains: &std::path::Path, output: &std::path::Path) -> ExitCode {

@@ -23,6 +23,61 @@ pub struct SimStats {
     pub steps_per_second: f64,
 }
 
+/// A run's verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RunVerdict {
+    /// Every check was judged, and passed.
+    Passed,
+    /// A check failed.
+    Failed,
+    /// No check failed, but at least one was not applicable (outside the theorem's
+    /// assumptions): the run is not verified. Never "passed".
+    NotVerified,
+}
+
+impl RunVerdict {
+    /// The verdict of a set of checks.
+    pub fn of(checks: &[CheckResult]) -> Self {
+        if checks.iter().any(|c| c.fails()) {
+            RunVerdict::Failed
+        } else if checks.iter().any(|c| c.status == crate::checks::Status::OutsideAssumptions) {
+            RunVerdict::NotVerified
+        } else {
+            RunVerdict::Passed
+        }
+    }
+
+    /// The process exit code of `cfbs run`: 0 passed, 1 failed, 3 not verified (2 is bad input).
+    pub fn exit_code(self) -> u8 {
+        match self {
+            RunVerdict::Passed => 0,
+            RunVerdict::Failed => 1,
+            RunVerdict::NotVerified => 3,
+        }
+    }
+
+    /// The headline.
+    pub fn headline(self, checks: &[CheckResult]) -> String {
+        let na = checks
+            .iter()
+            .filter(|c| c.status == crate::checks::Status::OutsideAssumptions)
+            .count();
+        match self {
+            RunVerdict::Passed => "all checks passed".into(),
+            RunVerdict::Failed => format!(
+                "A CHECK FAILED ({} of {})",
+                checks.iter().filter(|c| c.fails()).count(),
+                checks.len()
+            ),
+            RunVerdict::NotVerified => format!(
+                "NOT VERIFIED: no check failed, but {na} of {} checks were not applicable (outside the theorem's assumptions)",
+                checks.len()
+            ),
+        }
+    }
+}
+
 /// What `report.json` holds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunReport {
@@ -34,8 +89,10 @@ pub struct RunReport {
     pub file: String,
     /// Faults injected.
     pub faults: Vec<String>,
-    /// Whether every check passed.
+    /// Whether no check failed (`true` also when some were not applicable: see `verdict`).
     pub passed: bool,
+    /// Passed, failed or not verified.
+    pub verdict: RunVerdict,
     /// Every check.
     pub checks: Vec<CheckResult>,
     /// Transitions between behaviors (the first activation is not one).
@@ -100,10 +157,7 @@ impl RunReport {
         if !self.faults.is_empty() {
             s += &format!("**Faults injected:** {}\n\n", self.faults.join(", "));
         }
-        s += &format!(
-            "**Verdict: {}**\n\n",
-            if self.passed { "all checks passed" } else { "a check failed" }
-        );
+        s += &format!("**Verdict: {}**\n\n", self.verdict.headline(&self.checks));
         s += "| check | behavior | result | details |\n|---|---|---|---|\n";
         for c in &self.checks {
             s += &format!(
