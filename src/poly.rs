@@ -36,10 +36,17 @@ impl Poly {
     /// Parses `text` as a polynomial in `vars` (`+ - *`, `^` with a whole exponent,
     /// parentheses, decimal numbers, and `/` by a number).
     pub fn parse(text: &str, vars: &[&str]) -> Result<Self, PolyError> {
+        if text.len() > MAX_TEXT {
+            return Err(PolyError {
+                pos: MAX_TEXT,
+                reason: format!("longer than {MAX_TEXT} characters"),
+            });
+        }
         let mut p = Parser {
             s: text.as_bytes(),
             i: 0,
             vars,
+            depth: 0,
         };
         let terms = p.expr()?;
         p.skip_ws();
@@ -133,9 +140,44 @@ struct Parser<'a> {
     s: &'a [u8],
     i: usize,
     vars: &'a [&'a str],
+    depth: usize,
+}
+
+/// The longest polynomial text read.
+pub const MAX_TEXT: usize = 10_000;
+/// How deeply parentheses and signs may nest.
+pub const MAX_DEPTH: usize = 64;
+/// The largest total degree a polynomial may expand to.
+pub const MAX_DEGREE: u32 = 64;
+/// The most terms a polynomial (or one product while it is expanded) may have.
+pub const MAX_TERMS: usize = 20_000;
+
+fn total_degree(t: &Terms) -> u32 {
+    t.keys().map(|e| e.iter().sum::<u32>()).max().unwrap_or(0)
 }
 
 impl Parser<'_> {
+    /// `a * b`, refused before any work when the product would exceed the size limits.
+    fn checked_mul(&self, a: &Terms, b: &Terms) -> Result<Terms, PolyError> {
+        if total_degree(a) + total_degree(b) > MAX_DEGREE {
+            return Err(self.err(&format!("expands beyond degree {MAX_DEGREE}")));
+        }
+        if a.len().saturating_mul(b.len()) > 50 * MAX_TERMS {
+            return Err(self.err(&format!("expands to more than {MAX_TERMS} terms")));
+        }
+        let p = mul(a, b);
+        if p.len() > MAX_TERMS {
+            return Err(self.err(&format!("expands to more than {MAX_TERMS} terms")));
+        }
+        Ok(p)
+    }
+    fn enter(&mut self) -> Result<(), PolyError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(self.err(&format!("nested more than {MAX_DEPTH} deep")));
+        }
+        Ok(())
+    }
     fn err(&self, reason: &str) -> PolyError {
         PolyError {
             pos: self.i,
@@ -167,7 +209,7 @@ impl Parser<'_> {
                 Some(b'*') => {
                     self.i += 1;
                     let rhs = self.unary()?;
-                    acc = mul(&acc, &rhs);
+                    acc = self.checked_mul(&acc, &rhs)?;
                 }
                 Some(b'/') => {
                     self.i += 1;
@@ -195,12 +237,17 @@ impl Parser<'_> {
         match self.peek() {
             Some(b'-') => {
                 self.i += 1;
+                self.enter()?;
                 let t = self.unary()?;
+                self.depth -= 1;
                 Ok(add(Terms::new(), t, -1))
             }
             Some(b'+') => {
                 self.i += 1;
-                self.unary()
+                self.enter()?;
+                let t = self.unary();
+                self.depth -= 1;
+                t
             }
             _ => self.power(),
         }
@@ -219,9 +266,12 @@ impl Parser<'_> {
                 .and_then(|t| t.parse().ok())
                 .filter(|k| *k <= 64)
                 .ok_or_else(|| self.err("exponent must be a whole number from 0 to 64"))?;
+            if total_degree(&base).saturating_mul(k) > MAX_DEGREE {
+                return Err(self.err(&format!("expands beyond degree {MAX_DEGREE}")));
+            }
             let mut acc = one(self.vars.len());
             for _ in 0..k {
-                acc = mul(&acc, &base);
+                acc = self.checked_mul(&acc, &base)?;
             }
             return Ok(acc);
         }
@@ -231,7 +281,9 @@ impl Parser<'_> {
         match self.peek() {
             Some(b'(') => {
                 self.i += 1;
+                self.enter()?;
                 let e = self.expr()?;
+                self.depth -= 1;
                 if self.peek() != Some(b')') {
                     return Err(self.err("expected ')'"));
                 }

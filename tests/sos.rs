@@ -89,3 +89,30 @@ fn malformed_problems_exit_2() {
         assert!(!text.contains("panicked"));
     }
 }
+
+#[test]
+fn hostile_problems_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let deep = format!("{}x1{}", "(".repeat(100_000), ")".repeat(100_000));
+    let minus = format!("{}x1", "-".repeat(100_000));
+    for (name, field0, vars, why) in [
+        ("parens", deep.as_str(), "\"x1\", \"x2\"", "characters"),
+        ("minus", minus.as_str(), "\"x1\", \"x2\"", "characters"),
+        (
+            "nested",
+            &format!("{}x1{}", "(".repeat(100), ")".repeat(100)),
+            "\"x1\", \"x2\"",
+            "nested",
+        ),
+        ("power", "((x1+x2+1)^64)^8", "\"x1\", \"x2\"", "degree"),
+        ("gram", "-x1^21", "\"x1\", \"x2\"", "too large"),
+        ("twice", "-x1", "\"x1\", \"x1\"", "twice"),
+        ("empty", "-x1", "\"\", \"x1\"", "not a name"),
+    ] {
+        let p = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&p, format!("variables = [{vars}]\nfield = [\"{field0}\", \"-x1\"]\ndegree = 2\n")).unwrap();
+        let (code, text) = sos(p.to_str().unwrap());
+        assert_eq!(code, 2, "{name}: {}", &text[..text.len().min(300)]);
+        assert!(text.contains(why), "{name}: {}", &text[..text.len().min(300)]);
+    }
+}

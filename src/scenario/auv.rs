@@ -9,7 +9,7 @@ use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use crate::plant::auv::{AuvParams, AuvPlant};
 use crate::plant::surface::Surface;
-use crate::sim::{Mission, SimConfig};
+use crate::sim::Mission;
 use crate::system::auv::{AuvLoop, AuvMode, Current, Noise, DIM};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -339,11 +339,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     if thrust_limit > 100.0 {
         return Err(FieldError::new("thrust_limit", format!("{thrust_limit} % is above full thrust")));
     }
-    let config = SimConfig {
-        dt: positive("dt", raw.dt)?,
-        t_end: positive("t_end", raw.t_end)?,
-        max_switches: raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES),
-    };
+    let config = super::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let (min_dwell, hysteresis, dwell_source) = one_dwell(&raw, exact.dwell.as_ref())?;
     let radius = positive("planner.arrival_radius", raw.planner.arrival_radius.unwrap_or(1.0))?;
     let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window.unwrap_or(60.0))?;

@@ -217,6 +217,29 @@ pub fn positive(field: &str, x: f64) -> Result<f64, FieldError> {
     }
 }
 
+/// The most integration steps (`t_end / dt`) a run may take: the trace keeps every step,
+/// so a run is bounded before it starts (2,000,000 steps of the AUV's 49 states are about
+/// 0.8 GB of trace).
+pub const MAX_STEPS: f64 = 2e6;
+
+/// The simulator's settings, checked: `dt` and `t_end` finite and positive, `dt <= t_end`,
+/// and at most [`MAX_STEPS`] steps.
+pub fn sim_config(dt: f64, t_end: f64, max_switches: usize) -> Result<crate::sim::SimConfig, FieldError> {
+    let dt = positive("dt", dt)?;
+    let t_end = positive("t_end", t_end)?;
+    if dt > t_end {
+        return Err(FieldError::new("dt", format!("{dt} s is longer than the run (t_end = {t_end} s)")));
+    }
+    let steps = t_end / dt;
+    if steps > MAX_STEPS {
+        return Err(FieldError::new(
+            "t_end",
+            format!("t_end / dt = {steps:.3e} steps; a run takes at most {MAX_STEPS:.0e} (raise dt or shorten t_end)"),
+        ));
+    }
+    Ok(crate::sim::SimConfig { dt, t_end, max_switches })
+}
+
 /// `x` if finite and >= 0, else an error on `field`.
 pub fn nonnegative(field: &str, x: f64) -> Result<f64, FieldError> {
     if x.is_finite() && x >= 0.0 {

@@ -8,7 +8,7 @@ use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use crate::plant::second_order::SecondOrderPlant;
 use crate::poly::Poly;
-use crate::sim::{Mission, SimConfig};
+use crate::sim::Mission;
 use crate::system::second_order::{SecondOrderLoop, SecondOrderMode};
 use crate::system::ClosedLoop;
 use serde::Deserialize;
@@ -171,11 +171,7 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
         },
     };
     let names = system.state_names();
-    let config = SimConfig {
-        dt: positive("dt", raw.dt)?,
-        t_end: positive("t_end", raw.t_end)?,
-        max_switches: raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES),
-    };
+    let config = super::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let min_dwell = nonnegative(
         "planner.min_dwell",
         raw.planner

@@ -9,7 +9,7 @@ use crate::planner::signal::Signal;
 use crate::planner::{Planner, Segment, SegmentEnd, Supervision};
 use crate::plant::yaw::YawPlant;
 use crate::poly::Poly;
-use crate::sim::{Mission, SimConfig};
+use crate::sim::Mission;
 use crate::system::yaw::{YawLoop, YawMode, YawVariant};
 use crate::system::ClosedLoop;
 use serde::Deserialize;
@@ -140,11 +140,7 @@ pub fn build(raw: Raw) -> Result<YawScenario, FieldError> {
             "conventional backstepping needs two derivatives of the command: use a constant or a sine",
         ));
     }
-    let config = SimConfig {
-        dt: positive("dt", raw.dt)?,
-        t_end: positive("t_end", raw.t_end)?,
-        max_switches: 0,
-    };
+    let config = super::sim_config(raw.dt, raw.t_end, 0)?;
     let initial = [
         finite("initial.psi", raw.initial.psi)?,
         finite("initial.r", raw.initial.r)?,

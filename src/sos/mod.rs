@@ -227,11 +227,32 @@ fn least_norm(a: &[Vec<Q>], r: &[Q]) -> Option<Vec<Q>> {
     Some((0..n).map(|j| (0..k).map(|i| &ak[i][j] * &lambda[i]).sum()).collect())
 }
 
+/// The largest Gram matrix (monomials) a problem may need; checked before any work.
+pub const MAX_GRAM: usize = 60;
+
+/// `C(n, k)`, saturating.
+fn binomial(n: usize, k: usize) -> usize {
+    (0..k).fold(1usize, |acc, i| acc.saturating_mul(n - i) / (i + 1))
+}
+
 /// Reads and checks a problem file's text.
 pub fn parse(text: &str) -> Result<(Problem, Vec<Poly>), FieldError> {
     let p: Problem = toml::from_str(text).map_err(|e| FieldError::new("(problem)", e.message().trim().to_string()))?;
     if p.variables.is_empty() {
         return Err(FieldError::new("variables", "give at least one variable"));
+    }
+    for (k, v) in p.variables.iter().enumerate() {
+        let ok = v.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && v.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !ok {
+            return Err(FieldError::new(
+                format!("variables[{k}]"),
+                format!("{v:?} is not a name (a letter or _, then letters, digits or _)"),
+            ));
+        }
+        if p.variables[..k].contains(v) {
+            return Err(FieldError::new(format!("variables[{k}]"), format!("{v:?} is listed twice")));
+        }
     }
     if p.field.len() != p.variables.len() {
         return Err(FieldError::new(
@@ -256,6 +277,17 @@ pub fn parse(text: &str) -> Result<(Problem, Vec<Poly>), FieldError> {
         .enumerate()
         .map(|(k, s)| Poly::parse(s, &vars).map_err(|e| FieldError::new(format!("field[{k}]"), format!("\"{s}\": {e}"))))
         .collect::<Result<Vec<_>, _>>()?;
+    let n = p.variables.len();
+    let top = p.degree - 1 + f.iter().map(|q| q.degree()).max().unwrap_or(1);
+    let gram = binomial(n + (top / 2) as usize, n) - 1;
+    if gram > MAX_GRAM {
+        return Err(FieldError::new(
+            "field",
+            format!(
+                "the SOS problem is too large: -V' has degree {top} in {n} variables, a Gram matrix of {gram} monomials (at most {MAX_GRAM})"
+            ),
+        ));
+    }
     for (k, fi) in f.iter().enumerate() {
         if fi.terms().keys().any(|e| e.iter().all(|x| *x == 0)) {
             return Err(FieldError::new(
