@@ -3,11 +3,11 @@
 //! an exact rational from its decimal text; this module gives the simulator its `f64`
 //! views of them, the only place the gains pass through floating point.
 
-use crate::controller::auv::{AuvFilters, AuvGains};
+use crate::controller::auv::AuvFilters;
 use crate::controller::filter::{CommandFilter, FilterLimits};
 use crate::controller::second_order::{B1Gains, B2Gains};
 use crate::kernel::gains as exact;
-use crate::kernel::rational::{from_f64, to_f64};
+use crate::kernel::rational::to_f64;
 use crate::kernel::FieldError;
 
 pub use exact::{GainSet, RawSoB1, RawSoB2};
@@ -47,35 +47,6 @@ pub fn filter(f: &exact::Filter) -> CommandFilter {
     }
 }
 
-/// One AUV behavior's gains for the simulator.
-pub fn auv_gains(g: &exact::AuvLoopGains) -> AuvGains {
-    AuvGains {
-        k_ne: to_f64(&g.k_ne),
-        k_d: to_f64(&g.k_d),
-        k_a: to_f64(&g.k_a),
-        k_att: g.k_att.each_ref().map(to_f64),
-        k_vel: g.k_vel.each_ref().map(to_f64),
-        k_rate: g.k_rate.each_ref().map(to_f64),
-        ki: g.ki.each_ref().map(to_f64),
-        p2: g.p2.each_ref().map(to_f64),
-    }
-}
-
-/// The exact gains an `f64` gain set stands for (each number's shortest round-trip
-/// decimal), for the structure a simulated behavior exposes.
-pub fn exact_auv_gains(g: &AuvGains) -> exact::AuvLoopGains {
-    exact::AuvLoopGains {
-        k_ne: from_f64(g.k_ne),
-        k_d: from_f64(g.k_d),
-        k_a: from_f64(g.k_a),
-        k_att: g.k_att.map(from_f64),
-        k_vel: g.k_vel.map(from_f64),
-        k_rate: g.k_rate.map(from_f64),
-        ki: g.ki.map(from_f64),
-        p2: g.p2.map(from_f64),
-    }
-}
-
 /// The AUV's command filters for the simulator.
 pub fn auv_filters(f: &exact::AuvFilters) -> AuvFilters {
     AuvFilters {
@@ -107,37 +78,6 @@ pub fn b2_gains(g: &exact::SoB2Gains) -> B2Gains {
         ki: to_f64(&g.ki),
         p2: to_f64(&g.p2),
         x2c_filter: filter(&g.x2c_filter),
-    }
-}
-
-/// The exact B1 gains an `f64` set stands for.
-pub fn exact_b1_gains(g: &B1Gains) -> exact::SoB1Gains {
-    exact::SoB1Gains {
-        k1: from_f64(g.k1),
-        k2: from_f64(g.k2),
-        ki: from_f64(g.ki),
-        p2: from_f64(g.p2),
-        x1c_filter: exact_filter(&g.x1c_filter),
-        x2c_filter: exact_filter(&g.x2c_filter),
-    }
-}
-
-/// The exact B2 gains an `f64` set stands for.
-pub fn exact_b2_gains(g: &B2Gains) -> exact::SoB2Gains {
-    exact::SoB2Gains {
-        k2: from_f64(g.k2),
-        ki: from_f64(g.ki),
-        p2: from_f64(g.p2),
-        x2c_filter: exact_filter(&g.x2c_filter),
-    }
-}
-
-fn exact_filter(f: &CommandFilter) -> exact::Filter {
-    exact::Filter {
-        wn: from_f64(f.wn),
-        zeta: from_f64(f.zeta),
-        magnitude: f.limits.magnitude.map(|(lo, hi)| (from_f64(lo), from_f64(hi))),
-        rate: f.limits.rate.map(from_f64),
     }
 }
 

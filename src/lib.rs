@@ -23,6 +23,7 @@ pub mod cli;
 pub mod controller;
 pub mod fault;
 pub mod gains;
+pub mod linsolve;
 pub mod planner;
 pub mod plant;
 pub mod poly;

@@ -3,7 +3,7 @@
 
 use crate::checks::{self, lyapunov_derivative, trace_monotone, CheckResult};
 use crate::fault::Fault;
-use crate::report::{self, csv, figures, RunReport, SimStats};
+use crate::report::{self, csv, figures, OutputError, RunReport, SimStats};
 use crate::scenario::auv::AuvScenario;
 use crate::scenario::second_order::SecondOrderScenario;
 use crate::scenario::yaw::YawScenario;
@@ -24,14 +24,14 @@ pub enum RunError {
     Input(#[from] ScenarioError),
     /// An output could not be written.
     #[error("cannot write output: {0}")]
-    Output(String),
+    Output(#[from] OutputError),
 }
 
 /// Runs `scn` (read from `file`) with `faults` added to the file's; writes the outputs into
 /// `out` when given. Returns the report (its `passed` is the verdict).
 pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&Path>) -> Result<RunReport, RunError> {
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(|e| RunError::Output(format!("{}: {e}", dir.display())))?;
+        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
     }
     let input = |e: scenario::FieldError| ScenarioError {
         file: file.to_string(),
@@ -69,9 +69,11 @@ pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&P
     report.verdict = report::RunVerdict::of(&report.checks);
     if let Some(dir) = out {
         report.files.push("report.md".into());
-        let json = serde_json::to_vec_pretty(&report).map_err(|e| RunError::Output(e.to_string()))?;
-        report::write_atomic(&dir.join("report.json"), &json).map_err(|e| RunError::Output(e.to_string()))?;
-        report::write_atomic(&dir.join("report.md"), report.markdown().as_bytes()).map_err(|e| RunError::Output(e.to_string()))?;
+        let json = serde_json::to_vec_pretty(&report).map_err(|e| OutputError::encode("report.json", e))?;
+        let write =
+            |name: &str, bytes: &[u8]| report::write_atomic(&dir.join(name), bytes).map_err(|e| OutputError::io(&dir.join(name), e));
+        write("report.json", &json)?;
+        write("report.md", report.markdown().as_bytes())?;
     }
     Ok(report)
 }
@@ -114,7 +116,7 @@ fn run_mission<S: ClosedLoop>(
     description: &str,
     m: &Mission<S>,
     out: Option<&Path>,
-    extra: impl FnOnce(&Trace, &mut RunReport, Option<&Path>) -> Result<(), String>,
+    extra: impl FnOnce(&Trace, &mut RunReport, Option<&Path>) -> Result<(), OutputError>,
 ) -> Result<RunReport, RunError> {
     let (trace, seconds) = simulate_timed(m);
     let trace = match trace {
@@ -129,10 +131,10 @@ fn run_mission<S: ClosedLoop>(
         report.notes.push(description.trim().replace('\n', " "));
     }
     if let Some(dir) = out {
-        csv::write_trace(&dir.join("trace.csv"), m, &trace).map_err(RunError::Output)?;
+        csv::write_trace(&dir.join("trace.csv"), m, &trace)?;
         report.files.push("trace.csv".into());
     }
-    extra(&trace, &mut report, out).map_err(RunError::Output)?;
+    extra(&trace, &mut report, out)?;
     Ok(report)
 }
 
@@ -244,26 +246,25 @@ fn run_yaw(s: &YawScenario, out: Option<&Path>) -> Result<RunReport, RunError> {
         steps_per_second: if seconds > 0.0 { steps as f64 / seconds } else { 0.0 },
     };
     if let Some(dir) = out {
-        let bytes = yaw_csv(&bs, &cfbs).map_err(RunError::Output)?;
-        report::write_atomic(&dir.join("trace.csv"), &bytes).map_err(|e| RunError::Output(e.to_string()))?;
+        let bytes = yaw_csv(&bs, &cfbs)?;
+        let path = dir.join("trace.csv");
+        report::write_atomic(&path, &bytes).map_err(|e| OutputError::io(&path, e))?;
         report.files.push("trace.csv".into());
-        report
-            .files
-            .extend(figures::yaw(dir, &curves, &max_diff, slope, intercept).map_err(RunError::Output)?);
+        report.files.extend(figures::yaw(dir, &curves, &max_diff, slope, intercept)?);
     }
     Ok(report)
 }
 
 /// `t, psi_BS, r_BS, tau_BS` then `psi` of every CFBS run, at the CSV output rows of the BS run.
-fn yaw_csv(bs: &Trace, cfbs: &[(f64, Option<Trace>)]) -> Result<Vec<u8>, String> {
+fn yaw_csv(bs: &Trace, cfbs: &[(f64, Option<Trace>)]) -> Result<Vec<u8>, OutputError> {
     let mut w = ::csv::Writer::from_writer(Vec::new());
     let mut header = vec!["t".to_string(), "psi_bs".into(), "r_bs".into()];
     header.extend(cfbs.iter().map(|(wn, _)| format!("psi_cfbs_wn{wn}")));
-    w.write_record(&header).map_err(|e| e.to_string())?;
+    w.write_record(&header).map_err(|e| OutputError::encode("trace.csv", e))?;
     for k in csv::output_rows(bs) {
         let mut rec = vec![bs.t[k].to_string(), bs.state(k)[0].to_string(), bs.state(k)[1].to_string()];
         rec.extend(cfbs.iter().map(|(_, t)| t.as_ref().map_or(f64::NAN, |t| t.state(k)[0]).to_string()));
-        w.write_record(&rec).map_err(|e| e.to_string())?;
+        w.write_record(&rec).map_err(|e| OutputError::encode("trace.csv", e))?;
     }
-    w.into_inner().map_err(|e| e.to_string())
+    w.into_inner().map_err(|e| OutputError::encode("trace.csv", e))
 }

@@ -41,28 +41,6 @@ pub fn spectral_abscissa(a: &[Vec<f64>]) -> f64 {
     -m.complex_eigenvalues().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// Solves `m x = b` exactly (Gaussian elimination with nonzero pivots); `None` if singular.
-fn solve_exact(mut m: QMatrix, mut b: Vec<Q>) -> Option<Vec<Q>> {
-    let n = b.len();
-    for c in 0..n {
-        let r = (c..n).find(|&r| !m[r][c].is_zero())?;
-        m.swap(c, r);
-        b.swap(c, r);
-        for r in 0..n {
-            if r != c && !m[r][c].is_zero() {
-                let f = &m[r][c] / &m[c][c];
-                for k in c..n {
-                    let d = &f * &m[c][k];
-                    m[r][k] -= d;
-                }
-                let d = &f * &b[c];
-                b[r] -= d;
-            }
-        }
-    }
-    Some((0..n).map(|i| &b[i] / &m[i][i]).collect())
-}
-
 /// The exact `P` with `B^T P + P B = -I`, `B = a + alpha I` (`None` if singular).
 pub fn lyapunov_exact(a: &QMatrix, alpha: &Q) -> Option<QMatrix> {
     let n = a.len();
@@ -85,7 +63,7 @@ pub fn lyapunov_exact(a: &QMatrix, alpha: &Q) -> Option<QMatrix> {
             rhs[row] = -Q::one();
         }
     }
-    let x = solve_exact(m, rhs)?;
+    let x = crate::linsolve::solve(m, rhs)?;
     let mut p = rational::zeros(n, n);
     for (v, &(i, j)) in x.into_iter().zip(&idx) {
         p[i][j] = v.clone();

@@ -104,52 +104,91 @@ pub fn compare_claims(a: &Certificate, b: &Certificate) -> Vec<ClaimRow> {
         .collect()
 }
 
+/// Why a regression check could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum RegressError {
+    /// A gains file is unreadable or wrong.
+    #[error(transparent)]
+    Gains(#[from] super::CertifyError),
+    /// A file or folder could not be read.
+    #[error("{path}: {reason}")]
+    File {
+        /// The file or folder.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// A scenario is wrong.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// A run could not be made.
+    #[error(transparent)]
+    Run(#[from] crate::run::RunError),
+    /// The folder holds no AUV scenario.
+    #[error("{0}: no AUV scenario (a .toml file with example = \"auv\") to run")]
+    NoScenarios(String),
+}
+
+fn file_error(path: &Path, e: impl std::fmt::Display) -> RegressError {
+    RegressError::File {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
+}
+
 /// The AUV scenario files in `dir` (those whose `example` is `"auv"`); an error when there
 /// are none, since a regression check over no scenario says nothing.
-pub fn auv_scenarios(dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn auv_scenarios(dir: &Path) -> Result<Vec<PathBuf>, RegressError> {
     let mut out = Vec::new();
-    for entry in std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))? {
-        let p = entry.map_err(|e| e.to_string())?.path();
+    for entry in std::fs::read_dir(dir).map_err(|e| file_error(dir, e))? {
+        let p = entry.map_err(|e| file_error(dir, e))?.path();
         if p.extension().is_some_and(|x| x == "toml") {
-            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-            let table: toml::Table = toml::from_str(&text).map_err(|e| format!("{}: {}", p.display(), e.message().trim()))?;
+            let text = std::fs::read_to_string(&p).map_err(|e| file_error(&p, e))?;
+            let table: toml::Table = toml::from_str(&text).map_err(|e| file_error(&p, e.message().trim()))?;
             if table.get("example").and_then(|v| v.as_str()) == Some("auv") {
                 out.push(p);
             }
         }
     }
     if out.is_empty() {
-        return Err(format!(
-            "{}: no AUV scenario (a .toml file with example = \"auv\") to run",
-            dir.display()
-        ));
+        return Err(RegressError::NoScenarios(dir.display().to_string()));
     }
     out.sort();
     Ok(out)
 }
 
+/// The unit of a scenario metric, which sets how much worse it may get.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Unit {
+    Count,
+    Metres,
+    Degrees,
+    Seconds,
+}
+
 /// Scenario metrics: failed checks, largest tracking errors, time in saturation.
-fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, &'static str)>, String> {
-    let text = std::fs::read_to_string(scenario).map_err(|e| format!("{}: {e}", scenario.display()))?;
-    let mut table: toml::Table = toml::from_str(&text).map_err(|e| format!("{}: {e}", scenario.display()))?;
-    let abs = std::fs::canonicalize(gains_path).map_err(|e| format!("{}: {e}", gains_path.display()))?;
+fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, Unit)>, RegressError> {
+    let text = std::fs::read_to_string(scenario).map_err(|e| file_error(scenario, e))?;
+    let mut table: toml::Table = toml::from_str(&text).map_err(|e| file_error(scenario, e.message().trim()))?;
+    let abs = std::fs::canonicalize(gains_path).map_err(|e| file_error(gains_path, e))?;
     table.insert("gains".into(), toml::Value::String(abs.display().to_string()));
     let dir = scenario.parent().unwrap_or(Path::new("."));
     let file = scenario.display().to_string();
-    let scn = parse_with(&toml::to_string(&table).map_err(|e| e.to_string())?, &file, Files::Folder(dir)).map_err(|e| e.to_string())?;
-    let r = run_scenario(&scn, &file, &[], None).map_err(|e| e.to_string())?;
+    let text = toml::to_string(&table).map_err(|e| file_error(scenario, e))?;
+    let scn = parse_with(&text, &file, Files::Folder(dir))?;
+    let r = run_scenario(&scn, &file, &[], None)?;
     let mut out = vec![(
         "failed checks".to_string(),
         r.checks.iter().filter(|c| c.fails()).count() as f64,
-        "count",
+        Unit::Count,
     )];
     if let Some(m) = &r.mission {
         for (signal, unit) in [
-            ("depth_m", "m"),
-            ("horizontal_m", "m"),
-            ("roll_deg", "deg"),
-            ("pitch_deg", "deg"),
-            ("yaw_deg", "deg"),
+            ("depth_m", Unit::Metres),
+            ("horizontal_m", Unit::Metres),
+            ("roll_deg", Unit::Degrees),
+            ("pitch_deg", Unit::Degrees),
+            ("yaw_deg", Unit::Degrees),
         ] {
             let worst = m
                 .tracking
@@ -161,30 +200,24 @@ fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, &'sta
                 out.push((format!("max {signal}"), worst, unit));
             }
         }
-        out.push(("saturated seconds".into(), m.saturated_seconds, "s"));
+        out.push(("saturated seconds".into(), m.saturated_seconds, Unit::Seconds));
     }
     Ok(out)
 }
 
 /// Certifies both gain files and runs every AUV scenario in `scenarios` with each.
-pub fn regress(baseline: &Path, candidate: &Path, scenarios: &Path, t: Thresholds) -> Result<Regression, String> {
-    let load = |p: &Path| read_gains(p).map_err(|e| e.to_string());
-    let (ga, gb) = (load(baseline)?, load(candidate)?);
+pub fn regress(baseline: &Path, candidate: &Path, scenarios: &Path, t: Thresholds) -> Result<Regression, RegressError> {
+    let (ga, gb) = (read_gains(baseline)?, read_gains(candidate)?);
     let claims = compare_claims(&certify(&ga), &certify(&gb));
     let mut rows = Vec::new();
     for s in auv_scenarios(scenarios)? {
         let (ma, mb) = (metrics(&s, baseline)?, metrics(&s, candidate)?);
         for ((name, a, unit), (_, b, _)) in ma.into_iter().zip(mb) {
-            let floor = match unit {
-                "m" => t.metres,
-                "deg" => t.degrees,
-                "s" => t.saturation_seconds,
-                _ => 0.0,
-            };
-            let regressed = if unit == "count" || unit == "s" {
-                b > a + floor
-            } else {
-                b > a * (1.0 + t.relative) + floor
+            let regressed = match unit {
+                Unit::Count => b > a,
+                Unit::Seconds => b > a + t.saturation_seconds,
+                Unit::Metres => b > a * (1.0 + t.relative) + t.metres,
+                Unit::Degrees => b > a * (1.0 + t.relative) + t.degrees,
             };
             rows.push(MetricRow {
                 scenario: s.file_name().map(|f| f.to_string_lossy().to_string()).unwrap_or_default(),

@@ -8,32 +8,13 @@
 //! code the simulator runs.
 
 use super::filter::CommandFilter;
-use super::{positive_gain, GainError};
 use crate::plant::auv::{body_to_ned, drift, omega_inverse_times, omega_times, omega_transpose_times, AuvParams, AuvState};
 use crate::real::{clip, Real};
 use nalgebra::{Matrix5, Vector5};
 use std::f64::consts::PI;
 
-/// Gains of the AUV behaviors (ch. 5 uses one set for every behavior).
-#[derive(Clone, Debug, PartialEq)]
-pub struct AuvGains {
-    /// `Kn = Ke` (north and east position).
-    pub k_ne: f64,
-    /// `Kd` (depth).
-    pub k_d: f64,
-    /// `Ka` (altitude, B3).
-    pub k_a: f64,
-    /// `K_phi, K_theta, K_psi`.
-    pub k_att: [f64; 3],
-    /// `Ku, Kw`.
-    pub k_vel: [f64; 2],
-    /// `Kp, Kq, Kr`.
-    pub k_rate: [f64; 3],
-    /// `Kiu, Kiw, Kip, Kiq, Kir`.
-    pub ki: [f64; 5],
-    /// `p2u, p2w, p2p, p2q, p2r` (not given in the dissertation; chosen).
-    pub p2: [f64; 5],
-}
+/// Gains of the AUV behaviors (ch. 5 uses one set for every behavior), in `f64`.
+pub type AuvGains = crate::kernel::gains::AuvLoopGains<f64>;
 
 /// The command filters of every loop.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,27 +31,6 @@ pub struct AuvFilters {
     pub vel: [CommandFilter; 2],
     /// Roll, pitch and yaw rate.
     pub rate: [CommandFilter; 3],
-}
-
-impl AuvGains {
-    /// Checks every gain is finite and positive, naming the first that is not.
-    pub fn validate(&self) -> Result<(), GainError> {
-        positive_gain("k_ne", self.k_ne)?;
-        positive_gain("k_d", self.k_d)?;
-        positive_gain("k_a", self.k_a)?;
-        for (name, vals) in [
-            ("k_att", &self.k_att[..]),
-            ("k_vel", &self.k_vel[..]),
-            ("k_rate", &self.k_rate[..]),
-            ("ki", &self.ki[..]),
-            ("p2", &self.p2[..]),
-        ] {
-            for (k, v) in vals.iter().enumerate() {
-                positive_gain(&format!("{name}[{k}]"), *v)?;
-            }
-        }
-        Ok(())
-    }
 }
 
 /// The controller's states: filters (position, rate), `xi` signals, integral errors.

@@ -13,7 +13,6 @@
 //! `P = diag(Ki p2, p2)` is Appendix C's choice, which makes `PA + A^T P = diag(0, -2 K2 p2)`.
 
 use super::filter::CommandFilter;
-use super::{positive_gain, GainError};
 use crate::poly::Poly;
 use crate::real::Real;
 
@@ -45,25 +44,6 @@ pub struct B2Gains {
     pub p2: f64,
     /// Filter producing `x2c, x2c'` from the planner's `x2c_o`.
     pub x2c_filter: CommandFilter,
-}
-
-impl B1Gains {
-    /// Checks every gain is finite and positive.
-    pub fn validate(&self) -> Result<(), GainError> {
-        positive_gain("b1.k1", self.k1)?;
-        positive_gain("b1.k2", self.k2)?;
-        positive_gain("b1.ki", self.ki)?;
-        positive_gain("b1.p2", self.p2)
-    }
-}
-
-impl B2Gains {
-    /// Checks every gain is finite and positive.
-    pub fn validate(&self) -> Result<(), GainError> {
-        positive_gain("b2.k2", self.k2)?;
-        positive_gain("b2.ki", self.ki)?;
-        positive_gain("b2.p2", self.p2)
-    }
 }
 
 /// The controller's states: the shared integral error and each behavior's filters and `xi`.

@@ -2,7 +2,7 @@
 //! (commands, control) and `V` of every behavior. Units are documented in
 //! `docs/TRACE.md`.
 
-use super::write_atomic;
+use super::{write_atomic, OutputError};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -33,13 +33,13 @@ pub fn output_rows(trace: &Trace) -> Vec<usize> {
 }
 
 /// The CSV text of `trace` of mission `m`.
-pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Result<Vec<u8>, String> {
+pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Result<Vec<u8>, OutputError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["t".to_string(), "behavior".into(), "segment".into()];
     header.extend(trace.state_names.iter().cloned());
     header.extend(m.system.output_names());
     header.extend(trace.behavior_names.iter().map(|b| format!("V_{b}")));
-    w.write_record(&header).map_err(|e| e.to_string())?;
+    w.write_record(&header).map_err(|e| OutputError::encode("trace.csv", e))?;
     for k in output_rows(trace) {
         let seg = trace.segment[k];
         let mode = &m.planner.segments[seg].mode;
@@ -56,13 +56,13 @@ pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Result<Vec<u8>
                 .map(|(_, v)| format!("{v}")),
         );
         rec.extend((0..trace.behavior_names.len()).map(|b| format!("{}", trace.v(k, b))));
-        w.write_record(&rec).map_err(|e| e.to_string())?;
+        w.write_record(&rec).map_err(|e| OutputError::encode("trace.csv", e))?;
     }
-    w.into_inner().map_err(|e| e.to_string())
+    w.into_inner().map_err(|e| OutputError::encode("trace.csv", e))
 }
 
 /// Writes `trace.csv` into `path` atomically.
-pub fn write_trace<S: ClosedLoop>(path: &Path, m: &Mission<S>, trace: &Trace) -> Result<(), String> {
+pub fn write_trace<S: ClosedLoop>(path: &Path, m: &Mission<S>, trace: &Trace) -> Result<(), OutputError> {
     let bytes = trace_csv(m, trace)?;
-    write_atomic(path, &bytes).map_err(|e| format!("{}: {e}", path.display()))
+    write_atomic(path, &bytes).map_err(|e| OutputError::io(path, e))
 }

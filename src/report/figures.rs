@@ -2,6 +2,7 @@
 //! the BS-vs-CFBS comparison for the yaw study.
 
 use super::plot::{draw, Panel, Series, Style};
+use super::OutputError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -83,7 +84,7 @@ impl Columns {
 }
 
 /// Figs 2.1-2.3 of the second-order example into `dir`; returns the file names.
-pub fn second_order<S: ClosedLoop>(dir: &Path, m: &Mission<S>, trace: &Trace) -> Result<Vec<String>, String> {
+pub fn second_order<S: ClosedLoop>(dir: &Path, m: &Mission<S>, trace: &Trace) -> Result<Vec<String>, OutputError> {
     let c = Columns::new(m, trace);
     let (b1, _b2) = (0, 1);
     let fig1 = [
@@ -171,7 +172,7 @@ pub struct YawCurve {
 }
 
 /// The yaw study's figure: the difference over time for each `wn`, and the log-log fit.
-pub fn yaw(dir: &Path, curves: &[YawCurve], max_diff: &[f64], slope: f64, intercept: f64) -> Result<Vec<String>, String> {
+pub fn yaw(dir: &Path, curves: &[YawCurve], max_diff: &[f64], slope: f64, intercept: f64) -> Result<Vec<String>, OutputError> {
     let lw: Vec<f64> = curves.iter().map(|c| c.wn.log10()).collect();
     let ld: Vec<f64> = max_diff.iter().map(|d| d.log10()).collect();
     let fit: Vec<f64> = lw.iter().map(|x| intercept + slope * x).collect();
@@ -221,7 +222,7 @@ pub fn yaw(dir: &Path, curves: &[YawCurve], max_diff: &[f64], slope: f64, interc
 }
 
 /// The AUV figures (like Figs 5.1-5.12, 5.23-5.25, 5.29-5.30) into `dir`.
-pub fn auv(dir: &Path, m: &Mission<crate::system::auv::AuvLoop>, trace: &Trace) -> Result<Vec<String>, String> {
+pub fn auv(dir: &Path, m: &Mission<crate::system::auv::AuvLoop>, trace: &Trace) -> Result<Vec<String>, OutputError> {
     let c = Columns::new(m, trace);
     let deg = 180.0 / std::f64::consts::PI;
     let scaled = |name: &str, k: f64| -> Vec<f64> { c.get(name).into_iter().map(|v| v * k).collect() };

@@ -108,21 +108,79 @@ pub struct RunReport {
     pub mission: Option<metrics::MissionMetrics>,
 }
 
+/// Why an output could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The file system refused.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A figure could not be drawn.
+    #[error("{path}: cannot draw the figure: {reason}")]
+    Draw {
+        /// The figure's file.
+        path: String,
+        /// The plotting library's reason.
+        reason: String,
+    },
+    /// Data could not be encoded.
+    #[error("cannot encode {what}: {reason}")]
+    Encode {
+        /// What (e.g. `trace.csv`).
+        what: &'static str,
+        /// The encoder's reason.
+        reason: String,
+    },
+    /// The destination is not a place a file may be written.
+    #[error("{path}: {reason}")]
+    Destination {
+        /// The destination.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+impl OutputError {
+    /// An I/O error on `path`.
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        OutputError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+
+    /// An encoder's error on `what`.
+    pub fn encode(what: &'static str, e: impl std::fmt::Display) -> Self {
+        OutputError::Encode {
+            what,
+            reason: e.to_string(),
+        }
+    }
+}
+
 /// Checks, before any work, that `path` can take a file written by [`write_atomic`]: its
 /// folder exists, and `path` is missing or a regular file (not a folder, a symlink or a
 /// device, which a rename would replace).
-pub fn check_destination(path: &Path) -> Result<(), String> {
+pub fn check_destination(path: &Path) -> Result<(), OutputError> {
+    let refuse = |reason: String| OutputError::Destination {
+        path: path.display().to_string(),
+        reason,
+    };
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     if !dir.is_dir() {
-        return Err(format!("{}: the folder {} does not exist", path.display(), dir.display()));
+        return Err(refuse(format!("the folder {} does not exist", dir.display())));
     }
     match std::fs::symlink_metadata(path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(format!("{}: {e}", path.display())),
+        Err(e) => Err(OutputError::io(path, e)),
         Ok(m) if m.file_type().is_file() => Ok(()),
-        Ok(m) => Err(format!(
-            "{}: is a {}, not a regular file; refusing to replace it",
-            path.display(),
+        Ok(m) => Err(refuse(format!(
+            "is a {}, not a regular file; refusing to replace it",
             if m.is_dir() {
                 "folder"
             } else if m.file_type().is_symlink() {
@@ -130,7 +188,7 @@ pub fn check_destination(path: &Path) -> Result<(), String> {
             } else {
                 "special file"
             }
-        )),
+        ))),
     }
 }
 

@@ -1,7 +1,7 @@
 //! Stacked time-series panels as PNG (plotters, with an embedded DejaVu font so that text
 //! renders on a machine without fonts).
 
-use super::write_atomic;
+use super::{write_atomic, OutputError};
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 use std::path::Path;
@@ -100,14 +100,14 @@ fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// Draws `panels` stacked under `title` into the PNG `path`, with a vertical grey line at
 /// each time in `marks` (switch times).
-pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[f64]) -> Result<(), String> {
+pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[f64]) -> Result<(), OutputError> {
     ensure_font();
     let height = 60 + 300 * panels.len() as u32;
     let mut buf = vec![0u8; (1000 * height * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (1000, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let root = root.titled(title, ("sans-serif", 26)).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
+        let root = root.titled(title, ("sans-serif", 26)).map_err(|e| draw_error(path, e))?;
         let areas = root.split_evenly((panels.len(), 1));
         for (area, p) in areas.iter().zip(panels) {
             let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
@@ -118,7 +118,7 @@ pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[
                 .x_label_area_size(40)
                 .y_label_area_size(80)
                 .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| draw_error(path, e))?;
             chart
                 .configure_mesh()
                 .x_desc(x_label)
@@ -126,12 +126,12 @@ pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[
                 .label_style(("sans-serif", 15))
                 .axis_desc_style(("sans-serif", 16))
                 .draw()
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| draw_error(path, e))?;
             let switch_color = RGBColor(90, 90, 90);
             for (k, &m) in marks.iter().filter(|m| (x0..=x1).contains(*m)).enumerate() {
                 let anno = chart
                     .draw_series(DashedLineSeries::new([(m, y0), (m, y1)], 6, 4, switch_color.stroke_width(1)))
-                    .map_err(|e| e.to_string())?;
+                    .map_err(|e| draw_error(path, e))?;
                 if k == 0 {
                     anno.label("switch")
                         .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], switch_color.stroke_width(1)));
@@ -146,7 +146,7 @@ pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[
                         Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
                         _ => chart.draw_series(LineSeries::new(run, style)),
                     }
-                    .map_err(|e| e.to_string())?;
+                    .map_err(|e| draw_error(path, e))?;
                     if k == 0 {
                         anno.label(s.label.clone())
                             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
@@ -160,23 +160,30 @@ pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[
                 .label_font(("sans-serif", 15))
                 .position(SeriesLabelPosition::UpperRight)
                 .draw()
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| draw_error(path, e))?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| draw_error(path, e))?;
     }
     let img = image_png(&buf, 1000, height)?;
-    write_atomic(path, &img).map_err(|e| format!("{}: {e}", path.display()))
+    write_atomic(path, &img).map_err(|e| OutputError::io(path, e))
 }
 
 /// Encodes an RGB buffer as PNG.
-fn image_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
+fn image_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, OutputError> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
-        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+        let mut writer = enc.write_header().map_err(|e| OutputError::encode("PNG", e))?;
+        writer.write_image_data(rgb).map_err(|e| OutputError::encode("PNG", e))?;
     }
     Ok(out)
+}
+
+fn draw_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
+    OutputError::Draw {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
 }

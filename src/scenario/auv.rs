@@ -198,7 +198,7 @@ fn zero_dwell(plan: &Planner<AuvMode>) -> Result<Planner<AuvMode>, FieldError> {
 
 /// Reads the TOML file `name` from `files`, naming `field` in errors.
 fn read_toml<T: serde::de::DeserializeOwned>(files: Files<'_>, name: &str, field: &str) -> Result<T, FieldError> {
-    let text = files.read(name).map_err(|e| FieldError::new(field, e))?;
+    let text = files.read(name).map_err(|e| FieldError::new(field, e.to_string()))?;
     toml::from_str(&text).map_err(|e| FieldError::new(field, format!("{name}: {}", e.message().trim())))
 }
 
@@ -229,7 +229,7 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldErro
 
 /// Reads the `[auv]` gains of the gains file `name`.
 pub fn load_gains(files: Files<'_>, name: &str) -> Result<ExactAuvGains, FieldError> {
-    let text = files.read(name).map_err(|e| FieldError::new("gains", e))?;
+    let text = files.read(name).map_err(|e| FieldError::new("gains", e.to_string()))?;
     let set = crate::gains::parse(&text).map_err(|e| FieldError::new(format!("gains ({name}): {}", e.field), e.reason))?;
     set.auv
         .ok_or_else(|| FieldError::new("gains", format!("{name} has no [auv] section")))
@@ -241,7 +241,7 @@ fn value(field: &str, v: &Value, scale: f64) -> Result<Signal, FieldError> {
             value: finite(field, *x)? * scale,
         },
         Value::Signal(s) => {
-            s.validate().map_err(|r| FieldError::new(field, r))?;
+            s.validate().map_err(|e| e.within(field))?;
             match s.clone() {
                 Signal::Constant { value } => Signal::Constant { value: value * scale },
                 Signal::Sine {
@@ -333,7 +333,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     debug_assert_eq!(raw.example, "auv");
     let params = load_vehicle(files, &raw.vehicle)?;
     let exact = load_gains(files, &raw.gains)?;
-    let gains = exact.behaviors.each_ref().map(crate::gains::auv_gains);
+    let gains = exact.behaviors.each_ref().map(|b| b.map(crate::kernel::rational::to_f64));
     let filters = crate::gains::auv_filters(&exact.filters);
     let thrust_limit = positive("thrust_limit", raw.thrust_limit)?;
     if thrust_limit > 100.0 {

@@ -35,17 +35,17 @@ pub enum Files<'a> {
 
 impl Files<'_> {
     /// The text of `name`.
-    pub fn read(&self, name: &str) -> Result<String, String> {
+    pub fn read(&self, name: &str) -> Result<String, FieldError> {
         match self {
             Files::Folder(dir) => {
                 let p = dir.join(name);
-                std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+                std::fs::read_to_string(&p).map_err(|e| FieldError::new(name, format!("cannot read {}: {e}", p.display())))
             }
             Files::Embedded => EMBEDDED_FILES
                 .iter()
                 .find(|(n, _)| *n == name)
                 .map(|(_, t)| t.to_string())
-                .ok_or_else(|| format!("no embedded file {name}")),
+                .ok_or_else(|| FieldError::new(name, "no such embedded file")),
         }
     }
 }

@@ -232,7 +232,7 @@ fn segment(s: &RawSegment, names: &[String]) -> Result<Segment<SecondOrderMode>,
         let sig = sig
             .clone()
             .ok_or_else(|| FieldError::new(name, format!("behavior {} needs the command {name}", s.behavior)))?;
-        sig.validate().map_err(|r| FieldError::new(name, r))?;
+        sig.validate().map_err(|e| e.within(name))?;
         Ok(sig)
     };
     let mode = match s.behavior.as_str() {

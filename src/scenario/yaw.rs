@@ -133,7 +133,7 @@ pub fn build(raw: Raw) -> Result<YawScenario, FieldError> {
         return Err(FieldError::new("slope_range", format!("needs finite low < high, got [{lo}, {hi}]")));
     }
     let psi_c = raw.command.psi_c.clone();
-    psi_c.validate().map_err(|r| FieldError::new("command.psi_c", r))?;
+    psi_c.validate().map_err(|e| e.within("command.psi_c"))?;
     if !psi_c.is_smooth() {
         return Err(FieldError::new(
             "command.psi_c",

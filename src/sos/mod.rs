@@ -14,6 +14,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::kernel::rational::{self as exact, definiteness, Definiteness, QMatrix, Q};
+use crate::kernel::NotShown;
 use crate::poly::Poly;
 use crate::scenario::FieldError;
 use crate::sdp::{MatExpr, Sdp};
@@ -134,7 +135,7 @@ fn products(basis: &[Vec<u32>]) -> BTreeMap<Vec<u32>, Vec<(usize, usize)>> {
 }
 
 /// Rounds a Gram matrix and projects it onto the Gram matrices of `target` (exact).
-fn round_and_project(g: &[Vec<f64>], basis: &[Vec<u32>], target: &P) -> Result<QMatrix, String> {
+fn round_and_project(g: &[Vec<f64>], basis: &[Vec<u32>], target: &P) -> Result<QMatrix, NotShown> {
     let n = basis.len();
     let mut q: QMatrix = (0..n)
         .map(|i| (0..n).map(|j| exact::round(0.5 * (g[i][j] + g[j][i]), 12)).collect())
@@ -142,10 +143,10 @@ fn round_and_project(g: &[Vec<f64>], basis: &[Vec<u32>], target: &P) -> Result<Q
     let prods = products(basis);
     for (mono, c) in target {
         if !prods.contains_key(mono) {
-            return Err(format!(
+            return Err(NotShown::new(format!(
                 "the monomial {mono:?} (coefficient {}) cannot be produced by the Gram basis",
                 exact::to_string(c)
-            ));
+            )));
         }
     }
     for (mono, pairs) in &prods {
@@ -203,27 +204,10 @@ fn least_norm(a: &[Vec<Q>], r: &[Q]) -> Option<Vec<Q>> {
     let ak: Vec<&Vec<Q>> = kept.iter().map(|&i| &a[i]).collect();
     let rk: Vec<Q> = kept.iter().map(|&i| r[i].clone()).collect();
     let k = ak.len();
-    let mut g: Vec<Vec<Q>> = (0..k)
+    let g: Vec<Vec<Q>> = (0..k)
         .map(|i| (0..k).map(|j| ak[i].iter().zip(ak[j].iter()).map(|(x, y)| x * y).sum()).collect())
         .collect();
-    let mut rhs = rk;
-    for c in 0..k {
-        let piv = (c..k).find(|&i| !g[i][c].is_zero())?;
-        g.swap(c, piv);
-        rhs.swap(c, piv);
-        for i in 0..k {
-            if i != c && !g[i][c].is_zero() {
-                let f = &g[i][c] / &g[c][c];
-                for j in 0..k {
-                    let delta = &f * &g[c][j];
-                    g[i][j] -= delta;
-                }
-                let delta = &f * &rhs[c];
-                rhs[i] -= delta;
-            }
-        }
-    }
-    let lambda: Vec<Q> = (0..k).map(|i| &rhs[i] / &g[i][i]).collect();
+    let lambda = crate::linsolve::solve(g, rk)?;
     Some((0..n).map(|j| (0..k).map(|i| &ak[i][j] * &lambda[i]).sum()).collect())
 }
 
@@ -504,8 +488,8 @@ fn exact_check(
     }
     target_d.retain(|_, c| !c.is_zero());
     let sizes = (v.0.len(), dv.0.len());
-    let check = |name: &str, basis: &[Vec<u32>], g: &Vec<Vec<f64>>, target: &P| -> Result<String, String> {
-        let q = round_and_project(g, basis, target).map_err(|e| format!("{name}: {e}"))?;
+    let check = |name: &str, basis: &[Vec<u32>], g: &Vec<Vec<f64>>, target: &P| -> Result<String, NotShown> {
+        let q = round_and_project(g, basis, target).map_err(|e| NotShown::new(format!("{name}: {e}")))?;
         match definiteness(&q) {
             Definiteness::PositiveDefinite { min_pivot } => Ok(format!(
                 "{name}: exact Gram matrix {}x{} positive definite (smallest pivot {:.3e})",
@@ -518,10 +502,10 @@ fn exact_check(
                 basis.len(),
                 basis.len()
             )),
-            other => Err(format!(
+            other => Err(NotShown::new(format!(
                 "{name}: the rounded, projected Gram matrix is not PSD ({})",
                 crate::kernel::rate::describe(&other)
-            )),
+            ))),
         }
     };
     let label_d = if problem.strict { "-V' - eps|x|^2" } else { "-V'" };
@@ -547,7 +531,11 @@ fn exact_check(
         (a, b) => SosResult {
             proved: false,
             v: Some(v_poly),
-            detail: [a, b].into_iter().filter_map(|r| r.err()).collect::<Vec<_>>().join("; "),
+            detail: [a, b]
+                .into_iter()
+                .filter_map(|r| r.err().map(|e| e.reason))
+                .collect::<Vec<_>>()
+                .join("; "),
             conclusion: String::new(),
             gram_sizes: sizes,
             solves,

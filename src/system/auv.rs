@@ -431,7 +431,7 @@ impl ClosedLoop for AuvLoop {
 
 impl super::Structured for AuvLoop {
     fn structure(&self, behavior: usize) -> ErrorStructure {
-        let g = crate::gains::exact_auv_gains(&self.controller.gains[behavior]);
+        let g = self.controller.gains[behavior].map(|x| crate::kernel::rational::from_f64(*x));
         match behavior {
             1 => structure::auv_depth(&g),
             b => structure::auv_trajectory(&g, b == 2),

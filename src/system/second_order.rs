@@ -9,6 +9,7 @@
 
 use super::ClosedLoop;
 use crate::controller::second_order::{ControlOutput, ControllerState, SecondOrderController};
+use crate::kernel::rational::from_f64;
 use crate::kernel::structure::{self, ErrorStructure};
 use crate::planner::signal::Signal;
 use crate::plant::second_order::SecondOrderPlant;
@@ -178,8 +179,14 @@ impl ClosedLoop for SecondOrderLoop {
 impl super::Structured for SecondOrderLoop {
     fn structure(&self, behavior: usize) -> ErrorStructure {
         match behavior {
-            0 => structure::second_order_b1(&crate::gains::exact_b1_gains(&self.controller.b1)),
-            _ => structure::second_order_b2(&crate::gains::exact_b2_gains(&self.controller.b2)),
+            0 => {
+                let g = &self.controller.b1;
+                structure::second_order_b1(&from_f64(g.k1), &from_f64(g.k2), &from_f64(g.ki), &from_f64(g.p2))
+            }
+            _ => {
+                let g = &self.controller.b2;
+                structure::second_order_b2(&from_f64(g.k2), &from_f64(g.ki), &from_f64(g.p2))
+            }
         }
     }
 

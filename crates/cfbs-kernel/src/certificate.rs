@@ -10,6 +10,7 @@ use crate::claim::ClaimId;
 use crate::gains::{self, GainSet};
 use crate::statement::{self, Statement};
 use crate::verify::{self, Evidence, Outcome, Verdict};
+use crate::FieldError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::HashMap;
@@ -219,15 +220,18 @@ fn problem(at: impl Into<String>, reason: impl Into<String>) -> Problem {
 }
 
 /// Compares one record with the kernel's statement; `Err` names the first difference.
-fn record_matches(s: &Statement, r: &ClaimRecord) -> Result<Evidence, String> {
+fn record_matches(s: &Statement, r: &ClaimRecord) -> Result<Evidence, FieldError> {
     if r.kind != s.id.kind.name() {
-        return Err(format!("kind {:?}, but this claim is of kind {:?}", r.kind, s.id.kind.name()));
+        return Err(FieldError::new(
+            "kind",
+            format!("{:?}, but this claim is of kind {:?}", r.kind, s.id.kind.name()),
+        ));
     }
     if r.statement != s.text {
-        return Err("the statement is not the kernel's".into());
+        return Err(FieldError::new("statement", "not the kernel's"));
     }
     if r.derived != s.subject.to_json() {
-        return Err("the derived objects are not the ones the gains give".into());
+        return Err(FieldError::new("derived", "not the objects the gains give"));
     }
     Evidence::from_json(&s.subject, &r.evidence)
 }
@@ -309,7 +313,7 @@ pub fn check(cert: &Certificate, gains_file: Option<&GainSet>) -> CheckReport {
             Some(r) => match record_matches(s, r) {
                 Ok(e) => evidence.push(e),
                 Err(why) => {
-                    problems.push(problem(&id, why));
+                    problems.push(problem(&id, why.to_string()));
                     refused[i] = true;
                     evidence.push(Evidence::None);
                 }

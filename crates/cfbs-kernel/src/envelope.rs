@@ -47,12 +47,25 @@ fn coefficient_box(name: &str) -> Option<(Q, Q)> {
     })
 }
 
+/// A structure coefficient the envelope does not bound.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Unbounded {
+    /// The coefficient's name.
+    pub coefficient: String,
+}
+
+impl std::fmt::Display for Unbounded {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "the envelope does not bound {}", self.coefficient)
+    }
+}
+
 /// The AUV envelope for a behavior's structure, or the first coefficient it cannot bound.
-pub fn auv(st: &ErrorStructure) -> Result<Envelope, String> {
+pub fn auv(st: &ErrorStructure) -> Result<Envelope, Unbounded> {
     let boxes = st
         .sigma
         .iter()
-        .map(|(name, _)| coefficient_box(name).ok_or_else(|| format!("the envelope does not bound {name}")))
+        .map(|(name, _)| coefficient_box(name).ok_or_else(|| Unbounded { coefficient: name.clone() }))
         .collect::<Result<_, _>>()?;
     Ok(Envelope {
         boxes,

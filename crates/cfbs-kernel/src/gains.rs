@@ -34,24 +34,44 @@ pub const MAX_DEPTH: usize = 8;
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Num(pub Q);
 
+/// Why a text is not a gains number: what was expected instead.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BadNumber {
+    /// What a gains number must be, and what the text was.
+    pub expected: String,
+}
+
+impl fmt::Display for BadNumber {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "expected {}", self.expected)
+    }
+}
+
+fn bad(expected: String) -> BadNumber {
+    BadNumber { expected }
+}
+
 /// Parses a gains literal exactly: a decimal (optionally with an exponent), at most
 /// [`MAX_LITERAL`] characters, at most [`MAX_MAGNITUDE`] in size. Fractions `n/d` are not
 /// gains literals (a canonical gain is a decimal).
-pub fn literal(text: &str) -> Result<Q, String> {
+pub fn literal(text: &str) -> Result<Q, BadNumber> {
     let t = text.trim();
     if t.len() > MAX_LITERAL {
-        return Err(format!("a number of at most {MAX_LITERAL} characters, got {} characters", t.len()));
+        return Err(bad(format!(
+            "a number of at most {MAX_LITERAL} characters, got {} characters",
+            t.len()
+        )));
     }
     if t.contains('/') {
-        return Err(format!("a decimal number, got the fraction {t:?}"));
+        return Err(bad(format!("a decimal number, got the fraction {t:?}")));
     }
     let lower = t.to_ascii_lowercase();
     if lower.contains("inf") || lower.contains("nan") {
-        return Err(format!("a finite number, got {t}"));
+        return Err(bad(format!("a finite number, got {t}")));
     }
-    let q = rational::parse(t).ok_or_else(|| format!("a decimal number, got {t:?}"))?;
+    let q = rational::parse(t).ok_or_else(|| bad(format!("a decimal number, got {t:?}")))?;
     if q.abs() > Q::from_integer(BigInt::from(1_000_000_000u64)) {
-        return Err(format!("a number of magnitude at most {MAX_MAGNITUDE:e}, got {t}"));
+        return Err(bad(format!("a number of magnitude at most {MAX_MAGNITUDE:e}, got {t}")));
     }
     Ok(q)
 }
@@ -65,7 +85,7 @@ impl<'de> Deserialize<'de> for Num {
                 f.write_str("a number")
             }
             fn visit_str<E: de::Error>(self, s: &str) -> Result<Num, E> {
-                literal(s).map(Num).map_err(|e| E::custom(format!("expected {e}")))
+                literal(s).map(Num).map_err(E::custom)
             }
             fn visit_f64<E: de::Error>(self, x: f64) -> Result<Num, E> {
                 if !x.is_finite() {
@@ -219,25 +239,42 @@ pub struct Filter {
 }
 
 /// One AUV behavior's gains (ch. 4-5): outer loops, inner loops, integral gains and the
-/// Lyapunov weights `p2` of the inner loops (order u, w, p, q, r).
+/// Lyapunov weights `p2` of the inner loops (order u, w, p, q, r). Exact (`Q`) for the
+/// certificates; the simulator's controller uses the same type over `f64`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct AuvLoopGains {
-    /// North/east position gain.
-    pub k_ne: Q,
-    /// Depth gain.
-    pub k_d: Q,
-    /// Altitude gain (B3).
-    pub k_a: Q,
-    /// Attitude gains (phi, theta, psi).
-    pub k_att: [Q; 3],
-    /// Surge and heave velocity gains.
-    pub k_vel: [Q; 2],
-    /// Body-rate gains (p, q, r).
-    pub k_rate: [Q; 3],
-    /// Integral gains (u, w, p, q, r).
-    pub ki: [Q; 5],
-    /// Lyapunov weights (u, w, p, q, r).
-    pub p2: [Q; 5],
+pub struct AuvLoopGains<T = Q> {
+    /// `Kn = Ke` (north and east position).
+    pub k_ne: T,
+    /// `Kd` (depth).
+    pub k_d: T,
+    /// `Ka` (altitude, B3).
+    pub k_a: T,
+    /// `K_phi, K_theta, K_psi`.
+    pub k_att: [T; 3],
+    /// `Ku, Kw`.
+    pub k_vel: [T; 2],
+    /// `Kp, Kq, Kr`.
+    pub k_rate: [T; 3],
+    /// `Kiu, Kiw, Kip, Kiq, Kir`.
+    pub ki: [T; 5],
+    /// `p2u, p2w, p2p, p2q, p2r` (not given in the dissertation; chosen).
+    pub p2: [T; 5],
+}
+
+impl<T> AuvLoopGains<T> {
+    /// The same gains with `f` applied to each (e.g. exact to `f64`).
+    pub fn map<U>(&self, f: impl Fn(&T) -> U) -> AuvLoopGains<U> {
+        AuvLoopGains {
+            k_ne: f(&self.k_ne),
+            k_d: f(&self.k_d),
+            k_a: f(&self.k_a),
+            k_att: self.k_att.each_ref().map(&f),
+            k_vel: self.k_vel.each_ref().map(&f),
+            k_rate: self.k_rate.each_ref().map(&f),
+            ki: self.ki.each_ref().map(&f),
+            p2: self.p2.each_ref().map(&f),
+        }
+    }
 }
 
 /// The AUV's command filters.
@@ -421,7 +458,7 @@ fn canon(v: &Value, path: &str, depth: usize) -> Result<Value, FieldError> {
         return Err(FieldError::new(path, format!("nested more than {MAX_DEPTH} deep")));
     }
     let number = |text: &str| -> Result<Value, FieldError> {
-        let q = literal(text).map_err(|e| FieldError::new(path, format!("expected {e}")))?;
+        let q = literal(text).map_err(|e| FieldError::new(path, e.to_string()))?;
         let d = rational::to_decimal(&q).ok_or_else(|| FieldError::new(path, "expected a decimal number"))?;
         Ok(Value::String(d))
     };

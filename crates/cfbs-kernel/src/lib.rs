@@ -60,3 +60,26 @@ impl fmt::Display for FieldError {
 }
 
 impl std::error::Error for FieldError {}
+
+/// Why an exact check did not establish what it checks (the reason names the matrix and,
+/// where there is one, the exact counter-witness).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct NotShown {
+    /// Why.
+    pub reason: String,
+}
+
+impl NotShown {
+    /// A failed check, for `reason`.
+    pub fn new(reason: impl Into<String>) -> Self {
+        Self { reason: reason.into() }
+    }
+}
+
+impl fmt::Display for NotShown {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.reason)
+    }
+}
+
+impl std::error::Error for NotShown {}

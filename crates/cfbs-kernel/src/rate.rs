@@ -18,18 +18,19 @@
 use crate::envelope::Envelope;
 use crate::rational::{self, definiteness, Definiteness, QMatrix, Q};
 use crate::structure::ErrorStructure;
+use crate::NotShown;
 use num_traits::{One, Signed, Zero};
 
 /// Exact check that `V = x^T P x` decays at rate `alpha` along `x' = a x`. `Ok` carries
 /// the sentence of what was verified, `Err` the reason (with a witness).
-pub fn verify(a: &QMatrix, p: &QMatrix, alpha: &Q) -> Result<String, String> {
+pub fn verify(a: &QMatrix, p: &QMatrix, alpha: &Q) -> Result<String, NotShown> {
     if p.len() != a.len() || p.iter().any(|r| r.len() != a.len()) {
-        return Err(format!("P must be {n}x{n}", n = a.len()));
+        return Err(NotShown::new(format!("P must be {n}x{n}", n = a.len())));
     }
     match definiteness(p) {
         Definiteness::PositiveDefinite { .. } => {}
-        Definiteness::NotSymmetric(i, j) => return Err(format!("P is not symmetric at ({i}, {j})")),
-        d => return Err(format!("P is not positive definite: {}", describe(&d))),
+        Definiteness::NotSymmetric(i, j) => return Err(NotShown::new(format!("P is not symmetric at ({i}, {j})"))),
+        d => return Err(NotShown::new(format!("P is not positive definite: {}", describe(&d)))),
     }
     let at = rational::transpose(a);
     let lhs = rational::add_scaled(
@@ -37,14 +38,21 @@ pub fn verify(a: &QMatrix, p: &QMatrix, alpha: &Q) -> Result<String, String> {
         p,
         &(Q::from_integer(2.into()) * alpha),
     );
-    let m: QMatrix = lhs.iter().map(|r| r.iter().map(|x| -x).collect()).collect();
-    match definiteness(&m) {
-        Definiteness::PositiveDefinite { min_pivot } => Ok(format!(
-            "exact LDL^T: P > 0, -(A^T P + P A + 2 alpha P) > 0 (smallest pivot {:.3e})",
-            rational::to_f64(&min_pivot)
-        )),
-        Definiteness::PositiveSemidefinite => Ok("exact LDL^T: P > 0, -(A^T P + P A + 2 alpha P) >= 0 (singular)".into()),
-        d => Err(format!("-(A^T P + P A + 2 alpha P) is not PSD: {}", describe(&d))),
+    nonpositive(
+        &lhs,
+        "exact LDL^T: P > 0, -(A^T P + P A + 2 alpha P)",
+        "-(A^T P + P A + 2 alpha P) is not PSD",
+    )
+}
+
+/// Decides `m <= 0` exactly: `Ok("{shown} > 0 (smallest pivot ...)")` or `>= 0 (singular)`
+/// for `-m`, else `Err("{fails}: witness ...")`.
+fn nonpositive(m: &QMatrix, shown: &str, fails: &str) -> Result<String, NotShown> {
+    let neg: QMatrix = m.iter().map(|r| r.iter().map(|x| -x).collect()).collect();
+    match definiteness(&neg) {
+        Definiteness::PositiveDefinite { min_pivot } => Ok(format!("{shown} > 0 (smallest pivot {:.3e})", rational::to_f64(&min_pivot))),
+        Definiteness::PositiveSemidefinite => Ok(format!("{shown} >= 0 (singular)")),
+        d => Err(NotShown::new(format!("{fails}: {}", describe(&d)))),
     }
 }
 
@@ -133,25 +141,20 @@ pub fn robust_base(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q) -> QMat
 }
 
 /// Exact check of a whole-system rate on an envelope: `P~ > 0` and `-M >= 0`.
-pub fn verify_robust(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q) -> Result<String, String> {
+pub fn verify_robust(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q) -> Result<String, NotShown> {
     if !tau.is_positive() {
-        return Err("tau must be positive".into());
+        return Err(NotShown::new("tau must be positive"));
     }
     if env.boxes.len() != s.sigma.len() {
-        return Err("the envelope does not bound every coefficient".into());
+        return Err(NotShown::new("the envelope does not bound every coefficient"));
     }
     match definiteness(&augmented_p(s, eps)) {
         Definiteness::PositiveDefinite { .. } => {}
-        d => return Err(format!("P~ is not positive definite: {}", describe(&d))),
+        d => return Err(NotShown::new(format!("P~ is not positive definite: {}", describe(&d)))),
     }
-    let m = robust_matrix(s, env, eps, tau, alpha);
-    let neg: QMatrix = m.iter().map(|r| r.iter().map(|x| -x).collect()).collect();
-    match definiteness(&neg) {
-        Definiteness::PositiveDefinite { min_pivot } => Ok(format!(
-            "exact LDL^T: P~ > 0 and the bounded LMI holds on the whole box (smallest pivot {:.3e})",
-            rational::to_f64(&min_pivot)
-        )),
-        Definiteness::PositiveSemidefinite => Ok("exact LDL^T: P~ > 0 and the bounded LMI holds on the whole box (singular)".into()),
-        d => Err(format!("the bounded LMI fails: {}", describe(&d))),
-    }
+    nonpositive(
+        &robust_matrix(s, env, eps, tau, alpha),
+        "exact LDL^T: P~ > 0 and the bounded LMI holds on the whole box, -M",
+        "the bounded LMI fails",
+    )
 }

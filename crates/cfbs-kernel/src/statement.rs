@@ -27,7 +27,7 @@ pub enum Subject {
         /// The behavior's structure.
         structure: ErrorStructure,
         /// The envelope.
-        envelope: Result<Envelope, String>,
+        envelope: Result<Envelope, envelope::Unbounded>,
     },
     /// `V_i` at successive starts of each behavior.
     Switching {
@@ -112,7 +112,7 @@ impl Subject {
                     "envelope": env.statement,
                     "boxes": env.boxes.iter().zip(&structure.sigma).map(|((c, r), (n, _))| json!({"coefficient": n, "centre": q(c), "radius": q(r)})).collect::<Vec<_>>(),
                 }),
-                Err(e) => json!({ "envelope": Value::Null, "reason": e }),
+                Err(e) => json!({ "envelope": Value::Null, "reason": e.to_string() }),
             },
             Subject::Switching { coupling, .. } => match coupling {
                 Coupling::SharedIntegrator { weights } => json!({
@@ -151,7 +151,10 @@ fn constant_matrix(st: &ErrorStructure) -> QMatrix {
 pub fn structures(g: &GainSet, system: System) -> Vec<ErrorStructure> {
     match system {
         System::SecondOrder => g.second_order.as_ref().map_or(Vec::new(), |so| {
-            vec![structure::second_order_b1(&so.b1), structure::second_order_b2(&so.b2)]
+            vec![
+                structure::second_order_b1(&so.b1.k1, &so.b1.k2, &so.b1.ki, &so.b1.p2),
+                structure::second_order_b2(&so.b2.k2, &so.b2.ki, &so.b2.p2),
+            ]
         }),
         System::Auv => g.auv.as_ref().map_or(Vec::new(), |a| {
             vec![

@@ -11,7 +11,7 @@
 // Matrix code indexes rows and columns together; index loops read better here.
 #![allow(clippy::needless_range_loop)]
 
-use crate::gains::{AuvLoopGains, SoB1Gains, SoB2Gains};
+use crate::gains::AuvLoopGains;
 use crate::rational::{zeros, QMatrix, Q};
 use num_traits::{One, Zero};
 
@@ -53,8 +53,8 @@ impl ErrorStructure {
 }
 
 /// Second-order B1 (sec. 2.1): `nu = [nu1, nu2, e]`; (2.12), (2.15) with (2.23), `e' = nu2`.
-pub fn second_order_b1(g: &SoB1Gains) -> ErrorStructure {
-    let (k1, k2, ki, p2) = (g.k1.clone(), g.k2.clone(), g.ki.clone(), g.p2.clone());
+pub fn second_order_b1(k1: &Q, k2: &Q, ki: &Q, p2: &Q) -> ErrorStructure {
+    let (k1, k2, ki, p2) = (k1.clone(), k2.clone(), ki.clone(), p2.clone());
     let mut s = zeros(3, 3);
     s[0][1] = Q::one();
     s[1][0] = -Q::one() / &p2;
@@ -70,8 +70,8 @@ pub fn second_order_b1(g: &SoB1Gains) -> ErrorStructure {
 }
 
 /// Second-order B2 (sec. 2.2): `nu = [nu2, e]`; (2.18), `e' = nu2`.
-pub fn second_order_b2(g: &SoB2Gains) -> ErrorStructure {
-    let (k2, ki, p2) = (g.k2.clone(), g.ki.clone(), g.p2.clone());
+pub fn second_order_b2(k2: &Q, ki: &Q, p2: &Q) -> ErrorStructure {
+    let (k2, ki, p2) = (k2.clone(), ki.clone(), p2.clone());
     let mut s = zeros(2, 2);
     s[0][1] = -ki.clone();
     s[1][0] = Q::one();

@@ -7,6 +7,7 @@ use crate::rate;
 use crate::rational::{self, QMatrix, Q};
 use crate::statement::{Coupling, Statement, Subject};
 use crate::structure::ErrorStructure;
+use crate::{FieldError, NotShown};
 use num_traits::{Signed, Zero};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -69,8 +70,8 @@ impl Evidence {
 
     /// Reads the evidence a certificate gives for `subject`: exactly the keys that kind of
     /// claim takes (or none), every number an exact rational of bounded size.
-    pub fn from_json(subject: &Subject, v: &Value) -> Result<Evidence, String> {
-        let obj = v.as_object().ok_or("evidence must be an object")?;
+    pub fn from_json(subject: &Subject, v: &Value) -> Result<Evidence, FieldError> {
+        let obj = v.as_object().ok_or_else(|| FieldError::new("evidence", "must be an object"))?;
         if obj.is_empty() {
             return Ok(Evidence::None);
         }
@@ -80,32 +81,33 @@ impl Evidence {
             _ => &[],
         };
         if let Some(k) = obj.keys().find(|k| !keys.contains(&k.as_str())) {
-            return Err(format!(
-                "evidence has the key {k:?}; this kind of claim takes {}",
-                if keys.is_empty() { "none".to_string() } else { keys.join(", ") }
+            return Err(FieldError::new(
+                format!("evidence.{k}"),
+                format!(
+                    "not a key of this kind of claim, which takes {}",
+                    if keys.is_empty() { "none".to_string() } else { keys.join(", ") }
+                ),
             ));
         }
         if let Some(k) = keys.iter().find(|k| !obj.contains_key(**k)) {
-            return Err(format!("evidence lacks {k}"));
+            return Err(FieldError::new(format!("evidence.{k}"), "missing"));
         }
         Ok(match subject {
             Subject::LinearRate { a } => {
                 let n = a.len();
-                let rows = obj["p"].as_array().ok_or("evidence.p must be an array of rows")?;
-                if rows.len() != n {
-                    return Err(format!("evidence.p must be {n}x{n}"));
-                }
+                let size = || FieldError::new("evidence.p", format!("must be {n}x{n}"));
+                let rows = obj["p"].as_array().filter(|r| r.len() == n).ok_or_else(size)?;
                 let p = rows
                     .iter()
                     .enumerate()
                     .map(|(i, r)| {
-                        let r = r.as_array().filter(|r| r.len() == n).ok_or(format!("evidence.p must be {n}x{n}"))?;
+                        let r = r.as_array().filter(|r| r.len() == n).ok_or_else(size)?;
                         r.iter()
                             .enumerate()
                             .map(|(j, x)| number(x, &format!("evidence.p[{i}][{j}]")))
                             .collect()
                     })
-                    .collect::<Result<_, String>>()?;
+                    .collect::<Result<_, FieldError>>()?;
                 Evidence::Rate {
                     alpha: number(&obj["alpha"], "evidence.alpha")?,
                     p,
@@ -121,12 +123,12 @@ impl Evidence {
     }
 }
 
-fn number(v: &Value, field: &str) -> Result<Q, String> {
-    let s = v.as_str().ok_or(format!("{field} must be a rational as a string"))?;
+fn number(v: &Value, field: &str) -> Result<Q, FieldError> {
+    let s = v.as_str().ok_or_else(|| FieldError::new(field, "must be a rational as a string"))?;
     if s.len() > MAX_EVIDENCE_TEXT {
-        return Err(format!("{field} is longer than {MAX_EVIDENCE_TEXT} characters"));
+        return Err(FieldError::new(field, format!("longer than {MAX_EVIDENCE_TEXT} characters")));
     }
-    rational::parse(s).ok_or(format!("{field}: {s:?} is not a rational"))
+    rational::parse(s).ok_or_else(|| FieldError::new(field, format!("{s:?} is not a rational")))
 }
 
 /// The kernel's verdict on one claim.
@@ -164,19 +166,25 @@ fn skew_defect(p: &[Q], m: &QMatrix) -> Option<(usize, usize)> {
 }
 
 /// Theorems 1 and 3's structure: `P > 0`, `K >= 0`, every `P S_j + S_j^T P = 0`.
-pub fn structure_holds(st: &ErrorStructure) -> Result<String, String> {
+pub fn structure_holds(st: &ErrorStructure) -> Result<String, NotShown> {
     if let Some(i) = st.p.iter().position(|x| !x.is_positive()) {
-        return Err(format!("P entry {} is not positive", st.names[i]));
+        return Err(NotShown::new(format!("P entry {} is not positive", st.names[i])));
     }
     if let Some(i) = st.k.iter().position(|x| x.is_negative()) {
-        return Err(format!("K entry {} is negative", st.names[i]));
+        return Err(NotShown::new(format!("K entry {} is negative", st.names[i])));
     }
     if let Some((i, j)) = skew_defect(&st.p, &st.constant) {
-        return Err(format!("P S0 + S0^T P is not 0 at ({}, {})", st.names[i], st.names[j]));
+        return Err(NotShown::new(format!(
+            "P S0 + S0^T P is not 0 at ({}, {})",
+            st.names[i], st.names[j]
+        )));
     }
     for (name, m) in &st.sigma {
         if let Some((i, j)) = skew_defect(&st.p, m) {
-            return Err(format!("P S_{name} + S_{name}^T P is not 0 at ({}, {})", st.names[i], st.names[j]));
+            return Err(NotShown::new(format!(
+                "P S_{name} + S_{name}^T P is not 0 at ({}, {})",
+                st.names[i], st.names[j]
+            )));
         }
     }
     Ok(format!(
@@ -185,7 +193,7 @@ pub fn structure_holds(st: &ErrorStructure) -> Result<String, String> {
     ))
 }
 
-fn rate_outcome(alpha: &Q, result: Result<String, String>, refuted: impl FnOnce(String) -> String) -> Outcome {
+fn rate_outcome(alpha: &Q, result: Result<String, NotShown>, refuted: impl FnOnce(NotShown) -> String) -> Outcome {
     match result {
         Ok(d) => Outcome {
             verdict: Verdict::Proved,
@@ -273,7 +281,7 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                     detail: d,
                     rate: None,
                 },
-                Err(e) => Outcome::undecided(e),
+                Err(e) => Outcome::undecided(e.reason),
             },
             (Subject::LinearRate { .. } | Subject::EnvelopeRate { .. }, Evidence::None) => {
                 Outcome::undecided("the certificate offers no evidence for this rate")
@@ -288,7 +296,7 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                 }
             }
             (Subject::EnvelopeRate { structure, envelope }, Evidence::EnvelopeRate { alpha, eps, tau }) => match envelope {
-                Err(why) => Outcome::undecided(why.clone()),
+                Err(why) => Outcome::undecided(why.to_string()),
                 Ok(_) if !alpha.is_positive() => Outcome::undecided("alpha is not positive"),
                 Ok(env) => rate_outcome(alpha, rate::verify_robust(structure, env, eps, tau, alpha), |e| {
                     format!(
