@@ -14,7 +14,8 @@
 //! let gains = cfbs::gains::parse(&std::fs::read_to_string("scenarios/gains/paper.toml").unwrap()).unwrap();
 //! cfbs::certify(&gains).assert_proved();
 //! let scenario = cfbs::scenario::load(std::path::Path::new("scenarios/auv_triangle.toml")).unwrap();
-//! assert!(cfbs::run_scenario(&scenario, "auv_triangle.toml", &[], None).unwrap().passed);
+//! let report = cfbs::run_scenario(&scenario, "auv_triangle.toml", &[], None).unwrap();
+//! assert_eq!(report.verdict, cfbs::report::RunVerdict::Passed); // not `not-verified`
 //! ```
 
 pub mod certify;

@@ -10,6 +10,7 @@ fn a_users_mission_passes_every_check() {
     let scenario = load(Path::new("scenarios/second_order_paper.toml")).expect("scenario");
     let report = run_scenario(&scenario, "second_order_paper.toml", &[], None).expect("run");
     assert!(report.passed, "{:#?}", report.checks);
+    assert_eq!(report.verdict, cfbs::report::RunVerdict::Passed);
     assert_eq!(report.switches.len(), 5);
 }
 

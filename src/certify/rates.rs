@@ -3,7 +3,7 @@
 //!
 //! *A fixed matrix* `x' = A x`: the best quadratic rate is the spectral abscissa
 //! `-max Re eig(A)` (closed form, no SDP). cfbs takes `alpha` just below it (0.9999 of it,
-//! rounded down to 8 decimals) and solves the Lyapunov equation
+//! to 8 significant digits) and solves the Lyapunov equation
 //! `(A + alpha I)^T P + P (A + alpha I) = -I` *exactly* in rationals, so that `P` needs no
 //! rounding and `-(A^T P + P A + 2 alpha P) = I`.
 //!
@@ -18,7 +18,7 @@
 
 use crate::kernel::envelope::Envelope;
 use crate::kernel::rate;
-use crate::kernel::rational::{self, floor_decimal, from_f64, QMatrix, Q};
+use crate::kernel::rational::{self, QMatrix, Q};
 use crate::kernel::structure::ErrorStructure;
 use nalgebra::DMatrix;
 use num_traits::{One, Signed, Zero};
@@ -83,7 +83,7 @@ pub fn linear(a: &QMatrix) -> Option<RateSearch> {
     }
     let mut fraction = 0.9999;
     for _ in 0..20 {
-        let alpha = floor_decimal(&from_f64(fraction * abscissa), 8);
+        let alpha = rational::round(fraction * abscissa, 8);
         if alpha.is_positive() {
             if let Some(p) = lyapunov_exact(a, &alpha) {
                 if rate::verify(a, &p, &alpha).is_ok() {
@@ -221,7 +221,7 @@ pub fn envelope(s: &ErrorStructure, env: &Envelope) -> Option<(Q, Q, Q)> {
     let tau = rational::round(10f64.powf(lt), 6);
     let mut fraction = 0.999;
     for _ in 0..20 {
-        let alpha = floor_decimal(&from_f64(fraction * a), 8);
+        let alpha = rational::round(fraction * a, 8);
         if alpha.is_positive() && rate::verify_robust(s, env, &eps, &tau, &alpha).is_ok() {
             return Some((alpha, eps, tau));
         }
@@ -259,6 +259,11 @@ mod tests {
         let best = (5.0 - 21f64.sqrt()) / 2.0;
         let alpha = rational::to_f64(&r.alpha);
         assert!(alpha < best && alpha > 0.9998 * best, "{alpha} vs {best}");
+        // a slow loop (abscissa about 1e-12) still gets a positive certified rate
+        let slow = vec![vec![q("0"), q("1")], vec![q("-1e-12"), q("-1")]];
+        let r = linear(&slow).unwrap();
+        let alpha = rational::to_f64(&r.alpha);
+        assert!(alpha > 0.999e-12 && alpha < 1.0000001e-12, "{alpha}");
         let unstable = vec![vec![q("0"), q("1")], vec![q("1"), q("-1")]];
         assert!(linear(&unstable).is_none());
     }

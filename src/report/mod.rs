@@ -89,7 +89,8 @@ pub struct RunReport {
     pub file: String,
     /// Faults injected.
     pub faults: Vec<String>,
-    /// Whether no check failed (`true` also when some were not applicable: see `verdict`).
+    /// Whether no check failed. `true` also when some checks were not applicable: a test
+    /// that means "verified" asserts `verdict == RunVerdict::Passed`.
     pub passed: bool,
     /// Passed, failed or not verified.
     pub verdict: RunVerdict,

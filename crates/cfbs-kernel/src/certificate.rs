@@ -13,7 +13,7 @@ use crate::verify::{self, Evidence, Outcome, Verdict};
 use crate::FieldError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// `format` of a certificate.
 pub const FORMAT: &str = "cfbs-certificate";
@@ -290,9 +290,9 @@ pub fn check(cert: &Certificate, gains_file: Option<&GainSet>) -> CheckReport {
             problems.push(problem(format!("claims[{k}]"), format!("{} is listed twice", r.id)));
         }
     }
-    let derived: HashMap<String, ()> = statements.iter().map(|s| (s.id.to_string(), ())).collect();
+    let derived: HashSet<String> = statements.iter().map(|s| s.id.to_string()).collect();
     for (k, r) in cert.claims.iter().enumerate() {
-        if !derived.contains_key(&r.id) {
+        if !derived.contains(&r.id) {
             let why = match r.id.parse::<ClaimId>() {
                 Err(e) => e.0,
                 Ok(_) => "not a claim these gains give".into(),

@@ -131,12 +131,6 @@ pub fn round(x: f64, digits: usize) -> Q {
     parse(&format!("{x:.*e}", digits.saturating_sub(1))).unwrap_or_else(Q::zero)
 }
 
-/// `q` rounded down to a rational with denominator `10^digits`.
-pub fn floor_decimal(q: &Q, digits: u32) -> Q {
-    let scale = Q::from_integer(num_traits::pow(BigInt::from(10), digits as usize));
-    (q * &scale).floor() / scale
-}
-
 /// The zero `n x n` matrix.
 pub fn zeros(n: usize, m: usize) -> QMatrix {
     vec![vec![Q::zero(); m]; n]

@@ -70,7 +70,8 @@ pub struct Statement {
     pub subject: Subject,
 }
 
-fn q(x: &Q) -> Value {
+/// A rational as a certificate writes it (`"n"` or `"n/d"`).
+pub(crate) fn q(x: &Q) -> Value {
     Value::String(rational::to_string(x))
 }
 

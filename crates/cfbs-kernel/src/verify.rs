@@ -5,7 +5,7 @@
 use crate::claim::{ClaimKind, Loop};
 use crate::rate;
 use crate::rational::{self, QMatrix, Q};
-use crate::statement::{Coupling, Statement, Subject};
+use crate::statement::{q, Coupling, Statement, Subject};
 use crate::structure::ErrorStructure;
 use crate::{FieldError, NotShown};
 use num_traits::{Signed, Zero};
@@ -49,10 +49,6 @@ pub enum Evidence {
         /// The splitting parameter.
         tau: Q,
     },
-}
-
-fn q(x: &Q) -> Value {
-    Value::String(rational::to_string(x))
 }
 
 impl Evidence {
