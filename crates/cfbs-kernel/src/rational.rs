@@ -165,7 +165,12 @@ pub fn transpose(a: &QMatrix) -> QMatrix {
 pub fn add_scaled(a: &QMatrix, b: &QMatrix, s: &Q) -> QMatrix {
     a.iter()
         .zip(b)
-        .map(|(ra, rb)| ra.iter().zip(rb).map(|(x, y)| x + s * y).collect())
+        .map(|(ra, rb)| {
+            ra.iter()
+                .zip(rb)
+                .map(|(x, y)| if y.is_zero() { x.clone() } else { x + s * y })
+                .collect()
+        })
         .collect()
 }
 

@@ -29,10 +29,9 @@ pub enum Subject {
         /// The envelope.
         envelope: Result<Envelope, envelope::Unbounded>,
     },
-    /// `V_i` at successive starts of each behavior.
+    /// `V_i` at successive starts of each behavior (it needs each behavior's structure
+    /// claim, which comes before it).
     Switching {
-        /// Every behavior's structure (the claim needs each `V_i' <= 0`).
-        structures: Vec<ErrorStructure>,
         /// How the behaviors' Lyapunov functions meet at a switch.
         coupling: Coupling,
     },
@@ -179,12 +178,12 @@ fn structure_statement(id: ClaimId, st: &ErrorStructure) -> Statement {
     }
 }
 
-fn system_statements(system: System, sts: Vec<ErrorStructure>, coupling: Coupling, dwell: Option<Dwell>) -> [Statement; 2] {
+fn system_statements(system: System, coupling: Coupling, dwell: Option<Dwell>) -> [Statement; 2] {
     [
         Statement {
             id: ClaimId::system_wide(system, ClaimKind::Switching),
             text: "V_i at successive starts of each behavior i is non-increasing (Theorems 2 and 4), given the reset at every start".into(),
-            subject: Subject::Switching { structures: sts, coupling },
+            subject: Subject::Switching { coupling },
         },
         Statement {
             id: ClaimId::system_wide(system, ClaimKind::Zeno),
@@ -218,7 +217,6 @@ pub fn derive(g: &GainSet) -> Vec<Statement> {
         let weights = vec![&so.b1.ki * &so.b1.p2, &so.b2.ki * &so.b2.p2];
         out.extend(system_statements(
             System::SecondOrder,
-            sts,
             Coupling::SharedIntegrator { weights },
             so.dwell.clone(),
         ));
@@ -254,7 +252,6 @@ pub fn derive(g: &GainSet) -> Vec<Statement> {
         let weights = a.behaviors.iter().map(|b| (0..5).map(|k| &b.p2[k] * &b.ki[k]).collect()).collect();
         out.extend(system_statements(
             System::Auv,
-            sts,
             Coupling::IntegralWeights { weights },
             a.dwell.clone(),
         ));

@@ -2,7 +2,7 @@
 //! [`Outcome`], decided in exact arithmetic. The evidence is only ever numbers to check
 //! (`P`, `alpha`, `eps`, `tau`); what they must satisfy comes from the statement.
 
-use crate::claim::{ClaimKind, Loop};
+use crate::claim::{Behavior, ClaimKind, Loop};
 use crate::rate;
 use crate::rational::{self, QMatrix, Q};
 use crate::statement::{q, Coupling, Statement, Subject};
@@ -153,7 +153,7 @@ fn skew_defect(p: &[Q], m: &QMatrix) -> Option<(usize, usize)> {
     let n = p.len();
     for i in 0..n {
         for j in 0..n {
-            if !(&p[i] * &m[i][j] + &p[j] * &m[j][i]).is_zero() {
+            if (!m[i][j].is_zero() || !m[j][i].is_zero()) && !(&p[i] * &m[i][j] + &p[j] * &m[j][i]).is_zero() {
                 return Some((i, j));
             }
         }
@@ -204,11 +204,16 @@ fn rate_outcome(alpha: &Q, result: Result<String, NotShown>, refuted: impl FnOnc
     }
 }
 
-fn switching(structures: &[ErrorStructure], coupling: &Coupling) -> Outcome {
-    if let Some(i) = structures.iter().position(|st| structure_holds(st).is_err()) {
+/// The switching claim, given the outcomes of the same system's structure claims (one per
+/// behavior, in order).
+fn switching(structures: &[(Behavior, &Outcome)], behaviors: usize, coupling: &Coupling) -> Outcome {
+    if structures.len() != behaviors {
+        return Outcome::undecided("not every behavior's structure claim is there to build on");
+    }
+    if let Some((b, _)) = structures.iter().find(|(_, o)| o.verdict != Verdict::Proved) {
         return Outcome::undecided(format!(
-            "the structure claim of B{} is not proved, so V_i' <= 0 is not established",
-            i + 1
+            "the structure claim of {} is not proved, so V_i' <= 0 is not established",
+            b.name()
         ));
     }
     match coupling {
@@ -302,7 +307,15 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                     )
                 }),
             },
-            (Subject::Switching { structures, coupling }, _) => switching(structures, coupling),
+            (Subject::Switching { coupling }, _) => {
+                let structures: Vec<(Behavior, &Outcome)> = statements
+                    .iter()
+                    .zip(&out)
+                    .filter(|(x, _)| x.id.system == s.id.system && x.id.kind == ClaimKind::Structure)
+                    .filter_map(|(x, o)| Some((x.id.behavior?, o)))
+                    .collect();
+                switching(&structures, s.id.system.behaviors().len(), coupling)
+            }
             (Subject::Zeno { dwell }, _) => {
                 let sw = statements
                     .iter()
