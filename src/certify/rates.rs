@@ -20,7 +20,8 @@ use crate::kernel::envelope::Envelope;
 use crate::kernel::rate;
 use crate::kernel::rational::{self, QMatrix, Q};
 use crate::kernel::structure::ErrorStructure;
-use nalgebra::DMatrix;
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use faer::{Mat, Par, Side};
 use num_traits::{One, Signed, Zero};
 
 /// What a rate search found, before the kernel's check.
@@ -34,11 +35,14 @@ pub struct RateSearch {
     pub abscissa: f64,
 }
 
-/// `-max Re(eig a)`.
+/// `-max Re(eig a)` (faer's dense eigenvalues); NaN when they cannot be computed.
 pub fn spectral_abscissa(a: &[Vec<f64>]) -> f64 {
     let n = a.len();
-    let m = DMatrix::from_fn(n, n, |i, j| a[i][j]);
-    -m.complex_eigenvalues().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+    let m = Mat::from_fn(n, n, |i, j| a[i][j]);
+    match m.eigenvalues() {
+        Ok(eig) => -eig.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max),
+        Err(_) => f64::NAN,
+    }
 }
 
 /// The exact `P` with `B^T P + P B = -I`, `B = a + alpha I` (`None` if singular).
@@ -96,23 +100,23 @@ pub fn linear(a: &QMatrix) -> Option<RateSearch> {
     None
 }
 
-fn to_f64_matrix(m: &QMatrix) -> DMatrix<f64> {
+fn to_f64_matrix(m: &QMatrix) -> Mat<f64> {
     let n = m.len();
-    DMatrix::from_fn(n, n, |i, j| rational::to_f64(&m[i][j]))
+    Mat::from_fn(n, n, |i, j| rational::to_f64(&m[i][j]))
 }
 
 /// The parts of the bounded LMI that do not change with `(eps, tau)`, in floating point.
 struct RobustParts {
     /// `A(c)^T P + P A(c)`.
-    base_p: DMatrix<f64>,
+    base_p: Mat<f64>,
     /// `A(c)^T E + E A(c)`.
-    base_e: DMatrix<f64>,
+    base_e: Mat<f64>,
     /// `P`.
-    p: DMatrix<f64>,
+    p: Mat<f64>,
     /// `E`.
-    e: DMatrix<f64>,
+    e: Mat<f64>,
     /// `(r_j, S_j^T E + E S_j)` for each coefficient with a nonzero radius.
-    spread: Vec<(f64, DMatrix<f64>)>,
+    spread: Vec<(f64, Mat<f64>)>,
     /// Whether each coordinate is an integral error.
     integral: Vec<bool>,
 }
@@ -127,7 +131,7 @@ impl RobustParts {
             a[(i, i)] -= rational::to_f64(&s.k[i]);
         }
         for ((_, sj), (c, _)) in s.sigma.iter().zip(&env.boxes) {
-            a += to_f64_matrix(sj) * rational::to_f64(c);
+            a = &a + to_f64_matrix(sj) * faer::Scale(rational::to_f64(c));
         }
         let spread = s
             .sigma
@@ -136,7 +140,7 @@ impl RobustParts {
             .filter(|(_, (_, r))| !r.is_zero())
             .map(|((_, sj), (_, r))| {
                 let sj = to_f64_matrix(sj);
-                (rational::to_f64(r), sj.transpose() * &e + &e * sj)
+                (rational::to_f64(r), sj.transpose() * &e + &e * &sj)
             })
             .collect();
         Self {
@@ -153,8 +157,8 @@ impl RobustParts {
     /// when `P~` is not positive definite.
     fn best_alpha(&self, eps: f64, tau: f64) -> Option<f64> {
         let n = self.p.nrows();
-        let pt = &self.p + &self.e * eps;
-        let mut m = &self.base_p + &self.base_e * eps;
+        let pt = &self.p + &self.e * faer::Scale(eps);
+        let mut m = &self.base_p + &self.base_e * faer::Scale(eps);
         for (r, nj) in &self.spread {
             for a in 0..n {
                 m[(a, a)] += r * eps * nj[(a, a)].abs();
@@ -173,11 +177,18 @@ impl RobustParts {
                 }
             }
         }
-        let l = pt.cholesky()?.l();
-        let li = l.try_inverse()?;
-        let c = &li * m * li.transpose();
-        let c = (&c + c.transpose()) * 0.5;
-        let top = c.symmetric_eigenvalues().iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // C = L^-1 M L^-T with P~ = L L^T: L^-1 (L^-1 M)^T, M symmetric
+        let llt = pt.llt(Side::Lower).ok()?;
+        let l = llt.L();
+        solve_lower_triangular_in_place(l, m.as_mut(), Par::Seq);
+        let mut c = m.transpose().to_owned();
+        solve_lower_triangular_in_place(l, c.as_mut(), Par::Seq);
+        let c = (&c + c.transpose()) * faer::Scale(0.5);
+        let top = c
+            .self_adjoint_eigenvalues(Side::Lower)
+            .ok()?
+            .into_iter()
+            .fold(f64::NEG_INFINITY, f64::max);
         Some(-top / 2.0)
     }
 }
