@@ -115,3 +115,22 @@ proptest! {
         }
     }
 }
+
+/// Scenario coverage of the planner's dwell on the AUV: holds shorter than the dwell, a leg
+/// whose waypoint is reached before the dwell ends, a long hold and a long leg, both switch
+/// directions (`scenarios/auv_short_holds.toml`): every switch exactly when the dwell or the
+/// guard allows, and every check passes.
+#[test]
+fn short_holds_and_legs_wait_for_the_dwell() {
+    let scn = cfbs::scenario::load(std::path::Path::new("scenarios/auv_short_holds.toml")).unwrap();
+    let r = cfbs::run_scenario(&scn, "auv_short_holds.toml", &[], None).unwrap();
+    assert_eq!(r.verdict, cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
+    let t: Vec<(f64, &str, &str)> = r.switches.iter().map(|s| (s.t, s.from.as_str(), s.to.as_str())).collect();
+    assert_eq!(t.len(), 4, "{t:?}");
+    // a 2 s hold is held for the 5 s dwell; the 0.25 m leg arrives early and waits for it
+    for (k, (at, from, to)) in [(5.0, "B2", "B1"), (10.0, "B1", "B2"), (15.0, "B2", "B1")].into_iter().enumerate() {
+        assert!((t[k].0 - at).abs() < 1e-9 && t[k].1 == from && t[k].2 == to, "{k}: {:?}", t[k]);
+    }
+    // the long leg ends by arrival, after the dwell
+    assert!(t[3].0 > 20.0 && t[3].1 == "B1", "{:?}", t[3]);
+}
