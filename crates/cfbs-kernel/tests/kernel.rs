@@ -246,8 +246,8 @@ fn the_augmented_p_pairs_each_loop_with_its_integral_error() {
         .map(|i| (0..pt.len()).filter(|&j| j != i && !pt[i][j].is_zero()).count())
         .sum();
     assert_eq!(nonzero_off, 10);
-    for i in 0..pt.len() {
-        assert_eq!(pt[i][i], st.p[i]);
+    for (i, row) in pt.iter().enumerate() {
+        assert_eq!(row[i], st.p[i]);
     }
     let env = envelope::auv(&st).unwrap();
     assert!(rate::verify_robust(&st, &env, &q("1/100"), &q("0"), &q("1/100"))
