@@ -655,10 +655,19 @@ fn the_reader_has_limits_and_the_report_counts() {
     assert_eq!(read(&trailing).unwrap_err().field, "(file)");
     let big = vec![b' '; certificate::MAX_BYTES + 1];
     assert!(read(&big).unwrap_err().reason.contains("bytes"));
+    let at_limit = vec![b' '; certificate::MAX_BYTES];
+    assert!(!read(&at_limit).unwrap_err().reason.contains("bytes"), "exactly the limit is allowed");
+    for bad in [&b"{"[..], b"", b"[]", b"{\"format\": 1}"] {
+        let e = read(bad).unwrap_err();
+        assert_eq!(e.field, if bad.starts_with(b"{\"") { "format" } else { "(file)" }, "{e:?}");
+    }
     let mut v: Value = serde_json::from_slice(&bytes).unwrap();
     let one = v["claims"][0].clone();
-    v["claims"] = Value::Array(vec![one; certificate::MAX_CLAIMS + 1]);
+    v["claims"] = Value::Array(vec![one.clone(); certificate::MAX_CLAIMS + 1]);
     assert_eq!(read(&serde_json::to_vec(&v).unwrap()).unwrap_err().field, "claims");
+    v["claims"] = Value::Array(vec![one; certificate::MAX_CLAIMS]);
+    let many = read(&serde_json::to_vec(&v).unwrap()).unwrap();
+    assert_eq!(check(&many, None).problems.len(), certificate::MAX_CLAIMS - 1 + 30);
     let c = committed();
     let r = check(&c, None);
     assert_eq!((r.proved(), r.claims.len(), r.problems.len()), (31, 31, 0));
