@@ -28,11 +28,11 @@ pub enum RunError {
 }
 
 /// Runs `scn` (read from `file`) with `faults` added to the file's; writes the outputs into
-/// `out` when given. Returns the report (its `passed` is the verdict).
+/// the folder `out` when given, in one step ([`report::staging`]: all of one run's files or
+/// none). Returns the report (its `verdict` says passed, failed or not verified).
 pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&Path>) -> Result<RunReport, RunError> {
-    if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
-    }
+    let staging = out.map(report::staging::Staging::begin).transpose()?;
+    let out = staging.as_ref().map(|s| s.path());
     let input = |e: scenario::FieldError| ScenarioError {
         file: file.to_string(),
         field: e.field,
@@ -74,6 +74,9 @@ pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&P
             |name: &str, bytes: &[u8]| report::write_atomic(&dir.join(name), bytes).map_err(|e| OutputError::io(&dir.join(name), e));
         write("report.json", &json)?;
         write("report.md", report.markdown().as_bytes())?;
+    }
+    if let Some(s) = staging {
+        s.commit()?;
     }
     Ok(report)
 }

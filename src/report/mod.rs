@@ -5,6 +5,7 @@ pub mod csv;
 pub mod figures;
 pub mod metrics;
 pub mod plot;
+pub mod staging;
 
 use crate::checks::CheckResult;
 use crate::sim::trace::Switch;

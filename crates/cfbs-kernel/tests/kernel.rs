@@ -656,7 +656,10 @@ fn the_reader_has_limits_and_the_report_counts() {
     let big = vec![b' '; certificate::MAX_BYTES + 1];
     assert!(read(&big).unwrap_err().reason.contains("bytes"));
     let at_limit = vec![b' '; certificate::MAX_BYTES];
-    assert!(!read(&at_limit).unwrap_err().reason.contains("bytes"), "exactly the limit is allowed");
+    assert!(
+        !read(&at_limit).unwrap_err().reason.contains("bytes"),
+        "exactly the limit is allowed"
+    );
     for bad in [&b"{"[..], b"", b"[]", b"{\"format\": 1}"] {
         let e = read(bad).unwrap_err();
         assert_eq!(e.field, if bad.starts_with(b"{\"") { "format" } else { "(file)" }, "{e:?}");

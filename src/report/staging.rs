@@ -1,0 +1,127 @@
+//! An output folder written in one step. A run writes into a hidden temporary folder beside
+//! the destination and, once everything is written, renames it into place with a completion
+//! marker ([`MARKER`]) inside: a folder cfbs left has the marker and every file of one run,
+//! or does not exist. An input error, a failed write or a killed process leaves the
+//! destination as it was (a killed run leaves only a hidden `.NAME.cfbs-tmp-*` folder).
+//!
+//! The destination must be missing, an empty folder or a folder a previous run wrote (it has
+//! the marker): cfbs never replaces a folder of the user's. Two runs into one destination at
+//! once are refused: each holds an advisory lock on `.NAME.cfbs-lock` beside it (released
+//! when the process ends, however it ends; the empty file stays).
+
+use super::OutputError;
+use std::fs::{self, File, TryLockError};
+use std::path::{Path, PathBuf};
+
+/// The completion marker inside every folder a run wrote.
+pub const MARKER: &str = ".cfbs-run";
+
+/// A run's output folder while it is being written.
+#[derive(Debug)]
+pub struct Staging {
+    target: PathBuf,
+    parent: PathBuf,
+    name: String,
+    tmp: tempfile::TempDir,
+    _lock: File,
+}
+
+fn refuse(path: &Path, reason: impl Into<String>) -> OutputError {
+    OutputError::Destination {
+        path: path.display().to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// Whether `target` may be replaced: missing, an empty folder, or a run's output folder.
+fn replaceable(target: &Path) -> Result<bool, OutputError> {
+    match fs::symlink_metadata(target) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(false),
+        Err(e) => Err(OutputError::io(target, e)),
+        Ok(m) if !m.is_dir() => Err(refuse(target, "exists and is not a folder")),
+        Ok(_) => {
+            let mut entries = fs::read_dir(target).map_err(|e| OutputError::io(target, e))?;
+            if entries.next().is_none() || target.join(MARKER).is_file() {
+                Ok(true)
+            } else {
+                Err(refuse(
+                    target,
+                    format!("is a folder that a cfbs run did not write (no {MARKER} in it); name a new or empty folder"),
+                ))
+            }
+        }
+    }
+}
+
+impl Staging {
+    /// Checks `target`, takes its lock and creates the temporary folder, before any work.
+    pub fn begin(target: &Path) -> Result<Self, OutputError> {
+        let name = target
+            .file_name()
+            .and_then(|n| n.to_str())
+            .filter(|n| !n.is_empty())
+            .ok_or_else(|| refuse(target, "names no folder (give a folder name, e.g. cfbs-out)"))?
+            .to_string();
+        replaceable(target)?;
+        let parent = target
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf();
+        fs::create_dir_all(&parent).map_err(|e| OutputError::io(&parent, e))?;
+        let lock_path = parent.join(format!(".{name}.cfbs-lock"));
+        let lock = File::options()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock_path)
+            .map_err(|e| OutputError::io(&lock_path, e))?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => return Err(refuse(target, "another cfbs run is writing into it now")),
+            Err(TryLockError::Error(e)) => return Err(OutputError::io(&lock_path, e)),
+        }
+        let tmp = tempfile::Builder::new()
+            .prefix(&format!(".{name}.cfbs-tmp-"))
+            .tempdir_in(&parent)
+            .map_err(|e| OutputError::io(&parent, e))?;
+        Ok(Self {
+            target: target.to_path_buf(),
+            parent,
+            name,
+            tmp,
+            _lock: lock,
+        })
+    }
+
+    /// Where to write the run's files.
+    pub fn path(&self) -> &Path {
+        self.tmp.path()
+    }
+
+    /// Marks the folder complete and moves it into place, replacing an older run's folder.
+    pub fn commit(self) -> Result<(), OutputError> {
+        let marker = self.tmp.path().join(MARKER);
+        fs::write(&marker, format!("complete: written by cfbs {}\n", env!("CARGO_PKG_VERSION")))
+            .map_err(|e| OutputError::io(&marker, e))?;
+        let old = if replaceable(&self.target)? {
+            let old = self.parent.join(format!(".{}.cfbs-old-{}", self.name, std::process::id()));
+            fs::rename(&self.target, &old).map_err(|e| OutputError::io(&self.target, e))?;
+            Some(old)
+        } else {
+            None
+        };
+        let tmp = self.tmp.keep();
+        if let Err(e) = fs::rename(&tmp, &self.target) {
+            if let Some(old) = &old {
+                let _ = fs::rename(old, &self.target);
+            }
+            let _ = fs::remove_dir_all(&tmp);
+            return Err(OutputError::io(&self.target, e));
+        }
+        if let Some(old) = old {
+            fs::remove_dir_all(&old).map_err(|e| OutputError::io(&old, e))?;
+        }
+        Ok(())
+    }
+}

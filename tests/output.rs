@@ -1,0 +1,101 @@
+//! Output folders are written in one step: all of one run's files with a completion marker,
+//! or nothing; an older run's folder is replaced whole (no stale figure stays beside a new
+//! report); a folder the user owns is never replaced; two runs into one folder at once are
+//! refused; an input error found after the folder was named leaves nothing behind.
+
+use std::process::{Command, Output};
+
+fn cfbs(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cfbs")).args(args).output().expect("run cfbs")
+}
+
+const PAPER: &str = "scenarios/second_order_paper.toml";
+
+fn names(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_run_replaces_its_own_older_folder_whole() {
+    let base = tempfile::tempdir().unwrap();
+    let out = base.path().join("out");
+    let o = out.to_str().unwrap();
+    assert_eq!(cfbs(&["run", "scenarios/auv_b2_attitude.toml", "--out", o]).status.code(), Some(0));
+    let auv = names(&out);
+    assert!(
+        auv.contains(&".cfbs-run".to_string()) && auv.iter().any(|n| n.starts_with("auv_")),
+        "{auv:?}"
+    );
+    assert_eq!(cfbs(&["run", PAPER, "--out", o]).status.code(), Some(0));
+    let so = names(&out);
+    assert!(
+        so.iter().all(|n| !n.starts_with("auv_")),
+        "stale AUV figures left beside the new report: {so:?}"
+    );
+    assert!(so.contains(&"report.json".to_string()) && so.contains(&"trace.csv".to_string()));
+    let report = std::fs::read_to_string(out.join("report.json")).unwrap();
+    assert!(report.contains("second-order"), "{report:.200}");
+    // nothing but the folder and its lock beside it
+    let beside: Vec<String> = names(base.path())
+        .into_iter()
+        .filter(|n| n != "out" && n != ".out.cfbs-lock")
+        .collect();
+    assert!(beside.is_empty(), "{beside:?}");
+}
+
+#[test]
+fn a_users_folder_is_never_replaced() {
+    let base = tempfile::tempdir().unwrap();
+    let mine = base.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), "keep me").unwrap();
+    let out = cfbs(&["run", PAPER, "--out", mine.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("did not write"));
+    assert_eq!(names(&mine), ["notes.txt"]);
+    let file = base.path().join("file");
+    std::fs::write(&file, "x").unwrap();
+    assert_eq!(cfbs(&["run", PAPER, "--out", file.to_str().unwrap()]).status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+    // an empty folder is fine
+    let empty = base.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    assert_eq!(cfbs(&["run", PAPER, "--out", empty.to_str().unwrap()]).status.code(), Some(0));
+}
+
+#[test]
+fn concurrent_runs_into_one_folder_are_refused() {
+    let base = tempfile::tempdir().unwrap();
+    let out = base.path().join("busy");
+    // another run holds the folder's lock
+    let lock = std::fs::File::create(base.path().join(".busy.cfbs-lock")).unwrap();
+    lock.try_lock().unwrap();
+    let r = cfbs(&["run", PAPER, "--out", out.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("another cfbs run"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(!out.exists());
+    drop(lock);
+    assert_eq!(cfbs(&["run", PAPER, "--out", out.to_str().unwrap()]).status.code(), Some(0));
+}
+
+#[test]
+fn an_input_error_after_the_folder_is_named_leaves_nothing() {
+    let base = tempfile::tempdir().unwrap();
+    let out = base.path().join("never");
+    // flip-roll-sign is an AUV fault: refused once the scenario is built
+    let r = cfbs(&["run", PAPER, "--fault", "flip-roll-sign", "--out", out.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(!out.exists());
+    let left: Vec<String> = names(base.path()).into_iter().filter(|n| !n.ends_with(".cfbs-lock")).collect();
+    assert!(left.is_empty(), "{left:?}");
+    assert_eq!(cfbs(&["run", PAPER, "--out", "."]).status.code(), Some(2), "'.' names no folder");
+}
