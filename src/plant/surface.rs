@@ -38,6 +38,47 @@ pub enum Surface {
 }
 
 impl Surface {
+    /// Checks the geometry: every number finite, lengths and depths positive (the rim no
+    /// deeper than the centre of a bowl); names the first field that is not.
+    pub fn validate(&self) -> Result<(), crate::kernel::FieldError> {
+        use crate::scenario::{finite, positive};
+        match *self {
+            Surface::Bowl {
+                centre,
+                half_length,
+                half_width,
+                centre_depth,
+                rim_depth,
+            } => {
+                finite("centre[0]", centre[0])?;
+                finite("centre[1]", centre[1])?;
+                positive("half_length", half_length)?;
+                positive("half_width", half_width)?;
+                positive("centre_depth", centre_depth)?;
+                positive("rim_depth", rim_depth)?;
+                if rim_depth > centre_depth {
+                    return Err(crate::kernel::FieldError::new(
+                        "rim_depth",
+                        format!("{rim_depth} m is deeper than the centre ({centre_depth} m): a bowl is deepest at its centre"),
+                    ));
+                }
+            }
+            Surface::WigleyHull {
+                centre,
+                length,
+                beam,
+                draft,
+            } => {
+                finite("centre[0]", centre[0])?;
+                finite("centre[1]", centre[1])?;
+                positive("length", length)?;
+                positive("beam", beam)?;
+                positive("draft", draft)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Depth of the surface at `(n, e)`.
     pub fn depth(&self, n: f64, e: f64) -> f64 {
         match *self {

@@ -199,7 +199,7 @@ fn zero_dwell(plan: &Planner<AuvMode>) -> Result<Planner<AuvMode>, FieldError> {
 /// Reads the TOML file `name` from `files`, naming `field` in errors.
 fn read_toml<T: serde::de::DeserializeOwned>(files: Files<'_>, name: &str, field: &str) -> Result<T, FieldError> {
     let text = files.read(name).map_err(|e| FieldError::new(field, e.to_string()))?;
-    toml::from_str(&text).map_err(|e| FieldError::new(field, format!("{name}: {}", e.message().trim())))
+    super::from_toml(&text).map_err(|e| e.within(field))
 }
 
 /// Reads the vehicle file `name`.
@@ -210,6 +210,8 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldErro
     }
     for (f, v) in [
         ("m", p.m),
+        ("weight", p.weight),
+        ("buoyancy", p.buoyancy),
         ("ixx", p.ixx),
         ("iyy", p.iyy),
         ("izz", p.izz),
@@ -217,6 +219,23 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldErro
         ("full_vertical", p.full_vertical),
     ] {
         positive(&format!("vehicle.{f}"), v)?;
+    }
+    // drag coefficients are magnitudes (the plant subtracts them, (3.16)-(3.22))
+    for (f, v) in [
+        ("xu", p.xu),
+        ("xuu", p.xuu),
+        ("xv", p.xv),
+        ("xvv", p.xvv),
+        ("zw", p.zw),
+        ("zww", p.zww),
+        ("kp", p.kp),
+        ("kpp", p.kpp),
+        ("mq", p.mq),
+        ("mqq", p.mqq),
+        ("nr", p.nr),
+        ("nrr", p.nrr),
+    ] {
+        nonnegative(&format!("vehicle.{f}"), v)?;
     }
     if p.allocation().try_inverse().is_none() {
         return Err(FieldError::new(
@@ -397,6 +416,9 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         z0[40 + k] = finite(&format!("initial.integral_errors[{k}]"), ini.integral_errors[k])?;
     }
 
+    for (name, s) in &raw.surfaces {
+        s.validate().map_err(|e| e.within(&format!("surfaces.{name}")))?;
+    }
     if raw.segment.is_empty() {
         return Err(FieldError::new("segment", "a mission needs at least one [[segment]]"));
     }

@@ -143,7 +143,7 @@ pub fn parse_with(text: &str, file: &str, files: Files<'_>) -> Result<Scenario, 
         field: e.field,
         reason: e.reason,
     };
-    let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
+    let table: toml::Table = from_toml(text).map_err(at)?;
     let example = table
         .get("example")
         .and_then(|v| v.as_str())
@@ -151,15 +151,15 @@ pub fn parse_with(text: &str, file: &str, files: Files<'_>) -> Result<Scenario, 
         .map_err(at)?;
     match example {
         "second-order" => {
-            let raw = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
+            let raw = from_toml(text).map_err(at)?;
             second_order::build(raw).map(Scenario::SecondOrder).map_err(at)
         }
         "yaw" => {
-            let raw = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
+            let raw = from_toml(text).map_err(at)?;
             yaw::build(raw).map(Scenario::Yaw).map_err(at)
         }
         "auv" => {
-            let raw = toml::from_str(text).map_err(|e| toml_error(&e, text)).map_err(at)?;
+            let raw = from_toml(text).map_err(at)?;
             auv::build(raw, files).map(|s| Scenario::Auv(Box::new(s))).map_err(at)
         }
         other => Err(at(FieldError::new(
@@ -182,30 +182,40 @@ pub fn merge_faults(file_faults: &[Fault], extra: &[Fault]) -> Vec<Fault> {
 
 /// Turns a TOML error into a field error: the dotted key at the error's position when it
 /// can be found, else its line.
-fn toml_error(e: &toml::de::Error, text: &str) -> FieldError {
-    let reason = e.message().trim().to_string();
-    let Some(span) = e.span() else {
-        return FieldError::new("(file)", reason);
-    };
-    let line_no = text[..span.start.min(text.len())].matches('\n').count();
-    let lines: Vec<&str> = text.lines().collect();
-    let key = lines
-        .get(line_no)
-        .and_then(|l| l.split_once('='))
-        .map(|(k, _)| k.trim().trim_matches('"').to_string())
-        .filter(|k| !k.is_empty() && !k.starts_with('['));
-    let header = lines[..line_no.min(lines.len())].iter().rev().find_map(|l| {
-        let l = l.trim();
-        l.starts_with('[')
-            .then(|| l.trim_matches(|c| c == '[' || c == ']').trim().to_string())
-    });
-    let field = match (header, key) {
-        (Some(h), Some(k)) => format!("{h}.{k}"),
-        (None, Some(k)) => k,
-        (Some(h), None) => h,
-        (None, None) => format!("line {}", line_no + 1),
-    };
-    FieldError::new(field, format!("{reason} (line {})", line_no + 1))
+/// The longest field path an error message quotes.
+const MAX_PATH: usize = 200;
+
+/// The 1-based line of byte `at` in `text` (`\n`, `\r\n` and a lone `\r` each end a line).
+fn line_of(text: &str, at: usize) -> usize {
+    let head = &text.as_bytes()[..at.min(text.len())];
+    1 + head
+        .iter()
+        .enumerate()
+        .filter(|&(i, &c)| c == b'\n' || c == b'\r' && head.get(i + 1) != Some(&b'\n'))
+        .count()
+}
+
+/// Deserializes a TOML file's text into `T`; an error names the field's full path (from the
+/// deserializer, not from the text) and the line.
+pub fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, FieldError> {
+    let at_line = |span: Option<std::ops::Range<usize>>| span.map(|s| format!(" (line {})", line_of(text, s.start))).unwrap_or_default();
+    let de = toml::Deserializer::parse(text)
+        .map_err(|e| FieldError::new("(file)", format!("{}{}", e.message().trim().replace('\n', " "), at_line(e.span()))))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut path = e.path().to_string();
+        if path == "." || path == "?" {
+            path = "(file)".into();
+        }
+        if path.len() > MAX_PATH {
+            let cut = (0..=MAX_PATH).rev().find(|&i| path.is_char_boundary(i)).unwrap_or(0);
+            path = format!("{}...", &path[..cut]);
+        }
+        let inner = e.into_inner();
+        FieldError::new(
+            path,
+            format!("{}{}", inner.message().trim().replace('\n', " "), at_line(inner.span())),
+        )
+    })
 }
 
 /// `x` if finite and > 0, else an error on `field`.

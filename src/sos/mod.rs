@@ -221,7 +221,7 @@ fn binomial(n: usize, k: usize) -> usize {
 
 /// Reads and checks a problem file's text.
 pub fn parse(text: &str) -> Result<(Problem, Vec<Poly>), FieldError> {
-    let p: Problem = toml::from_str(text).map_err(|e| FieldError::new("(problem)", e.message().trim().to_string()))?;
+    let p: Problem = crate::scenario::from_toml(text)?;
     if p.variables.is_empty() {
         return Err(FieldError::new("variables", "give at least one variable"));
     }
