@@ -99,3 +99,36 @@ fn an_input_error_after_the_folder_is_named_leaves_nothing() {
     assert!(left.is_empty(), "{left:?}");
     assert_eq!(cfbs(&["run", PAPER, "--out", "."]).status.code(), Some(2), "'.' names no folder");
 }
+
+#[test]
+fn certificate_and_comparison_destinations_are_checked_before_the_work() {
+    let base = tempfile::tempdir().unwrap();
+    let d = base.path().to_str().unwrap();
+    let r = cfbs(&[
+        "regress",
+        "--baseline",
+        "scenarios/gains/paper.toml",
+        "--candidate",
+        "scenarios/gains/paper.toml",
+        "--json",
+        d,
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("folder"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let link = base.path().join("link.json");
+    std::os::unix::fs::symlink("/dev/null", &link).unwrap();
+    let r = cfbs(&["certify", "scenarios/gains/paper.toml", "-o", link.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("symbolic link"));
+    let missing = base.path().join("no/such/folder/c.json");
+    assert_eq!(
+        cfbs(&["certify", "scenarios/gains/paper.toml", "-o", missing.to_str().unwrap()])
+            .status
+            .code(),
+        Some(2)
+    );
+}

@@ -251,6 +251,12 @@ fn regress_cmd(
         eprintln!("cfbs: --threshold must be a finite number >= 0, got {threshold}");
         return ExitCode::from(2);
     }
+    if let Some(path) = json {
+        if let Err(e) = crate::report::check_destination(path) {
+            eprintln!("cfbs: cannot write the comparison: {e}");
+            return ExitCode::from(2);
+        }
+    }
     let t = crate::certify::regress::Thresholds {
         relative: threshold,
         ..Default::default()
