@@ -235,7 +235,8 @@ impl FromStr for ClaimId {
             kind,
             inner,
         };
-        if rest.len() > 2 || id.to_string() != s {
+        // extra parts, or any spelling but the one form, print differently
+        if id.to_string() != s {
             return Err(bad("not in the form system[/behavior]/kind[/loop]"));
         }
         Ok(id)

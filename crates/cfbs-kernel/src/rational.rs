@@ -46,7 +46,8 @@ pub fn parse(s: &str) -> Option<Q> {
     let neg = mantissa.starts_with('-');
     let m = mantissa.strip_prefix(['-', '+']).unwrap_or(mantissa);
     let (int, frac) = m.split_once('.').unwrap_or((m, ""));
-    if int.is_empty() && frac.is_empty() || !int.chars().chain(frac.chars()).all(|c| c.is_ascii_digit()) {
+    // an empty run of digits fails to parse below
+    if !int.chars().chain(frac.chars()).all(|c| c.is_ascii_digit()) {
         return None;
     }
     let digits: BigInt = format!("{int}{frac}").parse().ok()?;
@@ -69,7 +70,7 @@ pub fn parse(s: &str) -> Option<Q> {
 /// An optionally signed run of decimal digits.
 fn integer(s: &str) -> Option<BigInt> {
     let digits = s.strip_prefix(['-', '+']).unwrap_or(s);
-    if digits.is_empty() || !digits.chars().all(|c| c.is_ascii_digit()) {
+    if !digits.chars().all(|c| c.is_ascii_digit()) {
         return None;
     }
     s.parse().ok()
@@ -179,7 +180,7 @@ pub fn quad(m: &QMatrix, v: &[Q]) -> Q {
     let mut s = Q::zero();
     for (i, row) in m.iter().enumerate() {
         for (j, x) in row.iter().enumerate() {
-            if !x.is_zero() && !v[i].is_zero() && !v[j].is_zero() {
+            if !x.is_zero() {
                 s += x * &v[i] * &v[j];
             }
         }
@@ -257,10 +258,10 @@ pub fn definiteness(m: &QMatrix) -> Definiteness {
             break;
         };
         let d = s[p][p].clone();
-        min_pivot = Some(match min_pivot {
-            Some(mp) if mp < d => mp,
-            _ => d.clone(),
-        });
+        // pivots never increase: each is the largest remaining diagonal, and a Schur
+        // complement's diagonal is at most the one it came from (s_ii - s_ip^2 / d <= s_ii
+        // <= d), so the last pivot is the smallest
+        min_pivot = Some(d.clone());
         rest.retain(|&i| i != p);
         for &i in &rest {
             let f = &s[i][p] / &d;

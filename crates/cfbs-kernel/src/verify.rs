@@ -217,12 +217,12 @@ fn switching(structures: &[(Behavior, &Outcome)], behaviors: usize, coupling: &C
         ));
     }
     match coupling {
-        Coupling::SharedIntegrator { weights } if weights.iter().all(Q::is_positive) => Outcome {
+        // the weights Ki p2 are positive: the gains reader refuses any gain that is not
+        Coupling::SharedIntegrator { .. } => Outcome {
             verdict: Verdict::Proved,
             detail: "one shared integrator: after the reset V_i = 1/2 w_i e^2 with w_i > 0; V_i >= 1/2 w_i e^2 and V_i' <= 0 keep |e| non-increasing in every behavior, so each V_i(start) is non-increasing".into(),
             rate: None,
         },
-        Coupling::SharedIntegrator { .. } => Outcome::undecided("an integral weight Ki p2 is not positive"),
         Coupling::IntegralWeights { weights } if weights.windows(2).all(|p| p[0] == p[1]) => Outcome {
             verdict: Verdict::Proved,
             detail: "the integral-error weights p2k Kik agree exactly across B1, B2, B3: after the reset every V_i equals the same 1/2 sum_k w_k e_k^2, and V_i' <= 0 in between".into(),

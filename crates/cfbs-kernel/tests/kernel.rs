@@ -922,3 +922,121 @@ fn claim_names_are_stable() {
     assert!("auv/B1".parse::<ClaimId>().is_err());
     assert!("".parse::<ClaimId>().is_err());
 }
+
+/// The bounded LMI against a re-derivation by hand on a small structure that uses every
+/// branch (a diagonal spread, spreads on both sides of an integral error, a zero radius).
+#[test]
+fn the_bounded_lmi_is_the_documented_formula() {
+    use cfbs_kernel::structure::ErrorStructure;
+    let st = ErrorStructure {
+        names: vec!["e_u".into(), "nu_u".into(), "nu_x".into()],
+        p: vec![q("2"), q("1"), q("1")],
+        k: vec![q("0"), q("3"), q("1")],
+        constant: m(&[&["0", "1", "0"], &["-2", "0", "0"], &["0", "0", "0"]]),
+        sigma: vec![
+            ("a".into(), m(&[&["0", "0", "1"], &["0", "0", "0"], &["-2", "0", "0"]])),
+            ("b".into(), m(&[&["1", "0", "0"], &["0", "0", "0"], &["0", "0", "0"]])),
+            ("c".into(), m(&[&["0", "0", "0"], &["0", "0", "1"], &["0", "0", "0"]])),
+        ],
+    };
+    let env = envelope::Envelope {
+        boxes: vec![(q("1/2"), q("1/4")), (q("0"), q("1/3")), (q("1"), q("0"))],
+        statement: "test",
+    };
+    let (eps, tau, alpha) = (q("1/10"), q("1/2"), q("1/7"));
+    // by hand: P~, A(c), A^T P~ + P~ A, then each spread |n| (tau e_a e_a^T + e_b e_b^T / tau)
+    // with tau on the integral error's side, plus r |n_aa| on the diagonal
+    let pt = m(&[&["2", "1/10", "0"], &["1/10", "1", "0"], &["0", "0", "1"]]);
+    assert_eq!(rate::augmented_p(&st, &eps), pt);
+    let a = m(&[&["0", "1", "1/2"], &["-2", "-3", "1"], &["-1", "0", "-1"]]);
+    let sym = |x: &QMatrix, y: &QMatrix| rational::add_scaled(&rational::mul(&rational::transpose(x), y), &rational::mul(y, x), &Q::one());
+    let mut expect = sym(&a, &pt);
+    for ((_, s), (_, r)) in st.sigma.iter().zip(&env.boxes) {
+        let n = sym(s, &pt);
+        for i in 0..3 {
+            expect[i][i] += r * n[i][i].abs();
+            for j in (i + 1)..3 {
+                let v = r * n[i][j].abs();
+                let (ti, tj) = match (st.names[i].starts_with("e_"), st.names[j].starts_with("e_")) {
+                    (true, false) => (tau.clone(), Q::one() / &tau),
+                    (false, true) => (Q::one() / &tau, tau.clone()),
+                    _ => (Q::one(), Q::one()),
+                };
+                expect[i][i] += &v * ti;
+                expect[j][j] += &v * tj;
+            }
+        }
+    }
+    assert_eq!(rate::robust_base(&st, &env, &eps, &tau), expect);
+    // the numbers themselves, worked out apart from this code (so the loop above is not
+    // merely the code's twin)
+    assert_eq!(
+        expect,
+        m(&[
+            &["19/20", "-3/10", "1/10"],
+            &["-3/10", "-137/24", "21/20"],
+            &["1/10", "21/20", "-79/40"]
+        ])
+    );
+    let full = rate::robust_matrix(&st, &env, &eps, &tau, &alpha);
+    assert_eq!(full, rational::add_scaled(&expect, &pt, &(q("2") * &alpha)));
+}
+
+#[test]
+fn limits_hold_exactly_at_their_boundaries() {
+    let at = format!("1{}", "0".repeat(rational::MAX_TEXT - 1));
+    assert!(rational::parse(&at).is_some());
+    assert!(rational::parse(&format!("{at}0")).is_none());
+    let st = derive(&paper());
+    let ev = format!("1{}", "0".repeat(cfbs_kernel::verify::MAX_EVIDENCE_TEXT - 1));
+    let ok = Evidence::from_json(&st[12].subject, &json!({"alpha": ev, "p": [["1", "0"], ["0", "1"]]}));
+    assert!(ok.is_ok(), "{ok:?}");
+    // TOML nesting: arrays down to the limit are read (then refused as unknown), one more is too deep
+    let nested = |k: usize| format!("[auv]\nx = {}1{}\n", "[".repeat(k), "]".repeat(k));
+    // (the root table, [auv] and x take three levels)
+    let within = gains::from_toml(&nested(gains::MAX_DEPTH - 3)).unwrap_err();
+    assert!(!within.reason.contains("nested"), "{within:?}");
+    let beyond = gains::from_toml(&nested(gains::MAX_DEPTH - 2)).unwrap_err();
+    assert!(beyond.reason.contains("nested"), "{beyond:?}");
+    assert_eq!(beyond.field, format!("auv.x{}", "[0]".repeat(gains::MAX_DEPTH - 2)));
+    // gains through serde's float path (a scenario's inline gains) and its messages
+    let b2: gains::RawSoB2 = toml::from_str("k2 = 0.25\nki = 2\np2 = 1.5\nx2c_filter = { wn = 1, zeta = 0.5 }").unwrap();
+    let b1: gains::RawSoB1 =
+        toml::from_str("k1 = 1\nk2 = 1\nki = 0.5\np2 = 1\nx1c_filter = { wn = 1, zeta = 1 }\nx2c_filter = { wn = 2, zeta = 1 }").unwrap();
+    let (g1, g2) = gains::second_order(&b1, &b2, "").unwrap();
+    assert_eq!((g1.ki, g2.k2, g2.p2), (q("1/2"), q("1/4"), q("3/2")));
+    let inf = toml::from_str::<gains::RawSoB2>("k2 = inf\nki = 2\np2 = 1\nx2c_filter = { wn = 1, zeta = 0.5 }").unwrap_err();
+    assert!(inf.message().contains("finite"), "{inf}");
+    let e = gains::from_canonical(&json!({"second_order": {"b1": {"k1": ["1"]}}})).unwrap_err();
+    assert!(e.reason.contains("expected a number"), "{e:?}");
+    // a pivot sequence with a zero-diagonal Schur complement: the witness lives in the original coordinates
+    let a = m(&[&["1", "1", "1"], &["1", "1", "2"], &["1", "2", "1"]]);
+    match definiteness(&a) {
+        Definiteness::Indefinite { witness, value } => {
+            assert!(value.is_negative());
+            assert_eq!(rational::quad(&a, &witness), value);
+        }
+        d => panic!("{d:?}"),
+    }
+}
+
+#[test]
+fn the_depth_structure_couples_attitude_and_rates_through_omega() {
+    let mut gb = paper().auv.unwrap().behaviors[1].clone();
+    gb.p2 = [q("2"), q("3"), q("5"), q("7"), q("11")];
+    let st = structure::auv_depth(&gb);
+    assert_eq!((st.constant.len(), st.constant[0].len()), (14, 14));
+    for j in 0..3 {
+        for k in 0..3 {
+            let s = &st.sigma[1 + 3 * j + k];
+            assert_eq!(s.0, format!("Omega_{}{}", j + 1, k + 1));
+            assert_eq!(s.1[1 + j][6 + k], q("1"));
+            assert_eq!(s.1[6 + k][1 + j], -Q::one() / &gb.p2[2 + k]);
+            let nonzero: usize = s.1.iter().map(|r| r.iter().filter(|x| !x.is_zero()).count()).sum();
+            assert_eq!(nonzero, 2);
+        }
+    }
+    let tr = structure::auv_trajectory(&gb, false);
+    assert_eq!((tr.constant.len(), tr.constant[0].len()), (16, 16));
+    assert!(tr.sigma.iter().all(|(_, s)| s.len() == 16));
+}
