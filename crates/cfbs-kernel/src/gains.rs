@@ -406,10 +406,8 @@ fn join(path: &str, key: &str) -> String {
     }
 }
 
+/// A table's entries at `depth` (the caller, [`toml_value`], has checked the depth).
 fn toml_table(t: &toml::de::DeTable<'_>, path: &str, depth: usize) -> Result<Value, FieldError> {
-    if depth > MAX_DEPTH {
-        return Err(FieldError::new(path, format!("nested more than {MAX_DEPTH} deep")));
-    }
     let mut out = serde_json::Map::new();
     for (k, v) in t.iter() {
         let key: &str = k.get_ref();

@@ -885,6 +885,11 @@ fn gains_numbers_and_the_canonical_form() {
         ok = json!({ "x": ok });
     }
     assert!(c(ok).is_ok());
+    let mut arrays = json!("1");
+    for _ in 0..(gains::MAX_DEPTH + 1) {
+        arrays = json!([arrays]);
+    }
+    assert!(c(arrays).unwrap_err().reason.contains("nested"));
     // TOML integers in any radix, floats by their literal, strings and dates refused
     let g = gains::from_toml(&paper_text().replace("min_dwell = 1.0", "min_dwell = 0x10")).unwrap();
     assert_eq!(g.second_order.unwrap().dwell.unwrap().min_dwell, q("16"));
