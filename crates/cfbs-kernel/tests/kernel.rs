@@ -361,6 +361,9 @@ fn structures_are_the_papers_matrices() {
         .reason
         .starts_with("P S_Omega_12 + S_Omega_12^T P is not 0 at (nu_phi, nu_p)"));
     let mut bad = st.clone();
+    bad.constant[6][1] = q("1");
+    assert!(structure_holds(&bad).unwrap_err().reason.starts_with("P S0 + S0^T P is not 0 at (nu_phi, nu_p)"));
+    let mut bad = st.clone();
     bad.constant[0][1] = q("1");
     assert!(structure_holds(&bad)
         .unwrap_err()
@@ -378,13 +381,17 @@ fn structures_are_the_papers_matrices() {
 #[test]
 fn matrix_at_evaluates_the_affine_form() {
     let g = paper();
-    let st = structure::auv_depth(&g.auv.as_ref().unwrap().behaviors[1]);
+    let mut gb = g.auv.as_ref().unwrap().behaviors[1].clone();
+    gb.p2[1] = q("2");
+    let st = structure::auv_depth(&gb);
     let mut sigma = vec![0.0; 10];
     sigma[0] = 0.5;
     let a = st.matrix_at(&sigma);
     assert_eq!(a[0][0], -1.0);
     assert_eq!(a[0][5], 0.5);
-    assert_eq!(a[5][0], -0.5);
+    assert_eq!(a[5][0], -0.25);
+    gb.p2[1] = q("1");
+    let st = structure::auv_depth(&gb);
     assert_eq!(a[4][9], -9.0);
     assert_eq!(a[9][4], 1.0);
 }
