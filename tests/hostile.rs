@@ -167,6 +167,16 @@ fn physical_meaning_is_checked() {
         let e = parse_with(&scn, "t.toml", Files::Folder(dir.path())).unwrap_err();
         assert_eq!(e.field, field, "{to}: {e}");
     }
+    // a plant polynomial that would make every step expensive is refused before the run
+    let paper = std::fs::read_to_string("scenarios/second_order_paper.toml").unwrap();
+    for f2 in [
+        "((x1+x2+1)^64)^8",
+        "(x1+x2+1)^30",
+        &format!("{}x1{}", "(".repeat(100_000), ")".repeat(100_000)),
+    ] {
+        let e = scenario(&paper.replace("f2 = \"1\"", &format!("f2 = \"{f2}\""))).unwrap_err();
+        assert_eq!(e, "plant.f2", "{f2:.40}");
+    }
     // a deep dotted key does not make a huge message; a CR-only file is named by line
     let dotted = format!("example = \"second-order\"\n{} = 1\n", vec!["a"; 100_000].join("."));
     let e = parse_with(&dotted, "d.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();

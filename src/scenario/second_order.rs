@@ -145,8 +145,19 @@ fn zero_dwell(plan: &Planner<SecondOrderMode>) -> Result<Planner<SecondOrderMode
     Ok(plan.zero_dwell_mutant(guard, high, low))
 }
 
+/// The most terms a plant or model polynomial may have: the simulator evaluates it (and
+/// the checks differentiate it) at every step, so its size bounds the run's work.
+pub const MAX_PLANT_TERMS: usize = 200;
+
 fn poly(field: &str, text: &str, vars: &[&str]) -> Result<Poly, FieldError> {
-    Poly::parse(text, vars).map_err(|e| FieldError::new(field, format!("\"{text}\": {e}")))
+    let p = Poly::parse(text, vars).map_err(|e| FieldError::new(field, format!("\"{text}\": {e}")))?;
+    if p.terms().len() > MAX_PLANT_TERMS {
+        return Err(FieldError::new(
+            field,
+            format!("expands to {} terms; a plant model has at most {MAX_PLANT_TERMS}", p.terms().len()),
+        ));
+    }
+    Ok(p)
 }
 
 /// Checks every field and builds the scenario.

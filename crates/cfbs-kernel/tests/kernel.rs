@@ -362,7 +362,10 @@ fn structures_are_the_papers_matrices() {
         .starts_with("P S_Omega_12 + S_Omega_12^T P is not 0 at (nu_phi, nu_p)"));
     let mut bad = st.clone();
     bad.constant[6][1] = q("1");
-    assert!(structure_holds(&bad).unwrap_err().reason.starts_with("P S0 + S0^T P is not 0 at (nu_phi, nu_p)"));
+    assert!(structure_holds(&bad)
+        .unwrap_err()
+        .reason
+        .starts_with("P S0 + S0^T P is not 0 at (nu_phi, nu_p)"));
     let mut bad = st.clone();
     bad.constant[0][1] = q("1");
     assert!(structure_holds(&bad)
