@@ -393,8 +393,6 @@ fn matrix_at_evaluates_the_affine_form() {
     assert_eq!(a[0][0], -1.0);
     assert_eq!(a[0][5], 0.5);
     assert_eq!(a[5][0], -0.25);
-    gb.p2[1] = q("1");
-    let st = structure::auv_depth(&gb);
     assert_eq!(a[4][9], -9.0);
     assert_eq!(a[9][4], 1.0);
 }
