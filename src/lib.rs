@@ -19,25 +19,21 @@
 //! ```
 
 pub mod certify;
-pub mod checks;
 pub mod cli;
 pub mod controller;
 pub mod fault;
 pub mod gains;
 pub mod linsolve;
-pub mod planner;
 pub mod plant;
 pub mod poly;
-pub mod real;
 pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod sdp;
-pub mod seeded;
-pub mod sim;
 pub mod sos;
 pub mod system;
 
+pub use cfbs_core::{checks, planner, real, seeded, sim};
 pub use cfbs_kernel as kernel;
 
 pub use certify::certify;

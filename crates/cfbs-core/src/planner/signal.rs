@@ -83,7 +83,7 @@ impl Signal {
     }
 
     /// Checks every number is finite; names the first that is not.
-    pub fn validate(&self) -> Result<(), crate::kernel::FieldError> {
+    pub fn validate(&self) -> Result<(), cfbs_kernel::FieldError> {
         let fields: Vec<(&str, f64)> = match *self {
             Signal::Constant { value } => vec![("value", value)],
             Signal::Sine {
@@ -95,7 +95,7 @@ impl Signal {
             Signal::Step { time, before, after } => vec![("time", time), ("before", before), ("after", after)],
         };
         match fields.iter().find(|(_, v)| !v.is_finite()) {
-            Some((name, v)) => Err(crate::kernel::FieldError::new(*name, format!("must be a finite number, got {v}"))),
+            Some((name, v)) => Err(cfbs_kernel::FieldError::new(*name, format!("must be a finite number, got {v}"))),
             None => Ok(()),
         }
     }

@@ -1,0 +1,85 @@
+//! The hybrid closed loop: plant and behaviors composed into one continuous-time system per
+//! active behavior, with the reset map applied when a behavior starts (Theorems 2 and 4).
+//!
+//! The simulator integrates [`ClosedLoop::field`]; the checks differentiate
+//! [`ClosedLoop::lyapunov`] along that same field with dual numbers. Neither has a copy of
+//! the equations of its own.
+
+use crate::real::Real;
+
+/// A closed loop of a plant and a set of behaviors.
+///
+/// The continuous state `z` holds the plant states and every controller state (command
+/// filters, the `xi` signals and the shared integral errors) in one flat vector whose
+/// layout is [`ClosedLoop::state_names`].
+pub trait ClosedLoop {
+    /// An active behavior together with the commands the planner gave it.
+    type Mode: Clone + std::fmt::Debug;
+
+    /// Names of the entries of `z`, in order.
+    fn state_names(&self) -> Vec<String>;
+
+    /// Names of the behaviors (`"B1"`, `"B2"`, ...), indexed by behavior number.
+    fn behavior_names(&self) -> Vec<String>;
+
+    /// Which behavior a mode runs.
+    fn behavior_of(&self, mode: &Self::Mode) -> usize;
+
+    /// `z'` in `mode` at time `t`: plant, filters, `xi` and integrators.
+    fn field<T: Real>(&self, mode: &Self::Mode, t: f64, z: &[T], dz: &mut [T]);
+
+    /// The reset applied when `mode` starts (Theorem 2): every filtered command of the
+    /// behavior set to the current state, every `xi` to 0, integral errors kept.
+    fn reset(&self, mode: &Self::Mode, t: f64, z: &mut [f64]);
+
+    /// `V_i(z)` of behavior `behavior`, in the coordinates its theorem uses (shifted
+    /// integral errors `e - e*` under a constant model error, Remark 2).
+    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T;
+
+    /// `W_i(z) >= 0`, the decrease the theorem promises: `V_i' = -W_i` under a perfect model.
+    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T;
+
+    /// Named signals other than `z` worth logging (commands, control), at `(t, z)`.
+    fn outputs(&self, mode: &Self::Mode, t: f64, z: &[f64]) -> Vec<(String, f64)>;
+
+    /// Names of [`ClosedLoop::outputs`], in order.
+    fn output_names(&self) -> Vec<String>;
+
+    /// A sentence on the coordinates `V` is evaluated in, when they are not the plain ones.
+    fn lyapunov_note(&self) -> Option<String> {
+        None
+    }
+
+    /// Why the theorem's assumptions fail at this state (for example a saturated actuator),
+    /// if they do; the checks then report the state instead of judging it.
+    fn outside_assumptions_at(&self, _mode: &Self::Mode, _t: f64, _z: &[f64]) -> Option<String> {
+        None
+    }
+
+    /// Standard deviation of the random perturbation of each state entry that the
+    /// derivative check adds to states along a trace (0 for entries that must not move,
+    /// such as a clock), so that the identity is also tested where the compensated errors
+    /// are not zero. Default 1 for every entry.
+    fn perturbation_scale(&self) -> Vec<f64> {
+        vec![1.0; self.state_names().len()]
+    }
+
+    /// Options that take the whole run outside the theorem's assumptions (noise, current,
+    /// model error); empty for a perfect model.
+    fn departures(&self) -> Vec<String> {
+        Vec::new()
+    }
+}
+
+/// A closed loop whose behaviors expose their compensated-error structure (for the
+/// certificates): the exact matrices, and the error vector and coefficients at a state.
+pub trait Structured: ClosedLoop {
+    /// The structure of behavior `behavior` (see [`cfbs_kernel::structure`]).
+    fn structure(&self, behavior: usize) -> cfbs_kernel::structure::ErrorStructure;
+
+    /// The error vector `nu` of `behavior` at `z`, in the structure's coordinate order.
+    fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T>;
+
+    /// The coefficients `sigma` of `behavior` at `z`, in the structure's order.
+    fn sigma(&self, behavior: usize, z: &[f64]) -> Vec<f64>;
+}
