@@ -1,65 +1,15 @@
-//! The checks are checked: each comparison a check makes is pinned by a synthetic input
-//! just past and just short of its tolerance, so that a disabled comparison or a loosened
-//! tolerance fails here; and the planner's minimum dwell is shown to hold on random missions
-//! whose timed and guarded segments are shorter and longer than the dwell.
+//! The planner's minimum dwell on this crate's systems: random second-order missions whose
+//! timed and guarded segments are shorter and longer than the dwell, and the AUV's
+//! short-holds scenario. (Each check's comparisons are pinned on synthetic inputs in
+//! `crates/cfbs-core/tests`.)
 
 mod common;
 
-use cfbs::checks::lyapunov_derivative::{sample_holds, DerivativeSample};
-use cfbs::checks::switching::worst_rise;
-use cfbs::checks::trace_tolerance;
 use cfbs::planner::signal::Signal;
 use cfbs::planner::{Guard, SegmentEnd};
 use cfbs::system::second_order::SecondOrderMode;
 use common::{mission, second_order_loop, sine, Gains};
 use proptest::prelude::*;
-
-fn sample(vdot: f64, w: f64) -> DerivativeSample {
-    DerivativeSample {
-        t: 0.0,
-        vdot,
-        w,
-        scale: w,
-        residual: (vdot + w).abs() / w,
-        rounding_floor: 0.0,
-    }
-}
-
-#[test]
-fn the_derivative_tolerance_is_what_the_docs_say_and_is_enforced() {
-    // docs/CHECKS.md: V' = -W to 1e-9 relative (a loosened tolerance lets the second case through)
-    assert!(sample_holds(&sample(-1.0, 1.0)));
-    assert!(sample_holds(&sample(-1.0 + 0.5e-9, 1.0)), "just inside the tolerance");
-    assert!(!sample_holds(&sample(-1.0 + 2e-9, 1.0)), "just outside the tolerance");
-    assert!(!sample_holds(&sample(-1.0 - 2e-9, 1.0)), "just outside, below");
-    // a 1e-4 gain error in one loop gives a residual of order 1e-4: far outside
-    assert!(!sample_holds(&sample(-(1.0 - 1e-4), 1.0)));
-    // V' > 0 is never accepted, whatever W says
-    assert!(!sample_holds(&DerivativeSample {
-        vdot: 1e-6,
-        w: 0.0,
-        scale: 1e-6,
-        residual: 1.0,
-        ..sample(0.0, 1.0)
-    }));
-}
-
-#[test]
-fn a_start_value_that_rises_once_fails_the_switching_comparison() {
-    let v = 2.0;
-    let tol = trace_tolerance(v);
-    assert!(tol <= 1e-9 * v + 1e-12, "the trace tolerance was loosened to {tol:e}");
-    let flat = [(0.0, v), (10.0, v), (20.0, v - 1.0)];
-    assert_eq!(worst_rise(&flat), None);
-    let just_under = [(0.0, v), (10.0, v + 0.5 * tol)];
-    assert_eq!(worst_rise(&just_under), None);
-    let just_over = [(0.0, v), (10.0, v + 2.0 * tol)];
-    assert_eq!(worst_rise(&just_over).map(|(k, _)| k), Some(1));
-    let once = [(0.0, 3.0), (10.0, 2.0), (20.0, 1.0), (30.0, 1.5), (40.0, 0.5)];
-    let (k, rise) = worst_rise(&once).unwrap();
-    assert_eq!(k, 3);
-    assert!((rise - 0.5).abs() < 1e-15);
-}
 
 /// A random second-order mission: alternating behaviors, each segment timed or (for B2)
 /// guarded on `x1` crossing a level, durations and the dwell drawn around each other.

@@ -67,15 +67,3 @@ pub fn check(trace: &Trace, dwell: f64, window: f64) -> CheckResult {
         ],
     )
 }
-
-#[cfg(test)]
-mod tests {
-    use super::max_in_window;
-
-    #[test]
-    fn window_count() {
-        assert_eq!(max_in_window(&[], 1.0), 0);
-        assert_eq!(max_in_window(&[0.0, 0.5, 0.9, 2.0], 1.0), 3);
-        assert_eq!(max_in_window(&[0.0, 1.0, 2.0], 1.0), 1);
-    }
-}
