@@ -5,11 +5,13 @@
 
 mod common;
 
-use cfbs_core::checks::lyapunov_derivative::{self, derivative_at, sample_holds, DerivativeSample};
+use cfbs_core::checks::lyapunov_derivative::{self, derivative_at, rounding_floor, sample_holds, DerivativeSample};
 use cfbs_core::checks::switching::{worst_rise, RESET_TOLERANCE};
 use cfbs_core::checks::trace_monotone::{self, largest_rise};
 use cfbs_core::checks::zeno::{self, max_in_window};
-use cfbs_core::checks::{trace_tolerance, CheckResult, Status, DERIVATIVE_TOLERANCE, TRACE_ABS_TOLERANCE, TRACE_REL_TOLERANCE};
+use cfbs_core::checks::{
+    perturbed_state, trace_tolerance, CheckResult, Status, DERIVATIVE_TOLERANCE, TRACE_ABS_TOLERANCE, TRACE_REL_TOLERANCE,
+};
 use cfbs_core::sim::trace::{Activation, Switch, Trace};
 use common::{Mode, Toy};
 use serde_json::Value;
@@ -121,6 +123,32 @@ fn the_exact_derivative_is_the_chain_rule_along_the_field() {
     assert!((s.vdot - 2.0 * 0.5 * (-1.5 + 0.1)).abs() < 1e-15, "{s:?}");
     assert!((s.scale - s.vdot.abs()).abs() < 1e-15);
     assert!(!sample_holds(&s));
+    // at the target nothing moves: V' = W = 0 and the residual is 0, not 0/0
+    let s = derivative_at(&sys, &mode, 0.0, &[0.5, 0.5, 0.0]);
+    assert_eq!(
+        (s.vdot, s.w, s.scale, s.residual, s.rounding_floor),
+        (0.0, 0.0, 0.0, 0.0, 0.0),
+        "{s:?}"
+    );
+}
+
+#[test]
+fn where_the_first_order_terms_vanish_the_second_order_floor_holds() {
+    // e = 1e-10 on x = 1e4: 64 eps sum |..| |z| ~ 1e-19 is below (1e3 eps (1 + 1e4))^2 ~ 5e-18
+    let sys = Toy {
+        k_claimed: 1.0 + 1e-3,
+        ..Toy::new(1.0)
+    };
+    let mode = Mode { behavior: 0, target: 1e4 };
+    let z = [1e4 + 1e-10, 1e4, 0.0];
+    let expected = (1e3 * f64::EPSILON * (1.0 + z[0])).powi(2);
+    let floor = rounding_floor(&sys, &mode, 0.0, &z);
+    assert!((floor - expected).abs() <= 1e-12 * expected, "{floor} vs {expected}");
+    let s = derivative_at(&sys, &mode, 0.0, &z);
+    assert!(
+        s.residual > DERIVATIVE_TOLERANCE && s.rounding_floor == floor && sample_holds(&s),
+        "{s:?}"
+    );
 }
 
 #[test]
@@ -157,6 +185,11 @@ fn the_derivative_check_counts_and_reports_its_failures() {
     let good = [sample(-1.0, 1.0), sample(-2.0, 2.0), sample(-1e-7, 1e-7)];
     let r = lyapunov_derivative::check("B1", &good, "states");
     assert!(r.passed && !r.fails() && r.status == Status::Passed, "{}", r.summary);
+    assert_eq!(
+        r.figures["rounding_level_samples"],
+        Value::from(0),
+        "exact samples are not rounding"
+    );
     assert_eq!(r.name, "lyapunov_derivative");
     assert_eq!(r.behavior.as_deref(), Some("B1"));
     assert_eq!(r.figures["samples"], Value::from(3));
@@ -176,8 +209,18 @@ fn the_derivative_check_counts_and_reports_its_failures() {
     assert_eq!(r.figures["failures"], Value::from(2));
     assert_eq!(figure(&r, "first_failure_t"), 4.5);
     assert!((figure(&r, "max_relative_residual") - 1e-3).abs() < 1e-12);
+    assert!((figure(&r, "max_relative_residual_w_gt_1e-6") - 1e-3).abs() < 1e-12);
     assert!(r.summary.contains("fails at 2 of 5"), "{}", r.summary);
     assert!(r.summary.contains("at t = 4.500000"), "the worst one: {}", r.summary);
+    // a failure with a floor below |V' + W| is not at the rounding level
+    let small = DerivativeSample {
+        rounding_floor: 1e-7,
+        ..sample(-1e-4, 2e-4)
+    };
+    let r = lyapunov_derivative::check("B1", &[small], "states");
+    assert!(!r.passed);
+    assert_eq!(r.figures["rounding_level_samples"], Value::from(0));
+    assert_eq!(figure(&r, "max_relative_residual"), 0.5);
     // the largest residual where W > 1e-6 leaves out the tiny sample
     let tiny = DerivativeSample {
         t: 0.0,
@@ -300,6 +343,26 @@ fn a_start_value_that_rises_once_fails_the_switching_comparison() {
     assert_eq!(worst_rise(&twice), Some((1, 2.0)));
     let twice = [(0.0, 1.0), (1.0, 1.5), (2.0, 0.0), (3.0, 2.5)];
     assert_eq!(worst_rise(&twice), Some((3, 2.5)));
+}
+
+#[test]
+fn the_perturbation_is_the_documented_seeded_normal() {
+    let z = [1.0, -2.0, 3.0];
+    let scale = [0.5, 0.0, 2.0];
+    for row in [0usize, 7, 12345] {
+        let p = perturbed_state(&z, &scale, row);
+        for i in 0..3 {
+            let g = cfbs_core::seeded::gaussian(0x5eed, row as i64, i as u64);
+            assert_eq!(p[i], z[i] + scale[i] * g, "row {row}, entry {i}");
+        }
+        assert_eq!(p[1], -2.0, "a zero scale does not move its entry");
+    }
+    assert_ne!(perturbed_state(&z, &scale, 1), perturbed_state(&z, &scale, 2), "seeded by the row");
+    assert_ne!(
+        perturbed_state(&[0.0; 3], &[1.0; 3], 3),
+        vec![0.0; 3],
+        "a perturbation of 0 moves it"
+    );
 }
 
 #[test]

@@ -7,7 +7,8 @@ mod common;
 
 use cfbs_core::checks::switching::{self, reset_defect, starts};
 use cfbs_core::checks::{check_mission, CheckResult, Status, MAX_DERIVATIVE_SAMPLES};
-use cfbs_core::planner::SegmentEnd;
+use cfbs_core::planner::signal::Signal;
+use cfbs_core::planner::{Guard, SegmentEnd};
 use common::{crossing, mission, Toy};
 use proptest::prelude::*;
 use serde_json::Value;
@@ -46,6 +47,12 @@ fn a_mission_inside_the_assumptions_passes_every_check() {
     );
     for r in &results {
         assert_eq!(r.status, Status::Passed, "{}: {}", r.name, r.summary);
+        assert!(
+            !r.figures.contains_key("saturated_states_left_out"),
+            "nothing saturated: {}",
+            r.summary
+        );
+        assert!(!r.summary.contains("left out"), "{}", r.summary);
     }
     // every row sampled, at the row and perturbed around it
     let rows_b1: usize = trace
@@ -299,9 +306,9 @@ fn a_guard_waits_for_the_dwell_and_for_its_hysteresis() {
     m.planner.segments[0].end = crossing(0.5, false);
     let trace = m.simulate().unwrap();
     assert_eq!(trace.switches.len(), 1);
-    assert!(
-        (trace.switches[0].t - 2.0).abs() < 1e-12,
-        "held for the dwell: {:?}",
+    assert_eq!(
+        trace.switches[0].t, 2.0,
+        "held for the dwell, to the time event: {:?}",
         trace.switches
     );
     // with no dwell, the crossing itself, located to the event tolerance
@@ -315,13 +322,55 @@ fn a_guard_waits_for_the_dwell_and_for_its_hysteresis() {
         trace.switches[0].t
     );
     // a guard that starts on the firing side is not armed until the hysteresis is crossed
-    let mut m = mission(Toy::new(3.0), &[(0, 0.0, 1.0), (1, 1.0, 5.0)], 0.3, 0.0);
+    // (x falls toward 0 from 0.45; it fires below 0.5 but is armed only above 0.6)
+    let mut m = mission(Toy::new(3.0), &[(0, 0.0, 1.0), (1, 1.0, 5.0)], 0.45, 0.0);
     m.planner.segments[0].end = crossing(0.5, false);
     m.planner.hysteresis = 0.1;
     let trace = m.simulate().unwrap();
-    assert!(
-        trace.switches.is_empty(),
-        "never armed: x starts below 0.5 - 0.1 ... {:?}",
-        trace.switches
-    );
+    assert!(trace.switches.is_empty(), "never armed: {:?}", trace.switches);
+    // from 0.65 it is armed at the start and fires at the crossing
+    m.initial[0] = 0.65;
+    let trace = m.simulate().unwrap();
+    let expected = (0.65f64 / 0.5).ln() / 3.0;
+    assert!((trace.switches[0].t - expected).abs() < 1e-9, "{:?} vs {expected}", trace.switches);
+}
+
+#[test]
+fn a_guard_armed_during_its_segment_fires_after_it() {
+    // x stays at 1; the threshold 1 + 3/2 sin t: the guard x - threshold starts at 0 (not
+    // armed, hysteresis 0.1), falls below -0.1 (armed as the steps are observed), and
+    // fires when it is back at 0, at t = pi
+    let mut m = mission(Toy::new(3.0), &[(0, 1.0, 1.0), (1, 0.0, 5.0)], 1.0, 0.0);
+    m.planner.segments[0].end = SegmentEnd::Guard(Guard::Threshold {
+        state: 0,
+        state_name: "x".into(),
+        threshold: Signal::Sine {
+            amplitude: 1.5,
+            omega: 1.0,
+            phase: 0.0,
+            offset: 1.0,
+        },
+        rising: true,
+    });
+    m.planner.hysteresis = 0.1;
+    m.config.t_end = 6.0;
+    let trace = m.simulate().unwrap();
+    assert_eq!(trace.switches.len(), 1, "{:?}", trace.switches);
+    assert!((trace.switches[0].t - std::f64::consts::PI).abs() < 1e-9, "{:?}", trace.switches);
+}
+
+#[test]
+fn the_last_segment_has_no_time_event() {
+    // a last segment of 0.5 s in a 1 s run with dt 0.3: rows on the grid and the end only
+    let mut m = mission(Toy::new(3.0), &[(0, 0.0, 0.5)], 1.0, 0.2);
+    m.config.dt = 0.3;
+    m.config.t_end = 1.0;
+    let trace = m.simulate().unwrap();
+    let t: Vec<f64> = trace.t.iter().map(|t| (t * 1e9).round() / 1e9).collect();
+    assert_eq!(t, [0.0, 0.3, 0.6, 0.9, 1.0]);
+    // a timed segment that is not the last ends exactly at its time event
+    let mut m = mission(Toy::new(3.0), &[(0, 0.0, 0.5), (1, 1.0, 0.5)], 1.0, 0.2);
+    m.config.dt = 0.3;
+    let trace = m.simulate().unwrap();
+    assert_eq!(trace.switches[0].t, 0.5);
 }

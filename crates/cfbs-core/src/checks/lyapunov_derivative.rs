@@ -37,10 +37,11 @@ pub struct DerivativeSample {
     pub rounding_floor: f64,
 }
 
-/// `64 eps sum_j (|dV'/dz_j| + |dW/dz_j|) |z_j|`. For each `j`, one dual evaluation of the field
+/// `64 eps sum_j (|dV'/dz_j| + |dW/dz_j|) |z_j|`, and at least the second-order floor
+/// `(1e3 eps (1 + max_j |z_j|))^2` (where the first-order terms vanish). For each `j`, one dual evaluation of the field
 /// gives `F` and `dF/dz_j`; a hyper-dual evaluation of `V` at
 /// `z + e1 F + e2 u_j + e1 e2 dF/dz_j` then gives `d(grad V . F)/dz_j` exactly.
-fn rounding_floor<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) -> f64 {
+pub fn rounding_floor<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) -> f64 {
     let b = sys.behavior_of(mode);
     let n = z.len();
     let mut zd: Vec<Dual64> = z.iter().map(|&x| Dual64::from_re(x)).collect();

@@ -100,6 +100,17 @@ fn num(x: f64) -> Value {
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
 }
 
+/// The state the derivative check adds beside row `row`'s state `z`: entry `i` moved by
+/// `scale[i]` times a standard normal seeded by `(0x5eed, row, i)`, so that a run's
+/// checks draw the same perturbations every time.
+pub fn perturbed_state(z: &[f64], scale: &[f64], row: usize) -> Vec<f64> {
+    z.iter()
+        .zip(scale)
+        .enumerate()
+        .map(|(i, (x, s))| x + s * crate::seeded::gaussian(0x5eed, row as i64, i as u64))
+        .collect()
+}
+
 /// Most states at which [`check_mission`] evaluates the exact derivative along a trace.
 pub const MAX_DERIVATIVE_SAMPLES: usize = 20_000;
 
@@ -129,12 +140,7 @@ pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckR
             if let Some(why) = m.system.outside_assumptions_at(mode, t, z) {
                 saturated[a.behavior].get_or_insert((why, t));
             }
-            let perturbed: Vec<f64> = z
-                .iter()
-                .zip(&scale)
-                .enumerate()
-                .map(|(i, (x, s))| x + s * crate::seeded::gaussian(0x5eed, k as i64, i as u64))
-                .collect();
+            let perturbed = perturbed_state(z, &scale, k);
             for state in [z, &perturbed[..]] {
                 if m.system.outside_assumptions_at(mode, t, state).is_some() {
                     excluded[a.behavior] += 1;

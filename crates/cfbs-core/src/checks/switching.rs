@@ -43,7 +43,8 @@ pub fn worst_rise(starts: &[(f64, f64)]) -> Option<(usize, f64)> {
     let mut worst: Option<(usize, f64)> = None;
     for k in 1..starts.len() {
         let rise = starts[k].1 - starts[k - 1].1;
-        let tol = trace_tolerance(starts[k - 1].1.max(starts[k].1));
+        // of the larger value: the later one, wherever V rose
+        let tol = trace_tolerance(starts[k].1);
         if rise > tol && worst.is_none_or(|(_, r)| rise > r) {
             worst = Some((k, rise));
         }
