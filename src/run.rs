@@ -141,12 +141,21 @@ fn run_mission<S: ClosedLoop>(
     Ok(report)
 }
 
+/// The robust checks of a run ([`checks::robust`]) against the loop's own certified
+/// dissipation inequalities.
+fn robust_checks<S: crate::system::Structured>(m: &Mission<S>, trace: &Trace, report: &mut RunReport) {
+    let certs = crate::certify::robust_certificates(&m.system);
+    report.checks.extend(checks::robust::check(m, trace, &certs));
+    checks::robust::mark_covered(&mut report.checks);
+}
+
 fn run_second_order(
     s: &SecondOrderScenario,
     m: &Mission<crate::system::second_order::SecondOrderLoop>,
     out: Option<&Path>,
 ) -> Result<RunReport, RunError> {
     run_mission(&s.description, m, out, |trace, report, out| {
+        robust_checks(m, trace, report);
         if let Some(dir) = out {
             report.files.extend(figures::second_order(dir, m, trace)?);
         }
@@ -156,6 +165,7 @@ fn run_second_order(
 
 fn run_auv(s: &AuvScenario, m: &Mission<AuvLoop>, out: Option<&Path>) -> Result<RunReport, RunError> {
     run_mission(&s.description, m, out, |trace, report, out| {
+        robust_checks(m, trace, report);
         report.mission = Some(crate::report::metrics::auv(m, trace));
         if let Some(dir) = out {
             report.files.extend(figures::auv(dir, m, trace)?);

@@ -25,9 +25,17 @@ fn every_chapter5_mission_passes_every_check() {
     ] {
         let r = run(name, &[]);
         for c in &r.checks {
-            assert_eq!(c.status, Status::Passed, "{name}: {} [{:?}]: {}", c.name, c.behavior, c.summary);
+            // a robust check may not apply (a pitch at the envelope's 60 deg edge); then the
+            // nominal check of the same behavior judged the claim
+            let judged = c.status == Status::Passed || c.covered_by.is_some();
+            assert!(judged, "{name}: {} [{:?}]: {}", c.name, c.behavior, c.summary);
         }
-        assert!(r.passed);
+        assert_eq!(r.verdict, cfbs::report::RunVerdict::Passed, "{name}");
+        assert!(r
+            .checks
+            .iter()
+            .filter(|c| c.name.starts_with("lyapunov"))
+            .all(|c| c.status == Status::Passed));
     }
 }
 
@@ -97,26 +105,40 @@ fn a_pitch_command_at_the_singularity_is_rejected_by_name() {
 }
 
 /// Outside the theorem: with measurement noise, a Gauss-Markov current and model error the
-/// run completes, nothing is NaN, and the Lyapunov checks are labeled outside the
-/// assumptions with their figures instead of judged.
+/// run completes, nothing is NaN, the nominal Lyapunov checks are labeled outside the
+/// assumptions with their figures, and the robust checks judge the run in their place.
 #[test]
-fn noise_current_and_model_error_are_reported_outside_the_assumptions() {
+fn noise_current_and_model_error_are_judged_by_the_robust_checks() {
     let text = std::fs::read_to_string("scenarios/auv_switching.toml").unwrap()
         + "\n[environment]\nmodel_error = 1.2\ncurrent = { constant = [0.03, -0.02, 0.0], tau = 20.0, sigma = 0.02, seed = 3 }\nnoise = { position = 0.02, attitude = 0.2, velocity = 0.01, rate = 0.2, seed = 5 }\n";
     let scn = cfbs::scenario::parse_with(&text, "noisy.toml", Files::Folder(Path::new("scenarios"))).unwrap();
     let r = run_scenario(&scn, "noisy.toml", &[], None).unwrap();
-    assert!(r.passed, "{:#?}", r.checks);
-    assert_eq!(r.verdict, cfbs::report::RunVerdict::NotVerified, "N/A is never passed");
-    assert_eq!(r.verdict.exit_code(), 3);
-    assert!(r.verdict.headline(&r.checks).starts_with("NOT VERIFIED") && r.markdown().contains("NOT VERIFIED"));
-    for c in r.checks.iter().filter(|c| c.name != "no_zeno") {
+    assert_eq!(r.verdict, cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
+    assert_eq!(r.verdict.exit_code(), 0);
+    let headline = r.verdict.headline(&r.checks);
+    assert!(
+        headline.starts_with("passed: 6 of") && !headline.contains("all checks passed"),
+        "{headline}"
+    );
+    for c in r
+        .checks
+        .iter()
+        .filter(|c| c.name.starts_with("lyapunov") || c.name == "switching_nonincreasing")
+    {
         assert_eq!(c.status, Status::OutsideAssumptions, "{}: {}", c.name, c.summary);
         assert!(
             c.summary.contains("measurement noise") && c.summary.contains("model error"),
             "{}",
             c.summary
         );
+        assert!(c.covered_by.is_some(), "{}", c.name);
     }
+    for name in ["iss_trace", "ultimate_bound", "switching_iss"] {
+        let n = r.checks.iter().filter(|c| c.name == name && c.status == Status::Passed).count();
+        assert_eq!(n, 2, "{name} judged for both behaviors: {:#?}", r.checks);
+    }
+    let iss = r.checks.iter().find(|c| c.name == "iss_trace").unwrap();
+    assert!(iss.figures["max_disturbance"].as_f64().unwrap() > 0.0, "{}", iss.summary);
     let trace_check = r.checks.iter().find(|c| c.name == "lyapunov_trace").unwrap();
     assert!(trace_check.figures["max_rise"].as_f64().unwrap().is_finite());
     assert!(r.mission.as_ref().unwrap().final_depth.is_finite());

@@ -1,8 +1,9 @@
 //! Randomized AUV missions (proptest): waypoints in the pool, speeds 0.1-1 m/s, depths
 //! 1-8 m, attitude commands within +-60 deg, random holds, gains around the paper's, random
 //! initial states. Under a perfect model no check fails (states where a thruster saturates
-//! are outside the theorem and reported so); with small currents the run completes and the
-//! Lyapunov checks are labeled outside the assumptions. Nothing panics, no NaN appears.
+//! are outside the theorem and reported so); with small currents the run completes, the
+//! nominal Lyapunov checks are labeled outside the assumptions, and the robust (ISS) checks
+//! judge the run and never fail. Nothing panics, no NaN appears.
 
 use cfbs::checks::Status;
 use cfbs::run::run_scenario;
@@ -97,9 +98,14 @@ proptest! {
         let r = run_scenario(&scn, "random.toml", &[], None).map_err(|e| TestCaseError::fail(e.to_string()))?;
         for c in &r.checks {
             prop_assert!(c.status != Status::Failed, "{} [{:?}]: {}", c.name, c.behavior, c.summary);
-            if current.is_some() && c.name != "no_zeno" {
+            let nominal = c.name.starts_with("lyapunov") || c.name == "switching_nonincreasing";
+            if current.is_some() && nominal {
+                // under a current the nominal checks do not apply; the robust ones judge
                 prop_assert_eq!(c.status, Status::OutsideAssumptions);
             }
+        }
+        if current.is_some() {
+            prop_assert!(r.checks.iter().any(|c| c.name == "iss_trace"), "no robust check");
         }
     }
 }

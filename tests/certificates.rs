@@ -58,7 +58,18 @@ fn paper_gains_are_certified_and_rates_are_tight() {
     }
     let report = check(&cert, Some(&paper()));
     assert!(report.passed(), "{:?}", report.problems);
-    assert_eq!(report.proved(), 31);
+    assert_eq!(report.proved(), 36);
+    // each dissipation claim trades part of its behavior's rate for a finite gain
+    for b in ["second_order/B1", "second_order/B2", "auv/B1", "auv/B2", "auv/B3"] {
+        let (alpha, full) = (rate(&cert, &format!("{b}/dissipation")), rate(&cert, &format!("{b}/error-rate")));
+        assert!(alpha > 0.0 && alpha < full, "{b}: {alpha} vs {full}");
+        let gamma = cert.claim(&format!("{b}/dissipation")).unwrap().evidence["gamma"]
+            .as_str()
+            .unwrap()
+            .to_string();
+        let gamma = cfbs::kernel::rational::to_f64(&cfbs::kernel::rational::parse(&gamma).unwrap());
+        assert!(gamma.is_finite() && gamma > 0.0, "{b}: gamma {gamma}");
+    }
 }
 
 #[test]

@@ -139,13 +139,15 @@ fn demo_runs_the_embedded_triangle_into_cfbs_out() {
     assert!(dir.join("cfbs-out/auv_track.png").exists());
 }
 
-/// Outside the theorem's assumptions (an AUV with measurement noise and a current) no
-/// check fails, but the run is not verified: exit 3, never "all checks passed".
+/// Outside the theorem's assumptions (an AUV with measurement noise and a current) where
+/// the robust checks cannot judge either (the attitude legs pitch to the envelope's 60 deg
+/// edge and past it by a hair): no check fails, but the run is not verified: exit 3, never
+/// "passed".
 #[test]
 fn a_run_outside_the_assumptions_is_not_verified() {
     let dir = out_dir("not-verified");
     let here = std::env::current_dir().unwrap().join("scenarios");
-    let text = std::fs::read_to_string("scenarios/auv_b2_attitude.toml")
+    let text = std::fs::read_to_string("scenarios/auv_attitude_legs.toml")
         .unwrap()
         .replace("\"vehicles/", &format!("\"{}/vehicles/", here.display()))
         .replace("\"gains/", &format!("\"{}/gains/", here.display()))
@@ -156,6 +158,31 @@ fn a_run_outside_the_assumptions_is_not_verified() {
     let out = cfbs(&["run", file.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(3), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.contains("NOT VERIFIED") && !stdout.contains("all checks passed"), "{stdout}");
+    assert!(stdout.contains("NOT VERIFIED") && !stdout.contains("passed ->"), "{stdout}");
+    assert!(stdout.contains("outside the certified envelope"), "{stdout}");
     assert_eq!(report(&dir.join("out"))["verdict"], "not-verified");
+}
+
+/// The field-like triangle (thrust limit 80 %, current, noise, model error): the nominal
+/// checks do not apply, the robust ones judge every behavior; exit 0 with a headline that
+/// says so and never "all checks passed".
+#[test]
+fn the_field_triangle_is_judged_by_the_robust_checks() {
+    let dir = out_dir("field");
+    let out = cfbs(&[
+        "run",
+        "scenarios/auv_triangle_field.toml",
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("passed: 6 of") && !stdout.contains("all checks passed"), "{stdout}");
+    assert!(stdout.contains("lyapunov_trace by iss_trace"), "{stdout}");
+    let r = report(&dir.join("out"));
+    assert_eq!(r["verdict"], "passed");
+    for c in r["checks"].as_array().unwrap() {
+        let judged = c["status"] == "passed" || c.get("covered_by").is_some();
+        assert!(judged, "{c}");
+    }
 }

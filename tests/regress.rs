@@ -1,6 +1,7 @@
 //! `cfbs regress`: a copy of the paper's gains where only B2's Kiu differs loses the
 //! switching claim (exit 1, named); a copy with Kne = 0.25 in every behavior keeps every
-//! claim and no scenario metric regresses (exit 0).
+//! claim, and no metric of the perfect-model scenarios regresses, but under field conditions
+//! (thrust limit 80 %) it saturates the thrusters longer, which regress reports (exit 1).
 
 use std::process::Command;
 
@@ -31,10 +32,12 @@ fn b2_kiu_change_loses_the_switching_claim() {
 }
 
 #[test]
-fn kne_025_everywhere_is_no_regression() {
+fn kne_025_everywhere_keeps_every_claim_but_saturates_longer_in_the_field() {
     let c = variant("kne", |t| t.replace("k_ne = 0.2\n", "k_ne = 0.25\n"));
     let (code, text) = regress(&c);
-    assert_eq!(code, 0, "{text}");
-    assert!(text.contains("no regression"));
-    assert!(!text.contains("**LOST**"));
+    assert_eq!(code, 1, "{text}");
+    assert!(!text.contains("**LOST**"), "{text}");
+    let regressed: Vec<&str> = text.lines().filter(|l| l.ends_with("**REGRESSED** |")).collect();
+    assert_eq!(regressed.len(), 1, "{text}");
+    assert!(regressed[0].starts_with("| auv_triangle_field.toml | saturated seconds"), "{text}");
 }

@@ -18,9 +18,11 @@ use std::time::Instant;
 pub use crate::kernel::certificate::{check, read, Certificate, CheckReport, ClaimRecord};
 pub use crate::kernel::verify::Verdict;
 
-/// The evidence for one claim, and how it was found (informative).
-fn search(s: &Statement) -> (Evidence, Value) {
+/// The evidence for one claim, and how it was found (informative). A dissipation claim
+/// builds on `rate`, the evidence found for the same behavior's error-rate claim.
+fn search(s: &Statement, rate: Option<&Evidence>) -> (Evidence, Value) {
     let start = Instant::now();
+    let none = |note: &str| (Evidence::None, json!({ "note": note }));
     match &s.subject {
         Subject::LinearRate { a } => match rates::linear(a) {
             Some(r) => (
@@ -42,13 +44,53 @@ fn search(s: &Statement) -> (Evidence, Value) {
                 json!({"note": "no positive rate found with P~ = P + eps E on this envelope"}),
             ),
         },
+        Subject::LinearDissipation { a } => match rate {
+            Some(Evidence::Rate { alpha, .. }) => match rates::linear_dissipation(a, alpha) {
+                Some((d, p)) => (
+                    Evidence::Dissipation {
+                        alpha: d.alpha,
+                        gamma: d.gamma,
+                        p,
+                    },
+                    json!({"method": "exact Lyapunov equation at fractions of the rate, gamma = lambda_max(P)^2", "ultimate_bound_per_unit_disturbance": d.bound_per_disturbance, "seconds": start.elapsed().as_secs_f64()}),
+                ),
+                None => none("no gamma found"),
+            },
+            _ => none("the error-rate claim has no evidence, so there is no rate to trade for a gain"),
+        },
+        Subject::EnvelopeDissipation {
+            structure,
+            envelope: Ok(env),
+        } => match rate {
+            Some(Evidence::EnvelopeRate { alpha, eps, tau }) => match rates::envelope_dissipation(structure, env, alpha, eps, tau) {
+                Some(d) => (
+                    Evidence::EnvelopeDissipation {
+                        alpha: d.alpha,
+                        eps: eps.clone(),
+                        tau: tau.clone(),
+                        gamma: d.gamma,
+                    },
+                    json!({"method": "Schur complement of the bounded LMI at fractions of the rate, gamma = lambda_max(P~ (-M)^-1 P~)", "ultimate_bound_per_unit_disturbance": d.bound_per_disturbance, "seconds": start.elapsed().as_secs_f64()}),
+                ),
+                None => none("no gamma found on this envelope"),
+            },
+            _ => none("the error-rate claim has no evidence, so there is no rate to trade for a gain"),
+        },
         _ => (Evidence::None, Value::Null),
     }
 }
 
 /// Certifies every claim about `g`.
 pub fn certify(g: &GainSet) -> Certificate {
-    let evidence = statement::derive(g).iter().map(search).collect();
+    let mut evidence: Vec<(Evidence, Value)> = Vec::new();
+    let mut rate: Option<Evidence> = None;
+    for s in statement::derive(g) {
+        let found = search(&s, rate.as_ref());
+        if s.id.kind == crate::kernel::claim::ClaimKind::ErrorRate {
+            rate = Some(found.0.clone());
+        }
+        evidence.push(found);
+    }
     Certificate::assemble(g, evidence, env!("CARGO_PKG_VERSION"))
 }
 
@@ -86,4 +128,57 @@ pub fn read_gains(path: &Path) -> Result<GainSet, CertifyError> {
 /// Reads a gains file and certifies it.
 pub fn certify_file(path: &Path) -> Result<Certificate, CertifyError> {
     Ok(certify(&read_gains(path)?))
+}
+
+/// Each behavior's dissipation inequality for the robust trace checks, certified from the
+/// closed loop's own structure (the gains it flies) by the same searches as [`certify`],
+/// every one re-checked exactly by the kernel; `None` for a behavior whose inequality is
+/// not proved (no positive rate, or coefficients the AUV envelope does not bound).
+pub fn robust_certificates<S: crate::system::Structured>(sys: &S) -> Vec<Option<crate::checks::robust::RobustCertificate>> {
+    (0..sys.behavior_names().len())
+        .map(|b| robust_certificate(&sys.structure(b)))
+        .collect()
+}
+
+/// Whether coefficient matrix `sj` enters the certified inequality: `S_j^T P~ + P~ S_j`
+/// (exact) is not 0. The structure claim gives `S_j^T P + P S_j = 0`, so where also
+/// `S_j^T E + E S_j = 0` the coefficient drops out of the LMI and the inequality holds for
+/// every value of it (the AUV's `C g` couplings, whatever the speed): the trace checks then
+/// do not hold the run to that coefficient's box.
+fn enters(sj: &crate::kernel::rational::QMatrix, pt: &crate::kernel::rational::QMatrix) -> bool {
+    use crate::kernel::rational::{add_scaled, mul, transpose, Q};
+    use num_traits::{One, Zero};
+    let n = add_scaled(&mul(&transpose(sj), pt), &mul(pt, sj), &Q::one());
+    n.iter().flatten().any(|x| !x.is_zero())
+}
+
+fn robust_certificate(st: &crate::kernel::structure::ErrorStructure) -> Option<crate::checks::robust::RobustCertificate> {
+    use crate::kernel::rational::{to_f64, QMatrix};
+    let f64s = |m: &QMatrix| m.iter().map(|r| r.iter().map(to_f64).collect()).collect();
+    let (alpha, gamma, p, boxes) = if st.sigma.is_empty() {
+        let a = statement::constant_matrix(st);
+        let rate = rates::linear(&a)?;
+        let (d, p) = rates::linear_dissipation(&a, &rate.alpha)?;
+        (d.alpha, d.gamma, f64s(&p), Vec::new())
+    } else {
+        let env = crate::kernel::envelope::auv(st).ok()?;
+        let (alpha, eps, tau) = rates::envelope(st, &env)?;
+        let d = rates::envelope_dissipation(st, &env, &alpha, &eps, &tau)?;
+        let pt = crate::kernel::rate::augmented_p(st, &eps);
+        let boxes = env
+            .boxes
+            .iter()
+            .zip(&st.sigma)
+            .map(|((c, r), (_, sj))| (to_f64(c), if enters(sj, &pt) { to_f64(r) } else { f64::INFINITY }))
+            .collect();
+        (d.alpha, d.gamma, f64s(&pt), boxes)
+    };
+    Some(crate::checks::robust::RobustCertificate {
+        alpha: crate::kernel::rational::to_f64(&alpha),
+        gamma: crate::kernel::rational::to_f64(&gamma),
+        p,
+        boxes,
+        names: st.names.clone(),
+        sigma_names: st.sigma.iter().map(|(n, _)| n.clone()).collect(),
+    })
 }

@@ -241,6 +241,109 @@ pub fn envelope(s: &ErrorStructure, env: &Envelope) -> Option<(Q, Q, Q)> {
     None
 }
 
+/// Evidence for a dissipation inequality, before the kernel's check.
+#[derive(Clone, Debug)]
+pub struct DissipationSearch {
+    /// The rate, exact.
+    pub alpha: Q,
+    /// The gain on `|d|^2`, exact.
+    pub gamma: Q,
+    /// `gamma / (2 alpha lambda_min(P))`: the squared ultimate bound on `|nu|` per unit
+    /// `sup |d|^2`, the figure the search minimizes.
+    pub bound_per_disturbance: f64,
+}
+
+/// Fractions of the certified rate tried for the dissipation rate `alpha` (a smaller
+/// `alpha` leaves more of the decay for the disturbance, so `gamma` falls).
+const DISSIPATION_FRACTIONS: [f64; 9] = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9];
+
+/// `lambda_max(X^T X)` and `lambda_min(P)` for `X = L^-1 P`, `Q = L L^T` (floating point):
+/// the least `gamma` with `[[-Q, P], [P, -gamma I]] <= 0`, and the scale of `V`.
+fn least_gamma(q: &Mat<f64>, p: &Mat<f64>) -> Option<(f64, f64)> {
+    let llt = q.llt(Side::Lower).ok()?;
+    let mut x = p.to_owned();
+    solve_lower_triangular_in_place(llt.L(), x.as_mut(), Par::Seq);
+    let g = x.transpose() * &x;
+    let g = (&g + g.transpose()) * faer::Scale(0.5);
+    let top = g
+        .self_adjoint_eigenvalues(Side::Lower)
+        .ok()?
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max);
+    let low = p
+        .self_adjoint_eigenvalues(Side::Lower)
+        .ok()?
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    (top.is_finite() && low > 0.0).then_some((top, low))
+}
+
+/// `gamma` rounded up to 6 digits with a relative margin, raised until `verify` accepts it.
+fn exact_gamma(gamma: f64, verify: impl Fn(&Q) -> bool) -> Option<Q> {
+    let mut g = gamma * (1.0 + 1e-5);
+    for _ in 0..20 {
+        let q = rational::round(g, 6);
+        if q.is_positive() && verify(&q) {
+            return Some(q);
+        }
+        g *= 1.01;
+    }
+    None
+}
+
+/// Evidence for `V' <= -2 alpha V + gamma |d|^2` along `x' = a x + d`: for each fraction of
+/// the certified rate, `P` from the exact Lyapunov equation (so that
+/// `A^T P + P A + 2 alpha P = -I` and the least `gamma` is `lambda_max(P)^2`); the
+/// fraction with the smallest ultimate bound per unit disturbance, checked by the kernel.
+pub fn linear_dissipation(a: &QMatrix, alpha_rate: &Q) -> Option<(DissipationSearch, QMatrix)> {
+    let n = a.len();
+    let candidates = DISSIPATION_FRACTIONS.iter().filter_map(|f| {
+        let alpha = rational::round(f * rational::to_f64(alpha_rate), 8);
+        let p = lyapunov_exact(a, &alpha)?;
+        let (top, low) = least_gamma(&Mat::<f64>::identity(n, n), &to_f64_matrix(&p))?;
+        Some((alpha, top, low, p))
+    });
+    best_verified(candidates.collect(), |alpha, g, p| rate::verify_dissipation(a, p, alpha, g).is_ok())
+}
+
+/// The candidate `(alpha, least gamma, lambda_min(P), P)` with the smallest ultimate bound
+/// per unit disturbance whose `gamma`, rounded up, the kernel accepts (tried best first, so
+/// that only one exact check runs when the best one holds).
+fn best_verified<P>(mut candidates: Vec<(Q, f64, f64, P)>, verify: impl Fn(&Q, &Q, &P) -> bool) -> Option<(DissipationSearch, P)> {
+    let bound = |alpha: &Q, gamma: f64, low: f64| gamma / (2.0 * rational::to_f64(alpha) * low);
+    candidates.sort_by(|x, y| bound(&x.0, x.1, x.2).total_cmp(&bound(&y.0, y.1, y.2)));
+    candidates.into_iter().find_map(|(alpha, top, low, p)| {
+        let gamma = exact_gamma(top, |g| verify(&alpha, g, &p))?;
+        let bound_per_disturbance = bound(&alpha, rational::to_f64(&gamma), low);
+        Some((
+            DissipationSearch {
+                alpha,
+                gamma,
+                bound_per_disturbance,
+            },
+            p,
+        ))
+    })
+}
+
+/// Evidence for `V~' <= -2 alpha V~ + gamma |d|^2` of a behavior's error system on `env`,
+/// with the `(eps, tau)` of its certified rate `alpha_rate`: for each fraction of that rate,
+/// the least `gamma` is `lambda_max(P~ Q^-1 P~)` with `Q = -M` (Schur complement of the
+/// bounded LMI); the fraction with the smallest ultimate bound per unit disturbance.
+pub fn envelope_dissipation(s: &ErrorStructure, env: &Envelope, alpha_rate: &Q, eps: &Q, tau: &Q) -> Option<DissipationSearch> {
+    let pt = to_f64_matrix(&rate::augmented_p(s, eps));
+    let candidates = DISSIPATION_FRACTIONS.iter().filter_map(|f| {
+        let alpha = rational::round(f * rational::to_f64(alpha_rate), 8);
+        let q = to_f64_matrix(&rate::robust_matrix(s, env, eps, tau, &alpha)) * faer::Scale(-1.0);
+        let (top, low) = least_gamma(&q, &pt)?;
+        Some((alpha, top, low, ()))
+    });
+    best_verified(candidates.collect(), |alpha, g, _| {
+        rate::verify_robust_dissipation(s, env, eps, tau, alpha, g).is_ok()
+    })
+    .map(|(d, ())| d)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

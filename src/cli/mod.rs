@@ -139,7 +139,8 @@ fn print_summary(r: &RunReport, out: &std::path::Path) {
             Status::Failed => "FAIL",
             Status::OutsideAssumptions => "N/A ",
         };
-        println!("  {tag} {}{who}: {}", c.name, c.summary);
+        let by = c.covered_by.map(|b| format!(" [judged by {b}]")).unwrap_or_default();
+        println!("  {tag} {}{who}{by}: {}", c.name, c.summary);
     }
     println!(
         "  {} switches; {} steps in {:.3} s",
@@ -210,18 +211,19 @@ fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCod
     let report = crate::certify::check(&cert, gains.as_ref());
     for c in &report.claims {
         let o = &c.outcome;
-        let rate = o
-            .rate
-            .as_ref()
-            .map(|r| {
-                format!(
-                    " rate {:.6} ({})",
-                    crate::kernel::rational::to_f64(r),
-                    crate::kernel::rational::to_string(r)
-                )
-            })
-            .unwrap_or_default();
-        println!("  {:<9} {}{rate}", format!("{:?}", o.verdict).to_uppercase(), c.id);
+        let figure = |name: &str, x: &Option<crate::kernel::rational::Q>| {
+            x.as_ref()
+                .map(|r| {
+                    format!(
+                        " {name} {:.6} ({})",
+                        crate::kernel::rational::to_f64(r),
+                        crate::kernel::rational::to_string(r)
+                    )
+                })
+                .unwrap_or_default()
+        };
+        let (rate, gain) = (figure("rate", &o.rate), figure("gamma", &o.gain));
+        println!("  {:<9} {}{rate}{gain}", format!("{:?}", o.verdict).to_uppercase(), c.id);
         if o.verdict != crate::certify::Verdict::Proved {
             println!("            {}", o.detail);
         }

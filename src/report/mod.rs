@@ -33,16 +33,37 @@ pub enum RunVerdict {
     /// A check failed.
     Failed,
     /// No check failed, but at least one was not applicable (outside the theorem's
-    /// assumptions): the run is not verified. Never "passed".
+    /// assumptions) and no robust check judged the run in its place: the run is not
+    /// verified. Never "passed".
     NotVerified,
 }
 
+/// Whether a check is not applicable and nothing judged its claim instead.
+fn unjudged(c: &CheckResult) -> bool {
+    c.status == crate::checks::Status::OutsideAssumptions && c.covered_by.is_none()
+}
+
+/// `name -> counterpart` for each covered check, without repeats.
+fn covered_pairs(checks: &[CheckResult]) -> String {
+    let mut pairs: Vec<String> = Vec::new();
+    for c in checks {
+        if let Some(by) = c.covered_by {
+            let p = format!("{} by {by}", c.name);
+            if !pairs.contains(&p) {
+                pairs.push(p);
+            }
+        }
+    }
+    pairs.join(", ")
+}
+
 impl RunVerdict {
-    /// The verdict of a set of checks.
+    /// The verdict of a set of checks: failed if one failed; not verified if one was not
+    /// applicable without a robust counterpart that was judged; else passed.
     pub fn of(checks: &[CheckResult]) -> Self {
         if checks.iter().any(|c| c.fails()) {
             RunVerdict::Failed
-        } else if checks.iter().any(|c| c.status == crate::checks::Status::OutsideAssumptions) {
+        } else if checks.iter().any(unjudged) {
             RunVerdict::NotVerified
         } else {
             RunVerdict::Passed
@@ -60,12 +81,15 @@ impl RunVerdict {
 
     /// The headline.
     pub fn headline(self, checks: &[CheckResult]) -> String {
-        let na = checks
-            .iter()
-            .filter(|c| c.status == crate::checks::Status::OutsideAssumptions)
-            .count();
+        let na = checks.iter().filter(|c| unjudged(c)).count();
+        let covered = checks.iter().filter(|c| c.covered_by.is_some()).count();
         match self {
-            RunVerdict::Passed => "all checks passed".into(),
+            RunVerdict::Passed if covered == 0 => "all checks passed".into(),
+            RunVerdict::Passed => format!(
+                "passed: {covered} of {} checks do not apply to this run (outside their assumptions) and each was judged by its counterpart ({}); every check that applies passed",
+                checks.len(),
+                covered_pairs(checks)
+            ),
             RunVerdict::Failed => format!(
                 "A CHECK FAILED ({} of {})",
                 checks.iter().filter(|c| c.fails()).count(),
@@ -227,6 +251,8 @@ impl RunReport {
                 match c.status {
                     crate::checks::Status::Passed => "passed",
                     crate::checks::Status::Failed => "**FAILED**",
+                    crate::checks::Status::OutsideAssumptions if c.covered_by.is_some() =>
+                        "outside assumptions (judged by its robust counterpart)",
                     crate::checks::Status::OutsideAssumptions => "outside assumptions",
                 },
                 c.summary.replace('|', "\\|")

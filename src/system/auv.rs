@@ -465,4 +465,17 @@ impl super::Structured for AuvLoop {
         s.extend(omega);
         s
     }
+
+    fn nominal(&self) -> Self {
+        AuvLoop {
+            plant: AuvPlant {
+                params: self.controller.model.clone(),
+                thrust_limit_pct: f64::INFINITY,
+            },
+            current: None,
+            noise: None,
+            model_error: false,
+            ..self.clone()
+        }
+    }
 }

@@ -202,4 +202,15 @@ impl super::Structured for SecondOrderLoop {
     fn sigma(&self, _behavior: usize, _z: &[f64]) -> Vec<f64> {
         Vec::new()
     }
+
+    fn nominal(&self) -> Self {
+        SecondOrderLoop {
+            plant: SecondOrderPlant {
+                f1: self.controller.f1.clone(),
+                f2: self.controller.f2.clone(),
+                model_error: 0.0,
+            },
+            controller: self.controller.clone(),
+        }
+    }
 }

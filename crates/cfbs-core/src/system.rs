@@ -82,4 +82,12 @@ pub trait Structured: ClosedLoop {
 
     /// The coefficients `sigma` of `behavior` at `z`, in the structure's order.
     fn sigma(&self, behavior: usize, z: &[f64]) -> Vec<f64>;
+
+    /// The same closed loop under the theorem's assumptions: the plant the controller
+    /// models, no current, no measurement noise, no actuator saturation; the controller
+    /// (with any defect it has) unchanged. The robust checks take the difference of the two
+    /// vector fields at a state as the disturbance the departures cause.
+    fn nominal(&self) -> Self
+    where
+        Self: Sized;
 }

@@ -230,6 +230,20 @@ fn the_derivative_check_counts_and_reports_its_failures() {
     assert_eq!(figure(&r, "max_relative_residual_w_gt_1e-6"), 0.0);
     assert!(figure(&r, "max_relative_residual") > 0.0);
     assert!(figure(&r, "max_vdot") == -1e-7 * (1.0 - 1e-10));
+    // W exactly 1e-6 is not "clear of rounding"; a residual exactly at the tolerance is not
+    // "at the rounding level"
+    let edge = DerivativeSample {
+        t: 0.0,
+        ..sample(-1e-6 * (1.0 - 1e-3), 1e-6)
+    };
+    let at_tolerance = DerivativeSample {
+        residual: DERIVATIVE_TOLERANCE,
+        rounding_floor: 1.0,
+        ..sample(-1.0, 1.0)
+    };
+    let r = lyapunov_derivative::check("B1", &[edge, at_tolerance], "states");
+    assert_eq!(figure(&r, "max_relative_residual_w_gt_1e-6"), 1e-9);
+    assert_eq!(r.figures["rounding_level_samples"], Value::from(0));
     // no samples: not a pass
     let r = lyapunov_derivative::check("B1", &[], "states");
     assert!(!r.passed && r.summary.contains("no states"), "{}", r.summary);
@@ -321,6 +335,25 @@ fn the_worst_activation_is_reported() {
     let r = trace_monotone::check(&t, 0);
     assert!(!r.passed);
     assert_eq!(r.figures["activations"], Value::from(2));
+    // of two activations with the same ratio, the first is reported
+    let mut tie = trace_of(&[1.0, 1.5, 1.0, 1.5]);
+    tie.activations = vec![
+        Activation {
+            behavior: 0,
+            segment: 0,
+            t_start: 0.0,
+            row_start: 0,
+            row_end: 2,
+        },
+        Activation {
+            behavior: 0,
+            segment: 1,
+            t_start: 2.0,
+            row_start: 2,
+            row_end: 4,
+        },
+    ];
+    assert_eq!(figure(&trace_monotone::check(&tie, 0), "max_rise_t"), 1.0);
     assert_eq!(figure(&r, "max_rise_t"), 3.0, "the larger ratio: {}", r.summary);
     assert!((figure(&r, "max_rise") - 1e-3).abs() < 1e-12);
 }
@@ -343,6 +376,9 @@ fn a_start_value_that_rises_once_fails_the_switching_comparison() {
     assert_eq!(worst_rise(&twice), Some((1, 2.0)));
     let twice = [(0.0, 1.0), (1.0, 1.5), (2.0, 0.0), (3.0, 2.5)];
     assert_eq!(worst_rise(&twice), Some((3, 2.5)));
+    // of two equal rises, the first
+    let tie = [(0.0, 1.0), (1.0, 2.0), (2.0, 0.0), (3.0, 1.0)];
+    assert_eq!(worst_rise(&tie), Some((1, 1.0)));
 }
 
 #[test]

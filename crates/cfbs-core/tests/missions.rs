@@ -112,6 +112,34 @@ fn a_skipped_reset_fails_switching_with_its_defect() {
 }
 
 #[test]
+fn the_reset_defect_is_relative_to_one_plus_v_and_the_first_worst_is_reported() {
+    // a hand-made trace: two B2 starts at x = 3 with the filter at 0; B2's reset sets it to
+    // 1, so V2 = (3 - 0)^2 = 9 before and (3 - 1)^2 = 4 after: defect 5 / (1 + 9)
+    let m = mission(Toy::new(2.0), &[(0, 0.0, 1.0), (1, 1.0, 1.0), (1, 1.0, 1.0)], 0.0, 0.5);
+    let trace = cfbs_core::sim::trace::Trace {
+        state_names: vec!["x".into(), "f".into(), "r".into()],
+        behavior_names: vec!["B1".into(), "B2".into()],
+        t: vec![0.0, 1.0, 2.0],
+        segment: vec![0, 1, 2],
+        z: vec![0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 3.0, 0.0, 0.0],
+        v: vec![0.0, 0.0, 4.5, 9.0, 4.5, 9.0],
+        activations: [(0, 0), (1, 1), (1, 2)]
+            .into_iter()
+            .map(|(behavior, row)| cfbs_core::sim::trace::Activation {
+                behavior,
+                segment: row,
+                t_start: row as f64,
+                row_start: row,
+                row_end: row + 1,
+            })
+            .collect(),
+        ..Default::default()
+    };
+    assert_eq!(reset_defect(&m, &trace, 1), (0.5, 1.0));
+    assert_eq!(reset_defect(&m, &trace, 0).0, 0.0, "B1's start at the filter's value");
+}
+
+#[test]
 fn a_reset_that_keeps_the_filter_rates_is_invisible_to_v() {
     // V does not depend on the rate state r, so a reset that skips it changes no check;
     // docs/CHECKS.md says why the theorem does not need it (the rates enter no V_i).

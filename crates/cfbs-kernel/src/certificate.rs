@@ -19,7 +19,7 @@ use std::collections::{HashMap, HashSet};
 pub const FORMAT: &str = "cfbs-certificate";
 
 /// The certificate format's version.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The largest certificate file [`read`] accepts.
 pub const MAX_BYTES: usize = 16 << 20;
@@ -329,6 +329,7 @@ pub fn check(cert: &Certificate, gains_file: Option<&GainSet>) -> CheckReport {
                 verdict: Verdict::Undecided,
                 detail: "the certificate's record of this claim was refused".into(),
                 rate: None,
+                gain: None,
             }
         } else {
             let r = by_id[id.as_str()];

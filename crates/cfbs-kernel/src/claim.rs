@@ -99,6 +99,9 @@ pub enum ClaimKind {
     IntegralRate,
     /// A behavior's whole compensated-error system's decay rate.
     ErrorRate,
+    /// A behavior's whole compensated-error system with a disturbance entering every
+    /// coordinate: `V' <= -2 alpha V + gamma |d|^2` (input-to-state stability).
+    Dissipation,
     /// `V_i` at successive starts non-increasing (Theorems 2, 4).
     Switching,
     /// No Zeno switching under the planner's dwell.
@@ -112,6 +115,7 @@ impl ClaimKind {
             ClaimKind::Structure => "structure",
             ClaimKind::IntegralRate => "integral-rate",
             ClaimKind::ErrorRate => "error-rate",
+            ClaimKind::Dissipation => "dissipation",
             ClaimKind::Switching => "switching",
             ClaimKind::Zeno => "zeno",
         }
@@ -122,6 +126,7 @@ impl ClaimKind {
             ClaimKind::Structure,
             ClaimKind::IntegralRate,
             ClaimKind::ErrorRate,
+            ClaimKind::Dissipation,
             ClaimKind::Switching,
             ClaimKind::Zeno,
         ]

@@ -158,3 +158,68 @@ pub fn verify_robust(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha
         "the bounded LMI fails",
     )
 }
+
+/// `[[m, pb], [pb^T, -gamma I]]`: the dissipation inequality's matrix for `V = x^T P x`
+/// along `x' = A x + d` (`d` entering every coordinate), where `m` bounds
+/// `A^T P + P A + 2 alpha P` and `pb = P`.
+fn dissipation_matrix(m: &QMatrix, p: &QMatrix, gamma: &Q) -> QMatrix {
+    let n = m.len();
+    let mut out = rational::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        for j in 0..n {
+            out[i][j] = m[i][j].clone();
+            out[i][n + j] = p[i][j].clone();
+            out[n + j][i] = p[i][j].clone();
+        }
+        out[n + i][n + i] = -gamma.clone();
+    }
+    out
+}
+
+/// Exact check of the dissipation inequality `V' <= -2 alpha V + gamma |d|^2` for
+/// `V = x^T P x` along `x' = a x + d`: `P > 0` and
+/// `-[[A^T P + P A + 2 alpha P, P], [P, -gamma I]] >= 0` by exact LDL^T.
+pub fn verify_dissipation(a: &QMatrix, p: &QMatrix, alpha: &Q, gamma: &Q) -> Result<String, NotShown> {
+    if p.len() != a.len() || p.iter().any(|r| r.len() != a.len()) {
+        return Err(NotShown::new(format!("P must be {n}x{n}", n = a.len())));
+    }
+    match definiteness(p) {
+        Definiteness::PositiveDefinite { .. } => {}
+        Definiteness::NotSymmetric(i, j) => return Err(NotShown::new(format!("P is not symmetric at ({i}, {j})"))),
+        d => return Err(NotShown::new(format!("P is not positive definite: {}", describe(&d)))),
+    }
+    let at = rational::transpose(a);
+    let m = rational::add_scaled(
+        &rational::add_scaled(&rational::mul(&at, p), &rational::mul(p, a), &Q::one()),
+        p,
+        &(Q::from_integer(2.into()) * alpha),
+    );
+    nonpositive(
+        &dissipation_matrix(&m, p, gamma),
+        "exact LDL^T: P > 0, -[[A^T P + P A + 2 alpha P, P], [P, -gamma I]]",
+        "the dissipation inequality fails",
+    )
+}
+
+/// Exact check of the dissipation inequality `V~' <= -2 alpha V~ + gamma |d|^2` for a
+/// behavior's whole error system `nu' = A(sigma) nu + d` on an envelope: `P~ > 0` and
+/// `-[[M, P~], [P~, -gamma I]] >= 0`, with `M` the bounded LMI of [`robust_matrix`] (it
+/// bounds `A(sigma)^T P~ + P~ A(sigma) + 2 alpha P~` on the whole box).
+pub fn verify_robust_dissipation(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q, gamma: &Q) -> Result<String, NotShown> {
+    if !tau.is_positive() {
+        return Err(NotShown::new("tau must be positive"));
+    }
+    if env.boxes.len() != s.sigma.len() {
+        return Err(NotShown::new("the envelope does not bound every coefficient"));
+    }
+    let pt = augmented_p(s, eps);
+    match definiteness(&pt) {
+        Definiteness::PositiveDefinite { .. } => {}
+        d => return Err(NotShown::new(format!("P~ is not positive definite: {}", describe(&d)))),
+    }
+    nonpositive(
+        &dissipation_matrix(&robust_matrix(s, env, eps, tau, alpha), &pt, gamma),
+        "exact LDL^T: P~ > 0 and the bounded dissipation LMI holds on the whole box, -[[M, P~], [P~, -gamma I]]",
+        "the bounded dissipation LMI fails",
+    )
+}

@@ -29,6 +29,19 @@ pub enum Subject {
         /// The envelope.
         envelope: Result<Envelope, envelope::Unbounded>,
     },
+    /// The dissipation inequality of `x' = a x + d` for a fixed matrix.
+    LinearDissipation {
+        /// The matrix.
+        a: QMatrix,
+    },
+    /// The dissipation inequality of a behavior's whole error system with a disturbance,
+    /// `nu' = A(sigma) nu + d`, on an envelope (`Err` as for [`Subject::EnvelopeRate`]).
+    EnvelopeDissipation {
+        /// The behavior's structure.
+        structure: ErrorStructure,
+        /// The envelope.
+        envelope: Result<Envelope, envelope::Unbounded>,
+    },
     /// `V_i` at successive starts of each behavior (it needs each behavior's structure
     /// claim, which comes before it).
     Switching {
@@ -101,19 +114,33 @@ pub fn structure_json(st: &ErrorStructure) -> Value {
     })
 }
 
+/// Where the disturbance of a dissipation claim enters (the derived `input`).
+pub const DISTURBANCE_INPUT: &str =
+    "d enters every coordinate of nu (B = I): d = nu' - A(sigma) nu is whatever the nominal structure leaves out";
+
+fn envelope_json(structure: &ErrorStructure, envelope: &Result<Envelope, envelope::Unbounded>) -> Value {
+    match envelope {
+        Ok(env) => json!({
+            "envelope": env.statement,
+            "boxes": env.boxes.iter().zip(&structure.sigma).map(|((c, r), (n, _))| json!({"coefficient": n, "centre": q(c), "radius": q(r)})).collect::<Vec<_>>(),
+        }),
+        Err(e) => json!({ "envelope": Value::Null, "reason": e.to_string() }),
+    }
+}
+
 impl Subject {
     /// The objects the claim is about, as a certificate shows them (`derived`).
     pub fn to_json(&self) -> Value {
         match self {
             Subject::Structure(st) => structure_json(st),
             Subject::LinearRate { a } => json!({ "a": matrix_json(a) }),
-            Subject::EnvelopeRate { structure, envelope } => match envelope {
-                Ok(env) => json!({
-                    "envelope": env.statement,
-                    "boxes": env.boxes.iter().zip(&structure.sigma).map(|((c, r), (n, _))| json!({"coefficient": n, "centre": q(c), "radius": q(r)})).collect::<Vec<_>>(),
-                }),
-                Err(e) => json!({ "envelope": Value::Null, "reason": e.to_string() }),
-            },
+            Subject::LinearDissipation { a } => json!({ "a": matrix_json(a), "input": DISTURBANCE_INPUT }),
+            Subject::EnvelopeRate { structure, envelope } => envelope_json(structure, envelope),
+            Subject::EnvelopeDissipation { structure, envelope } => {
+                let mut v = envelope_json(structure, envelope);
+                v["input"] = DISTURBANCE_INPUT.into();
+                v
+            }
             Subject::Switching { coupling, .. } => match coupling {
                 Coupling::SharedIntegrator { weights } => json!({
                     "coupling": "shared-integrator",
@@ -138,7 +165,7 @@ fn loop_matrix(ki: &Q, k: &Q) -> QMatrix {
 }
 
 /// `-K + S_0`: a structure without state-dependent coefficients as one matrix.
-fn constant_matrix(st: &ErrorStructure) -> QMatrix {
+pub fn constant_matrix(st: &ErrorStructure) -> QMatrix {
     let mut a = st.constant.clone();
     for (i, row) in a.iter_mut().enumerate() {
         row[i] -= &st.k[i];
@@ -213,6 +240,11 @@ pub fn derive(g: &GainSet) -> Vec<Statement> {
                 text: format!("the whole compensated-error system of {name} decays at rate alpha: V = nu^T P nu, V' <= -2 alpha V"),
                 subject: Subject::LinearRate { a: constant_matrix(st) },
             });
+            out.push(Statement {
+                id: ClaimId::of(System::SecondOrder, *b, ClaimKind::Dissipation),
+                text: format!("{name}'s compensated-error system with a disturbance d in every coordinate, nu' = A nu + d, is input-to-state stable: V = nu^T P nu, V' <= -2 alpha V + gamma |d|^2, so V(t) <= V(t0) e^(-2 alpha (t - t0)) + gamma sup|d|^2 / (2 alpha)"),
+                subject: Subject::LinearDissipation { a: constant_matrix(st) },
+            });
         }
         let weights = vec![&so.b1.ki * &so.b1.p2, &so.b2.ki * &so.b2.p2];
         out.extend(system_statements(
@@ -244,6 +276,17 @@ pub fn derive(g: &GainSet) -> Vec<Statement> {
                     envelope::AUV_ENVELOPE
                 ),
                 subject: Subject::EnvelopeRate {
+                    structure: st.clone(),
+                    envelope: envelope::auv(st),
+                },
+            });
+            out.push(Statement {
+                id: ClaimId::of(System::Auv, *b, ClaimKind::Dissipation),
+                text: format!(
+                    "{name}'s whole compensated-error system with a disturbance d in every coordinate (current, model error, measurement error, saturation defect), nu' = A(sigma) nu + d, is input-to-state stable on the envelope {}: V~ = nu^T P~ nu, V~' <= -2 alpha V~ + gamma |d|^2, so V~(t) <= V~(t0) e^(-2 alpha (t - t0)) + gamma sup|d|^2 / (2 alpha)",
+                    envelope::AUV_ENVELOPE
+                ),
+                subject: Subject::EnvelopeDissipation {
                     structure: st.clone(),
                     envelope: envelope::auv(st),
                 },

@@ -49,6 +49,30 @@ pub enum Evidence {
         /// The splitting parameter.
         tau: Q,
     },
+    /// `V = x^T P x` satisfies `V' <= -2 alpha V + gamma |d|^2`.
+    Dissipation {
+        /// The rate.
+        alpha: Q,
+        /// The gain on `|d|^2`.
+        gamma: Q,
+        /// `P`.
+        p: QMatrix,
+    },
+    /// `V~ = nu^T P~ nu` satisfies `V~' <= -2 alpha V~ + gamma |d|^2` on the envelope.
+    EnvelopeDissipation {
+        /// The rate.
+        alpha: Q,
+        /// The coupling weight.
+        eps: Q,
+        /// The splitting parameter.
+        tau: Q,
+        /// The gain on `|d|^2`.
+        gamma: Q,
+    },
+}
+
+fn matrix_of(p: &QMatrix) -> Value {
+    Value::Array(p.iter().map(|r| Value::Array(r.iter().map(q).collect())).collect())
 }
 
 impl Evidence {
@@ -56,11 +80,12 @@ impl Evidence {
     pub fn to_json(&self) -> Value {
         match self {
             Evidence::None => json!({}),
-            Evidence::Rate { alpha, p } => json!({
-                "alpha": q(alpha),
-                "p": p.iter().map(|r| r.iter().map(q).collect::<Vec<_>>()).collect::<Vec<_>>(),
-            }),
+            Evidence::Rate { alpha, p } => json!({"alpha": q(alpha), "p": matrix_of(p)}),
             Evidence::EnvelopeRate { alpha, eps, tau } => json!({"alpha": q(alpha), "eps": q(eps), "tau": q(tau)}),
+            Evidence::Dissipation { alpha, gamma, p } => json!({"alpha": q(alpha), "gamma": q(gamma), "p": matrix_of(p)}),
+            Evidence::EnvelopeDissipation { alpha, eps, tau, gamma } => {
+                json!({"alpha": q(alpha), "eps": q(eps), "tau": q(tau), "gamma": q(gamma)})
+            }
         }
     }
 
@@ -74,6 +99,8 @@ impl Evidence {
         let keys: &[&str] = match subject {
             Subject::LinearRate { .. } => &["alpha", "p"],
             Subject::EnvelopeRate { .. } => &["alpha", "eps", "tau"],
+            Subject::LinearDissipation { .. } => &["alpha", "gamma", "p"],
+            Subject::EnvelopeDissipation { .. } => &["alpha", "eps", "tau", "gamma"],
             _ => &[],
         };
         if let Some(k) = obj.keys().find(|k| !keys.contains(&k.as_str())) {
@@ -88,35 +115,47 @@ impl Evidence {
         if let Some(k) = keys.iter().find(|k| !obj.contains_key(**k)) {
             return Err(FieldError::new(format!("evidence.{k}"), "missing"));
         }
+        let key = |k: &str| number(&obj[k], &format!("evidence.{k}"));
         Ok(match subject {
-            Subject::LinearRate { a } => {
-                let n = a.len();
-                let size = || FieldError::new("evidence.p", format!("must be {n}x{n}"));
-                let rows = obj["p"].as_array().filter(|r| r.len() == n).ok_or_else(size)?;
-                let p = rows
-                    .iter()
-                    .enumerate()
-                    .map(|(i, r)| {
-                        let r = r.as_array().filter(|r| r.len() == n).ok_or_else(size)?;
-                        r.iter()
-                            .enumerate()
-                            .map(|(j, x)| number(x, &format!("evidence.p[{i}][{j}]")))
-                            .collect()
-                    })
-                    .collect::<Result<_, FieldError>>()?;
-                Evidence::Rate {
-                    alpha: number(&obj["alpha"], "evidence.alpha")?,
-                    p,
-                }
-            }
+            Subject::LinearRate { a } => Evidence::Rate {
+                alpha: key("alpha")?,
+                p: square(&obj["p"], a.len())?,
+            },
             Subject::EnvelopeRate { .. } => Evidence::EnvelopeRate {
-                alpha: number(&obj["alpha"], "evidence.alpha")?,
-                eps: number(&obj["eps"], "evidence.eps")?,
-                tau: number(&obj["tau"], "evidence.tau")?,
+                alpha: key("alpha")?,
+                eps: key("eps")?,
+                tau: key("tau")?,
+            },
+            Subject::LinearDissipation { a } => Evidence::Dissipation {
+                alpha: key("alpha")?,
+                gamma: key("gamma")?,
+                p: square(&obj["p"], a.len())?,
+            },
+            Subject::EnvelopeDissipation { .. } => Evidence::EnvelopeDissipation {
+                alpha: key("alpha")?,
+                eps: key("eps")?,
+                tau: key("tau")?,
+                gamma: key("gamma")?,
             },
             _ => unreachable!("no keys are allowed for the other kinds"),
         })
     }
+}
+
+/// `evidence.p`: an `n x n` matrix of rationals.
+fn square(v: &Value, n: usize) -> Result<QMatrix, FieldError> {
+    let size = || FieldError::new("evidence.p", format!("must be {n}x{n}"));
+    let rows = v.as_array().filter(|r| r.len() == n).ok_or_else(size)?;
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let r = r.as_array().filter(|r| r.len() == n).ok_or_else(size)?;
+            r.iter()
+                .enumerate()
+                .map(|(j, x)| number(x, &format!("evidence.p[{i}][{j}]")))
+                .collect()
+        })
+        .collect()
 }
 
 fn number(v: &Value, field: &str) -> Result<Q, FieldError> {
@@ -134,8 +173,10 @@ pub struct Outcome {
     pub verdict: Verdict,
     /// Why, in words (regenerated from verified numbers).
     pub detail: String,
-    /// The verified decay rate (rate claims that are proved).
+    /// The verified decay rate (rate and dissipation claims that are proved).
     pub rate: Option<Q>,
+    /// The verified gain `gamma` on `|d|^2` (dissipation claims that are proved).
+    pub gain: Option<Q>,
 }
 
 impl Outcome {
@@ -144,6 +185,7 @@ impl Outcome {
             verdict: Verdict::Undecided,
             detail: why.into(),
             rate: None,
+            gain: None,
         }
     }
 }
@@ -195,11 +237,48 @@ fn rate_outcome(alpha: &Q, result: Result<String, NotShown>, refuted: impl FnOnc
             verdict: Verdict::Proved,
             detail: format!("alpha = {} ({:.6}); {d}", rational::to_string(alpha), rational::to_f64(alpha)),
             rate: Some(alpha.clone()),
+            gain: None,
         },
         Err(e) => Outcome {
             verdict: Verdict::Refuted,
             detail: refuted(e),
             rate: None,
+            gain: None,
+        },
+    }
+}
+
+/// A dissipation claim's outcome: `alpha` and `gamma` must be positive, then `check`
+/// decides it exactly.
+fn dissipation_outcome(alpha: &Q, gamma: &Q, check: impl FnOnce() -> Result<String, NotShown>) -> Outcome {
+    if !alpha.is_positive() {
+        return Outcome::undecided("alpha is not positive");
+    }
+    if !gamma.is_positive() {
+        return Outcome::undecided("gamma is not positive");
+    }
+    match check() {
+        Ok(d) => Outcome {
+            verdict: Verdict::Proved,
+            detail: format!(
+                "alpha = {} ({:.6}), gamma = {} ({:.6}); {d}",
+                rational::to_string(alpha),
+                rational::to_f64(alpha),
+                rational::to_string(gamma),
+                rational::to_f64(gamma)
+            ),
+            rate: Some(alpha.clone()),
+            gain: Some(gamma.clone()),
+        },
+        Err(e) => Outcome {
+            verdict: Verdict::Refuted,
+            detail: format!(
+                "V' <= -2 alpha V + gamma |d|^2 does not hold with alpha = {}, gamma = {}: {e}",
+                rational::to_string(alpha),
+                rational::to_string(gamma)
+            ),
+            rate: None,
+            gain: None,
         },
     }
 }
@@ -222,11 +301,13 @@ fn switching(structures: &[(Behavior, &Outcome)], behaviors: usize, coupling: &C
             verdict: Verdict::Proved,
             detail: "one shared integrator: after the reset V_i = 1/2 w_i e^2 with w_i > 0; V_i >= 1/2 w_i e^2 and V_i' <= 0 keep |e| non-increasing in every behavior, so each V_i(start) is non-increasing".into(),
             rate: None,
+            gain: None,
         },
         Coupling::IntegralWeights { weights } if weights.windows(2).all(|p| p[0] == p[1]) => Outcome {
             verdict: Verdict::Proved,
             detail: "the integral-error weights p2k Kik agree exactly across B1, B2, B3: after the reset every V_i equals the same 1/2 sum_k w_k e_k^2, and V_i' <= 0 in between".into(),
             rate: None,
+            gain: None,
         },
         Coupling::IntegralWeights { weights } => {
             let diff: Vec<String> = Loop::ALL
@@ -264,6 +345,7 @@ fn zeno(subject_dwell: Option<&crate::gains::Dwell>, system: &str, switching: Op
                 rational::to_string(&d.hysteresis)
             ),
             rate: None,
+            gain: None,
         },
         _ => Outcome::undecided("the switching claim is not proved, so there is no dwell bound to meet"),
     }
@@ -281,11 +363,26 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                     verdict: Verdict::Proved,
                     detail: d,
                     rate: None,
+                    gain: None,
                 },
                 Err(e) => Outcome::undecided(e.reason),
             },
             (Subject::LinearRate { .. } | Subject::EnvelopeRate { .. }, Evidence::None) => {
                 Outcome::undecided("the certificate offers no evidence for this rate")
+            }
+            (Subject::LinearDissipation { .. } | Subject::EnvelopeDissipation { .. }, Evidence::None) => {
+                Outcome::undecided("the certificate offers no evidence for this dissipation inequality")
+            }
+            (Subject::LinearDissipation { a }, Evidence::Dissipation { alpha, gamma, p }) => {
+                dissipation_outcome(alpha, gamma, || rate::verify_dissipation(a, p, alpha, gamma))
+            }
+            (Subject::EnvelopeDissipation { structure, envelope }, Evidence::EnvelopeDissipation { alpha, eps, tau, gamma }) => {
+                match envelope {
+                    Err(why) => Outcome::undecided(why.to_string()),
+                    Ok(env) => dissipation_outcome(alpha, gamma, || {
+                        rate::verify_robust_dissipation(structure, env, eps, tau, alpha, gamma)
+                    }),
+                }
             }
             (Subject::LinearRate { a }, Evidence::Rate { alpha, p }) => {
                 if alpha.is_positive() {

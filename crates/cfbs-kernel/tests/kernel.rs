@@ -397,13 +397,15 @@ fn matrix_at_evaluates_the_affine_form() {
     assert_eq!(a[9][4], 1.0);
 }
 
-const IDS: [&str; 31] = [
+const IDS: [&str; 36] = [
     "second_order/B1/structure",
     "second_order/B1/integral-rate",
     "second_order/B1/error-rate",
+    "second_order/B1/dissipation",
     "second_order/B2/structure",
     "second_order/B2/integral-rate",
     "second_order/B2/error-rate",
+    "second_order/B2/dissipation",
     "second_order/switching",
     "second_order/zeno",
     "auv/B1/structure",
@@ -413,6 +415,7 @@ const IDS: [&str; 31] = [
     "auv/B1/integral-rate/q",
     "auv/B1/integral-rate/r",
     "auv/B1/error-rate",
+    "auv/B1/dissipation",
     "auv/B2/structure",
     "auv/B2/integral-rate/u",
     "auv/B2/integral-rate/w",
@@ -420,6 +423,7 @@ const IDS: [&str; 31] = [
     "auv/B2/integral-rate/q",
     "auv/B2/integral-rate/r",
     "auv/B2/error-rate",
+    "auv/B2/dissipation",
     "auv/B3/structure",
     "auv/B3/integral-rate/u",
     "auv/B3/integral-rate/w",
@@ -427,6 +431,7 @@ const IDS: [&str; 31] = [
     "auv/B3/integral-rate/q",
     "auv/B3/integral-rate/r",
     "auv/B3/error-rate",
+    "auv/B3/dissipation",
     "auv/switching",
     "auv/zeno",
 ];
@@ -481,7 +486,7 @@ fn the_gains_give_exactly_these_claims() {
         .map(|s| format!("[second_order.planner]{s}"))
         .unwrap();
     let so = derive(&gains::from_toml(&only_so).unwrap());
-    assert_eq!(so.len(), 8);
+    assert_eq!(so.len(), 10);
     assert!(so.iter().all(|s| s.id.system == System::SecondOrder));
 }
 
@@ -510,22 +515,22 @@ fn verdicts_and_texts_come_from_the_evidence() {
         assert_eq!(o.rate, rate, "{}", s.id);
     }
     assert_eq!(
-        out[29].detail,
+        out[34].detail,
         "the integral-error weights p2k Kik agree exactly across B1, B2, B3: after the reset every V_i equals the same 1/2 sum_k w_k e_k^2, and V_i' <= 0 in between"
     );
-    assert!(out[30].detail.starts_with("tau_d = 5 > 0 (hysteresis 1/5)"));
+    assert!(out[35].detail.starts_with("tau_d = 5 > 0 (hysteresis 1/5)"));
     assert!(out[0]
         .detail
         .starts_with("exact: P > 0 diagonal, K >= 0, P S_j + S_j^T P = 0 for S_0 and all 0 coefficient"));
     assert!(
-        out[12].detail.starts_with("alpha = 2608641/12500000 (0.208691); exact LDL^T"),
+        out[14].detail.starts_with("alpha = 2608641/12500000 (0.208691); exact LDL^T"),
         "{}",
-        out[12].detail
+        out[14].detail
     );
     // evidence missing, non-positive or of the wrong kind is undecided; too fast is refuted
     let mut ev2 = ev.clone();
-    ev2[12] = Evidence::None;
     ev2[14] = Evidence::None;
+    ev2[16] = Evidence::None;
     if let Evidence::Rate { p, .. } = &ev[1] {
         ev2[1] = Evidence::Rate {
             alpha: q("0"),
@@ -535,34 +540,34 @@ fn verdicts_and_texts_come_from_the_evidence() {
             alpha: q("10"),
             p: p.clone(),
         };
-        ev2[4] = Evidence::Rate {
+        ev2[5] = Evidence::Rate {
             alpha: q("-1"),
             p: p.clone(),
         };
     }
-    if let Evidence::EnvelopeRate { eps, tau, .. } = &ev[21] {
-        ev2[21] = Evidence::EnvelopeRate {
+    if let Evidence::EnvelopeRate { eps, tau, .. } = &ev[24] {
+        ev2[24] = Evidence::EnvelopeRate {
             alpha: q("0"),
             eps: eps.clone(),
             tau: tau.clone(),
         };
-        ev2[28] = Evidence::EnvelopeRate {
+        ev2[32] = Evidence::EnvelopeRate {
             alpha: q("1"),
             eps: eps.clone(),
             tau: tau.clone(),
         };
     }
-    ev2[9] = ev[21].clone();
+    ev2[11] = ev[24].clone();
     let out2 = evaluate(&st, &ev2);
-    assert_eq!(out2[12].verdict, Verdict::Undecided);
-    assert_eq!(out2[12].detail, "the certificate offers no evidence for this rate");
     assert_eq!(out2[14].verdict, Verdict::Undecided);
+    assert_eq!(out2[14].detail, "the certificate offers no evidence for this rate");
+    assert_eq!(out2[16].verdict, Verdict::Undecided);
     assert_eq!(
         (out2[1].verdict, out2[1].detail.as_str()),
         (Verdict::Undecided, "alpha is not positive")
     );
-    assert_eq!(out2[4].verdict, Verdict::Undecided);
-    assert_eq!(out2[21].verdict, Verdict::Undecided);
+    assert_eq!(out2[5].verdict, Verdict::Undecided);
+    assert_eq!(out2[24].verdict, Verdict::Undecided);
     assert_eq!(out2[2].verdict, Verdict::Refuted);
     assert!(
         out2[2].detail.starts_with("V = q^T P q does not decay at rate alpha = 10: "),
@@ -570,13 +575,13 @@ fn verdicts_and_texts_come_from_the_evidence() {
         out2[2].detail
     );
     assert_eq!(out2[2].rate, None);
-    assert_eq!(out2[28].verdict, Verdict::Refuted);
-    assert!(out2[28].detail.starts_with("V~ with eps = "), "{}", out2[28].detail);
-    assert_eq!(out2[9].detail, "the evidence is not of the kind this claim takes");
+    assert_eq!(out2[32].verdict, Verdict::Refuted);
+    assert!(out2[32].detail.starts_with("V~ with eps = "), "{}", out2[32].detail);
+    assert_eq!(out2[11].detail, "the evidence is not of the kind this claim takes");
     // the system claims still stand on the structures
-    assert_eq!(out2[29].verdict, Verdict::Proved);
+    assert_eq!(out2[34].verdict, Verdict::Proved);
     // evaluated without the structure claims, switching has nothing to build on
-    let sub = evaluate(&st[29..], &ev[29..]);
+    let sub = evaluate(&st[34..], &ev[34..]);
     assert_eq!(sub[0].verdict, Verdict::Undecided);
     assert_eq!(sub[1].verdict, Verdict::Undecided);
     assert_eq!(
@@ -591,15 +596,15 @@ fn switching_and_zeno_follow_the_gains() {
     let g = gains::from_toml(&text).unwrap();
     let st = derive(&g);
     let out = evaluate(&st, &vec![Evidence::None; st.len()]);
-    assert_eq!(out[29].verdict, Verdict::Undecided);
+    assert_eq!(out[34].verdict, Verdict::Undecided);
     assert!(
-        out[29]
+        out[34]
             .detail
             .starts_with("the integral-error weights p2k Kik differ between behaviors (e_u: 9 / 12 / 9)"),
         "{}",
-        out[29].detail
+        out[34].detail
     );
-    assert_eq!(out[30].verdict, Verdict::Undecided);
+    assert_eq!(out[35].verdict, Verdict::Undecided);
     // no planner table: the zeno claim says so
     let no_dwell = paper_text().replace(
         "[auv.planner]\nmin_dwell = 5.0      # s, as in the chapter-5 scenarios\nhysteresis = 0.2     # m, on the arrival guards\n",
@@ -609,19 +614,19 @@ fn switching_and_zeno_follow_the_gains() {
     let g = gains::from_toml(&no_dwell).unwrap();
     let st = derive(&g);
     let out = evaluate(&st, &vec![Evidence::None; st.len()]);
-    assert_eq!(out[30].detail, "no [auv.planner] min_dwell in the gains");
-    assert_eq!(out[29].verdict, Verdict::Proved);
-    assert_eq!(out[7].verdict, Verdict::Proved);
-    assert!(out[7].detail.starts_with("tau_d = 1 > 0 (hysteresis 0)"));
-    assert!(out[6].detail.starts_with("one shared integrator"));
+    assert_eq!(out[35].detail, "no [auv.planner] min_dwell in the gains");
+    assert_eq!(out[34].verdict, Verdict::Proved);
+    assert_eq!(out[9].verdict, Verdict::Proved);
+    assert!(out[9].detail.starts_with("tau_d = 1 > 0 (hysteresis 0)"));
+    assert!(out[8].detail.starts_with("one shared integrator"));
 }
 
 #[test]
 fn evidence_is_read_strictly() {
     let st = derive(&paper());
-    let rate = &st[12].subject;
-    let env = &st[14].subject;
-    let structure = &st[8].subject;
+    let rate = &st[14].subject;
+    let env = &st[16].subject;
+    let structure = &st[10].subject;
     let field = |s: &Subject, v: Value| Evidence::from_json(s, &v).unwrap_err().field;
     assert_eq!(Evidence::from_json(structure, &json!({})).unwrap(), Evidence::None);
     assert_eq!(Evidence::from_json(rate, &json!({})).unwrap(), Evidence::None);
@@ -678,10 +683,10 @@ fn the_reader_has_limits_and_the_report_counts() {
     assert_eq!(read(&serde_json::to_vec(&v).unwrap()).unwrap_err().field, "claims");
     v["claims"] = Value::Array(vec![one; certificate::MAX_CLAIMS]);
     let many = read(&serde_json::to_vec(&v).unwrap()).unwrap();
-    assert_eq!(check(&many, None).problems.len(), certificate::MAX_CLAIMS - 1 + 30);
+    assert_eq!(check(&many, None).problems.len(), certificate::MAX_CLAIMS - 1 + 35);
     let c = committed();
     let r = check(&c, None);
-    assert_eq!((r.proved(), r.claims.len(), r.problems.len()), (31, 31, 0));
+    assert_eq!((r.proved(), r.claims.len(), r.problems.len()), (36, 36, 0));
     assert!(r.passed());
     assert!(c.all_proved());
     c.assert_proved();
@@ -692,7 +697,7 @@ fn the_reader_has_limits_and_the_report_counts() {
     assert!(!bad.all_proved());
     assert!(std::panic::catch_unwind(|| bad.assert_proved()).is_err());
     let r = check(&bad, None);
-    assert_eq!(r.proved(), 31);
+    assert_eq!(r.proved(), 36);
     assert!(!r.passed());
     assert!(r.problems[0].reason.starts_with("recorded as Refuted, the kernel finds Proved"));
     let mut unreadable = c.clone();
@@ -1052,4 +1057,175 @@ fn the_depth_structure_couples_attitude_and_rates_through_omega() {
     let tr = structure::auv_trajectory(&gb, false);
     assert_eq!((tr.constant.len(), tr.constant[0].len()), (16, 16));
     assert!(tr.sigma.iter().all(|(_, s)| s.len() == 16));
+}
+
+#[test]
+fn the_dissipation_inequality_is_decided_exactly() {
+    // x' = -x + d, V = x^2: V' = -2 x^2 + 2 x d <= -2 alpha V + gamma d^2 iff
+    // [[-2 + 2 alpha, 1], [1, -gamma]] <= 0 iff (2 - 2 alpha) gamma >= 1
+    let a = m(&[&["-1"]]);
+    let p = m(&[&["1"]]);
+    assert!(rate::verify_dissipation(&a, &p, &q("1/2"), &q("1"))
+        .unwrap()
+        .ends_with(">= 0 (singular)"));
+    assert!(rate::verify_dissipation(&a, &p, &q("1/2"), &q("2"))
+        .unwrap()
+        .contains("> 0 (smallest pivot"));
+    let e = rate::verify_dissipation(&a, &p, &q("1/2"), &q("99/100")).unwrap_err();
+    assert!(e.reason.starts_with("the dissipation inequality fails: witness"), "{}", e.reason);
+    assert!(
+        rate::verify_dissipation(&a, &p, &q("1"), &q("1000")).is_err(),
+        "no gamma at the full rate"
+    );
+    assert!(rate::verify_dissipation(&a, &p, &q("1/4"), &q("2/3")).is_ok(), "(3/2)(2/3) = 1");
+    assert!(rate::verify_dissipation(&a, &p, &q("1/4"), &q("666/1000")).is_err());
+    // the gain scales with P: V = 2 x^2 gives [[-4 + 4 alpha, 2], [2, -gamma]], gamma >= 2 at 1/2
+    let p2 = m(&[&["2"]]);
+    assert!(rate::verify_dissipation(&a, &p2, &q("1/2"), &q("2")).is_ok());
+    assert!(rate::verify_dissipation(&a, &p2, &q("1/2"), &q("199/100")).is_err());
+    // P must be positive definite, symmetric, the right size
+    assert!(rate::verify_dissipation(&a, &m(&[&["-1"]]), &q("1/2"), &q("9"))
+        .unwrap_err()
+        .reason
+        .starts_with("P is not positive definite"));
+    assert!(rate::verify_dissipation(&a, &m(&[&["1", "0"], &["0", "1"]]), &q("1/2"), &q("9"))
+        .unwrap_err()
+        .reason
+        .starts_with("P must be 1x1"));
+    let a2 = m(&[&["-1", "0"], &["0", "-1"]]);
+    let e = rate::verify_dissipation(&a2, &m(&[&["1", "0"], &["1/2", "1"]]), &q("1/2"), &q("9")).unwrap_err();
+    assert!(e.reason.starts_with("P is not symmetric"), "{}", e.reason);
+    // two coordinates, a coupling: d enters both
+    let a3 = m(&[&["-2", "1"], &["-1", "-2"]]);
+    let i2 = m(&[&["1", "0"], &["0", "1"]]);
+    // A^T + A = -4 I: [[-4 + 2 alpha, ., 1, 0], ...]: gamma >= 1 / (4 - 2 alpha)
+    assert!(rate::verify_dissipation(&a3, &i2, &q("1"), &q("1/2")).is_ok());
+    assert!(rate::verify_dissipation(&a3, &i2, &q("1"), &q("49/100")).is_err());
+}
+
+#[test]
+fn a_dissipation_claim_on_the_envelope_and_its_outcomes() {
+    let g = paper();
+    let st = derive(&g);
+    let c = committed();
+    let ev = evidence_of(&st, &c);
+    let at = |id: &str| st.iter().position(|s| s.id.to_string() == id).unwrap();
+    let (b2, so) = (at("auv/B2/dissipation"), at("second_order/B1/dissipation"));
+    assert_eq!(st[b2].id.kind, ClaimKind::Dissipation);
+    let out = evaluate(&st, &ev);
+    let Evidence::EnvelopeDissipation { alpha, eps, tau, gamma } = &ev[b2] else {
+        panic!("{:?}", ev[b2])
+    };
+    assert_eq!(out[b2].verdict, Verdict::Proved);
+    assert_eq!((out[b2].rate.as_ref(), out[b2].gain.as_ref()), (Some(alpha), Some(gamma)));
+    assert!(
+        out[b2].detail.contains(&format!("gamma = {}", rational::to_string(gamma))),
+        "{}",
+        out[b2].detail
+    );
+    let Subject::EnvelopeDissipation {
+        structure,
+        envelope: Ok(env),
+    } = &st[b2].subject
+    else {
+        panic!()
+    };
+    assert!(rate::verify_robust_dissipation(structure, env, eps, tau, alpha, gamma).is_ok());
+    assert!(rate::verify_robust_dissipation(structure, env, eps, tau, alpha, &(gamma * q("99/100"))).is_err());
+    assert!(rate::verify_robust_dissipation(structure, env, eps, &q("0"), alpha, gamma)
+        .unwrap_err()
+        .reason
+        .contains("tau"));
+    assert!(rate::verify_robust_dissipation(structure, env, &q("10"), tau, alpha, gamma)
+        .unwrap_err()
+        .reason
+        .starts_with("P~ is not positive definite"));
+    let short = envelope::Envelope {
+        boxes: env.boxes[1..].to_vec(),
+        statement: env.statement,
+    };
+    assert!(rate::verify_robust_dissipation(structure, &short, eps, tau, alpha, gamma).is_err());
+    // outcomes: too small a gain is refuted, non-positive numbers undecided, none undecided
+    let mut ev2 = ev.clone();
+    ev2[b2] = Evidence::EnvelopeDissipation {
+        alpha: alpha.clone(),
+        eps: eps.clone(),
+        tau: tau.clone(),
+        gamma: gamma * q("1/2"),
+    };
+    let Evidence::Dissipation { alpha: sa, gamma: sg, p } = &ev[so] else {
+        panic!()
+    };
+    ev2[so] = Evidence::Dissipation {
+        alpha: sa.clone(),
+        gamma: q("0"),
+        p: p.clone(),
+    };
+    let so2 = at("second_order/B2/dissipation");
+    ev2[so2] = Evidence::Dissipation {
+        alpha: q("-1"),
+        gamma: sg.clone(),
+        p: p.clone(),
+    };
+    let b1 = at("auv/B1/dissipation");
+    ev2[b1] = Evidence::None;
+    let b3 = at("auv/B3/dissipation");
+    ev2[b3] = ev[at("auv/B3/error-rate")].clone();
+    let out2 = evaluate(&st, &ev2);
+    assert_eq!(out2[b2].verdict, Verdict::Refuted);
+    assert!(
+        out2[b2]
+            .detail
+            .starts_with("V' <= -2 alpha V + gamma |d|^2 does not hold with alpha = "),
+        "{}",
+        out2[b2].detail
+    );
+    assert_eq!((out2[b2].rate.as_ref(), out2[b2].gain.as_ref()), (None, None));
+    assert_eq!(
+        (out2[so].verdict, out2[so].detail.as_str()),
+        (Verdict::Undecided, "gamma is not positive")
+    );
+    assert_eq!(
+        (out2[so2].verdict, out2[so2].detail.as_str()),
+        (Verdict::Undecided, "alpha is not positive")
+    );
+    assert_eq!(
+        out2[b1].detail,
+        "the certificate offers no evidence for this dissipation inequality"
+    );
+    assert_eq!(out2[b3].detail, "the evidence is not of the kind this claim takes");
+    // the second-order claim on a fixed matrix: the committed gain, and just below it
+    let Subject::LinearDissipation { a } = &st[so].subject else {
+        panic!()
+    };
+    assert!(rate::verify_dissipation(a, p, sa, sg).is_ok());
+    assert_eq!(out[so].gain.as_ref(), Some(sg));
+    // the derived objects say where d enters
+    assert_eq!(st[so].subject.to_json()["input"], json!(cfbs_kernel::statement::DISTURBANCE_INPUT));
+    assert_eq!(st[b2].subject.to_json()["input"], json!(cfbs_kernel::statement::DISTURBANCE_INPUT));
+    assert_eq!(st[b2].subject.to_json()["boxes"].as_array().unwrap().len(), 10);
+}
+
+#[test]
+fn dissipation_evidence_is_read_strictly() {
+    let st = derive(&paper());
+    let at = |id: &str| &st.iter().find(|s| s.id.to_string() == id).unwrap().subject;
+    let (lin, env) = (at("second_order/B2/dissipation"), at("auv/B2/dissipation"));
+    let field = |s: &Subject, v: Value| Evidence::from_json(s, &v).unwrap_err().field;
+    let p = json!([["1", "0"], ["0", "1"]]);
+    assert_eq!(field(lin, json!({"alpha": "1", "p": p})), "evidence.gamma");
+    assert_eq!(field(lin, json!({"alpha": "1", "gamma": "2"})), "evidence.p");
+    assert_eq!(field(lin, json!({"alpha": "1", "gamma": "x", "p": p})), "evidence.gamma");
+    assert_eq!(field(lin, json!({"alpha": "1", "gamma": "2", "p": [["1"]]})), "evidence.p");
+    assert_eq!(field(lin, json!({"alpha": "1", "gamma": "2", "p": p, "eps": "1"})), "evidence.eps");
+    assert_eq!(field(env, json!({"alpha": "1", "eps": "1", "tau": "1"})), "evidence.gamma");
+    assert_eq!(
+        field(env, json!({"alpha": "1", "eps": "1", "tau": "1", "gamma": "1", "p": p})),
+        "evidence.p"
+    );
+    let e = Evidence::from_json(env, &json!({"alpha": "1/2", "eps": "1/3", "tau": "2", "gamma": "7"})).unwrap();
+    assert_eq!(e.to_json(), json!({"alpha": "1/2", "eps": "1/3", "tau": "2", "gamma": "7"}));
+    let e = Evidence::from_json(lin, &json!({"alpha": "1/2", "gamma": "7", "p": p})).unwrap();
+    assert_eq!(e.to_json(), json!({"alpha": "1/2", "gamma": "7", "p": p}));
+    assert_eq!(Evidence::from_json(lin, &json!({})).unwrap(), Evidence::None);
 }

@@ -1,7 +1,8 @@
 //! The kernel's tamper suite: hundreds of programmatically altered copies of the committed
 //! certificate (`proofs/certificates/paper.json`): relabelled kinds, foreign, extra, missing
 //! and duplicated ids, altered or extra keys, rates scaled up, aliased or altered gains with
-//! and without a recomputed hash, altered texts and verdicts, a rate claim dressed as a zeno
+//! and without a recomputed hash, altered texts and verdicts, dissipation gains scaled
+//! down or dropped, a rate claim dressed as a zeno
 //! claim. None that is false or unbound is accepted, every valid variant is, none panics.
 
 use cfbs_kernel::certificate::{check, read, Certificate};
@@ -57,6 +58,17 @@ fn rescaled(f: &str) -> Value {
                     eps,
                     tau,
                 },
+                Evidence::Dissipation { alpha, gamma, p } => Evidence::Dissipation {
+                    alpha: alpha * &f,
+                    gamma,
+                    p,
+                },
+                Evidence::EnvelopeDissipation { alpha, eps, tau, gamma } => Evidence::EnvelopeDissipation {
+                    alpha: alpha * &f,
+                    eps,
+                    tau,
+                    gamma,
+                },
                 Evidence::None => Evidence::None,
             };
             (e, Value::Null)
@@ -70,7 +82,16 @@ fn tampered_certificates_never_check() {
     let base = committed();
     assert!(accepted(&base, true) && accepted(&base, false));
     let n = base["claims"].as_array().unwrap().len();
-    let kinds = ["structure", "integral-rate", "error-rate", "switching", "zeno", "Structure", ""];
+    let kinds = [
+        "structure",
+        "integral-rate",
+        "error-rate",
+        "dissipation",
+        "switching",
+        "zeno",
+        "Structure",
+        "",
+    ];
     let mut false_ones: Vec<(String, Value)> = Vec::new();
     let mut push = |name: String, f: &dyn Fn(&mut Value)| {
         let mut v = base.clone();
@@ -143,6 +164,18 @@ fn tampered_certificates_never_check() {
             }
             push(format!("{id}: evidence dropped, still proved"), &|v| {
                 claims(v)[i]["evidence"] = serde_json::json!({})
+            });
+        }
+        if base["claims"][i]["evidence"].get("gamma").is_some() {
+            for scale in ["99/100", "1/2", "-1", "0"] {
+                push(format!("{id}: gamma x {scale}"), &|v| {
+                    let g = cfbs_kernel::rational::parse(claims(v)[i]["evidence"]["gamma"].as_str().unwrap()).unwrap();
+                    let s = g * cfbs_kernel::rational::parse(scale).unwrap();
+                    claims(v)[i]["evidence"]["gamma"] = Value::String(cfbs_kernel::rational::to_string(&s));
+                });
+            }
+            push(format!("{id}: gamma dropped"), &|v| {
+                claims(v)[i]["evidence"].as_object_mut().unwrap().remove("gamma");
             });
         }
         if base["claims"][i]["evidence"].get("p").is_some() {

@@ -6,10 +6,14 @@
 //! - [`trace_monotone`]: along a trace, `V_i` never rises during an activation;
 //! - [`switching`]: `V_i` at successive starts of behavior `i` is non-increasing
 //!   (Branicky's multiple-Lyapunov condition, Theorems 2 and 4);
+//! - [`robust`]: under current, model error, noise and saturation, `V~` within the ISS
+//!   bound of each behavior's certified dissipation inequality, the errors within their
+//!   ultimate bounds, and the starts within the reset gain of the bound before;
 //! - [`zeno`]: finitely many switches: the dwell between switches and the number in any
 //!   window.
 
 pub mod lyapunov_derivative;
+pub mod robust;
 pub mod switching;
 pub mod trace_monotone;
 pub mod zeno;
@@ -58,6 +62,10 @@ pub struct CheckResult {
     pub status: Status,
     /// One line a person reads.
     pub summary: String,
+    /// For a check outside the theorem's assumptions: the robust check of the same behavior
+    /// that judged the run instead ([`robust::mark_covered`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub covered_by: Option<&'static str>,
     /// The measured figures.
     #[serde(flatten)]
     pub figures: Map<String, Value>,
@@ -72,6 +80,7 @@ impl CheckResult {
             passed,
             status: if passed { Status::Passed } else { Status::Failed },
             summary,
+            covered_by: None,
             figures: figures.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
         }
     }

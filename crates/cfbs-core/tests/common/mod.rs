@@ -12,7 +12,9 @@
 use cfbs_core::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use cfbs_core::real::Real;
 use cfbs_core::sim::{Mission, SimConfig};
-use cfbs_core::system::ClosedLoop;
+use cfbs_core::system::{ClosedLoop, Structured};
+use cfbs_kernel::rational::{from_f64, Q};
+use cfbs_kernel::structure::ErrorStructure;
 
 /// A behavior and its target.
 #[derive(Clone, Debug, PartialEq)]
@@ -109,6 +111,53 @@ impl ClosedLoop for Toy {
 
     fn departures(&self) -> Vec<String> {
         self.departures.clone()
+    }
+}
+
+/// The structure the certificate is about: `nu = [x - f]`, `nu' = -k_claimed nu`,
+/// `V = w/2 nu^2`. A loop whose actual gain `k` differs from `k_claimed` is not the
+/// certified one.
+impl Structured for Toy {
+    fn structure(&self, behavior: usize) -> ErrorStructure {
+        ErrorStructure {
+            names: vec!["nu".into()],
+            p: vec![from_f64(WEIGHTS[behavior])],
+            k: vec![from_f64(self.k_claimed)],
+            constant: vec![vec![Q::from_integer(0.into())]],
+            // a coefficient that does not enter (S = 0), for envelope tests
+            sigma: vec![("x".into(), vec![vec![Q::from_integer(0.into())]])],
+        }
+    }
+
+    fn errors<T: Real>(&self, _behavior: usize, z: &[T]) -> Vec<T> {
+        vec![z[0] - z[1]]
+    }
+
+    fn sigma(&self, _behavior: usize, z: &[f64]) -> Vec<f64> {
+        vec![z[0]]
+    }
+
+    fn nominal(&self) -> Self {
+        Toy {
+            bias: 0.0,
+            saturation: f64::INFINITY,
+            departures: Vec::new(),
+            ..self.clone()
+        }
+    }
+}
+
+/// The dissipation certificate of behavior `b` of a toy with gain `k` at rate `alpha`:
+/// `V~ = w nu^2` along `nu' = -k nu + d` has `V~' <= -2 alpha V~ + gamma d^2` iff
+/// `gamma >= w / (2 (k - alpha))`; the envelope is `|x| <= 10`.
+pub fn toy_certificate(b: usize, k: f64, alpha: f64) -> cfbs_core::checks::robust::RobustCertificate {
+    cfbs_core::checks::robust::RobustCertificate {
+        alpha,
+        gamma: WEIGHTS[b] / (2.0 * (k - alpha)),
+        p: vec![vec![WEIGHTS[b]]],
+        boxes: vec![(0.0, 10.0)],
+        names: vec!["nu".into()],
+        sigma_names: vec!["x".into()],
     }
 }
 

@@ -1,0 +1,430 @@
+//! The robust (input-to-state) checks: what a run under current, model error, measurement
+//! noise and saturation must satisfy, given a behavior's certified dissipation inequality
+//! `V~' <= -2 alpha V~ + gamma |d|^2` for `nu' = A(sigma) nu + d` on an envelope of `sigma`.
+//!
+//! The disturbance admitted at a state is what the departures add there: `d_dep =
+//! J_nu(z) (F(z) - F_nom(z))`, the difference between the run's vector field and the same
+//! closed loop under the theorem's assumptions ([`Structured::nominal`]), mapped through the
+//! error coordinates `nu(z)` by a dual number. A defect of the controller is in both fields,
+//! so it is never admitted as disturbance: it shows as `V~` leaving its bound.
+//!
+//! A behavior whose coefficients leave the certified envelope is outside the inequality's
+//! assumptions: its three checks are reported, not judged.
+//!
+//! - `iss_trace`: along each activation from `t0`,
+//!   `V~(t) <= V~(t0) e^(-2 alpha (t - t0)) + gamma D(t) / (2 alpha) (1 - e^(-2 alpha (t - t0)))`
+//!   with `D(t)` the largest `|d_dep|^2` seen since `t0` (the comparison lemma);
+//! - `ultimate_bound`: each coordinate `|nu_i(t)| <= sqrt((P~^-1)_ii B(t))` (the bound on
+//!   `V~` read per coordinate), with the figures after the transient;
+//! - `switching_iss`: the reset leaves only the integral errors `e`, shared by the
+//!   behaviors, so at each start `V~_j(start) <= c_ij B_i(end)` of the activation before,
+//!   with `c_ij = lambda_max(S_i^-1 P~_j,ee)` and `S_i` the Schur complement of `P~_i` on
+//!   its integral errors.
+
+use super::{num, CheckResult};
+use crate::sim::trace::Trace;
+use crate::sim::Mission;
+use crate::system::Structured;
+use nalgebra::DMatrix;
+use num_dual::Dual64;
+use serde_json::{json, Value};
+
+/// Relative slack on the bounds: the integrator's local error, not slack in the theorem.
+pub const ROBUST_REL_TOLERANCE: f64 = 1e-6;
+
+/// Absolute floor of that slack, for `V~` near 0.
+pub const ROBUST_ABS_TOLERANCE: f64 = 1e-12;
+
+/// A row is past the transient when the decaying part of the bound is below this fraction
+/// of the forced part (`V~(t0) e^(-2 alpha (t - t0)) <= 0.01 gamma D / (2 alpha) ...`), so
+/// that the bound there is within 1 % of the ultimate bound `gamma D / (2 alpha)`.
+pub const SETTLED: f64 = 0.01;
+
+/// A behavior's proved dissipation inequality, in floating point for the trace checks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobustCertificate {
+    /// The rate `alpha`.
+    pub alpha: f64,
+    /// The gain `gamma` on `|d|^2`.
+    pub gamma: f64,
+    /// `P~` (or `P`) in the structure's coordinates: `V~ = nu^T P~ nu`.
+    pub p: Vec<Vec<f64>>,
+    /// `(centre, radius)` of each coefficient `sigma_j`: the envelope.
+    pub boxes: Vec<(f64, f64)>,
+    /// Names of the structure's coordinates (integral errors start with `e`).
+    pub names: Vec<String>,
+    /// Names of the coefficients `sigma_j`, for reports.
+    pub sigma_names: Vec<String>,
+}
+
+impl RobustCertificate {
+    fn matrix(&self) -> DMatrix<f64> {
+        let n = self.p.len();
+        DMatrix::from_fn(n, n, |i, j| self.p[i][j])
+    }
+
+    /// `V~ = nu^T P~ nu`.
+    pub fn value(&self, nu: &[f64]) -> f64 {
+        let mut v = 0.0;
+        for (i, row) in self.p.iter().enumerate() {
+            for (j, pij) in row.iter().enumerate() {
+                v += nu[i] * pij * nu[j];
+            }
+        }
+        v
+    }
+
+    /// Coordinates of the integral errors (kept by the reset).
+    fn integral(&self) -> Vec<usize> {
+        (0..self.names.len()).filter(|&i| is_integral(&self.names[i])).collect()
+    }
+
+    /// The first coefficient outside the envelope, with its value.
+    fn outside_envelope(&self, sigma: &[f64]) -> Option<(usize, f64)> {
+        sigma.iter().zip(&self.boxes).enumerate().find_map(|(j, (s, (c, r)))| {
+            let slack = 1e-12 * (1.0 + c.abs() + r.abs());
+            ((s - c).abs() > r + slack).then_some((j, *s))
+        })
+    }
+}
+
+fn is_integral(name: &str) -> bool {
+    name == "e" || name.starts_with("e_")
+}
+
+/// `lambda_max(S_i^-1 P_j,ee)`: how much `V~_j` can exceed `V~_i` on states where every
+/// coordinate but the integral errors is free (`V~_i >= e^T S_i e`, `V~_j = e^T P_j,ee e`
+/// after the reset); 0 when neither has integral errors. `None` when the integral errors
+/// do not correspond by name.
+pub fn reset_gain(from: &RobustCertificate, to: &RobustCertificate) -> Option<f64> {
+    let (ei, ej) = (from.integral(), to.integral());
+    let names = |c: &RobustCertificate, idx: &[usize]| idx.iter().map(|&k| c.names[k].clone()).collect::<Vec<_>>();
+    if names(from, &ei) != names(to, &ej) {
+        return None;
+    }
+    if ei.is_empty() {
+        // no integral errors: the reset leaves nothing
+        return Some(0.0);
+    }
+    let pi = from.matrix();
+    let rest: Vec<usize> = (0..pi.nrows()).filter(|k| !ei.contains(k)).collect();
+    let pick = |m: &DMatrix<f64>, r: &[usize], c: &[usize]| DMatrix::from_fn(r.len(), c.len(), |a, b| m[(r[a], c[b])]);
+    let mut s = pick(&pi, &ei, &ei);
+    if !rest.is_empty() {
+        let prr = pick(&pi, &rest, &rest).try_inverse()?;
+        let pre = pick(&pi, &rest, &ei);
+        s -= pre.transpose() * prr * pre;
+    }
+    let l = s.cholesky()?.l();
+    let li = l.try_inverse()?;
+    let pj = pick(&to.matrix(), &ej, &ej);
+    let c = &li * pj * li.transpose();
+    let c = (&c + c.transpose()) * 0.5;
+    Some(c.symmetric_eigenvalues().max())
+}
+
+/// What one activation gave.
+struct Activation {
+    /// Largest `V~ / B` and where.
+    worst_ratio: (f64, f64),
+    /// Largest `|nu_i| / bound_i` and the coordinate and time.
+    worst_coordinate: (f64, usize, f64),
+    /// After the transient ([`SETTLED`]): per coordinate, the largest `|nu_i|` and the
+    /// largest bound (NaN when the activation never settled).
+    settled: Vec<(f64, f64)>,
+    /// The bound at the end.
+    bound_end: f64,
+    /// `V~` at the start.
+    v_start: f64,
+    /// The first row outside the envelope: time, coefficient, value.
+    left_envelope: Option<(f64, usize, f64)>,
+    /// Largest `|d_dep|`.
+    d_max: f64,
+}
+
+/// `J_nu(z) dir` by one dual evaluation of the error map.
+fn directional<S: Structured>(sys: &S, b: usize, z: &[f64], dir: &[f64]) -> Vec<f64> {
+    let zd: Vec<Dual64> = z.iter().zip(dir).map(|(&x, &v)| Dual64::new(x, v)).collect();
+    sys.errors(b, &zd).iter().map(|x| x.eps).collect()
+}
+
+fn activation<S: Structured>(
+    m: &Mission<S>,
+    nominal: &S,
+    trace: &Trace,
+    a: &crate::sim::trace::Activation,
+    c: &RobustCertificate,
+) -> Activation {
+    let b = a.behavior;
+    let mode = &m.planner.segments[a.segment].mode;
+    let n = trace.state_names.len();
+    let pinv = c
+        .matrix()
+        .try_inverse()
+        .unwrap_or_else(|| DMatrix::from_element(c.p.len(), c.p.len(), f64::INFINITY));
+    let (mut f, mut f_nom) = (vec![0.0; n], vec![0.0; n]);
+    let t0 = trace.t[a.row_start];
+    let nu0 = m.system.errors::<f64>(b, trace.state(a.row_start));
+    let v_start = c.value(&nu0);
+    let mut out = Activation {
+        worst_ratio: (0.0, t0),
+        worst_coordinate: (0.0, 0, t0),
+        settled: vec![(f64::NAN, f64::NAN); c.p.len()],
+        bound_end: v_start,
+        v_start,
+        left_envelope: None,
+        d_max: 0.0,
+    };
+    let mut d2_max = 0.0f64;
+    for k in a.row_start..a.row_end {
+        let (t, z) = (trace.t[k], trace.state(k));
+        m.system.field(mode, t, z, &mut f);
+        nominal.field(mode, t, z, &mut f_nom);
+        let diff: Vec<f64> = f.iter().zip(&f_nom).map(|(x, y)| x - y).collect();
+        let d = directional(&m.system, b, z, &diff);
+        d2_max = d2_max.max(d.iter().map(|x| x * x).sum());
+        if out.left_envelope.is_none() {
+            if let Some((j, s)) = c.outside_envelope(&m.system.sigma(b, z)) {
+                out.left_envelope = Some((t, j, s));
+            }
+        }
+        let decay = (-2.0 * c.alpha * (t - t0)).exp();
+        let forced = c.gamma * d2_max / (2.0 * c.alpha) * (1.0 - decay);
+        let bound = v_start * decay + forced;
+        let nu = m.system.errors::<f64>(b, z);
+        let v = c.value(&nu);
+        let ratio = v / (bound * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start));
+        // (at the first row V~ = B: the figure is about what follows)
+        if k > a.row_start && ratio > out.worst_ratio.0 {
+            out.worst_ratio = (ratio, t);
+        }
+        let settled = v_start * decay <= SETTLED * forced;
+        for (i, x) in nu.iter().enumerate() {
+            let bi = (pinv[(i, i)] * bound).sqrt();
+            let r = x.abs() / (bi * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE);
+            if r > out.worst_coordinate.0 {
+                out.worst_coordinate = (r, i, t);
+            }
+            if settled {
+                out.settled[i].0 = out.settled[i].0.max(x.abs());
+                out.settled[i].1 = out.settled[i].1.max(bi);
+            }
+        }
+        out.bound_end = bound;
+    }
+    out.d_max = d2_max.sqrt();
+    out
+}
+
+/// The checks of the same behavior that judge what check `name` claims when it is not
+/// applicable: under departures the nominal checks are judged by the robust ones
+/// (`lyapunov_derivative`, `lyapunov_trace`: `iss_trace`; `switching_nonincreasing`:
+/// `switching_iss`); on a perfect-model run that leaves the certified envelope, the robust
+/// ones by the nominal ones (which need no envelope).
+pub fn counterparts(name: &str) -> &'static [&'static str] {
+    match name {
+        "lyapunov_derivative" | "lyapunov_trace" => &["iss_trace"],
+        "switching_nonincreasing" => &["switching_iss"],
+        "iss_trace" | "ultimate_bound" => &["lyapunov_trace"],
+        "switching_iss" => &["switching_nonincreasing"],
+        _ => &[],
+    }
+}
+
+/// Marks each check that is outside its theorem's assumptions as covered by a counterpart
+/// of the same behavior ([`counterparts`]) that was judged (passed or failed) in `checks`.
+pub fn mark_covered(checks: &mut [CheckResult]) {
+    let judged: Vec<(&'static str, Option<String>)> = checks
+        .iter()
+        .filter(|c| c.status != super::Status::OutsideAssumptions)
+        .map(|c| (c.name, c.behavior.clone()))
+        .collect();
+    for c in checks.iter_mut().filter(|c| c.status == super::Status::OutsideAssumptions) {
+        c.covered_by = counterparts(c.name)
+            .iter()
+            .find(|by| judged.iter().any(|(n, b)| n == *by && *b == c.behavior))
+            .copied();
+    }
+}
+
+/// The robust checks of a simulated mission, per behavior that ran: `iss_trace`,
+/// `ultimate_bound` and `switching_iss`. `certs[b]` is behavior `b`'s proved dissipation
+/// inequality; without one, its checks are reported as not verified (never passed).
+pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Vec<CheckResult> {
+    let nb = trace.behavior_names.len();
+    let nominal = m.system.nominal();
+    let mut per: Vec<Vec<(usize, Activation)>> = (0..nb).map(|_| Vec::new()).collect();
+    for (ia, a) in trace.activations.iter().enumerate() {
+        if let Some(Some(c)) = certs.get(a.behavior) {
+            per[a.behavior].push((ia, activation(m, &nominal, trace, a, c)));
+        }
+    }
+    let mut out = Vec::new();
+    for b in 0..nb {
+        let name = &trace.behavior_names[b];
+        if !trace.activations.iter().any(|a| a.behavior == b) {
+            continue;
+        }
+        let Some(Some(c)) = certs.get(b) else {
+            for check in ["iss_trace", "ultimate_bound", "switching_iss"] {
+                out.push(
+                    CheckResult::new(
+                        check,
+                        Some(name.clone()),
+                        false,
+                        format!("{name} has no proved dissipation inequality"),
+                        Vec::new(),
+                    )
+                    .outside("the gains' certificate does not prove this behavior's dissipation claim"),
+                );
+            }
+            continue;
+        };
+        let checks = [
+            iss_trace(name, c, &per[b]),
+            ultimate_bound(name, c, &per[b]),
+            switching_iss(name, b, trace, certs, &per),
+        ];
+        match per[b].iter().find_map(|(_, a)| a.left_envelope) {
+            None => out.extend(checks),
+            Some((t, j, s)) => {
+                let why = format!(
+                    "{} = {s:.4} at t = {t:.3} s is outside the certified envelope of {name}, which the dissipation inequality covers",
+                    c.sigma_names.get(j).map_or("a coefficient", String::as_str)
+                );
+                out.extend(checks.into_iter().map(|r| r.outside(&why)));
+            }
+        }
+    }
+    out
+}
+
+fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)]) -> CheckResult {
+    let worst = acts
+        .iter()
+        .map(|(_, a)| a.worst_ratio)
+        .fold((0.0, f64::NAN), |w, r| if r.0 > w.0 { r } else { w });
+    let left = acts.iter().find_map(|(_, a)| a.left_envelope);
+    let d_max = acts.iter().map(|(_, a)| a.d_max).fold(0.0, f64::max);
+    let passed = worst.0 <= 1.0;
+    let summary = if passed {
+        format!(
+            "V~ within its ISS bound over {} activations of {name} (alpha {:.4}, gamma {:.4}; largest |d| from the departures {d_max:.3e}): at most {:.1}% of the bound",
+            acts.len(),
+            c.alpha,
+            c.gamma,
+            100.0 * worst.0
+        )
+    } else {
+        format!(
+            "V~ of {name} exceeds its ISS bound by {:.3} x at t = {:.3} s (alpha {:.4}, gamma {:.4}, largest |d| from the departures {d_max:.3e}): the loop is not the certified one",
+            worst.0, worst.1, c.alpha, c.gamma
+        )
+    };
+    CheckResult::new(
+        "iss_trace",
+        Some(name.to_string()),
+        passed,
+        summary,
+        vec![
+            ("activations", acts.len().into()),
+            ("max_v_over_bound", num(worst.0)),
+            ("max_v_over_bound_t", num(worst.1)),
+            ("max_disturbance", num(d_max)),
+            ("alpha", num(c.alpha)),
+            ("gamma", num(c.gamma)),
+            ("left_envelope_t", num(left.map_or(f64::NAN, |l| l.0))),
+        ],
+    )
+}
+
+fn ultimate_bound(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)]) -> CheckResult {
+    let worst = acts
+        .iter()
+        .map(|(_, a)| a.worst_coordinate)
+        .fold((0.0, 0, f64::NAN), |w, r| if r.0 > w.0 { r } else { w });
+    let passed = worst.0 <= 1.0;
+    // per coordinate, over the rows past the transient: the largest |nu_i| and the largest
+    // certified bound (NaN where no activation settled: no disturbance, or too short)
+    let coords: Vec<Value> = (0..c.names.len())
+        .map(|i| {
+            let measured = acts.iter().map(|(_, a)| a.settled[i].0).fold(f64::NAN, f64::max);
+            let bound = acts.iter().map(|(_, a)| a.settled[i].1).fold(f64::NAN, f64::max);
+            json!({"coordinate": c.names[i], "settled_max": num(measured), "bound": num(bound), "bound_over_measured": num(bound / measured)})
+        })
+        .collect();
+    let summary = if passed {
+        format!(
+            "every error coordinate of {name} within its certified bound sqrt((P~^-1)_ii B(t)): at most {:.1}% (of {} at t = {:.3} s)",
+            100.0 * worst.0,
+            c.names[worst.1],
+            worst.2
+        )
+    } else {
+        format!(
+            "{} of {name} exceeds its certified bound by {:.3} x at t = {:.3} s",
+            c.names[worst.1], worst.0, worst.2
+        )
+    };
+    CheckResult::new(
+        "ultimate_bound",
+        Some(name.to_string()),
+        passed,
+        summary,
+        vec![("max_error_over_bound", num(worst.0)), ("coordinates", Value::Array(coords))],
+    )
+}
+
+fn switching_iss(
+    name: &str,
+    b: usize,
+    trace: &Trace,
+    certs: &[Option<RobustCertificate>],
+    per: &[Vec<(usize, Activation)>],
+) -> CheckResult {
+    let find = |ia: usize| per.iter().flatten().find(|(k, _)| *k == ia).map(|(_, a)| a);
+    let (mut starts, mut worst, mut unbound) = (0, (0.0f64, f64::NAN), None);
+    for (ia, act) in per[b].iter() {
+        if *ia == 0 {
+            continue;
+        }
+        let prev = &trace.activations[ia - 1];
+        let (Some(from), Some(to), Some(pa)) = (certs.get(prev.behavior).and_then(Option::as_ref), certs[b].as_ref(), find(ia - 1)) else {
+            unbound.get_or_insert(trace.activations[*ia].t_start);
+            continue;
+        };
+        let Some(gain) = reset_gain(from, to) else {
+            unbound.get_or_insert(trace.activations[*ia].t_start);
+            continue;
+        };
+        starts += 1;
+        let allowed = gain * pa.bound_end * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + pa.v_start);
+        let ratio = act.v_start / allowed;
+        if ratio > worst.0 {
+            worst = (ratio, trace.activations[*ia].t_start);
+        }
+    }
+    let passed = worst.0 <= 1.0 && unbound.is_none();
+    let summary = match (unbound, passed) {
+        (Some(t), _) => format!("the start of {name} at t = {t:.3} s follows a behavior without a certificate whose integral errors match"),
+        (None, true) => format!(
+            "V~ of {name} at its {starts} starts after a switch within the reset gain times the previous activation's ISS bound: at most {:.1}%",
+            100.0 * worst.0
+        ),
+        (None, false) => format!(
+            "V~ of {name} at the start at t = {:.3} s is {:.3} x the reset gain times the previous activation's bound: the reset left more than the integral errors",
+            worst.1, worst.0
+        ),
+    };
+    CheckResult::new(
+        "switching_iss",
+        Some(name.to_string()),
+        passed,
+        summary,
+        vec![
+            ("starts", starts.into()),
+            ("max_start_over_allowed", num(worst.0)),
+            ("max_start_over_allowed_t", num(worst.1)),
+        ],
+    )
+}

@@ -1,0 +1,207 @@
+//! The robust (ISS) checks on the toy system: a run under a departure the certificate
+//! covers passes with the measured disturbance; a loop that is not the certified one, a
+//! certificate that claims too much, an envelope left, or a reset that leaves more than the
+//! integral errors fails; a behavior without a certificate is not verified.
+
+mod common;
+
+use cfbs_core::checks::robust::{self, reset_gain, RobustCertificate};
+use cfbs_core::checks::{CheckResult, Status};
+use common::{mission, toy_certificate, Toy};
+use serde_json::Value;
+
+fn named<'a>(results: &'a [CheckResult], name: &str, behavior: &str) -> &'a CheckResult {
+    results
+        .iter()
+        .find(|r| r.name == name && r.behavior.as_deref() == Some(behavior))
+        .unwrap_or_else(|| panic!("no {name} {behavior} in {results:#?}"))
+}
+
+fn certs(k: f64, alpha: f64) -> Vec<Option<RobustCertificate>> {
+    vec![Some(toy_certificate(0, k, alpha)), Some(toy_certificate(1, k, alpha))]
+}
+
+/// From x = -1: B1 to 0, B2 to 1, B1 to 0 (5 s each).
+fn legs(sys: Toy) -> cfbs_core::sim::Mission<Toy> {
+    mission(sys, &[(0, 0.0, 5.0), (1, 1.0, 5.0), (0, 0.0, 5.0)], -1.0, 2.0)
+}
+
+#[test]
+fn a_departure_within_the_certificate_passes_with_its_measured_disturbance() {
+    let mut sys = Toy::new(2.0);
+    sys.bias = 0.3;
+    sys.departures = vec!["a constant push".into()];
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(2.0, 1.0));
+    assert_eq!(r.len(), 6);
+    for c in r.iter().filter(|c| c.name != "switching_iss") {
+        assert_eq!(c.status, Status::Passed, "{}: {}", c.name, c.summary);
+    }
+    // the toy's reset sets the filter to the new target, not to the state (Theorem 2's
+    // reset leaves only the integral errors, and the toy has none): switching_iss says so
+    let s = named(&r, "switching_iss", "B2");
+    assert_eq!(s.status, Status::Failed);
+    assert!(s.summary.contains("the reset left more than the integral errors"), "{}", s.summary);
+    let iss = named(&r, "iss_trace", "B1");
+    // d = J (F - F_nom) = the bias, exactly
+    assert!(
+        (iss.figures["max_disturbance"].as_f64().unwrap() - 0.3).abs() < 1e-12,
+        "{}",
+        iss.summary
+    );
+    assert_eq!(iss.figures["activations"], Value::from(2));
+    // the bound is met with room: the settled error x - f -> 0.3 / 2 against the ultimate
+    // bound sqrt(gamma d^2 / (2 alpha) / w) = sqrt(1/2 * 0.09 / 2) = 0.15: tight for a
+    // scalar loop, as it must be
+    let ub = named(&r, "ultimate_bound", "B1");
+    let coords = ub.figures["coordinates"].as_array().unwrap();
+    let (settled, bound) = (coords[0]["settled_max"].as_f64().unwrap(), coords[0]["bound"].as_f64().unwrap());
+    assert!(settled > 0.14 && settled <= bound * (1.0 + 1e-6), "{settled} vs {bound}");
+    assert!(bound < 0.16, "{bound}");
+}
+
+#[test]
+fn a_loop_slower_than_its_certificate_fails_iss_trace() {
+    // the loop runs k = 2 while its structure claims 3: V~ decays at 4, not at 2 alpha = 5
+    let sys = Toy {
+        k_claimed: 3.0,
+        ..Toy::new(2.0)
+    };
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(3.0, 2.5));
+    let iss = named(&r, "iss_trace", "B1");
+    assert_eq!(iss.status, Status::Failed, "{}", iss.summary);
+    assert!(iss.summary.contains("exceeds its ISS bound"), "{}", iss.summary);
+    assert_eq!(
+        iss.figures["max_disturbance"].as_f64().unwrap(),
+        0.0,
+        "no departure: no disturbance admitted"
+    );
+    assert_eq!(named(&r, "ultimate_bound", "B1").status, Status::Failed);
+    // at a rate it does have, the same run passes
+    let r = robust::check(&m, &trace, &certs(3.0, 1.9));
+    assert!(r.iter().filter(|c| c.name != "switching_iss").all(|c| c.passed), "{r:#?}");
+}
+
+#[test]
+fn a_gain_too_small_for_the_disturbance_fails() {
+    let mut sys = Toy::new(2.0);
+    sys.bias = 0.3;
+    sys.departures = vec!["a constant push".into()];
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let mut c = certs(2.0, 1.0);
+    for x in c.iter_mut().flatten() {
+        x.gamma *= 0.5;
+    }
+    let r = robust::check(&m, &trace, &c);
+    assert_eq!(named(&r, "iss_trace", "B1").status, Status::Failed, "{:#?}", r);
+}
+
+#[test]
+fn leaving_the_envelope_is_not_judged_and_the_nominal_checks_cover_it() {
+    // from x = -1 with the envelope |x| <= 1/2: B1 starts outside it
+    let m = legs(Toy::new(2.0));
+    let trace = m.simulate().unwrap();
+    let mut c = certs(2.0, 1.0);
+    c[0].as_mut().unwrap().boxes = vec![(0.0, 0.5)];
+    let r = robust::check(&m, &trace, &c);
+    for name in ["iss_trace", "ultimate_bound", "switching_iss"] {
+        let x = named(&r, name, "B1");
+        assert_eq!(x.status, Status::OutsideAssumptions, "{}", x.summary);
+        assert!(
+            x.summary
+                .contains("x = -1.0000 at t = 0.000 s is outside the certified envelope of B1"),
+            "{}",
+            x.summary
+        );
+    }
+    assert!(named(&r, "iss_trace", "B2").passed, "B2 stays inside");
+    // beside the nominal checks (judged: no departures), they are covered; alone, not
+    let mut all = cfbs_core::checks::check_mission(&m, &trace);
+    all.extend(r.clone());
+    robust::mark_covered(&mut all);
+    assert_eq!(named(&all, "iss_trace", "B1").covered_by, Some("lyapunov_trace"));
+    assert_eq!(named(&all, "switching_iss", "B1").covered_by, Some("switching_nonincreasing"));
+    assert_eq!(named(&all, "lyapunov_trace", "B1").covered_by, None, "judged: nothing to cover");
+    let mut alone = r;
+    robust::mark_covered(&mut alone);
+    assert!(alone.iter().all(|x| x.covered_by.is_none()));
+}
+
+#[test]
+fn under_departures_the_robust_checks_cover_the_nominal_ones() {
+    let mut sys = Toy::new(2.0);
+    sys.bias = 0.3;
+    sys.departures = vec!["a constant push".into()];
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let mut all = cfbs_core::checks::check_mission(&m, &trace);
+    all.extend(robust::check(&m, &trace, &certs(2.0, 1.0)));
+    robust::mark_covered(&mut all);
+    for b in ["B1", "B2"] {
+        assert_eq!(named(&all, "lyapunov_derivative", b).covered_by, Some("iss_trace"));
+        assert_eq!(named(&all, "lyapunov_trace", b).covered_by, Some("iss_trace"));
+        assert_eq!(named(&all, "switching_nonincreasing", b).covered_by, Some("switching_iss"));
+    }
+    assert_eq!(robust::counterparts("no_zeno"), &[] as &[&str]);
+}
+
+#[test]
+fn a_behavior_without_a_certificate_is_not_verified() {
+    let m = legs(Toy::new(2.0));
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &[Some(toy_certificate(0, 2.0, 1.0)), None]);
+    for name in ["iss_trace", "ultimate_bound", "switching_iss"] {
+        let c = named(&r, name, "B2");
+        assert_eq!(c.status, Status::OutsideAssumptions, "{}", c.summary);
+        assert!(!c.passed && !c.fails());
+    }
+    // B1's start after B2 follows a behavior without a certificate: not judged as passed
+    let s = named(&r, "switching_iss", "B1");
+    assert_eq!(s.status, Status::Failed, "{}", s.summary);
+    assert!(s.summary.contains("without a certificate"), "{}", s.summary);
+}
+
+#[test]
+fn a_start_from_rest_passes_switching_iss() {
+    // legs whose targets are where the vehicle already is: after each reset nu = 0, within
+    // the reset gain (0, no integral errors) times the bound before
+    let m = mission(Toy::new(2.0), &[(0, 0.0, 5.0), (1, 0.0, 5.0), (0, 0.0, 5.0)], 0.0, 2.0);
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(2.0, 1.0));
+    assert!(r.iter().all(|c| c.passed), "{r:#?}");
+    assert_eq!(named(&r, "switching_iss", "B1").figures["starts"], Value::from(1));
+    assert_eq!(named(&r, "switching_iss", "B2").figures["starts"], Value::from(1));
+}
+
+#[test]
+fn the_reset_gain_is_the_generalized_eigenvalue_on_the_integral_errors() {
+    let cert = |p: Vec<Vec<f64>>, names: &[&str]| RobustCertificate {
+        alpha: 1.0,
+        gamma: 1.0,
+        p,
+        boxes: Vec::new(),
+        names: names.iter().map(|s| s.to_string()).collect(),
+        sigma_names: Vec::new(),
+    };
+    // P_i = [[2, 1], [1, 3]] on (nu, e): Schur complement on e = 3 - 1/2 = 5/2; P_j,ee = 5
+    let from = cert(vec![vec![2.0, 1.0], vec![1.0, 3.0]], &["nu", "e"]);
+    let to = cert(vec![vec![1.0, 0.0], vec![0.0, 5.0]], &["nu2", "e"]);
+    assert!((reset_gain(&from, &to).unwrap() - 2.0).abs() < 1e-12);
+    // two integral errors: the largest ratio
+    let from = cert(
+        vec![vec![1.0, 0.0, 0.0], vec![0.0, 2.0, 0.0], vec![0.0, 0.0, 4.0]],
+        &["nu", "e_u", "e_w"],
+    );
+    let to = cert(vec![vec![3.0, 0.0], vec![0.0, 2.0]], &["e_u", "e_w"]);
+    assert!((reset_gain(&from, &to).unwrap() - 1.5).abs() < 1e-12);
+    // integral errors that do not correspond: no gain
+    let other = cert(vec![vec![1.0]], &["e_q"]);
+    assert!(reset_gain(&from, &other).is_none());
+    let none = cert(vec![vec![1.0]], &["nu"]);
+    assert_eq!(reset_gain(&none, &none), Some(0.0), "no integral errors: nothing is left");
+    assert!(reset_gain(&none, &to).is_none());
+}
