@@ -21,15 +21,20 @@ pub enum Fault {
     /// AUV: the allocation's roll row has the sign of (3.12), opposite to the plant's
     /// (3.15). Caught by `lyapunov_derivative`.
     FlipRollSign,
+    /// The control law leaves out its integral action (`-Ki e` in (2.13), (2.17),
+    /// (4.49)-(4.50)). Caught by `lyapunov_derivative` on a perfect model; under a constant
+    /// current, where integral action is what rejects it, by `iss_trace`.
+    DropIntegral,
 }
 
 impl Fault {
     /// Every fault, for `--help` texts and tests.
-    pub const ALL: [Fault; 4] = [
+    pub const ALL: [Fault; 5] = [
         Fault::SkipFilterReset,
         Fault::DropBackstepping,
         Fault::ZeroDwell,
         Fault::FlipRollSign,
+        Fault::DropIntegral,
     ];
 
     /// The CLI and scenario name.
@@ -39,6 +44,7 @@ impl Fault {
             Fault::DropBackstepping => "drop-backstepping",
             Fault::ZeroDwell => "zero-dwell",
             Fault::FlipRollSign => "flip-roll-sign",
+            Fault::DropIntegral => "drop-integral",
         }
     }
 
@@ -49,6 +55,7 @@ impl Fault {
             Fault::DropBackstepping => "lyapunov_derivative",
             Fault::ZeroDwell => "no_zeno",
             Fault::FlipRollSign => "lyapunov_derivative",
+            Fault::DropIntegral => "lyapunov_derivative",
         }
     }
 }

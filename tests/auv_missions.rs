@@ -79,11 +79,37 @@ fn faults_are_caught_by_their_checks() {
         (Fault::DropBackstepping, "lyapunov_derivative"),
         (Fault::SkipFilterReset, "switching_nonincreasing"),
         (Fault::ZeroDwell, "no_zeno"),
+        (Fault::DropIntegral, "lyapunov_derivative"),
     ] {
         let r = run("auv_triangle", &[fault]);
         assert!(!r.passed, "{fault} passed");
         assert!(failed(&r).contains(&check), "{fault}: failed {:?}", failed(&r));
     }
+}
+
+/// Under field conditions (thrust limit 80 %, current, noise, model error) the nominal
+/// identity does not apply, and the faults that matter there are caught by the checks that
+/// do: a control law without integral action against the current leaves its ISS bound; a
+/// skipped reset and a chattering planner are planner defects, judged whatever the
+/// conditions. (A dropped backstepping term stays inside the field run's disturbance
+/// margin, and a flipped roll sign rolls the vehicle out of the certified envelope: the
+/// first passes the robust checks, the second is not verified; both fail on a perfect
+/// model. docs/CHECKS.md.)
+#[test]
+fn field_faults_are_caught_by_the_checks_that_apply() {
+    for (fault, check) in [
+        (Fault::DropIntegral, "iss_trace"),
+        (Fault::SkipFilterReset, "switching_nonincreasing"),
+        (Fault::ZeroDwell, "no_zeno"),
+    ] {
+        let r = run("auv_triangle_field", &[fault]);
+        assert_eq!(r.verdict, cfbs::report::RunVerdict::Failed, "{fault}");
+        assert!(failed(&r).contains(&check), "{fault}: failed {:?}", failed(&r));
+    }
+    let r = run("auv_triangle_field", &[Fault::FlipRollSign]);
+    assert_eq!(r.verdict, cfbs::report::RunVerdict::NotVerified, "{:#?}", r.checks);
+    let r = run("auv_triangle_field", &[]);
+    assert_eq!(r.verdict, cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
 }
 
 #[test]

@@ -134,6 +134,9 @@ pub struct AuvController {
     pub filters: AuvFilters,
     /// Fault `drop-backstepping`: leave out the psi, u, w and omega backstepping terms.
     pub drop_backstepping: bool,
+    /// Fault `drop-integral`: the control law leaves out its integral action (the
+    /// `-Ki e` terms of (4.49)-(4.50)); `e` is still integrated.
+    pub drop_integral: bool,
     /// Fault `flip-roll-sign`: allocate with the roll row of (3.12) instead of (3.15)'s.
     pub flip_roll_sign: bool,
     /// The dissertation's printed forms (errata), all off by default.
@@ -307,6 +310,7 @@ impl AuvController {
         let vel_bs = [u_bs, w_bs];
         let mut wrench = Vector5::zeros();
         let mass = T::c(self.model.m);
+        let ki = |k: usize| if self.drop_integral { T::zero() } else { T::c(g.ki[k]) };
         // (4.49)-(4.50): F = F_n + M(...); printed as F = M(F_n - ...), the drift force times M
         let drift_scale = |inertia: f64| if self.printed.force_law { T::c(inertia) } else { T::one() };
         for i in 0..2 {
@@ -314,7 +318,7 @@ impl AuvController {
             d.vel[i] = fl.vel[i].derivative(vc, vc_d, vel_c_o[i]);
             let vb = vel_meas[i] - vc;
             d.e[i] = vb;
-            wrench[i] = mass * (-f[i] * drift_scale(self.model.m) - T::c(g.k_vel[i]) * vb - T::c(g.ki[i]) * s.e[i] + vc_d - vel_bs[i]);
+            wrench[i] = mass * (-f[i] * drift_scale(self.model.m) - T::c(g.k_vel[i]) * vb - ki(i) * s.e[i] + vc_d - vel_bs[i]);
             raw[6 + i] = vel_c_o[i].value();
         }
         let inertia = [self.model.ixx, self.model.iyy, self.model.izz];
@@ -324,7 +328,7 @@ impl AuvController {
             let rb = y.rate[i] - rc;
             d.e[2 + i] = rb;
             wrench[2 + i] =
-                T::c(inertia[i]) * (-f[2 + i] - T::c(g.k_rate[i]) * rb - T::c(g.ki[2 + i]) * s.e[2 + i] + rc_d - rate_bs[i] / p2[2 + i]);
+                T::c(inertia[i]) * (-f[2 + i] - T::c(g.k_rate[i]) * rb - ki(2 + i) * s.e[2 + i] + rc_d - rate_bs[i] / p2[2 + i]);
             raw[8 + i] = w_c_o_rates[i].value();
         }
         AuvControl {

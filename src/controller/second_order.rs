@@ -83,9 +83,20 @@ pub struct SecondOrderController {
     pub b2: B2Gains,
     /// Fault `drop-backstepping`: leave `-nu1/p2` out of (2.13).
     pub drop_backstepping: bool,
+    /// Fault `drop-integral`: leave `-Ki e` out of (2.13) and (2.17); `e` is still integrated.
+    pub drop_integral: bool,
 }
 
 impl SecondOrderController {
+    /// The integral gain the control law applies: `ki`, or 0 under `drop-integral`.
+    fn integral<T: Real>(&self, ki: f64) -> T {
+        if self.drop_integral {
+            T::zero()
+        } else {
+            T::c(ki)
+        }
+    }
+
     /// B1's control and controller dynamics at plant state `(x1, x2)` with raw command
     /// `x1c_o`. The `x1c` filter, `x2c` filter, `xi1` and `e` evolve; nothing is frozen.
     pub fn behavior1<T: Real>(&self, x1: T, x2: T, s: &ControllerState<T>, x1c_o: f64) -> ControlOutput<T> {
@@ -101,7 +112,7 @@ impl SecondOrderController {
         } else {
             nu1 / T::c(g.p2) // (2.23)
         };
-        let u = -self.f2.eval(&[x1, x2]) - T::c(g.k2) * x2b - T::c(g.ki) * s.e + x2c_d - backstep; // (2.13)
+        let u = -self.f2.eval(&[x1, x2]) - T::c(g.k2) * x2b - self.integral::<T>(g.ki) * s.e + x2c_d - backstep; // (2.13)
         let (d_x1c, d_x1c_d) = g.x1c_filter.derivative(x1c, x1c_d, T::c(x1c_o));
         let (d_x2c, d_x2c_d) = g.x2c_filter.derivative(x2c, x2c_d, x2c_o);
         ControlOutput {
@@ -122,7 +133,7 @@ impl SecondOrderController {
         let g = &self.b2;
         let (x2c, x2c_d) = s.x2c;
         let x2b = x2 - x2c;
-        let u = -self.f2.eval(&[x1, x2]) - T::c(g.k2) * x2b - T::c(g.ki) * s.e + x2c_d;
+        let u = -self.f2.eval(&[x1, x2]) - T::c(g.k2) * x2b - self.integral::<T>(g.ki) * s.e + x2c_d;
         let (d_x2c, d_x2c_d) = g.x2c_filter.derivative(x2c, x2c_d, T::c(x2c_o));
         ControlOutput {
             u,

@@ -161,6 +161,7 @@ impl AuvScenario {
         for f in faults {
             match f {
                 Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
+                Fault::DropIntegral => m.system.controller.drop_integral = true,
                 Fault::FlipRollSign => m.system.controller.flip_roll_sign = true,
                 Fault::SkipFilterReset => m.planner.reset_on_switch = false,
                 Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
@@ -438,6 +439,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
             gains,
             filters,
             drop_backstepping: false,
+            drop_integral: false,
             flip_roll_sign: false,
             printed: Default::default(),
         },

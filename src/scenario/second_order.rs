@@ -108,6 +108,7 @@ impl SecondOrderScenario {
         for f in faults {
             match f {
                 Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
+                Fault::DropIntegral => m.system.controller.drop_integral = true,
                 Fault::SkipFilterReset => m.planner.reset_on_switch = false,
                 Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
                 Fault::FlipRollSign => {
@@ -179,6 +180,7 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
             b1,
             b2,
             drop_backstepping: false,
+            drop_integral: false,
         },
     };
     let names = system.state_names();

@@ -111,6 +111,12 @@ impl YawScenario {
                         format!("{f} needs a mission that switches; the yaw study has one behavior"),
                     ))
                 }
+                Fault::DropIntegral => {
+                    return Err(FieldError::new(
+                        "faults",
+                        "drop-integral needs integral action; the yaw study's controller (1.19) has none",
+                    ))
+                }
             }
         }
         Ok(s)

@@ -200,6 +200,14 @@ fn departures_put_every_lyapunov_check_outside_the_assumptions() {
         );
     }
     assert_eq!(results[6].status, Status::Passed, "Zeno is a planner property");
+    // so is the reset: skipped, it fails whatever the conditions
+    let mut m = m;
+    m.planner.reset_on_switch = false;
+    let trace = m.simulate().unwrap();
+    let results = check_mission(&m, &trace);
+    let s = named(&results, "switching_nonincreasing", Some("B2"));
+    assert_eq!(s.status, Status::Failed, "{}", s.summary);
+    assert_eq!(named(&results, "lyapunov_trace", Some("B2")).status, Status::OutsideAssumptions);
 }
 
 #[test]

@@ -205,3 +205,151 @@ fn the_reset_gain_is_the_generalized_eigenvalue_on_the_integral_errors() {
     assert_eq!(reset_gain(&none, &none), Some(0.0), "no integral errors: nothing is left");
     assert!(reset_gain(&none, &to).is_none());
 }
+
+fn figure(c: &CheckResult, key: &str) -> f64 {
+    c.figures[key].as_f64().unwrap_or_else(|| panic!("{key}: {:?}", c.figures[key]))
+}
+
+#[test]
+fn the_bound_is_the_certified_exponential_on_a_perfect_model() {
+    // k = 2 against alpha = 1: V~ = e^-4t, B = e^-2t; after the first row the largest
+    // V~ / B is at the second row, e^-(2 dt)
+    let m = legs(Toy::new(2.0));
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(2.0, 1.0));
+    let iss = named(&r, "iss_trace", "B1");
+    let expected = (-2.0f64 * 0.01).exp() / (1.0 + robust::ROBUST_REL_TOLERANCE);
+    assert!((figure(iss, "max_v_over_bound") - expected).abs() < 1e-6, "{}", iss.summary);
+    assert_eq!(figure(iss, "max_v_over_bound_t"), 0.01);
+    // slower than certified (k = 2, alpha = 2.5): V~ / B = e^(t - t0), largest at the end
+    // of a 5 s activation
+    let sys = Toy {
+        k_claimed: 3.0,
+        ..Toy::new(2.0)
+    };
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(3.0, 2.5));
+    let iss = named(&r, "iss_trace", "B1");
+    let ratio = figure(iss, "max_v_over_bound");
+    // at t = 5: V~ = e^-20 against B = e^-25, with the absolute slack 1e-12 (1 + V~(t0))
+    let expected = (-20f64).exp() / ((-25f64).exp() * (1.0 + robust::ROBUST_REL_TOLERANCE) + 2.0 * robust::ROBUST_ABS_TOLERANCE);
+    assert!((ratio / expected - 1.0).abs() < 1e-3, "{ratio} vs {expected}");
+    assert!(iss.summary.contains(&format!("{ratio:.3} x")), "{}", iss.summary);
+}
+
+#[test]
+fn the_ultimate_bound_is_sqrt_gamma_d2_over_two_alpha_w() {
+    let mut sys = Toy::new(2.0);
+    sys.bias = 0.3;
+    sys.departures = vec!["a constant push".into()];
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(2.0, 1.0));
+    for (b, w) in [("B1", 1.0), ("B2", 2.0)] {
+        let ub = named(&r, "ultimate_bound", b);
+        let c = &ub.figures["coordinates"][0];
+        // gamma = w / (2 (k - alpha)) = w / 2; V~ <= gamma d^2 / (2 alpha) = w 0.09 / 4;
+        // |nu| <= sqrt(0.0225): 0.15 whatever w
+        let bound = c["bound"].as_f64().unwrap();
+        assert!((bound - 0.15).abs() < 1e-3, "{b}: {bound} (w {w})");
+        // the error settles at d / k = 0.15: the scalar bound is tight
+        let settled = c["settled_max"].as_f64().unwrap();
+        assert!((settled - 0.15).abs() < 1e-3, "{b}: {settled}");
+        assert!(c["bound_over_measured"].as_f64().unwrap() >= 1.0);
+        assert!(figure(ub, "max_error_over_bound") <= 1.0 && figure(ub, "max_error_over_bound") > 0.99);
+    }
+    // without a departure nothing settles: no figure after a transient
+    let m = legs(Toy::new(2.0));
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(2.0, 1.0));
+    let c = &named(&r, "ultimate_bound", "B1").figures["coordinates"][0];
+    assert!(c["settled_max"].is_null() && c["bound"].is_null(), "{c}");
+}
+
+#[test]
+fn the_envelope_is_a_closed_box_with_a_rounding_slack() {
+    // one B1 leg from x = -1 toward 0: x in [-1, 0)
+    let m = mission(Toy::new(2.0), &[(0, 0.0, 5.0)], -1.0, 1.0);
+    let trace = m.simulate().unwrap();
+    let with_box = |c: f64, r: f64| {
+        let mut cs = certs(2.0, 1.0);
+        cs[0].as_mut().unwrap().boxes = vec![(c, r)];
+        named(&robust::check(&m, &trace, &cs), "iss_trace", "B1").status
+    };
+    assert_eq!(with_box(-0.5, 0.5), Status::Passed, "the boundary is inside");
+    assert_eq!(
+        with_box(-0.5, 0.5 - 1.5e-12),
+        Status::Passed,
+        "within the slack 1e-12 (1 + |c| + |r|)"
+    );
+    assert_eq!(with_box(-0.5, 0.5 - 1e-9), Status::OutsideAssumptions);
+    assert_eq!(with_box(-0.5, 0.5 - 1e-6), Status::OutsideAssumptions);
+    assert_eq!(with_box(0.5, 0.5), Status::OutsideAssumptions, "the box [0, 1] misses x = -1");
+    assert_eq!(with_box(-1.0, f64::INFINITY), Status::Passed, "an unbounded coefficient");
+}
+
+#[test]
+fn behaviors_that_never_ran_get_no_robust_checks() {
+    let m = mission(Toy::new(2.0), &[(0, 0.0, 5.0)], -1.0, 1.0);
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(2.0, 1.0));
+    let names: Vec<(&str, Option<&str>)> = r.iter().map(|c| (c.name, c.behavior.as_deref())).collect();
+    assert_eq!(
+        names,
+        [
+            ("iss_trace", Some("B1")),
+            ("ultimate_bound", Some("B1")),
+            ("switching_iss", Some("B1"))
+        ]
+    );
+}
+
+#[test]
+fn coverage_is_per_behavior() {
+    let na = |name: &'static str, b: &str| CheckResult::new(name, Some(b.into()), false, "x".into(), Vec::new()).outside("why");
+    let ok = |name: &'static str, b: &str| CheckResult::new(name, Some(b.into()), true, "x".into(), Vec::new());
+    let mut v = vec![
+        na("lyapunov_trace", "B1"),
+        ok("iss_trace", "B2"),
+        na("switching_nonincreasing", "B2"),
+        na("iss_trace", "B1"),
+    ];
+    robust::mark_covered(&mut v);
+    assert_eq!(v[0].covered_by, None, "B2's iss_trace does not judge B1, and B1's is not judged");
+    assert_eq!(v[2].covered_by, None, "no switching_iss of B2");
+    assert_eq!(v[3].covered_by, None, "B1's lyapunov_trace is itself not judged");
+    let mut v = vec![
+        na("lyapunov_derivative", "B1"),
+        ok("iss_trace", "B1"),
+        na("ultimate_bound", "B2"),
+        ok("lyapunov_trace", "B2"),
+    ];
+    robust::mark_covered(&mut v);
+    assert_eq!(v[0].covered_by, Some("iss_trace"));
+    assert_eq!(v[2].covered_by, Some("lyapunov_trace"));
+    assert_eq!(v[1].covered_by, None, "judged checks are not covered");
+}
+
+#[test]
+fn a_start_carrying_only_integral_errors_is_within_the_reset_gain() {
+    // treat the toy's coordinate as an integral error (kept by the reset): with every target
+    // 0 the reset leaves nu unchanged, and V~_2(start) = w2 nu^2 <= (w2 / w1) B1(end)
+    let m = mission(Toy::new(2.0), &[(0, 0.0, 5.0), (1, 0.0, 5.0), (0, 0.0, 5.0)], -1.0, 2.0);
+    let trace = m.simulate().unwrap();
+    let mut c = certs(2.0, 1.0);
+    for x in c.iter_mut().flatten() {
+        x.names = vec!["e".into()];
+    }
+    assert_eq!(reset_gain(c[0].as_ref().unwrap(), c[1].as_ref().unwrap()), Some(2.0));
+    let r = robust::check(&m, &trace, &c);
+    let s = named(&r, "switching_iss", "B2");
+    assert!(s.passed, "{}", s.summary);
+    assert_eq!(figure(s, "starts"), 1.0);
+    // V1(end) / B1(end) = e^-20 / e^-10 at t = 5
+    let ratio = figure(s, "max_start_over_allowed");
+    assert!((ratio / (-10f64).exp() - 1.0).abs() < 1e-3, "{ratio}");
+    assert_eq!(figure(s, "max_start_over_allowed_t"), 5.0);
+    let s1 = named(&r, "switching_iss", "B1");
+    assert!(s1.passed && figure(s1, "max_start_over_allowed_t") == 10.0, "{}", s1.summary);
+}

@@ -174,10 +174,14 @@ pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckR
         }
         let mut trace_check = trace_monotone::check(trace, b);
         let mut switch_check = switching::check(m, trace, b);
+        // a skipped reset is a planner defect, judged whatever the run's conditions
+        let reset_applied = switch_check.figures.get("reset_applied") == Some(&Value::Bool(true));
         if !departures.is_empty() {
             derivative = derivative.outside(&departures);
             trace_check = trace_check.outside(&departures);
-            switch_check = switch_check.outside(&departures);
+            if reset_applied {
+                switch_check = switch_check.outside(&departures);
+            }
         } else {
             if samples[b].is_empty() {
                 derivative = derivative.outside("every sampled state saturated");
@@ -185,7 +189,6 @@ pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckR
             if let Some((why, t)) = &saturated[b] {
                 trace_check = trace_check.outside(&format!("{why} during this behavior, first at t = {t:.3} s"));
             }
-            let reset_applied = switch_check.figures.get("reset_applied") == Some(&Value::Bool(true));
             if let (Some((why, t)), true) = (&anywhere, reset_applied) {
                 switch_check = switch_check.outside(&format!("{why} during the run, first at t = {t:.3} s"));
             }

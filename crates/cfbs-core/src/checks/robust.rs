@@ -11,9 +11,11 @@
 //! A behavior whose coefficients leave the certified envelope is outside the inequality's
 //! assumptions: its three checks are reported, not judged.
 //!
-//! - `iss_trace`: along each activation from `t0`,
-//!   `V~(t) <= V~(t0) e^(-2 alpha (t - t0)) + gamma D(t) / (2 alpha) (1 - e^(-2 alpha (t - t0)))`
-//!   with `D(t)` the largest `|d_dep|^2` seen since `t0` (the comparison lemma);
+//! - `iss_trace`: along each activation from `t0`, the comparison lemma's
+//!   `V~(t) <= V~(t0) e^(-2 alpha (t - t0)) + gamma int_t0^t e^(-2 alpha (t - s)) |d_dep(s)|^2 ds`
+//!   (`B(t)`), the integral over each step with the larger `|d_dep|^2` of its two rows; it
+//!   forgets a disturbance at the certified rate, so a saturated start does not loosen the
+//!   bound for the rest of the activation;
 //! - `ultimate_bound`: each coordinate `|nu_i(t)| <= sqrt((P~^-1)_ii B(t))` (the bound on
 //!   `V~` read per coordinate), with the figures after the transient;
 //! - `switching_iss`: the reset leaves only the integral errors `e`, shared by the
@@ -36,8 +38,8 @@ pub const ROBUST_REL_TOLERANCE: f64 = 1e-6;
 pub const ROBUST_ABS_TOLERANCE: f64 = 1e-12;
 
 /// A row is past the transient when the decaying part of the bound is below this fraction
-/// of the forced part (`V~(t0) e^(-2 alpha (t - t0)) <= 0.01 gamma D / (2 alpha) ...`), so
-/// that the bound there is within 1 % of the ultimate bound `gamma D / (2 alpha)`.
+/// of the forced part (`V~(t0) e^(-2 alpha (t - t0)) <= 0.01 forced(t)`): there the bound is
+/// within 1 % of what the disturbance alone allows.
 pub const SETTLED: f64 = 0.01;
 
 /// A behavior's proved dissipation inequality, in floating point for the trace checks.
@@ -175,21 +177,26 @@ fn activation<S: Structured>(
         left_envelope: None,
         d_max: 0.0,
     };
-    let mut d2_max = 0.0f64;
+    let (mut d2_max, mut d2_prev, mut forced, mut t_prev) = (0.0f64, 0.0f64, 0.0f64, t0);
     for k in a.row_start..a.row_end {
         let (t, z) = (trace.t[k], trace.state(k));
         m.system.field(mode, t, z, &mut f);
         nominal.field(mode, t, z, &mut f_nom);
         let diff: Vec<f64> = f.iter().zip(&f_nom).map(|(x, y)| x - y).collect();
         let d = directional(&m.system, b, z, &diff);
-        d2_max = d2_max.max(d.iter().map(|x| x * x).sum());
+        let d2: f64 = d.iter().map(|x| x * x).sum();
+        d2_max = d2_max.max(d2);
         if out.left_envelope.is_none() {
             if let Some((j, s)) = c.outside_envelope(&m.system.sigma(b, z)) {
                 out.left_envelope = Some((t, j, s));
             }
         }
+        // forced(t) = gamma int_t0^t e^(-2 alpha (t - s)) |d(s)|^2 ds, with |d|^2 over each
+        // step taken as the larger of its ends
+        let step = (-2.0 * c.alpha * (t - t_prev)).exp();
+        forced = forced * step + c.gamma * d2.max(d2_prev) * (1.0 - step) / (2.0 * c.alpha);
+        (d2_prev, t_prev) = (d2, t);
         let decay = (-2.0 * c.alpha * (t - t0)).exp();
-        let forced = c.gamma * d2_max / (2.0 * c.alpha) * (1.0 - decay);
         let bound = v_start * decay + forced;
         let nu = m.system.errors::<f64>(b, z);
         let v = c.value(&nu);
@@ -412,7 +419,7 @@ fn switching_iss(
             100.0 * worst.0
         ),
         (None, false) => format!(
-            "V~ of {name} at the start at t = {:.3} s is {:.3} x the reset gain times the previous activation's bound: the reset left more than the integral errors",
+            "V~ of {name} at the start at t = {:.3} s is {:.3} x the reset gain times the previous activation's certified bound: the reset left more than the integral errors, or the activation before it left its ISS bound",
             worst.1, worst.0
         ),
     };
