@@ -76,6 +76,7 @@ pub fn second_order_loop(f1: &str, f2: &str, model_error: f64, g: &Gains) -> Sec
                 x2c_filter: filt(g.wn_x2c_b2, lim),
             },
             drop_backstepping: false,
+            drop_integral: false,
         },
     }
 }
