@@ -27,10 +27,45 @@ pub enum RunError {
     Output(#[from] OutputError),
 }
 
+/// How a run writes its outputs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOptions {
+    /// Time between `trace.csv` rows (s), besides the first and last row of every
+    /// activation; at least one row per integration step is never exceeded.
+    pub trace_period: f64,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            trace_period: csv::OUTPUT_PERIOD,
+        }
+    }
+}
+
 /// Runs `scn` (read from `file`) with `faults` added to the file's; writes the outputs into
 /// the folder `out` when given, in one step ([`report::staging`]: all of one run's files or
 /// none). Returns the report (its `verdict` says passed, failed or not verified).
 pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&Path>) -> Result<RunReport, RunError> {
+    run_scenario_with(scn, file, faults, out, &RunOptions::default())
+}
+
+/// [`run_scenario`] with output options (`cfbs run --trace-period`).
+pub fn run_scenario_with(
+    scn: &Scenario,
+    file: &str,
+    faults: &[Fault],
+    out: Option<&Path>,
+    opts: &RunOptions,
+) -> Result<RunReport, RunError> {
+    if !(opts.trace_period.is_finite() && opts.trace_period > 0.0) {
+        return Err(RunError::Input(ScenarioError {
+            file: file.to_string(),
+            field: "--trace-period".into(),
+            reason: format!("must be a finite number of seconds > 0, got {}", opts.trace_period),
+        }));
+    }
+    let period = opts.trace_period;
     let staging = out.map(report::staging::Staging::begin).transpose()?;
     let out = staging.as_ref().map(|s| s.path());
     let input = |e: scenario::FieldError| ScenarioError {
@@ -42,19 +77,19 @@ pub fn run_scenario(scn: &Scenario, file: &str, faults: &[Fault], out: Option<&P
         Scenario::SecondOrder(s) => {
             let faults = scenario::merge_faults(&s.faults, faults);
             let mission = s.with_faults(&faults).map_err(input)?;
-            (faults.clone(), run_second_order(s, &mission, out)?)
+            (faults.clone(), run_second_order(s, &mission, out, period)?)
         }
         Scenario::Auv(s) => {
             let faults = scenario::merge_faults(&s.faults, faults);
             let mission = s.with_faults(&faults).map_err(input)?;
-            let mut report = run_auv(s, &mission, out)?;
+            let mut report = run_auv(s, &mission, out, period)?;
             report.notes.insert(0, s.dwell_source.clone());
             (faults.clone(), report)
         }
         Scenario::Yaw(s) => {
             let faults = scenario::merge_faults(&s.faults, faults);
             let study = s.with_faults(&faults).map_err(input)?;
-            (faults.clone(), run_yaw(&study, out)?)
+            (faults.clone(), run_yaw(&study, out, period)?)
         }
     };
     report.scenario = scn.name().to_string();
@@ -119,6 +154,7 @@ fn run_mission<S: ClosedLoop>(
     description: &str,
     m: &Mission<S>,
     out: Option<&Path>,
+    period: f64,
     extra: impl FnOnce(&Trace, &mut RunReport, Option<&Path>) -> Result<(), OutputError>,
 ) -> Result<RunReport, RunError> {
     let (trace, seconds) = simulate_timed(m);
@@ -134,7 +170,7 @@ fn run_mission<S: ClosedLoop>(
         report.notes.push(description.trim().replace('\n', " "));
     }
     if let Some(dir) = out {
-        csv::write_trace(&dir.join("trace.csv"), m, &trace)?;
+        csv::write_trace(&dir.join("trace.csv"), m, &trace, period)?;
         report.files.push("trace.csv".into());
     }
     extra(&trace, &mut report, out)?;
@@ -142,19 +178,25 @@ fn run_mission<S: ClosedLoop>(
 }
 
 /// The robust checks of a run ([`checks::robust`]) against the loop's own certified
-/// dissipation inequalities.
-fn robust_checks<S: crate::system::Structured>(m: &Mission<S>, trace: &Trace, report: &mut RunReport) {
+/// dissipation inequalities; returns the certificates.
+fn robust_checks<S: crate::system::Structured>(
+    m: &Mission<S>,
+    trace: &Trace,
+    report: &mut RunReport,
+) -> Vec<Option<checks::robust::RobustCertificate>> {
     let certs = crate::certify::robust_certificates(&m.system);
     report.checks.extend(checks::robust::check(m, trace, &certs));
     checks::robust::mark_covered(&mut report.checks);
+    certs
 }
 
 fn run_second_order(
     s: &SecondOrderScenario,
     m: &Mission<crate::system::second_order::SecondOrderLoop>,
     out: Option<&Path>,
+    period: f64,
 ) -> Result<RunReport, RunError> {
-    run_mission(&s.description, m, out, |trace, report, out| {
+    run_mission(&s.description, m, out, period, |trace, report, out| {
         robust_checks(m, trace, report);
         if let Some(dir) = out {
             report.files.extend(figures::second_order(dir, m, trace)?);
@@ -163,12 +205,15 @@ fn run_second_order(
     })
 }
 
-fn run_auv(s: &AuvScenario, m: &Mission<AuvLoop>, out: Option<&Path>) -> Result<RunReport, RunError> {
-    run_mission(&s.description, m, out, |trace, report, out| {
-        robust_checks(m, trace, report);
+fn run_auv(s: &AuvScenario, m: &Mission<AuvLoop>, out: Option<&Path>, period: f64) -> Result<RunReport, RunError> {
+    run_mission(&s.description, m, out, period, |trace, report, out| {
+        let certs = robust_checks(m, trace, report);
         report.mission = Some(crate::report::metrics::auv(m, trace));
         if let Some(dir) = out {
-            report.files.extend(figures::auv(dir, m, trace)?);
+            let (v, bound) = checks::robust::series(m, trace, &certs);
+            report
+                .files
+                .extend(figures::auv(dir, m, trace, &figures::RobustSeries { v, bound })?);
         }
         Ok(())
     })
@@ -186,7 +231,7 @@ pub fn loglog_fit(x: &[f64], y: &[f64]) -> (f64, f64) {
     (slope, my - slope * mx)
 }
 
-fn run_yaw(s: &YawScenario, out: Option<&Path>) -> Result<RunReport, RunError> {
+fn run_yaw(s: &YawScenario, out: Option<&Path>, period: f64) -> Result<RunReport, RunError> {
     let mut checks_out = Vec::new();
     let (mut steps, mut seconds) = (0, 0.0);
     let mut check_loop = |label: &str, m: &Mission<crate::system::yaw::YawLoop>| -> Option<Trace> {
@@ -259,7 +304,7 @@ fn run_yaw(s: &YawScenario, out: Option<&Path>) -> Result<RunReport, RunError> {
         steps_per_second: if seconds > 0.0 { steps as f64 / seconds } else { 0.0 },
     };
     if let Some(dir) = out {
-        let bytes = yaw_csv(&bs, &cfbs)?;
+        let bytes = yaw_csv(&bs, &cfbs, period)?;
         let path = dir.join("trace.csv");
         report::write_atomic(&path, &bytes).map_err(|e| OutputError::io(&path, e))?;
         report.files.push("trace.csv".into());
@@ -269,12 +314,12 @@ fn run_yaw(s: &YawScenario, out: Option<&Path>) -> Result<RunReport, RunError> {
 }
 
 /// `t, psi_BS, r_BS, tau_BS` then `psi` of every CFBS run, at the CSV output rows of the BS run.
-fn yaw_csv(bs: &Trace, cfbs: &[(f64, Option<Trace>)]) -> Result<Vec<u8>, OutputError> {
+fn yaw_csv(bs: &Trace, cfbs: &[(f64, Option<Trace>)], period: f64) -> Result<Vec<u8>, OutputError> {
     let mut w = ::csv::Writer::from_writer(Vec::new());
     let mut header = vec!["t".to_string(), "psi_bs".into(), "r_bs".into()];
     header.extend(cfbs.iter().map(|(wn, _)| format!("psi_cfbs_wn{wn}")));
     w.write_record(&header).map_err(|e| OutputError::encode("trace.csv", e))?;
-    for k in csv::output_rows(bs) {
+    for k in csv::output_rows(bs, period) {
         let mut rec = vec![bs.t[k].to_string(), bs.state(k)[0].to_string(), bs.state(k)[1].to_string()];
         rec.extend(cfbs.iter().map(|(_, t)| t.as_ref().map_or(f64::NAN, |t| t.state(k)[0]).to_string()));
         w.write_record(&rec).map_err(|e| OutputError::encode("trace.csv", e))?;

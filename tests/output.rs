@@ -132,3 +132,28 @@ fn certificate_and_comparison_destinations_are_checked_before_the_work() {
         Some(2)
     );
 }
+
+/// `--trace-period`: a row every period (and the first and last of every activation); a
+/// period that is not a positive finite number is bad input (exit 2) naming the option, and
+/// nothing is written.
+#[test]
+fn the_trace_period_sets_the_rows_and_is_validated() {
+    let base = tempfile::tempdir().unwrap();
+    let rows = |period: &str| {
+        let out = base.path().join(format!("p{period}"));
+        let o = out.to_str().unwrap();
+        assert_eq!(cfbs(&["run", PAPER, "--out", o, "--trace-period", period]).status.code(), Some(0));
+        std::fs::read_to_string(out.join("trace.csv")).unwrap().lines().count() - 1
+    };
+    // the paper mission: 60 s, six activations (12 boundary rows, most on the grid)
+    let (fine, coarse) = (rows("0.01"), rows("1"));
+    assert!((6001..=6013).contains(&fine), "{fine}");
+    assert!((61..=73).contains(&coarse), "{coarse}");
+    for bad in ["0", "nan", "inf", "1e-400"] {
+        let out = base.path().join(format!("bad-{bad}"));
+        let r = cfbs(&["run", PAPER, "--out", out.to_str().unwrap(), "--trace-period", bad]);
+        assert_eq!(r.status.code(), Some(2), "{bad}");
+        assert!(String::from_utf8_lossy(&r.stderr).contains("--trace-period"), "{bad}");
+        assert!(!out.exists(), "{bad}: something was written");
+    }
+}

@@ -7,7 +7,7 @@
 use crate::checks::Status;
 use crate::fault::Fault;
 use crate::report::RunReport;
-use crate::run::{run_scenario, RunError};
+use crate::run::{run_scenario_with, RunError, RunOptions};
 use crate::scenario::{self, Files, DEFAULT_SCENARIO};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -32,9 +32,12 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(short, long, default_value = "cfbs-out")]
         out: PathBuf,
-        /// Inject a known defect (repeatable): skip-filter-reset, drop-backstepping, zero-dwell, flip-roll-sign.
+        /// Inject a known defect (repeatable): skip-filter-reset, drop-backstepping, zero-dwell, flip-roll-sign, drop-integral.
         #[arg(long = "fault", value_name = "NAME")]
         faults: Vec<Fault>,
+        /// Seconds between trace.csv rows (default 0.01; 1 makes a 400 s run's trace 100x smaller).
+        #[arg(long, value_name = "SECONDS", default_value_t = crate::report::csv::OUTPUT_PERIOD)]
+        trace_period: f64,
     },
     /// Certify a gain set: every stability claim, found with clarabel and re-verified in exact arithmetic.
     Certify {
@@ -85,7 +88,7 @@ pub enum Command {
 
 /// Runs the CLI on parsed arguments.
 pub fn main(cli: Cli) -> ExitCode {
-    let (parsed, file, out, faults) = match cli.command {
+    let (parsed, file, out, faults, trace_period) = match cli.command {
         Command::Certify { gains, output } => return certify_cmd(&gains, &output),
         Command::Check { certificate, gains } => return check_cmd(&certificate, gains.as_deref()),
         Command::Sos { problem } => return sos_cmd(&problem),
@@ -96,12 +99,18 @@ pub fn main(cli: Cli) -> ExitCode {
             threshold,
             json,
         } => return regress_cmd(&baseline, &candidate, &scenarios, threshold, json.as_deref()),
-        Command::Run { scenario, out, faults } => (scenario::load(&scenario), scenario.display().to_string(), out, faults),
+        Command::Run {
+            scenario,
+            out,
+            faults,
+            trace_period,
+        } => (scenario::load(&scenario), scenario.display().to_string(), out, faults, trace_period),
         Command::Demo { out } => (
             scenario::parse_with(DEFAULT_SCENARIO, "<embedded auv_triangle.toml>", Files::Embedded),
             "<embedded auv_triangle.toml>".to_string(),
             out,
             Vec::new(),
+            crate::report::csv::OUTPUT_PERIOD,
         ),
     };
     let scn = match parsed {
@@ -111,7 +120,7 @@ pub fn main(cli: Cli) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match run_scenario(&scn, &file, &faults, Some(&out)) {
+    match run_scenario_with(&scn, &file, &faults, Some(&out), &RunOptions { trace_period }) {
         Ok(report) => {
             print_summary(&report, &out);
             ExitCode::from(report.verdict.exit_code())

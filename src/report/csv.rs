@@ -8,12 +8,13 @@ use crate::sim::Mission;
 use crate::system::ClosedLoop;
 use std::path::Path;
 
-/// Time between output rows (s): 100 Hz, plus the rows on both sides of every switch.
+/// Default time between output rows (s): 100 Hz, plus the rows on both sides of every
+/// switch (`cfbs run --trace-period` sets another).
 pub const OUTPUT_PERIOD: f64 = 0.01;
 
-/// The rows written: the first at or after each multiple of [`OUTPUT_PERIOD`], and the
-/// first and last row of every activation.
-pub fn output_rows(trace: &Trace) -> Vec<usize> {
+/// The rows written: the first at or after each multiple of `period`, and the first and
+/// last row of every activation.
+pub fn output_rows(trace: &Trace, period: f64) -> Vec<usize> {
     let mut keep = vec![false; trace.len()];
     for a in &trace.activations {
         keep[a.row_start] = true;
@@ -24,23 +25,23 @@ pub fn output_rows(trace: &Trace) -> Vec<usize> {
     let slack = 1e-6;
     let mut next = 0.0;
     for (k, &t) in trace.t.iter().enumerate() {
-        if t / OUTPUT_PERIOD >= next - slack {
+        if t / period >= next - slack {
             keep[k] = true;
-            next = (t / OUTPUT_PERIOD + slack).floor() + 1.0;
+            next = (t / period + slack).floor() + 1.0;
         }
     }
     (0..trace.len()).filter(|&k| keep[k]).collect()
 }
 
-/// The CSV text of `trace` of mission `m`.
-pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Result<Vec<u8>, OutputError> {
+/// The CSV text of `trace` of mission `m`, a row every `period` seconds.
+pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, period: f64) -> Result<Vec<u8>, OutputError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["t".to_string(), "behavior".into(), "segment".into()];
     header.extend(trace.state_names.iter().cloned());
     header.extend(m.system.output_names());
     header.extend(trace.behavior_names.iter().map(|b| format!("V_{b}")));
     w.write_record(&header).map_err(|e| OutputError::encode("trace.csv", e))?;
-    for k in output_rows(trace) {
+    for k in output_rows(trace, period) {
         let seg = trace.segment[k];
         let mode = &m.planner.segments[seg].mode;
         let mut rec = vec![
@@ -62,7 +63,7 @@ pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Result<Vec<u8>
 }
 
 /// Writes `trace.csv` into `path` atomically.
-pub fn write_trace<S: ClosedLoop>(path: &Path, m: &Mission<S>, trace: &Trace) -> Result<(), OutputError> {
-    let bytes = trace_csv(m, trace)?;
+pub fn write_trace<S: ClosedLoop>(path: &Path, m: &Mission<S>, trace: &Trace, period: f64) -> Result<(), OutputError> {
+    let bytes = trace_csv(m, trace, period)?;
     write_atomic(path, &bytes).map_err(|e| OutputError::io(path, e))
 }

@@ -22,6 +22,8 @@ pub struct Columns {
     pub by_name: HashMap<String, Vec<f64>>,
     /// Switch times.
     pub marks: Vec<f64>,
+    /// The trace rows sampled.
+    pub rows: Vec<usize>,
 }
 
 impl Columns {
@@ -55,7 +57,13 @@ impl Columns {
             behavior,
             by_name,
             marks: trace.switches.iter().map(|s| s.t).collect(),
+            rows,
         }
+    }
+
+    /// `per_row` (one value per trace row) at the sampled rows.
+    pub fn sample(&self, per_row: &[f64]) -> Vec<f64> {
+        self.rows.iter().map(|&k| per_row.get(k).copied().unwrap_or(f64::NAN)).collect()
     }
 
     /// The values of `name`.
@@ -222,7 +230,25 @@ pub fn yaw(dir: &Path, curves: &[YawCurve], max_diff: &[f64], slope: f64, interc
 }
 
 /// The AUV figures (like Figs 5.1-5.12, 5.23-5.25, 5.29-5.30) into `dir`.
-pub fn auv(dir: &Path, m: &Mission<crate::system::auv::AuvLoop>, trace: &Trace) -> Result<Vec<String>, OutputError> {
+/// `V~` of the active behavior and its certified ISS bound at every trace row
+/// ([`crate::checks::robust::series`]).
+pub struct RobustSeries {
+    /// `V~`.
+    pub v: Vec<f64>,
+    /// The bound `B`.
+    pub bound: Vec<f64>,
+}
+
+/// `log10 x`, NaN for `x <= 0` (a gap in the curve, not a line to minus infinity).
+fn log10_or_gap(x: f64) -> f64 {
+    if x > 0.0 {
+        x.log10()
+    } else {
+        f64::NAN
+    }
+}
+
+pub fn auv(dir: &Path, m: &Mission<crate::system::auv::AuvLoop>, trace: &Trace, robust: &RobustSeries) -> Result<Vec<String>, OutputError> {
     let c = Columns::new(m, trace);
     let deg = 180.0 / std::f64::consts::PI;
     let scaled = |name: &str, k: f64| -> Vec<f64> { c.get(name).into_iter().map(|v| v * k).collect() };
@@ -330,11 +356,20 @@ pub fn auv(dir: &Path, m: &Mission<crate::system::auv::AuvLoop>, trace: &Trace) 
         };
         (pos + att + inner).sqrt()
     };
+    let log = |v: &[f64]| -> Vec<f64> { c.sample(v).into_iter().map(log10_or_gap).collect() };
     let lyap = [
         Panel {
-            title: "Lyapunov function of the active behavior".into(),
-            y_label: "V".into(),
-            series: vec![c.series("V (active)", active_v, Style::Actual)],
+            title: "Lyapunov function of the active behavior (log10)".into(),
+            y_label: "log10 V".into(),
+            series: vec![c.series("V (active)", active_v.into_iter().map(log10_or_gap).collect(), Style::Actual)],
+        },
+        Panel {
+            title: "V~ = nu^T P~ nu of the active behavior and its certified ISS bound (log10)".into(),
+            y_label: "log10 V~".into(),
+            series: vec![
+                c.series("V~", log(&robust.v), Style::Actual),
+                c.series("certified bound B(t)", log(&robust.bound), Style::Filtered),
+            ],
         },
         Panel {
             title: "Tracking-error norm ||x_bar|| of the active behavior".into(),

@@ -142,6 +142,8 @@ struct Activation {
     left_envelope: Option<(f64, usize, f64)>,
     /// Largest `|d_dep|`.
     d_max: f64,
+    /// `(V~, B)` at each row.
+    values: Vec<(f64, f64)>,
 }
 
 /// `J_nu(z) dir` by one dual evaluation of the error map.
@@ -176,6 +178,7 @@ fn activation<S: Structured>(
         v_start,
         left_envelope: None,
         d_max: 0.0,
+        values: Vec::with_capacity(a.row_end - a.row_start),
     };
     let (mut d2_max, mut d2_prev, mut forced, mut t_prev) = (0.0f64, 0.0f64, 0.0f64, t0);
     for k in a.row_start..a.row_end {
@@ -200,6 +203,7 @@ fn activation<S: Structured>(
         let bound = v_start * decay + forced;
         let nu = m.system.errors::<f64>(b, z);
         let v = c.value(&nu);
+        out.values.push((v, bound));
         let ratio = v / (bound * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start));
         // (at the first row V~ = B: the figure is about what follows)
         if k > a.row_start && ratio > out.worst_ratio.0 {
@@ -252,6 +256,21 @@ pub fn mark_covered(checks: &mut [CheckResult]) {
             .find(|by| judged.iter().any(|(n, b)| n == *by && *b == c.behavior))
             .copied();
     }
+}
+
+/// `V~` of the active behavior and its certified bound `B` at every row of `trace`, for the
+/// figures (NaN at rows of a behavior without a certificate).
+pub fn series<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> (Vec<f64>, Vec<f64>) {
+    let nominal = m.system.nominal();
+    let (mut v, mut bound) = (vec![f64::NAN; trace.len()], vec![f64::NAN; trace.len()]);
+    for a in &trace.activations {
+        if let Some(Some(c)) = certs.get(a.behavior) {
+            for (k, (x, b)) in (a.row_start..a.row_end).zip(activation(m, &nominal, trace, a, c).values) {
+                (v[k], bound[k]) = (x, b);
+            }
+        }
+    }
+    (v, bound)
 }
 
 /// The robust checks of a simulated mission, per behavior that ran: `iss_trace`,
