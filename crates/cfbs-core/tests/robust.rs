@@ -346,10 +346,38 @@ fn a_start_carrying_only_integral_errors_is_within_the_reset_gain() {
     let s = named(&r, "switching_iss", "B2");
     assert!(s.passed, "{}", s.summary);
     assert_eq!(figure(s, "starts"), 1.0);
-    // V1(end) / B1(end) = e^-20 / e^-10 at t = 5
+    // V~2(start) / (gain B1(end) (1 + 1e-6) + 1e-12 (1 + V~1(t0))), B1(end) = e^-10 at t = 5
+    // (and V~1(end) ~ e^-20: the ratio is ~ e^-10)
     let ratio = figure(s, "max_start_over_allowed");
+    let row = trace.activations[1].row_start;
+    let v2 = 2.0 * trace.state(row)[0].powi(2);
+    let allowed = 2.0 * (-10f64).exp() * (1.0 + robust::ROBUST_REL_TOLERANCE) + robust::ROBUST_ABS_TOLERANCE * 2.0;
+    assert!((ratio / (v2 / allowed) - 1.0).abs() < 1e-12, "{ratio} vs {}", v2 / allowed);
     assert!((ratio / (-10f64).exp() - 1.0).abs() < 1e-3, "{ratio}");
     assert_eq!(figure(s, "max_start_over_allowed_t"), 5.0);
     let s1 = named(&r, "switching_iss", "B1");
     assert!(s1.passed && figure(s1, "max_start_over_allowed_t") == 10.0, "{}", s1.summary);
+}
+
+#[test]
+fn the_bound_accumulates_the_disturbance_at_the_certified_rate() {
+    // a constant d = 0.3 from t0 = 0 with V~(0) = 1: B(t) = e^-2t + gamma d^2 / 2 (1 - e^-2t)
+    let mut sys = Toy::new(2.0);
+    sys.bias = 0.3;
+    sys.departures = vec!["a constant push".into()];
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let (v, bound) = robust::series(&m, &trace, &certs(2.0, 1.0));
+    assert_eq!((v.len(), bound.len()), (trace.len(), trace.len()));
+    for want in [0.0, 0.5, 1.0, 2.5, 5.0] {
+        let k = trace.t.iter().position(|t| (t - want).abs() < 1e-9).unwrap();
+        let decay = (-2.0 * want).exp();
+        let expected = decay + 0.5 * 0.09 / 2.0 * (1.0 - decay);
+        assert!((bound[k] - expected).abs() < 1e-12, "t = {want}: {} vs {expected}", bound[k]);
+        let e = trace.state(k)[0] - trace.state(k)[1];
+        assert!((v[k] - e * e).abs() < 1e-15, "V~ = w nu^2 with w = 1");
+    }
+    // without a certificate: NaN
+    let (v, bound) = robust::series(&m, &trace, &[None, None]);
+    assert!(v.iter().chain(&bound).all(|x| x.is_nan()));
 }
