@@ -56,6 +56,20 @@ fn auv_benches(c: &mut Criterion) {
             cfbs::checks::check_mission(m, &t).len()
         })
     });
+    // the robust checks alone on the field-like triangle's trace, with its certificates
+    // found once (they depend on the gains only)
+    let Ok(Scenario::Auv(field)) = cfbs::scenario::load(std::path::Path::new("scenarios/auv_triangle_field.toml")) else {
+        unreachable!("the field triangle is an AUV mission")
+    };
+    let fm = &field.mission;
+    let ft = fm.simulate().unwrap();
+    let certs = cfbs::certify::robust_certificates(&fm.system);
+    g.bench_function("field_triangle_robust_checks", |b| {
+        b.iter(|| cfbs::checks::robust::check(fm, &ft, &certs).len())
+    });
+    g.bench_function("robust_certificates_of_the_auv", |b| {
+        b.iter(|| cfbs::certify::robust_certificates(&fm.system).len())
+    });
     g.finish();
 }
 

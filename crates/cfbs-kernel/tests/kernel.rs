@@ -1092,6 +1092,8 @@ fn the_dissipation_inequality_is_decided_exactly() {
         .unwrap_err()
         .reason
         .starts_with("P must be 1x1"));
+    let one_row_of_two = rate::verify_dissipation(&a, &m(&[&["1", "0"]]), &q("1/2"), &q("9")).unwrap_err();
+    assert!(one_row_of_two.reason.starts_with("P must be 1x1"), "{}", one_row_of_two.reason);
     let a2 = m(&[&["-1", "0"], &["0", "-1"]]);
     let e = rate::verify_dissipation(&a2, &m(&[&["1", "0"], &["1/2", "1"]]), &q("1/2"), &q("9")).unwrap_err();
     assert!(e.reason.starts_with("P is not symmetric"), "{}", e.reason);
