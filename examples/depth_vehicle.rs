@@ -1,0 +1,302 @@
+//! A user's own vehicle, from the public API alone: a one-degree-of-freedom heave vehicle
+//! (depth `z`, heave speed `w`, quadratic drag, a thruster with a limit, an optional
+//! vertical current) with two CFBS behaviors of its author's writing (B1 hold a depth, B2
+//! hold a heave speed), flown on a mission by the cfbs planner and simulator, checked by
+//! every nominal and robust check, and certified by the trusted kernel.
+//!
+//! Run it with `cargo run --release --example depth_vehicle`. `tests/user_vehicle.rs` runs
+//! the same code as a test, and plants a fault in it to show the checks catch it.
+//!
+//! The error dynamics are those of a strict-feedback second-order loop with integral action
+//! (`z' = w`, `w' = f(w) + u`): with `nu1 = z - z_c - xi`, `nu2 = w - w_c`, `e' = nu2`, the
+//! control `u = -f(w) - K2 nu2 - Ki e + w_c' - nu1 / p2` gives
+//! `nu' = (-K + S) nu` with `P S + S^T P = 0` for `P = diag(1, p2, Ki p2)`: the kernel's
+//! `second_order_b1` structure, which is why the certificate needs nothing new.
+
+use cfbs::checks::{self, robust, Status};
+use cfbs::controller::filter::{CommandFilter, FilterLimits};
+use cfbs::kernel::rational::from_f64;
+use cfbs::kernel::structure::{self, ErrorStructure};
+use cfbs::planner::{Planner, Segment, SegmentEnd, Supervision};
+use cfbs::real::{clip, Real};
+use cfbs::sim::{Mission, SimConfig};
+use cfbs::system::{ClosedLoop, Structured};
+
+/// The vehicle: mass (with added mass), drag, thruster limit, and what the controller
+/// believes the drag is.
+#[derive(Clone, Debug)]
+pub struct HeaveVehicle {
+    /// kg.
+    pub mass: f64,
+    /// Quadratic drag coefficient of the plant (N s^2 / m^2).
+    pub drag: f64,
+    /// The controller's drag coefficient (its model).
+    pub model_drag: f64,
+    /// Thruster limit (N).
+    pub thrust_limit: f64,
+    /// Vertical current (m/s, down positive), added to `z'`.
+    pub current: f64,
+    /// Gains `K1, K2, Ki, p2` and the two command filters.
+    pub k1: f64,
+    pub k2: f64,
+    pub ki: f64,
+    pub p2: f64,
+    pub z_filter: CommandFilter,
+    pub w_filter: CommandFilter,
+    /// A planted defect: the backstepping term `-nu1 / p2` left out.
+    pub drop_backstepping: bool,
+}
+
+/// A behavior and its command.
+#[derive(Clone, Debug, PartialEq)]
+pub enum HeaveMode {
+    /// B1: hold depth `z` (m).
+    Depth(f64),
+    /// B2: hold heave speed `w` (m/s).
+    Speed(f64),
+}
+
+// state layout: plant, integral error, filters, xi
+const Z: usize = 0;
+const W: usize = 1;
+const E: usize = 2;
+const ZC: usize = 3;
+const ZC_D: usize = 4;
+const WC: usize = 5;
+const WC_D: usize = 6;
+const XI: usize = 7;
+
+impl HeaveVehicle {
+    /// Thrust per unit mass the controller asks for, and the raw speed command.
+    fn control<T: Real>(&self, mode: &HeaveMode, z: &[T]) -> (T, T) {
+        let drag = |w: T| -T::c(self.model_drag / self.mass) * w * w.abs();
+        let (wc, wc_d) = (z[WC], z[WC_D]);
+        let nu2 = z[W] - wc;
+        match mode {
+            HeaveMode::Depth(_) => {
+                let zb = z[Z] - z[ZC];
+                let w_c_o = -T::c(self.k1) * zb + z[ZC_D];
+                let nu1 = zb - z[XI];
+                let bs = if self.drop_backstepping { T::zero() } else { nu1 / T::c(self.p2) };
+                (-drag(z[W]) - T::c(self.k2) * nu2 - T::c(self.ki) * z[E] + wc_d - bs, w_c_o)
+            }
+            HeaveMode::Speed(w) => (-drag(z[W]) - T::c(self.k2) * nu2 - T::c(self.ki) * z[E] + wc_d, T::c(*w)),
+        }
+    }
+}
+
+impl ClosedLoop for HeaveVehicle {
+    type Mode = HeaveMode;
+
+    fn state_names(&self) -> Vec<String> {
+        ["z", "w", "e", "z_c", "z_c_dot", "w_c", "w_c_dot", "xi"].map(String::from).to_vec()
+    }
+
+    fn behavior_names(&self) -> Vec<String> {
+        vec!["B1".into(), "B2".into()]
+    }
+
+    fn behavior_of(&self, mode: &HeaveMode) -> usize {
+        match mode {
+            HeaveMode::Depth(_) => 0,
+            HeaveMode::Speed(_) => 1,
+        }
+    }
+
+    fn field<T: Real>(&self, mode: &HeaveMode, _t: f64, z: &[T], dz: &mut [T]) {
+        let (u, w_c_o) = self.control(mode, z);
+        let thrust = clip(u * T::c(self.mass), -self.thrust_limit, self.thrust_limit);
+        dz[Z] = z[W] + T::c(self.current);
+        dz[W] = (thrust - T::c(self.drag) * z[W] * z[W].abs()) / T::c(self.mass);
+        dz[E] = z[W] - z[WC];
+        match mode {
+            HeaveMode::Depth(target) => {
+                (dz[ZC], dz[ZC_D]) = self.z_filter.derivative(z[ZC], z[ZC_D], T::c(*target));
+                dz[XI] = -T::c(self.k1) * z[XI] + (z[WC] - w_c_o);
+            }
+            HeaveMode::Speed(_) => (dz[ZC], dz[ZC_D], dz[XI]) = (T::zero(), T::zero(), T::zero()),
+        }
+        (dz[WC], dz[WC_D]) = self.w_filter.derivative(z[WC], z[WC_D], w_c_o);
+    }
+
+    fn reset(&self, mode: &HeaveMode, _t: f64, z: &mut [f64]) {
+        if let HeaveMode::Depth(_) = mode {
+            (z[ZC], z[ZC_D]) = self.z_filter.reset_state(z[Z], z[W]);
+            z[XI] = 0.0;
+        }
+        (z[WC], z[WC_D]) = self.w_filter.reset_state(z[W], 0.0);
+    }
+
+    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+        let nu = self.errors(behavior, z);
+        let p = match behavior {
+            0 => vec![1.0, self.p2, self.ki * self.p2],
+            _ => vec![self.p2, self.ki * self.p2],
+        };
+        nu.iter().zip(p).fold(T::zero(), |v, (x, pi)| v + *x * *x * T::c(0.5 * pi))
+    }
+
+    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+        let nu = self.errors(behavior, z);
+        match behavior {
+            0 => nu[0] * nu[0] * T::c(self.k1) + nu[1] * nu[1] * T::c(self.k2 * self.p2),
+            _ => nu[0] * nu[0] * T::c(self.k2 * self.p2),
+        }
+    }
+
+    fn outputs(&self, mode: &HeaveMode, _t: f64, z: &[f64]) -> Vec<(String, f64)> {
+        vec![("thrust".into(), self.control(mode, z).0 * self.mass)]
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        vec!["thrust".into()]
+    }
+
+    fn outside_assumptions_at(&self, mode: &HeaveMode, _t: f64, z: &[f64]) -> Option<String> {
+        ((self.control(mode, z).0 * self.mass).abs() > self.thrust_limit).then(|| "thruster saturation".into())
+    }
+
+    fn perturbation_scale(&self) -> Vec<f64> {
+        vec![0.2, 0.05, 0.05, 0.2, 0.05, 0.05, 0.05, 0.05]
+    }
+
+    fn departures(&self) -> Vec<String> {
+        let mut d = Vec::new();
+        if self.current != 0.0 {
+            d.push("vertical current".to_string());
+        }
+        if self.drag != self.model_drag {
+            d.push("drag differs from the controller's model".to_string());
+        }
+        d
+    }
+}
+
+impl Structured for HeaveVehicle {
+    fn structure(&self, behavior: usize) -> ErrorStructure {
+        let (k1, k2, ki, p2) = (from_f64(self.k1), from_f64(self.k2), from_f64(self.ki), from_f64(self.p2));
+        match behavior {
+            0 => structure::second_order_b1(&k1, &k2, &ki, &p2),
+            _ => structure::second_order_b2(&k2, &ki, &p2),
+        }
+    }
+
+    fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T> {
+        let nu2 = z[W] - z[WC];
+        match behavior {
+            0 => vec![z[Z] - z[ZC] - z[XI], nu2, z[E]],
+            _ => vec![nu2, z[E]],
+        }
+    }
+
+    fn sigma(&self, _behavior: usize, _z: &[f64]) -> Vec<f64> {
+        Vec::new()
+    }
+
+    fn nominal(&self) -> Self {
+        HeaveVehicle {
+            drag: self.model_drag,
+            thrust_limit: f64::INFINITY,
+            current: 0.0,
+            ..self.clone()
+        }
+    }
+}
+
+/// The vehicle with its author's gains.
+pub fn vehicle() -> HeaveVehicle {
+    let filter = |wn: f64| CommandFilter::new(wn, 1.0, FilterLimits::NONE).expect("valid filter");
+    HeaveVehicle {
+        mass: 60.0,
+        drag: 40.0,
+        model_drag: 40.0,
+        thrust_limit: 200.0,
+        current: 0.0,
+        k1: 0.5,
+        k2: 2.0,
+        ki: 0.5,
+        p2: 1.0,
+        z_filter: filter(1.0),
+        w_filter: filter(5.0),
+        drop_backstepping: false,
+    }
+}
+
+/// A dive to 5 m, a 0.2 m/s climb, a hold at 3 m.
+pub fn mission(sys: HeaveVehicle) -> Mission<HeaveVehicle> {
+    let seg = |mode, d| Segment {
+        mode,
+        end: SegmentEnd::Duration(d),
+    };
+    Mission {
+        system: sys,
+        planner: Planner {
+            segments: vec![
+                seg(HeaveMode::Depth(5.0), 30.0),
+                seg(HeaveMode::Speed(-0.2), 10.0),
+                seg(HeaveMode::Depth(3.0), 30.0),
+            ],
+            min_dwell: 2.0,
+            hysteresis: 0.0,
+            reset_on_switch: true,
+            supervision: Supervision::Sequence,
+        },
+        initial: vec![0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0],
+        config: SimConfig {
+            dt: 0.01,
+            t_end: 70.0,
+            max_switches: 100,
+        },
+        required_dwell: 2.0,
+        zeno_window: 20.0,
+    }
+}
+
+/// Every check of `m`, nominal and robust, with the counterparts marked; and the kernel's
+/// exact verdict on each behavior's structure.
+pub fn verify(m: &Mission<HeaveVehicle>) -> Vec<checks::CheckResult> {
+    let trace = m.simulate().expect("the mission simulates");
+    let mut results = checks::check_mission(m, &trace);
+    let certs = cfbs::certify::robust_certificates(&m.system);
+    results.extend(robust::check(m, &trace, &certs));
+    robust::mark_covered(&mut results);
+    results
+}
+
+fn main() {
+    let sys = vehicle();
+    for b in 0..2 {
+        let st = sys.structure(b);
+        match cfbs::kernel::verify::structure_holds(&st) {
+            Ok(why) => println!("B{} structure PROVED: {why}", b + 1),
+            Err(e) => println!("B{} structure NOT SHOWN: {}", b + 1, e.reason),
+        }
+    }
+    for (b, c) in cfbs::certify::robust_certificates(&sys).iter().enumerate() {
+        match c {
+            Some(c) => println!("B{} dissipation PROVED (exact): alpha {:.4}, gamma {:.4}", b + 1, c.alpha, c.gamma),
+            None => println!("B{} dissipation not proved", b + 1),
+        }
+    }
+    for (label, m) in [
+        ("perfect model", mission(vehicle())),
+        (
+            "with a 0.05 m/s current",
+            mission(HeaveVehicle {
+                current: 0.05,
+                ..vehicle()
+            }),
+        ),
+    ] {
+        println!("{label}:");
+        for r in verify(&m) {
+            let tag = match (r.status, r.covered_by) {
+                (Status::Passed, _) => "PASS".to_string(),
+                (Status::Failed, _) => "FAIL".to_string(),
+                (Status::OutsideAssumptions, Some(by)) => format!("N/A (judged by {by})"),
+                (Status::OutsideAssumptions, None) => "N/A".to_string(),
+            };
+            println!("  {tag} {} {}: {}", r.name, r.behavior.as_deref().unwrap_or(""), r.summary);
+        }
+    }
+}
