@@ -478,4 +478,30 @@ impl super::Structured for AuvLoop {
             ..self.clone()
         }
     }
+
+    fn departure_channels(&self) -> Vec<(String, Self)> {
+        let base = self.nominal();
+        let mut out = Vec::new();
+        if self.current.is_some() {
+            let current = self.current.clone();
+            out.push(("ocean current".to_string(), AuvLoop { current, ..base.clone() }));
+        }
+        if self.noise.is_some() {
+            let noise = self.noise.clone();
+            out.push(("measurement noise".to_string(), AuvLoop { noise, ..base.clone() }));
+        }
+        if self.model_error {
+            let plant = AuvPlant {
+                params: self.plant.params.clone(),
+                ..base.plant.clone()
+            };
+            out.push(("model error".to_string(), AuvLoop { plant, ..base.clone() }));
+        }
+        let plant = AuvPlant {
+            thrust_limit_pct: self.plant.thrust_limit_pct,
+            ..base.plant.clone()
+        };
+        out.push(("thruster saturation".to_string(), AuvLoop { plant, ..base }));
+        out
+    }
 }

@@ -90,4 +90,14 @@ pub trait Structured: ClosedLoop {
     fn nominal(&self) -> Self
     where
         Self: Sized;
+
+    /// The departures one at a time, for the reports: each is [`Structured::nominal`] with
+    /// only that departure put back (`("current", ...)`, `("noise", ...)`), so that the
+    /// robust checks can say how much of the disturbance each one makes. Empty by default.
+    fn departure_channels(&self) -> Vec<(String, Self)>
+    where
+        Self: Sized,
+    {
+        Vec::new()
+    }
 }

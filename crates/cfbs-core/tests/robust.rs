@@ -44,12 +44,12 @@ fn a_departure_within_the_certificate_passes_with_its_measured_disturbance() {
     assert_eq!(s.status, Status::Failed);
     assert!(s.summary.contains("the reset left more than the integral errors"), "{}", s.summary);
     let iss = named(&r, "iss_trace", "B1");
-    // d = J (F - F_nom) = the bias, exactly
-    assert!(
-        (iss.figures["max_disturbance"].as_f64().unwrap() - 0.3).abs() < 1e-12,
-        "{}",
-        iss.summary
-    );
+    // d = J (F - F_nom) = the bias, exactly, and all of it from the one departure
+    let d_max = iss.figures["max_disturbance"].as_f64().unwrap();
+    assert!((d_max - 0.3).abs() < 1e-12, "{}", iss.summary);
+    let by = &iss.figures["disturbance_by_departure"][0];
+    assert_eq!(by["departure"], "push");
+    assert!((by["max"].as_f64().unwrap() - 0.3).abs() < 1e-12, "{by}");
     assert_eq!(iss.figures["activations"], Value::from(2));
     // the bound is met with room: the settled error x - f -> 0.3 / 2 against the ultimate
     // bound sqrt(gamma d^2 / (2 alpha) / w) = sqrt(1/2 * 0.09 / 2) = 0.15: tight for a

@@ -8,6 +8,10 @@
 //! error coordinates `nu(z)` by a dual number. A defect of the controller is in both fields,
 //! so it is never admitted as disturbance: it shows as `V~` leaving its bound.
 //!
+//! `iss_trace` also reports the largest `|d|` each departure makes alone
+//! ([`Structured::departure_channels`]); they need not add up to the total, since the
+//! departures interact (saturation depends on what the noise did to the command).
+//!
 //! A behavior whose coefficients leave the certified envelope is outside the inequality's
 //! assumptions: its three checks are reported, not judged.
 //!
@@ -144,6 +148,8 @@ struct Activation {
     d_max: f64,
     /// `(V~, B)` at each row.
     values: Vec<(f64, f64)>,
+    /// Largest `|d|` of each departure channel alone.
+    channels: Vec<f64>,
 }
 
 /// `J_nu(z) dir` by one dual evaluation of the error map.
@@ -155,6 +161,7 @@ fn directional<S: Structured>(sys: &S, b: usize, z: &[f64], dir: &[f64]) -> Vec<
 fn activation<S: Structured>(
     m: &Mission<S>,
     nominal: &S,
+    channels: &[(String, S)],
     trace: &Trace,
     a: &crate::sim::trace::Activation,
     c: &RobustCertificate,
@@ -179,7 +186,9 @@ fn activation<S: Structured>(
         left_envelope: None,
         d_max: 0.0,
         values: Vec::with_capacity(a.row_end - a.row_start),
+        channels: vec![0.0; channels.len()],
     };
+    let mut f_channel = vec![0.0; n];
     let (mut d2_max, mut d2_prev, mut forced, mut t_prev) = (0.0f64, 0.0f64, 0.0f64, t0);
     for k in a.row_start..a.row_end {
         let (t, z) = (trace.t[k], trace.state(k));
@@ -189,6 +198,12 @@ fn activation<S: Structured>(
         let d = directional(&m.system, b, z, &diff);
         let d2: f64 = d.iter().map(|x| x * x).sum();
         d2_max = d2_max.max(d2);
+        for (j, (_, sys)) in channels.iter().enumerate() {
+            sys.field(mode, t, z, &mut f_channel);
+            let diff: Vec<f64> = f_channel.iter().zip(&f_nom).map(|(x, y)| x - y).collect();
+            let dj = directional(&m.system, b, z, &diff).iter().map(|x| x * x).sum::<f64>().sqrt();
+            out.channels[j] = out.channels[j].max(dj);
+        }
         if out.left_envelope.is_none() {
             if let Some((j, s)) = c.outside_envelope(&m.system.sigma(b, z)) {
                 out.left_envelope = Some((t, j, s));
@@ -265,7 +280,7 @@ pub fn series<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robu
     let (mut v, mut bound) = (vec![f64::NAN; trace.len()], vec![f64::NAN; trace.len()]);
     for a in &trace.activations {
         if let Some(Some(c)) = certs.get(a.behavior) {
-            for (k, (x, b)) in (a.row_start..a.row_end).zip(activation(m, &nominal, trace, a, c).values) {
+            for (k, (x, b)) in (a.row_start..a.row_end).zip(activation(m, &nominal, &[], trace, a, c).values) {
                 (v[k], bound[k]) = (x, b);
             }
         }
@@ -279,12 +294,14 @@ pub fn series<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robu
 pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Vec<CheckResult> {
     let nb = trace.behavior_names.len();
     let nominal = m.system.nominal();
+    let channels = m.system.departure_channels();
     let mut per: Vec<Vec<(usize, Activation)>> = (0..nb).map(|_| Vec::new()).collect();
     for (ia, a) in trace.activations.iter().enumerate() {
         if let Some(Some(c)) = certs.get(a.behavior) {
-            per[a.behavior].push((ia, activation(m, &nominal, trace, a, c)));
+            per[a.behavior].push((ia, activation(m, &nominal, &channels, trace, a, c)));
         }
     }
+    let channel_names: Vec<&str> = channels.iter().map(|(n, _)| n.as_str()).collect();
     let mut out = Vec::new();
     for b in 0..nb {
         let name = &trace.behavior_names[b];
@@ -307,7 +324,7 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             continue;
         };
         let checks = [
-            iss_trace(name, c, &per[b]),
+            iss_trace(name, c, &per[b], &channel_names),
             ultimate_bound(name, c, &per[b]),
             switching_iss(name, b, trace, certs, &per),
         ];
@@ -325,7 +342,7 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
     out
 }
 
-fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)]) -> CheckResult {
+fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], channels: &[&str]) -> CheckResult {
     let worst = acts
         .iter()
         .map(|(_, a)| a.worst_ratio)
@@ -360,6 +377,19 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)]) ->
             ("alpha", num(c.alpha)),
             ("gamma", num(c.gamma)),
             ("left_envelope_t", num(left.map_or(f64::NAN, |l| l.0))),
+            (
+                "disturbance_by_departure",
+                Value::Array(
+                    channels
+                        .iter()
+                        .enumerate()
+                        .map(|(j, ch)| {
+                            let max = acts.iter().map(|(_, a)| a.channels[j]).fold(0.0, f64::max);
+                            json!({"departure": ch, "max": num(max)})
+                        })
+                        .collect(),
+                ),
+            ),
         ],
     )
 }

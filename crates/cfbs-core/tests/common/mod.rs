@@ -145,6 +145,16 @@ impl Structured for Toy {
             ..self.clone()
         }
     }
+
+    fn departure_channels(&self) -> Vec<(String, Self)> {
+        vec![(
+            "push".into(),
+            Toy {
+                bias: self.bias,
+                ..self.nominal()
+            },
+        )]
+    }
 }
 
 /// The dissipation certificate of behavior `b` of a toy with gain `k` at rate `alpha`:
