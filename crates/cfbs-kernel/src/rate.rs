@@ -140,14 +140,43 @@ pub fn robust_base(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q) -> QMat
     m
 }
 
-/// Exact check of a whole-system rate on an envelope: `P~ > 0` and `-M >= 0`.
-pub fn verify_robust(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q) -> Result<String, NotShown> {
+/// The bounded LMI bounds only the `eps N_j` part of each coefficient's spread: it needs
+/// `P S_j + S_j^T P = 0` (diagonal `P`) for every coefficient with a nonzero radius. `Err`
+/// names the first that is not.
+fn spread_is_skew(s: &ErrorStructure, env: &Envelope) -> Result<(), NotShown> {
+    for ((name, sj), (_, r)) in s.sigma.iter().zip(&env.boxes) {
+        if r.is_zero() {
+            continue;
+        }
+        for (i, row) in sj.iter().enumerate() {
+            for (j, x) in row.iter().enumerate() {
+                if !(&s.p[i] * x + &s.p[j] * &sj[j][i]).is_zero() {
+                    return Err(NotShown::new(format!(
+                        "P S_{name} + S_{name}^T P is not 0 at ({}, {}): the box bound does not cover this coefficient",
+                        s.names[i], s.names[j]
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The premises of the envelope checks: `tau > 0`, a box for every coefficient, and the
+/// skew spread of [`spread_is_skew`].
+fn envelope_premises(s: &ErrorStructure, env: &Envelope, tau: &Q) -> Result<(), NotShown> {
     if !tau.is_positive() {
         return Err(NotShown::new("tau must be positive"));
     }
     if env.boxes.len() != s.sigma.len() {
         return Err(NotShown::new("the envelope does not bound every coefficient"));
     }
+    spread_is_skew(s, env)
+}
+
+/// Exact check of a whole-system rate on an envelope: `P~ > 0` and `-M >= 0`.
+pub fn verify_robust(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q) -> Result<String, NotShown> {
+    envelope_premises(s, env, tau)?;
     match definiteness(&augmented_p(s, eps)) {
         Definiteness::PositiveDefinite { .. } => {}
         d => return Err(NotShown::new(format!("P~ is not positive definite: {}", describe(&d)))),
@@ -206,12 +235,7 @@ pub fn verify_dissipation(a: &QMatrix, p: &QMatrix, alpha: &Q, gamma: &Q) -> Res
 /// `-[[M, P~], [P~, -gamma I]] >= 0`, with `M` the bounded LMI of [`robust_matrix`] (it
 /// bounds `A(sigma)^T P~ + P~ A(sigma) + 2 alpha P~` on the whole box).
 pub fn verify_robust_dissipation(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q, gamma: &Q) -> Result<String, NotShown> {
-    if !tau.is_positive() {
-        return Err(NotShown::new("tau must be positive"));
-    }
-    if env.boxes.len() != s.sigma.len() {
-        return Err(NotShown::new("the envelope does not bound every coefficient"));
-    }
+    envelope_premises(s, env, tau)?;
     let pt = augmented_p(s, eps);
     match definiteness(&pt) {
         Definiteness::PositiveDefinite { .. } => {}

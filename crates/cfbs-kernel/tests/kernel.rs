@@ -1231,3 +1231,38 @@ fn dissipation_evidence_is_read_strictly() {
     assert_eq!(e.to_json(), json!({"alpha": "1/2", "gamma": "7", "p": p}));
     assert_eq!(Evidence::from_json(lin, &json!({})).unwrap(), Evidence::None);
 }
+
+#[test]
+fn an_envelope_claim_needs_a_skew_spread() {
+    // B2's structure with one coefficient matrix made one-sided: the box bound covers only
+    // the eps-part of a skew spread, so the rate and dissipation checks must refuse it
+    let g = paper();
+    let st = structure::auv_depth(&g.auv.as_ref().unwrap().behaviors[1]);
+    let env = envelope::auv(&st).unwrap();
+    let c = committed();
+    let ev = evidence_of(&derive(&g), &c);
+    let statements = derive(&g);
+    let at = |id: &str| statements.iter().position(|s| s.id.to_string() == id).unwrap();
+    let Evidence::EnvelopeRate { alpha, eps, tau } = &ev[at("auv/B2/error-rate")] else {
+        panic!()
+    };
+    let Evidence::EnvelopeDissipation { alpha: da, gamma, .. } = &ev[at("auv/B2/dissipation")] else {
+        panic!()
+    };
+    assert!(rate::verify_robust(&st, &env, eps, tau, alpha).is_ok());
+    let mut odd = st.clone();
+    // ctheta_cphi: nu_d' += c nu_w, but nu_w' no longer -= c nu_d / p2w
+    odd.sigma[0].1[5][0] = q("0");
+    let e = rate::verify_robust(&odd, &env, eps, tau, alpha).unwrap_err();
+    assert!(
+        e.reason.starts_with("P S_ctheta_cphi + S_ctheta_cphi^T P is not 0 at (nu_d, nu_w)"),
+        "{}",
+        e.reason
+    );
+    let e = rate::verify_robust_dissipation(&odd, &env, eps, tau, da, gamma).unwrap_err();
+    assert!(e.reason.contains("the box bound does not cover this coefficient"), "{}", e.reason);
+    // with a zero radius the coefficient is fixed at its centre, inside A(c): no premise
+    let mut fixed = env.clone();
+    fixed.boxes[0].1 = q("0");
+    assert!(!rate::verify_robust(&odd, &fixed, eps, tau, alpha).is_err_and(|e| e.reason.contains("is not 0 at")));
+}
