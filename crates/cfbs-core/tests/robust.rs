@@ -361,18 +361,19 @@ fn a_start_carrying_only_integral_errors_is_within_the_reset_gain() {
 
 #[test]
 fn the_bound_accumulates_the_disturbance_at_the_certified_rate() {
-    // a constant d = 0.3 from t0 = 0 with V~(0) = 1: B(t) = e^-2t + gamma d^2 / 2 (1 - e^-2t)
+    // a constant d = 0.3 from t0 = 0 with V~(0) = 1, at alpha = 1/2 (gamma = 1/3):
+    // B(t) = e^-t + gamma d^2 (1 - e^-t)
     let mut sys = Toy::new(2.0);
     sys.bias = 0.3;
     sys.departures = vec!["a constant push".into()];
     let m = legs(sys);
     let trace = m.simulate().unwrap();
-    let (v, bound) = robust::series(&m, &trace, &certs(2.0, 1.0));
+    let (v, bound) = robust::series(&m, &trace, &certs(2.0, 0.5));
     assert_eq!((v.len(), bound.len()), (trace.len(), trace.len()));
     for want in [0.0, 0.5, 1.0, 2.5, 5.0] {
         let k = trace.t.iter().position(|t| (t - want).abs() < 1e-9).unwrap();
-        let decay = (-2.0 * want).exp();
-        let expected = decay + 0.5 * 0.09 / 2.0 * (1.0 - decay);
+        let decay = (-want).exp();
+        let expected = decay + 0.09 / 3.0 * (1.0 - decay);
         assert!((bound[k] - expected).abs() < 1e-12, "t = {want}: {} vs {expected}", bound[k]);
         let e = trace.state(k)[0] - trace.state(k)[1];
         assert!((v[k] - e * e).abs() < 1e-15, "V~ = w nu^2 with w = 1");
