@@ -163,8 +163,9 @@ fn spread_is_skew(s: &ErrorStructure, env: &Envelope) -> Result<(), NotShown> {
 }
 
 /// The premises of the envelope checks: `tau > 0`, a box for every coefficient, and the
-/// skew spread of [`spread_is_skew`].
-fn envelope_premises(s: &ErrorStructure, env: &Envelope, tau: &Q) -> Result<(), NotShown> {
+/// skew spread of [`spread_is_skew`]. Failing one is not a refutation (there is no
+/// counter-witness): the verdict is undecided.
+pub fn envelope_premises(s: &ErrorStructure, env: &Envelope, tau: &Q) -> Result<(), NotShown> {
     if !tau.is_positive() {
         return Err(NotShown::new("tau must be positive"));
     }

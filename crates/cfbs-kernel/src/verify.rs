@@ -377,9 +377,10 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                 dissipation_outcome(alpha, gamma, || rate::verify_dissipation(a, p, alpha, gamma))
             }
             (Subject::EnvelopeDissipation { structure, envelope }, Evidence::EnvelopeDissipation { alpha, eps, tau, gamma }) => {
-                match envelope {
+                match envelope.as_ref().map(|env| (env, rate::envelope_premises(structure, env, tau))) {
                     Err(why) => Outcome::undecided(why.to_string()),
-                    Ok(env) => dissipation_outcome(alpha, gamma, || {
+                    Ok((_, Err(premise))) => Outcome::undecided(premise.reason),
+                    Ok((env, Ok(()))) => dissipation_outcome(alpha, gamma, || {
                         rate::verify_robust_dissipation(structure, env, eps, tau, alpha, gamma)
                     }),
                 }
@@ -393,17 +394,20 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                     Outcome::undecided("alpha is not positive")
                 }
             }
-            (Subject::EnvelopeRate { structure, envelope }, Evidence::EnvelopeRate { alpha, eps, tau }) => match envelope {
-                Err(why) => Outcome::undecided(why.to_string()),
-                Ok(_) if !alpha.is_positive() => Outcome::undecided("alpha is not positive"),
-                Ok(env) => rate_outcome(alpha, rate::verify_robust(structure, env, eps, tau, alpha), |e| {
-                    format!(
-                        "V~ with eps = {} does not decay at rate {} on the box: {e}",
-                        rational::to_string(eps),
-                        rational::to_string(alpha)
-                    )
-                }),
-            },
+            (Subject::EnvelopeRate { structure, envelope }, Evidence::EnvelopeRate { alpha, eps, tau }) => {
+                match envelope.as_ref().map(|env| (env, rate::envelope_premises(structure, env, tau))) {
+                    Err(why) => Outcome::undecided(why.to_string()),
+                    Ok(_) if !alpha.is_positive() => Outcome::undecided("alpha is not positive"),
+                    Ok((_, Err(premise))) => Outcome::undecided(premise.reason),
+                    Ok((env, Ok(()))) => rate_outcome(alpha, rate::verify_robust(structure, env, eps, tau, alpha), |e| {
+                        format!(
+                            "V~ with eps = {} does not decay at rate {} on the box: {e}",
+                            rational::to_string(eps),
+                            rational::to_string(alpha)
+                        )
+                    }),
+                }
+            }
             (Subject::Switching { coupling }, _) => {
                 let structures: Vec<(Behavior, &Outcome)> = statements
                     .iter()

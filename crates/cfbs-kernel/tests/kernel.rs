@@ -1266,3 +1266,28 @@ fn an_envelope_claim_needs_a_skew_spread() {
     fixed.boxes[0].1 = q("0");
     assert!(!rate::verify_robust(&odd, &fixed, eps, tau, alpha).is_err_and(|e| e.reason.contains("is not 0 at")));
 }
+
+#[test]
+fn a_failed_premise_is_undecided_not_refuted() {
+    // tau <= 0 has no counter-witness: the claim is undecided, with the premise named
+    let g = paper();
+    let st = derive(&g);
+    let mut ev = evidence_of(&st, &committed());
+    let at = |id: &str| st.iter().position(|s| s.id.to_string() == id).unwrap();
+    let (rate_i, diss_i) = (at("auv/B2/error-rate"), at("auv/B2/dissipation"));
+    if let Evidence::EnvelopeRate { tau, .. } = &mut ev[rate_i] {
+        *tau = q("0");
+    }
+    if let Evidence::EnvelopeDissipation { tau, .. } = &mut ev[diss_i] {
+        *tau = q("-1");
+    }
+    let out = evaluate(&st, &ev);
+    for i in [rate_i, diss_i] {
+        assert_eq!(
+            (out[i].verdict, out[i].detail.as_str()),
+            (Verdict::Undecided, "tau must be positive"),
+            "{}",
+            st[i].id
+        );
+    }
+}
