@@ -178,16 +178,13 @@ fn run_mission<S: ClosedLoop>(
 }
 
 /// The robust checks of a run ([`checks::robust`]) against the loop's own certified
-/// dissipation inequalities; returns the certificates.
-fn robust_checks<S: crate::system::Structured>(
-    m: &Mission<S>,
-    trace: &Trace,
-    report: &mut RunReport,
-) -> Vec<Option<checks::robust::RobustCertificate>> {
+/// dissipation inequalities; returns the evaluation they came from (for the figures).
+fn robust_checks<S: crate::system::Structured>(m: &Mission<S>, trace: &Trace, report: &mut RunReport) -> checks::robust::Evaluation {
     let certs = crate::certify::robust_certificates(&m.system);
-    report.checks.extend(checks::robust::check(m, trace, &certs));
+    let evaluation = checks::robust::evaluate(m, trace, &certs);
+    report.checks.extend(evaluation.checks(trace, &certs));
     checks::robust::mark_covered(&mut report.checks);
-    certs
+    evaluation
 }
 
 fn run_second_order(
@@ -207,10 +204,10 @@ fn run_second_order(
 
 fn run_auv(s: &AuvScenario, m: &Mission<AuvLoop>, out: Option<&Path>, period: f64) -> Result<RunReport, RunError> {
     run_mission(&s.description, m, out, period, |trace, report, out| {
-        let certs = robust_checks(m, trace, report);
+        let evaluation = robust_checks(m, trace, report);
         report.mission = Some(crate::report::metrics::auv(m, trace));
         if let Some(dir) = out {
-            let (v, bound) = checks::robust::series(m, trace, &certs);
+            let (v, bound) = evaluation.series(trace);
             report
                 .files
                 .extend(figures::auv(dir, m, trace, &figures::RobustSeries { v, bound })?);

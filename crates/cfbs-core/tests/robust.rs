@@ -26,13 +26,19 @@ fn legs(sys: Toy) -> cfbs_core::sim::Mission<Toy> {
     mission(sys, &[(0, 0.0, 5.0), (1, 1.0, 5.0), (0, 0.0, 5.0)], -1.0, 2.0)
 }
 
-#[test]
-fn a_departure_within_the_certificate_passes_with_its_measured_disturbance() {
+/// [`legs`] under a constant push `d = 0.3` (a departure the nominal loop has not), simulated.
+fn pushed() -> (cfbs_core::sim::Mission<Toy>, cfbs_core::sim::trace::Trace) {
     let mut sys = Toy::new(2.0);
     sys.bias = 0.3;
     sys.departures = vec!["a constant push".into()];
     let m = legs(sys);
     let trace = m.simulate().unwrap();
+    (m, trace)
+}
+
+#[test]
+fn a_departure_within_the_certificate_passes_with_its_measured_disturbance() {
+    let (m, trace) = pushed();
     let r = robust::check(&m, &trace, &certs(2.0, 1.0));
     assert_eq!(r.len(), 6);
     for c in r.iter().filter(|c| c.name != "switching_iss") {
@@ -87,11 +93,7 @@ fn a_loop_slower_than_its_certificate_fails_iss_trace() {
 
 #[test]
 fn a_gain_too_small_for_the_disturbance_fails() {
-    let mut sys = Toy::new(2.0);
-    sys.bias = 0.3;
-    sys.departures = vec!["a constant push".into()];
-    let m = legs(sys);
-    let trace = m.simulate().unwrap();
+    let (m, trace) = pushed();
     let mut c = certs(2.0, 1.0);
     for x in c.iter_mut().flatten() {
         x.gamma *= 0.5;
@@ -133,11 +135,7 @@ fn leaving_the_envelope_is_not_judged_and_the_nominal_checks_cover_it() {
 
 #[test]
 fn under_departures_the_robust_checks_cover_the_nominal_ones() {
-    let mut sys = Toy::new(2.0);
-    sys.bias = 0.3;
-    sys.departures = vec!["a constant push".into()];
-    let m = legs(sys);
-    let trace = m.simulate().unwrap();
+    let (m, trace) = pushed();
     let mut all = cfbs_core::checks::check_mission(&m, &trace);
     all.extend(robust::check(&m, &trace, &certs(2.0, 1.0)));
     robust::mark_covered(&mut all);
@@ -240,11 +238,7 @@ fn the_bound_is_the_certified_exponential_on_a_perfect_model() {
 
 #[test]
 fn the_ultimate_bound_is_sqrt_gamma_d2_over_two_alpha_w() {
-    let mut sys = Toy::new(2.0);
-    sys.bias = 0.3;
-    sys.departures = vec!["a constant push".into()];
-    let m = legs(sys);
-    let trace = m.simulate().unwrap();
+    let (m, trace) = pushed();
     let r = robust::check(&m, &trace, &certs(2.0, 1.0));
     for (b, w) in [("B1", 1.0), ("B2", 2.0)] {
         let ub = named(&r, "ultimate_bound", b);
@@ -363,11 +357,7 @@ fn a_start_carrying_only_integral_errors_is_within_the_reset_gain() {
 fn the_bound_accumulates_the_disturbance_at_the_certified_rate() {
     // a constant d = 0.3 from t0 = 0 with V~(0) = 1, at alpha = 1/2 (gamma = 1/3):
     // B(t) = e^-t + gamma d^2 (1 - e^-t)
-    let mut sys = Toy::new(2.0);
-    sys.bias = 0.3;
-    sys.departures = vec!["a constant push".into()];
-    let m = legs(sys);
-    let trace = m.simulate().unwrap();
+    let (m, trace) = pushed();
     let (v, bound) = robust::series(&m, &trace, &certs(2.0, 0.5));
     assert_eq!((v.len(), bound.len()), (trace.len(), trace.len()));
     for want in [0.0, 0.5, 1.0, 2.5, 5.0] {

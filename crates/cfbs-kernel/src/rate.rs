@@ -24,6 +24,16 @@ use num_traits::{One, Signed, Zero};
 /// Exact check that `V = x^T P x` decays at rate `alpha` along `x' = a x`. `Ok` carries
 /// the sentence of what was verified, `Err` the reason (with a witness).
 pub fn verify(a: &QMatrix, p: &QMatrix, alpha: &Q) -> Result<String, NotShown> {
+    nonpositive(
+        &decay_form(a, p, alpha)?,
+        "exact LDL^T: P > 0, -(A^T P + P A + 2 alpha P)",
+        "-(A^T P + P A + 2 alpha P) is not PSD",
+    )
+}
+
+/// `A^T P + P A + 2 alpha P`, once `P` is checked to be an `n x n` positive definite
+/// matrix for the `n x n` matrix `a` (`Err` names what it is not).
+fn decay_form(a: &QMatrix, p: &QMatrix, alpha: &Q) -> Result<QMatrix, NotShown> {
     if p.len() != a.len() || p.iter().any(|r| r.len() != a.len()) {
         return Err(NotShown::new(format!("P must be {n}x{n}", n = a.len())));
     }
@@ -33,16 +43,11 @@ pub fn verify(a: &QMatrix, p: &QMatrix, alpha: &Q) -> Result<String, NotShown> {
         d => return Err(NotShown::new(format!("P is not positive definite: {}", describe(&d)))),
     }
     let at = rational::transpose(a);
-    let lhs = rational::add_scaled(
+    Ok(rational::add_scaled(
         &rational::add_scaled(&rational::mul(&at, p), &rational::mul(p, a), &Q::one()),
         p,
         &(Q::from_integer(2.into()) * alpha),
-    );
-    nonpositive(
-        &lhs,
-        "exact LDL^T: P > 0, -(A^T P + P A + 2 alpha P)",
-        "-(A^T P + P A + 2 alpha P) is not PSD",
-    )
+    ))
 }
 
 /// Decides `m <= 0` exactly: `Ok("{shown} > 0 (smallest pivot ...)")` or `>= 0 (singular)`
@@ -175,13 +180,19 @@ pub fn envelope_premises(s: &ErrorStructure, env: &Envelope, tau: &Q) -> Result<
     spread_is_skew(s, env)
 }
 
+/// `P~ = P + eps E`, once the envelope's premises hold and it is positive definite.
+fn envelope_p(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q) -> Result<QMatrix, NotShown> {
+    envelope_premises(s, env, tau)?;
+    let pt = augmented_p(s, eps);
+    match definiteness(&pt) {
+        Definiteness::PositiveDefinite { .. } => Ok(pt),
+        d => Err(NotShown::new(format!("P~ is not positive definite: {}", describe(&d)))),
+    }
+}
+
 /// Exact check of a whole-system rate on an envelope: `P~ > 0` and `-M >= 0`.
 pub fn verify_robust(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q) -> Result<String, NotShown> {
-    envelope_premises(s, env, tau)?;
-    match definiteness(&augmented_p(s, eps)) {
-        Definiteness::PositiveDefinite { .. } => {}
-        d => return Err(NotShown::new(format!("P~ is not positive definite: {}", describe(&d)))),
-    }
+    envelope_p(s, env, eps, tau)?;
     nonpositive(
         &robust_matrix(s, env, eps, tau, alpha),
         "exact LDL^T: P~ > 0 and the bounded LMI holds on the whole box, -M",
@@ -210,22 +221,8 @@ fn dissipation_matrix(m: &QMatrix, p: &QMatrix, gamma: &Q) -> QMatrix {
 /// `V = x^T P x` along `x' = a x + d`: `P > 0` and
 /// `-[[A^T P + P A + 2 alpha P, P], [P, -gamma I]] >= 0` by exact LDL^T.
 pub fn verify_dissipation(a: &QMatrix, p: &QMatrix, alpha: &Q, gamma: &Q) -> Result<String, NotShown> {
-    if p.len() != a.len() || p.iter().any(|r| r.len() != a.len()) {
-        return Err(NotShown::new(format!("P must be {n}x{n}", n = a.len())));
-    }
-    match definiteness(p) {
-        Definiteness::PositiveDefinite { .. } => {}
-        Definiteness::NotSymmetric(i, j) => return Err(NotShown::new(format!("P is not symmetric at ({i}, {j})"))),
-        d => return Err(NotShown::new(format!("P is not positive definite: {}", describe(&d)))),
-    }
-    let at = rational::transpose(a);
-    let m = rational::add_scaled(
-        &rational::add_scaled(&rational::mul(&at, p), &rational::mul(p, a), &Q::one()),
-        p,
-        &(Q::from_integer(2.into()) * alpha),
-    );
     nonpositive(
-        &dissipation_matrix(&m, p, gamma),
+        &dissipation_matrix(&decay_form(a, p, alpha)?, p, gamma),
         "exact LDL^T: P > 0, -[[A^T P + P A + 2 alpha P, P], [P, -gamma I]]",
         "the dissipation inequality fails",
     )
@@ -236,12 +233,7 @@ pub fn verify_dissipation(a: &QMatrix, p: &QMatrix, alpha: &Q, gamma: &Q) -> Res
 /// `-[[M, P~], [P~, -gamma I]] >= 0`, with `M` the bounded LMI of [`robust_matrix`] (it
 /// bounds `A(sigma)^T P~ + P~ A(sigma) + 2 alpha P~` on the whole box).
 pub fn verify_robust_dissipation(s: &ErrorStructure, env: &Envelope, eps: &Q, tau: &Q, alpha: &Q, gamma: &Q) -> Result<String, NotShown> {
-    envelope_premises(s, env, tau)?;
-    let pt = augmented_p(s, eps);
-    match definiteness(&pt) {
-        Definiteness::PositiveDefinite { .. } => {}
-        d => return Err(NotShown::new(format!("P~ is not positive definite: {}", describe(&d)))),
-    }
+    let pt = envelope_p(s, env, eps, tau)?;
     nonpositive(
         &dissipation_matrix(&robust_matrix(s, env, eps, tau, alpha), &pt, gamma),
         "exact LDL^T: P~ > 0 and the bounded dissipation LMI holds on the whole box, -[[M, P~], [P~, -gamma I]]",

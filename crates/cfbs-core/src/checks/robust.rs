@@ -273,73 +273,101 @@ pub fn mark_covered(checks: &mut [CheckResult]) {
     }
 }
 
-/// `V~` of the active behavior and its certified bound `B` at every row of `trace`, for the
-/// figures (NaN at rows of a behavior without a certificate).
-pub fn series<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> (Vec<f64>, Vec<f64>) {
+/// The robust evaluation of one run: every certified activation's bound, errors and
+/// disturbance, computed once for the checks ([`Evaluation::checks`]) and the figures
+/// ([`Evaluation::series`]).
+pub struct Evaluation {
+    /// Per behavior, `(activation index, what it gave)`.
+    per: Vec<Vec<(usize, Activation)>>,
+    /// Names of the departure channels ([`Structured::departure_channels`]).
+    channels: Vec<String>,
+}
+
+/// Evaluates every activation of `trace` whose behavior has a certificate in `certs`.
+pub fn evaluate<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Evaluation {
     let nominal = m.system.nominal();
-    let (mut v, mut bound) = (vec![f64::NAN; trace.len()], vec![f64::NAN; trace.len()]);
-    for a in &trace.activations {
+    let channels = m.system.departure_channels();
+    let mut per: Vec<Vec<(usize, Activation)>> = (0..trace.behavior_names.len()).map(|_| Vec::new()).collect();
+    for (ia, a) in trace.activations.iter().enumerate() {
         if let Some(Some(c)) = certs.get(a.behavior) {
-            for (k, (x, b)) in (a.row_start..a.row_end).zip(activation(m, &nominal, &[], trace, a, c).values) {
-                (v[k], bound[k]) = (x, b);
-            }
+            per[a.behavior].push((ia, activation(m, &nominal, &channels, trace, a, c)));
         }
     }
-    (v, bound)
+    Evaluation {
+        per,
+        channels: channels.into_iter().map(|(n, _)| n).collect(),
+    }
 }
 
 /// The robust checks of a simulated mission, per behavior that ran: `iss_trace`,
 /// `ultimate_bound` and `switching_iss`. `certs[b]` is behavior `b`'s proved dissipation
 /// inequality; without one, its checks are reported as not verified (never passed).
 pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Vec<CheckResult> {
-    let nb = trace.behavior_names.len();
-    let nominal = m.system.nominal();
-    let channels = m.system.departure_channels();
-    let mut per: Vec<Vec<(usize, Activation)>> = (0..nb).map(|_| Vec::new()).collect();
-    for (ia, a) in trace.activations.iter().enumerate() {
-        if let Some(Some(c)) = certs.get(a.behavior) {
-            per[a.behavior].push((ia, activation(m, &nominal, &channels, trace, a, c)));
-        }
-    }
-    let channel_names: Vec<&str> = channels.iter().map(|(n, _)| n.as_str()).collect();
-    let mut out = Vec::new();
-    for b in 0..nb {
-        let name = &trace.behavior_names[b];
-        if !trace.activations.iter().any(|a| a.behavior == b) {
-            continue;
-        }
-        let Some(Some(c)) = certs.get(b) else {
-            for check in ["iss_trace", "ultimate_bound", "switching_iss"] {
-                out.push(
-                    CheckResult::new(
-                        check,
-                        Some(name.clone()),
-                        false,
-                        format!("{name} has no proved dissipation inequality"),
-                        Vec::new(),
-                    )
-                    .outside("the gains' certificate does not prove this behavior's dissipation claim"),
-                );
-            }
-            continue;
-        };
-        let checks = [
-            iss_trace(name, c, &per[b], &channel_names),
-            ultimate_bound(name, c, &per[b]),
-            switching_iss(name, b, trace, certs, &per),
-        ];
-        match per[b].iter().find_map(|(_, a)| a.left_envelope) {
-            None => out.extend(checks),
-            Some((t, j, s)) => {
-                let why = format!(
-                    "{} = {s:.4} at t = {t:.3} s is outside the certified envelope of {name}, which the dissipation inequality covers",
-                    c.sigma_names.get(j).map_or("a coefficient", String::as_str)
-                );
-                out.extend(checks.into_iter().map(|r| r.outside(&why)));
+    evaluate(m, trace, certs).checks(trace, certs)
+}
+
+/// `V~` of the active behavior and its certified bound `B` at every row of `trace`, for the
+/// figures (NaN at rows of a behavior without a certificate).
+pub fn series<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> (Vec<f64>, Vec<f64>) {
+    evaluate(m, trace, certs).series(trace)
+}
+
+impl Evaluation {
+    /// `V~` and `B` at every row of `trace` (NaN where no certificate applies).
+    pub fn series(&self, trace: &Trace) -> (Vec<f64>, Vec<f64>) {
+        let (mut v, mut bound) = (vec![f64::NAN; trace.len()], vec![f64::NAN; trace.len()]);
+        for (ia, act) in self.per.iter().flatten() {
+            let a = &trace.activations[*ia];
+            for (k, (x, b)) in (a.row_start..a.row_end).zip(&act.values) {
+                (v[k], bound[k]) = (*x, *b);
             }
         }
+        (v, bound)
     }
-    out
+
+    /// The three robust checks of every behavior that ran.
+    pub fn checks(&self, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Vec<CheckResult> {
+        let per = &self.per;
+        let channel_names: Vec<&str> = self.channels.iter().map(String::as_str).collect();
+        let mut out = Vec::new();
+        for b in 0..trace.behavior_names.len() {
+            let name = &trace.behavior_names[b];
+            if !trace.activations.iter().any(|a| a.behavior == b) {
+                continue;
+            }
+            let Some(Some(c)) = certs.get(b) else {
+                for check in ["iss_trace", "ultimate_bound", "switching_iss"] {
+                    out.push(
+                        CheckResult::new(
+                            check,
+                            Some(name.clone()),
+                            false,
+                            format!("{name} has no proved dissipation inequality"),
+                            Vec::new(),
+                        )
+                        .outside("the gains' certificate does not prove this behavior's dissipation claim"),
+                    );
+                }
+                continue;
+            };
+            let checks = [
+                iss_trace(name, c, &per[b], &channel_names),
+                ultimate_bound(name, c, &per[b]),
+                switching_iss(name, b, trace, certs, per),
+            ];
+            match per[b].iter().find_map(|(_, a)| a.left_envelope) {
+                None => out.extend(checks),
+                Some((t, j, s)) => {
+                    let why = format!(
+                        "{} = {s:.4} at t = {t:.3} s is outside the certified envelope of {name}, which the dissipation inequality covers",
+                        c.sigma_names.get(j).map_or("a coefficient", String::as_str)
+                    );
+                    out.extend(checks.into_iter().map(|r| r.outside(&why)));
+                }
+            }
+        }
+        out
+    }
 }
 
 fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], channels: &[&str]) -> CheckResult {
