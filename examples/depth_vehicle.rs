@@ -144,8 +144,8 @@ impl ClosedLoop for HeaveVehicle {
         }
     }
 
-    fn outputs(&self, mode: &HeaveMode, _t: f64, z: &[f64]) -> Vec<(String, f64)> {
-        vec![("thrust".into(), self.control(mode, z).0 * self.mass)]
+    fn outputs(&self, mode: &HeaveMode, _t: f64, z: &[f64]) -> Vec<f64> {
+        vec![self.control(mode, z).0 * self.mass]
     }
 
     fn output_names(&self) -> Vec<String> {

@@ -18,6 +18,7 @@
 //! assert_eq!(report.verdict, cfbs::report::RunVerdict::Passed); // not `not-verified`
 //! ```
 
+pub mod campaign;
 pub mod certify;
 pub mod cli;
 pub mod controller;

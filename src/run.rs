@@ -148,21 +148,42 @@ fn simulate_timed<S: ClosedLoop>(m: &Mission<S>) -> (Result<Trace, SimError>, f6
     (trace, start.elapsed().as_secs_f64())
 }
 
+/// Every check of a simulated mission of a structured loop: the nominal ones
+/// ([`checks::check_structured_mission`], with the exact derivative at every `thin`-th row
+/// [`checks::check_mission`] samples; 1 for all of them) and the robust ones against
+/// `certs` (the loop's own certified dissipation inequalities,
+/// [`crate::certify::robust_certificates`]), each not-applicable check marked with the
+/// counterpart that judged it. Returns the robust evaluation too (for the figures).
+pub fn check_structured<S: crate::system::Structured>(
+    m: &Mission<S>,
+    trace: &Trace,
+    certs: &[Option<checks::robust::RobustCertificate>],
+    thin: usize,
+) -> (Vec<CheckResult>, checks::robust::Evaluation) {
+    let mut all = checks::check_structured_mission(m, trace, thin);
+    let evaluation = checks::robust::evaluate(m, trace, certs);
+    all.extend(evaluation.checks(trace, certs));
+    checks::robust::mark_covered(&mut all);
+    (all, evaluation)
+}
+
 /// Simulates a switching mission, runs every check and writes the trace; `extra` adds the
 /// example's own figures (and mission metrics) once the trace exists.
-fn run_mission<S: ClosedLoop>(
+fn run_mission<S: crate::system::Structured>(
     description: &str,
     m: &Mission<S>,
     out: Option<&Path>,
     period: f64,
-    extra: impl FnOnce(&Trace, &mut RunReport, Option<&Path>) -> Result<(), OutputError>,
+    extra: impl FnOnce(&Trace, &checks::robust::Evaluation, &mut RunReport, Option<&Path>) -> Result<(), OutputError>,
 ) -> Result<RunReport, RunError> {
     let (trace, seconds) = simulate_timed(m);
     let trace = match trace {
         Ok(t) => t,
         Err(e) => return Ok(empty_report(vec![diverged(&e)], 0, seconds)),
     };
-    let mut report = empty_report(checks::check_mission(m, &trace), trace.steps, seconds);
+    let certs = crate::certify::robust_certificates(&m.system);
+    let (all, evaluation) = check_structured(m, &trace, &certs, 1);
+    let mut report = empty_report(all, trace.steps, seconds);
     report.switches = trace.switches.clone();
     report.notes.extend(m.system.lyapunov_note());
     report.notes.extend(trace.stopped_early.clone());
@@ -173,18 +194,8 @@ fn run_mission<S: ClosedLoop>(
         csv::write_trace(&dir.join("trace.csv"), m, &trace, period)?;
         report.files.push("trace.csv".into());
     }
-    extra(&trace, &mut report, out)?;
+    extra(&trace, &evaluation, &mut report, out)?;
     Ok(report)
-}
-
-/// The robust checks of a run ([`checks::robust`]) against the loop's own certified
-/// dissipation inequalities; returns the evaluation they came from (for the figures).
-fn robust_checks<S: crate::system::Structured>(m: &Mission<S>, trace: &Trace, report: &mut RunReport) -> checks::robust::Evaluation {
-    let certs = crate::certify::robust_certificates(&m.system);
-    let evaluation = checks::robust::evaluate(m, trace, &certs);
-    report.checks.extend(evaluation.checks(trace, &certs));
-    checks::robust::mark_covered(&mut report.checks);
-    evaluation
 }
 
 fn run_second_order(
@@ -193,8 +204,7 @@ fn run_second_order(
     out: Option<&Path>,
     period: f64,
 ) -> Result<RunReport, RunError> {
-    run_mission(&s.description, m, out, period, |trace, report, out| {
-        robust_checks(m, trace, report);
+    run_mission(&s.description, m, out, period, |trace, _, report, out| {
         if let Some(dir) = out {
             report.files.extend(figures::second_order(dir, m, trace)?);
         }
@@ -203,8 +213,7 @@ fn run_second_order(
 }
 
 fn run_auv(s: &AuvScenario, m: &Mission<AuvLoop>, out: Option<&Path>, period: f64) -> Result<RunReport, RunError> {
-    run_mission(&s.description, m, out, period, |trace, report, out| {
-        let evaluation = robust_checks(m, trace, report);
+    run_mission(&s.description, m, out, period, |trace, evaluation, report, out| {
         report.mission = Some(crate::report::metrics::auv(m, trace));
         if let Some(dir) = out {
             let (v, bound) = evaluation.series(trace);

@@ -87,18 +87,20 @@ fn faults_are_caught_by_their_checks() {
     }
 }
 
-/// Under field conditions (thrust limit 80 %, current, noise, model error) the nominal
-/// identity does not apply, and the faults that matter there are caught by the checks that
-/// do: a control law without integral action against the current leaves its ISS bound; a
-/// skipped reset and a chattering planner are planner defects, judged whatever the
-/// conditions. (A dropped backstepping term stays inside the field run's disturbance
-/// margin, and a flipped roll sign rolls the vehicle out of the certified envelope: the
-/// first passes the robust checks, the second is not verified; both fail on a perfect
-/// model. docs/CHECKS.md.)
+/// Under field conditions (thrust limit 80 %, current, noise, model error) every fault is
+/// caught: the derivative identity is judged on the nominal loop at the states the field
+/// run visited (a defect of the control law is in that loop too); a control law without
+/// integral action against the current also leaves its ISS bound; a skipped reset and a
+/// chattering planner are planner defects, judged whatever the conditions. (Before the
+/// identity was judged on the nominal loop, a dropped backstepping term passed the robust
+/// checks here and a flipped roll sign was only "not verified": docs/CHECKS.md.)
 #[test]
 fn field_faults_are_caught_by_the_checks_that_apply() {
     for (fault, check) in [
         (Fault::DropIntegral, "iss_trace"),
+        (Fault::DropIntegral, "lyapunov_derivative"),
+        (Fault::DropBackstepping, "lyapunov_derivative"),
+        (Fault::FlipRollSign, "lyapunov_derivative"),
         (Fault::SkipFilterReset, "switching_nonincreasing"),
         (Fault::ZeroDwell, "no_zeno"),
     ] {
@@ -106,8 +108,6 @@ fn field_faults_are_caught_by_the_checks_that_apply() {
         assert_eq!(r.verdict, cfbs::report::RunVerdict::Failed, "{fault}");
         assert!(failed(&r).contains(&check), "{fault}: failed {:?}", failed(&r));
     }
-    let r = run("auv_triangle_field", &[Fault::FlipRollSign]);
-    assert_eq!(r.verdict, cfbs::report::RunVerdict::NotVerified, "{:#?}", r.checks);
     let r = run("auv_triangle_field", &[]);
     assert_eq!(r.verdict, cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
 }
@@ -143,13 +143,19 @@ fn noise_current_and_model_error_are_judged_by_the_robust_checks() {
     assert_eq!(r.verdict.exit_code(), 0);
     let headline = r.verdict.headline(&r.checks);
     assert!(
-        headline.starts_with("passed: 6 of") && !headline.contains("all checks passed"),
+        headline.starts_with("passed: 4 of") && !headline.contains("all checks passed"),
         "{headline}"
     );
+    // the derivative identity is the controller's claim about its nominal loop: judged
+    // there, at the states this run visited
+    for c in r.checks.iter().filter(|c| c.name == "lyapunov_derivative") {
+        assert_eq!(c.status, Status::Passed, "{}: {}", c.name, c.summary);
+        assert!(c.summary.contains("nominal loop"), "{}", c.summary);
+    }
     for c in r
         .checks
         .iter()
-        .filter(|c| c.name.starts_with("lyapunov") || c.name == "switching_nonincreasing")
+        .filter(|c| c.name == "lyapunov_trace" || c.name == "switching_nonincreasing")
     {
         assert_eq!(c.status, Status::OutsideAssumptions, "{}: {}", c.name, c.summary);
         assert!(

@@ -98,7 +98,7 @@ proptest! {
         let r = run_scenario(&scn, "random.toml", &[], None).map_err(|e| TestCaseError::fail(e.to_string()))?;
         for c in &r.checks {
             prop_assert!(c.status != Status::Failed, "{} [{:?}]: {}", c.name, c.behavior, c.summary);
-            let nominal = c.name.starts_with("lyapunov") || c.name == "switching_nonincreasing";
+            let nominal = c.name == "lyapunov_trace" || c.name == "switching_nonincreasing";
             if current.is_some() && nominal {
                 // under a current the nominal checks do not apply; the robust ones judge
                 prop_assert_eq!(c.status, Status::OutsideAssumptions);

@@ -164,8 +164,9 @@ fn a_run_outside_the_assumptions_is_not_verified() {
 }
 
 /// The field-like triangle (thrust limit 80 %, current, noise, model error): the nominal
-/// checks do not apply, the robust ones judge every behavior; exit 0 with a headline that
-/// says so and never "all checks passed".
+/// trace and switching checks do not apply, the robust ones judge every behavior (the
+/// derivative identity is judged on the nominal loop); exit 0 with a headline that says so
+/// and never "all checks passed".
 #[test]
 fn the_field_triangle_is_judged_by_the_robust_checks() {
     let dir = out_dir("field");
@@ -177,7 +178,11 @@ fn the_field_triangle_is_judged_by_the_robust_checks() {
     ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.contains("passed: 6 of") && !stdout.contains("all checks passed"), "{stdout}");
+    assert!(stdout.contains("passed: 4 of") && !stdout.contains("all checks passed"), "{stdout}");
+    assert!(
+        stdout.contains("PASS lyapunov_derivative [B1]") && stdout.contains("on the nominal loop"),
+        "{stdout}"
+    );
     assert!(stdout.contains("lyapunov_trace by iss_trace"), "{stdout}");
     let r = report(&dir.join("out"));
     assert_eq!(r["verdict"], "passed");

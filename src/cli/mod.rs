@@ -78,10 +78,53 @@ pub enum Command {
         /// The problem file (TOML: variables, field, degree, epsilon?, strict?).
         problem: PathBuf,
     },
+    /// Randomized AUV missions at scale: draw, simulate and check a campaign's missions on every core.
+    Campaign(CampaignArgs),
     /// Run the embedded default scenario (the AUV's triangle in the pool, sec. 5.2.1) into ./cfbs-out.
     Demo {
         /// Output folder.
         #[arg(short, long, default_value = "cfbs-out")]
+        out: PathBuf,
+    },
+}
+
+/// `cfbs campaign SPEC --out DIR` or `cfbs campaign merge DIR... --out DIR`.
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct CampaignArgs {
+    /// Merge shards instead of running.
+    #[command(subcommand)]
+    pub merge: Option<CampaignCommand>,
+    /// The campaign file (TOML; docs/CAMPAIGNS.md).
+    #[arg(required = true)]
+    pub spec: Option<PathBuf>,
+    /// Output folder (summary.json, summary.md, histograms/, failures/, shard.json).
+    #[arg(short, long, default_value = "cfbs-campaign")]
+    pub out: PathBuf,
+    /// Run only shard K of N (missions i with i mod N = K - 1).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<crate::campaign::Shard>,
+    /// Inject a known defect into every mission (repeatable); the summary reports the detection rate.
+    #[arg(long = "fault", value_name = "NAME")]
+    pub faults: Vec<Fault>,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Do not shrink failing missions.
+    #[arg(long)]
+    pub no_shrink: bool,
+}
+
+/// The campaign subcommands.
+#[derive(Debug, Subcommand)]
+pub enum CampaignCommand {
+    /// Merge shard folders of one campaign into the summary of the whole campaign.
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(short, long)]
         out: PathBuf,
     },
 }
@@ -92,6 +135,7 @@ pub fn main(cli: Cli) -> ExitCode {
         Command::Certify { gains, output } => return certify_cmd(&gains, &output),
         Command::Check { certificate, gains } => return check_cmd(&certificate, gains.as_deref()),
         Command::Sos { problem } => return sos_cmd(&problem),
+        Command::Campaign(args) => return campaign_cmd(args),
         Command::Regress {
             baseline,
             candidate,
@@ -134,6 +178,103 @@ pub fn main(cli: Cli) -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// Exit code of a campaign: 1 if a mission failed (or a fault went uncaught), 3 if none
+/// did but some were not verified, else 0.
+fn campaign_exit(s: &crate::campaign::summary::Summary) -> ExitCode {
+    let missed = s.detection.as_ref().is_some_and(|d| d.caught < d.affected);
+    let code = if s.detection.is_some() {
+        u8::from(missed)
+    } else if s.verdicts.failed > 0 {
+        1
+    } else if s.verdicts.not_verified > 0 {
+        3
+    } else {
+        0
+    };
+    ExitCode::from(code)
+}
+
+fn campaign_cmd(args: CampaignArgs) -> ExitCode {
+    use crate::campaign::{self, output, progress, spec::Spec, CampaignError};
+    let report = |s: &campaign::summary::Summary, out: &std::path::Path| {
+        let v = &s.verdicts;
+        println!(
+            "campaign {}: {} missions: {} passed, {} failed, {} not verified -> {}",
+            s.name,
+            s.missions,
+            v.passed,
+            v.failed,
+            v.not_verified,
+            out.display()
+        );
+        if let Some(d) = &s.detection {
+            println!(
+                "faults {}: caught in {} of {} missions they changed; {} unchanged, {} without a passing baseline",
+                s.faults.join(", "),
+                d.caught,
+                d.affected,
+                d.unaffected,
+                d.baseline_not_passed
+            );
+        }
+        for f in s.failures.iter().take(10) {
+            println!("  mission {}: {} ({})", f.mission, f.reason, f.shrunk.as_ref().unwrap_or(&f.file));
+        }
+    };
+    let fail = |e: CampaignError| {
+        eprintln!("cfbs: {e}");
+        ExitCode::from(2)
+    };
+    if let Some(CampaignCommand::Merge { dirs, out }) = args.merge {
+        return match output::merge(&dirs, &out) {
+            Ok(s) => {
+                report(&s, &out);
+                campaign_exit(&s)
+            }
+            Err(e) => fail(e),
+        };
+    }
+    let Some(path) = args.spec else {
+        eprintln!("cfbs: campaign: name a campaign file");
+        return ExitCode::from(2);
+    };
+    let spec = match Spec::load(&path) {
+        Ok(s) => s,
+        Err(error) => {
+            return fail(CampaignError::Spec {
+                file: path.display().to_string(),
+                error,
+            })
+        }
+    };
+    let staging = match crate::report::staging::Staging::begin(&args.out) {
+        Ok(s) => s,
+        Err(e) => return fail(e.into()),
+    };
+    let opts = campaign::Options {
+        shard: args.shard.unwrap_or(campaign::Shard::ALL),
+        faults: args.faults,
+        jobs: args.jobs,
+        shrink: !args.no_shrink,
+        progress: progress::Mode::Auto,
+    };
+    let outcome = match campaign::run(&spec, &opts) {
+        Ok(o) => o,
+        Err(e) => return fail(e),
+    };
+    if let Err(e) = output::write_campaign(staging, &spec, opts.shard, &outcome) {
+        return fail(e);
+    }
+    report(&outcome.summary, &args.out);
+    println!(
+        "  {:.1} s, {:.1} missions/s, {:.3e} checked steps/s",
+        outcome.seconds,
+        outcome.summary.missions as f64 / outcome.seconds.max(1e-9),
+        outcome.steps as f64 / outcome.seconds.max(1e-9)
+    );
+    campaign_exit(&outcome.summary)
 }
 
 fn print_summary(r: &RunReport, out: &std::path::Path) {

@@ -50,12 +50,7 @@ pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, period: f64) -> R
             seg.to_string(),
         ];
         rec.extend(trace.state(k).iter().map(|v| format!("{v}")));
-        rec.extend(
-            m.system
-                .outputs(mode, trace.t[k], trace.state(k))
-                .iter()
-                .map(|(_, v)| format!("{v}")),
-        );
+        rec.extend(m.system.outputs(mode, trace.t[k], trace.state(k)).iter().map(|v| format!("{v}")));
         rec.extend((0..trace.behavior_names.len()).map(|b| format!("{}", trace.v(k, b))));
         w.write_record(&rec).map_err(|e| OutputError::encode("trace.csv", e))?;
     }

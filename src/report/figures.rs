@@ -37,6 +37,7 @@ impl Columns {
         }
         rows.sort_unstable();
         rows.dedup();
+        let output_names = m.system.output_names();
         let mut by_name: HashMap<String, Vec<f64>> = HashMap::new();
         let mut behavior = Vec::with_capacity(rows.len());
         for &k in &rows {
@@ -45,8 +46,8 @@ impl Columns {
             for (name, v) in trace.state_names.iter().zip(trace.state(k)) {
                 by_name.entry(name.clone()).or_default().push(*v);
             }
-            for (name, v) in m.system.outputs(mode, trace.t[k], trace.state(k)) {
-                by_name.entry(name).or_default().push(v);
+            for (name, v) in output_names.iter().zip(m.system.outputs(mode, trace.t[k], trace.state(k))) {
+                by_name.entry(name.clone()).or_default().push(v);
             }
             for (b, name) in trace.behavior_names.iter().enumerate() {
                 by_name.entry(format!("V_{name}")).or_default().push(trace.v(k, b));

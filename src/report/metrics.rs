@@ -26,6 +26,12 @@ impl ErrorStat {
         self.rms += x * x;
         self.samples += 1;
     }
+    /// Adds another's rows (before [`ErrorStat::finish`]).
+    fn merge(&mut self, o: &ErrorStat) {
+        self.max = self.max.max(o.max);
+        self.rms += o.rms;
+        self.samples += o.samples;
+    }
     fn finish(&mut self) {
         if self.samples > 0 {
             self.rms = (self.rms / self.samples as f64).sqrt();
@@ -67,6 +73,9 @@ pub struct MissionMetrics {
     pub standoff_errors: Vec<f64>,
 }
 
+/// The tracking signals, in the order they are collected.
+const SIGNALS: [&str; 5] = ["depth_m", "roll_deg", "pitch_deg", "yaw_deg", "horizontal_m"];
+
 /// Seconds after an activation start excluded from the tracking statistics.
 pub const SETTLE: f64 = 10.0;
 
@@ -84,9 +93,10 @@ pub fn auv(m: &Mission<AuvLoop>, trace: &Trace) -> MissionMetrics {
         let mode = &m.planner.segments[a.segment].mode;
         let b = trace.behavior_names[a.behavior].clone();
         let mut stand_err: f64 = 0.0;
+        let mut stats: [ErrorStat; 5] = Default::default();
         for k in a.row_start..a.row_end {
             let z = trace.state(k);
-            let o: Vec<f64> = m.system.outputs(mode, trace.t[k], z).into_iter().map(|(_, v)| v).collect();
+            let o = m.system.outputs(mode, trace.t[k], z);
             if k + 1 < a.row_end {
                 let dt = trace.t[k + 1] - trace.t[k];
                 if o[sat] > 0.0 {
@@ -102,17 +112,23 @@ pub fn auv(m: &Mission<AuvLoop>, trace: &Trace) -> MissionMetrics {
             if trace.t[k] - a.t_start < SETTLE {
                 continue;
             }
-            let entry = out.tracking.entry(b.clone()).or_default();
-            let mut add = |name: &str, x: f64| entry.entry(name.to_string()).or_default().add(x);
-            add("depth_m", z[2] - z[16]);
-            add("roll_deg", (z[3] - z[18]) * deg);
-            add("pitch_deg", (z[4] - z[20]) * deg);
-            add("yaw_deg", (z[5] - z[22]) * deg);
+            stats[0].add(z[2] - z[16]);
+            stats[1].add((z[3] - z[18]) * deg);
+            stats[2].add((z[4] - z[20]) * deg);
+            stats[3].add((z[5] - z[22]) * deg);
             if !matches!(mode, AuvMode::B2 { .. }) {
-                add("horizontal_m", (z[0] - z[12]).hypot(z[1] - z[14]));
+                stats[4].add((z[0] - z[12]).hypot(z[1] - z[14]));
             }
             if let AuvMode::B3 { standoff, .. } = mode {
                 stand_err = stand_err.max((o[stand] - standoff).abs());
+            }
+        }
+        if stats[0].samples > 0 {
+            let entry = out.tracking.entry(b).or_default();
+            for (name, s) in SIGNALS.iter().zip(&stats) {
+                if s.samples > 0 {
+                    entry.entry(name.to_string()).or_default().merge(s);
+                }
             }
         }
         if matches!(mode, AuvMode::B3 { .. }) {

@@ -187,3 +187,51 @@ fn draw_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
         reason: e.to_string(),
     }
 }
+
+/// A histogram over logarithmic bins as a PNG: each bar `(lower edge, upper edge, count)`,
+/// drawn over `log10` of the edges; `limit`, if given, as a red vertical line (the value
+/// at which the check fails).
+pub fn histogram(path: &Path, title: &str, x_label: &str, bars: &[(f64, f64, u64)], limit: Option<f64>) -> Result<(), OutputError> {
+    ensure_font();
+    let (w, h) = (900u32, 500u32);
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
+        let lg = |x: f64| x.log10();
+        let xs = bars.iter().flat_map(|b| [lg(b.0), lg(b.1)]).chain(limit.map(lg));
+        let (x0, x1) = range(xs);
+        let top = bars.iter().map(|b| b.2).max().unwrap_or(1) as f64 * 1.1;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, 0.0..top)
+            .map_err(|e| draw_error(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc(format!("log10 {x_label}"))
+            .y_desc("missions")
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| draw_error(path, e))?;
+        let fill = color(Style::Actual).filled();
+        chart
+            .draw_series(
+                bars.iter()
+                    .map(|&(a, b, c)| Rectangle::new([(lg(a), 0.0), (lg(b), c as f64)], fill)),
+            )
+            .map_err(|e| draw_error(path, e))?;
+        if let Some(l) = limit {
+            let red = color(Style::Filtered).stroke_width(2);
+            chart
+                .draw_series(LineSeries::new([(lg(l), 0.0), (lg(l), top)], red))
+                .map_err(|e| draw_error(path, e))?;
+        }
+        root.present().map_err(|e| draw_error(path, e))?;
+    }
+    let img = image_png(&buf, w, h)?;
+    write_atomic(path, &img).map_err(|e| OutputError::io(path, e))
+}

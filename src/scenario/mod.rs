@@ -31,6 +31,8 @@ pub enum Files<'a> {
     Folder(&'a Path),
     /// The files embedded in the binary ([`EMBEDDED_FILES`]).
     Embedded,
+    /// Files held in memory as `(name, text)` (a campaign's drawn missions).
+    Memory(&'a [(String, String)]),
 }
 
 impl Files<'_> {
@@ -46,6 +48,11 @@ impl Files<'_> {
                 .find(|(n, _)| *n == name)
                 .map(|(_, t)| t.to_string())
                 .ok_or_else(|| FieldError::new(name, "no such embedded file")),
+            Files::Memory(files) => files
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, t)| t.clone())
+                .ok_or_else(|| FieldError::new(name, "no such file")),
         }
     }
 }

@@ -373,7 +373,7 @@ impl ClosedLoop for AuvLoop {
         names
     }
 
-    fn outputs(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Vec<(String, f64)> {
+    fn outputs(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Vec<f64> {
         let (out, requested, applied) = self.control(mode, t, z);
         let a = &self.plant.params;
         let mut v: Vec<f64> = applied.iter().copied().collect();
@@ -382,7 +382,7 @@ impl ClosedLoop for AuvLoop {
         v.push(Self::standoff(mode, z));
         v.push(if (requested - applied).amax() > 0.0 { 1.0 } else { 0.0 });
         v.push(if out.yaw_fallback { 1.0 } else { 0.0 });
-        self.output_names().into_iter().zip(v).collect()
+        v
     }
 
     fn outside_assumptions_at(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Option<String> {

@@ -152,7 +152,7 @@ impl ClosedLoop for SecondOrderLoop {
         ["x1c_o", "x2c_o", "u", "x1b", "x2b", "nu1", "nu2"].map(String::from).to_vec()
     }
 
-    fn outputs(&self, mode: &SecondOrderMode, t: f64, z: &[f64]) -> Vec<(String, f64)> {
+    fn outputs(&self, mode: &SecondOrderMode, t: f64, z: &[f64]) -> Vec<f64> {
         let out = self.control(mode, t, z);
         let x1c_o = match mode {
             SecondOrderMode::B1 { x1c } => x1c.eval(t),
@@ -160,8 +160,7 @@ impl ClosedLoop for SecondOrderLoop {
         };
         let x1b = z[X1] - z[X1C];
         let x2b = z[X2] - z[X2C];
-        let values = [x1c_o, out.x2c_o, out.u, x1b, x2b, x1b - z[XI1], x2b];
-        self.output_names().into_iter().zip(values).collect()
+        vec![x1c_o, out.x2c_o, out.u, x1b, x2b, x1b - z[XI1], x2b]
     }
 
     fn lyapunov_note(&self) -> Option<String> {

@@ -137,9 +137,8 @@ impl ClosedLoop for YawLoop {
         ["psi_c_o", "r_c_o", "tau"].map(String::from).to_vec()
     }
 
-    fn outputs(&self, _mode: &YawMode, _t: f64, z: &[f64]) -> Vec<(String, f64)> {
+    fn outputs(&self, _mode: &YawMode, _t: f64, z: &[f64]) -> Vec<f64> {
         let out = self.control(z);
-        let values = [self.command.eval(z[CLOCK]), out.r_c_o, out.tau];
-        self.output_names().into_iter().zip(values).collect()
+        vec![self.command.eval(z[CLOCK]), out.r_c_o, out.tau]
     }
 }

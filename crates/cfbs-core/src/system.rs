@@ -39,8 +39,9 @@ pub trait ClosedLoop {
     /// `W_i(z) >= 0`, the decrease the theorem promises: `V_i' = -W_i` under a perfect model.
     fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T;
 
-    /// Named signals other than `z` worth logging (commands, control), at `(t, z)`.
-    fn outputs(&self, mode: &Self::Mode, t: f64, z: &[f64]) -> Vec<(String, f64)>;
+    /// Signals other than `z` worth logging (commands, control) at `(t, z)`, in the order
+    /// of [`ClosedLoop::output_names`].
+    fn outputs(&self, mode: &Self::Mode, t: f64, z: &[f64]) -> Vec<f64>;
 
     /// Names of [`ClosedLoop::outputs`], in order.
     fn output_names(&self) -> Vec<String>;
@@ -93,7 +94,10 @@ pub trait Structured: ClosedLoop {
 
     /// The departures one at a time, for the reports: each is [`Structured::nominal`] with
     /// only that departure put back (`("current", ...)`, `("noise", ...)`), so that the
-    /// robust checks can say how much of the disturbance each one makes. Empty by default.
+    /// robust checks can say how much of the disturbance each one makes. Together they
+    /// must be every way the loop's field differs from the nominal one: with one channel,
+    /// that channel is the loop itself (and the checks use the loop's own disturbance for
+    /// it). Empty by default.
     fn departure_channels(&self) -> Vec<(String, Self)>
     where
         Self: Sized,

@@ -20,7 +20,7 @@ pub mod zeno;
 
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
-use crate::system::ClosedLoop;
+use crate::system::{ClosedLoop, Structured};
 use serde::Serialize;
 use serde_json::{Map, Value};
 
@@ -134,8 +134,39 @@ pub const MAX_DERIVATIVE_SAMPLES: usize = 20_000;
 /// anywhere, are reported as outside the assumptions (with the largest rise and where)
 /// instead of judged; so is everything under noise, current or model error.
 pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckResult> {
+    check_mission_sparse(m, trace, 1)
+}
+
+/// [`check_mission`] with the exact derivative at every `thin`-th of the rows
+/// [`check_mission`] samples (and their perturbations; `thin` 0 is taken as 1): the rows are
+/// a subset of [`check_mission`]'s with the same seeded perturbations, so whatever this
+/// finds, [`check_mission`] finds too. Everything else is as in [`check_mission`]. For
+/// campaigns of many missions, where the derivative checks dominate the cost.
+pub fn check_mission_sparse<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize) -> Vec<CheckResult> {
+    check_mission_on(m, trace, thin, None)
+}
+
+/// [`check_mission_sparse`] for a loop with a nominal form ([`Structured::nominal`]): under
+/// current, noise or model error the derivative identity `V' = -W` is still the
+/// controller's claim about the nominal loop (its own model, no current, no noise, no
+/// thrust limit), so it is judged on that loop's field at the states the run visited (and
+/// their perturbations) instead of being reported as not applicable. A defect of the
+/// control law is in the nominal loop too, so it fails here whatever the run's conditions.
+pub fn check_structured_mission<S: Structured>(m: &Mission<S>, trace: &Trace, thin: usize) -> Vec<CheckResult> {
+    if m.system.departures().is_empty() {
+        return check_mission_sparse(m, trace, thin);
+    }
+    let nominal = m.system.nominal();
+    check_mission_on(m, trace, thin, Some(&nominal))
+}
+
+/// The checks, with the derivative identity evaluated on `identity_on` (the nominal loop)
+/// when given, else on the run's own loop.
+fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, identity_on: Option<&S>) -> Vec<CheckResult> {
     let nb = trace.behavior_names.len();
     let stride = trace.len().div_ceil(MAX_DERIVATIVE_SAMPLES / 2).max(1);
+    let derivative_every = stride * thin.max(1);
+    let ident = identity_on.unwrap_or(&m.system);
     let scale = m.system.perturbation_scale();
     let mut samples: Vec<Vec<lyapunov_derivative::DerivativeSample>> = vec![Vec::new(); nb];
     let mut excluded: Vec<usize> = vec![0; nb];
@@ -149,12 +180,15 @@ pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckR
             if let Some(why) = m.system.outside_assumptions_at(mode, t, z) {
                 saturated[a.behavior].get_or_insert((why, t));
             }
+            if (k - a.row_start) % derivative_every != 0 {
+                continue;
+            }
             let perturbed = perturbed_state(z, &scale, k);
             for state in [z, &perturbed[..]] {
-                if m.system.outside_assumptions_at(mode, t, state).is_some() {
+                if ident.outside_assumptions_at(mode, t, state).is_some() {
                     excluded[a.behavior] += 1;
                 } else {
-                    samples[a.behavior].push(lyapunov_derivative::derivative_at(&m.system, mode, t, state));
+                    samples[a.behavior].push(lyapunov_derivative::derivative_at(ident, mode, t, state));
                 }
             }
         }
@@ -177,7 +211,13 @@ pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckR
         // a skipped reset is a planner defect, judged whatever the run's conditions
         let reset_applied = switch_check.figures.get("reset_applied") == Some(&Value::Bool(true));
         if !departures.is_empty() {
-            derivative = derivative.outside(&departures);
+            if identity_on.is_some() {
+                derivative.summary +=
+                    " (on the nominal loop: the controller's own model, no current, noise or thrust limit, at the states this run visited)";
+                derivative.figures.insert("evaluated_on".into(), "nominal loop".into());
+            } else {
+                derivative = derivative.outside(&departures);
+            }
             trace_check = trace_check.outside(&departures);
             if reset_applied {
                 switch_check = switch_check.outside(&departures);

@@ -152,10 +152,10 @@ struct Activation {
     channels: Vec<f64>,
 }
 
-/// `J_nu(z) dir` by one dual evaluation of the error map.
-fn directional<S: Structured>(sys: &S, b: usize, z: &[f64], dir: &[f64]) -> Vec<f64> {
+/// `nu(z)` and `J_nu(z) dir`, by one dual evaluation of the error map.
+fn directional<S: Structured>(sys: &S, b: usize, z: &[f64], dir: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let zd: Vec<Dual64> = z.iter().zip(dir).map(|(&x, &v)| Dual64::new(x, v)).collect();
-    sys.errors(b, &zd).iter().map(|x| x.eps).collect()
+    sys.errors(b, &zd).iter().map(|x| (x.re, x.eps)).unzip()
 }
 
 fn activation<S: Structured>(
@@ -195,13 +195,18 @@ fn activation<S: Structured>(
         m.system.field(mode, t, z, &mut f);
         nominal.field(mode, t, z, &mut f_nom);
         let diff: Vec<f64> = f.iter().zip(&f_nom).map(|(x, y)| x - y).collect();
-        let d = directional(&m.system, b, z, &diff);
+        let (nu, d) = directional(&m.system, b, z, &diff);
         let d2: f64 = d.iter().map(|x| x * x).sum();
         d2_max = d2_max.max(d2);
         for (j, (_, sys)) in channels.iter().enumerate() {
+            if channels.len() == 1 {
+                // the one departure is all of them (the channels' contract): its `d` is `d`
+                out.channels[j] = out.channels[j].max(d2.sqrt());
+                continue;
+            }
             sys.field(mode, t, z, &mut f_channel);
             let diff: Vec<f64> = f_channel.iter().zip(&f_nom).map(|(x, y)| x - y).collect();
-            let dj = directional(&m.system, b, z, &diff).iter().map(|x| x * x).sum::<f64>().sqrt();
+            let dj = directional(&m.system, b, z, &diff).1.iter().map(|x| x * x).sum::<f64>().sqrt();
             out.channels[j] = out.channels[j].max(dj);
         }
         if out.left_envelope.is_none() {
@@ -216,7 +221,6 @@ fn activation<S: Structured>(
         (d2_prev, t_prev) = (d2, t);
         let decay = (-2.0 * c.alpha * (t - t0)).exp();
         let bound = v_start * decay + forced;
-        let nu = m.system.errors::<f64>(b, z);
         let v = c.value(&nu);
         out.values.push((v, bound));
         let ratio = v / (bound * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start));

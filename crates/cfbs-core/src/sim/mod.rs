@@ -89,6 +89,12 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
         behavior_names: behaviors,
         ..Trace::default()
     };
+    // every step is a row (plus one per switch): room for them all up front
+    let rows = (cfg.t_end / cfg.dt).ceil() as usize + 2;
+    trace.t.reserve(rows);
+    trace.segment.reserve(rows);
+    trace.z.reserve(rows * n);
+    trace.v.reserve(rows * trace.behavior_names.len());
     let mut rk = Rk4::new(n);
     let mut z = z0.to_vec();
     let mut z1 = vec![0.0; n];

@@ -93,7 +93,7 @@ impl ClosedLoop for Toy {
         e * e * T::c(WEIGHTS[behavior] * self.k_claimed)
     }
 
-    fn outputs(&self, _mode: &Mode, _t: f64, _z: &[f64]) -> Vec<(String, f64)> {
+    fn outputs(&self, _mode: &Mode, _t: f64, _z: &[f64]) -> Vec<f64> {
         Vec::new()
     }
 

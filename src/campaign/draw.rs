@@ -1,0 +1,364 @@
+//! One mission of a campaign, drawn from `(seed, index)` alone: ChaCha8 seeded with the
+//! campaign's seed, on stream `index`, read in a fixed order. A draw becomes an ordinary
+//! scenario file (with its vehicle and scaled gains beside it), so that `cfbs run`
+//! reproduces any mission of a campaign.
+
+use super::spec::{Range, Spec};
+use crate::fault::Fault;
+use crate::scenario::{self, Files, ScenarioError};
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use toml::{Table, Value};
+
+/// A drawn segment.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Leg {
+    /// B1 to a waypoint `(north, east, depth)` at a speed, with roll and pitch commands (deg).
+    B1 {
+        /// Waypoint (m).
+        to: [f64; 3],
+        /// Speed (m/s).
+        speed: f64,
+        /// Roll and pitch (deg).
+        attitude: [f64; 2],
+    },
+    /// B2: hold a depth and attitude for a time.
+    B2 {
+        /// Depth (m).
+        depth: f64,
+        /// Roll, pitch, yaw (deg).
+        attitude: [f64; 3],
+        /// Duration (s).
+        hold: f64,
+    },
+}
+
+/// One drawn mission.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Draw {
+    /// Its index in the campaign.
+    pub index: u64,
+    /// Start north, east, depth (m) and heading (deg).
+    pub start: [f64; 4],
+    /// Initial integral errors.
+    pub integral_errors: [f64; 5],
+    /// Factor on the feedback gains.
+    pub gain_scale: f64,
+    /// The segments.
+    pub legs: Vec<Leg>,
+    /// Constant current north, east (m/s), if any.
+    pub current: Option<[f64; 2]>,
+    /// Whether the measurements are noisy.
+    pub noise: bool,
+    /// Plant drag and buoyancy factor against the model, if any.
+    pub model_error: Option<f64>,
+    /// Thrust limit (%).
+    pub thrust_limit: f64,
+}
+
+fn uniform(rng: &mut ChaCha8Rng, r: Range) -> f64 {
+    r.lo + (r.hi - r.lo) * rng.random::<f64>()
+}
+
+/// Values in files are written rounded to 1e-9 (a nanometre, a nano-degree): a file reads
+/// back into exactly the mission it describes, and stays short.
+fn round9(x: f64) -> f64 {
+    let r = (x * 1e9).round() / 1e9;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+impl Draw {
+    /// Mission `index` of `spec`.
+    pub fn new(spec: &Spec, index: u64) -> Draw {
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+        rng.set_stream(index);
+        let l = &spec.legs;
+        let i = &spec.initial;
+        let start = [
+            uniform(&mut rng, i.north),
+            uniform(&mut rng, i.east),
+            uniform(&mut rng, i.depth),
+            uniform(&mut rng, i.yaw),
+        ];
+        let mut integral_errors = [0.0; 5];
+        for (e, x) in integral_errors.iter_mut().zip(i.integral_errors) {
+            *e = uniform(&mut rng, Range { lo: -x, hi: x });
+        }
+        let gain_scale = spec.gain_scales[rng.random_range(0..spec.gain_scales.len())];
+        let count = rng.random_range(l.count[0]..=l.count[1]);
+        let legs = (0..count)
+            .map(|_| {
+                if rng.random::<f64>() * (l.b1 + l.b2) < l.b1 {
+                    Leg::B1 {
+                        to: [uniform(&mut rng, l.north), uniform(&mut rng, l.east), uniform(&mut rng, l.depth)],
+                        speed: uniform(&mut rng, l.speed),
+                        attitude: [uniform(&mut rng, l.attitude), uniform(&mut rng, l.attitude)],
+                    }
+                } else {
+                    Leg::B2 {
+                        depth: uniform(&mut rng, l.depth),
+                        attitude: [
+                            uniform(&mut rng, l.attitude),
+                            uniform(&mut rng, l.attitude),
+                            uniform(&mut rng, l.yaw),
+                        ],
+                        hold: uniform(&mut rng, l.hold),
+                    }
+                }
+            })
+            .collect();
+        let e = &spec.environment;
+        // each departure's draws are made whether or not it occurs, so that changing one
+        // probability does not shift the others' values
+        let current_on = rng.random::<f64>() < e.current;
+        let speed = e.current_speed.map_or(0.0, |r| uniform(&mut rng, r));
+        let heading = uniform(&mut rng, Range { lo: 0.0, hi: 360.0 }).to_radians();
+        let current = current_on.then(|| [speed * heading.cos(), speed * heading.sin()]);
+        let noise = rng.random::<f64>() < e.noise;
+        let model_on = rng.random::<f64>() < e.model_error;
+        let factor = e.model_error_factor.map_or(1.0, |r| uniform(&mut rng, r));
+        let model_error = model_on.then_some(factor);
+        let thrust_limit = e.thrust_limit.map_or(100.0, |r| uniform(&mut rng, r));
+        Draw {
+            index,
+            start,
+            integral_errors,
+            gain_scale,
+            legs,
+            current,
+            noise,
+            model_error,
+            thrust_limit,
+        }
+        .rounded()
+    }
+
+    /// Every value rounded as a file writes it ([`round9`]).
+    fn rounded(mut self) -> Draw {
+        let r = |xs: &mut [f64]| xs.iter_mut().for_each(|x| *x = round9(*x));
+        r(&mut self.start);
+        r(&mut self.integral_errors);
+        for leg in &mut self.legs {
+            match leg {
+                Leg::B1 { to, speed, attitude } => {
+                    r(to);
+                    r(attitude);
+                    *speed = round9(*speed);
+                }
+                Leg::B2 { depth, attitude, hold } => {
+                    r(attitude);
+                    *depth = round9(*depth);
+                    *hold = round9(*hold);
+                }
+            }
+        }
+        if let Some(c) = &mut self.current {
+            r(c);
+        }
+        self.model_error = self.model_error.map(round9);
+        self.thrust_limit = round9(self.thrust_limit);
+        self
+    }
+
+    /// The scenario file with `faults` (its vehicle is `vehicle.toml`, its gains
+    /// `gains.toml` beside it), each line of `header` as a comment on top.
+    pub fn scenario_text(&self, spec: &Spec, faults: &[Fault], header: &str) -> String {
+        let f = |x: f64| Value::Float(x);
+        let arr = |xs: &[f64]| Value::Array(xs.iter().map(|&x| Value::Float(x)).collect());
+        let mut t = Table::new();
+        t.insert("example".into(), "auv".into());
+        t.insert("name".into(), format!("{} mission {}", spec.name, self.index).into());
+        t.insert("vehicle".into(), "vehicle.toml".into());
+        t.insert("gains".into(), "gains.toml".into());
+        t.insert("t_end".into(), f(spec.t_end));
+        t.insert("dt".into(), f(spec.dt));
+        t.insert("thrust_limit".into(), f(self.thrust_limit));
+        if !faults.is_empty() {
+            let faults = faults.iter().map(|x| Value::String(x.name().into())).collect();
+            t.insert("faults".into(), Value::Array(faults));
+        }
+        let mut initial = Table::new();
+        initial.insert("position".into(), arr(&self.start[..3]));
+        initial.insert("attitude".into(), arr(&[0.0, 0.0, self.start[3]]));
+        initial.insert("integral_errors".into(), arr(&self.integral_errors));
+        t.insert("initial".into(), Value::Table(initial));
+        t.insert("planner".into(), Value::Table(spec.planner.clone()));
+        let mut env = Table::new();
+        let e = &spec.environment;
+        if let Some([n, east]) = self.current {
+            let mut c = Table::new();
+            c.insert("constant".into(), arr(&[n, east, 0.0]));
+            if let Some(tau) = e.current_tau {
+                c.insert("tau".into(), f(tau));
+                c.insert("sigma".into(), f(e.current_sigma));
+            }
+            c.insert("seed".into(), Value::Integer((self.index % (1 << 62)) as i64));
+            env.insert("current".into(), Value::Table(c));
+        }
+        if let (true, Some(n)) = (self.noise, e.noise_levels) {
+            let mut c = Table::new();
+            c.insert("position".into(), f(n.position));
+            c.insert("attitude".into(), f(n.attitude));
+            c.insert("velocity".into(), f(n.velocity));
+            c.insert("rate".into(), f(n.rate));
+            c.insert("seed".into(), Value::Integer((self.index % (1 << 62)) as i64 + 1));
+            env.insert("noise".into(), Value::Table(c));
+        }
+        if let Some(m) = self.model_error {
+            env.insert("model_error".into(), f(m));
+        }
+        if !env.is_empty() {
+            t.insert("environment".into(), Value::Table(env));
+        }
+        let segments = self
+            .legs
+            .iter()
+            .map(|leg| {
+                let mut s = Table::new();
+                match leg {
+                    Leg::B1 { to, speed, attitude } => {
+                        s.insert("behavior".into(), "B1".into());
+                        s.insert("to".into(), arr(to));
+                        s.insert("speed".into(), f(*speed));
+                        s.insert("attitude".into(), arr(attitude));
+                    }
+                    Leg::B2 { depth, attitude, hold } => {
+                        s.insert("behavior".into(), "B2".into());
+                        s.insert("duration".into(), f(*hold));
+                        s.insert("depth".into(), f(*depth));
+                        s.insert("attitude".into(), arr(attitude));
+                    }
+                }
+                Value::Table(s)
+            })
+            .collect();
+        t.insert("segment".into(), Value::Array(segments));
+        let body = toml::to_string(&t).expect("a table of strings, numbers and tables serializes");
+        let mut out = String::new();
+        for line in header.lines() {
+            out += &format!("# {line}\n");
+        }
+        out + &body
+    }
+
+    /// The gains file: the campaign's, with every feedback gain `k_*` (in `[auv]` and its
+    /// per-behavior tables) times the draw's factor.
+    pub fn gains_text(&self, spec: &Spec) -> Result<String, ScenarioError> {
+        if self.gain_scale == 1.0 {
+            return Ok(spec.gains.clone());
+        }
+        let err = |reason: String| ScenarioError {
+            file: "gains.toml".into(),
+            field: "auv".into(),
+            reason,
+        };
+        let mut t: Table = spec.gains.parse().map_err(|e: toml::de::Error| err(e.message().to_string()))?;
+        let auv = t
+            .get_mut("auv")
+            .and_then(Value::as_table_mut)
+            .ok_or_else(|| err("no [auv] table".into()))?;
+        scale_gains(auv, self.gain_scale);
+        for b in ["b1", "b2", "b3"] {
+            if let Some(sub) = auv.get_mut(b).and_then(Value::as_table_mut) {
+                scale_gains(sub, self.gain_scale);
+            }
+        }
+        Ok(toml::to_string(&t).expect("a parsed table serializes"))
+    }
+
+    /// The files the scenario reads, by name.
+    pub fn files(&self, spec: &Spec) -> Result<Vec<(String, String)>, ScenarioError> {
+        Ok(vec![
+            ("vehicle.toml".to_string(), spec.vehicle.clone()),
+            ("gains.toml".to_string(), self.gains_text(spec)?),
+        ])
+    }
+
+    /// The mission with `faults`, as a parsed scenario.
+    pub fn scenario(&self, spec: &Spec, faults: &[Fault]) -> Result<scenario::auv::AuvScenario, ScenarioError> {
+        let files = self.files(spec)?;
+        let file = format!("mission-{}.toml", self.index);
+        match scenario::parse_with(&self.scenario_text(spec, faults, ""), &file, Files::Memory(&files))? {
+            scenario::Scenario::Auv(s) => Ok(*s),
+            _ => Err(ScenarioError {
+                file,
+                field: "example".into(),
+                reason: "a drawn mission must be an AUV scenario".into(),
+            }),
+        }
+    }
+
+    /// Simpler missions than this one, simplest change first: one segment fewer, a
+    /// departure fewer, values rounded or zeroed. The shrinker keeps the first that still
+    /// fails the same way.
+    pub fn simpler(&self) -> Vec<Draw> {
+        let mut out = Vec::new();
+        if self.legs.len() > 1 {
+            for i in (0..self.legs.len()).rev() {
+                let mut d = self.clone();
+                d.legs.remove(i);
+                out.push(d);
+            }
+        }
+        let mut push = |change: &dyn Fn(&mut Draw)| {
+            let mut d = self.clone();
+            change(&mut d);
+            if d != *self {
+                out.push(d);
+            }
+        };
+        push(&|d| d.current = None);
+        push(&|d| d.noise = false);
+        push(&|d| d.model_error = None);
+        push(&|d| d.thrust_limit = 100.0);
+        push(&|d| d.gain_scale = 1.0);
+        push(&|d| d.start = [0.0, 0.0, d.start[2].round(), 0.0]);
+        push(&|d| d.integral_errors = d.integral_errors.map(|e| (e * 100.0).round() / 100.0));
+        for i in 0..self.legs.len() {
+            push(&|d| match &mut d.legs[i] {
+                Leg::B1 { attitude, .. } => *attitude = [0.0, 0.0],
+                Leg::B2 { attitude, .. } => *attitude = [0.0, 0.0, attitude[2].round()],
+            });
+            push(&|d| match &mut d.legs[i] {
+                Leg::B1 { to, speed, .. } => {
+                    *to = to.map(f64::round);
+                    *speed = (*speed * 10.0).round().max(1.0) / 10.0;
+                }
+                Leg::B2 { depth, hold, .. } => {
+                    *depth = depth.round();
+                    *hold = hold.round().max(1.0);
+                }
+            });
+        }
+        push(&|d| d.current = d.current.map(|c| c.map(|x| (x * 100.0).round() / 100.0)));
+        push(&|d| d.model_error = d.model_error.map(|m| (m * 10.0).round() / 10.0));
+        push(&|d| d.thrust_limit = d.thrust_limit.round());
+        out
+    }
+}
+
+fn scale_gains(t: &mut Table, factor: f64) {
+    for (k, v) in t.iter_mut() {
+        if !k.starts_with("k_") {
+            continue;
+        }
+        match v {
+            Value::Float(x) => *x *= factor,
+            Value::Integer(i) => *v = Value::Float(*i as f64 * factor),
+            Value::Array(a) => {
+                for x in a.iter_mut() {
+                    match x {
+                        Value::Float(y) => *y *= factor,
+                        Value::Integer(i) => *x = Value::Float(*i as f64 * factor),
+                        _ => {}
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+}

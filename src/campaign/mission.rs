@@ -1,0 +1,147 @@
+//! One mission of a campaign, simulated and checked by the same code as `cfbs run`
+//! ([`crate::run::check_structured`]), with the robust certificates shared between the
+//! missions that fly the same gains ([`CertificateCache`]).
+
+use super::draw::Draw;
+use super::margin::Margin;
+use super::spec::Spec;
+use super::summary::{CheckEntry, MissionResult};
+use crate::checks::robust::RobustCertificate;
+use crate::checks::{CheckResult, Status};
+use crate::fault::Fault;
+use crate::kernel::structure::ErrorStructure;
+use crate::report::{metrics, RunVerdict};
+use crate::scenario::ScenarioError;
+use crate::sim::trace::Trace;
+use crate::sim::Mission;
+use crate::system::auv::AuvLoop;
+use crate::system::Structured;
+use std::sync::{Arc, Mutex};
+
+/// The structures of a loop's behaviors and their certificates.
+type Entry = (Vec<ErrorStructure>, Arc<Vec<Option<RobustCertificate>>>);
+
+/// The robust certificates of every loop structure seen so far: they depend on the
+/// structures alone ([`crate::certify::robust_certificates`]), so missions with equal
+/// structures share one search and one exact check.
+#[derive(Default)]
+pub struct CertificateCache {
+    seen: Mutex<Vec<Entry>>,
+}
+
+impl CertificateCache {
+    /// The certificates of `sys`'s behaviors.
+    pub fn get<S: Structured>(&self, sys: &S) -> Arc<Vec<Option<RobustCertificate>>> {
+        let key: Vec<ErrorStructure> = (0..sys.behavior_names().len()).map(|b| sys.structure(b)).collect();
+        if let Some((_, c)) = self.lock().iter().find(|(k, _)| *k == key) {
+            return c.clone();
+        }
+        // certified outside the lock (tens of ms); two threads may both certify a new
+        // structure once, with the same result
+        let certs = Arc::new(crate::certify::robust_certificates(sys));
+        let mut seen = self.lock();
+        if !seen.iter().any(|(k, _)| *k == key) {
+            seen.push((key, certs.clone()));
+        }
+        certs
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<Entry>> {
+        // a panic while holding the lock cannot leave the list half-changed: push is the
+        // only write
+        self.seen.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// A checked mission: its checks, verdict and figures.
+pub struct Checked {
+    /// Every check.
+    pub checks: Vec<CheckResult>,
+    /// The run's verdict.
+    pub verdict: RunVerdict,
+    /// Tracking figures.
+    pub metrics: Option<metrics::MissionMetrics>,
+    /// The trace (for the detection comparison), if the simulation finished.
+    pub trace: Option<Trace>,
+}
+
+/// Simulates `m` and runs every check.
+pub fn check(m: &Mission<AuvLoop>, thin: usize, cache: &CertificateCache) -> Checked {
+    let trace = match m.simulate() {
+        Ok(t) => t,
+        Err(e) => {
+            let checks = vec![CheckResult::new("simulation", None, false, e.to_string(), Vec::new())];
+            return Checked {
+                verdict: RunVerdict::of(&checks),
+                checks,
+                metrics: None,
+                trace: None,
+            };
+        }
+    };
+    let certs = cache.get(&m.system);
+    let (checks, _) = crate::run::check_structured(m, &trace, &certs, thin);
+    Checked {
+        verdict: RunVerdict::of(&checks),
+        metrics: Some(metrics::auv(m, &trace)),
+        checks,
+        trace: Some(trace),
+    }
+}
+
+/// The mission of `draw` with `faults`, built.
+pub fn build(spec: &Spec, draw: &Draw, faults: &[Fault]) -> Result<Mission<AuvLoop>, ScenarioError> {
+    let s = draw.scenario(spec, faults)?;
+    s.with_faults(faults).map_err(|e| ScenarioError {
+        file: format!("mission-{}.toml", draw.index),
+        field: e.field,
+        reason: e.reason,
+    })
+}
+
+/// The failed checks of a run, as one line (`"iss_trace B1, no_zeno"`).
+pub fn failed_checks(checks: &[CheckResult]) -> String {
+    let names: Vec<String> = checks.iter().filter(|c| c.fails()).map(key).collect();
+    names.join(", ")
+}
+
+/// `"check behavior"` or `"check"`.
+pub fn key(c: &CheckResult) -> String {
+    match &c.behavior {
+        Some(b) => format!("{} {b}", c.name),
+        None => c.name.to_string(),
+    }
+}
+
+/// What the summary takes from a checked mission.
+pub fn result(index: u64, checked: &Checked) -> MissionResult {
+    let checks = checked
+        .checks
+        .iter()
+        .map(|c| CheckEntry {
+            key: key(c),
+            status: c.status,
+            covered: c.covered_by.is_some(),
+            figure: Margin::for_check(c.name)
+                .filter(|_| c.status != Status::OutsideAssumptions)
+                .and_then(|m| m.of_check(c).map(|(v, t)| (v, t, m.worst()))),
+        })
+        .collect();
+    let margins = Margin::ALL
+        .into_iter()
+        .filter_map(|m| m.of_mission(&checked.checks, checked.metrics.as_ref()).map(|v| (m, v)))
+        .collect();
+    MissionResult {
+        index,
+        verdict: checked.verdict,
+        checks,
+        margins,
+        failure: None,
+        detection: None,
+    }
+}
+
+/// Whether two runs differ anywhere: length, switches or any state at any row.
+pub fn traces_differ(a: &Trace, b: &Trace) -> bool {
+    a.len() != b.len() || a.switches != b.switches || (0..a.len()).any(|k| a.state(k) != b.state(k))
+}

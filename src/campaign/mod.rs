@@ -1,0 +1,289 @@
+//! `cfbs campaign`: randomized AUV missions at scale. A campaign file ([`spec`]) gives the
+//! distributions; mission `i` is drawn from `(seed, i)` alone ([`draw`]), simulated and
+//! checked by the same code as `cfbs run` ([`mission`]), in parallel on every core (rayon),
+//! and folded into a [`summary::Summary`] as it finishes: memory does not grow with the
+//! number of missions, only with the number of failures. Each failure comes back as a
+//! scenario file `cfbs run` reproduces, and shrunk ([`shrink`]).
+//!
+//! `--shard K/N` runs missions `i` with `i mod N = K - 1`; [`merge`] adds shards' summaries
+//! into exactly the summary of the whole campaign (docs/CAMPAIGNS.md).
+
+pub mod draw;
+pub mod margin;
+pub mod mission;
+pub mod output;
+pub mod progress;
+pub mod shrink;
+pub mod spec;
+pub mod summary;
+
+use crate::fault::Fault;
+use crate::report::RunVerdict;
+use crate::scenario::{FieldError, ScenarioError};
+use draw::Draw;
+use mission::CertificateCache;
+use rayon::prelude::*;
+use spec::Spec;
+use std::fmt;
+use std::str::FromStr;
+use summary::{Failure, Summary};
+
+/// Why a campaign could not be carried out.
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    /// The campaign file (or an option) is not usable.
+    #[error("{file}: {}: {}", .error.field, .error.reason)]
+    Spec {
+        /// The file or option.
+        file: String,
+        /// The field and reason.
+        error: FieldError,
+    },
+    /// A drawn mission is not a valid scenario.
+    #[error("{0}")]
+    Mission(#[from] ScenarioError),
+    /// An output could not be written.
+    #[error("cannot write output: {0}")]
+    Output(#[from] crate::report::OutputError),
+    /// Shards that cannot be merged.
+    #[error("cannot merge {dir}: {reason}")]
+    Merge {
+        /// The shard's folder.
+        dir: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A deterministic slice of a campaign: missions `i` with `i mod of = index - 1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// 1-based.
+    pub index: u64,
+    /// Number of shards.
+    pub of: u64,
+}
+
+impl Shard {
+    /// The whole campaign.
+    pub const ALL: Shard = Shard { index: 1, of: 1 };
+
+    /// Whether mission `i` is in this shard.
+    pub fn includes(self, i: u64) -> bool {
+        i % self.of == self.index - 1
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (k, n) = s.split_once('/').ok_or_else(|| format!("\"{s}\": write K/N, e.g. 3/8"))?;
+        let parse = |x: &str| x.trim().parse::<u64>().map_err(|e| format!("\"{s}\": {x}: {e}"));
+        let (index, of) = (parse(k)?, parse(n)?);
+        if of == 0 || index == 0 || index > of {
+            return Err(format!("\"{s}\": need 1 <= K <= N"));
+        }
+        Ok(Shard { index, of })
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.of)
+    }
+}
+
+/// How a campaign runs.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Which missions.
+    pub shard: Shard,
+    /// Faults whose detection the campaign measures (`--fault`): each mission runs with
+    /// them and without, and a mission they change must fail a check. (The campaign
+    /// file's `faults` are part of the controller under test instead.)
+    pub faults: Vec<Fault>,
+    /// Worker threads (`None`: one per core).
+    pub jobs: Option<usize>,
+    /// Whether to shrink each failure ([`shrink`]).
+    pub shrink: bool,
+    /// Progress display.
+    pub progress: progress::Mode,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            shard: Shard::ALL,
+            faults: Vec::new(),
+            jobs: None,
+            shrink: true,
+            progress: progress::Mode::Off,
+        }
+    }
+}
+
+/// A mission a campaign returns: its draw and, when shrinking found one, a simpler draw
+/// that fails the same way.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// The mission as drawn.
+    pub draw: Draw,
+    /// The shrunk mission.
+    pub shrunk: Option<Draw>,
+    /// Why it is returned.
+    pub reason: String,
+}
+
+/// What a campaign gives: the summary and the missions to look at.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The summary.
+    pub summary: Summary,
+    /// The failures (or missed faults), by index.
+    pub cases: Vec<Case>,
+    /// Every fault in the missions: the campaign file's, then the probed ones.
+    pub faults: Vec<Fault>,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// Integration steps simulated (fault-free baselines included).
+    pub steps: u64,
+}
+
+/// The file a failure's scenario is written to, relative to the campaign folder.
+pub fn failure_file(index: u64, shrunk: bool) -> String {
+    format!("failures/{index:08}/{}", if shrunk { "shrunk.toml" } else { "scenario.toml" })
+}
+
+struct Acc {
+    summary: Summary,
+    cases: Vec<Case>,
+    steps: u64,
+}
+
+/// Runs the missions of `spec` in `opts.shard`.
+pub fn run(spec: &Spec, opts: &Options) -> Result<Outcome, CampaignError> {
+    let probed: Vec<Fault> = opts.faults.iter().filter(|f| !spec.faults.contains(f)).copied().collect();
+    let faults = crate::scenario::merge_faults(&spec.faults, &probed);
+    let names: Vec<String> = probed.iter().map(|f| f.name().to_string()).collect();
+    let cache = CertificateCache::default();
+    let start = std::time::Instant::now();
+    let count = (0..spec.missions).filter(|&i| opts.shard.includes(i)).count() as u64;
+    let bar = progress::Progress::new(opts.progress, count);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| CampaignError::Spec {
+            file: "--jobs".into(),
+            error: FieldError::new("--jobs", e.to_string()),
+        })?;
+    let empty = || Acc {
+        summary: Summary::new(&spec.name, &spec.digest, spec.seed, names.clone()),
+        cases: Vec::new(),
+        steps: 0,
+    };
+    let acc = pool.install(|| {
+        (0..spec.missions)
+            .into_par_iter()
+            .filter(|&i| opts.shard.includes(i))
+            .map(|i| {
+                let r = one(spec, &probed, i, &cache, opts.shrink);
+                bar.tick();
+                r
+            })
+            .try_fold(empty, |mut acc, r| {
+                let (result, case, steps) = r?;
+                acc.summary.add(result);
+                acc.cases.extend(case);
+                acc.steps += steps;
+                Ok::<Acc, CampaignError>(acc)
+            })
+            .try_reduce(empty, |mut a, b| {
+                a.summary.merge(b.summary);
+                a.cases.extend(b.cases);
+                a.steps += b.steps;
+                Ok(a)
+            })
+    })?;
+    bar.finish();
+    let mut cases = acc.cases;
+    cases.sort_by_key(|c| c.draw.index);
+    Ok(Outcome {
+        summary: acc.summary,
+        cases,
+        faults,
+        seconds: start.elapsed().as_secs_f64(),
+        steps: acc.steps,
+    })
+}
+
+/// Mission `index` with the campaign file's faults and `probed`: its summary entry, the case
+/// to return if it is one, and the steps run.
+fn one(
+    spec: &Spec,
+    probed: &[Fault],
+    index: u64,
+    cache: &CertificateCache,
+    shrink_it: bool,
+) -> Result<(summary::MissionResult, Option<Case>, u64), CampaignError> {
+    let draw = Draw::new(spec, index);
+    let all = crate::scenario::merge_faults(&spec.faults, probed);
+    let m = match mission::build(spec, &draw, &all) {
+        Err(e) if !probed.is_empty() && e.field == "faults" => {
+            // a probed fault this mission's shape does not admit: nothing to detect
+            let empty = mission::Checked {
+                checks: Vec::new(),
+                verdict: RunVerdict::Passed,
+                metrics: None,
+                trace: None,
+            };
+            let mut result = mission::result(index, &empty);
+            result.verdict = RunVerdict::NotVerified;
+            result.detection = Some(summary::Probe::Inapplicable);
+            return Ok((result, None, 0));
+        }
+        m => m?,
+    };
+    let checked = mission::check(&m, spec.derivative_thin, cache);
+    let mut steps = checked.trace.as_ref().map_or(0, |t| t.steps as u64);
+    let mut result = mission::result(index, &checked);
+    let reason = if probed.is_empty() {
+        (checked.verdict == RunVerdict::Failed).then(|| format!("failed {}", mission::failed_checks(&checked.checks)))
+    } else {
+        let base = mission::check(&mission::build(spec, &draw, &spec.faults)?, spec.derivative_thin, cache);
+        steps += base.trace.as_ref().map_or(0, |t| t.steps as u64);
+        let affected = match (&checked.trace, &base.trace) {
+            (Some(a), Some(b)) => mission::traces_differ(a, b),
+            _ => true,
+        };
+        let probe = if base.verdict != RunVerdict::Passed {
+            summary::Probe::NoBaseline
+        } else if !affected {
+            summary::Probe::Unaffected
+        } else if checked.verdict == RunVerdict::Failed {
+            summary::Probe::Caught
+        } else {
+            summary::Probe::Missed
+        };
+        result.detection = Some(probe);
+        let names: Vec<&str> = probed.iter().map(|f| f.name()).collect();
+        (probe == summary::Probe::Missed).then(|| format!("{} changed the run but no check failed", names.join(", ")))
+    };
+    let case = match reason {
+        None => None,
+        Some(reason) => {
+            let shrunk = if shrink_it {
+                shrink::shrink(spec, probed, &draw, &checked.checks, cache)?
+            } else {
+                None
+            };
+            result.failure = Some(Failure {
+                mission: index,
+                reason: reason.clone(),
+                file: failure_file(index, false),
+                shrunk: shrunk.as_ref().map(|_| failure_file(index, true)),
+            });
+            Some(Case { draw, shrunk, reason })
+        }
+    };
+    Ok((result, case, steps))
+}

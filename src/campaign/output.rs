@@ -1,0 +1,223 @@
+//! A campaign's folder: `summary.json` (the mergeable [`Summary`]), `summary.md`,
+//! `histograms/*.png`, `shard.json` (which slice, how long) and `failures/<index>/` with
+//! each failure's `scenario.toml` (and `shrunk.toml`) beside the vehicle and gains they
+//! read. Written in one step ([`crate::report::staging`]): all of it or nothing.
+
+use super::margin::Margin;
+use super::spec::Spec;
+use super::summary::Summary;
+use super::{failure_file, CampaignError, Outcome, Shard};
+use crate::report::{plot, staging::Staging, write_atomic, OutputError};
+use serde::{Deserialize, Serialize};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// `shard.json`: which part of which campaign a folder holds, and what it cost.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShardInfo {
+    /// The campaign's digest.
+    pub digest: String,
+    /// The faults injected.
+    pub faults: Vec<String>,
+    /// The shards this folder holds (one, or every shard when merged).
+    pub shards: Vec<Shard>,
+    /// Missions run.
+    pub missions: u64,
+    /// Wall-clock seconds (summed over merged shards).
+    pub seconds: f64,
+    /// Integration steps simulated.
+    pub steps: u64,
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
+    let p = dir.join(name);
+    if let Some(parent) = p.parent() {
+        fs::create_dir_all(parent).map_err(|e| OutputError::io(parent, e))?;
+    }
+    write_atomic(&p, bytes).map_err(|e| OutputError::io(&p, e))
+}
+
+fn json<T: Serialize>(name: &'static str, x: &T) -> Result<Vec<u8>, OutputError> {
+    let mut v = serde_json::to_vec_pretty(x).map_err(|e| OutputError::encode(name, e))?;
+    v.push(b'\n');
+    Ok(v)
+}
+
+/// `summary.json`, `summary.md` and the histograms of `summary` into `dir`.
+fn write_summary(dir: &Path, summary: &Summary) -> Result<(), OutputError> {
+    write(dir, "summary.json", &json("summary.json", summary)?)?;
+    write(dir, "summary.md", summary.markdown().as_bytes())?;
+    fs::create_dir_all(dir.join("histograms")).map_err(|e| OutputError::io(&dir.join("histograms"), e))?;
+    for m in Margin::ALL {
+        if let Some(st) = summary.margins.get(m.name()) {
+            let path = dir.join("histograms").join(format!("{}.png", m.name()));
+            let title = format!("{}: {} missions", m.description(), st.missions);
+            let mut bars = st.histogram.bars();
+            if st.histogram.below > 0 {
+                // zeros and values below the lowest bin, drawn as one bar under it
+                let lo = 10f64.powi(super::summary::LOWEST_DECADE);
+                bars.insert(0, (lo / 10f64.powf(0.25), lo, st.histogram.below));
+            }
+            plot::histogram(&path, &title, m.name(), &bars, m.limit())?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes a campaign's outcome into its output folder, begun before the campaign ran (so
+/// that a folder that cannot be written is refused before the work).
+pub fn write_campaign(staging: Staging, spec: &Spec, shard: Shard, outcome: &Outcome) -> Result<(), CampaignError> {
+    let dir = staging.path();
+    write_summary(dir, &outcome.summary)?;
+    for case in &outcome.cases {
+        let i = case.draw.index;
+        let files = case.draw.files(spec)?;
+        let folder = Path::new(&failure_file(i, false))
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        for (name, text) in &files {
+            write(dir, &folder.join(name).to_string_lossy(), text.as_bytes())?;
+        }
+        let header = |what: &str, draw: &super::draw::Draw| {
+            format!(
+                "cfbs campaign \"{}\" (digest {}), seed {}, mission {i}{what}\n{}\nreproduce: cfbs run {}",
+                spec.name,
+                &spec.digest[..16],
+                spec.seed,
+                case.reason,
+                if draw == &case.draw { "scenario.toml" } else { "shrunk.toml" }
+            )
+        };
+        let text = case.draw.scenario_text(spec, &outcome.faults, &header("", &case.draw));
+        write(dir, &failure_file(i, false), text.as_bytes())?;
+        if let Some(s) = &case.shrunk {
+            let text = s.scenario_text(spec, &outcome.faults, &header(", shrunk", s));
+            write(dir, &failure_file(i, true), text.as_bytes())?;
+        }
+    }
+    let info = ShardInfo {
+        digest: spec.digest.clone(),
+        faults: outcome.summary.faults.clone(),
+        shards: vec![shard],
+        missions: outcome.summary.missions,
+        seconds: outcome.seconds,
+        steps: outcome.steps,
+    };
+    write(dir, "shard.json", &json("shard.json", &info)?)?;
+    staging.commit()?;
+    Ok(())
+}
+
+fn merge_error(dir: &Path, reason: impl Into<String>) -> CampaignError {
+    CampaignError::Merge {
+        dir: dir.display().to_string(),
+        reason: reason.into(),
+    }
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(dir: &Path, name: &str) -> Result<T, CampaignError> {
+    let p = dir.join(name);
+    let meta = fs::metadata(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
+    if meta.len() > 1 << 30 {
+        return Err(merge_error(dir, format!("{name}: {} bytes is not a campaign summary", meta.len())));
+    }
+    let text = fs::read_to_string(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
+    let mut de = serde_json::Deserializer::from_str(&text);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| merge_error(dir, format!("{name}: field {}: {}", e.path(), e.inner())))
+}
+
+/// Merges the shard folders `dirs` of one campaign into `out`: the same summary as the
+/// campaign run whole. Refuses shards of different campaigns or faults, repeated shards,
+/// and a missing shard.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
+    let first = dirs
+        .first()
+        .ok_or_else(|| merge_error(Path::new("(none)"), "name at least one shard folder"))?;
+    let mut parts: Vec<(PathBuf, ShardInfo, Summary)> = Vec::new();
+    for d in dirs {
+        let info: ShardInfo = read_json(d, "shard.json")?;
+        let summary: Summary = read_json(d, "summary.json")?;
+        if summary.format != super::summary::FORMAT {
+            return Err(merge_error(
+                d,
+                format!(
+                    "summary.json format {} (this cfbs reads {})",
+                    summary.format,
+                    super::summary::FORMAT
+                ),
+            ));
+        }
+        if summary.digest != info.digest || summary.faults != info.faults || summary.missions != info.missions {
+            return Err(merge_error(d, "shard.json and summary.json disagree"));
+        }
+        if let Some((_, i0, _)) = parts.first() {
+            if info.digest != i0.digest {
+                return Err(merge_error(
+                    d,
+                    format!(
+                        "a different campaign (digest {} against {} in {})",
+                        &info.digest[..16.min(info.digest.len())],
+                        &i0.digest[..16.min(i0.digest.len())],
+                        first.display()
+                    ),
+                ));
+            }
+            if info.faults != i0.faults {
+                return Err(merge_error(d, format!("faults {:?} against {:?}", info.faults, i0.faults)));
+            }
+        }
+        parts.push((d.clone(), info, summary));
+    }
+    let mut shards: Vec<Shard> = parts.iter().flat_map(|(_, i, _)| i.shards.clone()).collect();
+    let of = shards.first().map_or(1, |s| s.of);
+    if let Some(s) = shards.iter().find(|s| s.of != of) {
+        return Err(merge_error(first, format!("shard {s} is not one of {of}")));
+    }
+    shards.sort_by_key(|s| s.index);
+    if let Some(w) = shards.windows(2).find(|w| w[0] == w[1]) {
+        return Err(merge_error(first, format!("shard {} given twice", w[0])));
+    }
+    if let Some(k) = (1..=of).find(|k| !shards.iter().any(|s| s.index == *k)) {
+        return Err(merge_error(first, format!("shard {k}/{of} is missing")));
+    }
+    let staging = Staging::begin(out)?;
+    let dir = staging.path();
+    let mut parts = parts.into_iter();
+    let (d0, mut info, mut summary) = parts.next().expect("at least one shard");
+    copy_failures(&d0, dir, &summary)?;
+    for (d, i, s) in parts {
+        copy_failures(&d, dir, &s)?;
+        info.missions += i.missions;
+        info.seconds += i.seconds;
+        info.steps += i.steps;
+        summary.merge(s);
+    }
+    info.shards = shards;
+    write_summary(dir, &summary)?;
+    write(dir, "shard.json", &json("shard.json", &info)?)?;
+    staging.commit()?;
+    Ok(summary)
+}
+
+/// Copies the failure folders `summary` lists from shard folder `from` into `to`.
+fn copy_failures(from: &Path, to: &Path, summary: &Summary) -> Result<(), CampaignError> {
+    for f in &summary.failures {
+        let rel = Path::new(&f.file)
+            .parent()
+            .ok_or_else(|| merge_error(from, format!("failure file {}", f.file)))?;
+        if rel.components().any(|c| !matches!(c, std::path::Component::Normal(_))) {
+            return Err(merge_error(from, format!("failure file {} is not inside the shard folder", f.file)));
+        }
+        let src = from.join(rel);
+        let dst = to.join(rel);
+        fs::create_dir_all(&dst).map_err(|e| OutputError::io(&dst, e))?;
+        for entry in fs::read_dir(&src).map_err(|e| merge_error(from, format!("{}: {e}", src.display())))? {
+            let entry = entry.map_err(|e| merge_error(from, format!("{}: {e}", src.display())))?;
+            if entry.file_type().map_err(|e| OutputError::io(&entry.path(), e))?.is_file() {
+                fs::copy(entry.path(), dst.join(entry.file_name())).map_err(|e| OutputError::io(&entry.path(), e))?;
+            }
+        }
+    }
+    Ok(())
+}

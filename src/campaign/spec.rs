@@ -1,0 +1,362 @@
+//! A campaign file (TOML): how many AUV missions, the seed, and the distributions the
+//! missions are drawn from ([`super::draw`]). Every field is checked; an error names it.
+
+use crate::fault::Fault;
+use crate::scenario::{from_toml, FieldError, Files};
+use serde::Deserialize;
+use std::path::Path;
+
+/// The most missions one campaign may ask for.
+pub const MAX_MISSIONS: u64 = 100_000_000;
+
+/// The most legs a drawn mission may have.
+pub const MAX_LEGS: u32 = 64;
+
+/// A closed interval `[lo, hi]` a value is drawn from, uniformly.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "[f64; 2]")]
+pub struct Range {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end (`>= lo`).
+    pub hi: f64,
+}
+
+impl TryFrom<[f64; 2]> for Range {
+    type Error = String;
+    fn try_from([lo, hi]: [f64; 2]) -> Result<Self, String> {
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Err(format!("[{lo}, {hi}]: both ends must be finite numbers"));
+        }
+        if lo > hi {
+            return Err(format!("[{lo}, {hi}]: the lower end is above the upper"));
+        }
+        if lo.abs().max(hi.abs()) > 1e6 {
+            return Err(format!("[{lo}, {hi}]: an end beyond 1e6 is not a mission value"));
+        }
+        Ok(Range { lo, hi })
+    }
+}
+
+impl Range {
+    /// A degenerate interval: always `x`.
+    pub fn point(x: f64) -> Self {
+        Range { lo: x, hi: x }
+    }
+}
+
+/// The `[legs]` table: what a mission's segments are drawn from.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Legs {
+    /// Number of segments, inclusive range.
+    pub count: [u32; 2],
+    /// Relative weight of a B1 (3-D trajectory) leg.
+    #[serde(default = "one")]
+    pub b1: f64,
+    /// Relative weight of a B2 (depth, attitude, speed hold) leg.
+    #[serde(default = "one")]
+    pub b2: f64,
+    /// Waypoint north (m).
+    pub north: Range,
+    /// Waypoint east (m).
+    pub east: Range,
+    /// Waypoint and hold depth (m).
+    pub depth: Range,
+    /// B1 leg speed (m/s).
+    pub speed: Range,
+    /// Roll and pitch commands (deg), each drawn from this.
+    pub attitude: Range,
+    /// B2 heading command (deg).
+    pub yaw: Range,
+    /// B2 hold duration (s).
+    pub hold: Range,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The `[initial]` table: the vehicle's state at the start.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Initial {
+    /// North (m).
+    pub north: Range,
+    /// East (m).
+    pub east: Range,
+    /// Depth (m).
+    pub depth: Range,
+    /// Heading (deg).
+    pub yaw: Range,
+    /// Integral errors `e_u, e_w, e_p, e_q, e_r`: each drawn from `[-x, x]`.
+    #[serde(default)]
+    pub integral_errors: [f64; 5],
+}
+
+/// The `[environment]` table: each departure is present with a probability.
+#[derive(Clone, Debug, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Environment {
+    /// Probability of a current.
+    #[serde(default)]
+    pub current: f64,
+    /// Its constant speed (m/s), in a horizontal direction drawn uniformly.
+    #[serde(default)]
+    pub current_speed: Option<Range>,
+    /// Gauss-Markov sigma of the current (m/s).
+    #[serde(default)]
+    pub current_sigma: f64,
+    /// Gauss-Markov correlation time (s).
+    #[serde(default)]
+    pub current_tau: Option<f64>,
+    /// Probability of measurement noise.
+    #[serde(default)]
+    pub noise: f64,
+    /// Its standard deviations (as in a scenario's `[environment.noise]`).
+    #[serde(default)]
+    pub noise_levels: Option<NoiseLevels>,
+    /// Probability of a model error.
+    #[serde(default)]
+    pub model_error: f64,
+    /// The plant's drag and buoyancy factor against the controller's model.
+    #[serde(default)]
+    pub model_error_factor: Option<Range>,
+    /// Thrust limit (% of full thrust).
+    #[serde(default)]
+    pub thrust_limit: Option<Range>,
+}
+
+/// Noise standard deviations.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseLevels {
+    /// Position (m).
+    pub position: f64,
+    /// Attitude (deg).
+    pub attitude: f64,
+    /// Velocity (m/s).
+    pub velocity: f64,
+    /// Rates (deg/s).
+    pub rate: f64,
+}
+
+/// The file's fields, as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    #[serde(default)]
+    name: Option<String>,
+    missions: u64,
+    seed: u64,
+    t_end: f64,
+    dt: f64,
+    vehicle: String,
+    gains: String,
+    #[serde(default)]
+    gain_scales: Option<Vec<f64>>,
+    #[serde(default)]
+    derivative_thin: Option<usize>,
+    #[serde(default)]
+    faults: Vec<Fault>,
+    planner: toml::Table,
+    legs: Legs,
+    initial: Initial,
+    #[serde(default)]
+    environment: Environment,
+}
+
+/// A checked campaign.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spec {
+    /// Display name.
+    pub name: String,
+    /// Missions `0..missions`.
+    pub missions: u64,
+    /// The seed: mission `i` is drawn from `(seed, i)` alone.
+    pub seed: u64,
+    /// Each mission's length (s).
+    pub t_end: f64,
+    /// Integration step (s).
+    pub dt: f64,
+    /// The vehicle file's text.
+    pub vehicle: String,
+    /// The gains file's text.
+    pub gains: String,
+    /// Factors on the feedback gains (`k_*`), one drawn per mission.
+    pub gain_scales: Vec<f64>,
+    /// The exact derivative at every `derivative_thin`-th state `cfbs run` checks.
+    pub derivative_thin: usize,
+    /// Faults injected into every mission.
+    pub faults: Vec<Fault>,
+    /// The scenario `[planner]` table every mission gets.
+    pub planner: toml::Table,
+    /// Leg distributions.
+    pub legs: Legs,
+    /// Start distributions.
+    pub initial: Initial,
+    /// Departure distributions.
+    pub environment: Environment,
+    /// SHA-256 of the campaign file and the files it reads: shards of one campaign have it.
+    pub digest: String,
+}
+
+/// Default of `derivative_thin`.
+pub const DEFAULT_DERIVATIVE_THIN: usize = 10;
+
+fn probability(field: &str, p: f64) -> Result<f64, FieldError> {
+    if (0.0..=1.0).contains(&p) {
+        Ok(p)
+    } else {
+        Err(FieldError::new(field, format!("must be a probability in [0, 1], got {p}")))
+    }
+}
+
+fn within(field: &str, r: Range, lo: f64, hi: f64, unit: &str) -> Result<Range, FieldError> {
+    if r.lo < lo || r.hi > hi {
+        return Err(FieldError::new(
+            field,
+            format!("[{}, {}] must lie within [{lo}, {hi}] {unit}", r.lo, r.hi),
+        ));
+    }
+    Ok(r)
+}
+
+impl Spec {
+    /// Reads the campaign at `path` (its vehicle and gains relative to its folder).
+    pub fn load(path: &Path) -> Result<Spec, FieldError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| FieldError::new("(file)", format!("cannot read the campaign {}: {e}", path.display())))?;
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        Spec::parse(&text, Files::Folder(dir))
+    }
+
+    /// Parses campaign `text`, reading its vehicle and gains from `files`.
+    pub fn parse(text: &str, files: Files<'_>) -> Result<Spec, FieldError> {
+        let raw: Raw = from_toml(text)?;
+        if raw.missions == 0 || raw.missions > MAX_MISSIONS {
+            return Err(FieldError::new(
+                "missions",
+                format!("must be 1 to {MAX_MISSIONS}, got {}", raw.missions),
+            ));
+        }
+        let t_end = crate::scenario::positive("t_end", raw.t_end)?;
+        let dt = crate::scenario::positive("dt", raw.dt)?;
+        crate::scenario::sim_config(dt, t_end, 1)?;
+        let [c0, c1] = raw.legs.count;
+        if c0 == 0 || c0 > c1 || c1 > MAX_LEGS {
+            return Err(FieldError::new(
+                "legs.count",
+                format!("[{c0}, {c1}] must be 1 <= lo <= hi <= {MAX_LEGS}"),
+            ));
+        }
+        for (f, w) in [("legs.b1", raw.legs.b1), ("legs.b2", raw.legs.b2)] {
+            crate::scenario::nonnegative(f, w)?;
+        }
+        if raw.legs.b1 + raw.legs.b2 <= 0.0 {
+            return Err(FieldError::new("legs.b1", "legs.b1 and legs.b2 cannot both be 0"));
+        }
+        within("legs.depth", raw.legs.depth, 0.0, 1000.0, "m")?;
+        within("legs.speed", raw.legs.speed, 0.0, 5.0, "m/s")?;
+        within("legs.attitude", raw.legs.attitude, -89.0, 89.0, "deg")?;
+        within("legs.hold", raw.legs.hold, 0.0, 1e5, "s")?;
+        if raw.legs.hold.lo <= 0.0 {
+            return Err(FieldError::new("legs.hold", "holds must be longer than 0 s"));
+        }
+        within("initial.depth", raw.initial.depth, 0.0, 1000.0, "m")?;
+        for (i, e) in raw.initial.integral_errors.iter().enumerate() {
+            crate::scenario::nonnegative(&format!("initial.integral_errors[{i}]"), *e)?;
+        }
+        let env = &raw.environment;
+        probability("environment.current", env.current)?;
+        probability("environment.noise", env.noise)?;
+        probability("environment.model_error", env.model_error)?;
+        crate::scenario::nonnegative("environment.current_sigma", env.current_sigma)?;
+        if let Some(t) = env.current_tau {
+            crate::scenario::positive("environment.current_tau", t)?;
+        }
+        if env.current > 0.0 {
+            let r = env
+                .current_speed
+                .ok_or_else(|| FieldError::new("environment.current_speed", "missing: a current has probability > 0"))?;
+            within("environment.current_speed", r, 0.0, 5.0, "m/s")?;
+        }
+        if env.noise > 0.0 {
+            let n = env
+                .noise_levels
+                .ok_or_else(|| FieldError::new("environment.noise_levels", "missing: noise has probability > 0"))?;
+            for (f, x) in [
+                ("position", n.position),
+                ("attitude", n.attitude),
+                ("velocity", n.velocity),
+                ("rate", n.rate),
+            ] {
+                crate::scenario::nonnegative(&format!("environment.noise_levels.{f}"), x)?;
+            }
+        }
+        if env.model_error > 0.0 {
+            let r = env
+                .model_error_factor
+                .ok_or_else(|| FieldError::new("environment.model_error_factor", "missing: a model error has probability > 0"))?;
+            within("environment.model_error_factor", r, 0.1, 10.0, "")?;
+        }
+        if let Some(r) = env.thrust_limit {
+            within("environment.thrust_limit", r, 1.0, 100.0, "%")?;
+        }
+        let gain_scales = raw.gain_scales.unwrap_or_else(|| vec![1.0]);
+        if gain_scales.is_empty() {
+            return Err(FieldError::new("gain_scales", "must list at least one factor"));
+        }
+        for (i, g) in gain_scales.iter().enumerate() {
+            let f = format!("gain_scales[{i}]");
+            crate::scenario::positive(&f, *g)?;
+            if *g > 100.0 {
+                return Err(FieldError::new(f, format!("{g}: a factor above 100 is not a gain change")));
+            }
+        }
+        let derivative_thin = raw.derivative_thin.unwrap_or(DEFAULT_DERIVATIVE_THIN);
+        if derivative_thin == 0 || derivative_thin > 1_000_000 {
+            return Err(FieldError::new(
+                "derivative_thin",
+                format!("must be 1 to 1000000, got {derivative_thin}"),
+            ));
+        }
+        let vehicle = files.read(&raw.vehicle).map_err(|e| FieldError::new("vehicle", e.reason))?;
+        let gains = files.read(&raw.gains).map_err(|e| FieldError::new("gains", e.reason))?;
+        let digest = {
+            use sha2::{Digest, Sha256};
+            let mut h = Sha256::new();
+            for part in [env!("CARGO_PKG_VERSION"), text, &vehicle, &gains] {
+                h.update((part.len() as u64).to_le_bytes());
+                h.update(part.as_bytes());
+            }
+            h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+        };
+        let spec = Spec {
+            name: raw.name.unwrap_or_else(|| "campaign".into()),
+            missions: raw.missions,
+            seed: raw.seed,
+            t_end,
+            dt,
+            vehicle,
+            gains,
+            gain_scales,
+            derivative_thin,
+            faults: raw.faults,
+            planner: raw.planner,
+            legs: raw.legs,
+            initial: raw.initial,
+            environment: raw.environment,
+            digest,
+        };
+        // every mission of the campaign parses as a scenario if the first does: the draws
+        // differ only in values the ranges above keep valid
+        super::draw::Draw::new(&spec, 0).scenario(&spec, &spec.faults).map_err(|e| {
+            FieldError::new(
+                format!("(mission 0) {}", e.field),
+                format!("the drawn mission is not a valid scenario: {}", e.reason),
+            )
+        })?;
+        Ok(spec)
+    }
+}

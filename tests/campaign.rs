@@ -1,0 +1,345 @@
+//! `cfbs campaign`: reproducible draws, shards that merge into exactly the whole campaign,
+//! failures returned as files `cfbs run` fails the same way (and shrunk), detection rates of
+//! the built-in faults, bad campaign files.
+
+use cfbs::campaign::{self, draw::Draw, output, spec::Spec, Options, Shard};
+use cfbs::fault::Fault;
+use cfbs::report::staging::Staging;
+use cfbs::scenario::Files;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn spec_text(missions: u64, t_end: f64, extra: &str) -> String {
+    format!(
+        r#"
+name = "test campaign"
+missions = {missions}
+seed = 99
+t_end = {t_end}
+dt = 0.01
+vehicle = "../vehicles/cetus2.toml"
+gains = "../gains/paper.toml"
+gain_scales = [0.9, 1.0, 1.1]
+{extra}
+[planner]
+min_dwell = 2.0
+hysteresis = 0.2
+
+[legs]
+count = [1, 3]
+north = [-15.0, 15.0]
+east = [-15.0, 15.0]
+depth = [1.0, 6.0]
+speed = [0.2, 0.6]
+attitude = [-20.0, 20.0]
+yaw = [-180.0, 180.0]
+hold = [3.0, 8.0]
+
+[initial]
+north = [-5.0, 5.0]
+east = [-5.0, 5.0]
+depth = [1.0, 4.0]
+yaw = [-180.0, 180.0]
+integral_errors = [0.01, 0.01, 0.002, 0.002, 0.002]
+
+[environment]
+current = 0.5
+current_speed = [0.0, 0.03]
+current_sigma = 0.005
+current_tau = 30.0
+"#
+    )
+}
+
+fn spec(missions: u64, t_end: f64, extra: &str) -> Spec {
+    Spec::parse(&spec_text(missions, t_end, extra), Files::Folder(Path::new("scenarios/campaigns"))).expect("valid campaign")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cfbs-campaign-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run_into(spec: &Spec, opts: &Options, out: &Path) -> campaign::Outcome {
+    let staging = Staging::begin(out).unwrap();
+    let outcome = campaign::run(spec, opts).unwrap();
+    output::write_campaign(staging, spec, opts.shard, &outcome).unwrap();
+    outcome
+}
+
+#[test]
+fn a_mission_depends_on_the_seed_and_its_index_alone() {
+    let s = spec(50, 20.0, "");
+    assert_eq!(Draw::new(&s, 17), Draw::new(&s, 17));
+    assert_ne!(Draw::new(&s, 17), Draw::new(&s, 18));
+    // the same index of a larger campaign is the same mission
+    let bigger = spec(5000, 20.0, "");
+    assert_eq!(Draw::new(&s, 17), Draw::new(&bigger, 17));
+    // and a file written from a draw reads back into that mission exactly
+    let d = Draw::new(&s, 3);
+    let text = d.scenario_text(&s, &[], "header");
+    assert!(text.starts_with("# header\n"));
+    let files = d.files(&s).unwrap();
+    let a = cfbs::scenario::parse_with(&text, "a.toml", Files::Memory(&files)).unwrap();
+    let b = d.scenario(&s, &[]).unwrap();
+    let cfbs::scenario::Scenario::Auv(a) = a else {
+        panic!("an AUV scenario")
+    };
+    assert_eq!(a.mission.initial, b.mission.initial);
+    assert_eq!(a.mission.planner.segments.len(), b.mission.planner.segments.len());
+}
+
+#[test]
+fn four_shards_merged_give_exactly_the_whole_campaign() {
+    // a defect in the controller under test, so that the summary has failures and files
+    let s = spec(12, 20.0, "faults = [\"flip-roll-sign\"]");
+    let opts = Options {
+        shrink: false,
+        ..Options::default()
+    };
+    let whole_dir = tmp("whole");
+    let whole = run_into(&s, &opts, &whole_dir);
+    assert_eq!(whole.summary.missions, 12);
+    assert!(whole.summary.verdicts.failed > 0, "the defect fails missions");
+    let mut shard_dirs = Vec::new();
+    for k in 1..=4 {
+        let d = tmp(&format!("shard{k}"));
+        let o = Options {
+            shard: Shard { index: k, of: 4 },
+            ..opts.clone()
+        };
+        let part = run_into(&s, &o, &d);
+        assert_eq!(part.summary.missions, 3);
+        shard_dirs.push(d);
+    }
+    // shards in any order, on one thread or two, merge into the same bytes
+    shard_dirs.reverse();
+    let merged_dir = tmp("merged");
+    output::merge(&shard_dirs, &merged_dir).unwrap();
+    let read = |d: &Path| std::fs::read(d.join("summary.json")).unwrap();
+    assert_eq!(
+        read(&whole_dir),
+        read(&merged_dir),
+        "merged summary.json differs from the whole campaign's"
+    );
+    let one_thread_dir = tmp("one-thread");
+    run_into(
+        &s,
+        &Options {
+            jobs: Some(1),
+            ..opts.clone()
+        },
+        &one_thread_dir,
+    );
+    assert_eq!(read(&whole_dir), read(&one_thread_dir));
+    for f in &whole.summary.failures {
+        assert!(merged_dir.join(&f.file).is_file(), "{} not copied", f.file);
+    }
+    // merge refuses a missing shard, a repeated one and another campaign's
+    let e = output::merge(&shard_dirs[..3], &tmp("m1")).unwrap_err().to_string();
+    assert!(e.contains("missing"), "{e}");
+    let twice = vec![
+        shard_dirs[0].clone(),
+        shard_dirs[0].clone(),
+        shard_dirs[1].clone(),
+        shard_dirs[2].clone(),
+    ];
+    let e = output::merge(&twice, &tmp("m2")).unwrap_err().to_string();
+    assert!(e.contains("twice"), "{e}");
+    let other = spec(12, 21.0, "faults = [\"flip-roll-sign\"]");
+    let other_dir = tmp("other");
+    run_into(
+        &other,
+        &Options {
+            shard: Shard { index: 1, of: 4 },
+            ..opts.clone()
+        },
+        &other_dir,
+    );
+    let mixed = vec![
+        other_dir.clone(),
+        shard_dirs[0].clone(),
+        shard_dirs[1].clone(),
+        shard_dirs[2].clone(),
+    ];
+    let e = output::merge(&mixed, &tmp("m3")).unwrap_err().to_string();
+    assert!(e.contains("different campaign"), "{e}");
+    for d in shard_dirs.iter().chain([&whole_dir, &merged_dir, &one_thread_dir, &other_dir]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn a_failing_mission_comes_back_as_a_file_cfbs_run_fails_and_shrunk() {
+    let s = spec(2, 30.0, "faults = [\"drop-integral\"]");
+    let dir = tmp("failing");
+    let outcome = run_into(&s, &Options::default(), &dir);
+    let f = outcome.summary.failures.first().expect("a failing mission");
+    assert!(f.reason.contains("lyapunov_derivative"), "{}", f.reason);
+    let shrunk = f.shrunk.as_ref().expect("a shrunk mission");
+    let original = dir.join(&f.file);
+    let small = dir.join(shrunk);
+    let size = |p: &Path| std::fs::metadata(p).unwrap().len();
+    assert!(
+        size(&small) < size(&original),
+        "shrunk {} >= original {}",
+        size(&small),
+        size(&original)
+    );
+    for file in [&original, &small] {
+        let out = Command::new(env!("CARGO_BIN_EXE_cfbs"))
+            .args(["run", file.to_str().unwrap(), "--out", dir.join("rerun").to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(1), "{}: {stdout}", file.display());
+        assert!(stdout.contains("FAIL lyapunov_derivative"), "{stdout}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The control-law and reset faults are caught in every mission they change (under a
+/// current too: the derivative identity is judged on the nominal loop). `zero-dwell` can
+/// change when the planner switches without breaking the dwell, which is all the stability
+/// claims ask of the planner: such a mission is listed as missed, with its file
+/// (docs/CAMPAIGNS.md).
+#[test]
+fn every_fault_is_caught_wherever_it_changes_a_mission() {
+    let s = spec(6, 25.0, "");
+    for fault in Fault::ALL {
+        let o = campaign::run(
+            &s,
+            &Options {
+                faults: vec![fault],
+                ..Options::default()
+            },
+        )
+        .unwrap();
+        let d = o.summary.detection.clone().expect("detection figures");
+        assert_eq!(d.affected + d.unaffected + d.baseline_not_passed + d.inapplicable, 6, "{fault}");
+        assert_eq!(
+            o.summary.failures.len() as u64,
+            d.affected - d.caught,
+            "{fault}: every miss is listed"
+        );
+        if fault == Fault::ZeroDwell {
+            continue;
+        }
+        assert_eq!(d.caught, d.affected, "{fault}: missed {:?}", o.summary.failures);
+        if matches!(fault, Fault::DropBackstepping | Fault::FlipRollSign | Fault::DropIntegral) {
+            assert!(d.affected > 0, "{fault} affects every mission with a baseline: {d:?}");
+        }
+    }
+}
+
+#[test]
+fn a_fault_that_changes_nothing_is_unaffected_not_caught() {
+    // a mission of one segment has no switch whose reset could be skipped
+    let text = spec_text(3, 10.0, "").replace("count = [1, 3]", "count = [1, 1]");
+    let s = Spec::parse(&text, Files::Folder(Path::new("scenarios/campaigns"))).unwrap();
+    let o = campaign::run(
+        &s,
+        &Options {
+            faults: vec![Fault::SkipFilterReset],
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let d = o.summary.detection.unwrap();
+    assert_eq!(
+        (d.affected, d.caught, d.unaffected + d.baseline_not_passed + d.inapplicable),
+        (0, 0, 3),
+        "{d:?}"
+    );
+}
+
+#[test]
+fn a_missed_fault_counts_against_detection_and_is_listed() {
+    use campaign::summary::{Failure, MissionResult, Probe, Summary};
+    use cfbs::report::RunVerdict;
+    let mut s = Summary::new("t", "digest", 1, vec!["zero-dwell".into()]);
+    let result = |index, detection, failure| MissionResult {
+        index,
+        verdict: RunVerdict::Passed,
+        checks: Vec::new(),
+        margins: Vec::new(),
+        failure,
+        detection: Some(detection),
+    };
+    s.add(result(0, Probe::Caught, None));
+    let missed = Failure {
+        mission: 1,
+        reason: "zero-dwell changed the run but no check failed".into(),
+        file: campaign::failure_file(1, false),
+        shrunk: None,
+    };
+    s.add(result(1, Probe::Missed, Some(missed)));
+    s.add(result(2, Probe::Unaffected, None));
+    s.add(result(3, Probe::NoBaseline, None));
+    s.add(result(4, Probe::Inapplicable, None));
+    let d = s.detection.clone().unwrap();
+    assert_eq!(
+        (d.affected, d.caught, d.unaffected, d.baseline_not_passed, d.inapplicable),
+        (2, 1, 1, 1, 1)
+    );
+    assert_eq!(s.failures.len(), 1);
+    assert!(s.markdown().contains("caught in 1 of the 2 missions"), "{}", s.markdown());
+}
+
+#[test]
+fn a_few_hundred_missions_from_a_test_never_fail() {
+    let s = spec(200, 15.0, "");
+    let o = campaign::run(&s, &Options::default()).unwrap();
+    let v = &o.summary.verdicts;
+    assert_eq!(v.passed + v.failed + v.not_verified, 200);
+    assert_eq!(v.failed, 0, "{:?}", o.summary.failures);
+    assert!(v.passed > 100, "{v:?}");
+    let iss = o.summary.margins.get("v_over_iss_bound").expect("robust margins");
+    assert_eq!(
+        iss.histogram.counts.iter().sum::<u64>() + iss.histogram.below + iss.histogram.above,
+        iss.missions
+    );
+}
+
+#[test]
+fn bad_campaign_files_name_the_field() {
+    let cases = [
+        (spec_text(0, 20.0, ""), "missions"),
+        (spec_text(5, -1.0, ""), "t_end"),
+        (
+            spec_text(5, 20.0, "").replace("depth = [1.0, 6.0]", "depth = [6.0, 1.0]"),
+            "legs.depth",
+        ),
+        (
+            spec_text(5, 20.0, "").replace("hold = [3.0, 8.0]", "hold = [nan, 8.0]"),
+            "legs.hold",
+        ),
+        (spec_text(5, 20.0, "").replace("count = [1, 3]", "count = [0, 3]"), "legs.count"),
+        (
+            spec_text(5, 20.0, "").replace("current = 0.5", "current = 1.5"),
+            "environment.current",
+        ),
+        (spec_text(5, 20.0, "bogus = 1"), "bogus"),
+        (
+            spec_text(5, 20.0, "gain_scales = []").replace("gain_scales = [0.9, 1.0, 1.1]\n", ""),
+            "gain_scales",
+        ),
+        (
+            spec_text(5, 20.0, "").replace("../gains/paper.toml", "../gains/missing.toml"),
+            "gains",
+        ),
+        (
+            spec_text(5, 20.0, "").replace("min_dwell = 2.0", "min_dwell = -2.0"),
+            "planner.min_dwell",
+        ),
+    ];
+    for (text, field) in cases {
+        let e = Spec::parse(&text, Files::Folder(Path::new("scenarios/campaigns"))).unwrap_err();
+        assert!(e.field.contains(field), "expected {field}, got {}: {}", e.field, e.reason);
+    }
+    // a shard option that is not K/N
+    for bad in ["0/4", "5/4", "3", "a/b", "1/0"] {
+        assert!(bad.parse::<Shard>().is_err(), "{bad}");
+    }
+}
