@@ -25,16 +25,23 @@ pub enum Fault {
     /// (4.49)-(4.50)). Caught by `lyapunov_derivative` on a perfect model; under a constant
     /// current, where integral action is what rejects it, by `iss_trace`.
     DropIntegral,
+    /// AUV: the controller's model has half the vehicle's drag (every linear and quadratic
+    /// drag coefficient), a model error beyond what the scenario states (none, or its
+    /// `model_error` factor). The derivative identity holds on the controller's own nominal
+    /// loop and `iss_trace` admits whatever disturbance the run had; caught by
+    /// `disturbance_budget`: the model error's disturbance exceeds its stated budget.
+    UnderestimatedDrag,
 }
 
 impl Fault {
     /// Every fault, for `--help` texts and tests.
-    pub const ALL: [Fault; 5] = [
+    pub const ALL: [Fault; 6] = [
         Fault::SkipFilterReset,
         Fault::DropBackstepping,
         Fault::ZeroDwell,
         Fault::FlipRollSign,
         Fault::DropIntegral,
+        Fault::UnderestimatedDrag,
     ];
 
     /// The CLI and scenario name.
@@ -45,6 +52,7 @@ impl Fault {
             Fault::ZeroDwell => "zero-dwell",
             Fault::FlipRollSign => "flip-roll-sign",
             Fault::DropIntegral => "drop-integral",
+            Fault::UnderestimatedDrag => "underestimated-drag",
         }
     }
 
@@ -56,6 +64,7 @@ impl Fault {
             Fault::ZeroDwell => "no_zeno",
             Fault::FlipRollSign => "lyapunov_derivative",
             Fault::DropIntegral => "lyapunov_derivative",
+            Fault::UnderestimatedDrag => "disturbance_budget",
         }
     }
 }

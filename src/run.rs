@@ -163,6 +163,7 @@ pub fn check_structured<S: crate::system::Structured>(
     let mut all = checks::check_structured_mission(m, trace, thin);
     let evaluation = checks::robust::evaluate(m, trace, certs);
     all.extend(evaluation.checks(trace, certs));
+    all.extend(checks::budget::check(m, trace, certs));
     checks::robust::mark_covered(&mut all);
     (all, evaluation)
 }

@@ -80,6 +80,7 @@ fn faults_are_caught_by_their_checks() {
         (Fault::SkipFilterReset, "switching_nonincreasing"),
         (Fault::ZeroDwell, "no_zeno"),
         (Fault::DropIntegral, "lyapunov_derivative"),
+        (Fault::UnderestimatedDrag, "disturbance_budget"),
     ] {
         let r = run("auv_triangle", &[fault]);
         assert!(!r.passed, "{fault} passed");
@@ -91,7 +92,9 @@ fn faults_are_caught_by_their_checks() {
 /// caught: the derivative identity is judged on the nominal loop at the states the field
 /// run visited (a defect of the control law is in that loop too); a control law without
 /// integral action against the current also leaves its ISS bound; a skipped reset and a
-/// chattering planner are planner defects, judged whatever the conditions. (Before the
+/// chattering planner are planner defects, judged whatever the conditions; a controller
+/// model with half the drag makes a model error larger than the scenario's stated 10 %,
+/// which `disturbance_budget` catches (`iss_trace` admits whatever the run had). (Before the
 /// identity was judged on the nominal loop, a dropped backstepping term passed the robust
 /// checks here and a flipped roll sign was only "not verified": docs/CHECKS.md.)
 #[test]
@@ -103,6 +106,7 @@ fn field_faults_are_caught_by_the_checks_that_apply() {
         (Fault::FlipRollSign, "lyapunov_derivative"),
         (Fault::SkipFilterReset, "switching_nonincreasing"),
         (Fault::ZeroDwell, "no_zeno"),
+        (Fault::UnderestimatedDrag, "disturbance_budget"),
     ] {
         let r = run("auv_triangle_field", &[fault]);
         assert_eq!(r.verdict, cfbs::report::RunVerdict::Failed, "{fault}");

@@ -32,7 +32,7 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(short, long, default_value = "cfbs-out")]
         out: PathBuf,
-        /// Inject a known defect (repeatable): skip-filter-reset, drop-backstepping, zero-dwell, flip-roll-sign, drop-integral.
+        /// Inject a known defect (repeatable): skip-filter-reset, drop-backstepping, zero-dwell, flip-roll-sign, drop-integral, underestimated-drag.
         #[arg(long = "fault", value_name = "NAME")]
         faults: Vec<Fault>,
         /// Seconds between trace.csv rows (default 0.01; 1 makes a 400 s run's trace 100x smaller).

@@ -125,6 +125,15 @@ impl AuvParams {
         ]
     }
 
+    /// Every drag coefficient (linear and quadratic) times `factor`, the rest unchanged.
+    pub fn drag_scaled(&self, factor: f64) -> Self {
+        let s = self.scaled(factor);
+        Self {
+            buoyancy: self.buoyancy,
+            ..s
+        }
+    }
+
     /// Each field scaled by `factor` where it is a hydrodynamic or mass property (drag,
     /// inertia, buoyancy offset): the model error of a plant that differs from the model.
     pub fn scaled(&self, factor: f64) -> Self {

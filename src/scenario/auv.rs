@@ -163,6 +163,7 @@ impl AuvScenario {
                 Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
                 Fault::DropIntegral => m.system.controller.drop_integral = true,
                 Fault::FlipRollSign => m.system.controller.flip_roll_sign = true,
+                Fault::UnderestimatedDrag => m.system.controller.model = m.system.controller.model.drag_scaled(0.5),
                 Fault::SkipFilterReset => m.planner.reset_on_switch = false,
                 Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
             }
@@ -395,8 +396,8 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         }),
     };
     let (plant_params, model_error) = match env.model_error {
-        None => (params.clone(), false),
-        Some(f) => (params.scaled(positive("environment.model_error", f)?), f != 1.0),
+        None => (params.clone(), None),
+        Some(f) => (params.scaled(positive("environment.model_error", f)?), (f != 1.0).then_some(f)),
     };
 
     let ini = &raw.initial;

@@ -117,6 +117,7 @@ impl SecondOrderScenario {
                         "flip-roll-sign applies to the AUV's thrust allocation only",
                     ))
                 }
+                Fault::UnderestimatedDrag => return Err(FieldError::new("faults", "underestimated-drag applies to the AUV's model only")),
             }
         }
         Ok(m)

@@ -105,6 +105,7 @@ impl YawScenario {
                         "flip-roll-sign applies to the AUV's thrust allocation only",
                     ))
                 }
+                Fault::UnderestimatedDrag => return Err(FieldError::new("faults", "underestimated-drag applies to the AUV's model only")),
                 Fault::SkipFilterReset | Fault::ZeroDwell => {
                     return Err(FieldError::new(
                         "faults",

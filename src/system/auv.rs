@@ -117,8 +117,9 @@ pub struct AuvLoop {
     pub noise: Option<Noise>,
     /// Integral-error equilibria `e*` for V's shifted coordinates (0 with a perfect model).
     pub e_star: [f64; 5],
-    /// The plant's parameters differ from the controller's model (model error).
-    pub model_error: bool,
+    /// The stated model error: the plant's drag and buoyancy are this factor times the
+    /// controller's model's (`[environment] model_error`), if any.
+    pub model_error: Option<f64>,
 }
 
 fn ctl_state<T: Real>(z: &[T]) -> AuvCtlState<T> {
@@ -230,6 +231,8 @@ impl AuvLoop {
     fn current_at<T: Real>(&self, z: &[T]) -> [T; 3] {
         match &self.current {
             None => [T::zero(); 3],
+            // without a random part the current's state stays 0: the constant alone
+            Some(c) if c.tau.is_none() => c.constant.map(T::c),
             Some(c) => std::array::from_fn(|i| T::c(c.constant[i]) + z[CUR + i]),
         }
     }
@@ -418,7 +421,7 @@ impl ClosedLoop for AuvLoop {
         if self.current.is_some() {
             d.push("ocean current".to_string());
         }
-        if self.model_error {
+        if self.plant.params != self.controller.model {
             d.push("model error (plant parameters differ from the controller's model)".to_string());
         }
         d
@@ -474,9 +477,69 @@ impl super::Structured for AuvLoop {
             },
             current: None,
             noise: None,
-            model_error: false,
+            model_error: None,
             ..self.clone()
         }
+    }
+
+    /// The current: `cbar = |constant| + 3 sigma sqrt(3)` (the Gauss-Markov part within 3
+    /// standard deviations on each axis), as a constant current of `+-cbar` along north,
+    /// east and down (one group per axis). The model error, wherever the plant differs
+    /// from the controller's model: the plant at the stated factor `f` and at `1/f` times the
+    /// controller's model (a model error within the factor either way; with none stated, the
+    /// model itself, a budget of 0). Noise and saturation have no stated bound here: the noise's effect through the
+    /// control law is not derived, and the saturation is the run's own thrust limit.
+    fn departure_budgets(&self) -> Vec<cfbs_core::system::DepartureBudget<Self>> {
+        let base = self.nominal();
+        let mut out = Vec::new();
+        if let Some(c) = &self.current {
+            let mean = c.constant.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let random = if c.tau.is_some() { 3.0 * c.sigma * 3f64.sqrt() } else { 0.0 };
+            let cbar = mean + random;
+            let at = |v: [f64; 3]| AuvLoop {
+                current: Some(Current {
+                    constant: v,
+                    tau: None,
+                    sigma: 0.0,
+                    ..c.clone()
+                }),
+                ..base.clone()
+            };
+            let groups = (0..3)
+                .map(|i| {
+                    let axis = |s: f64| std::array::from_fn(|k| if k == i { s * cbar } else { 0.0 });
+                    vec![at(axis(1.0)), at(axis(-1.0))]
+                })
+                .collect();
+            out.push(cfbs_core::system::DepartureBudget {
+                channel: "ocean current".into(),
+                how: format!(
+                    "|c| <= {mean:.4} + 3 x {:.4} x sqrt(3) = {cbar:.4} m/s",
+                    if c.tau.is_some() { c.sigma } else { 0.0 }
+                ),
+                groups,
+            });
+        }
+        if self.plant.params != self.controller.model {
+            // a model error the scenario does not state has the budget of factor 1: none
+            let f = self.model_error.unwrap_or(1.0);
+            let at = |g: f64| AuvLoop {
+                plant: AuvPlant {
+                    params: self.controller.model.scaled(g),
+                    ..base.plant.clone()
+                },
+                ..base.clone()
+            };
+            out.push(cfbs_core::system::DepartureBudget {
+                channel: "model error".into(),
+                how: match self.model_error {
+                    Some(f) => format!("plant drag and buoyancy between 1/{f} and {f} times the model's"),
+                    None => "no model error stated: the plant is the controller's model".into(),
+                },
+                groups: vec![vec![at(f), at(1.0 / f)]],
+            });
+        }
+        out
     }
 
     fn departure_channels(&self) -> Vec<(String, Self)> {
@@ -490,7 +553,7 @@ impl super::Structured for AuvLoop {
             let noise = self.noise.clone();
             out.push(("measurement noise".to_string(), AuvLoop { noise, ..base.clone() }));
         }
-        if self.model_error {
+        if self.plant.params != self.controller.model {
             let plant = AuvPlant {
                 params: self.plant.params.clone(),
                 ..base.plant.clone()

@@ -104,4 +104,30 @@ pub trait Structured: ClosedLoop {
     {
         Vec::new()
     }
+
+    /// The stated worst case of each departure the scenario bounds (a current's magnitude,
+    /// a model error's factor), as loops: the a-priori budget the run's disturbance is held
+    /// to ([`crate::checks::budget`]). Empty by default (nothing is stated).
+    fn departure_budgets(&self) -> Vec<DepartureBudget<Self>>
+    where
+        Self: Sized,
+    {
+        Vec::new()
+    }
+}
+
+/// A departure's stated worst case. At a state `z` the budget is
+/// `sqrt(sum over groups of max over the group's loops of |J_nu(z) (F_loop(z) - F_nom(z))|^2)`:
+/// a group per independent direction of the departure (a current's three axes), the loops
+/// of a group its extremes along it (plus and minus), so that a departure whose effect is
+/// linear in its value is bounded by the Frobenius norm of its sensitivity times its stated
+/// size.
+#[derive(Clone, Debug)]
+pub struct DepartureBudget<S> {
+    /// The departure channel it bounds (a name from [`Structured::departure_channels`]).
+    pub channel: String,
+    /// How the worst case was derived from the scenario, for the report.
+    pub how: String,
+    /// The loops under the stated worst case, grouped by direction.
+    pub groups: Vec<Vec<S>>,
 }

@@ -9,9 +9,12 @@
 //! - [`robust`]: under current, model error, noise and saturation, `V~` within the ISS
 //!   bound of each behavior's certified dissipation inequality, the errors within their
 //!   ultimate bounds, and the starts within the reset gain of the bound before;
+//! - [`budget`]: the disturbance of each departure the scenario bounds within the budget of
+//!   its stated worst case;
 //! - [`zeno`]: finitely many switches: the dwell between switches and the number in any
 //!   window.
 
+pub mod budget;
 pub mod lyapunov_derivative;
 pub mod robust;
 pub mod switching;

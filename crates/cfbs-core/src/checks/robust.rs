@@ -64,7 +64,7 @@ pub struct RobustCertificate {
 }
 
 impl RobustCertificate {
-    fn matrix(&self) -> DMatrix<f64> {
+    pub(crate) fn matrix(&self) -> DMatrix<f64> {
         let n = self.p.len();
         DMatrix::from_fn(n, n, |i, j| self.p[i][j])
     }
@@ -153,7 +153,7 @@ struct Activation {
 }
 
 /// `nu(z)` and `J_nu(z) dir`, by one dual evaluation of the error map.
-fn directional<S: Structured>(sys: &S, b: usize, z: &[f64], dir: &[f64]) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn directional<S: Structured>(sys: &S, b: usize, z: &[f64], dir: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let zd: Vec<Dual64> = z.iter().zip(dir).map(|(&x, &v)| Dual64::new(x, v)).collect();
     sys.errors(b, &zd).iter().map(|x| (x.re, x.eps)).unzip()
 }

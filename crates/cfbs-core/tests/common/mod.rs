@@ -38,6 +38,8 @@ pub struct Toy {
     pub departures: Vec<String>,
     /// Whether the reset also sets the filter rate to 0 (Theorem 2's reset as specified).
     pub reset_rates: bool,
+    /// The stated bound on the push `|bias|`, if the "scenario" states one.
+    pub budget: Option<f64>,
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -51,6 +53,7 @@ impl Toy {
             saturation: f64::INFINITY,
             departures: Vec::new(),
             reset_rates: true,
+            budget: None,
         }
     }
 }
@@ -144,6 +147,18 @@ impl Structured for Toy {
             departures: Vec::new(),
             ..self.clone()
         }
+    }
+
+    fn departure_budgets(&self) -> Vec<cfbs_core::system::DepartureBudget<Self>> {
+        let at = |bias: f64| Toy { bias, ..self.nominal() };
+        self.budget
+            .map(|b| cfbs_core::system::DepartureBudget {
+                channel: "push".into(),
+                how: format!("|push| <= {b}"),
+                groups: vec![vec![at(b), at(-b)]],
+            })
+            .into_iter()
+            .collect()
     }
 
     fn departure_channels(&self) -> Vec<(String, Self)> {

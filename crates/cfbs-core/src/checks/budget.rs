@@ -1,0 +1,159 @@
+//! `disturbance_budget`: the disturbance each bounded departure adds at the run's states
+//! (`|J_nu (F_channel - F_nom)|`, as `iss_trace` measures it) is within the budget of the
+//! departure's stated worst case ([`Structured::departure_budgets`]: the current's stated
+//! magnitude, the model error's stated factor), evaluated at the same states through the
+//! same closed-loop code. A controller whose model is off by more than the scenario states
+//! (an underestimated drag) admits more disturbance than stated and fails here, although
+//! `iss_trace`, which takes whatever disturbance the run had, passes.
+//!
+//! From the budgets and the behavior's dissipation inequality, the stated ultimate bound:
+//! `V~ <= gamma dbar^2 / (2 alpha)` and `|nu_i| <= sqrt((P~^-1)_ii gamma dbar^2 / (2 alpha))`
+//! with `dbar^2 = sum over departures of (largest budget)^2`, a departure without a stated
+//! bound (noise, saturation) entering with its largest measured disturbance (the report
+//! names which).
+
+use super::robust::{directional, RobustCertificate};
+use super::{num, CheckResult};
+use crate::sim::trace::Trace;
+use crate::sim::Mission;
+use crate::system::Structured;
+use serde_json::{json, Value};
+
+/// The budget is compared at every this-many rows of an activation (and its first row).
+pub const BUDGET_STRIDE: usize = 10;
+
+/// Relative slack of the comparison: rounding of two evaluations of one expression.
+pub const BUDGET_REL_TOLERANCE: f64 = 1e-6;
+
+/// Absolute floor of that slack.
+pub const BUDGET_ABS_TOLERANCE: f64 = 1e-12;
+
+/// One departure over one behavior's activations.
+#[derive(Clone, Debug, Default)]
+struct Tally {
+    measured: f64,
+    budget: f64,
+    ratio: f64,
+    ratio_t: f64,
+}
+
+/// `|J_nu(z) (F_s(z) - F_nom(z))|`.
+fn size<S: Structured>(m: &Mission<S>, s: &S, b: usize, mode: &S::Mode, t: f64, z: &[f64], f_nom: &[f64]) -> f64 {
+    let mut f = vec![0.0; z.len()];
+    s.field(mode, t, z, &mut f);
+    let diff: Vec<f64> = f.iter().zip(f_nom).map(|(x, y)| x - y).collect();
+    directional(&m.system, b, z, &diff).1.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The `disturbance_budget` check of every behavior that ran, when the loop states any
+/// budget (none otherwise: nothing is stated to hold the run to). `certs[b]`, when proved,
+/// gives the stated ultimate bound.
+pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Vec<CheckResult> {
+    let budgets = m.system.departure_budgets();
+    if budgets.is_empty() {
+        return Vec::new();
+    }
+    let nominal = m.system.nominal();
+    let channels = m.system.departure_channels();
+    let n = trace.state_names.len();
+    let mut out = Vec::new();
+    for (b, name) in trace.behavior_names.iter().enumerate() {
+        let acts: Vec<_> = trace.activations.iter().filter(|a| a.behavior == b).collect();
+        if acts.is_empty() {
+            continue;
+        }
+        let mut tally = vec![Tally::default(); budgets.len()];
+        let mut unbounded = vec![0.0f64; channels.len()];
+        let mut f_nom = vec![0.0; n];
+        for a in &acts {
+            let mode = &m.planner.segments[a.segment].mode;
+            for k in (a.row_start..a.row_end).step_by(BUDGET_STRIDE) {
+                let (t, z) = (trace.t[k], trace.state(k));
+                nominal.field(mode, t, z, &mut f_nom);
+                let measured: Vec<f64> = channels.iter().map(|(_, s)| size(m, s, b, mode, t, z, &f_nom)).collect();
+                for (j, (ch, _)) in channels.iter().enumerate() {
+                    if !budgets.iter().any(|bd| &bd.channel == ch) {
+                        unbounded[j] = unbounded[j].max(measured[j]);
+                    }
+                }
+                for (bd, tl) in budgets.iter().zip(tally.iter_mut()) {
+                    let Some(j) = channels.iter().position(|(c, _)| *c == bd.channel) else {
+                        continue;
+                    };
+                    let budget = bd
+                        .groups
+                        .iter()
+                        .map(|g| g.iter().map(|s| size(m, s, b, mode, t, z, &f_nom)).fold(0.0f64, f64::max).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    tl.measured = tl.measured.max(measured[j]);
+                    tl.budget = tl.budget.max(budget);
+                    let ratio = measured[j] / (budget * (1.0 + BUDGET_REL_TOLERANCE) + BUDGET_ABS_TOLERANCE);
+                    if ratio > tl.ratio {
+                        (tl.ratio, tl.ratio_t) = (ratio, t);
+                    }
+                }
+            }
+        }
+        let worst = tally.iter().zip(&budgets).fold((0.0f64, f64::NAN, ""), |w, (tl, bd)| {
+            if tl.ratio > w.0 {
+                (tl.ratio, tl.ratio_t, bd.channel.as_str())
+            } else {
+                w
+            }
+        });
+        let passed = worst.0 <= 1.0;
+        let parts: Vec<String> = tally
+            .iter()
+            .zip(&budgets)
+            .map(|(tl, bd)| format!("{} at most {:.1}% of its budget ({})", bd.channel, 100.0 * tl.ratio, bd.how))
+            .collect();
+        let summary = if passed {
+            format!(
+                "the disturbance of each stated departure within its budget during {name}: {}",
+                parts.join("; ")
+            )
+        } else {
+            format!(
+                "{} adds {:.3} x its stated budget at t = {:.3} s during {name}: the departure is larger than the scenario states (for example the controller's model is off by more than the stated model error); {}",
+                worst.2,
+                worst.0,
+                worst.1,
+                parts.join("; ")
+            )
+        };
+        let mut figures = vec![
+            ("max_measured_over_budget", num(worst.0)),
+            ("max_measured_over_budget_t", num(worst.1)),
+            (
+                "budgets",
+                Value::Array(
+                    tally
+                        .iter()
+                        .zip(&budgets)
+                        .map(|(tl, bd)| json!({"departure": bd.channel, "how": bd.how, "max_measured": num(tl.measured), "max_budget": num(tl.budget), "max_ratio": num(tl.ratio)}))
+                        .collect(),
+                ),
+            ),
+        ];
+        if let Some(Some(c)) = certs.get(b) {
+            let measured_only: Vec<&str> = channels
+                .iter()
+                .zip(&unbounded)
+                .filter(|((ch, _), _)| !budgets.iter().any(|bd| &bd.channel == ch))
+                .map(|((ch, _), _)| ch.as_str())
+                .collect();
+            let d2 = tally.iter().map(|t| t.budget * t.budget).sum::<f64>() + unbounded.iter().map(|x| x * x).sum::<f64>();
+            let v = c.gamma * d2 / (2.0 * c.alpha);
+            let pinv = c.matrix().try_inverse();
+            let bounds: Vec<Value> = (0..c.p.len())
+                .map(|i| json!({"error": c.names[i], "bound": num(pinv.as_ref().map_or(f64::NAN, |p| (p[(i, i)] * v).sqrt()))}))
+                .collect();
+            figures.push(("stated_v_bound", num(v)));
+            figures.push(("stated_error_bounds", Value::Array(bounds)));
+            figures.push(("measured_not_budgeted", json!(measured_only)));
+        }
+        out.push(CheckResult::new("disturbance_budget", Some(name.clone()), passed, summary, figures));
+    }
+    out
+}

@@ -1,0 +1,71 @@
+//! `disturbance_budget` on the toy system: a push within its stated bound passes (to the
+//! comparison's tolerance, from both sides), one beyond it fails, a loop that states no
+//! bound gets no check, and the stated ultimate bound is `gamma dbar^2 / (2 alpha)`.
+
+mod common;
+
+use cfbs_core::checks::budget::{self, BUDGET_REL_TOLERANCE};
+use cfbs_core::checks::Status;
+use common::{mission, toy_certificate, Toy};
+
+fn run(push: f64, stated: Option<f64>) -> Vec<cfbs_core::checks::CheckResult> {
+    let mut sys = Toy::new(2.0);
+    sys.bias = push;
+    sys.budget = stated;
+    sys.departures = vec!["a constant push".into()];
+    let m = mission(sys, &[(0, 0.0, 5.0), (1, 1.0, 5.0)], -1.0, 2.0);
+    let trace = m.simulate().unwrap();
+    let certs = vec![Some(toy_certificate(0, 2.0, 1.0)), Some(toy_certificate(1, 2.0, 1.0))];
+    budget::check(&m, &trace, &certs)
+}
+
+#[test]
+fn a_push_within_its_stated_bound_passes_and_one_beyond_fails() {
+    let r = run(0.3, Some(0.3));
+    assert_eq!(r.len(), 2, "one per behavior");
+    for c in &r {
+        assert_eq!(c.status, Status::Passed, "{}", c.summary);
+        let b = &c.figures["budgets"][0];
+        assert!((b["max_measured"].as_f64().unwrap() - 0.3).abs() < 1e-12, "{b}");
+        assert!((b["max_budget"].as_f64().unwrap() - 0.3).abs() < 1e-12, "{b}");
+    }
+    // just inside and just outside the relative tolerance
+    let inside = run(0.3, Some(0.3 * (1.0 - 0.5 * BUDGET_REL_TOLERANCE)));
+    assert!(inside.iter().all(|c| c.status == Status::Passed), "{inside:#?}");
+    let outside = run(0.3, Some(0.3 * (1.0 - 2.0 * BUDGET_REL_TOLERANCE)));
+    assert!(outside.iter().all(|c| c.status == Status::Failed), "{outside:#?}");
+    let beyond = run(0.3, Some(0.1));
+    let c = &beyond[0];
+    assert_eq!(c.status, Status::Failed);
+    assert!(
+        (c.figures["max_measured_over_budget"].as_f64().unwrap() - 3.0).abs() < 1e-5,
+        "{}",
+        c.summary
+    );
+    assert!(c.summary.contains("push adds 3.000 x its stated budget"), "{}", c.summary);
+    // a push the other way is within a symmetric bound too
+    assert!(run(-0.3, Some(0.3)).iter().all(|c| c.status == Status::Passed));
+}
+
+#[test]
+fn no_stated_bound_no_check() {
+    assert!(run(0.3, None).is_empty());
+}
+
+#[test]
+fn the_stated_ultimate_bound_follows_from_the_budget() {
+    // toy certificate: V~ = w nu^2, alpha 1, gamma = w / (2 (k - alpha)) = w / 2
+    let r = run(0.1, Some(0.3));
+    for (b, c) in r.iter().enumerate() {
+        let w = common::WEIGHTS[b];
+        let gamma = w / 2.0;
+        let v = gamma * 0.09 / 2.0;
+        assert!(
+            (c.figures["stated_v_bound"].as_f64().unwrap() - v).abs() < 1e-12,
+            "{}",
+            c.figures["stated_v_bound"]
+        );
+        let e = c.figures["stated_error_bounds"][0]["bound"].as_f64().unwrap();
+        assert!((e - (v / w).sqrt()).abs() < 1e-12, "{e}");
+    }
+}
