@@ -219,8 +219,9 @@ fn the_bound_is_the_certified_exponential_on_a_perfect_model() {
     let expected = (-2.0f64 * 0.01).exp() / (1.0 + robust::ROBUST_REL_TOLERANCE);
     assert!((figure(iss, "max_v_over_bound") - expected).abs() < 1e-6, "{}", iss.summary);
     assert_eq!(figure(iss, "max_v_over_bound_t"), 0.01);
-    // slower than certified (k = 2, alpha = 2.5): V~ / B = e^(t - t0), largest at the end
-    // of a 5 s activation
+    // slower than certified (k = 2, alpha = 2.5): V~ = V0 e^-4t against B = V0 e^-5t, with
+    // the absolute slack ROBUST_ABS_TOLERANCE (1 + V0): the ratio grows like e^t until the
+    // slack takes over, and its largest value over the first activation's rows is the figure
     let sys = Toy {
         k_claimed: 3.0,
         ..Toy::new(2.0)
@@ -230,9 +231,23 @@ fn the_bound_is_the_certified_exponential_on_a_perfect_model() {
     let r = robust::check(&m, &trace, &certs(3.0, 2.5));
     let iss = named(&r, "iss_trace", "B1");
     let ratio = figure(iss, "max_v_over_bound");
-    // at t = 5: V~ = e^-20 against B = e^-25, with the absolute slack 1e-12 (1 + V~(t0))
-    let expected = (-20f64).exp() / ((-25f64).exp() * (1.0 + robust::ROBUST_REL_TOLERANCE) + 2.0 * robust::ROBUST_ABS_TOLERANCE);
+    let a = &trace.activations[0];
+    let v0 = trace.state(a.row_start)[0].powi(2);
+    let (expected, at) = (a.row_start + 1..a.row_end)
+        .map(|k| {
+            let t = trace.t[k];
+            let v = v0 * (-4.0 * t).exp();
+            let allowed = v0 * (-5.0 * t).exp() * (1.0 + robust::ROBUST_REL_TOLERANCE) + robust::ROBUST_ABS_TOLERANCE * (1.0 + v0);
+            (v / allowed, t)
+        })
+        .fold((0.0, 0.0), |w, x| if x.0 > w.0 { x } else { w });
+    assert!(expected > 1.0, "the slower loop must fail: {expected}");
     assert!((ratio / expected - 1.0).abs() < 1e-3, "{ratio} vs {expected}");
+    assert!(
+        (figure(iss, "max_v_over_bound_t") - at).abs() < 0.05,
+        "{} vs {at}",
+        figure(iss, "max_v_over_bound_t")
+    );
     assert!(iss.summary.contains(&format!("{ratio:.3} x")), "{}", iss.summary);
 }
 

@@ -38,8 +38,14 @@ use serde_json::{json, Value};
 /// Relative slack on the bounds: the integrator's local error, not slack in the theorem.
 pub const ROBUST_REL_TOLERANCE: f64 = 1e-6;
 
-/// Absolute floor of that slack, for `V~` near 0.
-pub const ROBUST_ABS_TOLERANCE: f64 = 1e-12;
+/// Absolute floor of that slack, for `V~` near 0 (times `1 + V~(t0)`): the integrator's
+/// error where the field has a kink inside a step (a command filter reaching its limit, a
+/// thruster starting to saturate). A 10,000-mission campaign at `dt = 0.01` measured `V~`
+/// up to 3.4e-12 (errors `|nu_i|` up to 1.5e-6) one step after such a kink, where the
+/// exact solution keeps `V~` at 1e-28 and a step of 0.002 s keeps it there; the floor is
+/// 300 times that. Each coordinate's bound is read from the same `V~` allowance, so a run
+/// within it passes `ultimate_bound` too.
+pub const ROBUST_ABS_TOLERANCE: f64 = 1e-9;
 
 /// A row is past the transient when the decaying part of the bound is below this fraction
 /// of the forced part (`V~(t0) e^(-2 alpha (t - t0)) <= 0.01 forced(t)`): there the bound is
@@ -189,7 +195,9 @@ fn activation<S: Structured>(
         channels: vec![0.0; channels.len()],
     };
     let mut f_channel = vec![0.0; n];
-    let (mut d2_max, mut d2_prev, mut forced, mut t_prev) = (0.0f64, 0.0f64, 0.0f64, t0);
+    // first the disturbance and the errors at every row, then the bound, whose step
+    // integral looks one row ahead
+    let mut rows: Vec<(Vec<f64>, f64)> = Vec::with_capacity(a.row_end - a.row_start);
     for k in a.row_start..a.row_end {
         let (t, z) = (trace.t[k], trace.state(k));
         m.system.field(mode, t, z, &mut f);
@@ -197,7 +205,6 @@ fn activation<S: Structured>(
         let diff: Vec<f64> = f.iter().zip(&f_nom).map(|(x, y)| x - y).collect();
         let (nu, d) = directional(&m.system, b, z, &diff);
         let d2: f64 = d.iter().map(|x| x * x).sum();
-        d2_max = d2_max.max(d2);
         for (j, (_, sys)) in channels.iter().enumerate() {
             if channels.len() == 1 {
                 // the one departure is all of them (the channels' contract): its `d` is `d`
@@ -214,16 +221,30 @@ fn activation<S: Structured>(
                 out.left_envelope = Some((t, j, s));
             }
         }
+        rows.push((nu, d2));
+    }
+    let d2_max = rows.iter().map(|r| r.1).fold(0.0f64, f64::max);
+    let (mut forced, mut t_prev) = (0.0f64, t0);
+    for (i, (nu, _)) in rows.iter().enumerate() {
+        let (k, t) = (a.row_start + i, trace.t[a.row_start + i]);
         // forced(t) = gamma int_t0^t e^(-2 alpha (t - s)) |d(s)|^2 ds, with |d|^2 over each
-        // step taken as the larger of its ends
+        // step taken as the largest at its two rows and the next: the integrator's stages
+        // reach states the rows do not show, and where a thruster starts to saturate just
+        // after a row a stage is already saturated (docs/CHECKS.md)
+        let d2_step = [i.checked_sub(1), Some(i), Some(i + 1)]
+            .into_iter()
+            .flatten()
+            .filter_map(|j| rows.get(j).map(|r| r.1))
+            .fold(0.0f64, f64::max);
         let step = (-2.0 * c.alpha * (t - t_prev)).exp();
-        forced = forced * step + c.gamma * d2.max(d2_prev) * (1.0 - step) / (2.0 * c.alpha);
-        (d2_prev, t_prev) = (d2, t);
+        forced = forced * step + c.gamma * d2_step * (1.0 - step) / (2.0 * c.alpha);
+        t_prev = t;
         let decay = (-2.0 * c.alpha * (t - t0)).exp();
         let bound = v_start * decay + forced;
-        let v = c.value(&nu);
+        let v = c.value(nu);
         out.values.push((v, bound));
-        let ratio = v / (bound * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start));
+        let allowed = bound * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start);
+        let ratio = v / allowed;
         // (at the first row V~ = B: the figure is about what follows)
         if k > a.row_start && ratio > out.worst_ratio.0 {
             out.worst_ratio = (ratio, t);
@@ -231,7 +252,7 @@ fn activation<S: Structured>(
         let settled = v_start * decay <= SETTLED * forced;
         for (i, x) in nu.iter().enumerate() {
             let bi = (pinv[(i, i)] * bound).sqrt();
-            let r = x.abs() / (bi * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE);
+            let r = x.abs() / (pinv[(i, i)] * allowed).sqrt();
             if r > out.worst_coordinate.0 {
                 out.worst_coordinate = (r, i, t);
             }
