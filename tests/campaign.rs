@@ -343,3 +343,59 @@ fn bad_campaign_files_name_the_field() {
         assert!(bad.parse::<Shard>().is_err(), "{bad}");
     }
 }
+
+#[test]
+fn one_mission_of_a_campaign_can_be_extracted_and_run() {
+    let dir = tmp("extract");
+    let spec_file = Path::new("scenarios/campaigns/auv_random.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_cfbs"))
+        .args([
+            "campaign",
+            spec_file.to_str().unwrap(),
+            "--extract",
+            "7",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let spec = Spec::load(spec_file).unwrap();
+    let text = std::fs::read_to_string(dir.join("scenario.toml")).unwrap();
+    // the same mission the campaign ran, behind its header
+    let body = Draw::new(&spec, 7).scenario_text(&spec, &[], "");
+    assert!(text.ends_with(&body), "{text}");
+    let run = Command::new(env!("CARGO_BIN_EXE_cfbs"))
+        .args([
+            "run",
+            dir.join("scenario.toml").to_str().unwrap(),
+            "--out",
+            dir.join("run").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        matches!(run.status.code(), Some(0) | Some(3)),
+        "{}",
+        String::from_utf8_lossy(&run.stdout)
+    );
+    // a mission past the campaign's end is refused by name
+    let bad = Command::new(env!("CARGO_BIN_EXE_cfbs"))
+        .args([
+            "campaign",
+            spec_file.to_str().unwrap(),
+            "--extract",
+            "200",
+            "--out",
+            tmp("extract-bad").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("--extract"),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -33,6 +33,9 @@ pub enum Margin {
     ErrorBoundRatio,
     /// `switching_iss`: largest start over what the reset gain allows (fails above 1).
     StartRatio,
+    /// `disturbance_budget`: largest disturbance of a stated departure over its budget
+    /// (fails above 1).
+    BudgetRatio,
     /// Largest depth error after the settling time (m).
     DepthError,
     /// Largest horizontal error of B1 after the settling time (m).
@@ -45,7 +48,7 @@ pub enum Margin {
 
 impl Margin {
     /// Every margin.
-    pub const ALL: [Margin; 11] = [
+    pub const ALL: [Margin; 12] = [
         Margin::DerivativeResidual,
         Margin::VRise,
         Margin::ResetDefect,
@@ -53,6 +56,7 @@ impl Margin {
         Margin::IssRatio,
         Margin::ErrorBoundRatio,
         Margin::StartRatio,
+        Margin::BudgetRatio,
         Margin::DepthError,
         Margin::HorizontalError,
         Margin::RollError,
@@ -69,6 +73,7 @@ impl Margin {
             Margin::IssRatio => "v_over_iss_bound",
             Margin::ErrorBoundRatio => "error_over_ultimate_bound",
             Margin::StartRatio => "start_over_reset_allowance",
+            Margin::BudgetRatio => "disturbance_over_budget",
             Margin::DepthError => "depth_error_m",
             Margin::HorizontalError => "horizontal_error_m",
             Margin::RollError => "roll_error_deg",
@@ -86,6 +91,7 @@ impl Margin {
             Margin::IssRatio => "iss_trace: V~ over its ISS bound (limit 1)",
             Margin::ErrorBoundRatio => "ultimate_bound: |nu_i| over its bound (limit 1)",
             Margin::StartRatio => "switching_iss: V~ at a start over the reset allowance (limit 1)",
+            Margin::BudgetRatio => "disturbance_budget: a stated departure's disturbance over its budget (limit 1)",
             Margin::DepthError => "largest depth error after 10 s of each activation (m)",
             Margin::HorizontalError => "largest horizontal error of B1 after 10 s (m)",
             Margin::RollError => "largest roll error after 10 s (deg)",
@@ -97,7 +103,7 @@ impl Margin {
     pub fn limit(self) -> Option<f64> {
         match self {
             Margin::DerivativeResidual => Some(crate::checks::DERIVATIVE_TOLERANCE),
-            Margin::VRise | Margin::IssRatio | Margin::ErrorBoundRatio | Margin::StartRatio => Some(1.0),
+            Margin::VRise | Margin::IssRatio | Margin::ErrorBoundRatio | Margin::StartRatio | Margin::BudgetRatio => Some(1.0),
             _ => None,
         }
     }
@@ -122,6 +128,7 @@ impl Margin {
             Margin::IssRatio => ("iss_trace", "max_v_over_bound", Some("max_v_over_bound_t")),
             Margin::ErrorBoundRatio => ("ultimate_bound", "max_error_over_bound", None),
             Margin::StartRatio => ("switching_iss", "max_start_over_allowed", Some("max_start_over_allowed_t")),
+            Margin::BudgetRatio => ("disturbance_budget", "max_measured_over_budget", Some("max_measured_over_budget_t")),
             _ => return None,
         })
     }

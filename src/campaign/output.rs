@@ -109,6 +109,35 @@ pub fn write_campaign(staging: Staging, spec: &Spec, shard: Shard, outcome: &Out
     Ok(())
 }
 
+/// Writes mission `index` of `spec` (with `faults` besides the campaign file's) as
+/// `scenario.toml` beside its `vehicle.toml` and `gains.toml`; returns the scenario's name.
+pub fn write_mission(staging: Staging, spec: &Spec, index: u64, faults: &[crate::fault::Fault]) -> Result<&'static str, CampaignError> {
+    if index >= spec.missions {
+        return Err(CampaignError::Spec {
+            file: "--extract".into(),
+            error: crate::scenario::FieldError::new(
+                "--extract",
+                format!("mission {index}: the campaign has missions 0 to {}", spec.missions - 1),
+            ),
+        });
+    }
+    let draw = super::draw::Draw::new(spec, index);
+    let all = crate::scenario::merge_faults(&spec.faults, faults);
+    let dir = staging.path();
+    for (name, text) in draw.files(spec)? {
+        write(dir, &name, text.as_bytes())?;
+    }
+    let header = format!(
+        "cfbs campaign \"{}\" (digest {}), seed {}, mission {index}\nreproduce: cfbs run scenario.toml",
+        spec.name,
+        &spec.digest[..16],
+        spec.seed
+    );
+    write(dir, "scenario.toml", draw.scenario_text(spec, &all, &header).as_bytes())?;
+    staging.commit()?;
+    Ok("scenario.toml")
+}
+
 fn merge_error(dir: &Path, reason: impl Into<String>) -> CampaignError {
     CampaignError::Merge {
         dir: dir.display().to_string(),

@@ -113,6 +113,9 @@ pub struct CampaignArgs {
     /// Do not shrink failing missions.
     #[arg(long)]
     pub no_shrink: bool,
+    /// Write mission N's scenario (with its vehicle and gains) into --out instead of running.
+    #[arg(long, value_name = "N")]
+    pub extract: Option<u64>,
 }
 
 /// The campaign subcommands.
@@ -253,6 +256,15 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
         Ok(s) => s,
         Err(e) => return fail(e.into()),
     };
+    if let Some(index) = args.extract {
+        return match output::write_mission(staging, &spec, index, &args.faults) {
+            Ok(file) => {
+                println!("mission {index} of {} -> {}", spec.name, args.out.join(file).display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e),
+        };
+    }
     let opts = campaign::Options {
         shard: args.shard.unwrap_or(campaign::Shard::ALL),
         faults: args.faults,

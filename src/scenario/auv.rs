@@ -393,6 +393,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
             rate: nonnegative("environment.noise.rate", n.rate)? * DEG,
             period: positive("environment.noise.period", n.period)?,
             seed: n.seed,
+            offset: None,
         }),
     };
     let (plant_params, model_error) = match env.model_error {

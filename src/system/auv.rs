@@ -87,7 +87,15 @@ pub struct Noise {
     pub period: f64,
     /// Seed.
     pub seed: u64,
+    /// A fixed measurement error (position, attitude, velocity, rates; 3 each) in place of
+    /// the random one: the extremes a noise budget evaluates. `None` in a scenario.
+    pub offset: Option<[f64; 12]>,
 }
+
+/// Radius of the noise budget in standardized errors: the 12 measurement errors, each
+/// divided by its standard deviation, have a norm of at most 8 except with probability
+/// `P(chi2_12 > 64)`, about 1e-8 per noise sample.
+pub const NOISE_BUDGET_RADIUS: f64 = 8.0;
 
 /// An ocean current (NED): constant plus a first-order Gauss-Markov part.
 #[derive(Clone, Debug, PartialEq)]
@@ -168,7 +176,11 @@ impl AuvLoop {
             let groups: [&mut [T; 3]; 4] = [&mut y.p, &mut y.att, &mut y.vel, &mut y.rate];
             for (g, (arr, s)) in groups.into_iter().zip(sd).enumerate() {
                 for (i, x) in arr.iter_mut().enumerate() {
-                    *x += T::c(s * gaussian(n.seed, k, (3 * g + i) as u64));
+                    let j = 3 * g + i;
+                    *x += T::c(match &n.offset {
+                        Some(o) => o[j],
+                        None => s * gaussian(n.seed, k, j as u64),
+                    });
                 }
             }
         }
@@ -484,11 +496,14 @@ impl super::Structured for AuvLoop {
 
     /// The current: `cbar = |constant| + 3 sigma sqrt(3)` (the Gauss-Markov part within 3
     /// standard deviations on each axis), as a constant current of `+-cbar` along north,
-    /// east and down (one group per axis). The model error, wherever the plant differs
+    /// east and down (one group per axis). The noise: each measurement error at
+    /// `+-NOISE_BUDGET_RADIUS` standard deviations (one group per error; the realized
+    /// disturbance, linear in the errors, is within the budget while the standardized
+    /// errors' norm is within the radius). The model error, wherever the plant differs
     /// from the controller's model: the plant at the stated factor `f` and at `1/f` times the
     /// controller's model (a model error within the factor either way; with none stated, the
-    /// model itself, a budget of 0). Noise and saturation have no stated bound here: the noise's effect through the
-    /// control law is not derived, and the saturation is the run's own thrust limit.
+    /// model itself, a budget of 0). Saturation has no stated bound: the thrust limit is the
+    /// run's own, its defect what the commands ask beyond it.
     fn departure_budgets(&self) -> Vec<cfbs_core::system::DepartureBudget<Self>> {
         let base = self.nominal();
         let mut out = Vec::new();
@@ -516,6 +531,37 @@ impl super::Structured for AuvLoop {
                 how: format!(
                     "|c| <= {mean:.4} + 3 x {:.4} x sqrt(3) = {cbar:.4} m/s",
                     if c.tau.is_some() { c.sigma } else { 0.0 }
+                ),
+                groups,
+            });
+        }
+        if let Some(n) = &self.noise {
+            let sd = [n.position, n.attitude, n.velocity, n.rate];
+            let groups = (0..12)
+                .filter(|j| sd[j / 3] > 0.0)
+                .map(|j| {
+                    let at = |sign: f64| {
+                        let mut offset = [0.0; 12];
+                        offset[j] = sign * NOISE_BUDGET_RADIUS * sd[j / 3];
+                        AuvLoop {
+                            noise: Some(Noise {
+                                offset: Some(offset),
+                                ..n.clone()
+                            }),
+                            ..base.clone()
+                        }
+                    };
+                    vec![at(1.0), at(-1.0)]
+                })
+                .collect();
+            out.push(cfbs_core::system::DepartureBudget {
+                channel: "measurement noise".into(),
+                how: format!(
+                    "standardized measurement errors within radius {NOISE_BUDGET_RADIUS} (P(chi2_12 > 64) ~ 1e-8 per sample): position {:.3} m, attitude {:.3} deg, velocity {:.4} m/s, rate {:.3} deg/s per sigma",
+                    n.position,
+                    n.attitude.to_degrees(),
+                    n.velocity,
+                    n.rate.to_degrees()
                 ),
                 groups,
             });
