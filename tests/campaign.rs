@@ -270,7 +270,7 @@ fn a_missed_fault_counts_against_detection_and_is_listed() {
     s.add(result(0, Probe::Caught, None));
     let missed = Failure {
         mission: 1,
-        reason: "zero-dwell changed the run but no check failed".into(),
+        reason: "zero-dwell changed the run, and it passed".into(),
         file: campaign::failure_file(1, false),
         shrunk: None,
     };

@@ -261,12 +261,18 @@ fn one(
             summary::Probe::Unaffected
         } else if checked.verdict == RunVerdict::Failed {
             summary::Probe::Caught
+        } else if checked.verdict == RunVerdict::NotVerified {
+            summary::Probe::NotVerified
         } else {
             summary::Probe::Missed
         };
         result.detection = Some(probe);
         let names: Vec<&str> = probed.iter().map(|f| f.name()).collect();
-        (probe == summary::Probe::Missed).then(|| format!("{} changed the run but no check failed", names.join(", ")))
+        match probe {
+            summary::Probe::Missed => Some(format!("{} changed the run, and it passed", names.join(", "))),
+            summary::Probe::NotVerified => Some(format!("{} changed the run, and no check failed (not verified)", names.join(", "))),
+            _ => None,
+        }
     };
     let case = match reason {
         None => None,

@@ -173,7 +173,10 @@ pub enum Probe {
     Unaffected,
     /// The fault changed the run and a check failed.
     Caught,
-    /// The fault changed the run and no check failed.
+    /// The fault changed the run, no check failed, and the run was not verified (exit 3):
+    /// not passed, but not caught either.
+    NotVerified,
+    /// The fault changed the run and the run passed.
     Missed,
 }
 
@@ -187,6 +190,9 @@ pub struct Detection {
     pub affected: u64,
     /// Of those, missions that failed a check.
     pub caught: u64,
+    /// Of those, missions that were not verified (no check failed; not passed either).
+    #[serde(default)]
+    pub not_verified: u64,
     /// Missions whose trace the faults did not change (nothing to catch).
     pub unaffected: u64,
     /// Missions whose fault-free run did not pass (no baseline to detect against).
@@ -332,6 +338,10 @@ impl Summary {
                     d.affected += 1;
                     d.caught += 1;
                 }
+                Probe::NotVerified => {
+                    d.affected += 1;
+                    d.not_verified += 1;
+                }
                 Probe::Missed => d.affected += 1,
             }
         }
@@ -377,6 +387,7 @@ impl Summary {
             d.inapplicable += e.inapplicable;
             d.affected += e.affected;
             d.caught += e.caught;
+            d.not_verified += e.not_verified;
             d.unaffected += e.unaffected;
             d.baseline_not_passed += e.baseline_not_passed;
         }
@@ -405,8 +416,8 @@ impl Summary {
                 f64::NAN
             };
             s += &format!(
-                "\n**Detection: caught in {} of the {} missions the faults changed ({rate:.1} %).** {} missions ran exactly as without the faults (nothing to catch); {} had a fault-free run that did not pass (no baseline); the faults could not be put into {}.\n",
-                d.caught, d.affected, d.unaffected, d.baseline_not_passed, d.inapplicable
+                "\n**Detection: caught in {} of the {} missions the faults changed ({rate:.1} %)**; {} more were not verified (no check failed, none passed); {} passed. {} missions ran exactly as without the faults (nothing to catch); {} had a fault-free run that did not pass (no baseline); the faults could not be put into {}.\n",
+                d.caught, d.affected, d.not_verified, d.affected - d.caught - d.not_verified, d.unaffected, d.baseline_not_passed, d.inapplicable
             );
         }
         s += "\n## Checks\n\n| check | passed | failed | judged by a counterpart | not applicable | worst figure | mission | t (s) |\n|---|---|---|---|---|---|---|---|\n";

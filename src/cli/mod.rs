@@ -187,6 +187,7 @@ pub fn main(cli: Cli) -> ExitCode {
 /// did but some were not verified, else 0.
 fn campaign_exit(s: &crate::campaign::summary::Summary) -> ExitCode {
     let missed = s.detection.as_ref().is_some_and(|d| d.caught < d.affected);
+    // (a not-verified faulted run is not caught: exit 1 as for a miss)
     let code = if s.detection.is_some() {
         u8::from(missed)
     } else if s.verdicts.failed > 0 {
@@ -214,10 +215,11 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
         );
         if let Some(d) = &s.detection {
             println!(
-                "faults {}: caught in {} of {} missions they changed; {} unchanged, {} without a passing baseline",
+                "faults {}: caught in {} of {} missions they changed ({} more not verified); {} unchanged, {} without a passing baseline",
                 s.faults.join(", "),
                 d.caught,
                 d.affected,
+                d.not_verified,
                 d.unaffected,
                 d.baseline_not_passed
             );

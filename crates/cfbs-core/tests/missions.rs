@@ -98,8 +98,8 @@ fn a_skipped_reset_fails_switching_with_its_defect() {
     let r = switching::check(&m, &trace, 1);
     assert!(!r.passed, "{}", r.summary);
     assert_eq!(r.figures["reset_applied"], Value::Bool(false));
-    // at each B2 start the filter still holds B1's target 0 with x ~ 0: V2 = (x - 0)^2 ~ 0,
-    // after the reset (x - 1)^2 ~ 1: relative defect ~ 1 / (1 + 0)
+    // at each B2 start the filter still holds B1's target 0 where the reset sets it to 1:
+    // relative defect 1 / (1 + 0)
     let (defect, at) = reset_defect(&m, &trace, 1);
     assert!((defect - 1.0).abs() < 1e-3 && (at == 5.0 || at == 15.0), "{defect} at {at}");
     assert!(
@@ -112,9 +112,10 @@ fn a_skipped_reset_fails_switching_with_its_defect() {
 }
 
 #[test]
-fn the_reset_defect_is_relative_to_one_plus_v_and_the_first_worst_is_reported() {
+fn the_reset_defect_is_relative_to_one_plus_the_entry_and_the_first_worst_is_reported() {
     // a hand-made trace: two B2 starts at x = 3 with the filter at 0; B2's reset sets it to
-    // 1, so V2 = (3 - 0)^2 = 9 before and (3 - 1)^2 = 4 after: defect 5 / (1 + 9)
+    // 1: the filter entry is off by 1, relative to 1 + |0| (V, 9 before and 4 after, is
+    // not what is compared: the state is)
     let m = mission(Toy::new(2.0), &[(0, 0.0, 1.0), (1, 1.0, 1.0), (1, 1.0, 1.0)], 0.0, 0.5);
     let trace = cfbs_core::sim::trace::Trace {
         state_names: vec!["x".into(), "f".into(), "r".into()],
@@ -135,7 +136,7 @@ fn the_reset_defect_is_relative_to_one_plus_v_and_the_first_worst_is_reported() 
             .collect(),
         ..Default::default()
     };
-    assert_eq!(reset_defect(&m, &trace, 1), (0.5, 1.0));
+    assert_eq!(reset_defect(&m, &trace, 1), (1.0, 1.0));
     assert_eq!(reset_defect(&m, &trace, 0).0, 0.0, "B1's start at the filter's value");
 }
 

@@ -17,9 +17,12 @@ pub fn starts(trace: &Trace, b: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The largest `|V_b(z) - V_b(reset(z))|` over the starts of behavior `b`, relative to
-/// `1 + V`, and where: 0 when the planner applied the Theorem-2/4 reset at every start
-/// (the reset is idempotent), positive when it did not.
+/// How far the state at each start of behavior `b` is from a fixed point of the
+/// Theorem-2/4 reset: the largest `|z_i - reset(z)_i| / (1 + |z_i|)` over the starts and
+/// the state's entries, and where. 0 when the planner applied the reset at every start
+/// (the reset is idempotent: it sets the filters, their rates and `xi` from the plant's
+/// state, which it leaves alone), positive when it did not, whether or not `V` (which does
+/// not depend on every entry the reset sets, such as the filter rates) shows it.
 pub fn reset_defect<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> (f64, f64) {
     let mut worst = (0.0f64, f64::NAN);
     for a in trace.activations.iter().filter(|a| a.behavior == b) {
@@ -27,8 +30,11 @@ pub fn reset_defect<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> (
         let z = trace.state(a.row_start);
         let mut reset = z.to_vec();
         m.system.reset(mode, a.t_start, &mut reset);
-        let (v, vr) = (m.system.lyapunov::<f64>(b, z), m.system.lyapunov::<f64>(b, &reset));
-        let d = (v - vr).abs() / (1.0 + v.abs());
+        let d = z
+            .iter()
+            .zip(&reset)
+            .map(|(x, r)| (x - r).abs() / (1.0 + x.abs()))
+            .fold(0.0f64, f64::max);
         if d > worst.0 {
             worst = (d, a.t_start);
         }
@@ -73,7 +79,7 @@ pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckRes
         ),
     };
     if !reset_ok {
-        summary = format!("the Theorem-2/4 reset was not applied at the start at t = {defect_t:.6} s (V differs from V after the reset by {defect:.3e} relative); {summary}");
+        summary = format!("the Theorem-2/4 reset was not applied at the start at t = {defect_t:.6} s (the state differs from its reset by {defect:.3e} relative); {summary}");
     }
     let values: Vec<Value> = s.iter().map(|(t, v)| serde_json::json!({"t": num(*t), "v": num(*v)})).collect();
     CheckResult::new(
@@ -89,5 +95,5 @@ pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckRes
     )
 }
 
-/// Largest relative `|V(z) - V(reset(z))|` accepted at a start (rounding only).
+/// Largest relative `|z_i - reset(z)_i|` accepted at a start (rounding only).
 pub const RESET_TOLERANCE: f64 = 1e-12;
