@@ -1,6 +1,7 @@
 //! Known defects that can be injected into a run, so that every check is shown to fail on
 //! a broken controller or planner (mutant tests).
 
+use crate::checks::CheckId;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -57,14 +58,14 @@ impl Fault {
     }
 
     /// The check this fault must make fail.
-    pub fn caught_by(self) -> &'static str {
+    pub fn caught_by(self) -> CheckId {
         match self {
-            Fault::SkipFilterReset => "switching_nonincreasing",
-            Fault::DropBackstepping => "lyapunov_derivative",
-            Fault::ZeroDwell => "no_zeno",
-            Fault::FlipRollSign => "lyapunov_derivative",
-            Fault::DropIntegral => "lyapunov_derivative",
-            Fault::UnderestimatedDrag => "disturbance_budget",
+            Fault::SkipFilterReset => CheckId::SwitchingNonincreasing,
+            Fault::DropBackstepping => CheckId::LyapunovDerivative,
+            Fault::ZeroDwell => CheckId::NoZeno,
+            Fault::FlipRollSign => CheckId::LyapunovDerivative,
+            Fault::DropIntegral => CheckId::LyapunovDerivative,
+            Fault::UnderestimatedDrag => CheckId::DisturbanceBudget,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! One `cfbs run`: simulate a scenario (with any faults), run every check, and write the
 //! outputs. The CLI and the library's users call [`run_scenario`].
 
-use crate::checks::{self, lyapunov_derivative, trace_monotone, CheckResult};
+use crate::checks::{self, lyapunov_derivative, trace_monotone, CheckId, CheckResult};
 use crate::fault::Fault;
 use crate::report::{self, csv, figures, OutputError, RunReport, SimStats};
 use crate::scenario::auv::AuvScenario;
@@ -139,7 +139,7 @@ fn empty_report(checks: Vec<CheckResult>, steps: usize, seconds: f64) -> RunRepo
 
 /// A failed `simulation` check for a run that could not finish.
 fn diverged(e: &SimError) -> CheckResult {
-    CheckResult::new("simulation", None, false, e.to_string(), Vec::new())
+    CheckResult::new(CheckId::Simulation, None, false, e.to_string(), Vec::new())
 }
 
 fn simulate_timed<S: ClosedLoop>(m: &Mission<S>) -> (Result<Trace, SimError>, f64) {
@@ -296,7 +296,7 @@ fn run_yaw(s: &YawScenario, out: Option<&Path>, period: f64) -> Result<RunReport
     figures_map.insert("fitted_slope".into(), json!(slope));
     figures_map.insert("slope_range".into(), json!(s.slope_range));
     let mut distance = CheckResult::new(
-        "bs_cfbs_distance",
+        CheckId::BsCfbsDistance,
         None,
         passed,
         format!("max |psi_CFBS - psi_BS| against wn: fitted log-log slope {slope:.3} (accepted [{lo}, {hi}]; O(1/wn) means -1)"),

@@ -34,7 +34,7 @@ fn every_chapter5_mission_passes_every_check() {
         assert!(r
             .checks
             .iter()
-            .filter(|c| c.name.starts_with("lyapunov"))
+            .filter(|c| c.name.as_str().starts_with("lyapunov"))
             .all(|c| c.status == Status::Passed));
     }
 }
@@ -69,7 +69,7 @@ fn surface_legs_hold_altitude_within_20_cm_after_10_s() {
 }
 
 fn failed(r: &RunReport) -> Vec<&'static str> {
-    r.checks.iter().filter(|c| c.fails()).map(|c| c.name).collect()
+    r.checks.iter().filter(|c| c.fails()).map(|c| c.name.as_str()).collect()
 }
 
 #[test]

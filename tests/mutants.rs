@@ -49,7 +49,7 @@ fn switching_check_catches_a_skipped_reset() {
     assert!(check_mission(&m, &m.simulate().unwrap()).iter().all(|c| c.passed));
     m.planner.reset_on_switch = false;
     let checks = check_mission(&m, &m.simulate().unwrap());
-    let failed: Vec<_> = checks.iter().filter(|c| !c.passed).map(|c| c.name).collect();
+    let failed: Vec<_> = checks.iter().filter(|c| !c.passed).map(|c| c.name.as_str()).collect();
     assert!(failed.contains(&"switching_nonincreasing"), "{failed:?}");
 }
 

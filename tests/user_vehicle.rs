@@ -39,7 +39,7 @@ fn under_a_current_the_robust_checks_judge_the_users_vehicle() {
     }
     assert!(r
         .iter()
-        .any(|c| c.name.starts_with("lyapunov") && c.status == Status::OutsideAssumptions));
+        .any(|c| c.name.as_str().starts_with("lyapunov") && c.status == Status::OutsideAssumptions));
     assert_eq!(cfbs::report::RunVerdict::of(&r), cfbs::report::RunVerdict::Passed);
 }
 
@@ -49,7 +49,7 @@ fn a_defect_in_the_users_controller_is_caught() {
         drop_backstepping: true,
         ..vehicle()
     }));
-    let failed: Vec<&str> = r.iter().filter(|c| c.fails()).map(|c| c.name).collect();
+    let failed: Vec<&str> = r.iter().filter(|c| c.fails()).map(|c| c.name.as_str()).collect();
     // the identity catches it; the loop without the term still decays faster than the
     // certified rate, so the robust checks rightly pass
     assert!(failed.contains(&"lyapunov_derivative"), "{failed:?}");

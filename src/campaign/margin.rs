@@ -1,7 +1,7 @@
 //! The figures a campaign collects from each mission, named by type: per check the figure
 //! its verdict is decided on, and the mission's tracking errors.
 
-use crate::checks::CheckResult;
+use crate::checks::{CheckId, CheckResult};
 use crate::report::metrics::MissionMetrics;
 use serde::{Deserialize, Serialize};
 
@@ -119,16 +119,20 @@ impl Margin {
 
     /// The check it comes from, the figure's key and the key of the time it refers to, for
     /// the check margins.
-    fn check_figure(self) -> Option<(&'static str, &'static str, Option<&'static str>)> {
+    fn check_figure(self) -> Option<(CheckId, &'static str, Option<&'static str>)> {
         Some(match self {
-            Margin::DerivativeResidual => ("lyapunov_derivative", "max_relative_residual", None),
-            Margin::VRise => ("lyapunov_trace", "rise_over_tolerance", Some("max_rise_t")),
-            Margin::ResetDefect => ("switching_nonincreasing", "reset_defect", None),
-            Margin::Dwell => ("no_zeno", "min_time_between_switches", None),
-            Margin::IssRatio => ("iss_trace", "max_v_over_bound", Some("max_v_over_bound_t")),
-            Margin::ErrorBoundRatio => ("ultimate_bound", "max_error_over_bound", None),
-            Margin::StartRatio => ("switching_iss", "max_start_over_allowed", Some("max_start_over_allowed_t")),
-            Margin::BudgetRatio => ("disturbance_budget", "max_measured_over_budget", Some("max_measured_over_budget_t")),
+            Margin::DerivativeResidual => (CheckId::LyapunovDerivative, "max_relative_residual", None),
+            Margin::VRise => (CheckId::LyapunovTrace, "rise_over_tolerance", Some("max_rise_t")),
+            Margin::ResetDefect => (CheckId::SwitchingNonincreasing, "reset_defect", None),
+            Margin::Dwell => (CheckId::NoZeno, "min_time_between_switches", None),
+            Margin::IssRatio => (CheckId::IssTrace, "max_v_over_bound", Some("max_v_over_bound_t")),
+            Margin::ErrorBoundRatio => (CheckId::UltimateBound, "max_error_over_bound", None),
+            Margin::StartRatio => (CheckId::SwitchingIss, "max_start_over_allowed", Some("max_start_over_allowed_t")),
+            Margin::BudgetRatio => (
+                CheckId::DisturbanceBudget,
+                "max_measured_over_budget",
+                Some("max_measured_over_budget_t"),
+            ),
             _ => return None,
         })
     }
@@ -184,7 +188,7 @@ impl Margin {
     }
 
     /// The margin a check's verdict is decided on.
-    pub fn for_check(name: &str) -> Option<Margin> {
+    pub fn for_check(name: CheckId) -> Option<Margin> {
         Margin::ALL
             .into_iter()
             .find(|m| m.check_figure().is_some_and(|(c, _, _)| c == name))

@@ -7,7 +7,7 @@ use super::margin::Margin;
 use super::spec::Spec;
 use super::summary::{CheckEntry, MissionResult};
 use crate::checks::robust::RobustCertificate;
-use crate::checks::{CheckResult, Status};
+use crate::checks::{CheckId, CheckResult, Status};
 use crate::fault::Fault;
 use crate::kernel::structure::ErrorStructure;
 use crate::report::{metrics, RunVerdict};
@@ -70,7 +70,7 @@ pub fn check(m: &Mission<AuvLoop>, thin: usize, cache: &CertificateCache) -> Che
     let trace = match m.simulate() {
         Ok(t) => t,
         Err(e) => {
-            let checks = vec![CheckResult::new("simulation", None, false, e.to_string(), Vec::new())];
+            let checks = vec![CheckResult::new(CheckId::Simulation, None, false, e.to_string(), Vec::new())];
             return Checked {
                 verdict: RunVerdict::of(&checks),
                 checks,

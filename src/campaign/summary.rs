@@ -360,8 +360,8 @@ impl Summary {
             s.covered += c.covered;
             s.not_applicable += c.not_applicable;
             if let Some(w) = &c.worst {
-                let name = k.split(' ').next().unwrap_or_default();
-                let worst = Margin::for_check(name).map_or(Worst::High, Margin::worst);
+                let check = k.split(' ').next().and_then(|n| n.parse::<crate::checks::CheckId>().ok());
+                let worst = check.and_then(Margin::for_check).map_or(Worst::High, Margin::worst);
                 keep(&mut s.worst, w, worst);
             }
         }

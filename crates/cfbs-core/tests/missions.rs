@@ -32,7 +32,7 @@ fn a_mission_inside_the_assumptions_passes_every_check() {
     let m = back_and_forth(Toy::new(2.0));
     let trace = m.simulate().unwrap();
     let results = check_mission(&m, &trace);
-    let names: Vec<(&str, Option<&str>)> = results.iter().map(|r| (r.name, r.behavior.as_deref())).collect();
+    let names: Vec<(&str, Option<&str>)> = results.iter().map(|r| (r.name.as_str(), r.behavior.as_deref())).collect();
     assert_eq!(
         names,
         [

@@ -6,7 +6,7 @@
 mod common;
 
 use cfbs_core::checks::robust::{self, reset_gain, RobustCertificate};
-use cfbs_core::checks::{CheckResult, Status};
+use cfbs_core::checks::{CheckId, CheckResult, Status};
 use common::{mission, toy_certificate, Toy};
 use serde_json::Value;
 
@@ -125,8 +125,8 @@ fn leaving_the_envelope_is_not_judged_and_the_nominal_checks_cover_it() {
     let mut all = cfbs_core::checks::check_mission(&m, &trace);
     all.extend(r.clone());
     robust::mark_covered(&mut all);
-    assert_eq!(named(&all, "iss_trace", "B1").covered_by, Some("lyapunov_trace"));
-    assert_eq!(named(&all, "switching_iss", "B1").covered_by, Some("switching_nonincreasing"));
+    assert_eq!(named(&all, "iss_trace", "B1").covered_by, Some(CheckId::LyapunovTrace));
+    assert_eq!(named(&all, "switching_iss", "B1").covered_by, Some(CheckId::SwitchingNonincreasing));
     assert_eq!(named(&all, "lyapunov_trace", "B1").covered_by, None, "judged: nothing to cover");
     let mut alone = r;
     robust::mark_covered(&mut alone);
@@ -140,11 +140,11 @@ fn under_departures_the_robust_checks_cover_the_nominal_ones() {
     all.extend(robust::check(&m, &trace, &certs(2.0, 1.0)));
     robust::mark_covered(&mut all);
     for b in ["B1", "B2"] {
-        assert_eq!(named(&all, "lyapunov_derivative", b).covered_by, Some("iss_trace"));
-        assert_eq!(named(&all, "lyapunov_trace", b).covered_by, Some("iss_trace"));
-        assert_eq!(named(&all, "switching_nonincreasing", b).covered_by, Some("switching_iss"));
+        assert_eq!(named(&all, "lyapunov_derivative", b).covered_by, Some(CheckId::IssTrace));
+        assert_eq!(named(&all, "lyapunov_trace", b).covered_by, Some(CheckId::IssTrace));
+        assert_eq!(named(&all, "switching_nonincreasing", b).covered_by, Some(CheckId::SwitchingIss));
     }
-    assert_eq!(robust::counterparts("no_zeno"), &[] as &[&str]);
+    assert_eq!(robust::counterparts(CheckId::NoZeno), &[] as &[CheckId]);
 }
 
 #[test]
@@ -303,7 +303,7 @@ fn behaviors_that_never_ran_get_no_robust_checks() {
     let m = mission(Toy::new(2.0), &[(0, 0.0, 5.0)], -1.0, 1.0);
     let trace = m.simulate().unwrap();
     let r = robust::check(&m, &trace, &certs(2.0, 1.0));
-    let names: Vec<(&str, Option<&str>)> = r.iter().map(|c| (c.name, c.behavior.as_deref())).collect();
+    let names: Vec<(&str, Option<&str>)> = r.iter().map(|c| (c.name.as_str(), c.behavior.as_deref())).collect();
     assert_eq!(
         names,
         [
@@ -316,8 +316,9 @@ fn behaviors_that_never_ran_get_no_robust_checks() {
 
 #[test]
 fn coverage_is_per_behavior() {
-    let na = |name: &'static str, b: &str| CheckResult::new(name, Some(b.into()), false, "x".into(), Vec::new()).outside("why");
-    let ok = |name: &'static str, b: &str| CheckResult::new(name, Some(b.into()), true, "x".into(), Vec::new());
+    let na =
+        |name: &'static str, b: &str| CheckResult::new(name.parse().unwrap(), Some(b.into()), false, "x".into(), Vec::new()).outside("why");
+    let ok = |name: &'static str, b: &str| CheckResult::new(name.parse().unwrap(), Some(b.into()), true, "x".into(), Vec::new());
     let mut v = vec![
         na("lyapunov_trace", "B1"),
         ok("iss_trace", "B2"),
@@ -335,8 +336,8 @@ fn coverage_is_per_behavior() {
         ok("lyapunov_trace", "B2"),
     ];
     robust::mark_covered(&mut v);
-    assert_eq!(v[0].covered_by, Some("iss_trace"));
-    assert_eq!(v[2].covered_by, Some("lyapunov_trace"));
+    assert_eq!(v[0].covered_by, Some(CheckId::IssTrace));
+    assert_eq!(v[2].covered_by, Some(CheckId::LyapunovTrace));
     assert_eq!(v[1].covered_by, None, "judged checks are not covered");
 }
 

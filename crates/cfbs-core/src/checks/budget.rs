@@ -13,7 +13,7 @@
 //! names which).
 
 use super::robust::{directional, RobustCertificate};
-use super::{num, CheckResult};
+use super::{num, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::Structured;
@@ -153,7 +153,13 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             figures.push(("stated_error_bounds", Value::Array(bounds)));
             figures.push(("measured_not_budgeted", json!(measured_only)));
         }
-        out.push(CheckResult::new("disturbance_budget", Some(name.clone()), passed, summary, figures));
+        out.push(CheckResult::new(
+            CheckId::DisturbanceBudget,
+            Some(name.clone()),
+            passed,
+            summary,
+            figures,
+        ));
     }
     out
 }

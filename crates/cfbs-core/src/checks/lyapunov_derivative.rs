@@ -15,7 +15,7 @@
 //! what the cancellation `x - x_c` amplifies), computed exactly with hyper-dual numbers. A sample
 //! holds when its residual is within 1e-9 relative or within that floor.
 
-use super::{num, CheckResult, DERIVATIVE_TOLERANCE};
+use super::{num, CheckId, CheckResult, DERIVATIVE_TOLERANCE};
 use crate::system::ClosedLoop;
 use num_dual::{Dual64, HyperDual64};
 
@@ -151,7 +151,7 @@ pub fn check(behavior: &str, samples: &[DerivativeSample], context: &str) -> Che
     };
     let worst_t = failures.first().map_or(f64::NAN, |s| s.t);
     CheckResult::new(
-        "lyapunov_derivative",
+        CheckId::LyapunovDerivative,
         Some(behavior.to_string()),
         passed,
         summary,

@@ -38,6 +38,86 @@ pub const TRACE_REL_TOLERANCE: f64 = 1e-9;
 /// Absolute floor of the trace tolerance, for activations where `V` is ~0.
 pub const TRACE_ABS_TOLERANCE: f64 = 1e-12;
 
+/// Which check a result is from. Serializes (and displays) as its snake-case name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CheckId {
+    /// The run could not be simulated to its end.
+    Simulation,
+    /// [`lyapunov_derivative`].
+    LyapunovDerivative,
+    /// [`trace_monotone`].
+    LyapunovTrace,
+    /// [`switching`].
+    SwitchingNonincreasing,
+    /// [`zeno`].
+    NoZeno,
+    /// [`robust`]: `V~` within its ISS bound.
+    IssTrace,
+    /// [`robust`]: each error within its ultimate bound.
+    UltimateBound,
+    /// [`robust`]: each start within the reset gain of the bound before.
+    SwitchingIss,
+    /// [`budget`].
+    DisturbanceBudget,
+    /// The yaw study's BS-CFBS distance against `1/wn`.
+    BsCfbsDistance,
+}
+
+impl CheckId {
+    /// Every check.
+    pub const ALL: [CheckId; 10] = [
+        CheckId::Simulation,
+        CheckId::LyapunovDerivative,
+        CheckId::LyapunovTrace,
+        CheckId::SwitchingNonincreasing,
+        CheckId::NoZeno,
+        CheckId::IssTrace,
+        CheckId::UltimateBound,
+        CheckId::SwitchingIss,
+        CheckId::DisturbanceBudget,
+        CheckId::BsCfbsDistance,
+    ];
+
+    /// The name in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CheckId::Simulation => "simulation",
+            CheckId::LyapunovDerivative => "lyapunov_derivative",
+            CheckId::LyapunovTrace => "lyapunov_trace",
+            CheckId::SwitchingNonincreasing => "switching_nonincreasing",
+            CheckId::NoZeno => "no_zeno",
+            CheckId::IssTrace => "iss_trace",
+            CheckId::UltimateBound => "ultimate_bound",
+            CheckId::SwitchingIss => "switching_iss",
+            CheckId::DisturbanceBudget => "disturbance_budget",
+            CheckId::BsCfbsDistance => "bs_cfbs_distance",
+        }
+    }
+}
+
+impl std::fmt::Display for CheckId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl PartialEq<&str> for CheckId {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+impl std::str::FromStr for CheckId {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        CheckId::ALL
+            .into_iter()
+            .find(|c| c.as_str() == s)
+            .ok_or_else(|| format!("unknown check \"{s}\""))
+    }
+}
+
 /// A check's verdict.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -54,8 +134,8 @@ pub enum Status {
 /// Outcome of one check.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CheckResult {
-    /// Check name: `lyapunov_derivative`, `lyapunov_trace`, `switching_nonincreasing`, `no_zeno`.
-    pub name: &'static str,
+    /// Which check.
+    pub name: CheckId,
     /// The behavior it is about, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub behavior: Option<String>,
@@ -68,7 +148,7 @@ pub struct CheckResult {
     /// For a check outside the theorem's assumptions: the robust check of the same behavior
     /// that judged the run instead ([`robust::mark_covered`]).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub covered_by: Option<&'static str>,
+    pub covered_by: Option<CheckId>,
     /// The measured figures.
     #[serde(flatten)]
     pub figures: Map<String, Value>,
@@ -76,7 +156,7 @@ pub struct CheckResult {
 
 impl CheckResult {
     /// A result with status from `passed`.
-    pub fn new(name: &'static str, behavior: Option<String>, passed: bool, summary: String, figures: Vec<(&str, Value)>) -> Self {
+    pub fn new(name: CheckId, behavior: Option<String>, passed: bool, summary: String, figures: Vec<(&str, Value)>) -> Self {
         Self {
             name,
             behavior,

@@ -27,7 +27,7 @@
 //!   with `c_ij = lambda_max(S_i^-1 P~_j,ee)` and `S_i` the Schur complement of `P~_i` on
 //!   its integral errors.
 
-use super::{num, CheckResult};
+use super::{num, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::Structured;
@@ -272,12 +272,12 @@ fn activation<S: Structured>(
 /// (`lyapunov_derivative`, `lyapunov_trace`: `iss_trace`; `switching_nonincreasing`:
 /// `switching_iss`); on a perfect-model run that leaves the certified envelope, the robust
 /// ones by the nominal ones (which need no envelope).
-pub fn counterparts(name: &str) -> &'static [&'static str] {
+pub fn counterparts(name: CheckId) -> &'static [CheckId] {
     match name {
-        "lyapunov_derivative" | "lyapunov_trace" => &["iss_trace"],
-        "switching_nonincreasing" => &["switching_iss"],
-        "iss_trace" | "ultimate_bound" => &["lyapunov_trace"],
-        "switching_iss" => &["switching_nonincreasing"],
+        CheckId::LyapunovDerivative | CheckId::LyapunovTrace => &[CheckId::IssTrace],
+        CheckId::SwitchingNonincreasing => &[CheckId::SwitchingIss],
+        CheckId::IssTrace | CheckId::UltimateBound => &[CheckId::LyapunovTrace],
+        CheckId::SwitchingIss => &[CheckId::SwitchingNonincreasing],
         _ => &[],
     }
 }
@@ -285,7 +285,7 @@ pub fn counterparts(name: &str) -> &'static [&'static str] {
 /// Marks each check that is outside its theorem's assumptions as covered by a counterpart
 /// of the same behavior ([`counterparts`]) that was judged (passed or failed) in `checks`.
 pub fn mark_covered(checks: &mut [CheckResult]) {
-    let judged: Vec<(&'static str, Option<String>)> = checks
+    let judged: Vec<(CheckId, Option<String>)> = checks
         .iter()
         .filter(|c| c.status != super::Status::OutsideAssumptions)
         .map(|c| (c.name, c.behavior.clone()))
@@ -361,7 +361,7 @@ impl Evaluation {
                 continue;
             }
             let Some(Some(c)) = certs.get(b) else {
-                for check in ["iss_trace", "ultimate_bound", "switching_iss"] {
+                for check in [CheckId::IssTrace, CheckId::UltimateBound, CheckId::SwitchingIss] {
                     out.push(
                         CheckResult::new(
                             check,
@@ -418,7 +418,7 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
         )
     };
     CheckResult::new(
-        "iss_trace",
+        CheckId::IssTrace,
         Some(name.to_string()),
         passed,
         summary,
@@ -476,7 +476,7 @@ fn ultimate_bound(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)
         )
     };
     CheckResult::new(
-        "ultimate_bound",
+        CheckId::UltimateBound,
         Some(name.to_string()),
         passed,
         summary,
@@ -526,7 +526,7 @@ fn switching_iss(
         ),
     };
     CheckResult::new(
-        "switching_iss",
+        CheckId::SwitchingIss,
         Some(name.to_string()),
         passed,
         summary,

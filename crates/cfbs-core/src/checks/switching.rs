@@ -1,7 +1,7 @@
 //! Branicky's multiple-Lyapunov condition (Theorems 2 and 4): for each behavior, `V_i` at
 //! its successive activation starts (after the reset) is non-increasing.
 
-use super::{num, trace_tolerance, CheckResult};
+use super::{num, trace_tolerance, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -83,7 +83,7 @@ pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckRes
     }
     let values: Vec<Value> = s.iter().map(|(t, v)| serde_json::json!({"t": num(*t), "v": num(*v)})).collect();
     CheckResult::new(
-        "switching_nonincreasing",
+        CheckId::SwitchingNonincreasing,
         Some(name.clone()),
         passed,
         summary,

@@ -1,7 +1,7 @@
 //! No Zeno behavior: the planner's minimum dwell holds between switches, and any window of
 //! length `T` holds at most `1 + T/dwell` switches.
 
-use super::{num, CheckResult};
+use super::{num, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 
 /// Times of the switches, with the mission start first.
@@ -53,7 +53,7 @@ pub fn check(trace: &Trace, dwell: f64, window: f64) -> CheckResult {
         format!("{} switches; smallest time between switches {min_gap:.3e} s (dwell {dwell} s); {in_window} in a {window} s window (bound {bound:.1})", times.len())
     };
     CheckResult::new(
-        "no_zeno",
+        CheckId::NoZeno,
         None,
         passed,
         summary,
