@@ -9,8 +9,9 @@
 //! so it is never admitted as disturbance: it shows as `V~` leaving its bound.
 //!
 //! `iss_trace` also reports the largest `|d|` each departure makes alone
-//! ([`Structured::departure_channels`]); they need not add up to the total, since the
-//! departures interact (saturation depends on what the noise did to the command).
+//! ([`Structured::departure_channels`], at every [`CHANNEL_STRIDE`]-th row); they need not
+//! add up to the total, since the departures interact (saturation depends on what the noise
+//! did to the command).
 //!
 //! A behavior whose coefficients leave the certified envelope is outside the inequality's
 //! assumptions: its three checks are reported, not judged.
@@ -51,6 +52,10 @@ pub const ROBUST_ABS_TOLERANCE: f64 = 1e-9;
 /// of the forced part (`V~(t0) e^(-2 alpha (t - t0)) <= 0.01 forced(t)`): there the bound is
 /// within 1 % of what the disturbance alone allows.
 pub const SETTLED: f64 = 0.01;
+
+/// With more than one departure, each one's own disturbance (`disturbance_by_departure`, a
+/// figure for the report) is evaluated at every this-many rows of an activation.
+pub const CHANNEL_STRIDE: usize = 10;
 
 /// A behavior's proved dissipation inequality, in floating point for the trace checks.
 #[derive(Clone, Debug, PartialEq)]
@@ -209,6 +214,10 @@ fn activation<S: Structured>(
             if channels.len() == 1 {
                 // the one departure is all of them (the channels' contract): its `d` is `d`
                 out.channels[j] = out.channels[j].max(d2.sqrt());
+                continue;
+            }
+            if (k - a.row_start) % CHANNEL_STRIDE != 0 {
+                // a report figure, not a verdict: sampled
                 continue;
             }
             sys.field(mode, t, z, &mut f_channel);
