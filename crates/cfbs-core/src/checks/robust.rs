@@ -216,7 +216,7 @@ fn activation<S: Structured>(
                 out.channels[j] = out.channels[j].max(d2.sqrt());
                 continue;
             }
-            if (k - a.row_start) % CHANNEL_STRIDE != 0 {
+            if !(k - a.row_start).is_multiple_of(CHANNEL_STRIDE) {
                 // a report figure, not a verdict: sampled
                 continue;
             }
