@@ -20,7 +20,7 @@ use cfbs::kernel::structure::{self, ErrorStructure};
 use cfbs::planner::{Planner, Segment, SegmentEnd, Supervision};
 use cfbs::real::{clip, Real};
 use cfbs::sim::{Mission, SimConfig};
-use cfbs::system::{ClosedLoop, Structured};
+use cfbs::system::{Behavior, ClosedLoop, Structured};
 
 /// The vehicle: mass (with added mass), drag, thruster limit, and what the controller
 /// believes the drag is.
@@ -85,21 +85,42 @@ impl HeaveVehicle {
     }
 }
 
+/// The vehicle's behaviors: B1 holds a depth, B2 a heave speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HeaveBehavior {
+    /// Depth (B1).
+    Depth,
+    /// Heave speed (B2).
+    Speed,
+}
+
+impl Behavior for HeaveBehavior {
+    const ALL: &'static [Self] = &[HeaveBehavior::Depth, HeaveBehavior::Speed];
+
+    fn name(self) -> &'static str {
+        match self {
+            HeaveBehavior::Depth => "B1",
+            HeaveBehavior::Speed => "B2",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
 impl ClosedLoop for HeaveVehicle {
     type Mode = HeaveMode;
+    type Behavior = HeaveBehavior;
 
     fn state_names(&self) -> Vec<String> {
         ["z", "w", "e", "z_c", "z_c_dot", "w_c", "w_c_dot", "xi"].map(String::from).to_vec()
     }
 
-    fn behavior_names(&self) -> Vec<String> {
-        vec!["B1".into(), "B2".into()]
-    }
-
-    fn behavior_of(&self, mode: &HeaveMode) -> usize {
+    fn behavior_of(&self, mode: &HeaveMode) -> HeaveBehavior {
         match mode {
-            HeaveMode::Depth(_) => 0,
-            HeaveMode::Speed(_) => 1,
+            HeaveMode::Depth(_) => HeaveBehavior::Depth,
+            HeaveMode::Speed(_) => HeaveBehavior::Speed,
         }
     }
 
@@ -127,20 +148,20 @@ impl ClosedLoop for HeaveVehicle {
         (z[WC], z[WC_D]) = self.w_filter.reset_state(z[W], 0.0);
     }
 
-    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+    fn lyapunov<T: Real>(&self, behavior: HeaveBehavior, z: &[T]) -> T {
         let nu = self.errors(behavior, z);
         let p = match behavior {
-            0 => vec![1.0, self.p2, self.ki * self.p2],
-            _ => vec![self.p2, self.ki * self.p2],
+            HeaveBehavior::Depth => vec![1.0, self.p2, self.ki * self.p2],
+            HeaveBehavior::Speed => vec![self.p2, self.ki * self.p2],
         };
         nu.iter().zip(p).fold(T::zero(), |v, (x, pi)| v + *x * *x * T::c(0.5 * pi))
     }
 
-    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+    fn decrease<T: Real>(&self, behavior: HeaveBehavior, z: &[T]) -> T {
         let nu = self.errors(behavior, z);
         match behavior {
-            0 => nu[0] * nu[0] * T::c(self.k1) + nu[1] * nu[1] * T::c(self.k2 * self.p2),
-            _ => nu[0] * nu[0] * T::c(self.k2 * self.p2),
+            HeaveBehavior::Depth => nu[0] * nu[0] * T::c(self.k1) + nu[1] * nu[1] * T::c(self.k2 * self.p2),
+            HeaveBehavior::Speed => nu[0] * nu[0] * T::c(self.k2 * self.p2),
         }
     }
 
@@ -173,23 +194,23 @@ impl ClosedLoop for HeaveVehicle {
 }
 
 impl Structured for HeaveVehicle {
-    fn structure(&self, behavior: usize) -> ErrorStructure {
+    fn structure(&self, behavior: HeaveBehavior) -> ErrorStructure {
         let (k1, k2, ki, p2) = (from_f64(self.k1), from_f64(self.k2), from_f64(self.ki), from_f64(self.p2));
         match behavior {
-            0 => structure::second_order_b1(&k1, &k2, &ki, &p2),
-            _ => structure::second_order_b2(&k2, &ki, &p2),
+            HeaveBehavior::Depth => structure::second_order_b1(&k1, &k2, &ki, &p2),
+            HeaveBehavior::Speed => structure::second_order_b2(&k2, &ki, &p2),
         }
     }
 
-    fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T> {
+    fn errors<T: Real>(&self, behavior: HeaveBehavior, z: &[T]) -> Vec<T> {
         let nu2 = z[W] - z[WC];
         match behavior {
-            0 => vec![z[Z] - z[ZC] - z[XI], nu2, z[E]],
-            _ => vec![nu2, z[E]],
+            HeaveBehavior::Depth => vec![z[Z] - z[ZC] - z[XI], nu2, z[E]],
+            HeaveBehavior::Speed => vec![nu2, z[E]],
         }
     }
 
-    fn sigma(&self, _behavior: usize, _z: &[f64]) -> Vec<f64> {
+    fn sigma(&self, _behavior: HeaveBehavior, _z: &[f64]) -> Vec<f64> {
         Vec::new()
     }
 
@@ -265,11 +286,11 @@ pub fn verify(m: &Mission<HeaveVehicle>) -> Vec<checks::CheckResult> {
 
 fn main() {
     let sys = vehicle();
-    for b in 0..2 {
+    for &b in HeaveBehavior::ALL {
         let st = sys.structure(b);
         match cfbs::kernel::verify::structure_holds(&st) {
-            Ok(why) => println!("B{} structure PROVED: {why}", b + 1),
-            Err(e) => println!("B{} structure NOT SHOWN: {}", b + 1, e.reason),
+            Ok(why) => println!("{} structure PROVED: {why}", b.name()),
+            Err(e) => println!("{} structure NOT SHOWN: {}", b.name(), e.reason),
         }
     }
     for (b, c) in cfbs::certify::robust_certificates(&sys).iter().enumerate() {

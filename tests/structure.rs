@@ -3,12 +3,14 @@
 //! of each behavior's error vector `nu` equals `(-K + S(sigma)) nu` with the behavior's
 //! exposed matrices and the coefficients at that state.
 
+use cfbs::controller::auv::AuvBehavior;
 use cfbs::scenario::{load, parse, Scenario, SECOND_ORDER_PAPER};
-use cfbs::system::Structured;
+use cfbs::system::second_order::SecondOrderBehavior;
+use cfbs::system::{Behavior, Structured};
 use num_dual::Dual64;
 use std::path::Path;
 
-fn check_structure<S: Structured>(sys: &S, behavior: usize, mode: &S::Mode, t: f64, z: &[f64]) -> f64 {
+fn check_structure<S: Structured>(sys: &S, behavior: S::Behavior, mode: &S::Mode, t: f64, z: &[f64]) -> f64 {
     let mut f = vec![0.0; z.len()];
     sys.field(mode, t, z, &mut f);
     let zd: Vec<Dual64> = z.iter().zip(&f).map(|(&x, &dx)| Dual64::new(x, dx)).collect();
@@ -38,9 +40,9 @@ fn second_order_behaviors_have_their_exposed_structure() {
     let mut seed = 1;
     for _ in 0..200 {
         let z: Vec<f64> = (0..8).map(|_| 3.0 * lcg(&mut seed)).collect();
-        for (b, seg) in [(0, 0), (1, 1)] {
+        for (b, seg) in [(SecondOrderBehavior::B1, 0), (SecondOrderBehavior::B2, 1)] {
             let w = check_structure(&m.system, b, &m.planner.segments[seg].mode, 1.7, &z);
-            assert!(w < 1e-12, "B{}: {w:e}", b + 1);
+            assert!(w < 1e-12, "{b:?}: {w:e}");
         }
     }
 }
@@ -48,15 +50,15 @@ fn second_order_behaviors_have_their_exposed_structure() {
 #[test]
 fn auv_behaviors_have_their_exposed_structure() {
     for (file, seg, b) in [
-        ("scenarios/auv_triangle.toml", 1, 0),
-        ("scenarios/auv_triangle.toml", 0, 1),
-        ("scenarios/auv_surface.toml", 1, 2),
+        ("scenarios/auv_triangle.toml", 1, AuvBehavior::B1),
+        ("scenarios/auv_triangle.toml", 0, AuvBehavior::B2),
+        ("scenarios/auv_surface.toml", 1, AuvBehavior::B3),
     ] {
         let Ok(Scenario::Auv(s)) = load(Path::new(file)) else { panic!() };
         let mut sys = s.mission.system.clone();
         sys.plant.thrust_limit_pct = f64::INFINITY;
         let mode = &s.mission.planner.segments[seg].mode;
-        let mut seed = 7 + b as u64;
+        let mut seed = 7 + b.index() as u64;
         for _ in 0..200 {
             let mut z: Vec<f64> = (0..cfbs::system::auv::DIM).map(|_| 0.5 * lcg(&mut seed)).collect();
             z[2] += 3.0;
@@ -65,7 +67,7 @@ fn auv_behaviors_have_their_exposed_structure() {
             z[45] = 5.0;
             z[46..49].iter_mut().for_each(|c| *c = 0.0);
             let w = check_structure(&sys, b, mode, 3.0, &z);
-            assert!(w < 1e-12, "{file} B{}: {w:e}", b + 1);
+            assert!(w < 1e-12, "{file} {b:?}: {w:e}");
         }
     }
 }

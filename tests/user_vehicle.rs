@@ -8,14 +8,14 @@
 mod depth_vehicle;
 
 use cfbs::checks::Status;
-use cfbs::system::Structured;
-use depth_vehicle::{mission, vehicle, verify, HeaveVehicle};
+use cfbs::system::{Behavior, Structured};
+use depth_vehicle::{mission, vehicle, verify, HeaveBehavior, HeaveVehicle};
 
 #[test]
 fn the_users_vehicle_passes_every_check_and_is_certified() {
     let sys = vehicle();
-    for b in 0..2 {
-        assert!(cfbs::kernel::verify::structure_holds(&sys.structure(b)).is_ok(), "B{}", b + 1);
+    for &b in HeaveBehavior::ALL {
+        assert!(cfbs::kernel::verify::structure_holds(&sys.structure(b)).is_ok(), "{b:?}");
     }
     let certs = cfbs::certify::robust_certificates(&sys);
     assert!(certs.iter().all(Option::is_some), "both dissipation inequalities proved");

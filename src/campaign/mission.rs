@@ -15,7 +15,7 @@ use crate::scenario::ScenarioError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::auv::AuvLoop;
-use crate::system::Structured;
+use crate::system::{Behavior, Structured};
 use std::sync::{Arc, Mutex};
 
 /// The structures of a loop's behaviors and their certificates.
@@ -32,7 +32,7 @@ pub struct CertificateCache {
 impl CertificateCache {
     /// The certificates of `sys`'s behaviors.
     pub fn get<S: Structured>(&self, sys: &S) -> Arc<Vec<Option<RobustCertificate>>> {
-        let key: Vec<ErrorStructure> = (0..sys.behavior_names().len()).map(|b| sys.structure(b)).collect();
+        let key: Vec<ErrorStructure> = S::Behavior::ALL.iter().map(|&b| sys.structure(b)).collect();
         if let Some((_, c)) = self.lock().iter().find(|(k, _)| *k == key) {
             return c.clone();
         }

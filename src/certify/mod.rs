@@ -135,8 +135,10 @@ pub fn certify_file(path: &Path) -> Result<Certificate, CertifyError> {
 /// every one re-checked exactly by the kernel; `None` for a behavior whose inequality is
 /// not proved (no positive rate, or coefficients the AUV envelope does not bound).
 pub fn robust_certificates<S: crate::system::Structured>(sys: &S) -> Vec<Option<crate::checks::robust::RobustCertificate>> {
-    (0..sys.behavior_names().len())
-        .map(|b| robust_certificate(&sys.structure(b)))
+    use crate::system::{Behavior, ClosedLoop};
+    <S as ClosedLoop>::Behavior::ALL
+        .iter()
+        .map(|&b| robust_certificate(&sys.structure(b)))
         .collect()
 }
 

@@ -78,13 +78,40 @@ pub enum OuterLoop<T> {
     },
 }
 
-impl<T> OuterLoop<T> {
-    /// The behavior this outer loop belongs to: 0 B1, 1 B2, 2 B3.
-    pub fn behavior(&self) -> usize {
+/// The AUV's behaviors (ch. 4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AuvBehavior {
+    /// 3-D trajectory tracking (sec. 4.3).
+    B1,
+    /// Depth, attitude and speed (sec. 4.4).
+    B2,
+    /// Surface following at an altitude (sec. 4.5).
+    B3,
+}
+
+impl crate::system::Behavior for AuvBehavior {
+    const ALL: &'static [Self] = &[AuvBehavior::B1, AuvBehavior::B2, AuvBehavior::B3];
+
+    fn name(self) -> &'static str {
         match self {
-            OuterLoop::Trajectory { altitude: false, .. } => 0,
-            OuterLoop::Depth { .. } => 1,
-            OuterLoop::Trajectory { altitude: true, .. } => 2,
+            AuvBehavior::B1 => "B1",
+            AuvBehavior::B2 => "B2",
+            AuvBehavior::B3 => "B3",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl<T> OuterLoop<T> {
+    /// The behavior this outer loop belongs to.
+    pub fn behavior(&self) -> AuvBehavior {
+        match self {
+            OuterLoop::Trajectory { altitude: false, .. } => AuvBehavior::B1,
+            OuterLoop::Depth { .. } => AuvBehavior::B2,
+            OuterLoop::Trajectory { altitude: true, .. } => AuvBehavior::B3,
         }
     }
 }
@@ -192,7 +219,7 @@ impl AuvController {
 
     /// One evaluation: measured plant state `y`, controller state `s`, outer loop `outer`.
     pub fn control<T: Real>(&self, y: &AuvState<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
-        let g = &self.gains[outer.behavior()];
+        let g = &self.gains[outer.behavior() as usize];
         let fl = &self.filters;
         let [phi, theta, _] = y.att;
         let mut d = AuvCtlState {
@@ -349,12 +376,12 @@ impl AuvController {
         (nu_ned, nu_att, std::array::from_fn(|i| meas[i] - cmd[i]))
     }
 
-    /// `V` of behavior `b` (0 B1, 1 B2, 2 B3), with integral errors shifted by `e_star`
+    /// `V` of behavior `b`, with integral errors shifted by `e_star`
     /// (sec. 4.3.5, 4.4.4): `1/2 |nu_pos|^2 + 1/2 |nu_Theta|^2 + 1/2 sum_k p2k (Kik (e_k - e*_k)^2 + nu_k^2)`,
     /// `nu_pos` all of `nu_ned` for B1 and B3 and `nu_d` for B2.
-    pub fn lyapunov<T: Real>(&self, b: usize, x: &AuvState<T>, s: &AuvCtlState<T>, e_star: &[f64; 5]) -> T {
-        let full_position = b != 1;
-        let g = &self.gains[b];
+    pub fn lyapunov<T: Real>(&self, b: AuvBehavior, x: &AuvState<T>, s: &AuvCtlState<T>, e_star: &[f64; 5]) -> T {
+        let full_position = b != AuvBehavior::B2;
+        let g = &self.gains[b as usize];
         let (nu_ned, nu_att, nu_k) = self.compensated(x, s);
         let half = T::c(0.5);
         let mut v = if full_position {
@@ -371,10 +398,10 @@ impl AuvController {
     }
 
     /// `W` of behavior `b` (B3's depth channel has the altitude gain `Ka`).
-    pub fn decrease<T: Real>(&self, b: usize, x: &AuvState<T>, s: &AuvCtlState<T>) -> T {
-        let full_position = b != 1;
-        let g = &self.gains[b];
-        let k_depth = if b == 2 { g.k_a } else { g.k_d };
+    pub fn decrease<T: Real>(&self, b: AuvBehavior, x: &AuvState<T>, s: &AuvCtlState<T>) -> T {
+        let full_position = b != AuvBehavior::B2;
+        let g = &self.gains[b as usize];
+        let k_depth = if b == AuvBehavior::B3 { g.k_a } else { g.k_d };
         let (nu_ned, nu_att, nu_k) = self.compensated(x, s);
         let mut w = T::c(k_depth) * nu_ned[2] * nu_ned[2];
         if full_position {

@@ -46,7 +46,7 @@ pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, period: f64) -> R
         let mode = &m.planner.segments[seg].mode;
         let mut rec = vec![
             format!("{}", trace.t[k]),
-            trace.behavior_names[m.system.behavior_of(mode)].clone(),
+            trace.behavior_names[crate::system::Behavior::index(m.system.behavior_of(mode))].clone(),
             seg.to_string(),
         ];
         rec.extend(trace.state(k).iter().map(|v| format!("{v}")));

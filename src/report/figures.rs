@@ -42,7 +42,7 @@ impl Columns {
         let mut behavior = Vec::with_capacity(rows.len());
         for &k in &rows {
             let mode = &m.planner.segments[trace.segment[k]].mode;
-            behavior.push(m.system.behavior_of(mode));
+            behavior.push(crate::system::Behavior::index(m.system.behavior_of(mode)));
             for (name, v) in trace.state_names.iter().zip(trace.state(k)) {
                 by_name.entry(name.clone()).or_default().push(*v);
             }

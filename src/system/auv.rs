@@ -9,7 +9,7 @@
 //! the Gauss-Markov current (NED, m/s).
 
 use super::ClosedLoop;
-use crate::controller::auv::{AuvControl, AuvController, AuvCtlState, OuterLoop};
+use crate::controller::auv::{AuvBehavior, AuvControl, AuvController, AuvCtlState, OuterLoop};
 use crate::kernel::structure::{self, ErrorStructure};
 use crate::planner::signal::Signal;
 use crate::plant::auv::{body_to_ned, omega_times, AuvPlant, AuvState};
@@ -267,6 +267,7 @@ impl AuvLoop {
 
 impl ClosedLoop for AuvLoop {
     type Mode = AuvMode;
+    type Behavior = AuvBehavior;
 
     fn state_names(&self) -> Vec<String> {
         let mut names: Vec<String> = ["n", "e", "d", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
@@ -299,15 +300,11 @@ impl ClosedLoop for AuvLoop {
         names
     }
 
-    fn behavior_names(&self) -> Vec<String> {
-        vec!["B1".into(), "B2".into(), "B3".into()]
-    }
-
-    fn behavior_of(&self, mode: &AuvMode) -> usize {
+    fn behavior_of(&self, mode: &AuvMode) -> AuvBehavior {
         match mode {
-            AuvMode::B1 { .. } => 0,
-            AuvMode::B2 { .. } => 1,
-            AuvMode::B3 { .. } => 2,
+            AuvMode::B1 { .. } => AuvBehavior::B1,
+            AuvMode::B2 { .. } => AuvBehavior::B2,
+            AuvMode::B3 { .. } => AuvBehavior::B3,
         }
     }
 
@@ -356,12 +353,12 @@ impl ClosedLoop for AuvLoop {
         z[CLOCK] = 0.0;
     }
 
-    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+    fn lyapunov<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> T {
         self.controller
             .lyapunov(behavior, &AuvState::from_slice(z), &ctl_state(z), &self.e_star)
     }
 
-    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+    fn decrease<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> T {
         self.controller.decrease(behavior, &AuvState::from_slice(z), &ctl_state(z))
     }
 
@@ -445,30 +442,34 @@ impl ClosedLoop for AuvLoop {
 }
 
 impl super::Structured for AuvLoop {
-    fn structure(&self, behavior: usize) -> ErrorStructure {
-        let g = self.controller.gains[behavior].map(|x| crate::kernel::rational::from_f64(*x));
+    fn structure(&self, behavior: AuvBehavior) -> ErrorStructure {
+        let g = self.controller.gains[behavior as usize].map(|x| crate::kernel::rational::from_f64(*x));
         match behavior {
-            1 => structure::auv_depth(&g),
-            b => structure::auv_trajectory(&g, b == 2),
+            AuvBehavior::B2 => structure::auv_depth(&g),
+            b => structure::auv_trajectory(&g, b == AuvBehavior::B3),
         }
     }
 
-    fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T> {
+    fn errors<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> Vec<T> {
         let (nu_ned, nu_att, nu_k) = self.controller.compensated(&AuvState::from_slice(z), &ctl_state(z));
-        let mut v: Vec<T> = if behavior == 1 { vec![nu_ned[2]] } else { nu_ned.to_vec() };
+        let mut v: Vec<T> = if behavior == AuvBehavior::B2 {
+            vec![nu_ned[2]]
+        } else {
+            nu_ned.to_vec()
+        };
         v.extend(nu_att);
         v.extend(nu_k);
         v.extend((0..5).map(|k| z[EI + k] - T::c(self.e_star[k])));
         v
     }
 
-    fn sigma(&self, behavior: usize, z: &[f64]) -> Vec<f64> {
+    fn sigma(&self, behavior: AuvBehavior, z: &[f64]) -> Vec<f64> {
         let x = AuvState::from_slice(z);
         let (phi, theta) = (x.att[0], x.att[1]);
         let (sf, cf) = phi.sin_cos();
         let (tt, ct) = (theta.tan(), theta.cos());
         let omega = [1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct];
-        let mut s = if behavior == 1 {
+        let mut s = if behavior == AuvBehavior::B2 {
             vec![ct * cf]
         } else {
             let (cg, a, b) = crate::controller::auv::position_coupling(x.att, z[FILT + 10], x.vel);

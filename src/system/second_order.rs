@@ -63,14 +63,37 @@ fn unpack<T: Real>(z: &[T]) -> (T, T, ControllerState<T>) {
     )
 }
 
+/// The second-order example's behaviors (ch. 2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SecondOrderBehavior {
+    /// Track `x1c` (sec. 2.1).
+    B1,
+    /// Track `x2c` (sec. 2.2).
+    B2,
+}
+
+impl super::Behavior for SecondOrderBehavior {
+    const ALL: &'static [Self] = &[SecondOrderBehavior::B1, SecondOrderBehavior::B2];
+
+    fn name(self) -> &'static str {
+        match self {
+            SecondOrderBehavior::B1 => "B1",
+            SecondOrderBehavior::B2 => "B2",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
 impl SecondOrderLoop {
     /// The integral-error equilibrium `e* = A / Ki` of a behavior under Remark 2's model
     /// error `A` (0 for a perfect model).
-    pub fn integral_equilibrium(&self, behavior: usize) -> f64 {
-        let ki = if behavior == 0 {
-            self.controller.b1.ki
-        } else {
-            self.controller.b2.ki
+    pub fn integral_equilibrium(&self, behavior: SecondOrderBehavior) -> f64 {
+        let ki = match behavior {
+            SecondOrderBehavior::B1 => self.controller.b1.ki,
+            SecondOrderBehavior::B2 => self.controller.b2.ki,
         };
         self.plant.model_error / ki
     }
@@ -86,6 +109,7 @@ impl SecondOrderLoop {
 
 impl ClosedLoop for SecondOrderLoop {
     type Mode = SecondOrderMode;
+    type Behavior = SecondOrderBehavior;
 
     fn state_names(&self) -> Vec<String> {
         ["x1", "x2", "e", "x1c", "x1c_dot", "x2c", "x2c_dot", "xi1"]
@@ -93,14 +117,10 @@ impl ClosedLoop for SecondOrderLoop {
             .to_vec()
     }
 
-    fn behavior_names(&self) -> Vec<String> {
-        vec!["B1".into(), "B2".into()]
-    }
-
-    fn behavior_of(&self, mode: &SecondOrderMode) -> usize {
+    fn behavior_of(&self, mode: &SecondOrderMode) -> SecondOrderBehavior {
         match mode {
-            SecondOrderMode::B1 { .. } => 0,
-            SecondOrderMode::B2 { .. } => 1,
+            SecondOrderMode::B1 { .. } => SecondOrderBehavior::B1,
+            SecondOrderMode::B2 { .. } => SecondOrderBehavior::B2,
         }
     }
 
@@ -131,20 +151,20 @@ impl ClosedLoop for SecondOrderLoop {
         (z[X2C], z[X2C_D]) = filter.reset_state(z[X2], 0.0); // x2' needs the control: start at rest
     }
 
-    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+    fn lyapunov<T: Real>(&self, behavior: SecondOrderBehavior, z: &[T]) -> T {
         let (x1, x2, s) = unpack(z);
         let e_star = self.integral_equilibrium(behavior);
         match behavior {
-            0 => self.controller.v_b1(x1, x2, &s, e_star),
-            _ => self.controller.v_b2(x2, &s, e_star),
+            SecondOrderBehavior::B1 => self.controller.v_b1(x1, x2, &s, e_star),
+            SecondOrderBehavior::B2 => self.controller.v_b2(x2, &s, e_star),
         }
     }
 
-    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+    fn decrease<T: Real>(&self, behavior: SecondOrderBehavior, z: &[T]) -> T {
         let (x1, x2, s) = unpack(z);
         match behavior {
-            0 => self.controller.w_b1(x1, x2, &s),
-            _ => self.controller.w_b2(x2, &s),
+            SecondOrderBehavior::B1 => self.controller.w_b1(x1, x2, &s),
+            SecondOrderBehavior::B2 => self.controller.w_b2(x2, &s),
         }
     }
 
@@ -167,8 +187,8 @@ impl ClosedLoop for SecondOrderLoop {
         (self.plant.model_error != 0.0).then(|| {
             format!(
                 "V is evaluated in the shifted integral coordinate e - e* (Remark 2), e* = A/Ki = {:.6} (B1), {:.6} (B2), with model error A = {}",
-                self.integral_equilibrium(0),
-                self.integral_equilibrium(1),
+                self.integral_equilibrium(SecondOrderBehavior::B1),
+                self.integral_equilibrium(SecondOrderBehavior::B2),
                 self.plant.model_error
             )
         })
@@ -176,29 +196,29 @@ impl ClosedLoop for SecondOrderLoop {
 }
 
 impl super::Structured for SecondOrderLoop {
-    fn structure(&self, behavior: usize) -> ErrorStructure {
+    fn structure(&self, behavior: SecondOrderBehavior) -> ErrorStructure {
         match behavior {
-            0 => {
+            SecondOrderBehavior::B1 => {
                 let g = &self.controller.b1;
                 structure::second_order_b1(&from_f64(g.k1), &from_f64(g.k2), &from_f64(g.ki), &from_f64(g.p2))
             }
-            _ => {
+            SecondOrderBehavior::B2 => {
                 let g = &self.controller.b2;
                 structure::second_order_b2(&from_f64(g.k2), &from_f64(g.ki), &from_f64(g.p2))
             }
         }
     }
 
-    fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T> {
+    fn errors<T: Real>(&self, behavior: SecondOrderBehavior, z: &[T]) -> Vec<T> {
         let e = z[E] - T::c(self.integral_equilibrium(behavior));
         let nu2 = z[X2] - z[X2C];
         match behavior {
-            0 => vec![z[X1] - z[X1C] - z[XI1], nu2, e],
-            _ => vec![nu2, e],
+            SecondOrderBehavior::B1 => vec![z[X1] - z[X1C] - z[XI1], nu2, e],
+            SecondOrderBehavior::B2 => vec![nu2, e],
         }
     }
 
-    fn sigma(&self, _behavior: usize, _z: &[f64]) -> Vec<f64> {
+    fn sigma(&self, _behavior: SecondOrderBehavior, _z: &[f64]) -> Vec<f64> {
         Vec::new()
     }
 

@@ -78,8 +78,28 @@ impl YawLoop {
     }
 }
 
+/// The yaw study's one behavior: heading tracking (its name in reports is the variant's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum YawBehavior {
+    /// Track `psi_c`.
+    Heading,
+}
+
+impl super::Behavior for YawBehavior {
+    const ALL: &'static [Self] = &[YawBehavior::Heading];
+
+    fn name(self) -> &'static str {
+        "heading"
+    }
+
+    fn index(self) -> usize {
+        0
+    }
+}
+
 impl ClosedLoop for YawLoop {
     type Mode = YawMode;
+    type Behavior = YawBehavior;
 
     fn state_names(&self) -> Vec<String> {
         ["psi", "r", "e_r", "psi_c", "psi_c_dot", "r_c", "r_c_dot", "xi_psi", "clock"]
@@ -94,8 +114,8 @@ impl ClosedLoop for YawLoop {
         }]
     }
 
-    fn behavior_of(&self, _mode: &YawMode) -> usize {
-        0
+    fn behavior_of(&self, _mode: &YawMode) -> YawBehavior {
+        YawBehavior::Heading
     }
 
     fn field<T: Real>(&self, _mode: &YawMode, _t: f64, z: &[T], dz: &mut [T]) {
@@ -117,12 +137,12 @@ impl ClosedLoop for YawLoop {
         }
     }
 
-    fn lyapunov<T: Real>(&self, _behavior: usize, z: &[T]) -> T {
+    fn lyapunov<T: Real>(&self, _behavior: YawBehavior, z: &[T]) -> T {
         let (nu_psi, nu_r) = self.errors(z);
         self.controller.lyapunov_and_decrease(nu_psi, nu_r, z[E]).0
     }
 
-    fn decrease<T: Real>(&self, _behavior: usize, z: &[T]) -> T {
+    fn decrease<T: Real>(&self, _behavior: YawBehavior, z: &[T]) -> T {
         let (nu_psi, nu_r) = self.errors(z);
         self.controller.lyapunov_and_decrease(nu_psi, nu_r, z[E]).1
     }

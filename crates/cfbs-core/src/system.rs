@@ -7,6 +7,25 @@
 
 use crate::real::Real;
 
+/// A vehicle's behaviors, one enum per vehicle (`B1`, `B2`, ...). Traces and reports refer
+/// to a behavior by its position in [`Behavior::ALL`].
+pub trait Behavior: Copy + Eq + std::fmt::Debug + 'static {
+    /// Every behavior, in order.
+    const ALL: &'static [Self];
+
+    /// Its name in reports (`"B1"`).
+    fn name(self) -> &'static str;
+
+    /// Its position in [`Behavior::ALL`] (the behavior number in traces).
+    fn index(self) -> usize;
+}
+
+/// Behavior number `index` of loop `S` (a trace's `behavior`, always below
+/// `S::Behavior::ALL.len()`).
+pub fn behavior<S: ClosedLoop>(index: usize) -> S::Behavior {
+    S::Behavior::ALL[index]
+}
+
 /// A closed loop of a plant and a set of behaviors.
 ///
 /// The continuous state `z` holds the plant states and every controller state (command
@@ -16,14 +35,19 @@ pub trait ClosedLoop {
     /// An active behavior together with the commands the planner gave it.
     type Mode: Clone + std::fmt::Debug;
 
+    /// The loop's behaviors.
+    type Behavior: Behavior;
+
     /// Names of the entries of `z`, in order.
     fn state_names(&self) -> Vec<String>;
 
     /// Names of the behaviors (`"B1"`, `"B2"`, ...), indexed by behavior number.
-    fn behavior_names(&self) -> Vec<String>;
+    fn behavior_names(&self) -> Vec<String> {
+        Self::Behavior::ALL.iter().map(|b| b.name().to_string()).collect()
+    }
 
     /// Which behavior a mode runs.
-    fn behavior_of(&self, mode: &Self::Mode) -> usize;
+    fn behavior_of(&self, mode: &Self::Mode) -> Self::Behavior;
 
     /// `z'` in `mode` at time `t`: plant, filters, `xi` and integrators.
     fn field<T: Real>(&self, mode: &Self::Mode, t: f64, z: &[T], dz: &mut [T]);
@@ -34,10 +58,10 @@ pub trait ClosedLoop {
 
     /// `V_i(z)` of behavior `behavior`, in the coordinates its theorem uses (shifted
     /// integral errors `e - e*` under a constant model error, Remark 2).
-    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T;
+    fn lyapunov<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> T;
 
     /// `W_i(z) >= 0`, the decrease the theorem promises: `V_i' = -W_i` under a perfect model.
-    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T;
+    fn decrease<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> T;
 
     /// Signals other than `z` worth logging (commands, control) at `(t, z)`, in the order
     /// of [`ClosedLoop::output_names`].
@@ -76,13 +100,13 @@ pub trait ClosedLoop {
 /// certificates): the exact matrices, and the error vector and coefficients at a state.
 pub trait Structured: ClosedLoop {
     /// The structure of behavior `behavior` (see [`cfbs_kernel::structure`]).
-    fn structure(&self, behavior: usize) -> cfbs_kernel::structure::ErrorStructure;
+    fn structure(&self, behavior: Self::Behavior) -> cfbs_kernel::structure::ErrorStructure;
 
     /// The error vector `nu` of `behavior` at `z`, in the structure's coordinate order.
-    fn errors<T: Real>(&self, behavior: usize, z: &[T]) -> Vec<T>;
+    fn errors<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> Vec<T>;
 
     /// The coefficients `sigma` of `behavior` at `z`, in the structure's order.
-    fn sigma(&self, behavior: usize, z: &[f64]) -> Vec<f64>;
+    fn sigma(&self, behavior: Self::Behavior, z: &[f64]) -> Vec<f64>;
 
     /// The same closed loop under the theorem's assumptions: the plant the controller
     /// models, no current, no measurement noise, no actuator saturation; the controller

@@ -38,7 +38,7 @@ struct Tally {
 }
 
 /// `|J_nu(z) (F_s(z) - F_nom(z))|`.
-fn size<S: Structured>(m: &Mission<S>, s: &S, b: usize, mode: &S::Mode, t: f64, z: &[f64], f_nom: &[f64]) -> f64 {
+fn size<S: Structured>(m: &Mission<S>, s: &S, b: S::Behavior, mode: &S::Mode, t: f64, z: &[f64], f_nom: &[f64]) -> f64 {
     let mut f = vec![0.0; z.len()];
     s.field(mode, t, z, &mut f);
     let diff: Vec<f64> = f.iter().zip(f_nom).map(|(x, y)| x - y).collect();
@@ -70,7 +70,10 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             for k in (a.row_start..a.row_end).step_by(BUDGET_STRIDE) {
                 let (t, z) = (trace.t[k], trace.state(k));
                 nominal.field(mode, t, z, &mut f_nom);
-                let measured: Vec<f64> = channels.iter().map(|(_, s)| size(m, s, b, mode, t, z, &f_nom)).collect();
+                let measured: Vec<f64> = channels
+                    .iter()
+                    .map(|(_, s)| size(m, s, crate::system::behavior::<S>(b), mode, t, z, &f_nom))
+                    .collect();
                 for (j, (ch, _)) in channels.iter().enumerate() {
                     if !budgets.iter().any(|bd| &bd.channel == ch) {
                         unbounded[j] = unbounded[j].max(measured[j]);
@@ -83,7 +86,12 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
                     let budget = bd
                         .groups
                         .iter()
-                        .map(|g| g.iter().map(|s| size(m, s, b, mode, t, z, &f_nom)).fold(0.0f64, f64::max).powi(2))
+                        .map(|g| {
+                            g.iter()
+                                .map(|s| size(m, s, crate::system::behavior::<S>(b), mode, t, z, &f_nom))
+                                .fold(0.0f64, f64::max)
+                                .powi(2)
+                        })
                         .sum::<f64>()
                         .sqrt();
                     tl.measured = tl.measured.max(measured[j]);

@@ -164,7 +164,7 @@ struct Activation {
 }
 
 /// `nu(z)` and `J_nu(z) dir`, by one dual evaluation of the error map.
-pub(crate) fn directional<S: Structured>(sys: &S, b: usize, z: &[f64], dir: &[f64]) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn directional<S: Structured>(sys: &S, b: S::Behavior, z: &[f64], dir: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let zd: Vec<Dual64> = z.iter().zip(dir).map(|(&x, &v)| Dual64::new(x, v)).collect();
     sys.errors(b, &zd).iter().map(|x| (x.re, x.eps)).unzip()
 }
@@ -177,7 +177,7 @@ fn activation<S: Structured>(
     a: &crate::sim::trace::Activation,
     c: &RobustCertificate,
 ) -> Activation {
-    let b = a.behavior;
+    let b = crate::system::behavior::<S>(a.behavior);
     let mode = &m.planner.segments[a.segment].mode;
     let n = trace.state_names.len();
     let pinv = c

@@ -11,7 +11,7 @@ pub mod rk4;
 pub mod trace;
 
 use crate::planner::{Planner, PlannerState};
-use crate::system::ClosedLoop;
+use crate::system::{Behavior, ClosedLoop};
 use rk4::Rk4;
 use trace::{Activation, Switch, Trace};
 
@@ -154,7 +154,7 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
                 ));
                 break;
             }
-            let from = sys.behavior_of(&plan.segments[ps.segment].mode);
+            let from = sys.behavior_of(&plan.segments[ps.segment].mode).index();
             ps = plan.enter(next, t, &z);
             let new_mode = &plan.segments[ps.segment].mode;
             if plan.reset_on_switch {
@@ -162,7 +162,7 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
             }
             close_activation(&mut trace);
             begin_activation(sys, plan, &ps, t, &z, &mut trace);
-            let to = sys.behavior_of(new_mode);
+            let to = sys.behavior_of(new_mode).index();
             let v_at_start = trace.v(trace.len() - 1, to);
             trace.switches.push(Switch {
                 t,
@@ -212,14 +212,14 @@ fn push_row<S: ClosedLoop>(sys: &S, ps: &PlannerState, t: f64, z: &[f64], trace:
     trace.segment.push(ps.segment);
     trace.z.extend_from_slice(z);
     for b in 0..trace.behavior_names.len() {
-        trace.v.push(sys.lyapunov(b, z));
+        trace.v.push(sys.lyapunov(crate::system::behavior::<S>(b), z));
     }
 }
 
 fn begin_activation<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, ps: &PlannerState, t: f64, z: &[f64], trace: &mut Trace) {
     push_row(sys, ps, t, z, trace);
     trace.activations.push(Activation {
-        behavior: sys.behavior_of(&plan.segments[ps.segment].mode),
+        behavior: sys.behavior_of(&plan.segments[ps.segment].mode).index(),
         segment: ps.segment,
         t_start: t,
         row_start: trace.len() - 1,

@@ -12,7 +12,7 @@
 use cfbs_core::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use cfbs_core::real::Real;
 use cfbs_core::sim::{Mission, SimConfig};
-use cfbs_core::system::{ClosedLoop, Structured};
+use cfbs_core::system::{Behavior, ClosedLoop, Structured};
 use cfbs_kernel::rational::{from_f64, Q};
 use cfbs_kernel::structure::ErrorStructure;
 
@@ -58,19 +58,38 @@ impl Toy {
     }
 }
 
+/// The toy's two behaviors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ToyBehavior {
+    B1,
+    B2,
+}
+
+impl Behavior for ToyBehavior {
+    const ALL: &'static [Self] = &[ToyBehavior::B1, ToyBehavior::B2];
+
+    fn name(self) -> &'static str {
+        match self {
+            ToyBehavior::B1 => "B1",
+            ToyBehavior::B2 => "B2",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
 impl ClosedLoop for Toy {
     type Mode = Mode;
+    type Behavior = ToyBehavior;
 
     fn state_names(&self) -> Vec<String> {
         vec!["x".into(), "f".into(), "r".into()]
     }
 
-    fn behavior_names(&self) -> Vec<String> {
-        vec!["B1".into(), "B2".into()]
-    }
-
-    fn behavior_of(&self, mode: &Mode) -> usize {
-        mode.behavior
+    fn behavior_of(&self, mode: &Mode) -> ToyBehavior {
+        ToyBehavior::ALL[mode.behavior]
     }
 
     fn field<T: Real>(&self, _mode: &Mode, _t: f64, z: &[T], dz: &mut [T]) {
@@ -86,14 +105,14 @@ impl ClosedLoop for Toy {
         }
     }
 
-    fn lyapunov<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+    fn lyapunov<T: Real>(&self, behavior: ToyBehavior, z: &[T]) -> T {
         let e = z[0] - z[1];
-        e * e * T::c(0.5 * WEIGHTS[behavior])
+        e * e * T::c(0.5 * WEIGHTS[behavior.index()])
     }
 
-    fn decrease<T: Real>(&self, behavior: usize, z: &[T]) -> T {
+    fn decrease<T: Real>(&self, behavior: ToyBehavior, z: &[T]) -> T {
         let e = z[0] - z[1];
-        e * e * T::c(WEIGHTS[behavior] * self.k_claimed)
+        e * e * T::c(WEIGHTS[behavior.index()] * self.k_claimed)
     }
 
     fn outputs(&self, _mode: &Mode, _t: f64, _z: &[f64]) -> Vec<f64> {
@@ -121,10 +140,10 @@ impl ClosedLoop for Toy {
 /// `V = w/2 nu^2`. A loop whose actual gain `k` differs from `k_claimed` is not the
 /// certified one.
 impl Structured for Toy {
-    fn structure(&self, behavior: usize) -> ErrorStructure {
+    fn structure(&self, behavior: ToyBehavior) -> ErrorStructure {
         ErrorStructure {
             names: vec!["nu".into()],
-            p: vec![from_f64(WEIGHTS[behavior])],
+            p: vec![from_f64(WEIGHTS[behavior.index()])],
             k: vec![from_f64(self.k_claimed)],
             constant: vec![vec![Q::from_integer(0.into())]],
             // a coefficient that does not enter (S = 0), for envelope tests
@@ -132,11 +151,11 @@ impl Structured for Toy {
         }
     }
 
-    fn errors<T: Real>(&self, _behavior: usize, z: &[T]) -> Vec<T> {
+    fn errors<T: Real>(&self, _behavior: ToyBehavior, z: &[T]) -> Vec<T> {
         vec![z[0] - z[1]]
     }
 
-    fn sigma(&self, _behavior: usize, z: &[f64]) -> Vec<f64> {
+    fn sigma(&self, _behavior: ToyBehavior, z: &[f64]) -> Vec<f64> {
         vec![z[0]]
     }
 
