@@ -124,7 +124,7 @@ pub fn result(index: u64, checked: &Checked) -> MissionResult {
             covered: c.covered_by.is_some(),
             figure: Margin::for_check(c.name)
                 .filter(|_| c.status != Status::OutsideAssumptions)
-                .and_then(|m| m.of_check(c).map(|(v, t)| (v, t, m.worst()))),
+                .and_then(|m| m.of_check(c)),
         })
         .collect();
     let margins = Margin::ALL

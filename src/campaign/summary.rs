@@ -92,6 +92,16 @@ pub struct Extreme {
     pub t: Option<f64>,
 }
 
+/// Which end of a check's figure is bad, from its key (`"no_zeno"`, `"iss_trace B1"`): the
+/// one place both adding and merging take it from.
+fn check_worst(key: &str) -> Worst {
+    key.split(' ')
+        .next()
+        .and_then(|n| n.parse::<crate::checks::CheckId>().ok())
+        .and_then(Margin::for_check)
+        .map_or(Worst::High, Margin::worst)
+}
+
 /// Keeps the worse of `slot` and `new` (`worst` says which end), ties to the lower mission.
 fn keep(slot: &mut Option<Extreme>, new: &Extreme, worst: Worst) {
     let replace = match slot {
@@ -236,8 +246,8 @@ pub struct CheckEntry {
     pub status: crate::checks::Status,
     /// Not applicable, and judged by a counterpart.
     pub covered: bool,
-    /// The figure its verdict is decided on, the time it refers to, and which end is bad.
-    pub figure: Option<(f64, Option<f64>, Worst)>,
+    /// The figure its verdict is decided on, and the time it refers to.
+    pub figure: Option<(f64, Option<f64>)>,
 }
 
 /// What one mission gave, as the summary takes it.
@@ -290,14 +300,14 @@ impl Summary {
             figure,
         } in r.checks
         {
-            let s = self.checks.entry(key).or_default();
+            let s = self.checks.entry(key.clone()).or_default();
             match (status, covered) {
                 (crate::checks::Status::Passed, _) => s.passed += 1,
                 (crate::checks::Status::Failed, _) => s.failed += 1,
                 (crate::checks::Status::OutsideAssumptions, true) => s.covered += 1,
                 (crate::checks::Status::OutsideAssumptions, false) => s.not_applicable += 1,
             }
-            if let Some((value, t, worst)) = figure {
+            if let Some((value, t)) = figure {
                 keep(
                     &mut s.worst,
                     &Extreme {
@@ -305,7 +315,7 @@ impl Summary {
                         mission: r.index,
                         t,
                     },
-                    worst,
+                    check_worst(&key),
                 );
             }
         }
@@ -360,9 +370,7 @@ impl Summary {
             s.covered += c.covered;
             s.not_applicable += c.not_applicable;
             if let Some(w) = &c.worst {
-                let check = k.split(' ').next().and_then(|n| n.parse::<crate::checks::CheckId>().ok());
-                let worst = check.and_then(Margin::for_check).map_or(Worst::High, Margin::worst);
-                keep(&mut s.worst, w, worst);
+                keep(&mut s.worst, w, check_worst(&k));
             }
         }
         for (k, m) in o.margins {

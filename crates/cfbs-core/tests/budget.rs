@@ -43,6 +43,13 @@ fn a_push_within_its_stated_bound_passes_and_one_beyond_fails() {
         c.summary
     );
     assert!(c.summary.contains("push adds 3.000 x its stated budget"), "{}", c.summary);
+    let t = c.figures["max_measured_over_budget_t"].as_f64().unwrap();
+    assert!((0.0..=5.0).contains(&t), "B1 ran from 0 to 5 s: {t}");
+    // a stated bound of 0: the absolute floor 1e-12 decides
+    let tiny = run(0.5 * budget::BUDGET_ABS_TOLERANCE, Some(0.0));
+    assert!(tiny.iter().all(|c| c.status == Status::Passed), "{tiny:#?}");
+    let small = run(2.0 * budget::BUDGET_ABS_TOLERANCE, Some(0.0));
+    assert!(small.iter().all(|c| c.status == Status::Failed), "{small:#?}");
     // a push the other way is within a symmetric bound too
     assert!(run(-0.3, Some(0.3)).iter().all(|c| c.status == Status::Passed));
 }
@@ -68,4 +75,47 @@ fn the_stated_ultimate_bound_follows_from_the_budget() {
         let e = c.figures["stated_error_bounds"][0]["bound"].as_f64().unwrap();
         assert!((e - (v / w).sqrt()).abs() < 1e-12, "{e}");
     }
+}
+
+#[test]
+fn a_departure_without_a_stated_bound_enters_the_stated_bound_measured() {
+    let mut sys = Toy::new(2.0);
+    sys.bias = 0.1;
+    sys.drift = 0.2;
+    sys.budget = Some(0.3);
+    sys.departures = vec!["a constant push and a drift".into()];
+    let m = mission(sys, &[(0, 0.0, 5.0), (1, 1.0, 5.0)], -1.0, 2.0);
+    let trace = m.simulate().unwrap();
+    // alpha 1/2: gamma = w / (2 (k - alpha)) = w / 3
+    let certs = vec![Some(toy_certificate(0, 2.0, 0.5)), Some(toy_certificate(1, 2.0, 0.5))];
+    let r = budget::check(&m, &trace, &certs);
+    for (b, c) in r.iter().enumerate() {
+        assert_eq!(c.status, Status::Passed, "{}", c.summary);
+        assert_eq!(c.figures["measured_not_budgeted"], serde_json::json!(["drift"]));
+        // V~ <= gamma dbar^2 / (2 alpha), dbar^2 = 0.3^2 (the push's budget) + 0.2^2 (the
+        // drift as measured)
+        let w = common::WEIGHTS[b];
+        let v = (w / 3.0) * (0.09 + 0.04) / (2.0 * 0.5);
+        assert!(
+            (c.figures["stated_v_bound"].as_f64().unwrap() - v).abs() < 1e-12,
+            "{}",
+            c.figures["stated_v_bound"]
+        );
+    }
+}
+
+#[test]
+fn only_the_behaviors_that_ran_are_judged_on_their_own_activations() {
+    let mut sys = Toy::new(2.0);
+    sys.bias = 0.3;
+    sys.budget = Some(0.1);
+    sys.departures = vec!["a constant push".into()];
+    // B1 alone, twice: one result, for B1, over its two activations
+    let m = mission(sys, &[(0, 0.0, 5.0), (0, 1.0, 5.0)], -1.0, 2.0);
+    let trace = m.simulate().unwrap();
+    let certs = vec![Some(toy_certificate(0, 2.0, 1.0)), Some(toy_certificate(1, 2.0, 1.0))];
+    let r = budget::check(&m, &trace, &certs);
+    assert_eq!(r.len(), 1, "{r:#?}");
+    assert_eq!(r[0].behavior.as_deref(), Some("B1"));
+    assert_eq!(r[0].status, Status::Failed);
 }

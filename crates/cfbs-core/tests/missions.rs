@@ -113,16 +113,16 @@ fn a_skipped_reset_fails_switching_with_its_defect() {
 
 #[test]
 fn the_reset_defect_is_relative_to_one_plus_the_entry_and_the_first_worst_is_reported() {
-    // a hand-made trace: two B2 starts at x = 3 with the filter at 0; B2's reset sets it to
-    // 1: the filter entry is off by 1, relative to 1 + |0| (V, 9 before and 4 after, is
-    // not what is compared: the state is)
+    // a hand-made trace: two B2 starts at x = 3 with the filter at 3; B2's reset sets it to
+    // 1: the filter entry is off by 2, relative to 1 + |3| (V, 0 before and 4 after, is not
+    // what is compared: the state is)
     let m = mission(Toy::new(2.0), &[(0, 0.0, 1.0), (1, 1.0, 1.0), (1, 1.0, 1.0)], 0.0, 0.5);
     let trace = cfbs_core::sim::trace::Trace {
         state_names: vec!["x".into(), "f".into(), "r".into()],
         behavior_names: vec!["B1".into(), "B2".into()],
         t: vec![0.0, 1.0, 2.0],
         segment: vec![0, 1, 2],
-        z: vec![0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 3.0, 0.0, 0.0],
+        z: vec![0.0, 0.0, 0.0, 3.0, 3.0, 0.0, 3.0, 3.0, 0.0],
         v: vec![0.0, 0.0, 4.5, 9.0, 4.5, 9.0],
         activations: [(0, 0), (1, 1), (1, 2)]
             .into_iter()
@@ -136,7 +136,7 @@ fn the_reset_defect_is_relative_to_one_plus_the_entry_and_the_first_worst_is_rep
             .collect(),
         ..Default::default()
     };
-    assert_eq!(reset_defect(&m, &trace, 1), (1.0, 1.0));
+    assert_eq!(reset_defect(&m, &trace, 1), (0.5, 1.0));
     assert_eq!(reset_defect(&m, &trace, 0).0, 0.0, "B1's start at the filter's value");
 }
 

@@ -40,6 +40,8 @@ pub struct Toy {
     pub reset_rates: bool,
     /// The stated bound on the push `|bias|`, if the "scenario" states one.
     pub budget: Option<f64>,
+    /// A second constant push, a departure with no stated bound (0 for none).
+    pub drift: f64,
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -54,6 +56,7 @@ impl Toy {
             departures: Vec::new(),
             reset_rates: true,
             budget: None,
+            drift: 0.0,
         }
     }
 }
@@ -93,7 +96,7 @@ impl ClosedLoop for Toy {
     }
 
     fn field<T: Real>(&self, _mode: &Mode, _t: f64, z: &[T], dz: &mut [T]) {
-        dz[0] = -(z[0] - z[1]) * T::c(self.k) + T::c(self.bias);
+        dz[0] = -(z[0] - z[1]) * T::c(self.k) + T::c(self.bias) + T::c(self.drift);
         dz[1] = T::zero();
         dz[2] = T::zero();
     }
@@ -162,6 +165,7 @@ impl Structured for Toy {
     fn nominal(&self) -> Self {
         Toy {
             bias: 0.0,
+            drift: 0.0,
             saturation: f64::INFINITY,
             departures: Vec::new(),
             ..self.clone()
@@ -181,13 +185,23 @@ impl Structured for Toy {
     }
 
     fn departure_channels(&self) -> Vec<(String, Self)> {
-        vec![(
+        let mut out = vec![(
             "push".into(),
             Toy {
                 bias: self.bias,
                 ..self.nominal()
             },
-        )]
+        )];
+        if self.drift != 0.0 {
+            out.push((
+                "drift".into(),
+                Toy {
+                    drift: self.drift,
+                    ..self.nominal()
+                },
+            ));
+        }
+        out
     }
 }
 

@@ -1,0 +1,125 @@
+//! The campaign summary merges exactly: any partition of the missions, each part added in
+//! any order and the parts merged in any order, gives the same summary (and the same
+//! `summary.json` bytes) as adding every mission in index order. This is what `--shard` and
+//! `cfbs campaign merge` rely on; `tests/campaign.rs` shows it on simulated missions, this
+//! on random results, ties and extremes included. (Teeth: with the tie rule dropped, so
+//! that an extreme keeps whichever mission came first, this test fails.)
+
+use cfbs::campaign::margin::Margin;
+use cfbs::campaign::summary::{CheckEntry, Failure, MissionResult, Probe, Summary};
+use cfbs::checks::Status;
+use cfbs::report::RunVerdict;
+use proptest::prelude::*;
+
+fn verdict(k: u8) -> RunVerdict {
+    [RunVerdict::Passed, RunVerdict::Failed, RunVerdict::NotVerified][k as usize % 3]
+}
+
+fn status(k: u8) -> Status {
+    [Status::Passed, Status::Failed, Status::OutsideAssumptions][k as usize % 3]
+}
+
+fn probe(k: u8) -> Probe {
+    [
+        Probe::Inapplicable,
+        Probe::NoBaseline,
+        Probe::Unaffected,
+        Probe::Caught,
+        Probe::NotVerified,
+        Probe::Missed,
+    ][k as usize % 6]
+}
+
+/// Values from a small set, so that ties between missions are common.
+fn value(k: u8) -> f64 {
+    [0.0, 1e-20, 0.5, 0.5, 1.0, 2.0, 1e9, 3.25e-3][k as usize % 8]
+}
+
+#[derive(Clone, Debug)]
+struct Raw {
+    verdict: u8,
+    checks: Vec<(u8, u8, bool, Option<u8>)>,
+    margins: Vec<(u8, u8)>,
+    failed: bool,
+    probe: u8,
+}
+
+fn raw() -> impl Strategy<Value = Raw> {
+    (
+        any::<u8>(),
+        prop::collection::vec((0u8..4, any::<u8>(), any::<bool>(), prop::option::of(any::<u8>())), 0..4),
+        prop::collection::vec((0u8..12, any::<u8>()), 0..5),
+        any::<bool>(),
+        any::<u8>(),
+    )
+        .prop_map(|(verdict, checks, margins, failed, probe)| Raw {
+            verdict,
+            checks,
+            margins,
+            failed,
+            probe,
+        })
+}
+
+fn result(index: u64, r: &Raw, faulted: bool) -> MissionResult {
+    let names = ["iss_trace B1", "no_zeno", "lyapunov_derivative B2", "switching_iss B2"];
+    let mut seen = std::collections::BTreeSet::new();
+    MissionResult {
+        index,
+        verdict: verdict(r.verdict),
+        checks: r
+            .checks
+            .iter()
+            .filter(|c| seen.insert(c.0))
+            .map(|&(n, s, covered, fig)| CheckEntry {
+                key: names[n as usize].to_string(),
+                status: status(s),
+                covered,
+                figure: fig.map(|v| (value(v), Some(index as f64 * 0.5))),
+            })
+            .collect(),
+        margins: r.margins.iter().map(|&(m, v)| (Margin::ALL[m as usize % 12], value(v))).collect(),
+        failure: r.failed.then(|| Failure {
+            mission: index,
+            reason: "failed x".into(),
+            file: cfbs::campaign::failure_file(index, false),
+            shrunk: None,
+        }),
+        detection: faulted.then(|| probe(r.probe)),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    #[test]
+    fn any_split_merges_into_the_whole(
+        raws in prop::collection::vec(raw(), 1..40),
+        parts in 1usize..6,
+        assign in prop::collection::vec(any::<u8>(), 40),
+        order in any::<u64>(),
+        faulted in any::<bool>(),
+    ) {
+        let faults = if faulted { vec!["zero-dwell".to_string()] } else { Vec::new() };
+        let new = || Summary::new("t", "digest", 3, faults.clone());
+        let mut whole = new();
+        for (i, r) in raws.iter().enumerate() {
+            whole.add(result(i as u64, r, faulted));
+        }
+        // a partition, each part added in reverse order, the parts merged in a rotated order
+        let mut shards: Vec<Summary> = (0..parts).map(|_| new()).collect();
+        for (i, r) in raws.iter().enumerate().rev() {
+            shards[assign[i] as usize % parts].add(result(i as u64, r, faulted));
+        }
+        shards.rotate_left(order as usize % parts);
+        let mut merged = new();
+        for s in shards {
+            merged.merge(s);
+        }
+        prop_assert_eq!(&merged, &whole);
+        prop_assert_eq!(serde_json::to_vec(&merged).unwrap(), serde_json::to_vec(&whole).unwrap());
+        // and the JSON reads back into the same summary (a shard's file is the merge input)
+        let back: Summary = serde_json::from_slice(&serde_json::to_vec(&whole).unwrap()).unwrap();
+        prop_assert_eq!(back, whole);
+    }
+}
