@@ -333,6 +333,20 @@ fn bad_campaign_files_name_the_field() {
             spec_text(5, 20.0, "").replace("min_dwell = 2.0", "min_dwell = -2.0"),
             "planner.min_dwell",
         ),
+        (
+            spec_text(5, 20.0, "").replace("count = [1, 3]", "count = [1, 3]\nb3 = 1.0"),
+            "surface",
+        ),
+        (
+            spec_text(5, 20.0, "").replace("count = [1, 3]", "count = [1, 3]\nb3 = 1.0\nstandoff = [2.0, 1.0]")
+                + "[surface]\nkind = \"bowl\"\n",
+            "legs.standoff",
+        ),
+        (
+            spec_text(5, 20.0, "").replace("count = [1, 3]", "count = [1, 3]\nb3 = 1.0\nstandoff = [1.0, 2.0]")
+                + "[surface]\nkind = \"teapot\"\n",
+            "surfaces.surface",
+        ),
     ];
     for (text, field) in cases {
         let e = Spec::parse(&text, Files::Folder(Path::new("scenarios/campaigns"))).unwrap_err();
@@ -398,4 +412,40 @@ fn one_mission_of_a_campaign_can_be_extracted_and_run() {
         String::from_utf8_lossy(&bad.stderr)
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// B3 legs over a surface: the pool's bowl. Mission 6 of this campaign switches from a B2
+/// hold to B3 while the vehicle rolls at 10.03 deg/s, past the roll-rate filter's 10 deg/s:
+/// the reset cannot start the filter at the state, so the switching checks of B3 are outside
+/// the theorem's assumptions there (they were failures before the loop said so).
+#[test]
+fn surface_following_missions_and_a_reset_the_filters_cannot_do() {
+    let spec = Spec::load(Path::new("scenarios/campaigns/auv_surface_random.toml")).unwrap();
+    let d = Draw::new(&spec, 6);
+    assert!(d.legs.iter().any(|l| matches!(l, campaign::draw::Leg::B3 { .. })), "{d:?}");
+    let m = campaign::mission::build(&spec, &d, &[]).unwrap();
+    let checked = campaign::mission::check(&m, 1, &campaign::mission::CertificateCache::default());
+    let switching: Vec<_> = checked
+        .checks
+        .iter()
+        .filter(|c| (c.name == "switching_nonincreasing" || c.name == "switching_iss") && c.behavior.as_deref() == Some("B3"))
+        .collect();
+    assert_eq!(switching.len(), 2);
+    for c in switching {
+        assert_eq!(c.status, cfbs::checks::Status::OutsideAssumptions, "{}", c.summary);
+        assert!(c.summary.contains("roll rate command filter's range"), "{}", c.summary);
+    }
+    assert_eq!(checked.verdict, cfbs::report::RunVerdict::NotVerified);
+    // and the campaign's other missions with B3 legs run and are judged
+    let text = std::fs::read_to_string("scenarios/campaigns/auv_surface_random.toml")
+        .unwrap()
+        .replace("missions = 100", "missions = 12");
+    let small = Spec::parse(&text, Files::Folder(Path::new("scenarios/campaigns"))).unwrap();
+    let o = campaign::run(&small, &Options::default()).unwrap();
+    assert_eq!(o.summary.verdicts.failed, 0, "{:?}", o.summary.failures);
+    assert!(
+        o.summary.checks.get("iss_trace B3").is_some_and(|c| c.passed > 0),
+        "{:?}",
+        o.summary.checks.keys()
+    );
 }

@@ -22,6 +22,15 @@ pub enum Leg {
         /// Roll and pitch (deg).
         attitude: [f64; 2],
     },
+    /// B3: follow the campaign's surface at a standoff to a waypoint `(north, east)`.
+    B3 {
+        /// Waypoint (m).
+        to: [f64; 2],
+        /// Speed (m/s).
+        speed: f64,
+        /// Standoff (m).
+        standoff: f64,
+    },
     /// B2: hold a depth and attitude for a time.
     B2 {
         /// Depth (m).
@@ -92,7 +101,14 @@ impl Draw {
         let count = rng.random_range(l.count[0]..=l.count[1]);
         let legs = (0..count)
             .map(|_| {
-                if rng.random::<f64>() * (l.b1 + l.b2) < l.b1 {
+                let pick = rng.random::<f64>() * (l.b1 + l.b2 + l.b3);
+                if pick >= l.b1 + l.b2 {
+                    Leg::B3 {
+                        to: [uniform(&mut rng, l.north), uniform(&mut rng, l.east)],
+                        speed: uniform(&mut rng, l.speed),
+                        standoff: l.standoff.map_or(1.0, |r| uniform(&mut rng, r)),
+                    }
+                } else if pick < l.b1 {
                     Leg::B1 {
                         to: [uniform(&mut rng, l.north), uniform(&mut rng, l.east), uniform(&mut rng, l.depth)],
                         speed: uniform(&mut rng, l.speed),
@@ -153,6 +169,11 @@ impl Draw {
                     r(attitude);
                     *depth = round9(*depth);
                     *hold = round9(*hold);
+                }
+                Leg::B3 { to, speed, standoff } => {
+                    r(to);
+                    *speed = round9(*speed);
+                    *standoff = round9(*standoff);
                 }
             }
         }
@@ -232,11 +253,23 @@ impl Draw {
                         s.insert("depth".into(), f(*depth));
                         s.insert("attitude".into(), arr(attitude));
                     }
+                    Leg::B3 { to, speed, standoff } => {
+                        s.insert("behavior".into(), "B3".into());
+                        s.insert("to".into(), arr(to));
+                        s.insert("speed".into(), f(*speed));
+                        s.insert("standoff".into(), f(*standoff));
+                        s.insert("surface".into(), SURFACE.into());
+                    }
                 }
                 Value::Table(s)
             })
             .collect();
         t.insert("segment".into(), Value::Array(segments));
+        if let (Some(surface), true) = (&spec.surface, self.legs.iter().any(|l| matches!(l, Leg::B3 { .. }))) {
+            let mut surfaces = Table::new();
+            surfaces.insert(SURFACE.into(), Value::Table(surface.clone()));
+            t.insert("surfaces".into(), Value::Table(surfaces));
+        }
         let body = toml::to_string(&t).expect("a table of strings, numbers and tables serializes");
         let mut out = String::new();
         for line in header.lines() {
@@ -292,6 +325,21 @@ impl Draw {
         }
     }
 
+    /// This mission with its first leg replaced by a B3 leg (to check the surface table).
+    pub fn with_b3_leg(mut self, spec: &Spec) -> Draw {
+        let l = &spec.legs;
+        let leg = Leg::B3 {
+            to: [l.north.lo, l.east.lo],
+            speed: l.speed.hi,
+            standoff: l.standoff.map_or(1.0, |r| r.lo),
+        };
+        match self.legs.first_mut() {
+            Some(first) => *first = leg,
+            None => self.legs.push(leg),
+        }
+        self
+    }
+
     /// Simpler missions than this one, simplest change first: one segment fewer, a
     /// departure fewer, values rounded or zeroed. The shrinker keeps the first that still
     /// fails the same way.
@@ -322,6 +370,7 @@ impl Draw {
             push(&|d| match &mut d.legs[i] {
                 Leg::B1 { attitude, .. } => *attitude = [0.0, 0.0],
                 Leg::B2 { attitude, .. } => *attitude = [0.0, 0.0, attitude[2].round()],
+                Leg::B3 { standoff, .. } => *standoff = standoff.round().max(1.0),
             });
             push(&|d| match &mut d.legs[i] {
                 Leg::B1 { to, speed, .. } => {
@@ -332,6 +381,10 @@ impl Draw {
                     *depth = depth.round();
                     *hold = hold.round().max(1.0);
                 }
+                Leg::B3 { to, speed, .. } => {
+                    *to = to.map(f64::round);
+                    *speed = (*speed * 10.0).round().max(1.0) / 10.0;
+                }
             });
         }
         push(&|d| d.current = d.current.map(|c| c.map(|x| (x * 100.0).round() / 100.0)));
@@ -340,6 +393,9 @@ impl Draw {
         out
     }
 }
+
+/// The name the campaign's surface has in its missions' files.
+const SURFACE: &str = "surface";
 
 fn scale_gains(t: &mut Table, factor: f64) {
     for (k, v) in t.iter_mut() {

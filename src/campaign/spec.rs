@@ -57,6 +57,12 @@ pub struct Legs {
     /// Relative weight of a B2 (depth, attitude, speed hold) leg.
     #[serde(default = "one")]
     pub b2: f64,
+    /// Relative weight of a B3 (surface following) leg; needs `[surface]`.
+    #[serde(default)]
+    pub b3: f64,
+    /// B3 standoff from the surface (m).
+    #[serde(default)]
+    pub standoff: Option<Range>,
     /// Waypoint north (m).
     pub north: Range,
     /// Waypoint east (m).
@@ -164,6 +170,8 @@ struct Raw {
     initial: Initial,
     #[serde(default)]
     environment: Environment,
+    #[serde(default)]
+    surface: Option<toml::Table>,
 }
 
 /// A checked campaign.
@@ -197,6 +205,8 @@ pub struct Spec {
     pub initial: Initial,
     /// Departure distributions.
     pub environment: Environment,
+    /// The surface B3 legs follow: a scenario's `[surfaces.NAME]` table.
+    pub surface: Option<toml::Table>,
     /// SHA-256 of the campaign file and the files it reads: shards of one campaign have it.
     pub digest: String,
 }
@@ -250,11 +260,24 @@ impl Spec {
                 format!("[{c0}, {c1}] must be 1 <= lo <= hi <= {MAX_LEGS}"),
             ));
         }
-        for (f, w) in [("legs.b1", raw.legs.b1), ("legs.b2", raw.legs.b2)] {
+        for (f, w) in [("legs.b1", raw.legs.b1), ("legs.b2", raw.legs.b2), ("legs.b3", raw.legs.b3)] {
             crate::scenario::nonnegative(f, w)?;
         }
-        if raw.legs.b1 + raw.legs.b2 <= 0.0 {
-            return Err(FieldError::new("legs.b1", "legs.b1 and legs.b2 cannot both be 0"));
+        if raw.legs.b1 + raw.legs.b2 + raw.legs.b3 <= 0.0 {
+            return Err(FieldError::new("legs.b1", "legs.b1, legs.b2 and legs.b3 cannot all be 0"));
+        }
+        if raw.legs.b3 > 0.0 {
+            if raw.surface.is_none() {
+                return Err(FieldError::new("surface", "missing: B3 legs (legs.b3 > 0) follow a [surface]"));
+            }
+            let r = raw
+                .legs
+                .standoff
+                .ok_or_else(|| FieldError::new("legs.standoff", "missing: B3 legs need a standoff range (m)"))?;
+            within("legs.standoff", r, 0.0, 1000.0, "m")?;
+            if r.lo <= 0.0 {
+                return Err(FieldError::new("legs.standoff", "a standoff must be more than 0 m"));
+            }
         }
         within("legs.depth", raw.legs.depth, 0.0, 1000.0, "m")?;
         within("legs.speed", raw.legs.speed, 0.0, 5.0, "m/s")?;
@@ -347,16 +370,24 @@ impl Spec {
             legs: raw.legs,
             initial: raw.initial,
             environment: raw.environment,
+            surface: raw.surface,
             digest,
         };
         // every mission of the campaign parses as a scenario if the first does: the draws
         // differ only in values the ranges above keep valid
-        super::draw::Draw::new(&spec, 0).scenario(&spec, &spec.faults).map_err(|e| {
-            FieldError::new(
-                format!("(mission 0) {}", e.field),
-                format!("the drawn mission is not a valid scenario: {}", e.reason),
-            )
-        })?;
+        let probe = |d: super::draw::Draw| {
+            d.scenario(&spec, &spec.faults).map(|_| ()).map_err(|e| {
+                FieldError::new(
+                    format!("(mission {}) {}", d.index, e.field),
+                    format!("the drawn mission is not a valid scenario: {}", e.reason),
+                )
+            })
+        };
+        probe(super::draw::Draw::new(&spec, 0))?;
+        if spec.legs.b3 > 0.0 {
+            // the surface table, through a mission with a B3 leg whatever mission 0 drew
+            probe(super::draw::Draw::new(&spec, 0).with_b3_leg(&spec))?;
+        }
         Ok(spec)
     }
 }

@@ -353,6 +353,33 @@ impl ClosedLoop for AuvLoop {
         z[CLOCK] = 0.0;
     }
 
+    /// A command filter whose magnitude limit excludes the state it must start at: the
+    /// reset clamps the filtered command, and the compensated error it should zero is left
+    /// (for example a roll rate above the rate filter's 10 deg/s at a switch).
+    fn reset_outside_assumptions(&self, _mode: &AuvMode, t: f64, z: &[f64]) -> Option<String> {
+        let y = self.measured(t, z);
+        let f = &self.controller.filters;
+        let filters: [(&crate::controller::filter::CommandFilter, f64, &str); 11] = [
+            (&f.ne, y.p[0], "north"),
+            (&f.ne, y.p[1], "east"),
+            (&f.d, y.p[2], "depth"),
+            (&f.att[0], y.att[0], "roll"),
+            (&f.att[1], y.att[1], "pitch"),
+            (&f.att[2], y.att[2], "yaw"),
+            (&f.vel[0], y.vel[0], "surge speed"),
+            (&f.vel[1], y.vel[2], "heave speed"),
+            (&f.rate[0], y.rate[0], "roll rate"),
+            (&f.rate[1], y.rate[1], "pitch rate"),
+            (&f.rate[2], y.rate[2], "yaw rate"),
+        ];
+        filters.into_iter().find_map(|(filter, value, name)| {
+            let (lo, hi) = filter.limits.magnitude?;
+            (value < lo || value > hi).then(|| {
+                format!("the {name} command filter's range [{lo:.4}, {hi:.4}] does not hold the state {value:.4}: the reset cannot start it there")
+            })
+        })
+    }
+
     fn lyapunov<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> T {
         self.controller
             .lyapunov(behavior, &AuvState::from_slice(z), &ctl_state(z), &self.e_star)

@@ -81,6 +81,14 @@ pub trait ClosedLoop {
         None
     }
 
+    /// Why the reset cannot do what the theorem's reset does at this state, if it cannot:
+    /// for example a command filter whose magnitude limit is below the state it must start
+    /// at, so that the filtered command is clamped and the compensated error is not zeroed.
+    /// The switching checks then report that start instead of judging it. None by default.
+    fn reset_outside_assumptions(&self, _mode: &Self::Mode, _t: f64, _z: &[f64]) -> Option<String> {
+        None
+    }
+
     /// Standard deviation of the random perturbation of each state entry that the
     /// derivative check adds to states along a trace (0 for entries that must not move,
     /// such as a clock), so that the identity is also tested where the compensated errors

@@ -161,6 +161,9 @@ struct Activation {
     values: Vec<(f64, f64)>,
     /// Largest `|d|` of each departure channel alone.
     channels: Vec<f64>,
+    /// Why the reset at its start could not zero the errors, if it could not
+    /// ([`crate::system::ClosedLoop::reset_outside_assumptions`]).
+    reset_clamped: Option<String>,
 }
 
 /// `nu(z)` and `J_nu(z) dir`, by one dual evaluation of the error map.
@@ -198,6 +201,10 @@ fn activation<S: Structured>(
         d_max: 0.0,
         values: Vec::with_capacity(a.row_end - a.row_start),
         channels: vec![0.0; channels.len()],
+        reset_clamped: m
+            .system
+            .reset_outside_assumptions(mode, t0, trace.state(a.row_start))
+            .map(|why| format!("{why} at the start at t = {t0:.3} s")),
     };
     let mut f_channel = vec![0.0; n];
     // first the disturbance and the errors at every row, then the bound, whose step
@@ -384,10 +391,14 @@ impl Evaluation {
                 }
                 continue;
             };
+            let mut switching = switching_iss(name, b, trace, certs, per);
+            if let Some(why) = per[b].iter().filter(|(ia, _)| *ia > 0).find_map(|(_, a)| a.reset_clamped.clone()) {
+                switching = switching.outside(&why);
+            }
             let checks = [
                 iss_trace(name, c, &per[b], &channel_names),
                 ultimate_bound(name, c, &per[b]),
-                switching_iss(name, b, trace, certs, per),
+                switching,
             ];
             match per[b].iter().find_map(|(_, a)| a.left_envelope) {
                 None => out.extend(checks),

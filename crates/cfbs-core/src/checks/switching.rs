@@ -81,8 +81,14 @@ pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckRes
     if !reset_ok {
         summary = format!("the Theorem-2/4 reset was not applied at the start at t = {defect_t:.6} s (the state differs from its reset by {defect:.3e} relative); {summary}");
     }
+    let clamped = trace.activations.iter().filter(|a| a.behavior == b).find_map(|a| {
+        let mode = &m.planner.segments[a.segment].mode;
+        m.system
+            .reset_outside_assumptions(mode, a.t_start, trace.state(a.row_start))
+            .map(|why| format!("{why} at the start at t = {:.3} s", a.t_start))
+    });
     let values: Vec<Value> = s.iter().map(|(t, v)| serde_json::json!({"t": num(*t), "v": num(*v)})).collect();
-    CheckResult::new(
+    let result = CheckResult::new(
         CheckId::SwitchingNonincreasing,
         Some(name.clone()),
         passed,
@@ -92,7 +98,13 @@ pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckRes
             ("reset_applied", reset_ok.into()),
             ("reset_defect", num(defect)),
         ],
-    )
+    );
+    // a planner that skipped the reset is judged whatever the state; a reset the loop
+    // cannot carry out at that state is outside the theorem
+    match clamped {
+        Some(why) if reset_ok => result.outside(&why),
+        _ => result,
+    }
 }
 
 /// Largest relative `|z_i - reset(z)_i|` accepted at a start (rounding only).
