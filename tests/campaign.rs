@@ -449,3 +449,46 @@ fn surface_following_missions_and_a_reset_the_filters_cannot_do() {
         o.summary.checks.keys()
     );
 }
+
+#[test]
+fn merge_refuses_tampered_shards_by_name_without_panicking() {
+    let s = spec(2, 5.0, "");
+    let dirs: Vec<PathBuf> = (1..=2)
+        .map(|k| {
+            let d = tmp(&format!("tamper{k}"));
+            run_into(
+                &s,
+                &Options {
+                    shard: Shard { index: k, of: 2 },
+                    ..Options::default()
+                },
+                &d,
+            );
+            d
+        })
+        .collect();
+    let edit = |d: &Path, name: &str, f: &dyn Fn(String) -> String| {
+        let p = d.join(name);
+        std::fs::write(&p, f(std::fs::read_to_string(&p).unwrap())).unwrap();
+    };
+    // a digest of multi-byte characters in both files of shard 2: another campaign
+    let odd = format!("a{}", "\u{00e9}".repeat(20));
+    for name in ["summary.json", "shard.json"] {
+        edit(&dirs[1], name, &|t| t.replace(&s.digest, &odd));
+    }
+    let e = output::merge(&dirs, &tmp("tm1")).unwrap_err().to_string();
+    assert!(e.contains("different campaign"), "{e}");
+    // a field of the wrong type is named
+    edit(&dirs[1], "summary.json", &|t| {
+        t.replacen("\"missions\": 1", "\"missions\": \"one\"", 1)
+    });
+    let e = output::merge(&dirs, &tmp("tm2")).unwrap_err().to_string();
+    assert!(e.contains("summary.json") && e.contains("missions"), "{e}");
+    // a missing file
+    std::fs::remove_file(dirs[1].join("shard.json")).unwrap();
+    let e = output::merge(&dirs, &tmp("tm3")).unwrap_err().to_string();
+    assert!(e.contains("shard.json"), "{e}");
+    for d in &dirs {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -83,7 +83,7 @@ pub fn write_campaign(staging: Staging, spec: &Spec, shard: Shard, outcome: &Out
             format!(
                 "cfbs campaign \"{}\" (digest {}), seed {}, mission {i}{what}\n{}\nreproduce: cfbs run {}",
                 spec.name,
-                &spec.digest[..16],
+                short(&spec.digest),
                 spec.seed,
                 case.reason,
                 if draw == &case.draw { "scenario.toml" } else { "shrunk.toml" }
@@ -130,12 +130,18 @@ pub fn write_mission(staging: Staging, spec: &Spec, index: u64, faults: &[crate:
     let header = format!(
         "cfbs campaign \"{}\" (digest {}), seed {}, mission {index}\nreproduce: cfbs run scenario.toml",
         spec.name,
-        &spec.digest[..16],
+        short(&spec.digest),
         spec.seed
     );
     write(dir, "scenario.toml", draw.scenario_text(spec, &all, &header).as_bytes())?;
     staging.commit()?;
     Ok("scenario.toml")
+}
+
+/// The first 16 characters of a digest, for messages (a digest read from a file may be
+/// anything).
+pub(crate) fn short(digest: &str) -> String {
+    digest.chars().take(16).collect()
 }
 
 fn merge_error(dir: &Path, reason: impl Into<String>) -> CampaignError {
@@ -186,8 +192,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
                     d,
                     format!(
                         "a different campaign (digest {} against {} in {})",
-                        &info.digest[..16.min(info.digest.len())],
-                        &i0.digest[..16.min(i0.digest.len())],
+                        short(&info.digest),
+                        short(&i0.digest),
                         first.display()
                     ),
                 ));

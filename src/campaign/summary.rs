@@ -409,7 +409,7 @@ impl Summary {
             "{} missions (seed {}, campaign digest `{}`).  \nVerdicts: **{} passed, {} failed, {} not verified**.\n",
             self.missions,
             self.seed,
-            &self.digest[..self.digest.len().min(16)],
+            super::output::short(&self.digest),
             v.passed,
             v.failed,
             v.not_verified
