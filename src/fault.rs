@@ -76,12 +76,20 @@ impl fmt::Display for Fault {
     }
 }
 
+/// A fault name that is not one of [`Fault::ALL`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown fault '{name}' (expected one of {})", Fault::ALL.map(Fault::name).join(", "))]
+pub struct UnknownFault {
+    /// The name given.
+    pub name: String,
+}
+
 impl FromStr for Fault {
-    type Err = String;
+    type Err = UnknownFault;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Fault::ALL.into_iter().find(|f| f.name() == s).ok_or_else(|| {
-            let names: Vec<&str> = Fault::ALL.iter().map(|f| f.name()).collect();
-            format!("unknown fault '{s}' (expected one of {})", names.join(", "))
-        })
+        Fault::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| UnknownFault { name: s.to_string() })
     }
 }

@@ -15,6 +15,16 @@ pub enum Worst {
     Low,
 }
 
+impl Worst {
+    /// The other end (where the best value is).
+    pub fn opposite(self) -> Worst {
+        match self {
+            Worst::High => Worst::Low,
+            Worst::Low => Worst::High,
+        }
+    }
+}
+
 /// A figure collected per mission (the worst over the mission's behaviors).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -74,14 +74,41 @@ impl Shard {
     }
 }
 
+/// A `--shard` value that is not `K/N` with `1 <= K <= N`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    /// No `/`.
+    #[error("\"{0}\": write K/N, e.g. 3/8")]
+    Form(String),
+    /// A side that is not a whole number.
+    #[error("\"{given}\": {part}: {reason}")]
+    Number {
+        /// The whole value.
+        given: String,
+        /// The side that did not parse.
+        part: String,
+        /// Why.
+        reason: std::num::ParseIntError,
+    },
+    /// `K` or `N` out of range.
+    #[error("\"{0}\": need 1 <= K <= N")]
+    Range(String),
+}
+
 impl FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let (k, n) = s.split_once('/').ok_or_else(|| format!("\"{s}\": write K/N, e.g. 3/8"))?;
-        let parse = |x: &str| x.trim().parse::<u64>().map_err(|e| format!("\"{s}\": {x}: {e}"));
+    type Err = ShardError;
+    fn from_str(s: &str) -> Result<Self, ShardError> {
+        let (k, n) = s.split_once('/').ok_or_else(|| ShardError::Form(s.to_string()))?;
+        let parse = |x: &str| {
+            x.trim().parse::<u64>().map_err(|reason| ShardError::Number {
+                given: s.to_string(),
+                part: x.to_string(),
+                reason,
+            })
+        };
         let (index, of) = (parse(k)?, parse(n)?);
         if of == 0 || index == 0 || index > of {
-            return Err(format!("\"{s}\": need 1 <= K <= N"));
+            return Err(ShardError::Range(s.to_string()));
         }
         Ok(Shard { index, of })
     }
@@ -229,16 +256,16 @@ fn one(
     let all = crate::scenario::merge_faults(&spec.faults, probed);
     let m = match mission::build(spec, &draw, &all) {
         Err(e) if !probed.is_empty() && e.field == "faults" => {
-            // a probed fault this mission's shape does not admit: nothing to detect
-            let empty = mission::Checked {
+            // a probed fault this mission's shape does not admit: nothing to detect, and
+            // nothing was run (not verified)
+            let result = summary::MissionResult {
+                index,
+                verdict: RunVerdict::NotVerified,
                 checks: Vec::new(),
-                verdict: RunVerdict::Passed,
-                metrics: None,
-                trace: None,
+                margins: Vec::new(),
+                failure: None,
+                detection: Some(summary::Probe::Inapplicable),
             };
-            let mut result = mission::result(index, &empty);
-            result.verdict = RunVerdict::NotVerified;
-            result.detection = Some(summary::Probe::Inapplicable);
             return Ok((result, None, 0));
         }
         m => m?,

@@ -22,17 +22,31 @@ pub struct Range {
     pub hi: f64,
 }
 
+/// Why `[lo, hi]` is not a range to draw from.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RangeError {
+    /// An end is NaN or infinite.
+    #[error("[{0}, {1}]: both ends must be finite numbers")]
+    NotFinite(f64, f64),
+    /// `lo > hi`.
+    #[error("[{0}, {1}]: the lower end is above the upper")]
+    Reversed(f64, f64),
+    /// An end beyond 1e6.
+    #[error("[{0}, {1}]: an end beyond 1e6 is not a mission value")]
+    TooLarge(f64, f64),
+}
+
 impl TryFrom<[f64; 2]> for Range {
-    type Error = String;
-    fn try_from([lo, hi]: [f64; 2]) -> Result<Self, String> {
+    type Error = RangeError;
+    fn try_from([lo, hi]: [f64; 2]) -> Result<Self, RangeError> {
         if !(lo.is_finite() && hi.is_finite()) {
-            return Err(format!("[{lo}, {hi}]: both ends must be finite numbers"));
+            return Err(RangeError::NotFinite(lo, hi));
         }
         if lo > hi {
-            return Err(format!("[{lo}, {hi}]: the lower end is above the upper"));
+            return Err(RangeError::Reversed(lo, hi));
         }
         if lo.abs().max(hi.abs()) > 1e6 {
-            return Err(format!("[{lo}, {hi}]: an end beyond 1e6 is not a mission value"));
+            return Err(RangeError::TooLarge(lo, hi));
         }
         Ok(Range { lo, hi })
     }

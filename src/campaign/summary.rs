@@ -329,11 +329,7 @@ impl Summary {
                 t: None,
             };
             keep(&mut s.worst, &e, m.worst());
-            let best = match m.worst() {
-                Worst::High => Worst::Low,
-                Worst::Low => Worst::High,
-            };
-            keep(&mut s.best, &e, best);
+            keep(&mut s.best, &e, m.worst().opposite());
         }
         if let Some(f) = r.failure {
             let at = self.failures.partition_point(|x| x.mission < f.mission);
@@ -375,10 +371,7 @@ impl Summary {
         }
         for (k, m) in o.margins {
             let worst = Margin::ALL.into_iter().find(|x| x.name() == k).map_or(Worst::High, Margin::worst);
-            let best = match worst {
-                Worst::High => Worst::Low,
-                Worst::Low => Worst::High,
-            };
+            let best = worst.opposite();
             let s = self.margins.entry(k).or_default();
             s.missions += m.missions;
             s.histogram.merge(&m.histogram);

@@ -108,13 +108,18 @@ impl PartialEq<&str> for CheckId {
     }
 }
 
+/// A check name that is not one of [`CheckId::ALL`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown check \"{0}\"")]
+pub struct UnknownCheck(pub String);
+
 impl std::str::FromStr for CheckId {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownCheck;
+    fn from_str(s: &str) -> Result<Self, UnknownCheck> {
         CheckId::ALL
             .into_iter()
             .find(|c| c.as_str() == s)
-            .ok_or_else(|| format!("unknown check \"{s}\""))
+            .ok_or_else(|| UnknownCheck(s.to_string()))
     }
 }
 
@@ -168,11 +173,16 @@ impl CheckResult {
         }
     }
 
-    /// Relabels the result as outside the theorem's assumptions, for `reason`.
+    /// Relabels the result as outside the theorem's assumptions, for `reason` (a result
+    /// already outside them keeps its first reason and notes the second).
     pub fn outside(mut self, reason: &str) -> Self {
         self.passed = false;
-        self.status = Status::OutsideAssumptions;
-        self.summary = format!("outside the theorem's assumptions ({reason}): {}", self.summary);
+        if self.status == Status::OutsideAssumptions {
+            self.summary += &format!(" (also: {reason})");
+        } else {
+            self.status = Status::OutsideAssumptions;
+            self.summary = format!("outside the theorem's assumptions ({reason}): {}", self.summary);
+        }
         self
     }
 
@@ -260,15 +270,22 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
         let mode = &m.planner.segments[a.segment].mode;
         for k in (a.row_start..a.row_end).step_by(stride) {
             let (t, z) = (trace.t[k], trace.state(k));
-            if let Some(why) = m.system.outside_assumptions_at(mode, t, z) {
+            let here = m.system.outside_assumptions_at(mode, t, z);
+            let z_excluded = here.is_some();
+            if let Some(why) = here {
                 saturated[a.behavior].get_or_insert((why, t));
             }
-            if (k - a.row_start) % derivative_every != 0 {
+            if !(k - a.row_start).is_multiple_of(derivative_every) {
                 continue;
             }
             let perturbed = perturbed_state(z, &scale, k);
-            for state in [z, &perturbed[..]] {
-                if ident.outside_assumptions_at(mode, t, state).is_some() {
+            for (i, state) in [z, &perturbed[..]].into_iter().enumerate() {
+                // the row's own state was just asked of the run's loop
+                let outside = match (i, identity_on) {
+                    (0, None) => z_excluded,
+                    _ => ident.outside_assumptions_at(mode, t, state).is_some(),
+                };
+                if outside {
                     excluded[a.behavior] += 1;
                 } else {
                     samples[a.behavior].push(lyapunov_derivative::derivative_at(ident, mode, t, state));
