@@ -6,7 +6,7 @@ use cfbs::checks::lyapunov_derivative::{derivative_at, sample_holds};
 use cfbs::planner::signal::Signal;
 use cfbs::scenario::load;
 use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvMode, DIM};
-use cfbs::vehicles::auv::surface::Surface;
+use cfbs::vehicles::auv::surface::{Bowl, Surface};
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -21,13 +21,13 @@ fn vehicle() -> AuvLoop {
 }
 
 fn pool() -> Surface {
-    Surface::Bowl {
+    Surface::Bowl(Bowl {
         centre: [0.0, 0.0],
         half_length: 45.72,
         half_width: 30.48,
         centre_depth: 11.58,
         rim_depth: 4.88,
-    }
+    })
 }
 
 /// A state in the behaviors' valid domain: |roll|, |pitch| < 60 deg.

@@ -93,6 +93,27 @@ pub fn within(field: &str, r: Range, lo: f64, hi: f64, unit: &str) -> Result<Ran
     Ok(r)
 }
 
+/// Checks `legs.count`, the inclusive range of a mission's segment count:
+/// `1 <= lo <= hi <= MAX_LEGS`.
+pub fn leg_count(count: [u32; 2]) -> Result<[u32; 2], FieldError> {
+    let [lo, hi] = count;
+    if lo == 0 || lo > hi || hi > MAX_LEGS {
+        return Err(FieldError::new(
+            "legs.count",
+            format!("[{lo}, {hi}] must be 1 <= lo <= hi <= {MAX_LEGS}"),
+        ));
+    }
+    Ok(count)
+}
+
+/// The error of a campaign whose drawn mission `index` is not a valid scenario.
+pub fn invalid_draw(index: u64, e: crate::scenario::ScenarioError) -> FieldError {
+    FieldError::new(
+        format!("(mission {index}) {}", e.field),
+        format!("the drawn mission is not a valid scenario: {}", e.reason),
+    )
+}
+
 /// A value drawn uniformly from `r`.
 pub fn uniform(rng: &mut ChaCha8Rng, r: Range) -> f64 {
     r.lo + (r.hi - r.lo) * rng.random::<f64>()
@@ -251,3 +272,77 @@ impl Common {
         ))
     }
 }
+
+/// A campaign file's vehicle tables, as written: `[legs]`, `[initial]` and `[environment]`
+/// of the vehicle's own types, and the `[surface]` that surface-following legs follow
+/// (a scenario's `[surfaces.NAME]` table), every unknown table refused.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tables<L, I, E: Default> {
+    /// What the segments are drawn from.
+    pub legs: L,
+    /// What the start is drawn from.
+    pub initial: I,
+    /// What the departures are drawn from.
+    #[serde(default)]
+    pub environment: E,
+    /// The surface, for a vehicle with a surface-following behavior.
+    #[serde(default)]
+    pub surface: Option<toml::Table>,
+}
+
+/// Declares a vehicle's campaign `[environment]` table: the departures every vehicle's
+/// campaign draws (a current with its speed, a model error with its factor, each present
+/// with a probability), then the vehicle's own fields, every unknown field refused. Its
+/// `check_departures` checks the shared fields.
+macro_rules! environment_schema {
+    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$fmeta:meta])* $fvis:vis $field:ident : $ty:ty),* $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Clone, Debug, PartialEq, Default, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            /// Probability of a current.
+            #[serde(default)]
+            pub current: f64,
+            /// Its constant speed (m/s), in a horizontal direction drawn uniformly.
+            #[serde(default)]
+            pub current_speed: Option<$crate::campaign::common::Range>,
+            /// Probability of a model error.
+            #[serde(default)]
+            pub model_error: f64,
+            /// The plant's factor against the controller's model.
+            #[serde(default)]
+            pub model_error_factor: Option<$crate::campaign::common::Range>,
+            $($(#[$fmeta])* $fvis $field: $ty),*
+        }
+
+        impl $name {
+            /// Checks the shared departures: probabilities in `[0, 1]`; a departure that can
+            /// occur has its range; a current's speed at most `max_current` m/s, a factor in
+            /// `[0.1, 10]`.
+            pub fn check_departures(&self, max_current: f64) -> Result<(), $crate::scenario::FieldError> {
+                use $crate::campaign::common::{probability, within};
+                use $crate::scenario::FieldError;
+                probability("environment.current", self.current)?;
+                probability("environment.model_error", self.model_error)?;
+                if self.current > 0.0 && self.current_speed.is_none() {
+                    return Err(FieldError::new("environment.current_speed", "missing: a current has probability > 0"));
+                }
+                if self.model_error > 0.0 && self.model_error_factor.is_none() {
+                    return Err(FieldError::new(
+                        "environment.model_error_factor",
+                        "missing: a model error has probability > 0",
+                    ));
+                }
+                if let Some(r) = self.current_speed {
+                    within("environment.current_speed", r, 0.0, max_current, "m/s")?;
+                }
+                if let Some(r) = self.model_error_factor {
+                    within("environment.model_error_factor", r, 0.1, 10.0, "(a factor)")?;
+                }
+                Ok(())
+            }
+        }
+    };
+}
+pub(crate) use environment_schema;

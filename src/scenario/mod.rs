@@ -139,6 +139,26 @@ macro_rules! scenario_schema {
 }
 pub(crate) use scenario_schema;
 
+/// Declares a vehicle's `[[segment]]` schema: the fields every segment has (`behavior`,
+/// the name of the behavior it runs, and `duration`, how long it runs when a time ends
+/// it), then the vehicle's own, every unknown field refused.
+macro_rules! segment_schema {
+    ($(#[$meta:meta])* $vis:vis struct $name:ident { $($(#[$fmeta:meta])* $fvis:vis $field:ident : $ty:ty),* $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Clone, Debug, serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        $vis struct $name {
+            /// The behavior it runs.
+            $vis behavior: String,
+            /// How long it runs (s), when a time ends it.
+            #[serde(default)]
+            $vis duration: Option<f64>,
+            $($(#[$fmeta])* $fvis $field: $ty),*
+        }
+    };
+}
+pub(crate) use segment_schema;
+
 /// Default of `planner.max_switches`.
 pub const DEFAULT_MAX_SWITCHES: usize = 10_000;
 

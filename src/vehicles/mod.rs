@@ -4,6 +4,23 @@
 //! `cfbs run`, `report`, `certify`, `check` and `regress` find a vehicle there and nowhere
 //! else, so adding one is its folder and one line of [`REGISTRY`].
 
+/// Declares a closed loop's state layout: an index constant per named slot, numbered from
+/// 0 in order, and `DIM`, the length of the state vector.
+macro_rules! state_layout {
+    ($($slot:ident),+ $(,)?) => {
+        $crate::vehicles::state_layout!(@next 0usize, $($slot,)+);
+    };
+    (@next $i:expr, $slot:ident, $($rest:ident,)*) => {
+        const $slot: usize = $i;
+        $crate::vehicles::state_layout!(@next $i + 1, $($rest,)*);
+    };
+    (@next $i:expr,) => {
+        /// Length of the state vector.
+        pub const DIM: usize = $i;
+    };
+}
+pub(crate) use state_layout;
+
 pub mod auv;
 pub mod bluerov2;
 pub mod second_order;

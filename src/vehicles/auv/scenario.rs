@@ -106,26 +106,23 @@ enum Value {
     Signal(Signal),
 }
 
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawSegment {
-    behavior: String,
-    #[serde(default)]
-    duration: Option<f64>,
-    #[serde(default)]
-    to: Option<Vec<f64>>,
-    #[serde(default)]
-    speed: Option<Value>,
-    #[serde(default)]
-    depth: Option<Value>,
-    #[serde(default)]
-    attitude: Option<Vec<Value>>,
-    #[serde(default)]
-    reverse: bool,
-    #[serde(default)]
-    standoff: Option<f64>,
-    #[serde(default)]
-    surface: Option<String>,
+crate::scenario::segment_schema! {
+    struct RawSegment {
+        #[serde(default)]
+        to: Option<Vec<f64>>,
+        #[serde(default)]
+        speed: Option<Value>,
+        #[serde(default)]
+        depth: Option<Value>,
+        #[serde(default)]
+        attitude: Option<Vec<Value>>,
+        #[serde(default)]
+        reverse: bool,
+        #[serde(default)]
+        standoff: Option<f64>,
+        #[serde(default)]
+        surface: Option<String>,
+    }
 }
 
 /// A checked AUV scenario.

@@ -5,113 +5,117 @@ use serde::{Deserialize, Serialize};
 
 /// A surface, as depth (m, positive down) over the horizontal plane.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum Surface {
-    /// An elliptic-paraboloid bowl: `rim + (centre - rim)(1 - rho^2)` for `rho <= 1`, where
-    /// `rho^2 = ((n - n0)/a)^2 + ((e - e0)/b)^2`; `rim` outside. TRANSDEC: 300 ft x 200 ft,
-    /// 38 ft (11.6 m) deep at the centre, 16 ft (4.9 m) at the rim.
-    Bowl {
-        /// Centre `[n0, e0]` (m).
-        centre: [f64; 2],
-        /// Half-length along north (m).
-        half_length: f64,
-        /// Half-width along east (m).
-        half_width: f64,
-        /// Depth at the centre (m).
-        centre_depth: f64,
-        /// Depth at the rim (m).
-        rim_depth: f64,
-    },
-    /// A Wigley hull along north: half-breadth `y = B/2 (1 - (2x/L)^2)(1 - (z/T)^2)`; the
-    /// depth of the hull bottom over `(x, y)` is `T sqrt(1 - |y| / (B/2 (1 - (2x/L)^2)))`,
-    /// 0 outside the hull's footprint.
-    WigleyHull {
-        /// Midship position `[n0, e0]` (m).
-        centre: [f64; 2],
-        /// Length `L` (m).
-        length: f64,
-        /// Beam `B` (m).
-        beam: f64,
-        /// Draft `T` (m).
-        draft: f64,
-    },
+    /// The pool's bottom.
+    Bowl(Bowl),
+    /// A ship's hull.
+    WigleyHull(WigleyHull),
+}
+
+/// An elliptic-paraboloid bowl: `rim + (centre - rim)(1 - rho^2)` for `rho <= 1`, where
+/// `rho^2 = ((n - n0)/a)^2 + ((e - e0)/b)^2`; `rim` outside. TRANSDEC: 300 ft x 200 ft,
+/// 38 ft (11.6 m) deep at the centre, 16 ft (4.9 m) at the rim.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bowl {
+    /// Centre `[n0, e0]` (m).
+    pub centre: [f64; 2],
+    /// Half-length along north (m).
+    pub half_length: f64,
+    /// Half-width along east (m).
+    pub half_width: f64,
+    /// Depth at the centre (m).
+    pub centre_depth: f64,
+    /// Depth at the rim (m).
+    pub rim_depth: f64,
+}
+
+/// A Wigley hull along north: half-breadth `y = B/2 (1 - (2x/L)^2)(1 - (z/T)^2)`; the
+/// depth of the hull bottom over `(x, y)` is `T sqrt(1 - |y| / (B/2 (1 - (2x/L)^2)))`,
+/// 0 outside the hull's footprint.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WigleyHull {
+    /// Midship position `[n0, e0]` (m).
+    pub centre: [f64; 2],
+    /// Length `L` (m).
+    pub length: f64,
+    /// Beam `B` (m).
+    pub beam: f64,
+    /// Draft `T` (m).
+    pub draft: f64,
+}
+
+fn centre_finite(centre: [f64; 2]) -> Result<(), crate::kernel::FieldError> {
+    crate::scenario::finite("centre[0]", centre[0])?;
+    crate::scenario::finite("centre[1]", centre[1])?;
+    Ok(())
+}
+
+impl Bowl {
+    fn validate(&self) -> Result<(), crate::kernel::FieldError> {
+        use crate::scenario::positive;
+        centre_finite(self.centre)?;
+        positive("half_length", self.half_length)?;
+        positive("half_width", self.half_width)?;
+        positive("centre_depth", self.centre_depth)?;
+        positive("rim_depth", self.rim_depth)?;
+        if self.rim_depth > self.centre_depth {
+            return Err(crate::kernel::FieldError::new(
+                "rim_depth",
+                format!(
+                    "{} m is deeper than the centre ({} m): a bowl is deepest at its centre",
+                    self.rim_depth, self.centre_depth
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn depth(&self, n: f64, e: f64) -> f64 {
+        let rho2 = ((n - self.centre[0]) / self.half_length).powi(2) + ((e - self.centre[1]) / self.half_width).powi(2);
+        self.rim_depth + (self.centre_depth - self.rim_depth) * (1.0 - rho2).max(0.0)
+    }
+}
+
+impl WigleyHull {
+    fn validate(&self) -> Result<(), crate::kernel::FieldError> {
+        use crate::scenario::positive;
+        centre_finite(self.centre)?;
+        positive("length", self.length)?;
+        positive("beam", self.beam)?;
+        positive("draft", self.draft)?;
+        Ok(())
+    }
+
+    fn depth(&self, n: f64, e: f64) -> f64 {
+        let x = n - self.centre[0];
+        let y = (e - self.centre[1]).abs();
+        let half = 0.5 * self.beam * (1.0 - (2.0 * x / self.length).powi(2));
+        if half <= 0.0 || y >= half {
+            0.0
+        } else {
+            self.draft * (1.0 - y / half).sqrt()
+        }
+    }
 }
 
 impl Surface {
     /// Checks the geometry: every number finite, lengths and depths positive (the rim no
     /// deeper than the centre of a bowl); names the first field that is not.
     pub fn validate(&self) -> Result<(), crate::kernel::FieldError> {
-        use crate::scenario::{finite, positive};
-        let (centre, lengths): ([f64; 2], Vec<(&str, f64)>) = match *self {
-            Surface::Bowl {
-                centre,
-                half_length,
-                half_width,
-                centre_depth,
-                rim_depth,
-            } => (
-                centre,
-                vec![
-                    ("half_length", half_length),
-                    ("half_width", half_width),
-                    ("centre_depth", centre_depth),
-                    ("rim_depth", rim_depth),
-                ],
-            ),
-            Surface::WigleyHull {
-                centre,
-                length,
-                beam,
-                draft,
-            } => (centre, vec![("length", length), ("beam", beam), ("draft", draft)]),
-        };
-        finite("centre[0]", centre[0])?;
-        finite("centre[1]", centre[1])?;
-        for (field, x) in lengths {
-            positive(field, x)?;
+        match self {
+            Surface::Bowl(b) => b.validate(),
+            Surface::WigleyHull(h) => h.validate(),
         }
-        if let Surface::Bowl {
-            centre_depth, rim_depth, ..
-        } = *self
-        {
-            if rim_depth > centre_depth {
-                return Err(crate::kernel::FieldError::new(
-                    "rim_depth",
-                    format!("{rim_depth} m is deeper than the centre ({centre_depth} m): a bowl is deepest at its centre"),
-                ));
-            }
-        }
-        Ok(())
     }
 
     /// Depth of the surface at `(n, e)`.
     pub fn depth(&self, n: f64, e: f64) -> f64 {
-        match *self {
-            Surface::Bowl {
-                centre,
-                half_length,
-                half_width,
-                centre_depth,
-                rim_depth,
-            } => {
-                let rho2 = ((n - centre[0]) / half_length).powi(2) + ((e - centre[1]) / half_width).powi(2);
-                rim_depth + (centre_depth - rim_depth) * (1.0 - rho2).max(0.0)
-            }
-            Surface::WigleyHull {
-                centre,
-                length,
-                beam,
-                draft,
-            } => {
-                let x = n - centre[0];
-                let y = (e - centre[1]).abs();
-                let half = 0.5 * beam * (1.0 - (2.0 * x / length).powi(2));
-                if half <= 0.0 || y >= half {
-                    0.0
-                } else {
-                    draft * (1.0 - y / half).sqrt()
-                }
-            }
+        match self {
+            Surface::Bowl(b) => b.depth(n, e),
+            Surface::WigleyHull(h) => h.depth(n, e),
         }
     }
 
@@ -137,6 +141,6 @@ impl Surface {
 
     /// Whether the surface is above the vehicle (a hull) rather than below (a bottom).
     pub fn is_above(&self) -> bool {
-        matches!(self, Surface::WigleyHull { .. })
+        matches!(self, Surface::WigleyHull(_))
     }
 }

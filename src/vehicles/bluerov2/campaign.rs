@@ -6,7 +6,7 @@
 use super::claims::SYSTEM;
 use super::closed_loop::RovLoop;
 use super::scenario::RovScenario;
-use crate::campaign::common::{probability, round9, uniform, within, Common, Range, MAX_LEGS};
+use crate::campaign::common::{invalid_draw, leg_count, round9, uniform, within, Common, Range, Tables};
 use crate::campaign::Generator;
 use crate::fault::Fault;
 use crate::scenario::{self, nonnegative, FieldError, Files, ScenarioError};
@@ -56,32 +56,13 @@ pub struct Initial {
     pub integral_errors: [f64; 6],
 }
 
-/// `[environment]`: the probability of each departure and the range of its size.
-#[derive(Clone, Debug, PartialEq, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Environment {
-    /// Probability of a current.
-    #[serde(default)]
-    pub current: f64,
-    /// Its speed (m/s), in a random horizontal direction.
-    #[serde(default)]
-    pub current_speed: Option<Range>,
-    /// Probability of a model error.
-    #[serde(default)]
-    pub model_error: f64,
-    /// Its factor on the plant's drag.
-    #[serde(default)]
-    pub model_error_factor: Option<Range>,
+crate::campaign::common::environment_schema! {
+    /// `[environment]`: the probability of each departure and the range of its size (the
+    /// model error is a factor on the plant's drag).
+    pub struct Environment {}
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Raw {
-    legs: Legs,
-    initial: Initial,
-    #[serde(default)]
-    environment: Environment,
-}
+type Raw = Tables<Legs, Initial, Environment>;
 
 /// A checked BlueROV2 campaign.
 #[derive(Clone, Debug, PartialEq)]
@@ -141,11 +122,11 @@ impl RovCampaign {
     /// checked; mission 0 is built as a scenario before anything runs.
     pub fn parse(text: &str, files: Files<'_>) -> Result<Self, FieldError> {
         let (common, raw): (Common, Raw) = Common::read(text, files, "bluerov2")?;
-        let [c0, c1] = raw.legs.count;
-        if c0 == 0 || c0 > c1 || c1 > MAX_LEGS {
+        leg_count(raw.legs.count)?;
+        if raw.surface.is_some() {
             return Err(FieldError::new(
-                "legs.count",
-                format!("[{c0}, {c1}] must be 1 <= lo <= hi <= {MAX_LEGS}"),
+                "surface",
+                "a BlueROV2 campaign follows no surface (its behaviors are station keeping and tracking)",
             ));
         }
         nonnegative("legs.station", raw.legs.station)?;
@@ -160,18 +141,7 @@ impl RovCampaign {
         for (k, e) in raw.initial.integral_errors.iter().enumerate() {
             nonnegative(&format!("initial.integral_errors[{k}]"), *e)?;
         }
-        let env = &raw.environment;
-        probability("environment.current", env.current)?;
-        probability("environment.model_error", env.model_error)?;
-        if let Some(r) = env.current_speed {
-            within("environment.current_speed", r, 0.0, 2.0, "m/s")?;
-        }
-        if let Some(r) = env.model_error_factor {
-            within("environment.model_error_factor", r, 0.1, 10.0, "(a factor)")?;
-            if r.lo <= 0.0 {
-                return Err(FieldError::new("environment.model_error_factor", "a factor must be more than 0"));
-            }
-        }
+        raw.environment.check_departures(2.0)?;
         let campaign = RovCampaign {
             common,
             legs: raw.legs,
@@ -181,12 +151,7 @@ impl RovCampaign {
         // the draws differ only in values the ranges above keep valid: if mission 0 is a
         // scenario, every mission is
         let first = campaign.draw(0);
-        campaign.scenario(&first, &campaign.common.faults).map_err(|e| {
-            FieldError::new(
-                format!("(mission 0) {}", e.field),
-                format!("the drawn mission is not a valid scenario: {}", e.reason),
-            )
-        })?;
+        campaign.scenario(&first, &campaign.common.faults).map_err(|e| invalid_draw(0, e))?;
         Ok(campaign)
     }
 

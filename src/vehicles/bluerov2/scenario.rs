@@ -56,27 +56,22 @@ pub struct RawInitial {
     pub integral_errors: Option<[f64; 6]>,
 }
 
-/// One `[[segment]]`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawSegment {
-    /// `"station"` or `"track"`.
-    pub behavior: String,
-    /// Station: how long (s).
-    #[serde(default)]
-    pub duration: Option<f64>,
-    /// Station: `[x, y, z, roll, pitch, yaw]` (m, deg).
-    #[serde(default)]
-    pub pose: Option<[f64; 6]>,
-    /// Track: the leg's end (m); it starts where the previous segment's reference ended.
-    #[serde(default)]
-    pub to: Option<[f64; 3]>,
-    /// Track: speed along the leg (m/s).
-    #[serde(default)]
-    pub speed: Option<f64>,
-    /// Track: heading held (deg); default along the leg's horizontal direction.
-    #[serde(default)]
-    pub heading: Option<f64>,
+crate::scenario::segment_schema! {
+    /// One `[[segment]]`.
+    pub struct RawSegment {
+        /// Station: `[x, y, z, roll, pitch, yaw]` (m, deg).
+        #[serde(default)]
+        pub pose: Option<[f64; 6]>,
+        /// Track: the leg's end (m); it starts where the previous segment's reference ended.
+        #[serde(default)]
+        pub to: Option<[f64; 3]>,
+        /// Track: speed along the leg (m/s).
+        #[serde(default)]
+        pub speed: Option<f64>,
+        /// Track: heading held (deg); default along the leg's horizontal direction.
+        #[serde(default)]
+        pub heading: Option<f64>,
+    }
 }
 
 /// A parsed BlueROV2 scenario.

@@ -39,16 +39,7 @@ pub struct SecondOrderLoop {
     pub controller: SecondOrderController,
 }
 
-const X1: usize = 0;
-const X2: usize = 1;
-const E: usize = 2;
-const X1C: usize = 3;
-const X1C_D: usize = 4;
-const X2C: usize = 5;
-const X2C_D: usize = 6;
-const XI1: usize = 7;
-/// Length of the state vector.
-pub const DIM: usize = 8;
+crate::vehicles::state_layout!(X1, X2, E, X1C, X1C_D, X2C, X2C_D, XI1);
 
 fn unpack<T: Real>(z: &[T]) -> (T, T, ControllerState<T>) {
     (

@@ -55,18 +55,15 @@ struct RawInitial {
     e: f64,
 }
 
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawSegment {
-    behavior: String,
-    #[serde(default)]
-    duration: Option<f64>,
-    #[serde(default)]
-    until: Option<RawGuard>,
-    #[serde(default)]
-    x1c: Option<Signal>,
-    #[serde(default)]
-    x2c: Option<Signal>,
+crate::scenario::segment_schema! {
+    struct RawSegment {
+        #[serde(default)]
+        until: Option<RawGuard>,
+        #[serde(default)]
+        x1c: Option<Signal>,
+        #[serde(default)]
+        x2c: Option<Signal>,
+    }
 }
 
 #[derive(Clone, Debug, Deserialize)]

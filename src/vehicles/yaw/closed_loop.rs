@@ -36,15 +36,7 @@ pub struct YawLoop {
     pub command: Signal,
 }
 
-const PSI: usize = 0;
-const R: usize = 1;
-const E: usize = 2;
-const PSIC: usize = 3;
-const RC: usize = 5;
-const XI: usize = 7;
-const CLOCK: usize = 8;
-/// Length of the state vector.
-pub const DIM: usize = 9;
+crate::vehicles::state_layout!(PSI, R, E, PSIC, PSIC_D, RC, RC_D, XI, CLOCK);
 
 impl YawLoop {
     fn control<T: Real>(&self, z: &[T]) -> YawOutput<T> {
@@ -57,8 +49,8 @@ impl YawLoop {
             }
             YawVariant::Cfbs => {
                 let s = CfbsState {
-                    psi_c: (z[PSIC], z[PSIC + 1]),
-                    r_c: (z[RC], z[RC + 1]),
+                    psi_c: (z[PSIC], z[PSIC_D]),
+                    r_c: (z[RC], z[RC_D]),
                     xi_psi: z[XI],
                 };
                 c.cfbs(z[PSI], z[R], z[E], &s, self.command.eval(z[CLOCK]))
@@ -131,8 +123,8 @@ impl ClosedLoop for YawLoop {
     fn reset(&self, _mode: &YawMode, _t: f64, z: &mut [f64]) {
         if self.variant == YawVariant::Cfbs {
             let f = &self.controller.gains.filter;
-            (z[PSIC], z[PSIC + 1]) = f.reset_state(z[PSI], z[R]); // psi' = r (1.3)
-            (z[RC], z[RC + 1]) = f.reset_state(z[R], 0.0); // r' needs the control
+            (z[PSIC], z[PSIC_D]) = f.reset_state(z[PSI], z[R]); // psi' = r (1.3)
+            (z[RC], z[RC_D]) = f.reset_state(z[R], 0.0); // r' needs the control
             z[XI] = 0.0;
         }
     }

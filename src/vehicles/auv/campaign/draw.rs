@@ -23,6 +23,15 @@ pub enum Leg {
         /// Roll and pitch (deg).
         attitude: [f64; 2],
     },
+    /// B2: for `hold` s, hold a depth and attitude.
+    B2 {
+        /// Duration (s).
+        hold: f64,
+        /// Depth (m).
+        depth: f64,
+        /// Roll, pitch, yaw (deg).
+        attitude: [f64; 3],
+    },
     /// B3: follow the campaign's surface at a standoff to a waypoint `(north, east)`.
     B3 {
         /// Waypoint (m).
@@ -31,15 +40,6 @@ pub enum Leg {
         speed: f64,
         /// Standoff (m).
         standoff: f64,
-    },
-    /// B2: hold a depth and attitude for a time.
-    B2 {
-        /// Depth (m).
-        depth: f64,
-        /// Roll, pitch, yaw (deg).
-        attitude: [f64; 3],
-        /// Duration (s).
-        hold: f64,
     },
 }
 

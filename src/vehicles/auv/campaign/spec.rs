@@ -1,7 +1,7 @@
 //! A campaign file (TOML): how many AUV missions, the seed, and the distributions the
 //! missions are drawn from ([`super::draw`]). Every field is checked; an error names it.
 
-use crate::campaign::common::{probability, within, Common, Range, MAX_LEGS};
+use crate::campaign::common::{invalid_draw, leg_count, probability, within, Common, Range, Tables};
 use crate::scenario::{FieldError, Files};
 use serde::Deserialize;
 use std::path::Path;
@@ -61,37 +61,25 @@ pub struct Initial {
     pub integral_errors: [f64; 5],
 }
 
-/// The `[environment]` table: each departure is present with a probability.
-#[derive(Clone, Debug, PartialEq, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct Environment {
-    /// Probability of a current.
-    #[serde(default)]
-    pub current: f64,
-    /// Its constant speed (m/s), in a horizontal direction drawn uniformly.
-    #[serde(default)]
-    pub current_speed: Option<Range>,
-    /// Gauss-Markov sigma of the current (m/s).
-    #[serde(default)]
-    pub current_sigma: f64,
-    /// Gauss-Markov correlation time (s).
-    #[serde(default)]
-    pub current_tau: Option<f64>,
-    /// Probability of measurement noise.
-    #[serde(default)]
-    pub noise: f64,
-    /// Its standard deviations (as in a scenario's `[environment.noise]`).
-    #[serde(default)]
-    pub noise_levels: Option<NoiseLevels>,
-    /// Probability of a model error.
-    #[serde(default)]
-    pub model_error: f64,
-    /// The plant's drag and buoyancy factor against the controller's model.
-    #[serde(default)]
-    pub model_error_factor: Option<Range>,
-    /// Thrust limit (% of full thrust).
-    #[serde(default)]
-    pub thrust_limit: Option<Range>,
+crate::campaign::common::environment_schema! {
+    /// The `[environment]` table: each departure is present with a probability.
+    pub struct Environment {
+        /// Gauss-Markov sigma of the current (m/s).
+        #[serde(default)]
+        pub current_sigma: f64,
+        /// Gauss-Markov correlation time (s).
+        #[serde(default)]
+        pub current_tau: Option<f64>,
+        /// Probability of measurement noise.
+        #[serde(default)]
+        pub noise: f64,
+        /// Its standard deviations (as in a scenario's `[environment.noise]`).
+        #[serde(default)]
+        pub noise_levels: Option<NoiseLevels>,
+        /// Thrust limit (% of full thrust).
+        #[serde(default)]
+        pub thrust_limit: Option<Range>,
+    }
 }
 
 /// Noise standard deviations.
@@ -108,17 +96,7 @@ pub struct NoiseLevels {
     pub rate: f64,
 }
 
-/// The file's fields, as written.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Raw {
-    legs: Legs,
-    initial: Initial,
-    #[serde(default)]
-    environment: Environment,
-    #[serde(default)]
-    surface: Option<toml::Table>,
-}
+type Raw = Tables<Legs, Initial, Environment>;
 
 /// A checked campaign.
 #[derive(Clone, Debug, PartialEq)]
@@ -147,13 +125,7 @@ impl Spec {
     /// Parses campaign `text`, reading its vehicle and gains from `files`.
     pub fn parse(text: &str, files: Files<'_>) -> Result<Spec, FieldError> {
         let (common, raw): (Common, Raw) = Common::read(text, files, "auv")?;
-        let [c0, c1] = raw.legs.count;
-        if c0 == 0 || c0 > c1 || c1 > MAX_LEGS {
-            return Err(FieldError::new(
-                "legs.count",
-                format!("[{c0}, {c1}] must be 1 <= lo <= hi <= {MAX_LEGS}"),
-            ));
-        }
+        leg_count(raw.legs.count)?;
         for (f, w) in [("legs.b1", raw.legs.b1), ("legs.b2", raw.legs.b2), ("legs.b3", raw.legs.b3)] {
             crate::scenario::nonnegative(f, w)?;
         }
@@ -185,18 +157,11 @@ impl Spec {
             crate::scenario::nonnegative(&format!("initial.integral_errors[{i}]"), *e)?;
         }
         let env = &raw.environment;
-        probability("environment.current", env.current)?;
+        env.check_departures(5.0)?;
         probability("environment.noise", env.noise)?;
-        probability("environment.model_error", env.model_error)?;
         crate::scenario::nonnegative("environment.current_sigma", env.current_sigma)?;
         if let Some(t) = env.current_tau {
             crate::scenario::positive("environment.current_tau", t)?;
-        }
-        if env.current > 0.0 {
-            let r = env
-                .current_speed
-                .ok_or_else(|| FieldError::new("environment.current_speed", "missing: a current has probability > 0"))?;
-            within("environment.current_speed", r, 0.0, 5.0, "m/s")?;
         }
         if env.noise > 0.0 {
             let n = env
@@ -211,12 +176,6 @@ impl Spec {
                 crate::scenario::nonnegative(&format!("environment.noise_levels.{f}"), x)?;
             }
         }
-        if env.model_error > 0.0 {
-            let r = env
-                .model_error_factor
-                .ok_or_else(|| FieldError::new("environment.model_error_factor", "missing: a model error has probability > 0"))?;
-            within("environment.model_error_factor", r, 0.1, 10.0, "")?;
-        }
         if let Some(r) = env.thrust_limit {
             within("environment.thrust_limit", r, 1.0, 100.0, "%")?;
         }
@@ -230,12 +189,9 @@ impl Spec {
         // every mission of the campaign parses as a scenario if the first does: the draws
         // differ only in values the ranges above keep valid
         let probe = |d: super::draw::Draw| {
-            d.scenario(&spec, &spec.common.faults).map(|_| ()).map_err(|e| {
-                FieldError::new(
-                    format!("(mission {}) {}", d.index, e.field),
-                    format!("the drawn mission is not a valid scenario: {}", e.reason),
-                )
-            })
+            d.scenario(&spec, &spec.common.faults)
+                .map(|_| ())
+                .map_err(|e| invalid_draw(d.index, e))
         };
         probe(super::draw::Draw::new(&spec, 0))?;
         if spec.legs.b3 > 0.0 {
