@@ -27,6 +27,7 @@ pub mod fault;
 pub mod filter;
 pub mod gains;
 pub mod linsolve;
+pub mod navigation;
 pub mod poly;
 pub mod report;
 pub mod run;

@@ -107,6 +107,15 @@ pub trait Metrics: Structured + Sized {
     }
 }
 
+/// A vehicle's own checks of a run, beyond the core's (navigation consistency); none by
+/// default.
+pub trait OwnChecks: Structured + Sized {
+    /// The checks of `trace`, a run of `m`.
+    fn own_checks(_m: &Mission<Self>, _trace: &Trace) -> Vec<crate::checks::CheckResult> {
+        Vec::new()
+    }
+}
+
 /// The built-in faults a vehicle's loop can take ([`Fault`]).
 pub trait Faults: crate::system::ClosedLoop + Sized {
     /// Puts fault `f` into mission `m`, or says (as an error on `faults`) why this vehicle
@@ -144,7 +153,7 @@ impl<L: Faults + Clone> MissionFile<L> {
 
 impl<L> VehicleScenario for MissionFile<L>
 where
-    L: Figures + Metrics + Faults + Clone + Debug + Send + Sync + 'static,
+    L: Figures + Metrics + OwnChecks + Faults + Clone + Debug + Send + Sync + 'static,
     L::Mode: Send + Sync,
 {
     fn name(&self) -> &str {
@@ -159,6 +168,7 @@ where
         let m = self.with_faults(faults).map_err(input)?;
         let mut report = run_mission(&self.header.description, &m, out, period, |trace, evaluation, report, out| {
             report.mission = L::metrics(&m, trace);
+            report.checks.extend(L::own_checks(&m, trace));
             if let Some(dir) = out {
                 let (v, bound) = evaluation.series(trace);
                 report.files.extend(L::figures(dir, &m, trace, &RobustSeries { v, bound })?);

@@ -56,6 +56,17 @@ pub trait ClosedLoop {
     /// behavior set to the current state, every `xi` to 0, integral errors kept.
     fn reset(&self, mode: &Self::Mode, t: f64, z: &mut [f64]);
 
+    /// The loop's discrete-time part, if it has one (a navigation filter fed by sampled
+    /// sensors): the simulator makes a fresh one for every run and calls it at the start
+    /// and after every accepted step. It may write only the states the loop holds for it
+    /// (their derivative is 0 in [`ClosedLoop::field`]); the continuous part reads them.
+    fn sampler(&self) -> Option<Box<dyn Sampler<Self>>>
+    where
+        Self: Sized,
+    {
+        None
+    }
+
     /// `V_i(z)` of behavior `behavior`, in the coordinates its theorem uses (shifted
     /// integral errors `e - e*` under a constant model error, Remark 2).
     fn lyapunov<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> T;
@@ -105,6 +116,14 @@ pub trait ClosedLoop {
 }
 
 pub use cfbs_kernel::system::Coefficients;
+
+/// A loop's discrete-time part ([`ClosedLoop::sampler`]).
+pub trait Sampler<S: ClosedLoop> {
+    /// At time `t`, after the step that reached `z` (or at the start, before the first
+    /// behavior's reset), in `mode`: update the discrete state and write the sampled
+    /// states of `z`.
+    fn sample(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &mut [f64]);
+}
 
 /// A closed loop whose behaviors expose their compensated-error structure (for the
 /// certificates): the exact matrices, and the error vector and coefficients at a state.

@@ -6,19 +6,24 @@
 //! `n_c e_c d_c phi_c theta_c psi_c u_c w_c p_c q_c r_c`; `34-39` `xi_n xi_e xi_d xi_phi
 //! xi_theta xi_psi`; `40-44` integral errors `e_u e_w e_p e_q e_r`; `45` the segment clock
 //! (time since the behavior started; the planner's commands are functions of it); `46-48`
-//! the Gauss-Markov current (NED, m/s).
+//! the Gauss-Markov current (NED, m/s). With navigation in the loop, the navigation block
+//! ([`crate::navigation::columns`]) follows from 49 on.
 
 use crate::kernel::structure::{self, ErrorStructure};
+use crate::navigation::columns as nav;
+use crate::navigation::truth::Truth;
+use crate::navigation::{Navigated, NavigationConfig, Navigator};
 use crate::planner::signal::Signal;
 use crate::real::Real;
 use crate::seeded::gaussian;
 use crate::system::ClosedLoop;
 use crate::vehicles::auv::controller::{AuvBehavior, AuvControl, AuvController, AuvCtlState, OuterLoop};
 use crate::vehicles::auv::plant::{body_to_ned, omega_times, AuvPlant, AuvState};
+use crate::vehicles::auv::scene::AuvScene;
 use crate::vehicles::auv::surface::Surface;
-use nalgebra::Vector5;
+use nalgebra::{UnitQuaternion, Vector3, Vector5};
 
-/// Number of states.
+/// Number of states without navigation in the loop (with it, [`nav::LEN`] more).
 pub const DIM: usize = 49;
 const FILT: usize = 12;
 const XI: usize = 34;
@@ -112,6 +117,21 @@ pub struct Current {
     pub seed: u64,
 }
 
+/// Navigation in the loop: the navigation system, what its range sensors see, and whether
+/// the controller reads its estimate (the loop) or the truth (the nominal loop the robust
+/// checks compare with; the navigation block is still there, unread).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AuvNavigation {
+    /// The sensors, the filter's settings and the checks'.
+    pub config: NavigationConfig,
+    /// The surfaces the DVL and the LBL paths meet.
+    pub scene: AuvScene,
+    /// The IMU's sample period: the integration step (s).
+    pub imu_period: f64,
+    /// Whether the controller reads the estimate.
+    pub in_the_loop: bool,
+}
+
 /// The AUV closed loop.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AuvLoop {
@@ -128,6 +148,8 @@ pub struct AuvLoop {
     /// The stated model error: the plant's drag and buoyancy are this factor times the
     /// controller's model's (`[environment] model_error`), if any.
     pub model_error: Option<f64>,
+    /// Navigation in the loop, if any.
+    pub navigation: Option<AuvNavigation>,
 }
 
 fn ctl_state<T: Real>(z: &[T]) -> AuvCtlState<T> {
@@ -167,9 +189,23 @@ fn leg_point<const N: usize>(from: &[f64; N], to: &[f64; N], speed: f64, tau: f6
 }
 
 impl AuvLoop {
-    /// What the controller measures: the plant states plus noise at time `t`.
+    /// Length of the state vector: [`DIM`], and the navigation block if there is one.
+    pub fn dim(&self) -> usize {
+        DIM + if self.navigation.is_some() { nav::LEN } else { 0 }
+    }
+
+    /// What the controller measures at time `t`: the plant states plus noise, or the
+    /// navigation estimate (the truth plus the filter's error the navigation block holds).
     fn measured<T: Real>(&self, t: f64, z: &[T]) -> AuvState<T> {
         let mut y = AuvState::from_slice(z);
+        if self.navigation.as_ref().is_some_and(|n| n.in_the_loop) {
+            let groups: [&mut [T; 3]; 4] = [&mut y.p, &mut y.att, &mut y.vel, &mut y.rate];
+            for (g, arr) in groups.into_iter().enumerate() {
+                for (i, x) in arr.iter_mut().enumerate() {
+                    *x += z[DIM + nav::ERR + 3 * g + i];
+                }
+            }
+        }
         if let Some(n) = &self.noise {
             let k = (t / n.period).floor() as i64;
             let sd = [n.position, n.attitude, n.velocity, n.rate];
@@ -297,6 +333,9 @@ impl ClosedLoop for AuvLoop {
             ]
             .map(String::from),
         );
+        if self.navigation.is_some() {
+            names.extend(nav::names());
+        }
         names
     }
 
@@ -330,6 +369,12 @@ impl ClosedLoop for AuvLoop {
             }
             _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
         }
+        dz[DIM..].iter_mut().for_each(|d| *d = T::zero());
+    }
+
+    fn sampler(&self) -> Option<Box<dyn crate::system::Sampler<Self>>> {
+        let n = self.navigation.as_ref()?;
+        Some(Box::new(Navigator::new(&n.config)))
     }
 
     fn reset(&self, _mode: &AuvMode, t: f64, z: &mut [f64]) {
@@ -430,7 +475,7 @@ impl ClosedLoop for AuvLoop {
     }
 
     fn perturbation_scale(&self) -> Vec<f64> {
-        let mut s = vec![0.0; DIM];
+        let mut s = vec![0.0; self.dim()];
         let plant = [1.0, 1.0, 0.5, 0.1, 0.1, 0.3, 0.05, 0.05, 0.05, 0.02, 0.02, 0.02];
         s[..12].copy_from_slice(&plant);
         for k in 0..11 {
@@ -456,6 +501,9 @@ impl ClosedLoop for AuvLoop {
         }
         if self.current.is_some() {
             d.push("ocean current".to_string());
+        }
+        if self.navigation.as_ref().is_some_and(|n| n.in_the_loop) {
+            d.push("navigation error (the controller reads the filter's estimate)".to_string());
         }
         if self.plant.params != self.controller.model {
             d.push("model error (plant parameters differ from the controller's model)".to_string());
@@ -526,6 +574,7 @@ impl crate::system::Structured for AuvLoop {
             current: None,
             noise: None,
             model_error: None,
+            navigation: self.navigation.clone().map(|n| AuvNavigation { in_the_loop: false, ..n }),
             ..self.clone()
         }
     }
@@ -625,6 +674,16 @@ impl crate::system::Structured for AuvLoop {
             let noise = self.noise.clone();
             out.push(("measurement noise".to_string(), AuvLoop { noise, ..base.clone() }));
         }
+        if self.navigation.as_ref().is_some_and(|n| n.in_the_loop) {
+            let navigation = self.navigation.clone();
+            out.push((
+                "navigation error".to_string(),
+                AuvLoop {
+                    navigation,
+                    ..base.clone()
+                },
+            ));
+        }
         if self.plant.params != self.controller.model {
             let plant = AuvPlant {
                 params: self.plant.params.clone(),
@@ -638,5 +697,50 @@ impl crate::system::Structured for AuvLoop {
         };
         out.push(("thruster saturation".to_string(), AuvLoop { plant, ..base }));
         out
+    }
+}
+
+impl Navigated for AuvLoop {
+    fn navigation(&self) -> Option<&NavigationConfig> {
+        self.navigation.as_ref().map(|n| &n.config)
+    }
+
+    fn navigation_block(&self) -> usize {
+        DIM
+    }
+
+    fn imu_period(&self) -> f64 {
+        self.navigation.as_ref().map_or(0.01, |n| n.imu_period)
+    }
+
+    fn scene(&self) -> &dyn crate::navigation::truth::Scene {
+        static EMPTY: AuvScene = AuvScene {
+            surfaces: Vec::new(),
+            seafloor: None,
+        };
+        self.navigation.as_ref().map_or(&EMPTY, |n| &n.scene)
+    }
+
+    /// Ground velocity `p' = R v + c` from the field; its derivative
+    /// `R (v' + w x v) + c'` (`R' = R [w]x`), `c'` the Gauss-Markov current's.
+    fn truth(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Truth {
+        let mut dz = vec![0.0; z.len()];
+        self.field(mode, t, z, &mut dz);
+        let q = UnitQuaternion::from_euler_angles(z[3], z[4], z[5]);
+        let v = Vector3::new(z[6], z[7], z[8]);
+        let w = Vector3::new(z[9], z[10], z[11]);
+        let dv = Vector3::new(dz[6], dz[7], dz[8]);
+        let dc = Vector3::new(dz[CUR], dz[CUR + 1], dz[CUR + 2]);
+        Truth {
+            p: Vector3::new(z[0], z[1], z[2]),
+            v: Vector3::new(dz[0], dz[1], dz[2]),
+            q,
+            accel: q * (dv + w.cross(&v)) + dc,
+            omega: w,
+        }
+    }
+
+    fn controller_truth(&self, z: &[f64]) -> [f64; 12] {
+        std::array::from_fn(|i| z[i])
     }
 }

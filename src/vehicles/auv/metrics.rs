@@ -76,3 +76,14 @@ impl crate::vehicles::Metrics for AuvLoop {
         Some(out)
     }
 }
+
+/// With navigation in the loop: `navigation_consistency` and `bias_convergence`.
+impl crate::vehicles::OwnChecks for AuvLoop {
+    fn own_checks(m: &Mission<Self>, trace: &Trace) -> Vec<crate::checks::CheckResult> {
+        use crate::navigation::Navigated;
+        match m.system.navigation() {
+            Some(n) => crate::navigation::consistency::checks(trace, m.system.navigation_block(), &n.checks),
+            None => Vec::new(),
+        }
+    }
+}

@@ -9,6 +9,7 @@ pub mod figures;
 pub mod metrics;
 pub mod plant;
 pub mod scenario;
+pub mod scene;
 pub mod surface;
 
 use crate::kernel::system::Derivation;

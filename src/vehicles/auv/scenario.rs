@@ -7,9 +7,10 @@ use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd};
 use crate::scenario::{finite, nonnegative, positive, read_toml, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::sim::Mission;
-use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, Current, Noise, DIM};
+use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvNavigation, Current, Noise, DIM};
 use crate::vehicles::auv::controller::AuvController;
 use crate::vehicles::auv::plant::{AuvParams, AuvPlant};
+use crate::vehicles::auv::scene::AuvScene;
 use crate::vehicles::auv::surface::Surface;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -28,6 +29,8 @@ crate::scenario::scenario_schema! {
         environment: RawEnvironment,
         #[serde(default)]
         surfaces: BTreeMap<String, Surface>,
+        #[serde(default)]
+        navigation: Option<crate::navigation::NavigationConfig>,
         segment: Vec<RawSegment>
     }
 }
@@ -358,8 +361,30 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         Some(f) => (params.scaled(positive("environment.model_error", f)?), (f != 1.0).then_some(f)),
     };
 
+    let navigation = match &raw.navigation {
+        None => None,
+        Some(n) => {
+            n.validate()?;
+            if noise.is_some() {
+                return Err(FieldError::new(
+                    "navigation",
+                    "[environment.noise] and [navigation] both say what the controller measures: give one",
+                ));
+            }
+            Some(AuvNavigation {
+                config: n.clone(),
+                scene: AuvScene {
+                    surfaces: raw.surfaces.values().cloned().collect(),
+                    seafloor: n.seafloor_depth,
+                },
+                imu_period: config.dt,
+                in_the_loop: true,
+            })
+        }
+    };
+
     let ini = &raw.initial;
-    let mut z0 = vec![0.0; DIM];
+    let mut z0 = vec![0.0; DIM + if navigation.is_some() { crate::navigation::columns::LEN } else { 0 }];
     for i in 0..3 {
         z0[i] = finite(&format!("initial.position[{i}]"), ini.position[i])?;
         z0[3 + i] = finite(&format!("initial.attitude[{i}]"), ini.attitude[i])? * DEG;
@@ -406,6 +431,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         noise,
         e_star: [0.0; 5],
         model_error,
+        navigation,
     };
     let header = raw.header("AUV mission", vec![dwell_source]);
     let mission = Mission {

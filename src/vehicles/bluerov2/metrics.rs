@@ -60,3 +60,5 @@ impl crate::vehicles::Metrics for RovLoop {
         Some(out)
     }
 }
+
+impl crate::vehicles::OwnChecks for RovLoop {}

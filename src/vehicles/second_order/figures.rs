@@ -89,3 +89,4 @@ impl Figures for super::closed_loop::SecondOrderLoop {
 }
 
 impl crate::vehicles::Metrics for super::closed_loop::SecondOrderLoop {}
+impl crate::vehicles::OwnChecks for super::closed_loop::SecondOrderLoop {}

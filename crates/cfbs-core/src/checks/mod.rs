@@ -62,11 +62,16 @@ pub enum CheckId {
     DisturbanceBudget,
     /// The yaw study's BS-CFBS distance against `1/wn`.
     BsCfbsDistance,
+    /// Navigation in the loop: the filter's NEES and each aiding sensor's NIS within their
+    /// chi-square bounds.
+    NavigationConsistency,
+    /// Navigation in the loop: every IMU bias estimate converged in the stated time.
+    BiasConvergence,
 }
 
 impl CheckId {
     /// Every check.
-    pub const ALL: [CheckId; 10] = [
+    pub const ALL: [CheckId; 12] = [
         CheckId::Simulation,
         CheckId::LyapunovDerivative,
         CheckId::LyapunovTrace,
@@ -77,6 +82,8 @@ impl CheckId {
         CheckId::SwitchingIss,
         CheckId::DisturbanceBudget,
         CheckId::BsCfbsDistance,
+        CheckId::NavigationConsistency,
+        CheckId::BiasConvergence,
     ];
 
     /// The name in reports.
@@ -92,6 +99,8 @@ impl CheckId {
             CheckId::SwitchingIss => "switching_iss",
             CheckId::DisturbanceBudget => "disturbance_budget",
             CheckId::BsCfbsDistance => "bs_cfbs_distance",
+            CheckId::NavigationConsistency => "navigation_consistency",
+            CheckId::BiasConvergence => "bias_convergence",
         }
     }
 }

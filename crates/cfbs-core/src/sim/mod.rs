@@ -5,7 +5,9 @@
 //! time event (a timed segment's end, a dwell's end, the mission's end). A state guard that
 //! fires inside a step is located by bisection on the step length, re-integrating from the
 //! step's start, to [`EVENT_TOLERANCE`] s: the switch happens at the first time the guard
-//! holds for the numerical solution, not at the next grid point.
+//! holds for the numerical solution, not at the next grid point. A loop's discrete-time
+//! part ([`crate::system::Sampler`]) acts at the start, before the first reset, and after
+//! every accepted step.
 
 pub mod rk4;
 pub mod trace;
@@ -100,6 +102,11 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
     let mut z1 = vec![0.0; n];
     let mut t = 0.0;
     let mut ps = plan.start(t, &z);
+    let mut sampler = sys.sampler();
+    if let Some(s) = &mut sampler {
+        s.sample(sys, &plan.segments[ps.segment].mode, t, &mut z);
+        check_finite(&trace.state_names, t, &z)?;
+    }
     sys.reset(&plan.segments[ps.segment].mode, t, &mut z);
     begin_activation(sys, plan, &ps, t, &z, &mut trace);
 
@@ -142,6 +149,10 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
         if h > 0.0 {
             std::mem::swap(&mut z, &mut z1);
             t = t1;
+            if let Some(s) = &mut sampler {
+                s.sample(sys, mode, t, &mut z);
+                check_finite(&trace.state_names, t, &z)?;
+            }
             trace.steps += 1;
             plan.observe(&mut ps, t, &z);
             push_row(sys, &ps, t, &z, &mut trace);

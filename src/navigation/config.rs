@@ -1,0 +1,138 @@
+//! A scenario's `[navigation]` table: the sensor suite, the filter's initial uncertainty
+//! and the consistency checks' settings. Every sub-table is optional; its defaults are a
+//! CETUS II-like suite (sec. 3.3.1). Every number is checked, and an error names it.
+
+use super::attitude::Attitude;
+use super::dvl::Dvl;
+use super::imu::ImuConfig;
+use super::lbl::Lbl;
+use super::pressure::Pressure;
+use crate::scenario::{finite, positive, FieldError};
+use serde::Deserialize;
+
+/// `[navigation.initial]`: standard deviations of the filter's initial error (the start
+/// estimate is drawn from them, and the initial covariance is made of them).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialError {
+    /// Position (m).
+    pub position: f64,
+    /// Velocity (m/s).
+    pub velocity: f64,
+    /// Attitude (deg).
+    pub attitude: f64,
+}
+
+impl Default for InitialError {
+    fn default() -> Self {
+        InitialError {
+            position: 0.5,
+            velocity: 0.05,
+            attitude: 1.0,
+        }
+    }
+}
+
+/// `[navigation.checks]`: what `navigation_consistency` and `bias_convergence` hold the
+/// filter to.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ConsistencyConfig {
+    /// Significance of each two-sided chi-square test.
+    pub significance: f64,
+    /// Spacing of the NEES samples (s): errors a few correlation times apart.
+    pub nees_interval: f64,
+    /// The biases must have converged by this time (s); the dissertation's filter took
+    /// about 500 s (sec. 4.6).
+    pub converge_within: f64,
+    /// A gyro bias has converged once its estimate stays this close (deg/s).
+    pub gyro_bias_tolerance: f64,
+    /// An accelerometer bias has converged once its estimate stays this close (m/s^2).
+    pub accel_bias_tolerance: f64,
+}
+
+impl Default for ConsistencyConfig {
+    fn default() -> Self {
+        ConsistencyConfig {
+            significance: 0.01,
+            nees_interval: 5.0,
+            converge_within: 500.0,
+            gyro_bias_tolerance: 0.01,
+            accel_bias_tolerance: 0.01,
+        }
+    }
+}
+
+/// The navigation system of a scenario.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NavigationConfig {
+    /// Seed of every sensor's noise and dropouts.
+    #[serde(default)]
+    pub seed: u64,
+    /// The IMU.
+    #[serde(default)]
+    pub imu: ImuConfig,
+    /// The pressure sensor.
+    #[serde(default)]
+    pub pressure: Pressure,
+    /// The attitude sensor.
+    #[serde(default)]
+    pub attitude: Attitude,
+    /// The DVL.
+    #[serde(default)]
+    pub dvl: Dvl,
+    /// The LBL system, if the scenario has transponders.
+    #[serde(default)]
+    pub lbl: Option<Lbl>,
+    /// Initial error.
+    #[serde(default)]
+    pub initial: InitialError,
+    /// Depth of a flat seafloor the DVL can lock on (m), besides the scenario's surfaces.
+    #[serde(default)]
+    pub seafloor_depth: Option<f64>,
+    /// The checks' settings.
+    #[serde(default)]
+    pub checks: ConsistencyConfig,
+    /// A defect of the filter's model (fault `nav-ignore-gyro-bias`): it takes the gyros
+    /// to have no bias (no initial uncertainty, no random walk).
+    #[serde(skip)]
+    pub ignores_gyro_bias: bool,
+}
+
+impl NavigationConfig {
+    /// Checks every field; errors name it under `navigation.`.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        let within = |e: FieldError, table: &str| e.within(table).within("navigation");
+        self.imu.validate().map_err(|e| within(e, "imu"))?;
+        self.pressure.validate().map_err(|e| within(e, "pressure"))?;
+        self.attitude.validate().map_err(|e| within(e, "attitude"))?;
+        self.dvl.validate().map_err(|e| within(e, "dvl"))?;
+        if let Some(l) = &self.lbl {
+            l.validate().map_err(|e| within(e, "lbl"))?;
+        }
+        let i = &self.initial;
+        for (f, x) in [("position", i.position), ("velocity", i.velocity), ("attitude", i.attitude)] {
+            positive(f, x).map_err(|e| within(e, "initial"))?;
+        }
+        if let Some(d) = self.seafloor_depth {
+            finite("seafloor_depth", d).map_err(|e| e.within("navigation"))?;
+        }
+        let c = &self.checks;
+        if !(c.significance > 0.0 && c.significance < 0.5) {
+            return Err(within(
+                FieldError::new("significance", format!("must be in (0, 0.5), got {}", c.significance)),
+                "checks",
+            ));
+        }
+        for (f, x) in [
+            ("nees_interval", c.nees_interval),
+            ("converge_within", c.converge_within),
+            ("gyro_bias_tolerance", c.gyro_bias_tolerance),
+            ("accel_bias_tolerance", c.accel_bias_tolerance),
+        ] {
+            positive(f, x).map_err(|e| within(e, "checks"))?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,232 @@
+//! Whether the filter is consistent with what it estimates (Bar-Shalom, Li and
+//! Kirubarajan 2001, sec. 5.4): `navigation_consistency` and `bias_convergence`, read off the
+//! navigation block of a trace ([`super::columns`]).
+//!
+//! - **NEES**: the normalized error `e^T P^-1 e` of the 15 error states, sampled every
+//!   `nees_interval` s. Under consistency each sample is chi-square with 15 degrees of
+//!   freedom, so `K` times their mean lies within the two-sided `significance` bounds of
+//!   chi-square with `15 K`. Samples of one run are correlated in time; spacing them by a
+//!   few of the filter's correlation times makes the bounds honest, not exact.
+//! - **NIS**, per aiding sensor: every innovation's `y^T S^-1 y` (the gated ones too: a
+//!   gate that hides a broken model must not hide it from the test). Innovations of a
+//!   consistent filter are white, so the sum over the run is chi-square with the sum of
+//!   their dimensions.
+//! - **Bias convergence**: the time after which every bias estimate stays within its
+//!   tolerance of the true bias, against the stated `converge_within`.
+
+use super::columns as col;
+use super::config::ConsistencyConfig;
+use super::sensor::SensorId;
+use crate::checks::{CheckId, CheckResult};
+use crate::sim::trace::Trace;
+use serde_json::{json, Value};
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+/// One chi-square test: a sum of `samples` normalized squares with `dof` degrees of
+/// freedom in all, against its two-sided bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChiSquareTest {
+    /// How many samples.
+    pub samples: usize,
+    /// Their degrees of freedom in all.
+    pub dof: f64,
+    /// The sum divided by `dof` (1 on average under consistency).
+    pub normalized: f64,
+    /// Lower bound of `normalized`.
+    pub lower: f64,
+    /// Upper bound of `normalized`.
+    pub upper: f64,
+}
+
+impl ChiSquareTest {
+    /// The test of `sum` over `samples` samples of `dof` degrees of freedom in all at
+    /// `significance`; `None` without samples.
+    pub fn new(sum: f64, dof: f64, samples: usize, significance: f64) -> Option<Self> {
+        let chi = ChiSquared::new(dof).ok()?;
+        Some(ChiSquareTest {
+            samples,
+            dof,
+            normalized: sum / dof,
+            lower: chi.inverse_cdf(significance / 2.0) / dof,
+            upper: chi.inverse_cdf(1.0 - significance / 2.0) / dof,
+        })
+    }
+
+    /// Whether the normalized sum lies within its bounds.
+    pub fn passed(&self) -> bool {
+        self.normalized >= self.lower && self.normalized <= self.upper
+    }
+
+    fn figures(&self) -> Value {
+        json!({
+            "samples": self.samples,
+            "dof": self.dof,
+            "normalized": self.normalized,
+            "lower": self.lower,
+            "upper": self.upper,
+            "passed": self.passed(),
+        })
+    }
+}
+
+/// The column `offset` of the navigation block starting at `block`, over every row.
+fn column(trace: &Trace, block: usize, offset: usize) -> impl Iterator<Item = f64> + '_ {
+    (0..trace.len()).map(move |k| trace.state(k)[block + offset])
+}
+
+/// The NEES test of a trace's navigation block at `block`.
+pub fn nees(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Option<ChiSquareTest> {
+    let (mut sum, mut n, mut next) = (0.0, 0usize, 0.0);
+    for (k, e) in column(trace, block, col::NEES).enumerate() {
+        if trace.t[k] + 1e-9 >= next {
+            sum += e;
+            n += 1;
+            next = trace.t[k] + cfg.nees_interval;
+        }
+    }
+    ChiSquareTest::new(sum, 15.0 * n as f64, n, cfg.significance)
+}
+
+/// The NIS test of sensor `s`, with the number of innovations the gate rejected.
+pub fn nis(trace: &Trace, block: usize, s: SensorId, cfg: &ConsistencyConfig) -> (Option<ChiSquareTest>, f64) {
+    let o = col::sensor(s);
+    let (mut sum, mut dof, mut n, mut count) = (0.0, 0.0, 0usize, 0.0);
+    for k in 0..trace.len() {
+        let row = &trace.state(k)[block + o..block + o + col::PER_SENSOR];
+        if row[2] > count {
+            count = row[2];
+            sum += row[0];
+            dof += row[1];
+            n += 1;
+        }
+    }
+    let rejected = trace
+        .state(trace.len().saturating_sub(1))
+        .get(block + o + 3)
+        .copied()
+        .unwrap_or(0.0);
+    (ChiSquareTest::new(sum, dof, n, cfg.significance), rejected)
+}
+
+/// `navigation_consistency`: the NEES test and each sensor's NIS test. Passed when every
+/// test with samples lies within its bounds and the NEES has samples; a sensor without
+/// innovations is named as not verified.
+pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> CheckResult {
+    let mut figures: Vec<(&str, Value)> = Vec::new();
+    let mut failed = Vec::new();
+    let mut unverified = Vec::new();
+    let nees = nees(trace, block, cfg);
+    match &nees {
+        Some(t) => {
+            if !t.passed() {
+                failed.push(format!("NEES {:.3} outside [{:.3}, {:.3}]", t.normalized, t.lower, t.upper));
+            }
+            figures.push(("nees", t.figures()));
+        }
+        None => unverified.push("NEES".to_string()),
+    }
+    for s in SensorId::ALL {
+        let (test, rejected) = nis(trace, block, s, cfg);
+        match test {
+            Some(t) => {
+                if !t.passed() {
+                    failed.push(format!(
+                        "{} NIS {:.3} outside [{:.3}, {:.3}]",
+                        s.name(),
+                        t.normalized,
+                        t.lower,
+                        t.upper
+                    ));
+                }
+                let mut f = t.figures();
+                f["gated"] = json!(rejected);
+                figures.push((s.name(), f));
+            }
+            None => unverified.push(format!("{} (no innovations)", s.name())),
+        }
+    }
+    let passed = nees.is_some() && failed.is_empty();
+    let mut summary = if passed {
+        let t = nees.as_ref().map_or(f64::NAN, |t| t.normalized);
+        format!(
+            "NEES/15 = {t:.3} and every sensor's NIS within their {} chi-square bounds",
+            1.0 - cfg.significance
+        )
+    } else if failed.is_empty() {
+        "no NEES samples: the filter is not verified".to_string()
+    } else {
+        format!("inconsistent: {}", failed.join("; "))
+    };
+    if !unverified.is_empty() {
+        summary.push_str(&format!("; not verified: {}", unverified.join(", ")));
+    }
+    CheckResult::new(CheckId::NavigationConsistency, None, passed, summary, figures)
+}
+
+/// `bias_convergence`: the time after which every bias estimate stays within its
+/// tolerance, against `converge_within`. Failed when some estimate is outside it at the
+/// end of the run, or converges later than stated.
+pub fn bias_convergence(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> CheckResult {
+    let tol = |i: usize| {
+        if i < 3 {
+            cfg.accel_bias_tolerance
+        } else {
+            cfg.gyro_bias_tolerance.to_radians()
+        }
+    };
+    let t_end = trace.t.last().copied().unwrap_or(0.0);
+    let mut worst = (0.0f64, 0usize);
+    let mut settled = true;
+    for i in 0..6 {
+        let mut t_i = 0.0;
+        for k in 0..trace.len() {
+            let z = trace.state(k);
+            if (z[block + col::BIAS_HAT + i] - z[block + col::BIAS + i]).abs() > tol(i) {
+                t_i = trace.t[k];
+                if k + 1 == trace.len() {
+                    settled = false;
+                }
+            }
+        }
+        if t_i > worst.0 {
+            worst = (t_i, i);
+        }
+    }
+    let names = ["ba_x", "ba_y", "ba_z", "bg_x", "bg_y", "bg_z"];
+    let passed = settled && worst.0 <= cfg.converge_within;
+    let summary = if !settled {
+        format!(
+            "bias {} is still outside its tolerance at the end of the run ({t_end:.1} s)",
+            names[worst.1]
+        )
+    } else if passed {
+        format!(
+            "every bias within tolerance from t = {:.1} s (stated: within {:.0} s)",
+            worst.0, cfg.converge_within
+        )
+    } else {
+        format!(
+            "bias {} converged only at t = {:.1} s, later than the stated {:.0} s",
+            names[worst.1], worst.0, cfg.converge_within
+        )
+    };
+    CheckResult::new(
+        CheckId::BiasConvergence,
+        None,
+        passed,
+        summary,
+        vec![
+            ("convergence_time", json!(worst.0)),
+            ("slowest", json!(names[worst.1])),
+            ("converge_within", json!(cfg.converge_within)),
+        ],
+    )
+}
+
+/// Both navigation checks of a trace whose navigation block starts at `block`.
+pub fn checks(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Vec<CheckResult> {
+    if trace.is_empty() {
+        return Vec::new();
+    }
+    vec![consistency(trace, block, cfg), bias_convergence(trace, block, cfg)]
+}

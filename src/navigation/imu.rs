@@ -1,0 +1,127 @@
+//! The IMU (sec. 3.3.1): accelerometers and fiber-optic gyros sampled at every integration
+//! step, each axis with white noise and a bias that is a random walk.
+
+use super::eskf::ImuModel;
+use super::truth::Truth;
+use crate::scenario::{nonnegative, FieldError};
+use crate::seeded::gaussian;
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+/// `[navigation.imu]`: the IMU's error model (the truth's and, unless a fault changes it,
+/// the filter's).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImuConfig {
+    /// Accelerometer noise density (m/s^2/sqrt(Hz)).
+    pub accel_noise: f64,
+    /// Gyro noise density (deg/s/sqrt(Hz)).
+    pub gyro_noise: f64,
+    /// Accelerometer bias random walk (m/s^2/sqrt(s)).
+    pub accel_walk: f64,
+    /// Gyro bias random walk (deg/s/sqrt(s)).
+    pub gyro_walk: f64,
+    /// Standard deviation of each accelerometer bias at the start (m/s^2).
+    pub accel_bias: f64,
+    /// Standard deviation of each gyro bias at the start (deg/s).
+    pub gyro_bias: f64,
+}
+
+impl Default for ImuConfig {
+    /// A tactical-grade FOG IMU: gyro noise 0.006 deg/s/sqrt(Hz) (0.35 deg/sqrt(h)), bias
+    /// 0.05 deg/s; accelerometer noise 1 mg/sqrt(Hz), bias 5 mg.
+    fn default() -> Self {
+        ImuConfig {
+            accel_noise: 0.01,
+            gyro_noise: 0.006,
+            accel_walk: 1e-4,
+            gyro_walk: 1e-4,
+            accel_bias: 0.05,
+            gyro_bias: 0.05,
+        }
+    }
+}
+
+impl ImuConfig {
+    /// Checks every field (finite, at least 0).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        for (field, x) in [
+            ("accel_noise", self.accel_noise),
+            ("gyro_noise", self.gyro_noise),
+            ("accel_walk", self.accel_walk),
+            ("gyro_walk", self.gyro_walk),
+            ("accel_bias", self.accel_bias),
+            ("gyro_bias", self.gyro_bias),
+        ] {
+            nonnegative(field, x)?;
+        }
+        Ok(())
+    }
+
+    /// The filter's model of it, in SI units.
+    pub fn model(&self) -> ImuModel {
+        ImuModel {
+            accel_noise: self.accel_noise,
+            gyro_noise: self.gyro_noise.to_radians(),
+            accel_walk: self.accel_walk,
+            gyro_walk: self.gyro_walk.to_radians(),
+        }
+    }
+}
+
+/// One IMU sample: specific force (m/s^2) and angular rate (rad/s), body frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImuSample {
+    /// Specific force `R^T (a - g)` plus bias and noise.
+    pub force: Vector3<f64>,
+    /// Rate plus bias and noise.
+    pub rate: Vector3<f64>,
+}
+
+/// The IMU's true biases, random walks driven by seeded noise.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImuTruth {
+    /// Accelerometer bias (m/s^2).
+    pub ba: Vector3<f64>,
+    /// Gyro bias (rad/s).
+    pub bg: Vector3<f64>,
+    model: ImuModel,
+    seed: u64,
+}
+
+/// Noise channels of the IMU in [`gaussian`].
+const CHANNEL: u64 = 1000;
+
+impl ImuTruth {
+    /// Biases drawn from the configured spread at the start.
+    pub fn new(cfg: &ImuConfig, seed: u64) -> Self {
+        let g = |j: u64| gaussian(seed, -1, CHANNEL + j);
+        ImuTruth {
+            ba: Vector3::new(g(0), g(1), g(2)) * cfg.accel_bias,
+            bg: Vector3::new(g(3), g(4), g(5)) * cfg.gyro_bias.to_radians(),
+            model: cfg.model(),
+            seed,
+        }
+    }
+
+    /// Walks the biases over `h` s (epoch `k`).
+    pub fn walk(&mut self, k: i64, h: f64) {
+        let g = |j: u64| gaussian(self.seed, k, CHANNEL + 10 + j);
+        let (sa, sg) = (self.model.accel_walk * h.sqrt(), self.model.gyro_walk * h.sqrt());
+        self.ba += Vector3::new(g(0), g(1), g(2)) * sa;
+        self.bg += Vector3::new(g(3), g(4), g(5)) * sg;
+    }
+
+    /// The sample of epoch `k` at `truth`, for a sampling interval `h` (the noise density
+    /// over the interval's bandwidth).
+    pub fn sample(&self, truth: &Truth, k: i64, h: f64) -> ImuSample {
+        let g = |j: u64| gaussian(self.seed, k, CHANNEL + 20 + j);
+        let r = truth.q.to_rotation_matrix().into_inner();
+        let specific = r.transpose() * (truth.accel - Vector3::new(0.0, 0.0, super::eskf::GRAVITY));
+        let (sa, sg) = (self.model.accel_noise / h.sqrt(), self.model.gyro_noise / h.sqrt());
+        ImuSample {
+            force: specific + self.ba + Vector3::new(g(0), g(1), g(2)) * sa,
+            rate: truth.omega + self.bg + Vector3::new(g(3), g(4), g(5)) * sg,
+        }
+    }
+}
