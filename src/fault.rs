@@ -32,17 +32,26 @@ pub enum Fault {
     /// loop and `iss_trace` admits whatever disturbance the run had; caught by
     /// `disturbance_budget`: the model error's disturbance exceeds its stated budget.
     UnderestimatedDrag,
+    /// Navigation in the loop: the filter's IMU model has no gyro bias (no initial
+    /// uncertainty, no random walk), while the gyros have one. Caught by
+    /// `navigation_consistency`: the filter is overconfident in its attitude.
+    NavIgnoreGyroBias,
+    /// Navigation in the loop: the filter takes DVL beam 2 with the wrong sign. Caught by
+    /// `navigation_consistency`: the DVL's innovations are far outside their bounds.
+    NavFlipDvlBeam,
 }
 
 impl Fault {
     /// Every fault, for `--help` texts and tests.
-    pub const ALL: [Fault; 6] = [
+    pub const ALL: [Fault; 8] = [
         Fault::SkipFilterReset,
         Fault::DropBackstepping,
         Fault::ZeroDwell,
         Fault::FlipRollSign,
         Fault::DropIntegral,
         Fault::UnderestimatedDrag,
+        Fault::NavIgnoreGyroBias,
+        Fault::NavFlipDvlBeam,
     ];
 
     /// The CLI and scenario name.
@@ -54,6 +63,8 @@ impl Fault {
             Fault::FlipRollSign => "flip-roll-sign",
             Fault::DropIntegral => "drop-integral",
             Fault::UnderestimatedDrag => "underestimated-drag",
+            Fault::NavIgnoreGyroBias => "nav-ignore-gyro-bias",
+            Fault::NavFlipDvlBeam => "nav-flip-dvl-beam",
         }
     }
 
@@ -66,6 +77,7 @@ impl Fault {
             Fault::FlipRollSign => CheckId::LyapunovDerivative,
             Fault::DropIntegral => CheckId::LyapunovDerivative,
             Fault::UnderestimatedDrag => CheckId::DisturbanceBudget,
+            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => CheckId::NavigationConsistency,
         }
     }
 }

@@ -40,8 +40,8 @@ impl Default for InitialError {
 pub struct ConsistencyConfig {
     /// Significance of each two-sided chi-square test.
     pub significance: f64,
-    /// Spacing of the NEES samples (s): errors a few correlation times apart.
-    pub nees_interval: f64,
+    /// Number of batches of the NEES test (at least 2).
+    pub nees_batches: usize,
     /// The biases must have converged by this time (s); the dissertation's filter took
     /// about 500 s (sec. 4.6).
     pub converge_within: f64,
@@ -55,7 +55,7 @@ impl Default for ConsistencyConfig {
     fn default() -> Self {
         ConsistencyConfig {
             significance: 0.01,
-            nees_interval: 5.0,
+            nees_batches: 10,
             converge_within: 500.0,
             gyro_bias_tolerance: 0.01,
             accel_bias_tolerance: 0.01,
@@ -125,8 +125,13 @@ impl NavigationConfig {
                 "checks",
             ));
         }
+        if !(2..=1000).contains(&c.nees_batches) {
+            return Err(within(
+                FieldError::new("nees_batches", format!("must be 2 to 1000, got {}", c.nees_batches)),
+                "checks",
+            ));
+        }
         for (f, x) in [
-            ("nees_interval", c.nees_interval),
             ("converge_within", c.converge_within),
             ("gyro_bias_tolerance", c.gyro_bias_tolerance),
             ("accel_bias_tolerance", c.accel_bias_tolerance),

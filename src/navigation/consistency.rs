@@ -2,11 +2,12 @@
 //! Kirubarajan 2001, sec. 5.4): `navigation_consistency` and `bias_convergence`, read off the
 //! navigation block of a trace ([`super::columns`]).
 //!
-//! - **NEES**: the normalized error `e^T P^-1 e` of the 15 error states, sampled every
-//!   `nees_interval` s. Under consistency each sample is chi-square with 15 degrees of
-//!   freedom, so `K` times their mean lies within the two-sided `significance` bounds of
-//!   chi-square with `15 K`. Samples of one run are correlated in time; spacing them by a
-//!   few of the filter's correlation times makes the bounds honest, not exact.
+//! - **NEES**: the normalized error `e^T P^-1 e` of the 15 error states at every row. Under
+//!   consistency each is chi-square with 15 degrees of freedom, mean 15. The samples of one
+//!   run are strongly correlated in time (a bias error lasts hundreds of seconds), so the
+//!   chi-square bounds of their sum, which assume white samples, would reject a consistent
+//!   filter far more often than stated; the mean is tested by batch means instead
+//!   ([`nees`]).
 //! - **NIS**, per aiding sensor: every innovation's `y^T S^-1 y` (the gated ones too: a
 //!   gate that hides a broken model must not hide it from the test). Innovations of a
 //!   consistent filter are white, so the sum over the run is chi-square with the sum of
@@ -20,7 +21,7 @@ use super::sensor::SensorId;
 use crate::checks::{CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use serde_json::{json, Value};
-use statrs::distribution::{ChiSquared, ContinuousCDF};
+use statrs::distribution::{ChiSquared, ContinuousCDF, StudentsT};
 
 /// One chi-square test: a sum of `samples` normalized squares with `dof` degrees of
 /// freedom in all, against its two-sided bounds.
@@ -74,17 +75,81 @@ fn column(trace: &Trace, block: usize, offset: usize) -> impl Iterator<Item = f6
     (0..trace.len()).map(move |k| trace.state(k)[block + offset])
 }
 
-/// The NEES test of a trace's navigation block at `block`.
-pub fn nees(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Option<ChiSquareTest> {
-    let (mut sum, mut n, mut next) = (0.0, 0usize, 0.0);
-    for (k, e) in column(trace, block, col::NEES).enumerate() {
-        if trace.t[k] + 1e-9 >= next {
-            sum += e;
-            n += 1;
-            next = trace.t[k] + cfg.nees_interval;
-        }
+/// The NEES test of a trace's navigation block at `block`, by batch means: the run is cut
+/// into `nees_batches` batches of equal duration, and the mean NEES over the run (divided
+/// by 15) is held to `1 +- t s / sqrt(B)`, `s` the spread of the batch means (divided by
+/// 15), `t` Student's quantile of `B - 1` degrees of freedom at `significance`. Batch
+/// means of a correlated series are close to independent once a batch is long against the
+/// correlation time; the chi-square bounds of `15 K` for `K` samples, which assume white
+/// samples, are reported beside it.
+pub fn nees(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Option<NeesTest> {
+    let b = cfg.nees_batches;
+    let t_end = *trace.t.last()?;
+    if b < 2 || t_end <= 0.0 {
+        return None;
     }
-    ChiSquareTest::new(sum, 15.0 * n as f64, n, cfg.significance)
+    let (mut sums, mut counts) = (vec![0.0; b], vec![0usize; b]);
+    for (k, e) in column(trace, block, col::NEES).enumerate() {
+        let i = ((trace.t[k] / t_end * b as f64) as usize).min(b - 1);
+        sums[i] += e / 15.0;
+        counts[i] += 1;
+    }
+    if counts.contains(&0) {
+        return None;
+    }
+    let means: Vec<f64> = sums.iter().zip(&counts).map(|(s, n)| s / *n as f64).collect();
+    let n = trace.len();
+    let mean = sums.iter().sum::<f64>() / n as f64;
+    let bm = means.iter().sum::<f64>() / b as f64;
+    let spread = (means.iter().map(|m| (m - bm).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt();
+    let t = StudentsT::new(0.0, 1.0, (b - 1) as f64)
+        .ok()?
+        .inverse_cdf(1.0 - cfg.significance / 2.0);
+    let half = t * spread / (b as f64).sqrt();
+    Some(NeesTest {
+        batches: b,
+        samples: n,
+        normalized: mean,
+        lower: 1.0 - half,
+        upper: 1.0 + half,
+        white: ChiSquareTest::new(mean * 15.0 * n as f64, 15.0 * n as f64, n, cfg.significance)?,
+    })
+}
+
+/// The NEES test ([`nees`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NeesTest {
+    /// Number of batches.
+    pub batches: usize,
+    /// Number of NEES samples (every row).
+    pub samples: usize,
+    /// Mean NEES over the run, divided by 15.
+    pub normalized: f64,
+    /// Lower bound of `normalized`.
+    pub lower: f64,
+    /// Upper bound of `normalized`.
+    pub upper: f64,
+    /// The chi-square test as if the samples were white, for reference.
+    pub white: ChiSquareTest,
+}
+
+impl NeesTest {
+    /// Whether the mean lies within its bounds.
+    pub fn passed(&self) -> bool {
+        self.normalized >= self.lower && self.normalized <= self.upper
+    }
+
+    fn figures(&self) -> Value {
+        json!({
+            "batches": self.batches,
+            "samples": self.samples,
+            "normalized": self.normalized,
+            "lower": self.lower,
+            "upper": self.upper,
+            "passed": self.passed(),
+            "white_samples_bounds": [self.white.lower, self.white.upper],
+        })
+    }
 }
 
 /// The NIS test of sensor `s`, with the number of innovations the gate rejected.

@@ -1,5 +1,7 @@
 //! The IMU (sec. 3.3.1): accelerometers and fiber-optic gyros sampled at every integration
-//! step, each axis with white noise and a bias that is a random walk.
+//! step, each axis with white noise and a bias that is a random walk. Each output is the
+//! mean over its sample period (the increments a strapdown IMU delivers), by the trapezoid
+//! rule on the true motion at the period's ends.
 
 use super::eskf::ImuModel;
 use super::truth::Truth;
@@ -112,16 +114,26 @@ impl ImuTruth {
         self.bg += Vector3::new(g(3), g(4), g(5)) * sg;
     }
 
-    /// The sample of epoch `k` at `truth`, for a sampling interval `h` (the noise density
-    /// over the interval's bandwidth).
-    pub fn sample(&self, truth: &Truth, k: i64, h: f64) -> ImuSample {
-        let g = |j: u64| gaussian(self.seed, k, CHANNEL + 20 + j);
+    /// The noise-free output at `truth`: specific force `R^T (a - g)` and rate, each plus
+    /// its bias.
+    pub fn ideal(&self, truth: &Truth) -> ImuSample {
         let r = truth.q.to_rotation_matrix().into_inner();
         let specific = r.transpose() * (truth.accel - Vector3::new(0.0, 0.0, super::eskf::GRAVITY));
+        ImuSample {
+            force: specific + self.ba,
+            rate: truth.omega + self.bg,
+        }
+    }
+
+    /// The output of epoch `k` over an interval from `start` to `end` (noise-free outputs
+    /// at its ends): their mean, as the increments a strapdown IMU integrates over its
+    /// sample period `h`, plus white noise of the densities over that bandwidth.
+    pub fn output(&self, start: &ImuSample, end: &ImuSample, k: i64, h: f64) -> ImuSample {
+        let g = |j: u64| gaussian(self.seed, k, CHANNEL + 20 + j);
         let (sa, sg) = (self.model.accel_noise / h.sqrt(), self.model.gyro_noise / h.sqrt());
         ImuSample {
-            force: specific + self.ba + Vector3::new(g(0), g(1), g(2)) * sa,
-            rate: truth.omega + self.bg + Vector3::new(g(3), g(4), g(5)) * sg,
+            force: 0.5 * (start.force + end.force) + Vector3::new(g(0), g(1), g(2)) * sa,
+            rate: 0.5 * (start.rate + end.rate) + Vector3::new(g(3), g(4), g(5)) * sg,
         }
     }
 }

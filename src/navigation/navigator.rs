@@ -1,6 +1,6 @@
 //! The navigation system in the loop ([`crate::system::Sampler`]): at every accepted
-//! integration step it walks the IMU's true biases, propagates the filter with the IMU
-//! sample held over the step, corrects it with each aiding sensor whose sample is due (a
+//! integration step it walks the IMU's true biases, propagates the filter with the IMU's
+//! output over the step, corrects it with each aiding sensor whose sample is due (a
 //! 3-sigma-equivalent chi-square gate on each innovation), and writes the navigation block
 //! ([`super::columns`]) the controller and the checks read.
 
@@ -43,6 +43,9 @@ pub struct Navigator {
     sensors: Vec<Box<dyn Aiding>>,
     filter: Option<Eskf>,
     imu: ImuTruth,
+    /// The IMU's noise-free output at the last sample time.
+    ideal: Option<ImuSample>,
+    /// Its last output (what the filter propagated with, and the rate the controller reads).
     held: Option<ImuSample>,
     t_prev: f64,
     k: i64,
@@ -74,6 +77,7 @@ impl Navigator {
             sensors,
             filter: None,
             imu: ImuTruth::new(&cfg.imu, cfg.seed),
+            ideal: None,
             held: None,
             t_prev: 0.0,
             k: 0,
@@ -207,20 +211,28 @@ impl<S: Navigated> Sampler<S> for Navigator {
     fn sample(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &mut [f64]) {
         let truth = sys.truth(mode, t, z);
         let mut filter = match self.filter.take() {
-            None => self.start(&truth),
+            None => {
+                let ideal = self.imu.ideal(&truth);
+                self.held = Some(self.imu.output(&ideal, &ideal, self.k, sys.imu_period()));
+                self.ideal = Some(ideal);
+                self.start(&truth)
+            }
             Some(mut f) => {
                 let h = t - self.t_prev;
                 if h > 0.0 {
                     self.k += 1;
-                    if let Some(s) = self.held {
-                        f.predict(&s.force, &s.rate, h);
-                    }
                     self.imu.walk(self.k, h);
+                    let ideal = self.imu.ideal(&truth);
+                    let out = self
+                        .imu
+                        .output(self.ideal.as_ref().unwrap_or(&ideal), &ideal, self.k, sys.imu_period());
+                    f.predict(&out.force, &out.rate, h);
+                    self.held = Some(out);
+                    self.ideal = Some(ideal);
                 }
                 f
             }
         };
-        self.held = Some(self.imu.sample(&truth, self.k, sys.imu_period()));
         self.aid(&mut filter, &truth, sys.scene(), t);
         self.t_prev = t;
         self.write(sys, &filter, &truth, z);

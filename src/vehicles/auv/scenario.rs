@@ -142,6 +142,19 @@ impl crate::vehicles::Faults for AuvLoop {
             Fault::UnderestimatedDrag => m.system.controller.model = m.system.controller.model.drag_scaled(0.5),
             Fault::SkipFilterReset => m.planner.reset_on_switch = false,
             Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
+            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => {
+                let n = m.system.navigation.as_mut().ok_or_else(|| {
+                    FieldError::new(
+                        "faults",
+                        format!("{f} is a defect of the navigation filter: the scenario needs a [navigation] table"),
+                    )
+                })?;
+                if f == Fault::NavIgnoreGyroBias {
+                    n.config.ignores_gyro_bias = true;
+                } else {
+                    n.config.dvl.flipped_beam = Some(2);
+                }
+            }
         }
         Ok(())
     }

@@ -295,6 +295,12 @@ impl crate::vehicles::Faults for RovLoop {
             Fault::UnderestimatedDrag => c.model = c.model.drag_scaled(0.5),
             Fault::SkipFilterReset => m.planner.reset_on_switch = false,
             Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
+            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => {
+                return Err(FieldError::new(
+                    "faults",
+                    format!("{f} is a defect of the navigation filter, which this vehicle has none of"),
+                ))
+            }
         }
         Ok(())
     }

@@ -93,6 +93,12 @@ impl crate::vehicles::Faults for SecondOrderLoop {
                 ))
             }
             Fault::UnderestimatedDrag => return Err(FieldError::new("faults", "underestimated-drag applies to the AUV's model only")),
+            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => {
+                return Err(FieldError::new(
+                    "faults",
+                    format!("{f} is a defect of the navigation filter, which this vehicle has none of"),
+                ))
+            }
         }
         Ok(())
     }
