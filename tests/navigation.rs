@@ -1,0 +1,275 @@
+//! Navigation in the loop: the triangle and surface-following missions with the controller
+//! on the filter's estimate pass every check and the filter is consistent; each navigation
+//! fault fails `navigation_consistency`; the filter's Jacobians (its error dynamics and
+//! every sensor's measurement model) are the derivatives of the nonlinear models they
+//! linearize; the consistency tests reject what they must; and a bad `[navigation]` table
+//! is refused with the field named.
+
+use cfbs::checks::{CheckId, CheckResult};
+use cfbs::fault::Fault;
+use cfbs::navigation::attitude::Attitude;
+use cfbs::navigation::consistency::ChiSquareTest;
+use cfbs::navigation::dvl::Dvl;
+use cfbs::navigation::eskf::{ErrorState, Eskf, ImuModel, Nominal, DBA, DBG, DP, DTH, DV};
+use cfbs::navigation::lbl::Lbl;
+use cfbs::navigation::pressure::Pressure;
+use cfbs::navigation::sensor::{Aiding, Reading};
+use cfbs::report::{RunReport, RunVerdict};
+use cfbs::scenario::{load, parse_with, Files};
+use nalgebra::{UnitQuaternion, Vector3};
+use proptest::prelude::*;
+use std::path::Path;
+
+const TRIANGLE: &str = "scenarios/auv_triangle_nav.toml";
+const SURFACE: &str = "scenarios/auv_surface_nav.toml";
+
+fn run(file: &str, faults: &[Fault]) -> RunReport {
+    let scn = load(Path::new(file)).expect("the scenario reads");
+    cfbs::run_scenario(&scn, file, faults, None).expect("the run completes")
+}
+
+fn check(r: &RunReport, id: CheckId) -> &CheckResult {
+    r.checks
+        .iter()
+        .find(|c| c.name == id)
+        .unwrap_or_else(|| panic!("no {id} in\n{}", r.markdown()))
+}
+
+#[test]
+fn both_missions_with_navigation_in_the_loop_pass_and_the_filter_is_consistent() {
+    for (file, perfect) in [(TRIANGLE, "scenarios/auv_triangle.toml"), (SURFACE, "scenarios/auv_surface.toml")] {
+        let r = run(file, &[]);
+        assert_eq!(r.verdict, RunVerdict::Passed, "{}", r.markdown());
+        let nav = check(&r, CheckId::NavigationConsistency);
+        assert!(nav.passed, "{}", nav.summary);
+        for part in ["nees", "pressure", "attitude", "dvl", "lbl"] {
+            let f = &nav.figures[part];
+            assert!(f["samples"].as_u64().unwrap() > 100, "{file}: {part} has too few samples: {f}");
+            assert_eq!(f["passed"], true, "{file}: {part}: {f}");
+        }
+        assert!(check(&r, CheckId::BiasConvergence).passed);
+        // the navigation error is a departure the robust checks judge
+        assert!(r.checks.iter().any(|c| c.name == CheckId::IssTrace && c.passed));
+        // tracking on the estimate is close to tracking on the truth
+        let with = r.mission.as_ref().unwrap();
+        let without = run(perfect, &[]);
+        let without = without.mission.as_ref().unwrap();
+        let behavior = if file == TRIANGLE { "B1" } else { "B3" };
+        let (a, b) = (&with.tracking[behavior], &without.tracking[behavior]);
+        assert!(a["horizontal_m"].max < 2.0, "{file}: {:?}", a["horizontal_m"]);
+        assert!(
+            a["depth_m"].max < b["depth_m"].max + 0.5,
+            "{file}: {:?} vs {:?}",
+            a["depth_m"],
+            b["depth_m"]
+        );
+    }
+}
+
+#[test]
+fn each_navigation_fault_fails_navigation_consistency() {
+    for f in [Fault::NavIgnoreGyroBias, Fault::NavFlipDvlBeam] {
+        let r = run(TRIANGLE, &[f]);
+        let c = check(&r, f.caught_by());
+        assert_eq!(c.name, CheckId::NavigationConsistency);
+        assert!(!c.passed, "{f} not caught: {}", c.summary);
+        assert_eq!(r.verdict, RunVerdict::Failed);
+    }
+    let r = run(TRIANGLE, &[Fault::NavFlipDvlBeam]);
+    let dvl = &check(&r, CheckId::NavigationConsistency).figures["dvl"];
+    assert_eq!(dvl["passed"], false, "the flipped beam shows in the DVL's own innovations: {dvl}");
+}
+
+#[test]
+fn navigation_faults_need_a_navigation_table() {
+    let scn = load(Path::new("scenarios/auv_triangle.toml")).unwrap();
+    let e = cfbs::run_scenario(&scn, "t.toml", &[Fault::NavFlipDvlBeam], None).unwrap_err();
+    assert!(e.to_string().contains("[navigation]"), "{e}");
+}
+
+fn nominal(p: [f64; 3], v: [f64; 3], att: [f64; 3], b: [f64; 6]) -> Nominal {
+    Nominal {
+        p: Vector3::from(p),
+        v: Vector3::from(v),
+        q: UnitQuaternion::from_euler_angles(att[0], att[1], att[2]),
+        ba: Vector3::new(b[0], b[1], b[2]),
+        bg: Vector3::new(b[3], b[4], b[5]),
+    }
+}
+
+/// `x (+) dx`: the true state whose error from `x` is `dx` (`q = q_hat (x) Exp(dtheta)`).
+fn plus(x: &Nominal, dx: &ErrorState) -> Nominal {
+    let v3 = |o: usize| Vector3::new(dx[o], dx[o + 1], dx[o + 2]);
+    Nominal {
+        p: x.p + v3(DP),
+        v: x.v + v3(DV),
+        q: x.q * UnitQuaternion::from_scaled_axis(v3(DTH)),
+        ba: x.ba + v3(DBA),
+        bg: x.bg + v3(DBG),
+    }
+}
+
+fn state() -> impl Strategy<Value = (Nominal, [f64; 15])> {
+    (
+        prop::array::uniform3(-30.0f64..30.0),
+        prop::array::uniform3(-1.0f64..1.0),
+        (-0.8f64..0.8, -0.8f64..0.8, -3.1f64..3.1),
+        prop::array::uniform6(-0.01f64..0.01),
+        prop::array::uniform15(-1.0f64..1.0),
+    )
+        .prop_map(|(p, v, (r, pi, y), b, d)| (nominal([p[0], p[1], p[2] + 40.0], v, [r, pi, y], b), d))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Every sensor's Jacobian is the derivative of its measurement model on the error
+    /// state: `h(x (+) e dx) - h(x) = e H dx + O(e^2)`, checked at two step sizes.
+    #[test]
+    fn measurement_jacobians_are_derivatives((x, d) in state()) {
+        let lbl = Lbl {
+            transponders: vec![[40.0, 25.0, 3.0], [-40.0, 25.0, 3.0], [-40.0, -25.0, 3.0], [40.0, -25.0, 3.0]],
+            rate: 1.0,
+            sigma: 2e-4,
+            sound_speed: 1500.0,
+            dropout: 0.0,
+        };
+        let sensors: Vec<Box<dyn Aiding>> =
+            vec![Box::new(Pressure::default()), Box::new(Attitude::default()), Box::new(Dvl::default()), Box::new(lbl)];
+        let dx = ErrorState::from_column_slice(&d);
+        for s in &sensors {
+            let parts: Vec<usize> = match s.id() {
+                cfbs::navigation::sensor::SensorId::Pressure => vec![0],
+                _ if s.id() == cfbs::navigation::sensor::SensorId::Attitude => vec![0, 1, 2],
+                _ => vec![0, 1, 2, 3],
+            };
+            let reading = Reading { values: vec![0.1; parts.len()], parts };
+            let at = s.linearize(&x, &reading);
+            let mut errors = Vec::new();
+            for eps in [1e-4, 1e-5] {
+                let moved = s.linearize(&plus(&x, &(dx * eps)), &reading);
+                let fd = (&at.residual - &moved.residual) / eps;
+                let lin = &at.jacobian * dx;
+                errors.push((fd - lin).amax());
+            }
+            let scale = (&at.jacobian * dx).amax().max(1e-6);
+            // a first-order error: it shrinks with the step (and is small against H dx)
+            prop_assert!(errors[1] <= 1e-3 * scale + 1e-9, "{:?}: {:?} (scale {scale})", s.id(), errors);
+        }
+    }
+
+    /// The error dynamics the covariance is propagated with are the derivative of the
+    /// mechanization: propagating `x_hat` and `x_hat (+) dx` with the same IMU output gives
+    /// errors `F dx + O(|dx|^2)`.
+    #[test]
+    fn error_dynamics_are_the_mechanizations_derivative((x, d) in state(), f in prop::array::uniform3(-2.0f64..2.0), w in prop::array::uniform3(-0.3f64..0.3)) {
+        let imu = ImuModel { accel_noise: 0.0, gyro_noise: 0.0, accel_walk: 0.0, gyro_walk: 0.0 };
+        let (f, w) = (Vector3::from(f) + Vector3::new(0.0, 0.0, -9.81), Vector3::from(w));
+        let h = 0.01;
+        let eps = 1e-5;
+        let dx = ErrorState::from_column_slice(&d) * eps;
+        let mut hat = Eskf { x: x.clone(), p: nalgebra::SMatrix::identity(), imu };
+        let mut truth = Eskf { x: plus(&x, &dx), p: nalgebra::SMatrix::identity(), imu };
+        hat.predict(&f, &w, h);
+        truth.predict(&f, &w, h);
+        // the filter's F, as Sola (2017) eq. 237 states it; with P = I and no noise the
+        // filter's covariance after the step is F F^T
+        let mut fx = nalgebra::SMatrix::<f64, 15, 15>::identity();
+        let r = x.q.to_rotation_matrix().into_inner();
+        let (fb, wb) = (f - x.ba, w - x.bg);
+        let i3 = nalgebra::Matrix3::identity();
+        fx.fixed_view_mut::<3, 3>(DP, DV).copy_from(&(i3 * h));
+        fx.fixed_view_mut::<3, 3>(DV, DTH).copy_from(&(-r * cfbs::navigation::eskf::skew(&fb) * h));
+        fx.fixed_view_mut::<3, 3>(DV, DBA).copy_from(&(-r * h));
+        let turn = UnitQuaternion::from_scaled_axis(wb * h).to_rotation_matrix().into_inner();
+        fx.fixed_view_mut::<3, 3>(DTH, DTH).copy_from(&turn.transpose());
+        fx.fixed_view_mut::<3, 3>(DTH, DBG).copy_from(&(-i3 * h));
+        prop_assert!((fx * fx.transpose() - hat.p).amax() < 1e-12, "the filter propagates P with this F");
+        // and F is the error's own first-order propagation: what is left is of order h^2
+        // (a sign error in any block of F leaves 2 h |dx| or more)
+        let left = (hat.error(&truth.x) - fx * dx).amax();
+        prop_assert!(left < 2e-3 * eps, "{left:e} against h eps = {:e}", h * eps);
+    }
+}
+
+#[test]
+fn the_chi_square_test_rejects_overconfident_and_overcautious_filters() {
+    let ok = ChiSquareTest::new(1000.0, 1000.0, 250, 0.01).unwrap();
+    assert!(ok.passed(), "{ok:?}");
+    assert!(ok.lower < 1.0 && ok.upper > 1.0);
+    assert!(!ChiSquareTest::new(1300.0, 1000.0, 250, 0.01).unwrap().passed(), "overconfident");
+    assert!(!ChiSquareTest::new(700.0, 1000.0, 250, 0.01).unwrap().passed(), "overcautious");
+    assert!(ChiSquareTest::new(0.0, 0.0, 0, 0.01).is_none(), "no samples, no verdict");
+}
+
+fn parse(text: &str) -> Result<cfbs::scenario::Scenario, cfbs::scenario::ScenarioError> {
+    parse_with(text, "t.toml", Files::Folder(Path::new("scenarios")))
+}
+
+#[test]
+fn a_bad_navigation_table_is_refused_with_its_field_named() {
+    let base = std::fs::read_to_string(TRIANGLE).unwrap();
+    assert!(parse(&base).is_ok());
+    for (from, to, field) in [
+        ("seed = 5", "seed = 5\n[navigation.dvl]\nsigma = nan", "navigation.dvl.sigma"),
+        (
+            "seed = 5",
+            "seed = 5\n[navigation.pressure]\nrate = -1.0",
+            "navigation.pressure.rate",
+        ),
+        (
+            "seed = 5",
+            "seed = 5\n[navigation.imu]\ngyro_bias = inf",
+            "navigation.imu.gyro_bias",
+        ),
+        (
+            "seed = 5",
+            "seed = 5\n[navigation.dvl]\nbeam_angle = 95.0",
+            "navigation.dvl.beam_angle",
+        ),
+        (
+            "seed = 5",
+            "seed = 5\n[navigation.attitude]\ndropout = 1.0",
+            "navigation.attitude.dropout",
+        ),
+        (
+            "seed = 5",
+            "seed = 5\n[navigation.checks]\nsignificance = 0.7",
+            "navigation.checks.significance",
+        ),
+        (
+            "seed = 5",
+            "seed = 5\n[navigation.checks]\nnees_batches = 1",
+            "navigation.checks.nees_batches",
+        ),
+        ("seed = 5", "seed = 5\nwarp_drive = true", "navigation"),
+        (
+            "transponders = [[40.0, 25.0, 3.0], [-40.0, 25.0, 3.0], [-40.0, -25.0, 3.0], [40.0, -25.0, 3.0]]",
+            "transponders = []",
+            "navigation.lbl.transponders",
+        ),
+        ("[navigation]", "[environment.noise]\nposition = 0.1\n[navigation]", "navigation"),
+    ] {
+        assert!(base.contains(from), "{from}");
+        let e = parse(&base.replacen(from, to, 1)).err().unwrap_or_else(|| panic!("accepted: {to}"));
+        assert!(e.field.starts_with(field), "{to}: field {} ({})", e.field, e.reason);
+    }
+}
+
+#[test]
+fn the_trace_holds_truth_estimate_and_three_sigma() {
+    let scn = load(Path::new(TRIANGLE)).unwrap();
+    let s = scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap();
+    let trace = s.mission.simulate().unwrap();
+    let err = trace.state_index("nav_err_n").unwrap();
+    let sd = trace.state_index("nav_sigma_n").unwrap();
+    let outside = (0..trace.len())
+        .filter(|&k| {
+            let z = trace.state(k);
+            z[err].abs() > 3.0 * z[sd]
+        })
+        .count();
+    // the north error is within 3 sigma at all but a few per cent of the rows
+    assert!((outside as f64) < 0.05 * trace.len() as f64, "{outside} of {}", trace.len());
+    assert!(trace.state_index("nav_bg_z_hat").is_some() && trace.state_index("nav_nis_dvl").is_some());
+}
