@@ -5,7 +5,7 @@
 use cfbs::checks::lyapunov_derivative::{derivative_at, sample_holds};
 use cfbs::planner::signal::Signal;
 use cfbs::scenario::load;
-use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvMode, DIM};
+use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvMode, Sensing, DIM};
 use cfbs::vehicles::auv::surface::{Bowl, Surface};
 use proptest::prelude::*;
 use std::path::Path;
@@ -85,6 +85,7 @@ fn modes() -> impl Strategy<Value = AuvMode> {
             speed,
             standoff,
             surface: pool(),
+            sensing: Sensing::Map,
         }),
     ]
 }

@@ -25,8 +25,10 @@ pub const BIAS_HAT: usize = SENSORS + PER_SENSOR * 4;
 pub const BIAS: usize = BIAS_HAT + 6;
 /// Standard deviations of the bias estimates.
 pub const BIAS_SIGMA: usize = BIAS + 6;
+/// The three altimeters' ranges, then the DVL's four beams' ([`super::ranges`]).
+pub const RANGES: usize = BIAS_SIGMA + 6;
 /// Length of the block.
-pub const LEN: usize = BIAS_SIGMA + 6;
+pub const LEN: usize = RANGES + 7;
 
 const BIASES: [&str; 6] = ["ba_x", "ba_y", "ba_z", "bg_x", "bg_y", "bg_z"];
 
@@ -43,6 +45,8 @@ pub fn names() -> Vec<String> {
     v.extend(BIASES.iter().map(|b| format!("nav_{b}_hat")));
     v.extend(BIASES.iter().map(|b| format!("nav_{b}")));
     v.extend(BIASES.iter().map(|b| format!("nav_sigma_{b}")));
+    v.extend((0..3).map(|k| format!("nav_range_altimeter{k}")));
+    v.extend((0..4).map(|k| format!("nav_range_dvl{k}")));
     v
 }
 

@@ -82,6 +82,9 @@ pub struct NavigationConfig {
     /// The DVL.
     #[serde(default)]
     pub dvl: Dvl,
+    /// The altimeters.
+    #[serde(default)]
+    pub altimeters: super::ranges::Altimeters,
     /// The LBL system, if the scenario has transponders.
     #[serde(default)]
     pub lbl: Option<Lbl>,
@@ -108,6 +111,7 @@ impl NavigationConfig {
         self.pressure.validate().map_err(|e| within(e, "pressure"))?;
         self.attitude.validate().map_err(|e| within(e, "attitude"))?;
         self.dvl.validate().map_err(|e| within(e, "dvl"))?;
+        self.altimeters.validate().map_err(|e| within(e, "altimeters"))?;
         if let Some(l) = &self.lbl {
             l.validate().map_err(|e| within(e, "lbl"))?;
         }

@@ -26,6 +26,8 @@ pub struct Dvl {
     pub incidence_limit: f64,
     /// Probability a sample is lost.
     pub dropout: f64,
+    /// Noise of each beam's range (m).
+    pub range_sigma: f64,
     /// A defect of the filter's model (fault `nav-flip-dvl-beam`): the beam whose direction
     /// the filter takes with the wrong sign.
     #[serde(skip)]
@@ -42,6 +44,7 @@ impl Default for Dvl {
             max_range: 30.0,
             incidence_limit: 60.0,
             dropout: 0.02,
+            range_sigma: 0.02,
             flipped_beam: None,
         }
     }
@@ -53,6 +56,7 @@ impl Dvl {
         positive("rate", self.rate)?;
         positive("sigma", self.sigma)?;
         positive("max_range", self.max_range)?;
+        positive("range_sigma", self.range_sigma)?;
         if !(self.beam_angle > 0.0 && self.beam_angle < 90.0) {
             return Err(FieldError::new(
                 "beam_angle",

@@ -6,7 +6,8 @@
 //! Data flows one way: [`truth`] (what the plant does) -> [`imu`] and the aiding sensors
 //! ([`pressure`], [`attitude`], [`dvl`], [`lbl`], each a [`sensor::Aiding`]) -> [`eskf`]
 //! (the filter) -> [`navigator`] (the loop's discrete-time part, writing [`columns`]) ->
-//! [`consistency`] (the checks on the trace).
+//! [`consistency`] (the checks on the trace). The range sensors ([`ranges`]) are sampled
+//! beside them for B3.
 
 pub mod attitude;
 pub mod columns;
@@ -18,6 +19,7 @@ pub mod imu;
 pub mod lbl;
 pub mod navigator;
 pub mod pressure;
+pub mod ranges;
 pub mod sensor;
 pub mod truth;
 

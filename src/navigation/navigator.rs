@@ -53,6 +53,10 @@ pub struct Navigator {
     nis: [[f64; 4]; 4],
     gates: Vec<f64>,
     dropout_z: [f64; 4],
+    /// Last sample epoch of the altimeters and of the DVL's ranges.
+    range_epoch: [i64; 2],
+    /// The held ranges ([`col::RANGES`]).
+    ranges: [f64; 7],
 }
 
 impl Navigator {
@@ -85,6 +89,8 @@ impl Navigator {
             nis: [[0.0; 4]; 4],
             gates,
             dropout_z,
+            range_epoch: [-1; 2],
+            ranges: [super::ranges::NO_RETURN; 7],
         }
     }
 
@@ -162,6 +168,30 @@ impl Navigator {
         }
     }
 
+    /// Samples the altimeters and the DVL beams' ranges whose epoch is due.
+    fn sample_ranges(&mut self, truth: &Truth, scene: &dyn Scene, t: f64) {
+        let c = &self.cfg;
+        let r = truth.q.to_rotation_matrix().into_inner();
+        let arrays = [
+            (c.altimeters.rate, c.altimeters.sigma, c.altimeters.max_range, true, 0),
+            (c.dvl.rate, c.dvl.range_sigma, c.dvl.max_range, false, 3),
+        ];
+        for (a, (rate, sigma, max, above, first)) in arrays.into_iter().enumerate() {
+            let epoch = (t * rate + 1e-9).floor() as i64;
+            if epoch <= self.range_epoch[a] {
+                continue;
+            }
+            self.range_epoch[a] = epoch;
+            for (k, (mount, dir)) in super::ranges::rays(&c.altimeters, &c.dvl, above).into_iter().enumerate() {
+                let origin = truth.p + r * mount;
+                let noise = sigma * gaussian(c.seed, epoch, 5000 + 10 * a as u64 + k as u64);
+                self.ranges[first + k] = scene
+                    .ray(&origin, &(r * dir), max)
+                    .map_or(super::ranges::NO_RETURN, |h| (h.range + noise).max(0.0));
+            }
+        }
+    }
+
     fn write<S: Navigated>(&self, sys: &S, filter: &Eskf, truth: &Truth, z: &mut [f64]) {
         let b = sys.navigation_block();
         let x = &filter.x;
@@ -204,6 +234,7 @@ impl Navigator {
             z[b + col::BIAS_SIGMA + i] = sd(DBA + i);
             z[b + col::BIAS_SIGMA + 3 + i] = sd(DBG + i);
         }
+        z[b + col::RANGES..b + col::RANGES + 7].copy_from_slice(&self.ranges);
     }
 }
 
@@ -234,6 +265,7 @@ impl<S: Navigated> Sampler<S> for Navigator {
             }
         };
         self.aid(&mut filter, &truth, sys.scene(), t);
+        self.sample_ranges(&truth, sys.scene(), t);
         self.t_prev = t;
         self.write(sys, &filter, &truth, z);
         self.filter = Some(filter);

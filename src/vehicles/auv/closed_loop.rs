@@ -20,7 +20,7 @@ use crate::system::ClosedLoop;
 use crate::vehicles::auv::controller::{AuvBehavior, AuvControl, AuvController, AuvCtlState, OuterLoop};
 use crate::vehicles::auv::plant::{body_to_ned, omega_times, AuvPlant, AuvState};
 use crate::vehicles::auv::scene::AuvScene;
-use crate::vehicles::auv::surface::Surface;
+use crate::vehicles::auv::surface::{parallel_attitude, Surface};
 use nalgebra::{UnitQuaternion, Vector3, Vector5};
 
 /// Number of states without navigation in the loop (with it, [`nav::LEN`] more).
@@ -74,7 +74,20 @@ pub enum AuvMode {
         standoff: f64,
         /// The surface.
         surface: Surface,
+        /// How B3 knows where the surface is.
+        sensing: Sensing,
     },
+}
+
+/// How B3 knows where its surface is (a segment's `sensing`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sensing {
+    /// From the surface's map at the measured position.
+    Map,
+    /// From the range sensors alone (the altimeters under a hull, the DVL's beams over a
+    /// bottom), through the navigation system: the plane through their returns.
+    Ranges,
 }
 
 /// Measurement noise on what the controller sees: standard deviations, held for `period`.
@@ -223,8 +236,20 @@ impl AuvLoop {
         y
     }
 
-    /// The outer-loop commands of `mode` at measured state `y`, segment clock `tau`.
-    fn outer<T: Real>(&self, mode: &AuvMode, y: &AuvState<T>, tau: f64) -> OuterLoop<T> {
+    /// The surface as the range sensors see it (the navigation block's held ranges, the
+    /// measured attitude): the altimeters' plane for a surface above, the DVL beams' below.
+    fn patch<T: Real>(&self, above: bool, y: &AuvState<T>, z: &[T]) -> Option<crate::navigation::ranges::Patch> {
+        let n = self.navigation.as_ref()?;
+        let rays = crate::navigation::ranges::rays(&n.config.altimeters, &n.config.dvl, above);
+        let first = DIM + nav::RANGES + if above { 0 } else { 3 };
+        let ranges: Vec<f64> = (0..rays.len()).map(|k| z[first + k].value()).collect();
+        let r = UnitQuaternion::from_euler_angles(y.att[0].value(), y.att[1].value(), y.att[2].value());
+        crate::navigation::ranges::surface_patch(&rays, &ranges, r.to_rotation_matrix().matrix())
+    }
+
+    /// The outer-loop commands of `mode` at measured state `y` (state `z`), segment clock
+    /// `tau`.
+    fn outer<T: Real>(&self, mode: &AuvMode, y: &AuvState<T>, z: &[T], tau: f64) -> OuterLoop<T> {
         match mode {
             AuvMode::B1 {
                 from,
@@ -249,12 +274,21 @@ impl AuvLoop {
                 speed,
                 standoff,
                 surface,
+                sensing,
             } => {
                 let [n, e] = leg_point(from, to, *speed, tau);
-                let (yn, ye) = (y.p[0].value(), y.p[1].value());
-                let ground = surface.depth(yn, ye);
-                let d_c_o = if surface.is_above() { ground + standoff } else { ground - standoff };
-                let att = surface.parallel_attitude(yn, ye, y.att[2].value(), SURFACE_ATTITUDE_LIMIT);
+                let (yn, ye, yd) = (y.p[0].value(), y.p[1].value(), y.p[2].value());
+                let above = surface.is_above();
+                let (ground, gradient) = match sensing {
+                    Sensing::Map => (surface.depth(yn, ye), surface.gradient(yn, ye)),
+                    Sensing::Ranges => match self.patch(above, y, z) {
+                        Some(p) => (yd + p.offset, p.gradient),
+                        // no plane in sight: hold the depth, level
+                        None => (if above { yd - standoff } else { yd + standoff }, [0.0; 2]),
+                    },
+                };
+                let d_c_o = if above { ground + standoff } else { ground - standoff };
+                let att = parallel_attitude(gradient, y.att[2].value(), SURFACE_ATTITUDE_LIMIT);
                 OuterLoop::Trajectory {
                     p_c_o: [T::c(n), T::c(e), T::c(d_c_o)],
                     att_c_o: att.map(T::c),
@@ -268,7 +302,7 @@ impl AuvLoop {
     /// Controller output and the thrusts: requested (N) and applied after saturation (N).
     pub fn control<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
         let y = self.measured(t, z);
-        let outer = self.outer(mode, &y, z[CLOCK].value());
+        let outer = self.outer(mode, &y, z, z[CLOCK].value());
         let out = self.controller.control(&y, &ctl_state(z), &outer);
         let requested = self.controller.allocate(&out.wrench);
         let applied = self.plant.saturate(requested);

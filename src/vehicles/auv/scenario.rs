@@ -7,7 +7,7 @@ use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd};
 use crate::scenario::{finite, nonnegative, positive, read_toml, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::sim::Mission;
-use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvNavigation, Current, Noise, DIM};
+use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvNavigation, Current, Noise, Sensing, DIM};
 use crate::vehicles::auv::controller::AuvController;
 use crate::vehicles::auv::plant::{AuvParams, AuvPlant};
 use crate::vehicles::auv::scene::AuvScene;
@@ -125,6 +125,8 @@ crate::scenario::segment_schema! {
         standoff: Option<f64>,
         #[serde(default)]
         surface: Option<String>,
+        #[serde(default)]
+        sensing: Option<Sensing>,
     }
 }
 
@@ -423,7 +425,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     let mut waypoint = [z0[0], z0[1], z0[2]];
     let mut segments = Vec::new();
     for (k, s) in raw.segment.iter().enumerate() {
-        let seg = segment(s, &mut waypoint, radius, &raw.surfaces).map_err(|e| e.within(&format!("segment[{k}]")))?;
+        let seg = segment(s, &mut waypoint, radius, &raw.surfaces, navigation.is_some()).map_err(|e| e.within(&format!("segment[{k}]")))?;
         segments.push(seg);
     }
     let system = AuvLoop {
@@ -463,6 +465,7 @@ fn segment(
     waypoint: &mut [f64; 3],
     radius: f64,
     surfaces: &BTreeMap<String, Surface>,
+    navigation: bool,
 ) -> Result<Segment<AuvMode>, FieldError> {
     let speed_of = |s: &RawSegment| -> Result<f64, FieldError> {
         match &s.speed {
@@ -580,12 +583,20 @@ fn segment(
                 "standoff",
                 s.standoff.ok_or_else(|| FieldError::new("standoff", "B3 needs a standoff (m)"))?,
             )?;
+            let sensing = s.sensing.unwrap_or(Sensing::Map);
+            if sensing == Sensing::Ranges && !navigation {
+                return Err(FieldError::new(
+                    "sensing",
+                    "B3 on its range sensors reads them through the navigation system: the scenario needs a [navigation] table",
+                ));
+            }
             let mode = AuvMode::B3 {
                 from: [waypoint[0], waypoint[1]],
                 to,
                 speed: speed_of(s)?,
                 standoff,
                 surface,
+                sensing,
             };
             waypoint[0] = to[0];
             waypoint[1] = to[1];

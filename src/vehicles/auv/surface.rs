@@ -130,17 +130,22 @@ impl Surface {
     }
 
     /// Roll and pitch that put the vehicle parallel to the surface at `(n, e)` when heading
-    /// `psi`, each clipped to +-`limit` rad: pitch `-atan(slope ahead)`, roll
-    /// `atan(slope to starboard)`.
+    /// `psi` ([`parallel_attitude`] of the surface's gradient there).
     pub fn parallel_attitude(&self, n: f64, e: f64, psi: f64, limit: f64) -> [f64; 2] {
-        let [gn, ge] = self.gradient(n, e);
-        let ahead = gn * psi.cos() + ge * psi.sin();
-        let right = -gn * psi.sin() + ge * psi.cos();
-        [right.atan().clamp(-limit, limit), (-ahead.atan()).clamp(-limit, limit)]
+        parallel_attitude(self.gradient(n, e), psi, limit)
     }
 
     /// Whether the surface is above the vehicle (a hull) rather than below (a bottom).
     pub fn is_above(&self) -> bool {
         matches!(self, Surface::WigleyHull(_))
     }
+}
+
+/// Roll and pitch that put the vehicle parallel to a surface of depth gradient `[gn, ge]`
+/// when heading `psi`, each clipped to +-`limit` rad: pitch `-atan(slope ahead)`, roll
+/// `atan(slope to starboard)`.
+pub fn parallel_attitude([gn, ge]: [f64; 2], psi: f64, limit: f64) -> [f64; 2] {
+    let ahead = gn * psi.cos() + ge * psi.sin();
+    let right = -gn * psi.sin() + ge * psi.cos();
+    [right.atan().clamp(-limit, limit), (-ahead.atan()).clamp(-limit, limit)]
 }
