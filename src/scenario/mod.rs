@@ -52,6 +52,23 @@ impl Files<'_> {
                 .ok_or_else(|| FieldError::new(name, "no such file")),
         }
     }
+
+    /// The bytes of `name` (a binary file: a mesh), at most `limit` of them.
+    pub fn read_bytes(&self, name: &str, limit: u64) -> Result<Vec<u8>, FieldError> {
+        let Files::Folder(dir) = self else {
+            return self.read(name).map(String::into_bytes);
+        };
+        let p = dir.join(name);
+        let err = |e: std::io::Error| FieldError::new(name, format!("cannot read {}: {e}", p.display()));
+        let len = std::fs::metadata(&p).map_err(err)?.len();
+        if len > limit {
+            return Err(FieldError::new(
+                name,
+                format!("{} is {len} bytes, more than the {limit} allowed", p.display()),
+            ));
+        }
+        std::fs::read(&p).map_err(err)
+    }
 }
 
 /// A rejected scenario: which file, which field, and why.

@@ -6,6 +6,7 @@ pub mod campaign;
 pub mod closed_loop;
 pub mod controller;
 pub mod figures;
+pub mod hull;
 pub mod metrics;
 pub mod plant;
 pub mod scenario;

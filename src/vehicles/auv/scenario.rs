@@ -376,6 +376,13 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         Some(f) => (params.scaled(positive("environment.model_error", f)?), (f != 1.0).then_some(f)),
     };
 
+    let mut surfaces = raw.surfaces.clone();
+    for (name, s) in &mut surfaces {
+        if let Surface::Mesh(m) = s {
+            m.load(files).map_err(|e| e.within(&format!("surfaces.{name}")))?;
+        }
+        s.validate().map_err(|e| e.within(&format!("surfaces.{name}")))?;
+    }
     let navigation = match &raw.navigation {
         None => None,
         Some(n) => {
@@ -389,7 +396,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
             Some(AuvNavigation {
                 config: n.clone(),
                 scene: AuvScene {
-                    surfaces: raw.surfaces.values().cloned().collect(),
+                    surfaces: surfaces.values().cloned().collect(),
                     seafloor: n.seafloor_depth,
                 },
                 imu_period: config.dt,
@@ -416,16 +423,13 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         z0[40 + k] = finite(&format!("initial.integral_errors[{k}]"), ini.integral_errors[k])?;
     }
 
-    for (name, s) in &raw.surfaces {
-        s.validate().map_err(|e| e.within(&format!("surfaces.{name}")))?;
-    }
     if raw.segment.is_empty() {
         return Err(FieldError::new("segment", "a mission needs at least one [[segment]]"));
     }
     let mut waypoint = [z0[0], z0[1], z0[2]];
     let mut segments = Vec::new();
     for (k, s) in raw.segment.iter().enumerate() {
-        let seg = segment(s, &mut waypoint, radius, &raw.surfaces, navigation.is_some()).map_err(|e| e.within(&format!("segment[{k}]")))?;
+        let seg = segment(s, &mut waypoint, radius, &surfaces, navigation.is_some()).map_err(|e| e.within(&format!("segment[{k}]")))?;
         segments.push(seg);
     }
     let system = AuvLoop {

@@ -1,6 +1,6 @@
 //! What the AUV's range sensors see: the scenario's surfaces (a pool bottom below, a hull
-//! above) and, if stated, a flat seafloor. Rays are marched through each surface's depth
-//! map and the first crossing is bisected.
+//! above) and, if stated, a flat seafloor. Rays meet a mesh's triangles exactly; through
+//! an analytic surface's depth map they are marched and the first crossing is bisected.
 
 use crate::navigation::truth::{Hit, Scene};
 use crate::vehicles::auv::surface::Surface;
@@ -75,7 +75,10 @@ impl Scene for AuvScene {
         });
         self.surfaces
             .iter()
-            .filter_map(|s| march(s, origin, dir, max))
+            .filter_map(|s| match s {
+                Surface::Mesh(m) => m.mesh.as_ref().and_then(|t| t.ray(origin, dir, max)),
+                _ => march(s, origin, dir, max),
+            })
             .chain(floor.filter(|h| h.range <= max))
             .min_by(|a, b| a.range.total_cmp(&b.range))
     }

@@ -1,5 +1,6 @@
 //! Surfaces an altimeter sees (sec. 4.1.3, 5.3): the bowl-shaped TRANSDEC pool bottom below
-//! the vehicle and a ship hull above it (a Wigley hull, a standard analytic hull form).
+//! the vehicle and a ship hull above it (a Wigley hull, a standard analytic hull form, or
+//! any hull as an STL mesh).
 
 use serde::{Deserialize, Serialize};
 
@@ -11,6 +12,8 @@ pub enum Surface {
     Bowl(Bowl),
     /// A ship's hull.
     WigleyHull(WigleyHull),
+    /// A ship's hull from an STL file.
+    Mesh(super::hull::MeshHull),
 }
 
 /// An elliptic-paraboloid bowl: `rim + (centre - rim)(1 - rho^2)` for `rho <= 1`, where
@@ -108,6 +111,10 @@ impl Surface {
         match self {
             Surface::Bowl(b) => b.validate(),
             Surface::WigleyHull(h) => h.validate(),
+            Surface::Mesh(m) => match &m.mesh {
+                Some(_) => Ok(()),
+                None => Err(crate::kernel::FieldError::new("file", format!("{} has not been read", m.file))),
+            },
         }
     }
 
@@ -116,6 +123,7 @@ impl Surface {
         match self {
             Surface::Bowl(b) => b.depth(n, e),
             Surface::WigleyHull(h) => h.depth(n, e),
+            Surface::Mesh(m) => m.mesh.as_ref().map_or(0.0, |t| t.depth(n, e)),
         }
     }
 
@@ -137,7 +145,7 @@ impl Surface {
 
     /// Whether the surface is above the vehicle (a hull) rather than below (a bottom).
     pub fn is_above(&self) -> bool {
-        matches!(self, Surface::WigleyHull(_))
+        matches!(self, Surface::WigleyHull(_) | Surface::Mesh(_))
     }
 }
 

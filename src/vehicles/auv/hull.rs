@@ -1,0 +1,247 @@
+//! A ship's hull as a triangle mesh (sec. 3.4: the simulator takes the hull as a binary
+//! STL file). The mesh is read with `stl_io` (binary or ASCII STL), every vertex checked;
+//! rays are cast against its triangles exactly (Moller-Trumbore), through a grid of the
+//! triangles' horizontal footprints. The project writes its own hull: [`wigley_triangles`]
+//! meshes the Wigley hull form, and `examples/wigley_hull.rs` writes it as the STL file the
+//! hull scenario uses.
+
+use crate::navigation::truth::Hit;
+use crate::scenario::{FieldError, Files};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Largest STL file read (bytes).
+pub const MAX_STL_BYTES: u64 = 64 << 20;
+/// Most triangles in a mesh.
+pub const MAX_TRIANGLES: usize = 500_000;
+/// Side of a grid cell (m).
+const CELL: f64 = 1.0;
+
+/// A hull from an STL file, placed in the NED frame: its vertices are `(x, y, z)` =
+/// `(north, east, down)` about `origin`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshHull {
+    /// The STL file, relative to the scenario's folder.
+    pub file: String,
+    /// Where the mesh's origin lies (NED, m).
+    #[serde(default)]
+    pub origin: [f64; 3],
+    /// The triangles, once read.
+    #[serde(skip)]
+    pub mesh: Option<Arc<TriMesh>>,
+}
+
+/// Triangles and the grid of their horizontal footprints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TriMesh {
+    triangles: Vec<[Vector3<f64>; 3]>,
+    min: [f64; 2],
+    dims: [usize; 2],
+    cells: Vec<Vec<u32>>,
+}
+
+impl TriMesh {
+    /// The mesh of `triangles` (NED).
+    pub fn new(triangles: Vec<[Vector3<f64>; 3]>) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for v in triangles.iter().flatten() {
+            for i in 0..2 {
+                lo[i] = lo[i].min(v[i]);
+                hi[i] = hi[i].max(v[i]);
+            }
+        }
+        if triangles.is_empty() {
+            (lo, hi) = ([0.0; 2], [0.0; 2]);
+        }
+        let dims = [0, 1].map(|i| ((hi[i] - lo[i]) / CELL).floor() as usize + 1);
+        let mut cells = vec![Vec::new(); dims[0] * dims[1]];
+        for (k, t) in triangles.iter().enumerate() {
+            let (a, b) = (
+                [0, 1].map(|i| t.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min)),
+                [0, 1].map(|i| t.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max)),
+            );
+            let [i0, j0] = [0, 1].map(|i| ((a[i] - lo[i]) / CELL).floor() as usize);
+            let [i1, j1] = [0, 1].map(|i| (((b[i] - lo[i]) / CELL).floor() as usize).min(dims[i] - 1));
+            for i in i0..=i1 {
+                for j in j0..=j1 {
+                    cells[i * dims[1] + j].push(k as u32);
+                }
+            }
+        }
+        TriMesh {
+            triangles,
+            min: lo,
+            dims,
+            cells,
+        }
+    }
+
+    /// Number of triangles.
+    pub fn len(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Whether it has no triangle.
+    pub fn is_empty(&self) -> bool {
+        self.triangles.is_empty()
+    }
+
+    fn cell(&self, n: f64, e: f64) -> Option<(usize, usize)> {
+        let i = (n - self.min[0]) / CELL;
+        let j = (e - self.min[1]) / CELL;
+        (i >= 0.0 && j >= 0.0 && (i as usize) < self.dims[0] && (j as usize) < self.dims[1]).then(|| (i as usize, j as usize))
+    }
+
+    /// Where the ray from `o` along unit `d` first meets a triangle within `max` m.
+    pub fn ray(&self, o: &Vector3<f64>, d: &Vector3<f64>, max: f64) -> Option<Hit> {
+        let end = o + d * max;
+        let clamp = |x: f64, i: usize| (((x - self.min[i]) / CELL).floor().max(0.0) as usize).min(self.dims[i] - 1);
+        let (i0, i1) = (clamp(o.x.min(end.x), 0), clamp(o.x.max(end.x), 0));
+        let (j0, j1) = (clamp(o.y.min(end.y), 1), clamp(o.y.max(end.y), 1));
+        if o.x.max(end.x) < self.min[0] || o.y.max(end.y) < self.min[1] {
+            return None;
+        }
+        let mut best: Option<Hit> = None;
+        for i in i0..=i1 {
+            for j in j0..=j1 {
+                for &k in &self.cells[i * self.dims[1] + j] {
+                    let t = &self.triangles[k as usize];
+                    if let Some(r) = intersect(o, d, t).filter(|r| *r <= max && best.is_none_or(|b| *r < b.range)) {
+                        best = Some(Hit {
+                            range: r,
+                            normal: (t[1] - t[0]).cross(&(t[2] - t[0])).normalize(),
+                        });
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Depth (m) of the mesh's lowest point over `(n, e)` (the hull's underside there),
+    /// 0 where the mesh is not over it.
+    pub fn depth(&self, n: f64, e: f64) -> f64 {
+        let Some((i, j)) = self.cell(n, e) else {
+            return 0.0;
+        };
+        let (o, down) = (Vector3::new(n, e, -1e6), Vector3::new(0.0, 0.0, 1.0));
+        self.cells[i * self.dims[1] + j]
+            .iter()
+            .filter_map(|&k| intersect(&o, &down, &self.triangles[k as usize]))
+            .map(|r| r - 1e6)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Moller-Trumbore: the distance along the ray to triangle `t`, if it meets it ahead.
+fn intersect(o: &Vector3<f64>, d: &Vector3<f64>, t: &[Vector3<f64>; 3]) -> Option<f64> {
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let p = d.cross(&e2);
+    let det = e1.dot(&p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let s = o - t[0];
+    let u = s.dot(&p) / det;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(&e1);
+    let v = d.dot(&q) / det;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let r = e2.dot(&q) / det;
+    (r > 1e-9).then_some(r)
+}
+
+impl MeshHull {
+    /// Reads its STL file from `files` (at most [`MAX_STL_BYTES`], [`MAX_TRIANGLES`], every
+    /// coordinate finite) and places it at `origin`.
+    pub fn load(&mut self, files: Files<'_>) -> Result<(), FieldError> {
+        for (i, x) in self.origin.iter().enumerate() {
+            crate::scenario::finite(&format!("origin[{i}]"), *x)?;
+        }
+        let bytes = files
+            .read_bytes(&self.file, MAX_STL_BYTES)
+            .map_err(|e| FieldError::new("file", e.reason))?;
+        let bad = |reason: String| FieldError::new("file", format!("{}: {reason}", self.file));
+        let mut cursor = std::io::Cursor::new(bytes);
+        let reader = stl_io::create_stl_reader(&mut cursor).map_err(|e| bad(format!("not an STL file: {e}")))?;
+        let origin = Vector3::from(self.origin);
+        let mut triangles = Vec::new();
+        for (k, t) in reader.enumerate() {
+            if k >= MAX_TRIANGLES {
+                return Err(bad(format!("more than {MAX_TRIANGLES} triangles")));
+            }
+            let t = t.map_err(|e| bad(format!("triangle {k} cannot be read: {e}")))?;
+            let v = t.vertices.map(|v| Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64));
+            if v.iter().any(|v| !v.iter().all(|x| x.is_finite())) {
+                return Err(bad(format!("triangle {k} has a coordinate that is not finite")));
+            }
+            triangles.push(v.map(|v| v + origin));
+        }
+        if triangles.is_empty() {
+            return Err(bad("no triangles".into()));
+        }
+        self.mesh = Some(Arc::new(TriMesh::new(triangles)));
+        Ok(())
+    }
+}
+
+/// The Wigley hull `|y| = B/2 (1 - (2x/L)^2)(1 - (z/T)^2)` (x along the length, z down
+/// from the waterline) as triangles: `nx` panels along the length and `nz` down each side,
+/// and the deck closing it at the waterline; the midship at the origin.
+pub fn wigley_triangles(length: f64, beam: f64, draft: f64, nx: usize, nz: usize) -> Vec<[Vector3<f64>; 3]> {
+    let point = |i: usize, k: usize, side: f64| {
+        let xi = -1.0 + 2.0 * i as f64 / nx as f64;
+        let zeta = k as f64 / nz as f64;
+        Vector3::new(
+            0.5 * length * xi,
+            side * 0.5 * beam * (1.0 - xi * xi) * (1.0 - zeta * zeta),
+            draft * zeta,
+        )
+    };
+    let mut out = Vec::new();
+    for side in [1.0, -1.0] {
+        for i in 0..nx {
+            for k in 0..nz {
+                let (a, b, c, d) = (
+                    point(i, k, side),
+                    point(i + 1, k, side),
+                    point(i + 1, k + 1, side),
+                    point(i, k + 1, side),
+                );
+                out.push([a, b, c]);
+                out.push([a, c, d]);
+            }
+        }
+    }
+    for i in 0..nx {
+        let (a, b, c, d) = (point(i, 0, 1.0), point(i + 1, 0, 1.0), point(i + 1, 0, -1.0), point(i, 0, -1.0));
+        out.push([a, b, c]);
+        out.push([a, c, d]);
+    }
+    // panels that collapsed to a line (at the bow, the stern and the keel) are not triangles
+    out.retain(|t| (t[1] - t[0]).cross(&(t[2] - t[0])).norm() > 1e-12);
+    out
+}
+
+/// `triangles` as a binary STL file.
+pub fn stl_bytes(triangles: &[[Vector3<f64>; 3]]) -> std::io::Result<Vec<u8>> {
+    let tri: Vec<stl_io::Triangle> = triangles
+        .iter()
+        .map(|t| {
+            let n = (t[1] - t[0]).cross(&(t[2] - t[0])).normalize();
+            stl_io::Triangle {
+                normal: stl_io::Normal::new([n.x as f32, n.y as f32, n.z as f32]),
+                vertices: t.map(|v| stl_io::Vertex::new([v.x as f32, v.y as f32, v.z as f32])),
+            }
+        })
+        .collect();
+    let mut out = Vec::new();
+    stl_io::write_stl(&mut out, tri.iter())?;
+    Ok(out)
+}
