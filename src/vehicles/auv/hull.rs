@@ -91,7 +91,7 @@ impl TriMesh {
     fn cell(&self, n: f64, e: f64) -> Option<(usize, usize)> {
         let i = (n - self.min[0]) / CELL;
         let j = (e - self.min[1]) / CELL;
-        (i >= 0.0 && j >= 0.0 && (i as usize) < self.dims[0] && (j as usize) < self.dims[1]).then(|| (i as usize, j as usize))
+        (i >= 0.0 && j >= 0.0 && (i as usize) < self.dims[0] && (j as usize) < self.dims[1]).then_some((i as usize, j as usize))
     }
 
     /// Where the ray from `o` along unit `d` first meets a triangle within `max` m.
