@@ -37,6 +37,8 @@ pub struct MeshHull {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TriMesh {
     triangles: Vec<[Vector3<f64>; 3]>,
+    /// Smallest depth of a vertex (m).
+    top: f64,
     min: [f64; 2],
     dims: [usize; 2],
     cells: Vec<Vec<u32>>,
@@ -70,8 +72,10 @@ impl TriMesh {
                 }
             }
         }
+        let top = triangles.iter().flatten().map(|v| v.z).fold(0.0, f64::min);
         TriMesh {
             triangles,
+            top,
             min: lo,
             dims,
             cells,
@@ -126,11 +130,12 @@ impl TriMesh {
         let Some((i, j)) = self.cell(n, e) else {
             return 0.0;
         };
-        let (o, down) = (Vector3::new(n, e, -1e6), Vector3::new(0.0, 0.0, 1.0));
+        let start = self.top - 1.0;
+        let (o, down) = (Vector3::new(n, e, start), Vector3::new(0.0, 0.0, 1.0));
         self.cells[i * self.dims[1] + j]
             .iter()
             .filter_map(|&k| intersect(&o, &down, &self.triangles[k as usize]))
-            .map(|r| r - 1e6)
+            .map(|r| start + r)
             .fold(0.0, f64::max)
     }
 }
@@ -145,12 +150,14 @@ fn intersect(o: &Vector3<f64>, d: &Vector3<f64>, t: &[Vector3<f64>; 3]) -> Optio
     }
     let s = o - t[0];
     let u = s.dot(&p) / det;
-    if !(0.0..=1.0).contains(&u) {
+    // edges and vertices shared by two faces belong to both (no cracks between them)
+    const EDGE: f64 = 1e-9;
+    if !(-EDGE..=1.0 + EDGE).contains(&u) {
         return None;
     }
     let q = s.cross(&e1);
     let v = d.dot(&q) / det;
-    if v < 0.0 || u + v > 1.0 {
+    if v < -EDGE || u + v > 1.0 + EDGE {
         return None;
     }
     let r = e2.dot(&q) / det;
