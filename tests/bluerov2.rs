@@ -61,6 +61,12 @@ fn in_a_current_with_a_model_error_the_robust_checks_judge_it() {
 fn each_fault_is_caught_by_the_check_it_names() {
     let scn = load(Path::new(SURVEY)).unwrap();
     for f in Fault::ALL {
+        if matches!(f, Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam) {
+            // defects of a navigation filter: this vehicle runs on its true state
+            let e = cfbs::run_scenario(&scn, SURVEY, &[f], None).unwrap_err();
+            assert!(e.to_string().contains("navigation filter"), "{e}");
+            continue;
+        }
         let r = cfbs::run_scenario(&scn, SURVEY, &[f], None).unwrap();
         assert_eq!(r.verdict, RunVerdict::Failed, "{f}");
         assert!(

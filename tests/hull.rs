@@ -79,7 +79,11 @@ fn b3_follows_the_stl_hull_at_its_standoff_on_the_range_sensors() {
     let r = cfbs::run_scenario(&scn, SCENARIO, &[], None).unwrap();
     assert_eq!(r.verdict, RunVerdict::Passed, "{}", r.markdown());
     let m = r.mission.as_ref().unwrap();
-    assert_eq!(m.arrivals.len(), 2, "both legs under the hull end at their waypoints");
+    assert_eq!(
+        m.arrivals.len(),
+        3,
+        "both legs under the hull and the step beneath the keel end at their waypoints"
+    );
     assert_eq!(m.standoff_errors.len(), 2);
     assert!(m.standoff_errors.iter().all(|e| *e < 0.35), "{:?}", m.standoff_errors);
     let nav = r.checks.iter().find(|c| c.name == CheckId::NavigationConsistency).unwrap();
