@@ -15,6 +15,7 @@ pub mod config;
 pub mod consistency;
 pub mod dvl;
 pub mod eskf;
+pub mod figures;
 pub mod imu;
 pub mod lbl;
 pub mod navigator;

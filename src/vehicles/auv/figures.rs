@@ -132,6 +132,10 @@ impl Figures for crate::vehicles::auv::closed_loop::AuvLoop {
             ("auv_thrust.png", "Thrusters", &thrust),
             ("auv_lyapunov.png", "Lyapunov function and tracking-error norm", &lyap),
         ];
-        draw_all(dir, &c, ("auv_track.png", "2-D position", "east (m)", track), &figs)
+        let mut files = draw_all(dir, &c, ("auv_track.png", "2-D position", "east (m)", track), &figs)?;
+        if m.system.navigation.is_some() {
+            files.extend(crate::navigation::figures::draw_navigation(dir, &c)?);
+        }
+        Ok(files)
     }
 }

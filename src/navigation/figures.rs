@@ -1,0 +1,90 @@
+//! The navigation figures of a run with navigation in the loop: each estimated quantity's
+//! error with its +-3 sigma envelope, each aiding sensor's NIS, and the bias estimates
+//! against the true biases with their +-3 sigma envelopes.
+
+use super::columns::QUANTITIES;
+use super::sensor::SensorId;
+use crate::report::figures::Columns;
+use crate::report::plot::{draw, Panel, Style};
+use crate::report::OutputError;
+use std::path::Path;
+
+fn envelope(c: &Columns, title: &str, unit: &str, value: Vec<f64>, label: &str, sigma: &str, k: f64) -> Panel {
+    let s = c.scaled(sigma, 3.0 * k);
+    Panel {
+        title: title.into(),
+        y_label: unit.into(),
+        series: vec![
+            c.series(label, value, Style::Actual),
+            c.series("+3 sigma", s.clone(), Style::Filtered),
+            c.series("-3 sigma", s.into_iter().map(|x| -x).collect(), Style::Filtered),
+        ],
+    }
+}
+
+/// Draws `navigation_errors.png`, `navigation_innovations.png` and
+/// `navigation_biases.png` into `dir`; returns the file names.
+pub fn draw_navigation(dir: &Path, c: &Columns) -> Result<Vec<String>, OutputError> {
+    let deg = 180.0 / std::f64::consts::PI;
+    let units = ["m", "m", "m", "deg", "deg", "deg", "m/s", "m/s", "m/s", "deg/s", "deg/s", "deg/s"];
+    let errors: Vec<Panel> = QUANTITIES
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i < 9)
+        .map(|(i, q)| {
+            let k = if (3..6).contains(&i) { deg } else { 1.0 };
+            envelope(
+                c,
+                &format!("{q}: estimate - truth"),
+                units[i],
+                c.scaled(&format!("nav_err_{q}"), k),
+                "error",
+                &format!("nav_sigma_{q}"),
+                k,
+            )
+        })
+        .collect();
+    let innovations: Vec<Panel> = SensorId::ALL
+        .iter()
+        .map(|s| {
+            let nis = c.get(&format!("nav_nis_{}", s.name()));
+            let dof = c.get(&format!("nav_dof_{}", s.name()));
+            Panel {
+                title: format!("{}: NIS of the last innovation, and its degrees of freedom", s.name()),
+                y_label: "NIS".into(),
+                series: vec![c.series("NIS", nis, Style::Actual), c.series("dof", dof, Style::Command)],
+            }
+        })
+        .collect();
+    let biases: Vec<Panel> = ["ba_x", "ba_y", "ba_z", "bg_x", "bg_y", "bg_z"]
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let (k, unit) = if i < 3 { (1.0, "m/s^2") } else { (deg, "deg/s") };
+            let truth = c.scaled(&format!("nav_{b}"), k);
+            let hat = c.scaled(&format!("nav_{b}_hat"), k);
+            let s = c.scaled(&format!("nav_sigma_{b}"), 3.0 * k);
+            Panel {
+                title: format!("{b}: estimate, truth, estimate +-3 sigma"),
+                y_label: unit.into(),
+                series: vec![
+                    c.series("estimate", hat.clone(), Style::Actual),
+                    c.series("truth", truth, Style::Command),
+                    c.series("+3 sigma", hat.iter().zip(&s).map(|(h, s)| h + s).collect(), Style::Filtered),
+                    c.series("-3 sigma", hat.iter().zip(&s).map(|(h, s)| h - s).collect(), Style::Filtered),
+                ],
+            }
+        })
+        .collect();
+    let figs: [(&str, &str, &[Panel]); 3] = [
+        ("navigation_errors.png", "Navigation: estimation errors and +-3 sigma", &errors),
+        ("navigation_innovations.png", "Navigation: normalized innovations", &innovations),
+        ("navigation_biases.png", "Navigation: IMU bias estimates", &biases),
+    ];
+    let mut files = Vec::new();
+    for (name, title, panels) in figs {
+        draw(&dir.join(name), title, "time (s)", panels, &c.marks)?;
+        files.push(name.to_string());
+    }
+    Ok(files)
+}
