@@ -48,8 +48,11 @@ fn both_missions_with_navigation_in_the_loop_pass_and_the_filter_is_consistent()
             assert_eq!(f["passed"], true, "{file}: {part}: {f}");
         }
         assert!(check(&r, CheckId::BiasConvergence).passed);
-        // the navigation error is a departure the robust checks judge
+        // the navigation error is a departure the robust checks judge, within the budget of
+        // the filter's own standard deviations
         assert!(r.checks.iter().any(|c| c.name == CheckId::IssTrace && c.passed));
+        assert!(r.checks.iter().filter(|c| c.name == CheckId::DisturbanceBudget).all(|c| c.passed));
+        assert!(r.checks.iter().any(|c| c.name == CheckId::DisturbanceBudget));
         // tracking on the estimate is close to tracking on the truth
         let with = r.mission.as_ref().unwrap();
         let without = run(perfect, &[]);
@@ -75,6 +78,13 @@ fn each_navigation_fault_fails_navigation_consistency() {
         assert!(!c.passed, "{f} not caught: {}", c.summary);
         assert_eq!(r.verdict, RunVerdict::Failed);
     }
+    // an overconfident filter also breaks the premise of the navigation error's budget
+    let r = run(TRIANGLE, &[Fault::NavIgnoreGyroBias]);
+    assert!(
+        r.checks.iter().any(|c| c.name == CheckId::DisturbanceBudget && c.fails()),
+        "{}",
+        r.markdown()
+    );
     let r = run(TRIANGLE, &[Fault::NavFlipDvlBeam]);
     let dvl = &check(&r, CheckId::NavigationConsistency).figures["dvl"];
     assert_eq!(dvl["passed"], false, "the flipped beam shows in the DVL's own innovations: {dvl}");

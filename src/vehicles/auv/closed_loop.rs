@@ -143,6 +143,10 @@ pub struct AuvNavigation {
     pub imu_period: f64,
     /// Whether the controller reads the estimate.
     pub in_the_loop: bool,
+    /// A navigation budget's extreme (the loops of [`crate::system::Structured::departure_budgets`]):
+    /// the controller reads the truth plus `k` of the filter's stated standard deviations of
+    /// quantity `j` ([`nav::QUANTITIES`]), held in the navigation block, and nothing else.
+    pub budget_axis: Option<(usize, f64)>,
 }
 
 /// The AUV closed loop.
@@ -211,11 +215,16 @@ impl AuvLoop {
     /// navigation estimate (the truth plus the filter's error the navigation block holds).
     fn measured<T: Real>(&self, t: f64, z: &[T]) -> AuvState<T> {
         let mut y = AuvState::from_slice(z);
-        if self.navigation.as_ref().is_some_and(|n| n.in_the_loop) {
+        if let Some(n) = &self.navigation {
             let groups: [&mut [T; 3]; 4] = [&mut y.p, &mut y.att, &mut y.vel, &mut y.rate];
             for (g, arr) in groups.into_iter().enumerate() {
                 for (i, x) in arr.iter_mut().enumerate() {
-                    *x += z[DIM + nav::ERR + 3 * g + i];
+                    let j = 3 * g + i;
+                    if n.in_the_loop {
+                        *x += z[DIM + nav::ERR + j];
+                    } else if let Some((axis, k)) = n.budget_axis.filter(|(axis, _)| *axis == j) {
+                        *x += z[DIM + nav::SIGMA + axis] * T::c(k);
+                    }
                 }
             }
         }
@@ -676,6 +685,28 @@ impl crate::system::Structured for AuvLoop {
                     n.attitude.to_degrees(),
                     n.velocity,
                     n.rate.to_degrees()
+                ),
+                groups,
+            });
+        }
+        if let Some(n) = self.navigation.as_ref().filter(|n| n.in_the_loop) {
+            let groups = (0..12)
+                .map(|j| {
+                    let at = |sign: f64| AuvLoop {
+                        navigation: Some(AuvNavigation {
+                            in_the_loop: false,
+                            budget_axis: Some((j, sign * NOISE_BUDGET_RADIUS)),
+                            ..n.clone()
+                        }),
+                        ..base.clone()
+                    };
+                    vec![at(1.0), at(-1.0)]
+                })
+                .collect();
+            out.push(cfbs_core::system::DepartureBudget {
+                channel: "navigation error".into(),
+                how: format!(
+                    "the filter's own standard deviations of what the controller reads, its errors standardized by them within radius {NOISE_BUDGET_RADIUS} (navigation_consistency tests those standard deviations)"
                 ),
                 groups,
             });

@@ -401,6 +401,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
                 },
                 imu_period: config.dt,
                 in_the_loop: true,
+                budget_axis: None,
             })
         }
     };
