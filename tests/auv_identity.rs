@@ -3,9 +3,10 @@
 //! domain (perfect model, no saturation); and the faults that break it are caught.
 
 use cfbs::checks::lyapunov_derivative::{derivative_at, sample_holds};
+use cfbs::planner::leg::Leg;
 use cfbs::planner::signal::Signal;
 use cfbs::scenario::load;
-use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvMode, Sensing, DIM};
+use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvMode, Following, Sensing, DIM};
 use cfbs::vehicles::auv::surface::{Bowl, Surface};
 use proptest::prelude::*;
 use std::path::Path;
@@ -59,9 +60,11 @@ fn state() -> impl Strategy<Value = Vec<f64>> {
 fn modes() -> impl Strategy<Value = AuvMode> {
     prop_oneof![
         (prop::array::uniform3(-20.0f64..20.0), 0.1f64..1.0, -1.0f64..1.0, -1.0f64..1.0).prop_map(|(to, speed, phi, theta)| AuvMode::B1 {
-            from: [0.0, 0.0, 2.0],
-            to: [to[0], to[1], 1.0 + to[2].abs() / 3.0],
-            speed,
+            leg: Leg {
+                from: [0.0, 0.0, 2.0],
+                to: [to[0], to[1], 1.0 + to[2].abs() / 3.0],
+                speed,
+            },
             attitude: [phi, theta],
             reverse: false,
         }),
@@ -80,12 +83,16 @@ fn modes() -> impl Strategy<Value = AuvMode> {
             speed: Signal::Constant { value: u },
         }),
         (prop::array::uniform2(-20.0f64..20.0), 0.1f64..1.0, 1.0f64..3.0).prop_map(|(to, speed, standoff)| AuvMode::B3 {
-            from: [0.0, 0.0],
-            to,
-            speed,
-            standoff,
-            surface: pool(),
-            sensing: Sensing::Map,
+            leg: Leg {
+                from: [0.0, 0.0],
+                to,
+                speed,
+            },
+            follow: Following {
+                surface: pool(),
+                standoff,
+                sensing: Sensing::Map,
+            },
         }),
     ]
 }
@@ -153,9 +160,11 @@ fn each_printed_form_breaks_the_identity() {
     use proptest::strategy::ValueTree;
     let mut runner = proptest::test_runner::TestRunner::deterministic();
     let b1 = |z: &[f64]| AuvMode::B1 {
-        from: [0.0, 0.0, 2.0],
-        to: [z[0] + 10.0, z[1] - 5.0, 3.0],
-        speed: 0.5,
+        leg: Leg {
+            from: [0.0, 0.0, 2.0],
+            to: [z[0] + 10.0, z[1] - 5.0, 3.0],
+            speed: 0.5,
+        },
         attitude: [0.3, -0.2],
         reverse: false,
     };

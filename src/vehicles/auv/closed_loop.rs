@@ -13,6 +13,7 @@ use crate::kernel::structure::{self, ErrorStructure};
 use crate::navigation::columns as nav;
 use crate::navigation::truth::Truth;
 use crate::navigation::{Navigated, NavigationConfig, Navigator};
+use crate::planner::leg::Leg;
 use crate::planner::signal::Signal;
 use crate::real::Real;
 use crate::seeded::gaussian;
@@ -38,15 +39,11 @@ pub const SURFACE_ATTITUDE_LIMIT: f64 = std::f64::consts::FRAC_PI_3;
 /// the behavior started.
 #[derive(Clone, Debug, PartialEq)]
 pub enum AuvMode {
-    /// B1: follow the straight leg `from -> to` (NED, m) at `speed` (m/s), holding roll and
+    /// B1: follow the straight leg (NED, m; its end is the waypoint), holding roll and
     /// pitch `attitude` (rad).
     B1 {
-        /// Leg start.
-        from: [f64; 3],
-        /// Leg end (the waypoint).
-        to: [f64; 3],
-        /// Speed along the leg (m/s).
-        speed: f64,
+        /// The leg.
+        leg: Leg<3>,
         /// `[phi, theta]` commands (rad).
         attitude: [f64; 2],
         /// Swim backwards.
@@ -61,22 +58,25 @@ pub enum AuvMode {
         /// Surge speed (m/s).
         speed: Signal,
     },
-    /// B3: follow the horizontal leg `from -> to` at `speed`, at `standoff` (m) from
-    /// `surface` (below: altitude; above: distance under a hull), parallel to it.
+    /// B3: follow the horizontal leg `[n, e]` at a standoff (m) from a surface (below:
+    /// altitude; above: distance under a hull), parallel to it.
     B3 {
-        /// Leg start `[n, e]`.
-        from: [f64; 2],
-        /// Leg end `[n, e]`.
-        to: [f64; 2],
-        /// Speed (m/s).
-        speed: f64,
-        /// Distance to the surface (m).
-        standoff: f64,
-        /// The surface.
-        surface: Surface,
-        /// How B3 knows where the surface is.
-        sensing: Sensing,
+        /// The leg.
+        leg: Leg<2>,
+        /// The surface, the standoff and how B3 senses it.
+        follow: Following,
     },
+}
+
+/// What B3 follows, how far from it, and how it knows where it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Following {
+    /// The surface.
+    pub surface: Surface,
+    /// Distance to keep from it (m).
+    pub standoff: f64,
+    /// How B3 senses it.
+    pub sensing: Sensing,
 }
 
 /// How B3 knows where its surface is (a segment's `sensing`).
@@ -195,16 +195,6 @@ fn write_ctl<T: Real>(d: &AuvCtlState<T>, dz: &mut [T]) {
     dz[EI..EI + 5].copy_from_slice(&d.e);
 }
 
-/// `from + dir * min(speed tau, |to - from|)` and its length.
-fn leg_point<const N: usize>(from: &[f64; N], to: &[f64; N], speed: f64, tau: f64) -> [f64; N] {
-    let len = from.iter().zip(to).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt();
-    if len == 0.0 {
-        return *from;
-    }
-    let s = (speed * tau).clamp(0.0, len) / len;
-    std::array::from_fn(|i| from[i] + s * (to[i] - from[i]))
-}
-
 impl AuvLoop {
     /// Length of the state vector: [`DIM`], and the navigation block if there is one.
     pub fn dim(&self) -> usize {
@@ -260,14 +250,8 @@ impl AuvLoop {
     /// `tau`.
     fn outer<T: Real>(&self, mode: &AuvMode, y: &AuvState<T>, z: &[T], tau: f64) -> OuterLoop<T> {
         match mode {
-            AuvMode::B1 {
-                from,
-                to,
-                speed,
-                attitude,
-                reverse,
-            } => OuterLoop::Trajectory {
-                p_c_o: leg_point(from, to, *speed, tau).map(T::c),
+            AuvMode::B1 { leg, attitude, reverse } => OuterLoop::Trajectory {
+                p_c_o: leg.at(tau).map(T::c),
                 att_c_o: attitude.map(T::c),
                 reverse: *reverse,
                 altitude: false,
@@ -277,15 +261,13 @@ impl AuvLoop {
                 att_c_o: std::array::from_fn(|i| T::c(attitude[i].eval(tau))),
                 u_c_o: T::c(speed.eval(tau)),
             },
-            AuvMode::B3 {
-                from,
-                to,
-                speed,
-                standoff,
-                surface,
-                sensing,
-            } => {
-                let [n, e] = leg_point(from, to, *speed, tau);
+            AuvMode::B3 { leg, follow } => {
+                let Following {
+                    surface,
+                    standoff,
+                    sensing,
+                } = follow;
+                let [n, e] = leg.at(tau);
                 let (yn, ye, yd) = (y.p[0].value(), y.p[1].value(), y.p[2].value());
                 let above = surface.is_above();
                 let (ground, gradient) = match sensing {
@@ -331,9 +313,9 @@ impl AuvLoop {
     /// Altitude above the mode's surface (B3), NaN otherwise.
     pub fn standoff(mode: &AuvMode, z: &[f64]) -> f64 {
         match mode {
-            AuvMode::B3 { surface, .. } => {
-                let s = surface.depth(z[0], z[1]);
-                if surface.is_above() {
+            AuvMode::B3 { follow, .. } => {
+                let s = follow.surface.depth(z[0], z[1]);
+                if follow.surface.is_above() {
                     z[2] - s
                 } else {
                     s - z[2]

@@ -52,8 +52,8 @@ impl crate::vehicles::Metrics for AuvLoop {
                 if !matches!(mode, AuvMode::B2 { .. }) {
                     stats[4].add((z[0] - z[12]).hypot(z[1] - z[14]));
                 }
-                if let AuvMode::B3 { standoff, .. } = mode {
-                    stand_err = stand_err.max((o[stand] - standoff).abs());
+                if let AuvMode::B3 { follow, .. } = mode {
+                    stand_err = stand_err.max((o[stand] - follow.standoff).abs());
                 }
             }
             if stats[0].samples > 0 {

@@ -3,11 +3,12 @@
 
 use crate::fault::Fault;
 use crate::kernel::gains::AuvGains as ExactAuvGains;
+use crate::planner::leg::Leg;
 use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd};
 use crate::scenario::{finite, nonnegative, positive, read_toml, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::sim::Mission;
-use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvNavigation, Current, Noise, Sensing, DIM};
+use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvNavigation, Current, Following, Noise, Sensing, DIM};
 use crate::vehicles::auv::controller::AuvController;
 use crate::vehicles::auv::plant::{AuvParams, AuvPlant};
 use crate::vehicles::auv::scene::AuvScene;
@@ -168,7 +169,9 @@ impl crate::vehicles::Faults for AuvLoop {
 /// switching depth and the leg pushes it forward again: the guard chatters.
 fn zero_dwell(plan: &Planner<AuvMode>) -> Result<Planner<AuvMode>, FieldError> {
     plan.zero_dwell_between(|hold, leg| match (hold, leg) {
-        (AuvMode::B2 { .. }, AuvMode::B1 { from, to, .. }) if (to[2] - from[2]).abs() > 0.5 => Some(Guard::midway(2, "d", from[2], to[2])),
+        (AuvMode::B2 { .. }, AuvMode::B1 { leg, .. }) if (leg.to[2] - leg.from[2]).abs() > 0.5 => {
+            Some(Guard::midway(2, "d", leg.from[2], leg.to[2]))
+        }
         _ => None,
     })
     .ok_or_else(|| {
@@ -513,9 +516,11 @@ fn segment(
                 }
             }
             let mode = AuvMode::B1 {
-                from: *waypoint,
-                to,
-                speed: speed_of(s)?,
+                leg: Leg {
+                    from: *waypoint,
+                    to,
+                    speed: speed_of(s)?,
+                },
                 attitude: a,
                 reverse: s.reverse,
             };
@@ -596,12 +601,16 @@ fn segment(
                 ));
             }
             let mode = AuvMode::B3 {
-                from: [waypoint[0], waypoint[1]],
-                to,
-                speed: speed_of(s)?,
-                standoff,
-                surface,
-                sensing,
+                leg: Leg {
+                    from: [waypoint[0], waypoint[1]],
+                    to,
+                    speed: speed_of(s)?,
+                },
+                follow: Following {
+                    surface,
+                    standoff,
+                    sensing,
+                },
             };
             waypoint[0] = to[0];
             waypoint[1] = to[1];

@@ -6,6 +6,7 @@ use super::claims::{self, envelope};
 use super::controller::{Control, CtlState, RovController};
 use super::plant::{angular, kinematics, rotation, RovParams, RovPlant};
 use crate::kernel::structure::ErrorStructure;
+use crate::planner::leg::Leg;
 use crate::real::Real;
 use crate::system::{Behavior, ClosedLoop, Coefficients, Structured};
 use cfbs_core::system::DepartureBudget;
@@ -60,14 +61,10 @@ pub enum RovMode {
         /// `[x, y, z, phi, theta, psi]`.
         pose: [f64; 6],
     },
-    /// Trajectory tracking: the reference moves from `from` to `to` at `speed`, heading `heading`.
+    /// Trajectory tracking: the reference moves along the leg (m), heading `heading`.
     Track {
-        /// Start of the leg (m).
-        from: [f64; 3],
-        /// End of the leg (m).
-        to: [f64; 3],
-        /// Speed along it (m/s).
-        speed: f64,
+        /// The leg.
+        leg: Leg<3>,
         /// Heading held along it (rad).
         heading: f64,
     },
@@ -109,18 +106,9 @@ impl RovLoop {
     pub fn reference(mode: &RovMode, psi_c: f64, clock: f64) -> [f64; 6] {
         match mode {
             RovMode::Station { pose } => [pose[0], pose[1], pose[2], pose[3], pose[4], unwrap_near(pose[5], psi_c)],
-            RovMode::Track { from, to, speed, heading } => {
-                let d: [f64; 3] = std::array::from_fn(|i| to[i] - from[i]);
-                let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                let s = if len > 0.0 { (speed * clock).min(len) / len } else { 0.0 };
-                [
-                    from[0] + s * d[0],
-                    from[1] + s * d[1],
-                    from[2] + s * d[2],
-                    0.0,
-                    0.0,
-                    unwrap_near(*heading, psi_c),
-                ]
+            RovMode::Track { leg, heading } => {
+                let p = leg.at(clock);
+                [p[0], p[1], p[2], 0.0, 0.0, unwrap_near(*heading, psi_c)]
             }
         }
     }

@@ -7,6 +7,7 @@ use super::closed_loop::{RovLoop, RovMode, DIM, EI};
 use super::controller::{allocation_inverse, RovController};
 use super::plant::{RovParams, RovPlant};
 use crate::fault::Fault;
+use crate::planner::leg::Leg;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd};
 use crate::scenario::{finite, nonnegative, positive, read_toml, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::sim::Mission;
@@ -170,9 +171,7 @@ fn segments(raw: &Raw, start: [f64; 6], radius: f64) -> Result<Vec<Segment<RovMo
                     None => heading,
                 };
                 let mode = RovMode::Track {
-                    from: at,
-                    to,
-                    speed,
+                    leg: Leg { from: at, to, speed },
                     heading,
                 };
                 at = to;
@@ -312,9 +311,10 @@ impl crate::vehicles::Faults for RovLoop {
 /// the leg pushes it forward again: the guard chatters.
 fn zero_dwell(plan: &Planner<RovMode>) -> Result<Planner<RovMode>, FieldError> {
     let line = |station: &RovMode, track: &RovMode| {
-        let (RovMode::Station { .. }, RovMode::Track { from, to, .. }) = (station, track) else {
+        let (RovMode::Station { .. }, RovMode::Track { leg, .. }) = (station, track) else {
             return None;
         };
+        let (from, to) = (leg.from, leg.to);
         let run = |a: usize| (to[a] - from[a]).abs();
         let axis = (0..3).max_by(|&a, &b| run(a).total_cmp(&run(b)))?;
         (run(axis) > 0.5).then(|| Guard::midway(axis, ["x", "y", "z"][axis], from[axis], to[axis]))

@@ -1,6 +1,7 @@
 //! The mission planner: which behavior runs when, with what commands, and when it may
 //! switch (minimum dwell, guard hysteresis), and whether the Theorem-2 reset is applied.
 
+pub mod leg;
 pub mod signal;
 
 use signal::Signal;
