@@ -412,12 +412,12 @@ impl Summary {
         }
         if let Some(d) = &self.detection {
             let rate = if d.affected > 0 {
-                100.0 * d.caught as f64 / d.affected as f64
+                format!("{:.1} %", 100.0 * d.caught as f64 / d.affected as f64)
             } else {
-                f64::NAN
+                "no mission to judge the detection by".to_string()
             };
             s += &format!(
-                "\n**Detection: caught in {} of the {} missions the faults changed ({rate:.1} %)**; {} more were not verified (no check failed, none passed); {} passed. {} missions ran exactly as without the faults (nothing to catch); {} had a fault-free run that did not pass (no baseline); the faults could not be put into {}.\n",
+                "\n**Detection: caught in {} of the {} missions the faults changed ({rate})**; {} more were not verified (no check failed, none passed); {} passed. {} missions ran exactly as without the faults (nothing to catch); {} had a fault-free run that did not pass (no baseline); the faults could not be put into {}.\n",
                 d.caught, d.affected, d.not_verified, d.affected - d.caught - d.not_verified, d.unaffected, d.baseline_not_passed, d.inapplicable
             );
         }
