@@ -30,7 +30,7 @@ fn the_shipped_hull_is_the_generated_one() {
 
 #[test]
 fn the_mesh_and_its_rays_agree_with_the_analytic_hull() {
-    let mesh = TriMesh::new(wigley_triangles(30.0, 6.0, 3.0, 40, 10));
+    let mesh = TriMesh::new(wigley_triangles(30.0, 6.0, 3.0, 40, 10)).unwrap();
     // at every vertex the mesh's underside is the analytic hull's
     for i in 1..40 {
         let x = -15.0 + 30.0 * i as f64 / 40.0;
@@ -113,12 +113,16 @@ fn hostile_stl_files_are_refused_with_the_field_named() {
     let mut nan = good.clone();
     nan[84 + 12..84 + 16].copy_from_slice(&f32::NAN.to_le_bytes());
     let truncated = good[..good.len() - 7].to_vec();
+    // finite but far: a footprint no grid should be made for
+    let mut far = good.clone();
+    far[84 + 12..84 + 16].copy_from_slice(&1e30f32.to_le_bytes());
     for (what, bytes) in [
         ("empty", Vec::new()),
         ("garbage", b"this is not a mesh".to_vec()),
         ("a header claiming 4 billion triangles", huge_count),
         ("a NaN vertex", nan),
         ("a truncated file", truncated),
+        ("a vertex 1e30 m away", far),
         ("an ASCII file without facets", b"solid x\nendsolid x\n".to_vec()),
     ] {
         let e = scenario_with_file(dir.path(), &bytes)
@@ -132,12 +136,14 @@ fn hostile_stl_files_are_refused_with_the_field_named() {
         .replace("hulls/wigley_30m.stl", "missing.stl");
     let e = parse_with(&text, "t.toml", Files::Folder(dir.path())).unwrap_err();
     assert_eq!(e.field, "surfaces.hull.file", "{}", e.reason);
-    let mut unread = MeshHull {
-        file: "x.stl".into(),
-        origin: [f64::NAN, 0.0, 0.0],
-        mesh: None,
-    };
-    assert_eq!(unread.load(Files::Folder(dir.path())).unwrap_err().field, "origin[0]");
+    for origin in [[f64::NAN, 0.0, 0.0], [1e9, 0.0, 0.0]] {
+        let mut unread = MeshHull {
+            file: "x.stl".into(),
+            origin,
+            mesh: None,
+        };
+        assert_eq!(unread.load(Files::Folder(dir.path())).unwrap_err().field, "origin[0]");
+    }
 }
 
 #[test]

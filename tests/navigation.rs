@@ -254,6 +254,27 @@ fn a_bad_navigation_table_is_refused_with_its_field_named() {
         ),
         ("seed = 5", "seed = 5\nwarp_drive = true", "navigation"),
         (
+            "seed = 5",
+            "seed = 5\n[navigation.dvl]\nmax_range = 1e300",
+            "navigation.dvl.max_range",
+        ),
+        (
+            "seed = 5",
+            "seed = 5\n[navigation.altimeters]\nmax_range = 1e300",
+            "navigation.altimeters.max_range",
+        ),
+        (
+            "seed = 5",
+            "seed = 5\n[navigation.imu]\naccel_noise = 1e200",
+            "navigation.imu.accel_noise",
+        ),
+        ("seed = 5", "seed = 5\nseafloor_depth = 1e300", "navigation.seafloor_depth"),
+        (
+            "[40.0, 25.0, 3.0], [-40.0",
+            "[1e300, 25.0, 3.0], [-40.0",
+            "navigation.lbl.transponders[0][0]",
+        ),
+        (
             "transponders = [[40.0, 25.0, 3.0], [-40.0, 25.0, 3.0], [-40.0, -25.0, 3.0], [40.0, -25.0, 3.0]]",
             "transponders = []",
             "navigation.lbl.transponders",

@@ -3,7 +3,7 @@
 use super::eskf::{Jacobian, Nominal, DTH};
 use super::sensor::{Aiding, Linearized, Reading, SensorId};
 use super::truth::{Scene, Truth};
-use crate::scenario::{positive, FieldError};
+use crate::scenario::FieldError;
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 
@@ -35,9 +35,9 @@ impl Default for Attitude {
 impl Attitude {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), FieldError> {
-        positive("rate", self.rate)?;
-        positive("roll_pitch", self.roll_pitch)?;
-        positive("heading", self.heading)?;
+        super::sensor::positive_at_most("rate", self.rate, 1e4)?;
+        super::sensor::positive_at_most("roll_pitch", self.roll_pitch, 180.0)?;
+        super::sensor::positive_at_most("heading", self.heading, 180.0)?;
         super::sensor::probability("dropout", self.dropout)
     }
 

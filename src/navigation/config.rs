@@ -7,7 +7,7 @@ use super::dvl::Dvl;
 use super::imu::ImuConfig;
 use super::lbl::Lbl;
 use super::pressure::Pressure;
-use crate::scenario::{finite, positive, FieldError};
+use crate::scenario::{finite, FieldError};
 use serde::Deserialize;
 
 /// `[navigation.initial]`: standard deviations of the filter's initial error (the start
@@ -117,10 +117,16 @@ impl NavigationConfig {
         }
         let i = &self.initial;
         for (f, x) in [("position", i.position), ("velocity", i.velocity), ("attitude", i.attitude)] {
-            positive(f, x).map_err(|e| within(e, "initial"))?;
+            super::sensor::positive_at_most(f, x, 1e4).map_err(|e| within(e, "initial"))?;
         }
         if let Some(d) = self.seafloor_depth {
             finite("seafloor_depth", d).map_err(|e| e.within("navigation"))?;
+            if d.abs() > 1e5 {
+                return Err(FieldError::new(
+                    "navigation.seafloor_depth",
+                    format!("{d} m is deeper than any sea"),
+                ));
+            }
         }
         let c = &self.checks;
         if !(c.significance > 0.0 && c.significance < 0.5) {
@@ -140,7 +146,7 @@ impl NavigationConfig {
             ("gyro_bias_tolerance", c.gyro_bias_tolerance),
             ("accel_bias_tolerance", c.accel_bias_tolerance),
         ] {
-            positive(f, x).map_err(|e| within(e, "checks"))?;
+            super::sensor::positive_at_most(f, x, 1e9).map_err(|e| within(e, "checks"))?;
         }
         Ok(())
     }

@@ -6,7 +6,7 @@
 use super::eskf::{skew, Jacobian, Nominal, DTH, DV};
 use super::sensor::{Aiding, Linearized, Reading, SensorId};
 use super::truth::{Scene, Truth};
-use crate::scenario::{positive, FieldError};
+use crate::scenario::FieldError;
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Deserialize;
 
@@ -53,10 +53,10 @@ impl Default for Dvl {
 impl Dvl {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), FieldError> {
-        positive("rate", self.rate)?;
-        positive("sigma", self.sigma)?;
-        positive("max_range", self.max_range)?;
-        positive("range_sigma", self.range_sigma)?;
+        super::sensor::positive_at_most("rate", self.rate, 1e4)?;
+        super::sensor::positive_at_most("sigma", self.sigma, 1e3)?;
+        super::sensor::positive_at_most("max_range", self.max_range, 1e3)?;
+        super::sensor::positive_at_most("range_sigma", self.range_sigma, 1e3)?;
         if !(self.beam_angle > 0.0 && self.beam_angle < 90.0) {
             return Err(FieldError::new(
                 "beam_angle",

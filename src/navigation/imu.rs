@@ -56,6 +56,9 @@ impl ImuConfig {
             ("gyro_bias", self.gyro_bias),
         ] {
             nonnegative(field, x)?;
+            if x > 1e3 {
+                return Err(FieldError::new(field, format!("{x} is more than the 1000 allowed")));
+            }
         }
         Ok(())
     }

@@ -5,7 +5,7 @@
 use super::eskf::{Jacobian, Nominal, DP};
 use super::sensor::{Aiding, Linearized, Reading, SensorId};
 use super::truth::{Scene, Truth};
-use crate::scenario::{finite, positive, FieldError};
+use crate::scenario::{finite, FieldError};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Deserialize;
 
@@ -54,11 +54,17 @@ impl Lbl {
         for (k, t) in self.transponders.iter().enumerate() {
             for (i, x) in t.iter().enumerate() {
                 finite(&format!("transponders[{k}][{i}]"), *x)?;
+                if x.abs() > 1e5 {
+                    return Err(FieldError::new(
+                        format!("transponders[{k}][{i}]"),
+                        format!("{x} m is beyond acoustic range (1e5 m)"),
+                    ));
+                }
             }
         }
-        positive("rate", self.rate)?;
-        positive("sigma", self.sigma)?;
-        positive("sound_speed", self.sound_speed)?;
+        super::sensor::positive_at_most("rate", self.rate, 1e4)?;
+        super::sensor::positive_at_most("sigma", self.sigma, 1e3)?;
+        super::sensor::positive_at_most("sound_speed", self.sound_speed, 1e4)?;
         super::sensor::probability("dropout", self.dropout)
     }
 

@@ -3,7 +3,7 @@
 use super::eskf::{Jacobian, Nominal, DP};
 use super::sensor::{Aiding, Linearized, Reading, SensorId};
 use super::truth::{Scene, Truth};
-use crate::scenario::{positive, FieldError};
+use crate::scenario::FieldError;
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 
@@ -32,8 +32,8 @@ impl Default for Pressure {
 impl Pressure {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), FieldError> {
-        positive("rate", self.rate)?;
-        positive("sigma", self.sigma)?;
+        super::sensor::positive_at_most("rate", self.rate, 1e4)?;
+        super::sensor::positive_at_most("sigma", self.sigma, 1e3)?;
         super::sensor::probability("dropout", self.dropout)
     }
 }

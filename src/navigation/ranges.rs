@@ -5,7 +5,7 @@
 //! points they hit: the surface's depth over the vehicle and its slope, all B3 needs.
 
 use super::dvl::Dvl;
-use crate::scenario::{finite, positive, FieldError};
+use crate::scenario::{finite, FieldError};
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 
@@ -41,12 +41,15 @@ impl Default for Altimeters {
 impl Altimeters {
     /// Checks every field; the mounts must span a plane (not on one line).
     pub fn validate(&self) -> Result<(), FieldError> {
-        positive("rate", self.rate)?;
-        positive("sigma", self.sigma)?;
-        positive("max_range", self.max_range)?;
+        super::sensor::positive_at_most("rate", self.rate, 1e4)?;
+        super::sensor::positive_at_most("sigma", self.sigma, 1e3)?;
+        super::sensor::positive_at_most("max_range", self.max_range, 1e3)?;
         for (k, m) in self.mounts.iter().enumerate() {
             for (i, x) in m.iter().enumerate() {
                 finite(&format!("mounts[{k}][{i}]"), *x)?;
+                if x.abs() > 100.0 {
+                    return Err(FieldError::new(format!("mounts[{k}][{i}]"), format!("{x} m is off the vehicle")));
+                }
             }
         }
         let [a, b, c] = self.mounts.map(Vector3::from);

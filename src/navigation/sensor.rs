@@ -82,3 +82,16 @@ pub fn probability(field: &str, p: f64) -> Result<(), crate::scenario::FieldErro
         ))
     }
 }
+
+/// Checks that `x` is a number in `(0, max]` (a rate, a noise level, a range: a huge one
+/// would overflow the filter's covariance or march a ray without end).
+pub fn positive_at_most(field: &str, x: f64, max: f64) -> Result<(), crate::scenario::FieldError> {
+    crate::scenario::positive(field, x)?;
+    if x > max {
+        return Err(crate::scenario::FieldError::new(
+            field,
+            format!("{x} is more than the {max} allowed"),
+        ));
+    }
+    Ok(())
+}

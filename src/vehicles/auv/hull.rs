@@ -15,8 +15,25 @@ use std::sync::Arc;
 pub const MAX_STL_BYTES: u64 = 64 << 20;
 /// Most triangles in a mesh.
 pub const MAX_TRIANGLES: usize = 500_000;
-/// Side of a grid cell (m).
+/// Side of a grid cell (m), at the least.
 const CELL: f64 = 1.0;
+/// Most grid cells along a side (a larger mesh gets larger cells).
+const MAX_CELLS_PER_SIDE: usize = 1024;
+/// Most (triangle, cell) entries of the grid.
+pub const MAX_GRID_ENTRIES: usize = 20_000_000;
+/// Largest horizontal extent of a mesh (m).
+pub const MAX_EXTENT: f64 = 10_000.0;
+
+/// A mesh the grid cannot hold.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// Its footprint spans more than [`MAX_EXTENT`].
+    #[error("its footprint spans {0:.0} m, more than {MAX_EXTENT} m")]
+    TooWide(f64),
+    /// Its triangles cover more grid cells than [`MAX_GRID_ENTRIES`] in all.
+    #[error("its triangles cover more than {MAX_GRID_ENTRIES} grid cells in all")]
+    TooManyEntries,
+}
 
 /// A hull from an STL file, placed in the NED frame: its vertices are `(x, y, z)` =
 /// `(north, east, down)` about `origin`.
@@ -39,14 +56,16 @@ pub struct TriMesh {
     triangles: Vec<[Vector3<f64>; 3]>,
     /// Smallest depth of a vertex (m).
     top: f64,
+    /// Side of a grid cell (m).
+    cell: f64,
     min: [f64; 2],
     dims: [usize; 2],
     cells: Vec<Vec<u32>>,
 }
 
 impl TriMesh {
-    /// The mesh of `triangles` (NED).
-    pub fn new(triangles: Vec<[Vector3<f64>; 3]>) -> Self {
+    /// The mesh of `triangles` (NED, every coordinate finite).
+    pub fn new(triangles: Vec<[Vector3<f64>; 3]>) -> Result<Self, MeshError> {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for v in triangles.iter().flatten() {
             for i in 0..2 {
@@ -57,15 +76,25 @@ impl TriMesh {
         if triangles.is_empty() {
             (lo, hi) = ([0.0; 2], [0.0; 2]);
         }
-        let dims = [0, 1].map(|i| ((hi[i] - lo[i]) / CELL).floor() as usize + 1);
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        if extent.is_nan() || extent > MAX_EXTENT {
+            return Err(MeshError::TooWide(extent));
+        }
+        let cell = CELL.max(extent / MAX_CELLS_PER_SIDE as f64);
+        let dims = [0, 1].map(|i| (((hi[i] - lo[i]) / cell).floor() as usize + 1).min(MAX_CELLS_PER_SIDE + 1));
         let mut cells = vec![Vec::new(); dims[0] * dims[1]];
+        let mut entries = 0usize;
         for (k, t) in triangles.iter().enumerate() {
             let (a, b) = (
                 [0, 1].map(|i| t.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min)),
                 [0, 1].map(|i| t.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max)),
             );
-            let [i0, j0] = [0, 1].map(|i| ((a[i] - lo[i]) / CELL).floor() as usize);
-            let [i1, j1] = [0, 1].map(|i| (((b[i] - lo[i]) / CELL).floor() as usize).min(dims[i] - 1));
+            let [i0, j0] = [0, 1].map(|i| (((a[i] - lo[i]) / cell).floor() as usize).min(dims[i] - 1));
+            let [i1, j1] = [0, 1].map(|i| (((b[i] - lo[i]) / cell).floor() as usize).min(dims[i] - 1));
+            entries += (i1 - i0 + 1) * (j1 - j0 + 1);
+            if entries > MAX_GRID_ENTRIES {
+                return Err(MeshError::TooManyEntries);
+            }
             for i in i0..=i1 {
                 for j in j0..=j1 {
                     cells[i * dims[1] + j].push(k as u32);
@@ -73,13 +102,14 @@ impl TriMesh {
             }
         }
         let top = triangles.iter().flatten().map(|v| v.z).fold(0.0, f64::min);
-        TriMesh {
+        Ok(TriMesh {
             triangles,
             top,
+            cell,
             min: lo,
             dims,
             cells,
-        }
+        })
     }
 
     /// Number of triangles.
@@ -93,15 +123,15 @@ impl TriMesh {
     }
 
     fn cell(&self, n: f64, e: f64) -> Option<(usize, usize)> {
-        let i = (n - self.min[0]) / CELL;
-        let j = (e - self.min[1]) / CELL;
+        let i = (n - self.min[0]) / self.cell;
+        let j = (e - self.min[1]) / self.cell;
         (i >= 0.0 && j >= 0.0 && (i as usize) < self.dims[0] && (j as usize) < self.dims[1]).then_some((i as usize, j as usize))
     }
 
     /// Where the ray from `o` along unit `d` first meets a triangle within `max` m.
     pub fn ray(&self, o: &Vector3<f64>, d: &Vector3<f64>, max: f64) -> Option<Hit> {
         let end = o + d * max;
-        let clamp = |x: f64, i: usize| (((x - self.min[i]) / CELL).floor().max(0.0) as usize).min(self.dims[i] - 1);
+        let clamp = |x: f64, i: usize| (((x - self.min[i]) / self.cell).floor().max(0.0) as usize).min(self.dims[i] - 1);
         let (i0, i1) = (clamp(o.x.min(end.x), 0), clamp(o.x.max(end.x), 0));
         let (j0, j1) = (clamp(o.y.min(end.y), 1), clamp(o.y.max(end.y), 1));
         if o.x.max(end.x) < self.min[0] || o.y.max(end.y) < self.min[1] {
@@ -170,6 +200,12 @@ impl MeshHull {
     pub fn load(&mut self, files: Files<'_>) -> Result<(), FieldError> {
         for (i, x) in self.origin.iter().enumerate() {
             crate::scenario::finite(&format!("origin[{i}]"), *x)?;
+            if x.abs() > 1e6 {
+                return Err(FieldError::new(
+                    format!("origin[{i}]"),
+                    format!("{x} m is more than 1e6 m from the origin"),
+                ));
+            }
         }
         let bytes = files
             .read_bytes(&self.file, MAX_STL_BYTES)
@@ -193,7 +229,8 @@ impl MeshHull {
         if triangles.is_empty() {
             return Err(bad("no triangles".into()));
         }
-        self.mesh = Some(Arc::new(TriMesh::new(triangles)));
+        let mesh = TriMesh::new(triangles).map_err(|e| bad(e.to_string()))?;
+        self.mesh = Some(Arc::new(mesh));
         Ok(())
     }
 }

@@ -6,8 +6,11 @@ use crate::navigation::truth::{Hit, Scene};
 use crate::vehicles::auv::surface::Surface;
 use nalgebra::Vector3;
 
-/// March step along a ray (m).
+/// March step along a ray (m), for rays up to [`MAX_MARCH_STEPS`] steps long; a longer ray
+/// (a far transponder's path) takes that many steps of its length over them.
 pub const RAY_STEP: f64 = 0.1;
+/// Most steps one ray is marched in.
+pub const MAX_MARCH_STEPS: usize = 4000;
 /// Bisection steps on a crossing (to about 1e-7 m).
 const BISECTIONS: usize = 20;
 
@@ -40,10 +43,14 @@ fn march(s: &Surface, origin: &Vector3<f64>, dir: &Vector3<f64>, max: f64) -> Op
     if inside(s, origin) {
         return None;
     }
-    let steps = (max / RAY_STEP).ceil() as usize;
+    if !max.is_finite() || max <= 0.0 {
+        return None;
+    }
+    let step = RAY_STEP.max(max / MAX_MARCH_STEPS as f64);
+    let steps = ((max / step).ceil() as usize).min(MAX_MARCH_STEPS);
     let mut lo = 0.0;
     for k in 1..=steps {
-        let hi = (k as f64 * RAY_STEP).min(max);
+        let hi = (k as f64 * step).min(max);
         if inside(s, &(origin + dir * hi)) {
             let (mut a, mut b) = (lo, hi);
             for _ in 0..BISECTIONS {
