@@ -91,6 +91,16 @@ fn each_navigation_fault_fails_navigation_consistency() {
 }
 
 #[test]
+fn a_run_too_short_for_the_nees_test_is_not_verified() {
+    let text = std::fs::read_to_string(TRIANGLE).unwrap().replace("t_end = 600.0", "t_end = 0.05");
+    let scn = parse(&text).unwrap();
+    let r = cfbs::run_scenario(&scn, "short.toml", &[], None).unwrap();
+    let c = check(&r, CheckId::NavigationConsistency);
+    assert_eq!(c.status, cfbs::checks::Status::OutsideAssumptions, "{}", c.summary);
+    assert_ne!(r.verdict, RunVerdict::Passed);
+}
+
+#[test]
 fn navigation_faults_need_a_navigation_table() {
     let scn = load(Path::new("scenarios/auv_triangle.toml")).unwrap();
     let e = cfbs::run_scenario(&scn, "t.toml", &[Fault::NavFlipDvlBeam], None).unwrap_err();

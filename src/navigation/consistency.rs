@@ -225,7 +225,12 @@ pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Chec
     if !unverified.is_empty() {
         summary.push_str(&format!("; not verified: {}", unverified.join(", ")));
     }
-    CheckResult::new(CheckId::NavigationConsistency, None, passed, summary, figures)
+    let result = CheckResult::new(CheckId::NavigationConsistency, None, passed, summary, figures);
+    if nees.is_none() && failed.is_empty() {
+        // nothing failed, nothing was shown: not verified, never passed
+        return result.outside("the run has fewer rows than the NEES test has batches");
+    }
+    result
 }
 
 /// `bias_convergence`: the time after which every bias estimate stays within its
