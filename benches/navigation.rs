@@ -39,13 +39,7 @@ fn benches(c: &mut Criterion) {
         let mut k = filter();
         b.iter(|| k.predict(black_box(&f), black_box(&w), 0.01))
     });
-    let lbl = Lbl {
-        transponders: vec![[40.0, 25.0, 3.0], [-40.0, 25.0, 3.0], [-40.0, -25.0, 3.0], [40.0, -25.0, 3.0]],
-        rate: 1.0,
-        sigma: 2e-4,
-        sound_speed: 1500.0,
-        dropout: 0.0,
-    };
+    let lbl = Lbl::new(vec![[40.0, 25.0, 3.0], [-40.0, 25.0, 3.0], [-40.0, -25.0, 3.0], [40.0, -25.0, 3.0]]);
     let sensors: Vec<(&str, Box<dyn Aiding>, usize)> = vec![
         ("pressure", Box::new(Pressure::default()), 1),
         ("attitude", Box::new(Attitude::default()), 3),

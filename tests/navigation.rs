@@ -147,13 +147,7 @@ proptest! {
     /// state: `h(x (+) e dx) - h(x) = e H dx + O(e^2)`, checked at two step sizes.
     #[test]
     fn measurement_jacobians_are_derivatives((x, d) in state()) {
-        let lbl = Lbl {
-            transponders: vec![[40.0, 25.0, 3.0], [-40.0, 25.0, 3.0], [-40.0, -25.0, 3.0], [40.0, -25.0, 3.0]],
-            rate: 1.0,
-            sigma: 2e-4,
-            sound_speed: 1500.0,
-            dropout: 0.0,
-        };
+        let lbl = Lbl::new(vec![[40.0, 25.0, 3.0], [-40.0, 25.0, 3.0], [-40.0, -25.0, 3.0], [40.0, -25.0, 3.0]]);
         let sensors: Vec<Box<dyn Aiding>> =
             vec![Box::new(Pressure::default()), Box::new(Attitude::default()), Box::new(Dvl::default()), Box::new(lbl)];
         let dx = ErrorState::from_column_slice(&d);

@@ -43,6 +43,18 @@ fn default_sound_speed() -> f64 {
 pub const MAX_TRANSPONDERS: usize = 16;
 
 impl Lbl {
+    /// Transponders at `transponders` (NED, m), with the default rate (1 Hz), noise
+    /// (2e-4 s), speed of sound (1500 m/s) and no dropouts.
+    pub fn new(transponders: Vec<[f64; 3]>) -> Self {
+        Lbl {
+            transponders,
+            rate: default_rate(),
+            sigma: default_sigma(),
+            sound_speed: default_sound_speed(),
+            dropout: 0.0,
+        }
+    }
+
     /// Checks every field.
     pub fn validate(&self) -> Result<(), FieldError> {
         if self.transponders.is_empty() || self.transponders.len() > MAX_TRANSPONDERS {
