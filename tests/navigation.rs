@@ -308,3 +308,34 @@ fn the_trace_holds_truth_estimate_and_three_sigma() {
     assert!((outside as f64) < 0.05 * trace.len() as f64, "{outside} of {}", trace.len());
     assert!(trace.state_index("nav_bg_z_hat").is_some() && trace.state_index("nav_nis_dvl").is_some());
 }
+
+/// A trace holding only a navigation block (at offset 0), `rows` rows 1 s apart, with the
+/// NEES of row `k` given by `nees(k)`.
+fn nees_trace(rows: usize, nees: impl Fn(usize) -> f64) -> cfbs::sim::trace::Trace {
+    let names = cfbs::navigation::columns::names();
+    let n = names.len();
+    let mut z = vec![0.0; rows * n];
+    for k in 0..rows {
+        z[k * n + cfbs::navigation::columns::NEES] = nees(k);
+    }
+    cfbs::sim::trace::Trace {
+        state_names: names,
+        t: (0..rows).map(|k| k as f64).collect(),
+        segment: vec![0; rows],
+        z,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn an_inconsistency_cannot_widen_its_own_nees_bounds() {
+    let cfg = cfbs::navigation::config::ConsistencyConfig::default();
+    // consistent: NEES 15 on average, alternating around it
+    let ok = nees_trace(1000, |k| if k % 2 == 0 { 12.0 } else { 18.0 });
+    assert!(cfbs::navigation::consistency::nees(&ok, 0, &cfg).unwrap().passed());
+    // a filter wildly overconfident during one tenth of the run, consistent otherwise: the
+    // spread of the batch means it causes must not stretch the bounds around its own mean
+    let bad = nees_trace(1000, |k| if k < 100 { 1.5e7 } else { 15.0 });
+    let t = cfbs::navigation::consistency::nees(&bad, 0, &cfg).unwrap();
+    assert!(!t.passed(), "{t:?}");
+}

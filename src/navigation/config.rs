@@ -104,6 +104,15 @@ pub struct NavigationConfig {
 }
 
 impl NavigationConfig {
+    /// The aiding sensors it has: pressure, attitude and the DVL always, the LBL with
+    /// transponders.
+    pub fn sensors(&self) -> Vec<super::sensor::SensorId> {
+        use super::sensor::SensorId;
+        let mut s = vec![SensorId::Pressure, SensorId::Attitude, SensorId::Dvl];
+        s.extend(self.lbl.as_ref().map(|_| SensorId::Lbl));
+        s
+    }
+
     /// Checks every field; errors name it under `navigation.`.
     pub fn validate(&self) -> Result<(), FieldError> {
         let within = |e: FieldError, table: &str| e.within(table).within("navigation");

@@ -16,7 +16,7 @@
 //!   tolerance of the true bias, against the stated `converge_within`.
 
 use super::columns as col;
-use super::config::ConsistencyConfig;
+use super::config::{ConsistencyConfig, NavigationConfig};
 use super::sensor::SensorId;
 use crate::checks::{CheckId, CheckResult};
 use crate::sim::trace::Trace;
@@ -75,13 +75,18 @@ fn column(trace: &Trace, block: usize, offset: usize) -> impl Iterator<Item = f6
     (0..trace.len()).map(move |k| trace.state(k)[block + offset])
 }
 
+/// The largest standard deviation a consistent filter's NEES batch means (divided by 15)
+/// can have: that of one chi-square(15)/15 sample, `sqrt(2/15)`, reached when every sample
+/// of a batch is the same.
+pub const MAX_BATCH_SPREAD: f64 = 0.365_148_371_670_110_7;
+
 /// The NEES test of a trace's navigation block at `block`, by batch means: the run is cut
 /// into `nees_batches` batches of equal duration, and the mean NEES over the run (divided
 /// by 15) is held to `1 +- t s / sqrt(B)`, `s` the spread of the batch means (divided by
-/// 15), `t` Student's quantile of `B - 1` degrees of freedom at `significance`. Batch
-/// means of a correlated series are close to independent once a batch is long against the
-/// correlation time; the chi-square bounds of `15 K` for `K` samples, which assume white
-/// samples, are reported beside it.
+/// 15, at most [`MAX_BATCH_SPREAD`]), `t` Student's quantile of `B - 1` degrees of freedom
+/// at `significance`. Batch means of a correlated series are close to independent once a
+/// batch is long against the correlation time; the chi-square bounds of `15 K` for `K`
+/// samples, which assume white samples, are reported beside it.
 pub fn nees(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Option<NeesTest> {
     let b = cfg.nees_batches;
     let t_end = *trace.t.last()?;
@@ -101,7 +106,12 @@ pub fn nees(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Option<Nees
     let n = trace.len();
     let mean = sums.iter().sum::<f64>() / n as f64;
     let bm = means.iter().sum::<f64>() / b as f64;
-    let spread = (means.iter().map(|m| (m - bm).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt();
+    // a batch mean of chi-square(15)/15 samples has a variance of at most 2/15, however
+    // correlated they are: a larger spread is the inconsistency itself, and must not widen
+    // the bounds it is tested against
+    let spread = (means.iter().map(|m| (m - bm).powi(2)).sum::<f64>() / (b - 1) as f64)
+        .sqrt()
+        .min(MAX_BATCH_SPREAD);
     let t = StudentsT::new(0.0, 1.0, (b - 1) as f64)
         .ok()?
         .inverse_cdf(1.0 - cfg.significance / 2.0);
@@ -173,10 +183,10 @@ pub fn nis(trace: &Trace, block: usize, s: SensorId, cfg: &ConsistencyConfig) ->
     (ChiSquareTest::new(sum, dof, n, cfg.significance), rejected)
 }
 
-/// `navigation_consistency`: the NEES test and each sensor's NIS test. Passed when every
-/// test with samples lies within its bounds and the NEES has samples; a sensor without
-/// innovations is named as not verified.
-pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> CheckResult {
+/// `navigation_consistency`: the NEES test and the NIS test of each of `sensors`. Passed
+/// when every test with samples lies within its bounds and the NEES has samples; a sensor
+/// without innovations is named as not verified.
+pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors: &[SensorId]) -> CheckResult {
     let mut figures: Vec<(&str, Value)> = Vec::new();
     let mut failed = Vec::new();
     let mut unverified = Vec::new();
@@ -190,7 +200,7 @@ pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Chec
         }
         None => unverified.push("NEES".to_string()),
     }
-    for s in SensorId::ALL {
+    for &s in sensors {
         let (test, rejected) = nis(trace, block, s, cfg);
         match test {
             Some(t) => {
@@ -293,10 +303,14 @@ pub fn bias_convergence(trace: &Trace, block: usize, cfg: &ConsistencyConfig) ->
     )
 }
 
-/// Both navigation checks of a trace whose navigation block starts at `block`.
-pub fn checks(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Vec<CheckResult> {
+/// Both navigation checks of a trace whose navigation block starts at `block`, with the
+/// aiding sensors `nav` has.
+pub fn checks(trace: &Trace, block: usize, nav: &NavigationConfig) -> Vec<CheckResult> {
     if trace.is_empty() {
         return Vec::new();
     }
-    vec![consistency(trace, block, cfg), bias_convergence(trace, block, cfg)]
+    vec![
+        consistency(trace, block, &nav.checks, &nav.sensors()),
+        bias_convergence(trace, block, &nav.checks),
+    ]
 }

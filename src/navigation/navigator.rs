@@ -112,6 +112,8 @@ impl Navigator {
         let mut imu = c.imu.model();
         let mut gyro_bias = c.imu.gyro_bias.to_radians();
         if c.ignores_gyro_bias {
+            // 1e-4 of the spread, not 0: the covariance stays positive definite, so the
+            // fault shows as overconfidence the checks measure, not as a failed Cholesky
             gyro_bias *= 1e-4;
             imu.gyro_walk = 0.0;
         }
@@ -160,7 +162,11 @@ impl Navigator {
                     n[2] += 1.0;
                     n[3] += if inn.accepted { 0.0 } else { 1.0 };
                 }
+                // an innovation covariance that is not positive definite: the filter's
+                // covariance is broken, and the NIS test must see it
                 None => {
+                    n[0] = f64::MAX;
+                    n[1] = lin.residual.len() as f64;
                     n[2] += 1.0;
                     n[3] += 1.0;
                 }

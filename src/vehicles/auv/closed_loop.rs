@@ -130,9 +130,8 @@ pub struct Current {
     pub seed: u64,
 }
 
-/// Navigation in the loop: the navigation system, what its range sensors see, and whether
-/// the controller reads its estimate (the loop) or the truth (the nominal loop the robust
-/// checks compare with; the navigation block is still there, unread).
+/// Navigation in the loop: the navigation system, what its range sensors see, and what the
+/// controller reads (the navigation block is there whatever it reads).
 #[derive(Clone, Debug, PartialEq)]
 pub struct AuvNavigation {
     /// The sensors, the filter's settings and the checks'.
@@ -141,12 +140,27 @@ pub struct AuvNavigation {
     pub scene: AuvScene,
     /// The IMU's sample period: the integration step (s).
     pub imu_period: f64,
-    /// Whether the controller reads the estimate.
-    pub in_the_loop: bool,
-    /// A navigation budget's extreme (the loops of [`crate::system::Structured::departure_budgets`]):
-    /// the controller reads the truth plus `k` of the filter's stated standard deviations of
-    /// quantity `j` ([`nav::QUANTITIES`]), held in the navigation block, and nothing else.
-    pub budget_axis: Option<(usize, f64)>,
+    /// What the controller reads.
+    pub reads: Reads,
+}
+
+/// What the AUV's controller reads with navigation in the loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reads {
+    /// The filter's estimate: the truth plus the error the navigation block holds (the
+    /// loop).
+    Estimate,
+    /// The truth (the nominal loop the robust checks compare with).
+    Truth,
+    /// The truth plus `k` of the filter's stated standard deviations of one quantity
+    /// ([`nav::QUANTITIES`]), held in the navigation block: an extreme of the navigation
+    /// error's budget ([`crate::system::Structured::departure_budgets`]).
+    SigmaOffset {
+        /// Which quantity.
+        quantity: usize,
+        /// How many standard deviations.
+        k: f64,
+    },
 }
 
 /// The AUV closed loop.
@@ -210,10 +224,10 @@ impl AuvLoop {
             for (g, arr) in groups.into_iter().enumerate() {
                 for (i, x) in arr.iter_mut().enumerate() {
                     let j = 3 * g + i;
-                    if n.in_the_loop {
-                        *x += z[DIM + nav::ERR + j];
-                    } else if let Some((axis, k)) = n.budget_axis.filter(|(axis, _)| *axis == j) {
-                        *x += z[DIM + nav::SIGMA + axis] * T::c(k);
+                    match n.reads {
+                        Reads::Estimate => *x += z[DIM + nav::ERR + j],
+                        Reads::SigmaOffset { quantity, k } if quantity == j => *x += z[DIM + nav::SIGMA + j] * T::c(k),
+                        _ => {}
                     }
                 }
             }
@@ -527,7 +541,7 @@ impl ClosedLoop for AuvLoop {
         if self.current.is_some() {
             d.push("ocean current".to_string());
         }
-        if self.navigation.as_ref().is_some_and(|n| n.in_the_loop) {
+        if self.navigation.as_ref().is_some_and(|n| n.reads == Reads::Estimate) {
             d.push("navigation error (the controller reads the filter's estimate)".to_string());
         }
         if self.plant.params != self.controller.model {
@@ -599,7 +613,7 @@ impl crate::system::Structured for AuvLoop {
             current: None,
             noise: None,
             model_error: None,
-            navigation: self.navigation.clone().map(|n| AuvNavigation { in_the_loop: false, ..n }),
+            navigation: self.navigation.clone().map(|n| AuvNavigation { reads: Reads::Truth, ..n }),
             ..self.clone()
         }
     }
@@ -671,13 +685,15 @@ impl crate::system::Structured for AuvLoop {
                 groups,
             });
         }
-        if let Some(n) = self.navigation.as_ref().filter(|n| n.in_the_loop) {
+        if let Some(n) = self.navigation.as_ref().filter(|n| n.reads == Reads::Estimate) {
             let groups = (0..12)
                 .map(|j| {
                     let at = |sign: f64| AuvLoop {
                         navigation: Some(AuvNavigation {
-                            in_the_loop: false,
-                            budget_axis: Some((j, sign * NOISE_BUDGET_RADIUS)),
+                            reads: Reads::SigmaOffset {
+                                quantity: j,
+                                k: sign * NOISE_BUDGET_RADIUS,
+                            },
                             ..n.clone()
                         }),
                         ..base.clone()
@@ -721,7 +737,7 @@ impl crate::system::Structured for AuvLoop {
             let noise = self.noise.clone();
             out.push(("measurement noise".to_string(), AuvLoop { noise, ..base.clone() }));
         }
-        if self.navigation.as_ref().is_some_and(|n| n.in_the_loop) {
+        if self.navigation.as_ref().is_some_and(|n| n.reads == Reads::Estimate) {
             let navigation = self.navigation.clone();
             out.push((
                 "navigation error".to_string(),

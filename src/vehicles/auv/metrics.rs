@@ -82,7 +82,7 @@ impl crate::vehicles::OwnChecks for AuvLoop {
     fn own_checks(m: &Mission<Self>, trace: &Trace) -> Vec<crate::checks::CheckResult> {
         use crate::navigation::Navigated;
         match m.system.navigation() {
-            Some(n) => crate::navigation::consistency::checks(trace, m.system.navigation_block(), &n.checks),
+            Some(n) => crate::navigation::consistency::checks(trace, m.system.navigation_block(), n),
             None => Vec::new(),
         }
     }

@@ -8,7 +8,7 @@ use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd};
 use crate::scenario::{finite, nonnegative, positive, read_toml, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::sim::Mission;
-use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvNavigation, Current, Following, Noise, Sensing, DIM};
+use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvNavigation, Current, Following, Noise, Reads, Sensing, DIM};
 use crate::vehicles::auv::controller::AuvController;
 use crate::vehicles::auv::plant::{AuvParams, AuvPlant};
 use crate::vehicles::auv::scene::AuvScene;
@@ -403,8 +403,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
                     seafloor: n.seafloor_depth,
                 },
                 imu_period: config.dt,
-                in_the_loop: true,
-                budget_axis: None,
+                reads: Reads::Estimate,
             })
         }
     };
