@@ -350,4 +350,9 @@ fn a_bad_bluerov2_campaign_file_names_its_field() {
     assert_eq!(parse(text.replace("example = \"bluerov2\"", "example = \"rov9\"")).field, "example");
     assert!(parse(text.replace("z = [1.0, 10.0]", "z = [1.0, nan]")).field.starts_with("legs.z"));
     assert_eq!(parse(text.replace("../gains/bluerov2.toml", "../gains/none.toml")).field, "gains");
+    assert_eq!(parse(format!("{text}\n[surface]\nkind = \"bowl\"\n")).field, "surface");
+    assert_eq!(
+        parse(text.replace("current_speed = [0.0, 0.15]", "current_speed = [0.0, 9.0]")).field,
+        "environment.current_speed"
+    );
 }

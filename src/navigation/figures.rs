@@ -47,7 +47,13 @@ pub fn draw_navigation(dir: &Path, c: &Columns) -> Result<Vec<String>, OutputErr
     let innovations: Vec<Panel> = SensorId::ALL
         .iter()
         .map(|s| {
-            let nis = c.get(&format!("nav_nis_{}", s.name()));
+            // an innovation whose covariance was not positive definite holds f64::MAX:
+            // a gap in the curve, not the scale of the panel
+            let nis = c
+                .get(&format!("nav_nis_{}", s.name()))
+                .into_iter()
+                .map(|v| if v < 1e300 { v } else { f64::NAN })
+                .collect();
             let dof = c.get(&format!("nav_dof_{}", s.name()));
             Panel {
                 title: format!("{}: NIS of the last innovation, and its degrees of freedom", s.name()),
