@@ -18,8 +18,9 @@ use crate::planner::signal::Signal;
 use crate::real::Real;
 use crate::seeded::gaussian;
 use crate::system::ClosedLoop;
+use crate::vehicles::auv::attitude::{Rotation, Tilt};
 use crate::vehicles::auv::controller::{AuvBehavior, AuvControl, AuvController, AuvCtlState, OuterLoop};
-use crate::vehicles::auv::plant::{body_to_ned, omega_times, AuvPlant, AuvState};
+use crate::vehicles::auv::plant::{AuvPlant, AuvState};
 use crate::vehicles::auv::scene::AuvScene;
 use crate::vehicles::auv::surface::{parallel_attitude, Surface};
 use nalgebra::{UnitQuaternion, Vector3, Vector5};
@@ -419,8 +420,9 @@ impl ClosedLoop for AuvLoop {
     fn reset(&self, _mode: &AuvMode, t: f64, z: &mut [f64]) {
         let y = self.measured(t, z);
         let f = &self.controller.filters;
-        let pd = body_to_ned(y.att, y.vel);
-        let ad = omega_times(y.att[0], y.att[1], y.rate);
+        let rot = Rotation::new(y.att);
+        let pd = rot.body_to_ned(y.vel);
+        let ad = rot.tilt.omega_times(y.rate);
         let pos_filters = [&f.ne, &f.ne, &f.d];
         let mut set = |k: usize, (a, b): (f64, f64)| {
             z[FILT + 2 * k] = a;
@@ -587,14 +589,15 @@ impl crate::system::Structured for AuvLoop {
 
     fn sigma(&self, behavior: AuvBehavior, z: &[f64]) -> Vec<f64> {
         let x = AuvState::from_slice(z);
-        let (phi, theta) = (x.att[0], x.att[1]);
-        let (sf, cf) = phi.sin_cos();
-        let (tt, ct) = (theta.tan(), theta.cos());
-        let omega = [1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct];
+        let tilt = Tilt::new(x.att[0], x.att[1]);
+        let Tilt { sf, cf, ct, tt, sec, .. } = tilt;
+        let omega = [1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf * sec, cf * sec];
         let mut s = if behavior == AuvBehavior::B2 {
             vec![ct * cf]
         } else {
-            let (cg, a, b) = crate::vehicles::auv::controller::position_coupling(x.att, z[FILT + 10], x.vel);
+            let psi_c = z[FILT + 10];
+            let heading_c = Rotation::with_heading(tilt, psi_c);
+            let (cg, a, b) = crate::vehicles::auv::controller::position_coupling(&heading_c, x.att[2] - psi_c, x.vel);
             let mut s = vec![cg[0], cg[1]];
             s.extend(a);
             s.extend(b);

@@ -9,7 +9,8 @@
 
 use crate::filter::CommandFilter;
 use crate::real::{clip, Real};
-use crate::vehicles::auv::plant::{body_to_ned, drift, omega_inverse_times, omega_times, omega_transpose_times, AuvParams, AuvState};
+use crate::vehicles::auv::attitude::{Rotation, Tilt};
+use crate::vehicles::auv::plant::{drift, AuvParams, AuvState};
 use nalgebra::{Matrix5, Vector5};
 use std::f64::consts::PI;
 
@@ -221,7 +222,7 @@ impl AuvController {
     pub fn control<T: Real>(&self, y: &AuvState<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
         let g = &self.gains[outer.behavior() as usize];
         let fl = &self.filters;
-        let [phi, theta, _] = y.att;
+        let tilt = Tilt::new(y.att[0], y.att[1]);
         let mut d = AuvCtlState {
             pos: [(T::zero(), T::zero()); 3],
             att: [(T::zero(), T::zero()); 3],
@@ -258,18 +259,18 @@ impl AuvController {
                     u_ned_d[i] = -T::c(k[i]) * pb[i] + pc_d; // (4.17)
                     raw[i] = p_c_o[i].value();
                 }
-                let (psi_c_o, fallback) = yaw_command(phi, theta, y.vel[1], u_ned_d, att_c[2], reverse);
-                yaw_fallback = fallback;
-                let body = crate::vehicles::auv::plant::ned_to_body([phi, theta, psi_c_o], u_ned_d); // (4.22)-(4.23)
                 let psi_c = att_c[2];
+                let heading_c = Rotation::with_heading(tilt, psi_c);
+                let (psi_c_o, body, fallback) = yaw_command(&heading_c, psi_c, y.vel[1], u_ned_d, reverse); // (4.21)-(4.23)
+                yaw_fallback = fallback;
                 let v = y.vel[1];
-                let (cg, a_vec, b_vec) = position_coupling(y.att, psi_c, y.vel);
-                let t_nc_att = if self.printed.t_nc_commanded {
-                    [att_c[0], att_c[1], psi_c]
+                let (cg, a_vec, b_vec) = position_coupling(&heading_c, y.att[2] - psi_c, y.vel);
+                let t_nc = if self.printed.t_nc_commanded {
+                    Rotation::new([att_c[0], att_c[1], psi_c])
                 } else {
-                    [phi, theta, psi_c]
+                    heading_c
                 };
-                let u_ned_c = body_to_ned(t_nc_att, [s.vel[0].0, v, s.vel[1].0]);
+                let u_ned_c = t_nc.body_to_ned([s.vel[0].0, v, s.vel[1].0]);
                 let nu: [T; 3] = std::array::from_fn(|i| pb[i] - s.xi_ned[i]);
                 let xi_psi = s.xi_att[2];
                 for i in 0..3 {
@@ -280,7 +281,7 @@ impl AuvController {
                 let u_bs = (a_vec[0] * nu[0] + a_vec[1] * nu[1] + a_vec[2] * nu[2]) / p2[0] * bs; // (4.61)
                 let w_bs = if self.printed.w_backstep {
                     let nu_att: [T; 3] = std::array::from_fn(|i| y.att[i] - att_c[i] - s.xi_att[i]);
-                    omega_transpose_times(phi, theta, nu_att)[2] / p2[1] * bs
+                    tilt.omega_transpose_times(nu_att)[2] / p2[1] * bs
                 } else {
                     (b_vec[0] * nu[0] + b_vec[1] * nu[1] + b_vec[2] * nu[2]) / p2[1] * bs
                     // (4.62) corrected
@@ -299,8 +300,7 @@ impl AuvController {
                 d.pos[2] = fl.d.derivative(dc, dc_d, d_c_o);
                 raw[2] = d_c_o.value();
                 let db = y.p[2] - dc;
-                let (sf, cf) = phi.sin_cos();
-                let (st, ct) = theta.sin_cos();
+                let Tilt { sf, cf, st, ct, .. } = tilt;
                 let ctcf = ct * cf;
                 let w_c_o = (st * y.vel[0] - ct * sf * y.vel[1] - T::c(g.k_d) * db + dc_d) / ctcf; // (4.66)
                 d.xi_ned[2] = if self.printed.xi_d {
@@ -324,14 +324,14 @@ impl AuvController {
             nu_att[i] = attb - s.xi_att[i];
             raw[3 + i] = att_c_o[i].value();
         }
-        let w_c_o_rates = omega_inverse_times(phi, theta, x);
+        let w_c_o_rates = tilt.omega_inverse_times(x);
         let rate_c: [T; 3] = s.rate.map(|f| f.0);
-        let comp = omega_times(phi, theta, std::array::from_fn(|i| rate_c[i] - w_c_o_rates[i]));
+        let comp = tilt.omega_times(std::array::from_fn(|i| rate_c[i] - w_c_o_rates[i]));
         d.xi_att = std::array::from_fn(|i| -T::c(g.k_att[i]) * s.xi_att[i] + comp[i]); // (4.45)
-        let rate_bs = omega_transpose_times(phi, theta, nu_att).map(|v| v * bs);
+        let rate_bs = tilt.omega_transpose_times(nu_att).map(|v| v * bs);
 
         // Speed and rate loops (4.49)-(4.50).
-        let (f, _) = drift(&self.model, y);
+        let (f, _) = drift(&self.model, y, &tilt);
         let vel_c_o = [u_c_o, w_c_o];
         let vel_meas = [y.vel[0], y.vel[2]];
         let vel_bs = [u_bs, w_bs];
@@ -420,13 +420,12 @@ impl AuvController {
 
 /// The coefficients that couple the position errors to the yaw, surge and heave errors in
 /// B1/B3 (appendix B): `C g(psi - psi_c)` (4.36), `A` and `B` (4.61)-(4.62), at the
-/// measured attitude and velocity and the filtered yaw `psi_c`. Returns `(C g, A, B)`.
-pub fn position_coupling<T: Real>(att: [T; 3], psi_c: T, vel: [T; 3]) -> ([T; 3], [T; 3], [T; 3]) {
-    let [phi, theta, psi] = att;
-    let gg = g_of(psi - psi_c);
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = psi_c.sin_cos();
+/// measured roll, pitch and velocity turned to the filtered yaw `psi_c` (`heading_c`), and
+/// the yaw error `psi_b = psi - psi_c`. Returns `(C g, A, B)`.
+pub fn position_coupling<T: Real>(heading_c: &Rotation<T>, psi_b: T, vel: [T; 3]) -> ([T; 3], [T; 3], [T; 3]) {
+    let gg = g_of(psi_b);
+    let Tilt { sf, cf, st, ct, .. } = heading_c.tilt;
+    let (sp, cp) = (heading_c.sp, heading_c.cp);
     let [u, v, w] = vel;
     let xv = ct * u + sf * st * v + cf * st * w;
     let yv = -cf * v + sf * w;
@@ -443,34 +442,36 @@ pub fn position_coupling<T: Real>(att: [T; 3], psi_c: T, vel: [T; 3]) -> ([T; 3]
 
 /// The yaw command of (4.21): the heading at which the desired NED velocity `u_ned_d` is
 /// reachable with the measured `phi, theta, v`, the solution with forward (or, when
-/// `reverse`, backward) surge, unwrapped next to the filtered `psi_c`. Returns the command
-/// and whether it fell back (clipped arccos, or Assumption 1's horizontal speed bound).
-pub fn yaw_command<T: Real>(phi: T, theta: T, v: T, u_ned_d: [T; 3], psi_c: T, reverse: bool) -> (T, bool) {
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
+/// `reverse`, backward) surge, unwrapped next to the filtered `psi_c` (`heading_c`: the
+/// measured tilt turned to `psi_c`). Returns the command, `u_ned_d` in the body frame at
+/// the commanded heading (4.22)-(4.23), and whether it fell back (clipped arccos, or
+/// Assumption 1's horizontal speed bound).
+pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T; 3], reverse: bool) -> (T, [T; 3], bool) {
+    let tilt = heading_c.tilt;
+    let Tilt { sf, cf, st, ct, .. } = tilt;
     let a = sf * st * u_ned_d[0] + cf * u_ned_d[1];
     let b = sf * st * u_ned_d[1] - cf * u_ned_d[0];
     let c = v - sf * ct * u_ned_d[2];
     let norm = (a * a + b * b).sqrt();
     if norm.value() < MIN_HORIZONTAL_SPEED {
-        return (psi_c, true);
+        return (psi_c, heading_c.ned_to_body(u_ned_d), true);
     }
     let ratio = c / norm;
     let clipped = ratio.value().abs() > 1.0;
     let base = b.atan2(a);
     let delta = clip(ratio, -1.0, 1.0).acos();
-    let mut best: Option<(T, f64)> = None;
+    let mut best: Option<(T, [T; 3], f64)> = None;
     for cand in [base + delta, base - delta] {
-        let body = crate::vehicles::auv::plant::ned_to_body([phi, theta, cand], u_ned_d);
+        let body = Rotation::with_heading(tilt, cand).ned_to_body(u_ned_d);
         let forward = if reverse { -body[0].value() } else { body[0].value() };
         let k = ((psi_c.value() - cand.value()) / (2.0 * PI)).round();
         let unwrapped = cand + T::c(2.0 * PI * k);
         let distance = (unwrapped.value() - psi_c.value()).abs();
         let score = if forward > 0.0 { distance } else { distance + 1e6 };
-        if best.as_ref().is_none_or(|(_, s)| score < *s) {
-            best = Some((unwrapped, score));
+        if best.as_ref().is_none_or(|(_, _, s)| score < *s) {
+            best = Some((unwrapped, body, score));
         }
     }
-    let (psi_c_o, _) = best.expect("two candidates");
-    (psi_c_o, clipped)
+    let (psi_c_o, body, _) = best.expect("two candidates");
+    (psi_c_o, body, clipped)
 }

@@ -2,6 +2,7 @@
 //! (Table 3.1), behaviors B1 (trajectory), B2 (depth) and B3 (surface following), and the
 //! surfaces B3 follows.
 
+pub mod attitude;
 pub mod campaign;
 pub mod closed_loop;
 pub mod controller;

@@ -6,6 +6,7 @@
 //! limit.
 
 use crate::real::Real;
+use crate::vehicles::auv::attitude::{Rotation, Tilt};
 use nalgebra::{Matrix5, Vector5};
 use serde::{Deserialize, Serialize};
 
@@ -187,67 +188,12 @@ impl<T: Real> AuvState<T> {
     }
 }
 
-/// `R(phi, theta, psi)` (3.7), body to NED, times `v`.
-pub fn body_to_ned<T: Real>(att: [T; 3], v: [T; 3]) -> [T; 3] {
-    let (sf, cf) = att[0].sin_cos();
-    let (st, ct) = att[1].sin_cos();
-    let (sp, cp) = att[2].sin_cos();
-    [
-        ct * cp * v[0] + (cp * st * sf - cf * sp) * v[1] + (cf * cp * st + sf * sp) * v[2],
-        ct * sp * v[0] + (cf * cp + st * sf * sp) * v[1] + (-cp * sf + cf * st * sp) * v[2],
-        -st * v[0] + ct * sf * v[1] + ct * cf * v[2],
-    ]
-}
-
-/// `R^T(phi, theta, psi)` times `x`: NED to body.
-pub fn ned_to_body<T: Real>(att: [T; 3], x: [T; 3]) -> [T; 3] {
-    let (sf, cf) = att[0].sin_cos();
-    let (st, ct) = att[1].sin_cos();
-    let (sp, cp) = att[2].sin_cos();
-    [
-        ct * cp * x[0] + ct * sp * x[1] - st * x[2],
-        (cp * st * sf - cf * sp) * x[0] + (cf * cp + st * sf * sp) * x[1] + ct * sf * x[2],
-        (cf * cp * st + sf * sp) * x[0] + (-cp * sf + cf * st * sp) * x[1] + ct * cf * x[2],
-    ]
-}
-
-/// `Omega(phi, theta)` (3.8) times `w`: body rates to Euler-angle rates.
-pub fn omega_times<T: Real>(phi: T, theta: T, w: [T; 3]) -> [T; 3] {
-    let (sf, cf) = phi.sin_cos();
-    let (tt, ct) = (theta.tan(), theta.cos());
-    [
-        w[0] + sf * tt * w[1] + cf * tt * w[2],
-        cf * w[1] - sf * w[2],
-        sf / ct * w[1] + cf / ct * w[2],
-    ]
-}
-
-/// `Omega^T x`.
-pub fn omega_transpose_times<T: Real>(phi: T, theta: T, x: [T; 3]) -> [T; 3] {
-    let (sf, cf) = phi.sin_cos();
-    let (tt, ct) = (theta.tan(), theta.cos());
-    [
-        x[0],
-        sf * tt * x[0] + cf * x[1] + sf / ct * x[2],
-        cf * tt * x[0] - sf * x[1] + cf / ct * x[2],
-    ]
-}
-
-/// `Omega^-1 x`: Euler-angle rates to body rates.
-pub fn omega_inverse_times<T: Real>(phi: T, theta: T, x: [T; 3]) -> [T; 3] {
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    [x[0] - st * x[2], cf * x[1] + sf * ct * x[2], -sf * x[1] + cf * ct * x[2]]
-}
-
 /// The drift terms `f` of `x' = f + control/inertia` for `u, w, p, q, r` and the sway
-/// acceleration `v'` (3.13)-(3.18), at state `s` with parameters `a`.
-pub fn drift<T: Real>(a: &AuvParams, s: &AuvState<T>) -> ([T; 5], T) {
-    let [phi, theta, _] = s.att;
+/// acceleration `v'` (3.13)-(3.18), at state `s` (of tilt `tilt`) with parameters `a`.
+pub fn drift<T: Real>(a: &AuvParams, s: &AuvState<T>, tilt: &Tilt<T>) -> ([T; 5], T) {
     let [u, v, w] = s.vel;
     let [p, q, r] = s.rate;
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
+    let Tilt { sf, cf, st, ct, .. } = *tilt;
     let wb = T::c(a.weight - a.buoyancy);
     let b = T::c(a.buoyancy);
     let m = T::c(a.m);
@@ -282,9 +228,10 @@ impl AuvPlant {
     pub fn derivative<T: Real>(&self, s: &AuvState<T>, thrust: &Vector5<T>, current: [T; 3], out: &mut [T]) {
         let a = &self.params;
         let wrench = a.allocation().map(T::c) * thrust;
-        let pd = body_to_ned(s.att, s.vel);
-        let att_d = omega_times(s.att[0], s.att[1], s.rate);
-        let (f, dv) = drift(a, s);
+        let rot = Rotation::new(s.att);
+        let pd = rot.body_to_ned(s.vel);
+        let att_d = rot.tilt.omega_times(s.rate);
+        let (f, dv) = drift(a, s, &rot.tilt);
         let m = T::c(a.m);
         out[0] = pd[0] + current[0];
         out[1] = pd[1] + current[1];
