@@ -501,7 +501,8 @@ impl ClosedLoop for AuvLoop {
     fn outputs(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Vec<f64> {
         let (out, requested, applied) = self.control(mode, t, z);
         let a = &self.plant.params;
-        let mut v: Vec<f64> = applied.iter().copied().collect();
+        let mut v: Vec<f64> = Vec::with_capacity(24);
+        v.extend(applied.iter());
         v.extend((0..5).map(|k| 100.0 * applied[k] / a.full_thrust(k)));
         v.extend(out.raw);
         v.push(Self::standoff(mode, z));
@@ -576,11 +577,12 @@ impl crate::system::Structured for AuvLoop {
 
     fn errors<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> Vec<T> {
         let (nu_ned, nu_att, nu_k) = self.controller.compensated(&AuvState::from_slice(z), &ctl_state(z));
-        let mut v: Vec<T> = if behavior == AuvBehavior::B2 {
-            vec![nu_ned[2]]
+        let mut v: Vec<T> = Vec::with_capacity(16);
+        if behavior == AuvBehavior::B2 {
+            v.push(nu_ned[2]);
         } else {
-            nu_ned.to_vec()
-        };
+            v.extend(nu_ned);
+        }
         v.extend(nu_att);
         v.extend(nu_k);
         v.extend((0..5).map(|k| z[EI + k] - T::c(self.e_star[k])));
@@ -592,17 +594,17 @@ impl crate::system::Structured for AuvLoop {
         let tilt = Tilt::new(x.att[0], x.att[1]);
         let Tilt { sf, cf, ct, tt, sec, .. } = tilt;
         let omega = [1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf * sec, cf * sec];
-        let mut s = if behavior == AuvBehavior::B2 {
-            vec![ct * cf]
+        let mut s = Vec::with_capacity(17);
+        if behavior == AuvBehavior::B2 {
+            s.push(ct * cf);
         } else {
             let psi_c = z[FILT + 10];
             let heading_c = Rotation::with_heading(tilt, psi_c);
             let (cg, a, b) = crate::vehicles::auv::controller::position_coupling(&heading_c, x.att[2] - psi_c, x.vel);
-            let mut s = vec![cg[0], cg[1]];
+            s.extend([cg[0], cg[1]]);
             s.extend(a);
             s.extend(b);
-            s
-        };
+        }
         s.extend(omega);
         s
     }

@@ -12,7 +12,7 @@
 //! bound (noise, saturation) entering with its largest measured disturbance (the report
 //! names which).
 
-use super::robust::{directional, RobustCertificate};
+use super::robust::{ErrorJet, RobustCertificate};
 use super::{num, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
@@ -41,8 +41,9 @@ struct Tally {
 fn size<S: Structured>(m: &Mission<S>, s: &S, b: S::Behavior, mode: &S::Mode, t: f64, z: &[f64], f_nom: &[f64]) -> f64 {
     let mut f = vec![0.0; z.len()];
     s.field(mode, t, z, &mut f);
-    let diff: Vec<f64> = f.iter().zip(f_nom).map(|(x, y)| x - y).collect();
-    directional(&m.system, b, z, &diff).1.iter().map(|x| x * x).sum::<f64>().sqrt()
+    let mut jet = ErrorJet::default();
+    jet.at(&m.system, b, z, &f, f_nom);
+    jet.d2().sqrt()
 }
 
 /// The `disturbance_budget` check of every behavior that ran, when the loop states any

@@ -80,17 +80,6 @@ impl RobustCertificate {
         DMatrix::from_fn(n, n, |i, j| self.p[i][j])
     }
 
-    /// `V~ = nu^T P~ nu`.
-    pub fn value(&self, nu: &[f64]) -> f64 {
-        let mut v = 0.0;
-        for (i, row) in self.p.iter().enumerate() {
-            for (j, pij) in row.iter().enumerate() {
-                v += nu[i] * pij * nu[j];
-            }
-        }
-        v
-    }
-
     /// Coordinates of the integral errors (kept by the reset).
     fn integral(&self) -> Vec<usize> {
         (0..self.names.len()).filter(|&i| is_integral(&self.names[i])).collect()
@@ -166,10 +155,66 @@ struct Activation {
     reset_clamped: Option<String>,
 }
 
-/// `nu(z)` and `J_nu(z) dir`, by one dual evaluation of the error map.
-pub(crate) fn directional<S: Structured>(sys: &S, b: S::Behavior, z: &[f64], dir: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let zd: Vec<Dual64> = z.iter().zip(dir).map(|(&x, &v)| Dual64::new(x, v)).collect();
-    sys.errors(b, &zd).iter().map(|x| (x.re, x.eps)).unzip()
+/// The error map's value and directional derivative at a state, in buffers that are
+/// reused from row to row.
+#[derive(Default)]
+pub(crate) struct ErrorJet {
+    zd: Vec<Dual64>,
+    diff: Vec<f64>,
+    /// `nu(z)`.
+    pub nu: Vec<f64>,
+    /// `J_nu(z) dir`.
+    pub d: Vec<f64>,
+}
+
+impl ErrorJet {
+    /// `nu(z)` and `J_nu(z) (f - f_nom)`, by one dual evaluation of the error map.
+    pub(crate) fn at<S: Structured>(&mut self, sys: &S, b: S::Behavior, z: &[f64], f: &[f64], f_nom: &[f64]) {
+        self.diff.clear();
+        self.diff.extend(f.iter().zip(f_nom).map(|(x, y)| x - y));
+        self.zd.clear();
+        self.zd.extend(z.iter().zip(&self.diff).map(|(&x, &v)| Dual64::new(x, v)));
+        let e = sys.errors(b, &self.zd);
+        self.nu.clear();
+        self.nu.extend(e.iter().map(|x| x.re));
+        self.d.clear();
+        self.d.extend(e.iter().map(|x| x.eps));
+    }
+
+    /// `|J_nu(z) (f - f_nom)|^2` of the last [`ErrorJet::at`].
+    pub(crate) fn d2(&self) -> f64 {
+        self.d.iter().map(|x| x * x).sum()
+    }
+}
+
+/// `V~ = nu^T P~ nu`, stored as its upper triangle, contiguous (it is evaluated at every row).
+struct QuadraticForm {
+    n: usize,
+    /// Row by row from the diagonal: `p_ii`, then `p_ij + p_ji` for `j > i`.
+    upper: Vec<f64>,
+}
+
+impl QuadraticForm {
+    fn new(p: &[Vec<f64>]) -> Self {
+        let n = p.len();
+        let mut upper = Vec::with_capacity(n * (n + 1) / 2);
+        for i in 0..n {
+            upper.push(p[i][i]);
+            upper.extend((i + 1..n).map(|j| p[i][j] + p[j][i]));
+        }
+        QuadraticForm { n, upper }
+    }
+
+    fn value(&self, nu: &[f64]) -> f64 {
+        let (mut v, mut k) = (0.0, 0);
+        for i in 0..self.n {
+            let row = &self.upper[k..k + self.n - i];
+            let partial: f64 = row.iter().zip(&nu[i..self.n]).map(|(p, x)| p * x).sum();
+            v += nu[i] * partial;
+            k += self.n - i;
+        }
+        v
+    }
 }
 
 fn activation<S: Structured>(
@@ -188,9 +233,10 @@ fn activation<S: Structured>(
         .try_inverse()
         .unwrap_or_else(|| DMatrix::from_element(c.p.len(), c.p.len(), f64::INFINITY));
     let (mut f, mut f_nom) = (vec![0.0; n], vec![0.0; n]);
+    let form = QuadraticForm::new(&c.p);
     let t0 = trace.t[a.row_start];
     let nu0 = m.system.errors::<f64>(b, trace.state(a.row_start));
-    let v_start = c.value(&nu0);
+    let v_start = form.value(&nu0);
     let mut out = Activation {
         worst_ratio: (0.0, t0),
         worst_coordinate: (0.0, 0, t0),
@@ -207,16 +253,19 @@ fn activation<S: Structured>(
             .map(|why| format!("{why} at the start at t = {t0:.3} s")),
     };
     let mut f_channel = vec![0.0; n];
+    let (mut jet, mut jet_channel) = (ErrorJet::default(), ErrorJet::default());
     // first the disturbance and the errors at every row, then the bound, whose step
     // integral looks one row ahead
-    let mut rows: Vec<(Vec<f64>, f64)> = Vec::with_capacity(a.row_end - a.row_start);
+    let rows_len = a.row_end - a.row_start;
+    let dim = nu0.len();
+    let mut nus: Vec<f64> = Vec::with_capacity(rows_len * dim);
+    let mut d2s: Vec<f64> = Vec::with_capacity(rows_len);
     for k in a.row_start..a.row_end {
         let (t, z) = (trace.t[k], trace.state(k));
         m.system.field(mode, t, z, &mut f);
         nominal.field(mode, t, z, &mut f_nom);
-        let diff: Vec<f64> = f.iter().zip(&f_nom).map(|(x, y)| x - y).collect();
-        let (nu, d) = directional(&m.system, b, z, &diff);
-        let d2: f64 = d.iter().map(|x| x * x).sum();
+        jet.at(&m.system, b, z, &f, &f_nom);
+        let d2 = jet.d2();
         for (j, (_, sys)) in channels.iter().enumerate() {
             if channels.len() == 1 {
                 // the one departure is all of them (the channels' contract): its `d` is `d`
@@ -228,36 +277,37 @@ fn activation<S: Structured>(
                 continue;
             }
             sys.field(mode, t, z, &mut f_channel);
-            let diff: Vec<f64> = f_channel.iter().zip(&f_nom).map(|(x, y)| x - y).collect();
-            let dj = directional(&m.system, b, z, &diff).1.iter().map(|x| x * x).sum::<f64>().sqrt();
-            out.channels[j] = out.channels[j].max(dj);
+            jet_channel.at(&m.system, b, z, &f_channel, &f_nom);
+            out.channels[j] = out.channels[j].max(jet_channel.d2().sqrt());
         }
         if out.left_envelope.is_none() {
             if let Some((j, s)) = c.outside_envelope(&m.system.sigma(b, z)) {
                 out.left_envelope = Some((t, j, s));
             }
         }
-        rows.push((nu, d2));
+        nus.extend_from_slice(&jet.nu);
+        d2s.push(d2);
     }
-    let d2_max = rows.iter().map(|r| r.1).fold(0.0f64, f64::max);
+    let d2_max = d2s.iter().copied().fold(0.0f64, f64::max);
     let (mut forced, mut t_prev) = (0.0f64, t0);
-    for (i, (nu, _)) in rows.iter().enumerate() {
+    // per coordinate, over the settled rows: the largest (P~^-1)_ii B, whose root is the bound
+    let mut settled_bound2 = vec![f64::NAN; dim];
+    for (i, nu) in nus.chunks_exact(dim).enumerate() {
         let (k, t) = (a.row_start + i, trace.t[a.row_start + i]);
         // forced(t) = gamma int_t0^t e^(-2 alpha (t - s)) |d(s)|^2 ds, with |d|^2 over each
         // step taken as the largest at its two rows and the next: the integrator's stages
         // reach states the rows do not show, and where a thruster starts to saturate just
         // after a row a stage is already saturated (docs/CHECKS.md)
-        let d2_step = [i.checked_sub(1), Some(i), Some(i + 1)]
-            .into_iter()
-            .flatten()
-            .filter_map(|j| rows.get(j).map(|r| r.1))
+        let d2_step = d2s[i.saturating_sub(1)..(i + 2).min(rows_len)]
+            .iter()
+            .copied()
             .fold(0.0f64, f64::max);
         let step = (-2.0 * c.alpha * (t - t_prev)).exp();
         forced = forced * step + c.gamma * d2_step * (1.0 - step) / (2.0 * c.alpha);
         t_prev = t;
         let decay = (-2.0 * c.alpha * (t - t0)).exp();
         let bound = v_start * decay + forced;
-        let v = c.value(nu);
+        let v = form.value(nu);
         out.values.push((v, bound));
         let allowed = bound * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start);
         let ratio = v / allowed;
@@ -266,18 +316,22 @@ fn activation<S: Structured>(
             out.worst_ratio = (ratio, t);
         }
         let settled = v_start * decay <= SETTLED * forced;
+        // |nu_i| / sqrt((P~^-1)_ii allowed), compared squared: the root only for a new worst
+        let worst2 = out.worst_coordinate.0 * out.worst_coordinate.0;
         for (i, x) in nu.iter().enumerate() {
-            let bi = (pinv[(i, i)] * bound).sqrt();
-            let r = x.abs() / (pinv[(i, i)] * allowed).sqrt();
-            if r > out.worst_coordinate.0 {
-                out.worst_coordinate = (r, i, t);
+            let r2 = x * x / (pinv[(i, i)] * allowed);
+            if r2 > worst2 && r2.sqrt() > out.worst_coordinate.0 {
+                out.worst_coordinate = (r2.sqrt(), i, t);
             }
             if settled {
                 out.settled[i].0 = out.settled[i].0.max(x.abs());
-                out.settled[i].1 = out.settled[i].1.max(bi);
+                settled_bound2[i] = settled_bound2[i].max(pinv[(i, i)] * bound);
             }
         }
         out.bound_end = bound;
+    }
+    for (s, b2) in out.settled.iter_mut().zip(settled_bound2) {
+        s.1 = b2.sqrt();
     }
     out.d_max = d2_max.sqrt();
     out
