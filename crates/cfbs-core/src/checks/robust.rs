@@ -198,9 +198,9 @@ impl QuadraticForm {
     fn new(p: &[Vec<f64>]) -> Self {
         let n = p.len();
         let mut upper = Vec::with_capacity(n * (n + 1) / 2);
-        for i in 0..n {
-            upper.push(p[i][i]);
-            upper.extend((i + 1..n).map(|j| p[i][j] + p[j][i]));
+        for (i, row) in p.iter().enumerate() {
+            upper.push(row[i]);
+            upper.extend((i + 1..n).map(|j| row[j] + p[j][i]));
         }
         QuadraticForm { n, upper }
     }
