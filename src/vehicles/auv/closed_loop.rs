@@ -129,6 +129,48 @@ pub struct Current {
     pub period: f64,
     /// Seed.
     pub seed: u64,
+    /// The driving noise of the run's hold periods, drawn once ([`Current::white`]).
+    pub drawn: DrawnNoise,
+}
+
+/// Standard normal triples drawn up front, one per hold period from period 0: a cache of
+/// [`gaussian`]'s values, so every loop holding it is equal whatever it holds.
+#[derive(Clone, Debug, Default)]
+pub struct DrawnNoise(std::sync::Arc<[[f64; 3]]>);
+
+impl PartialEq for DrawnNoise {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl Current {
+    /// Most hold periods drawn up front (24 MB); later periods are drawn when asked.
+    pub const MAX_DRAWN: usize = 1 << 20;
+
+    /// The driving noise drawn for the hold periods that begin before `horizon` (s).
+    pub fn drawn_to(self, horizon: f64) -> Self {
+        let periods = (horizon / self.period).ceil().clamp(0.0, Self::MAX_DRAWN as f64) as usize;
+        let draws: Vec<[f64; 3]> = (0..periods).map(|k| Self::draw(self.seed, k as i64)).collect();
+        Current {
+            drawn: DrawnNoise(draws.into()),
+            ..self
+        }
+    }
+
+    /// The driving noise of hold period `k`: a standard normal per axis, seeded by
+    /// `(seed, k)` alone.
+    pub fn white(&self, k: i64) -> [f64; 3] {
+        usize::try_from(k)
+            .ok()
+            .and_then(|i| self.drawn.0.get(i))
+            .copied()
+            .unwrap_or_else(|| Self::draw(self.seed, k))
+    }
+
+    fn draw(seed: u64, k: i64) -> [f64; 3] {
+        std::array::from_fn(|i| gaussian(seed, k, 100 + i as u64))
+    }
 }
 
 /// Navigation in the loop: the navigation system, what its range sensors see, and what the
@@ -308,8 +350,13 @@ impl AuvLoop {
     /// Controller output and the thrusts: requested (N) and applied after saturation (N).
     pub fn control<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
         let y = self.measured(t, z);
-        let outer = self.outer(mode, &y, z, z[CLOCK].value());
-        let out = self.controller.control(&y, &ctl_state(z), &outer);
+        self.control_of(mode, &y, Tilt::new(y.att[0], y.att[1]), z)
+    }
+
+    /// [`AuvLoop::control`] at measured state `y` of tilt `tilt`.
+    fn control_of<T: Real>(&self, mode: &AuvMode, y: &AuvState<T>, tilt: Tilt<T>, z: &[T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
+        let outer = self.outer(mode, y, z, z[CLOCK].value());
+        let out = self.controller.control(y, tilt, &ctl_state(z), &outer);
         let requested = self.controller.allocate(&out.wrench);
         let applied = self.plant.saturate(requested);
         (out, requested, applied)
@@ -388,23 +435,31 @@ impl ClosedLoop for AuvLoop {
     }
 
     fn field<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T], dz: &mut [T]) {
-        let (out, _, applied) = self.control(mode, t, z);
         let x = AuvState::from_slice(z);
-        self.plant.derivative(&x, &applied, self.current_at(z), &mut dz[..12]);
+        let rot = Rotation::new(x.att);
+        let y = self.measured(t, z);
+        // read without noise or navigation error, the controller's tilt is the plant's
+        let tilt = if y.att[..2] == x.att[..2] {
+            rot.tilt
+        } else {
+            Tilt::new(y.att[0], y.att[1])
+        };
+        let (out, _, applied) = self.control_of(mode, &y, tilt, z);
+        self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut dz[..12]);
         write_ctl(&out.d, dz);
         dz[CLOCK] = T::one();
         match &self.current {
-            Some(Current {
-                tau: Some(tau),
-                sigma,
-                period,
-                seed,
-                ..
-            }) => {
-                let k = (t / period).floor() as i64;
+            Some(
+                c @ Current {
+                    tau: Some(tau),
+                    sigma,
+                    period,
+                    ..
+                },
+            ) => {
+                let w = c.white((t / period).floor() as i64);
                 for i in 0..3 {
-                    let w = gaussian(*seed, k, 100 + i as u64) / period.sqrt();
-                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(sigma * (2.0 / tau).sqrt() * w);
+                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(sigma * (2.0 / tau).sqrt() * w[i] / period.sqrt());
                 }
             }
             _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),

@@ -180,7 +180,8 @@ pub fn g_of<T: Real>(x: T) -> [T; 2] {
             T::one() - x2 / T::c(6.0) + x2 * x2 / T::c(120.0),
         ]
     } else {
-        [(x.cos() - T::one()) / x, x.sin() / x]
+        let (s, c) = x.sin_cos();
+        [(c - T::one()) / x, s / x]
     }
 }
 
@@ -218,11 +219,11 @@ impl AuvController {
         )
     }
 
-    /// One evaluation: measured plant state `y`, controller state `s`, outer loop `outer`.
-    pub fn control<T: Real>(&self, y: &AuvState<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
+    /// One evaluation: measured plant state `y` (`tilt`: its roll and pitch's [`Tilt`]),
+    /// controller state `s`, outer loop `outer`.
+    pub fn control<T: Real>(&self, y: &AuvState<T>, tilt: Tilt<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
         let g = &self.gains[outer.behavior() as usize];
         let fl = &self.filters;
-        let tilt = Tilt::new(y.att[0], y.att[1]);
         let mut d = AuvCtlState {
             pos: [(T::zero(), T::zero()); 3],
             att: [(T::zero(), T::zero()); 3],
@@ -459,10 +460,24 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
     let ratio = c / norm;
     let clipped = ratio.value().abs() > 1.0;
     let base = b.atan2(a);
-    let delta = clip(ratio, -1.0, 1.0).acos();
+    let cos_delta = clip(ratio, -1.0, 1.0);
+    let delta = cos_delta.acos();
+    // the candidates' sines and cosines from base's (b, a) / norm and delta's by the angle
+    // sum; clipped, delta is 0 or pi, its sine 0 (and its derivative, as the clip's)
+    let sin_delta = if clipped {
+        T::zero()
+    } else {
+        (T::one() - cos_delta * cos_delta).sqrt()
+    };
+    let (sb, cb) = (b / norm, a / norm);
     let mut best: Option<(T, [T; 3], f64)> = None;
-    for cand in [base + delta, base - delta] {
-        let body = Rotation::with_heading(tilt, cand).ned_to_body(u_ned_d);
+    for (cand, sign) in [(base + delta, T::one()), (base - delta, -T::one())] {
+        let rot = Rotation {
+            tilt,
+            sp: sb * cos_delta + sign * cb * sin_delta,
+            cp: cb * cos_delta - sign * sb * sin_delta,
+        };
+        let body = rot.ned_to_body(u_ned_d);
         let forward = if reverse { -body[0].value() } else { body[0].value() };
         let k = ((psi_c.value() - cand.value()) / (2.0 * PI)).round();
         let unwrapped = cand + T::c(2.0 * PI * k);

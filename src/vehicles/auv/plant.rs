@@ -224,11 +224,11 @@ impl AuvPlant {
         })
     }
 
-    /// The 12 plant derivatives under applied thrusts `thrust` (N) and NED current `current` (m/s).
-    pub fn derivative<T: Real>(&self, s: &AuvState<T>, thrust: &Vector5<T>, current: [T; 3], out: &mut [T]) {
+    /// The 12 plant derivatives at state `s` (`rot`: its attitude's [`Rotation`]) under
+    /// applied thrusts `thrust` (N) and NED current `current` (m/s).
+    pub fn derivative<T: Real>(&self, s: &AuvState<T>, rot: &Rotation<T>, thrust: &Vector5<T>, current: [T; 3], out: &mut [T]) {
         let a = &self.params;
         let wrench = a.allocation().map(T::c) * thrust;
-        let rot = Rotation::new(s.att);
         let pd = rot.body_to_ned(s.vel);
         let att_d = rot.tilt.omega_times(s.rate);
         let (f, dv) = drift(a, s, &rot.tilt);

@@ -353,13 +353,16 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
             if let Some(t) = c.tau {
                 positive("environment.current.tau", t)?;
             }
-            Some(Current {
+            let current = Current {
                 constant: c.constant,
                 tau: c.tau,
                 sigma: nonnegative("environment.current.sigma", c.sigma)?,
                 period: positive("environment.current.period", c.period)?,
                 seed: c.seed,
-            })
+                drawn: Default::default(),
+            };
+            // the stages of the last step reach t_end
+            Some(current.drawn_to(config.t_end))
         }
     };
     let noise = match &env.noise {
