@@ -12,6 +12,7 @@
 
 pub mod common;
 pub mod margin;
+pub mod memory;
 pub mod mission;
 pub mod output;
 pub mod progress;

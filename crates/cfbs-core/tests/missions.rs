@@ -411,3 +411,34 @@ fn the_last_segment_has_no_time_event() {
     let trace = m.simulate().unwrap();
     assert_eq!(trace.switches[0].t, 0.5);
 }
+
+/// The trace's applied field (what the robust checks read instead of evaluating the field
+/// again) is the loop's field at every row a step started from, bit for bit, in the row's
+/// own mode; and absent exactly where no step started: each activation's last row before a
+/// switch and the run's last row.
+#[test]
+fn the_recorded_field_is_the_field_each_step_started_with() {
+    use cfbs_core::system::ClosedLoop;
+    let m = back_and_forth(Toy::new(2.0));
+    let trace = m.simulate().unwrap();
+    assert!(trace.switches.len() >= 3, "{:?}", trace.switches);
+    let mut f = vec![0.0; trace.state_names.len()];
+    for (ia, a) in trace.activations.iter().enumerate() {
+        let mode = &m.planner.segments[a.segment].mode;
+        for k in a.row_start..a.row_end {
+            let last = k + 1 == a.row_end;
+            match trace.field_at(k) {
+                Some(applied) => {
+                    assert!(!last, "row {k} ends activation {ia}: no step starts there");
+                    m.system.field(mode, trace.t[k], trace.state(k), &mut f);
+                    assert_eq!(applied, &f[..], "row {k} at t = {}", trace.t[k]);
+                }
+                None => assert!(
+                    last,
+                    "row {k} of activation {ia} (rows {}..{}) has no field",
+                    a.row_start, a.row_end
+                ),
+            }
+        }
+    }
+}

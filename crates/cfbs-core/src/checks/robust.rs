@@ -3,9 +3,10 @@
 //! `V~' <= -2 alpha V~ + gamma |d|^2` for `nu' = A(sigma) nu + d` on an envelope of `sigma`.
 //!
 //! The disturbance admitted at a state is what the departures add there: `d_dep =
-//! J_nu(z) (F(z) - F_nom(z))`, the difference between the run's vector field and the same
-//! closed loop under the theorem's assumptions ([`Structured::nominal`]), mapped through the
-//! error coordinates `nu(z)` by a dual number. A defect of the controller is in both fields,
+//! J_nu(z) (F(z) - F_nom(z))`, the difference between the run's vector field (as the
+//! integrator applied it at the row, [`Trace::field_at`]) and the same closed loop under
+//! the theorem's assumptions ([`Structured::nominal`]), mapped through the error
+//! coordinates `nu(z)` by a dual number. A defect of the controller is in both fields,
 //! so it is never admitted as disturbance: it shows as `V~` leaving its bound.
 //!
 //! `iss_trace` also reports the largest `|d|` each departure makes alone
@@ -262,9 +263,15 @@ fn activation<S: Structured>(
     let mut d2s: Vec<f64> = Vec::with_capacity(rows_len);
     for k in a.row_start..a.row_end {
         let (t, z) = (trace.t[k], trace.state(k));
-        m.system.field(mode, t, z, &mut f);
+        let f_run = match trace.field_at(k) {
+            Some(applied) => applied,
+            None => {
+                m.system.field(mode, t, z, &mut f);
+                &f
+            }
+        };
         nominal.field(mode, t, z, &mut f_nom);
-        jet.at(&m.system, b, z, &f, &f_nom);
+        jet.at(&m.system, b, z, f_run, &f_nom);
         let d2 = jet.d2();
         for (j, (_, sys)) in channels.iter().enumerate() {
             if channels.len() == 1 {

@@ -96,6 +96,7 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
     trace.t.reserve(rows);
     trace.segment.reserve(rows);
     trace.z.reserve(rows * n);
+    trace.fields.reserve(rows * n);
     trace.v.reserve(rows * trace.behavior_names.len());
     let mut rk = Rk4::new(n);
     let mut z = z0.to_vec();
@@ -147,6 +148,8 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
             }
         }
         if h > 0.0 {
+            // the field the step started with, for the row it started from
+            trace.fields.extend_from_slice(rk.first_stage());
             std::mem::swap(&mut z, &mut z1);
             t = t1;
             if let Some(s) = &mut sampler {
@@ -165,6 +168,8 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
                 ));
                 break;
             }
+            // no step starts from the last row in its mode
+            trace.fields.extend(std::iter::repeat_n(f64::NAN, n));
             let from = sys.behavior_of(&plan.segments[ps.segment].mode).index();
             ps = plan.enter(next, t, &z);
             let new_mode = &plan.segments[ps.segment].mode;

@@ -18,6 +18,11 @@ impl Rk4 {
         }
     }
 
+    /// The first stage of the last step: the field at its start.
+    pub fn first_stage(&self) -> &[f64] {
+        &self.k[0]
+    }
+
     /// Writes into `out` the RK4 step of length `h` from `(t, z)` in `mode`.
     pub fn step<S: ClosedLoop>(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64], h: f64, out: &mut [f64]) {
         let [k1, k2, k3, k4] = &mut self.k;

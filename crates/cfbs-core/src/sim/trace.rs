@@ -43,6 +43,11 @@ pub struct Trace {
     pub segment: Vec<usize>,
     /// States, row after row (`state_names.len()` values each).
     pub z: Vec<f64>,
+    /// The vector field the integrator started each row's step with (its first RK4 stage,
+    /// `F(t_k, z_k)` in the row's mode), row after row like `z`: NaN at an activation's last
+    /// row before a switch, where no step started, and absent for the run's last row. The
+    /// checks read it instead of evaluating the field there again ([`Trace::field_at`]).
+    pub fields: Vec<f64>,
     /// `V_i` of every behavior, row after row (`behavior_names.len()` values each).
     pub v: Vec<f64>,
     /// Activations in order; rows of one activation are contiguous.
@@ -70,6 +75,14 @@ impl Trace {
     pub fn state(&self, k: usize) -> &[f64] {
         let n = self.state_names.len();
         &self.z[k * n..(k + 1) * n]
+    }
+
+    /// The field the step from row `k` started with, if a step started there.
+    pub fn field_at(&self, k: usize) -> Option<&[f64]> {
+        let n = self.state_names.len();
+        self.fields
+            .get(k * n..(k + 1) * n)
+            .filter(|f| f.first().is_some_and(|x| !x.is_nan()))
     }
 
     /// `V` of behavior `b` at row `k`.
