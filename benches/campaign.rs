@@ -8,6 +8,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
 
 fn benches(c: &mut Criterion) {
+    // as `cfbs` does: freed traces stay with the allocator for the next mission
+    campaign::memory::retain_freed_memory();
     let text = std::fs::read_to_string("scenarios/campaigns/auv_random.toml")
         .unwrap()
         .replace("missions = 200", "missions = 20");

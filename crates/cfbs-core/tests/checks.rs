@@ -5,7 +5,7 @@
 
 mod common;
 
-use cfbs_core::checks::lyapunov_derivative::{self, derivative_at, rounding_floor, sample_holds, DerivativeSample};
+use cfbs_core::checks::lyapunov_derivative::{self, derivative_at, rounding_floor, rounding_floor_to, sample_holds, DerivativeSample};
 use cfbs_core::checks::switching::{worst_rise, RESET_TOLERANCE};
 use cfbs_core::checks::trace_monotone::{self, largest_rise};
 use cfbs_core::checks::zeno::{self, max_in_window};
@@ -165,9 +165,13 @@ fn at_the_rounding_level_the_floor_decides() {
     // floor = 64 eps sum_j (|dV'/dz_j| + |dW/dz_j|) |z_j| with dV'/dx = -2 k e, dW/dx = 2 k' e
     let e = x - 1e4;
     let expected = 64.0 * f64::EPSILON * ((2.0 * e + 2.0 * (1.0 + 1e-3) * e) * x + (2.0 * e + 2.0 * (1.0 + 1e-3) * e) * 1e4);
+    let floor = rounding_floor(&sys, &mode, 0.0, &[x, 1e4, 0.0]);
+    assert!((floor - expected).abs() <= 1e-6 * expected, "{floor} vs {expected}");
+    // the sample sums the floor only until it covers the residual
+    let needed = (s.vdot + s.w).abs();
     assert!(
-        (s.rounding_floor - expected).abs() <= 1e-6 * expected,
-        "{} vs {expected}",
+        s.rounding_floor >= needed && s.rounding_floor <= floor * (1.0 + 1e-12),
+        "{} against {needed} and the whole floor {floor}",
         s.rounding_floor
     );
     assert!(sample_holds(&s), "{s:?}");
@@ -474,4 +478,30 @@ fn the_window_figures_and_a_run_stopped_for_zeno() {
     stopped.stopped_early = Some("stopped after 1000 switches".into());
     let r = zeno::check(&stopped, 5.0, 10.0);
     assert!(!r.passed && r.summary.starts_with("Zeno: stopped after"), "{}", r.summary);
+}
+
+/// The floor summed only as far as a sample needs it: the whole floor when it falls short
+/// of what is needed (so a residual above it still fails), else a part of it that reaches
+/// what is needed.
+#[test]
+fn the_partial_floor_reaches_what_is_needed_or_is_the_whole_floor() {
+    let sys = Toy {
+        k_claimed: 1.0 + 1e-3,
+        ..Toy::new(1.0)
+    };
+    let mode = Mode { behavior: 0, target: 1e4 };
+    let z = [1e4 + 1e-8, 1e4, 3.0];
+    let floor = rounding_floor(&sys, &mode, 0.0, &z);
+    for fraction in [1e-6, 0.3, 0.9, 1.0 - 1e-9] {
+        let needed = fraction * floor;
+        let partial = rounding_floor_to(&sys, &mode, 0.0, &z, needed);
+        assert!(
+            partial >= needed && partial <= floor * (1.0 + 1e-12),
+            "{partial} for {needed} of {floor}"
+        );
+    }
+    for fraction in [1.0 + 1e-9, 2.0, f64::INFINITY] {
+        let partial = rounding_floor_to(&sys, &mode, 0.0, &z, fraction * floor);
+        assert!((partial - floor).abs() <= 1e-12 * floor, "{partial} is not the floor {floor}");
+    }
 }

@@ -33,7 +33,8 @@ pub struct DerivativeSample {
     /// `|V' + W| / max(scale, W)` (0 where both are 0).
     pub residual: f64,
     /// `|V' + W|` below which the residual is rounding (see the module docs); computed
-    /// only for samples outside the relative tolerance, else 0.
+    /// only for samples outside the relative tolerance, else 0, and only as far as it
+    /// covers `|V' + W|` and `V'` ([`rounding_floor_to`]).
     pub rounding_floor: f64,
 }
 
@@ -42,12 +43,26 @@ pub struct DerivativeSample {
 /// gives `F` and `dF/dz_j`; a hyper-dual evaluation of `V` at
 /// `z + e1 F + e2 u_j + e1 e2 dF/dz_j` then gives `d(grad V . F)/dz_j` exactly.
 pub fn rounding_floor<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) -> f64 {
+    rounding_floor_to(sys, mode, t, z, f64::INFINITY)
+}
+
+/// [`rounding_floor`] summed only until it reaches `needed`, the states with the largest
+/// `|z_j|` first: the floor itself when it is below `needed`, else a part of its sum that
+/// is at least `needed` (each term costs an evaluation of the field, and a sample only
+/// asks whether the floor covers its residual).
+pub fn rounding_floor_to<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64], needed: f64) -> f64 {
     let b = sys.behavior_of(mode);
     let n = z.len();
+    let second_order = (1e3 * f64::EPSILON * (1.0 + z.iter().fold(0.0f64, |m, x| m.max(x.abs())))).powi(2);
+    if second_order >= needed {
+        return second_order;
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &c| z[c].abs().total_cmp(&z[a].abs()));
     let mut zd: Vec<Dual64> = z.iter().map(|&x| Dual64::from_re(x)).collect();
     let mut fd = vec![Dual64::from_re(0.0); n];
     let mut sum = 0.0;
-    for j in 0..n {
+    for j in order {
         zd[j].eps = 1.0;
         sys.field(mode, t, &zd, &mut fd);
         let zh: Vec<HyperDual64> = (0..n)
@@ -57,8 +72,10 @@ pub fn rounding_floor<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64])
         let d_w = sys.decrease(b, &zd).eps;
         zd[j].eps = 0.0;
         sum += (d_vdot.abs() + d_w.abs()) * z[j].abs();
+        if 64.0 * f64::EPSILON * sum >= needed {
+            break;
+        }
     }
-    let second_order = (1e3 * f64::EPSILON * (1.0 + z.iter().fold(0.0f64, |m, x| m.max(x.abs())))).powi(2);
     (64.0 * f64::EPSILON * sum).max(second_order)
 }
 
@@ -83,8 +100,9 @@ pub fn derivative_at<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) 
     let w = sys.decrease::<f64>(b, z);
     let denom = scale.max(w.abs());
     let residual = if denom > 0.0 { (vdot + w).abs() / denom } else { 0.0 };
+    // the floor only as far as it must reach for the sample to hold
     let rounding_floor = if residual > DERIVATIVE_TOLERANCE {
-        rounding_floor(sys, mode, t, z)
+        rounding_floor_to(sys, mode, t, z, (vdot + w).abs().max(vdot))
     } else {
         0.0
     };
