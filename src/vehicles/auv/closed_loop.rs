@@ -458,8 +458,9 @@ impl ClosedLoop for AuvLoop {
                 },
             ) => {
                 let w = c.white((t / period).floor() as i64);
+                let gain = sigma * (2.0 / tau).sqrt() / period.sqrt();
                 for i in 0..3 {
-                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(sigma * (2.0 / tau).sqrt() * w[i] / period.sqrt());
+                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(gain * w[i]);
                 }
             }
             _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
