@@ -292,6 +292,12 @@ impl AuvLoop {
         y
     }
 
+    /// Whether the controller reads the plant's state itself: no measurement noise and no
+    /// navigation error ([`AuvLoop::measured`] is then the state).
+    fn reads_truth(&self) -> bool {
+        self.noise.is_none() && self.navigation.as_ref().is_none_or(|n| n.reads == Reads::Truth)
+    }
+
     /// The surface as the range sensors see it (the navigation block's held ranges, the
     /// measured attitude): the altimeters' plane for a surface above, the DVL beams' below.
     fn patch<T: Real>(&self, above: bool, y: &AuvState<T>, z: &[T]) -> Option<crate::navigation::ranges::Patch> {
@@ -438,8 +444,9 @@ impl ClosedLoop for AuvLoop {
         let x = AuvState::from_slice(z);
         let rot = Rotation::new(x.att);
         let y = self.measured(t, z);
-        // read without noise or navigation error, the controller's tilt is the plant's
-        let tilt = if y.att[..2] == x.att[..2] {
+        // (decided by the loop, not by comparing values: a dual number compares its real
+        // part only, and the derivatives may differ where the values agree)
+        let tilt = if self.reads_truth() {
             rot.tilt
         } else {
             Tilt::new(y.att[0], y.att[1])
