@@ -77,3 +77,26 @@ proptest! {
         }
     }
 }
+
+/// The current's driving noise drawn up front is `gaussian`'s, inside the drawn periods and
+/// past them (where it is drawn when asked), and a loop's equality does not depend on it.
+#[test]
+fn the_drawn_driving_noise_is_the_seeded_one() {
+    use cfbs::vehicles::auv::closed_loop::Current;
+    let bare = Current {
+        constant: [0.01, 0.0, 0.0],
+        tau: Some(30.0),
+        sigma: 0.01,
+        period: 0.1,
+        seed: 77,
+        drawn: Default::default(),
+    };
+    let drawn = bare.clone().drawn_to(1.0);
+    assert_eq!(format!("{:?}", drawn.drawn), "DrawnNoise(10 periods)");
+    assert_eq!(drawn, bare, "what is drawn is a cache");
+    for k in -2..25 {
+        let seeded: [f64; 3] = std::array::from_fn(|i| cfbs::seeded::gaussian(77, k, 100 + i as u64));
+        assert_eq!(drawn.white(k), seeded, "period {k}");
+        assert_eq!(bare.white(k), seeded, "period {k}");
+    }
+}

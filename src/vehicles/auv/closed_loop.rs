@@ -135,12 +135,18 @@ pub struct Current {
 
 /// Standard normal triples drawn up front, one per hold period from period 0: a cache of
 /// [`gaussian`]'s values, so every loop holding it is equal whatever it holds.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct DrawnNoise(std::sync::Arc<[[f64; 3]]>);
 
 impl PartialEq for DrawnNoise {
     fn eq(&self, _: &Self) -> bool {
         true
+    }
+}
+
+impl std::fmt::Debug for DrawnNoise {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "DrawnNoise({} periods)", self.0.len())
     }
 }
 
