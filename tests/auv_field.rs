@@ -92,11 +92,15 @@ fn the_drawn_driving_noise_is_the_seeded_one() {
         drawn: Default::default(),
     };
     let drawn = bare.clone().drawn_to(1.0);
-    assert_eq!(format!("{:?}", drawn.drawn), "DrawnNoise(10 periods)");
+    assert_eq!(format!("{:?}", drawn.drawn), "DrawnNoise(10 periods of seed 77)");
     assert_eq!(drawn, bare, "what is drawn is a cache");
+    // a current given another seed after the draw does not read the old seed's draws
+    let reseeded = Current { seed: 78, ..drawn.clone() };
     for k in -2..25 {
         let seeded: [f64; 3] = std::array::from_fn(|i| cfbs::seeded::gaussian(77, k, 100 + i as u64));
         assert_eq!(drawn.white(k), seeded, "period {k}");
         assert_eq!(bare.white(k), seeded, "period {k}");
+        let other: [f64; 3] = std::array::from_fn(|i| cfbs::seeded::gaussian(78, k, 100 + i as u64));
+        assert_eq!(reseeded.white(k), other, "period {k} of the new seed");
     }
 }

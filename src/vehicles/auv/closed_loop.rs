@@ -133,10 +133,14 @@ pub struct Current {
     pub drawn: DrawnNoise,
 }
 
-/// Standard normal triples drawn up front, one per hold period from period 0: a cache of
-/// [`gaussian`]'s values, so every loop holding it is equal whatever it holds.
+/// Standard normal triples drawn up front for one seed, one per hold period from period
+/// 0: a cache of [`gaussian`]'s values, so every loop holding it is equal whatever it holds,
+/// and a current whose seed is not the one drawn for ignores it.
 #[derive(Clone, Default)]
-pub struct DrawnNoise(std::sync::Arc<[[f64; 3]]>);
+pub struct DrawnNoise {
+    seed: u64,
+    draws: std::sync::Arc<[[f64; 3]]>,
+}
 
 impl PartialEq for DrawnNoise {
     fn eq(&self, _: &Self) -> bool {
@@ -146,7 +150,7 @@ impl PartialEq for DrawnNoise {
 
 impl std::fmt::Debug for DrawnNoise {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "DrawnNoise({} periods)", self.0.len())
+        write!(f, "DrawnNoise({} periods of seed {})", self.draws.len(), self.seed)
     }
 }
 
@@ -159,7 +163,10 @@ impl Current {
         let periods = (horizon / self.period).ceil().clamp(0.0, Self::MAX_DRAWN as f64) as usize;
         let draws: Vec<[f64; 3]> = (0..periods).map(|k| Self::draw(self.seed, k as i64)).collect();
         Current {
-            drawn: DrawnNoise(draws.into()),
+            drawn: DrawnNoise {
+                seed: self.seed,
+                draws: draws.into(),
+            },
             ..self
         }
     }
@@ -169,7 +176,8 @@ impl Current {
     pub fn white(&self, k: i64) -> [f64; 3] {
         usize::try_from(k)
             .ok()
-            .and_then(|i| self.drawn.0.get(i))
+            .filter(|_| self.drawn.seed == self.seed)
+            .and_then(|i| self.drawn.draws.get(i))
             .copied()
             .unwrap_or_else(|| Self::draw(self.seed, k))
     }
