@@ -150,3 +150,73 @@ fn physical_meaning_is_checked() {
     let e = parse_with(&dotted, "d.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
     assert!(e.to_string().len() < 1000, "{} bytes", e.to_string().len());
 }
+
+/// Finite numbers far beyond anything a vehicle meets are refused by name, before any
+/// run: they overflowed `V` and the field to infinity (a current's 1e300 m/s random part
+/// gave `V' = -inf`), or turned every check vacuous. The bound itself is accepted.
+#[test]
+fn huge_physical_numbers_are_refused_by_name() {
+    let triangle = std::fs::read_to_string("scenarios/auv_triangle.toml").unwrap();
+    let ints = "integral_errors = [0.02, 0.02, 0.005, 0.005, 0.005]";
+    let env = |table: &str| triangle.replace("[initial]", &format!("{table}\n[initial]"));
+    let start = |line: &str| triangle.replace(ints, &format!("{ints}\n{line}"));
+    let refused = [
+        (start("position = [1e300, 0.0, 1.0]"), "initial.position[0]"),
+        (start("velocity = [0.0, 0.0, 25.0]"), "initial.velocity[2]"),
+        (start("rates = [0.0, 1e10, 0.0]"), "initial.rates[1]"),
+        (start("attitude = [0.0, 0.0, 1e10]"), "initial.attitude[2]"),
+        (
+            triangle.replace(ints, "integral_errors = [1e300, 0.02, 0.005, 0.005, 0.005]"),
+            "initial.integral_errors[0]",
+        ),
+        (
+            env("[environment.current]\nconstant = [1e300, 0.0, 0.0]"),
+            "environment.current.constant[0]",
+        ),
+        (env("[environment.current]\nsigma = 1e300\ntau = 30.0"), "environment.current.sigma"),
+        (env("[environment.current]\nsigma = 0.01\ntau = 1e-300"), "environment.current.tau"),
+        (env("[environment.noise]\nposition = 1e300"), "environment.noise.position"),
+        (env("[environment]\nmodel_error = 1e300"), "environment.model_error"),
+        (triangle.replacen("depth = 1.5", "depth = 1e300", 1), "segment[0].depth"),
+        (triangle.replacen("speed = 0.5", "speed = 1e300", 1), "segment[1].speed"),
+        (
+            triangle.replacen("to = [20.0, 0.0, 1.5]", "to = [1e300, 0.0, 1.5]", 1),
+            "segment[1].to[0]",
+        ),
+        (triangle.replacen("duration = 30.0", "duration = 1e300", 1), "segment[0].duration"),
+        (triangle.replace("min_dwell = 5.0", "min_dwell = 1e300"), "planner.min_dwell"),
+        (
+            triangle.replace("arrival_radius = 1.0", "arrival_radius = 1e300"),
+            "planner.arrival_radius",
+        ),
+        (triangle.replace("t_end = 400.0\ndt = 0.01", "t_end = 1e300\ndt = 1e299"), "t_end"),
+        (
+            triangle.replacen(
+                "attitude = [0.0, 0.0, 0.0]",
+                "attitude = [0.0, 0.0, { kind = \"sine\", amplitude = 10.0, omega = 1e300 }]",
+                1,
+            ),
+            "segment[0].attitude[2].omega",
+        ),
+    ];
+    for (text, field) in refused {
+        assert_ne!(text, triangle, "{field}: the mutation must apply");
+        let e = parse_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
+        assert_eq!(e.field, field, "{e}");
+    }
+    for text in [
+        start("velocity = [0.0, 0.0, 20.0]"),
+        env("[environment.current]\nsigma = 10.0\ntau = 0.01"),
+        env("[environment]\nmodel_error = 10.0"),
+    ] {
+        parse_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+    }
+    let rov = std::fs::read_to_string("scenarios/bluerov2_survey.toml").unwrap();
+    for (from, to, field) in [
+        ("t_end", "model_error = 1e300\nt_end", "model_error"),
+        ("t_end", "current = [0.0, 1e300, 0.0]\nt_end", "current[1]"),
+    ] {
+        let e = parse_with(&rov.replacen(from, to, 1), "r.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
+        assert_eq!(e.field, field, "{e}");
+    }
+}

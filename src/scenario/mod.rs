@@ -92,6 +92,8 @@ impl std::error::Error for ScenarioError {}
 
 pub use crate::kernel::FieldError;
 
+pub mod limits;
+
 /// The `[planner]` table of a mission file.
 #[derive(Clone, Debug, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -315,11 +317,12 @@ pub fn positive(field: &str, x: f64) -> Result<f64, FieldError> {
 /// 0.8 GB of trace).
 pub const MAX_STEPS: f64 = 2e6;
 
-/// The simulator's settings, checked: `dt` and `t_end` finite and positive, `dt <= t_end`,
+/// The simulator's settings, checked: `dt` and `t_end` finite and positive, `t_end` at most
+/// [`limits::MAX_TIME`], `dt <= t_end`,
 /// and at most [`MAX_STEPS`] steps.
 pub fn sim_config(dt: f64, t_end: f64, max_switches: usize) -> Result<crate::sim::SimConfig, FieldError> {
     let dt = positive("dt", dt)?;
-    let t_end = positive("t_end", t_end)?;
+    let t_end = limits::positive_at_most("t_end", t_end, limits::MAX_TIME, "s")?;
     if dt > t_end {
         return Err(FieldError::new("dt", format!("{dt} s is longer than the run (t_end = {t_end} s)")));
     }

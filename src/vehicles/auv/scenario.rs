@@ -6,6 +6,7 @@ use crate::kernel::gains::AuvGains as ExactAuvGains;
 use crate::planner::leg::Leg;
 use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd};
+use crate::scenario::limits::{self, magnitude, nonnegative_at_most, positive_at_most};
 use crate::scenario::{finite, nonnegative, positive, read_toml, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::sim::Mission;
 use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvNavigation, Current, Following, Noise, Reads, Sensing, DIM};
@@ -234,7 +235,20 @@ pub fn load_gains(files: Files<'_>, name: &str) -> Result<ExactAuvGains, FieldEr
         .ok_or_else(|| FieldError::new("gains", format!("{name} has no [auv] section")))
 }
 
-fn value(field: &str, v: &Value, scale: f64) -> Result<Signal, FieldError> {
+/// A command: a number or a signal, in the file's unit times `scale`, whose values stay
+/// within `max` (in the file's `unit`) and whose frequency and step time are physical.
+fn value(field: &str, v: &Value, scale: f64, max: f64, unit: &str) -> Result<Signal, FieldError> {
+    let s = raw_value(field, v, scale)?;
+    magnitude(field, s.peak() / scale, max, unit)?;
+    match s {
+        Signal::Sine { omega, .. } => magnitude(&format!("{field}.omega"), omega, limits::MAX_OMEGA, "rad/s")?,
+        Signal::Step { time, .. } => magnitude(&format!("{field}.time"), time, limits::MAX_TIME, "s")?,
+        Signal::Constant { .. } => 0.0,
+    };
+    Ok(s)
+}
+
+fn raw_value(field: &str, v: &Value, scale: f64) -> Result<Signal, FieldError> {
     let s = match v {
         Value::Number(x) => Signal::Constant {
             value: finite(field, *x)? * scale,
@@ -266,23 +280,36 @@ fn value(field: &str, v: &Value, scale: f64) -> Result<Signal, FieldError> {
 }
 
 /// The largest absolute value a signal takes.
-fn peak(s: &Signal) -> f64 {
-    match *s {
-        Signal::Constant { value } => value.abs(),
-        Signal::Sine { amplitude, offset, .. } => offset.abs() + amplitude.abs(),
-        Signal::Step { before, after, .. } => before.abs().max(after.abs()),
+/// A waypoint coordinate (m), within [`limits::MAX_DISTANCE`].
+fn waypoint_at(field: &str, x: f64) -> Result<f64, FieldError> {
+    magnitude(field, x, limits::MAX_DISTANCE, "m")
+}
+
+/// The Gauss-Markov current's time constant: the integrator resolves it only if it is at
+/// least one step (RK4 on `c' = -c / tau` is unstable beyond `dt / tau = 2.79`).
+pub(crate) fn current_tau(field: &str, tau: f64, dt: f64) -> Result<f64, FieldError> {
+    positive_at_most(field, tau, limits::MAX_TIME, "s")?;
+    if tau < dt {
+        return Err(FieldError::new(
+            field,
+            format!(
+                "{} s is shorter than the step dt = {dt} s: the integrator cannot resolve the current's time constant (tau >= dt)",
+                limits::show(tau)
+            ),
+        ));
     }
+    Ok(tau)
 }
 
 /// Rejects roll or pitch commands at or beyond +-90 deg (the pitch singularity of (3.8),
 /// and B2's validity domain).
 fn below_singularity(field: &str, s: &Signal) -> Result<(), FieldError> {
-    if peak(s) >= 90.0 * DEG - 1e-9 {
+    if s.peak() >= 90.0 * DEG - 1e-9 {
         return Err(FieldError::new(
             field,
             format!(
                 "{:.1} deg is at or beyond the pitch singularity of Omega (3.8): roll and pitch commands must stay inside +-90 deg",
-                peak(s) / DEG
+                s.peak() / DEG
             ),
         ));
     }
@@ -296,7 +323,7 @@ fn below_singularity(field: &str, s: &Signal) -> Result<(), FieldError> {
 fn one_dwell(raw: &Raw, certified: Option<&crate::kernel::gains::Dwell>) -> Result<(f64, f64, String), FieldError> {
     let certified = certified.map(crate::gains::DwellSpec::from);
     let min_dwell = match (raw.planner.min_dwell, certified) {
-        (Some(x), _) => positive("planner.min_dwell", x)?,
+        (Some(x), _) => positive_at_most("planner.min_dwell", x, limits::MAX_TIME, "s")?,
         (None, Some(c)) => c.min_dwell,
         (None, None) => {
             return Err(FieldError::new(
@@ -306,7 +333,7 @@ fn one_dwell(raw: &Raw, certified: Option<&crate::kernel::gains::Dwell>) -> Resu
         }
     };
     let hysteresis = match (raw.planner.hysteresis, certified) {
-        (Some(h), _) => nonnegative("planner.hysteresis", h)?,
+        (Some(h), _) => nonnegative_at_most("planner.hysteresis", h, limits::MAX_DISTANCE, "m")?,
         (None, Some(c)) => c.hysteresis,
         (None, None) => 0.0,
     };
@@ -340,24 +367,34 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     }
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let (min_dwell, hysteresis, dwell_source) = one_dwell(&raw, exact.dwell.as_ref())?;
-    let radius = positive("planner.arrival_radius", raw.planner.arrival_radius.unwrap_or(1.0))?;
-    let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window.unwrap_or(60.0))?;
+    let radius = positive_at_most(
+        "planner.arrival_radius",
+        raw.planner.arrival_radius.unwrap_or(1.0),
+        limits::MAX_DISTANCE,
+        "m",
+    )?;
+    let zeno_window = positive_at_most(
+        "planner.zeno_window",
+        raw.planner.zeno_window.unwrap_or(60.0),
+        limits::MAX_TIME,
+        "s",
+    )?;
 
     let env = &raw.environment;
     let current = match &env.current {
         None => None,
         Some(c) => {
             for (k, v) in c.constant.iter().enumerate() {
-                finite(&format!("environment.current.constant[{k}]"), *v)?;
+                magnitude(&format!("environment.current.constant[{k}]"), *v, limits::MAX_CURRENT, "m/s")?;
             }
             if let Some(t) = c.tau {
-                positive("environment.current.tau", t)?;
+                current_tau("environment.current.tau", t, config.dt)?;
             }
             let current = Current {
                 constant: c.constant,
                 tau: c.tau,
-                sigma: nonnegative("environment.current.sigma", c.sigma)?,
-                period: positive("environment.current.period", c.period)?,
+                sigma: nonnegative_at_most("environment.current.sigma", c.sigma, limits::MAX_CURRENT, "m/s")?,
+                period: positive_at_most("environment.current.period", c.period, limits::MAX_TIME, "s")?,
                 seed: c.seed,
                 drawn: Default::default(),
             };
@@ -368,18 +405,26 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     let noise = match &env.noise {
         None => None,
         Some(n) => Some(Noise {
-            position: nonnegative("environment.noise.position", n.position)?,
-            attitude: nonnegative("environment.noise.attitude", n.attitude)? * DEG,
-            velocity: nonnegative("environment.noise.velocity", n.velocity)?,
-            rate: nonnegative("environment.noise.rate", n.rate)? * DEG,
-            period: positive("environment.noise.period", n.period)?,
+            position: nonnegative_at_most("environment.noise.position", n.position, limits::MAX_DISTANCE, "m")?,
+            attitude: nonnegative_at_most("environment.noise.attitude", n.attitude, limits::MAX_ANGLE_DEG, "deg")? * DEG,
+            velocity: nonnegative_at_most("environment.noise.velocity", n.velocity, limits::MAX_SPEED, "m/s")?,
+            rate: nonnegative_at_most("environment.noise.rate", n.rate, limits::MAX_RATE_DEG, "deg/s")? * DEG,
+            period: positive_at_most("environment.noise.period", n.period, limits::MAX_TIME, "s")?,
             seed: n.seed,
             offset: None,
         }),
     };
     let (plant_params, model_error) = match env.model_error {
         None => (params.clone(), None),
-        Some(f) => (params.scaled(positive("environment.model_error", f)?), (f != 1.0).then_some(f)),
+        Some(f) => (
+            params.scaled(limits::between(
+                "environment.model_error",
+                f,
+                limits::MODEL_ERROR_FACTOR,
+                "(a factor)",
+            )?),
+            (f != 1.0).then_some(f),
+        ),
     };
 
     let mut surfaces = raw.surfaces.clone();
@@ -414,10 +459,10 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     let ini = &raw.initial;
     let mut z0 = vec![0.0; DIM + if navigation.is_some() { crate::navigation::columns::LEN } else { 0 }];
     for i in 0..3 {
-        z0[i] = finite(&format!("initial.position[{i}]"), ini.position[i])?;
-        z0[3 + i] = finite(&format!("initial.attitude[{i}]"), ini.attitude[i])? * DEG;
-        z0[6 + i] = finite(&format!("initial.velocity[{i}]"), ini.velocity[i])?;
-        z0[9 + i] = finite(&format!("initial.rates[{i}]"), ini.rates[i])? * DEG;
+        z0[i] = magnitude(&format!("initial.position[{i}]"), ini.position[i], limits::MAX_DISTANCE, "m")?;
+        z0[3 + i] = magnitude(&format!("initial.attitude[{i}]"), ini.attitude[i], limits::MAX_ANGLE_DEG, "deg")? * DEG;
+        z0[6 + i] = magnitude(&format!("initial.velocity[{i}]"), ini.velocity[i], limits::MAX_SPEED, "m/s")?;
+        z0[9 + i] = magnitude(&format!("initial.rates[{i}]"), ini.rates[i], limits::MAX_RATE_DEG, "deg/s")? * DEG;
     }
     if z0[4].abs() >= 90.0 * DEG {
         return Err(FieldError::new(
@@ -426,7 +471,12 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         ));
     }
     for k in 0..5 {
-        z0[40 + k] = finite(&format!("initial.integral_errors[{k}]"), ini.integral_errors[k])?;
+        z0[40 + k] = magnitude(
+            &format!("initial.integral_errors[{k}]"),
+            ini.integral_errors[k],
+            limits::MAX_INTEGRAL_ERROR,
+            "(its integral's unit)",
+        )?;
     }
 
     if raw.segment.is_empty() {
@@ -479,7 +529,7 @@ fn segment(
 ) -> Result<Segment<AuvMode>, FieldError> {
     let speed_of = |s: &RawSegment| -> Result<f64, FieldError> {
         match &s.speed {
-            Some(Value::Number(v)) => positive("speed", *v),
+            Some(Value::Number(v)) => positive_at_most("speed", *v, limits::MAX_SPEED, "m/s"),
             Some(Value::Signal(_)) => Err(FieldError::new("speed", "a leg's speed is a number (m/s)")),
             None => Err(FieldError::new("speed", "a leg needs a speed (m/s)")),
         }
@@ -495,7 +545,11 @@ fn segment(
                     format!("a B1 waypoint has 3 coordinates [n, e, d], got {}", to.len()),
                 ));
             }
-            let to = [finite("to[0]", to[0])?, finite("to[1]", to[1])?, finite("to[2]", to[2])?];
+            let to = [
+                waypoint_at("to[0]", to[0])?,
+                waypoint_at("to[1]", to[1])?,
+                waypoint_at("to[2]", to[2])?,
+            ];
             let att = s.attitude.clone().unwrap_or_else(|| vec![Value::Number(0.0), Value::Number(0.0)]);
             if att.len() != 2 {
                 return Err(FieldError::new(
@@ -505,7 +559,7 @@ fn segment(
             }
             let mut a = [0.0; 2];
             for i in 0..2 {
-                let sig = value(&format!("attitude[{i}]"), &att[i], DEG)?;
+                let sig = value(&format!("attitude[{i}]"), &att[i], DEG, limits::MAX_ANGLE_DEG, "deg")?;
                 below_singularity(&format!("attitude[{i}]"), &sig)?;
                 match sig {
                     Signal::Constant { value } => a[i] = value,
@@ -541,6 +595,8 @@ fn segment(
                 "depth",
                 s.depth.as_ref().ok_or_else(|| FieldError::new("depth", "B2 needs a depth (m)"))?,
                 1.0,
+                limits::MAX_DEPTH,
+                "m",
             )?;
             let att = s
                 .attitude
@@ -552,12 +608,12 @@ fn segment(
             let sig: Vec<Signal> = att
                 .iter()
                 .enumerate()
-                .map(|(i, v)| value(&format!("attitude[{i}]"), v, DEG))
+                .map(|(i, v)| value(&format!("attitude[{i}]"), v, DEG, limits::MAX_ANGLE_DEG, "deg"))
                 .collect::<Result<_, _>>()?;
             below_singularity("attitude[0]", &sig[0])?;
             below_singularity("attitude[1]", &sig[1])?;
             let speed = match &s.speed {
-                Some(v) => value("speed", v, 1.0)?,
+                Some(v) => value("speed", v, 1.0, limits::MAX_SPEED, "m/s")?,
                 None => Signal::Constant { value: 0.0 },
             };
             if let Signal::Constant { value } = depth {
@@ -582,7 +638,7 @@ fn segment(
                     format!("a B3 waypoint has 2 coordinates [n, e], got {}", to.len()),
                 ));
             }
-            let to = [finite("to[0]", to[0])?, finite("to[1]", to[1])?];
+            let to = [waypoint_at("to[0]", to[0])?, waypoint_at("to[1]", to[1])?];
             let name = s
                 .surface
                 .as_ref()
@@ -591,9 +647,11 @@ fn segment(
                 .get(name)
                 .cloned()
                 .ok_or_else(|| FieldError::new("surface", format!("no [surfaces.{name}] in the scenario")))?;
-            let standoff = positive(
+            let standoff = positive_at_most(
                 "standoff",
                 s.standoff.ok_or_else(|| FieldError::new("standoff", "B3 needs a standoff (m)"))?,
+                limits::MAX_DISTANCE,
+                "m",
             )?;
             let sensing = s.sensing.unwrap_or(Sensing::Map);
             if sensing == Sensing::Ranges && !navigation {
@@ -633,7 +691,7 @@ fn segment(
         }
     };
     let end = match (s.duration, arrival) {
-        (Some(d), _) => SegmentEnd::Duration(positive("duration", d)?),
+        (Some(d), _) => SegmentEnd::Duration(positive_at_most("duration", d, limits::MAX_TIME, "s")?),
         (None, Some(g)) => SegmentEnd::Guard(g),
         (None, None) => return Err(FieldError::new("duration", "a B2 segment needs a duration (s)")),
     };

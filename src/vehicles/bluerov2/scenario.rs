@@ -9,6 +9,7 @@ use super::plant::{RovParams, RovPlant};
 use crate::fault::Fault;
 use crate::planner::leg::Leg;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd};
+use crate::scenario::limits::{self, magnitude, nonnegative_at_most, positive_at_most};
 use crate::scenario::{finite, nonnegative, positive, read_toml, FieldError, Files, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -119,7 +120,12 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<RovParams, FieldErro
 
 fn angles(field: &str, v: [f64; 6]) -> Result<[f64; 6], FieldError> {
     for (k, x) in v.iter().enumerate() {
-        finite(&format!("{field}[{k}]"), *x)?;
+        let (max, unit) = if k < 3 {
+            (limits::MAX_DISTANCE, "m")
+        } else {
+            (limits::MAX_ANGLE_DEG, "deg")
+        };
+        magnitude(&format!("{field}[{k}]"), *x, max, unit)?;
     }
     for k in [3, 4] {
         if v[k].abs() > ATTITUDE_LIMIT_DEG {
@@ -150,7 +156,12 @@ fn segments(raw: &Raw, start: [f64; 6], radius: f64) -> Result<Vec<Segment<RovMo
                     return Err(FieldError::new(f("behavior"), "a station segment takes pose and duration only"));
                 }
                 let pose = angles(&f("pose"), s.pose.ok_or_else(|| FieldError::new(f("pose"), "missing"))?)?;
-                let d = positive(&f("duration"), s.duration.ok_or_else(|| FieldError::new(f("duration"), "missing"))?)?;
+                let d = positive_at_most(
+                    &f("duration"),
+                    s.duration.ok_or_else(|| FieldError::new(f("duration"), "missing"))?,
+                    limits::MAX_TIME,
+                    "s",
+                )?;
                 at = [pose[0], pose[1], pose[2]];
                 heading = pose[5];
                 (RovMode::Station { pose }, SegmentEnd::Duration(d))
@@ -161,12 +172,17 @@ fn segments(raw: &Raw, start: [f64; 6], radius: f64) -> Result<Vec<Segment<RovMo
                 }
                 let to = s.to.ok_or_else(|| FieldError::new(f("to"), "missing"))?;
                 for (k, x) in to.iter().enumerate() {
-                    finite(&format!("{}[{k}]", f("to")), *x)?;
+                    magnitude(&format!("{}[{k}]", f("to")), *x, limits::MAX_DISTANCE, "m")?;
                 }
-                let speed = positive(&f("speed"), s.speed.ok_or_else(|| FieldError::new(f("speed"), "missing"))?)?;
+                let speed = positive_at_most(
+                    &f("speed"),
+                    s.speed.ok_or_else(|| FieldError::new(f("speed"), "missing"))?,
+                    limits::MAX_SPEED,
+                    "m/s",
+                )?;
                 let (dx, dy) = (to[0] - at[0], to[1] - at[1]);
                 heading = match s.heading {
-                    Some(h) => finite(&f("heading"), h)? * DEG,
+                    Some(h) => magnitude(&f("heading"), h, limits::MAX_ANGLE_DEG, "deg")? * DEG,
                     None if dx.hypot(dy) > 1e-9 => dy.atan2(dx),
                     None => heading,
                 };
@@ -201,11 +217,11 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
     let gains = ExactGains::parse(&text).map_err(|e| FieldError::new(format!("gains ({}): {}", raw.gains, e.field), e.reason))?;
     let certified = crate::gains::DwellSpec::from(&gains.dwell);
     let min_dwell = match raw.planner.min_dwell {
-        Some(x) => positive("planner.min_dwell", x)?,
+        Some(x) => positive_at_most("planner.min_dwell", x, limits::MAX_TIME, "s")?,
         None => certified.min_dwell,
     };
     let hysteresis = match raw.planner.hysteresis {
-        Some(h) => nonnegative("planner.hysteresis", h)?,
+        Some(h) => nonnegative_at_most("planner.hysteresis", h, limits::MAX_DISTANCE, "m")?,
         None => certified.hysteresis,
     };
     let dwell_source = if min_dwell == certified.min_dwell && hysteresis == certified.hysteresis {
@@ -219,26 +235,46 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
             raw.gains, certified.min_dwell
         )
     };
-    let radius = positive("planner.arrival_radius", raw.planner.arrival_radius.unwrap_or(0.3))?;
-    let zeno_window = positive("planner.zeno_window", raw.planner.zeno_window.unwrap_or(60.0))?;
+    let radius = positive_at_most(
+        "planner.arrival_radius",
+        raw.planner.arrival_radius.unwrap_or(0.3),
+        limits::MAX_DISTANCE,
+        "m",
+    )?;
+    let zeno_window = positive_at_most(
+        "planner.zeno_window",
+        raw.planner.zeno_window.unwrap_or(60.0),
+        limits::MAX_TIME,
+        "s",
+    )?;
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let start = angles("initial.pose", raw.initial.pose.unwrap_or([0.0; 6]))?;
     let velocity = raw.initial.velocity.unwrap_or([0.0; 6]);
     for (k, x) in velocity.iter().enumerate() {
-        finite(&format!("initial.velocity[{k}]"), *x)?;
+        let (max, unit) = if k < 3 {
+            (limits::MAX_SPEED, "m/s")
+        } else {
+            (limits::MAX_RATE_DEG, "deg/s")
+        };
+        magnitude(&format!("initial.velocity[{k}]"), *x, max, unit)?;
     }
     let integral = raw.initial.integral_errors.unwrap_or([0.0; 6]);
     for (k, x) in integral.iter().enumerate() {
-        finite(&format!("initial.integral_errors[{k}]"), *x)?;
+        magnitude(
+            &format!("initial.integral_errors[{k}]"),
+            *x,
+            limits::MAX_INTEGRAL_ERROR,
+            "(its integral's unit)",
+        )?;
     }
     if let Some(c) = raw.current {
         for (k, x) in c.iter().enumerate() {
-            finite(&format!("current[{k}]"), *x)?;
+            magnitude(&format!("current[{k}]"), *x, limits::MAX_CURRENT, "m/s")?;
         }
     }
     let plant_params = match raw.model_error {
         Some(f) => {
-            let f = positive("model_error", f)?;
+            let f = limits::between("model_error", f, limits::MODEL_ERROR_FACTOR, "(a factor)")?;
             params.drag_scaled(f)
         }
         None => params.clone(),

@@ -82,6 +82,16 @@ impl Signal {
         !matches!(self, Signal::Step { .. })
     }
 
+    /// The largest magnitude the signal takes: `|value|`, `|offset| + |amplitude|`, or the
+    /// larger of a step's two levels.
+    pub fn peak(&self) -> f64 {
+        match *self {
+            Signal::Constant { value } => value.abs(),
+            Signal::Sine { amplitude, offset, .. } => offset.abs() + amplitude.abs(),
+            Signal::Step { before, after, .. } => before.abs().max(after.abs()),
+        }
+    }
+
     /// Checks every number is finite; names the first that is not.
     pub fn validate(&self) -> Result<(), cfbs_kernel::FieldError> {
         let fields: Vec<(&str, f64)> = match *self {

@@ -2,7 +2,7 @@
 //! missions are drawn from ([`super::draw`]). Every field is checked; an error names it.
 
 use crate::campaign::common::{invalid_draw, leg_count, probability, within, Common, Range, Tables};
-use crate::scenario::{FieldError, Files};
+use crate::scenario::{limits, FieldError, Files};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -154,26 +154,31 @@ impl Spec {
         }
         within("initial.depth", raw.initial.depth, 0.0, 1000.0, "m")?;
         for (i, e) in raw.initial.integral_errors.iter().enumerate() {
-            crate::scenario::nonnegative(&format!("initial.integral_errors[{i}]"), *e)?;
+            limits::nonnegative_at_most(
+                &format!("initial.integral_errors[{i}]"),
+                *e,
+                limits::MAX_INTEGRAL_ERROR,
+                "(its integral's unit)",
+            )?;
         }
         let env = &raw.environment;
         env.check_departures(5.0)?;
         probability("environment.noise", env.noise)?;
-        crate::scenario::nonnegative("environment.current_sigma", env.current_sigma)?;
+        limits::nonnegative_at_most("environment.current_sigma", env.current_sigma, limits::MAX_CURRENT, "m/s")?;
         if let Some(t) = env.current_tau {
-            crate::scenario::positive("environment.current_tau", t)?;
+            crate::vehicles::auv::scenario::current_tau("environment.current_tau", t, common.dt)?;
         }
         if env.noise > 0.0 {
             let n = env
                 .noise_levels
                 .ok_or_else(|| FieldError::new("environment.noise_levels", "missing: noise has probability > 0"))?;
-            for (f, x) in [
-                ("position", n.position),
-                ("attitude", n.attitude),
-                ("velocity", n.velocity),
-                ("rate", n.rate),
+            for (f, x, max, unit) in [
+                ("position", n.position, limits::MAX_DISTANCE, "m"),
+                ("attitude", n.attitude, limits::MAX_ANGLE_DEG, "deg"),
+                ("velocity", n.velocity, limits::MAX_SPEED, "m/s"),
+                ("rate", n.rate, limits::MAX_RATE_DEG, "deg/s"),
             ] {
-                crate::scenario::nonnegative(&format!("environment.noise_levels.{f}"), x)?;
+                limits::nonnegative_at_most(&format!("environment.noise_levels.{f}"), x, max, unit)?;
             }
         }
         if let Some(r) = env.thrust_limit {

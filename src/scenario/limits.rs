@@ -1,0 +1,98 @@
+//! Physical bounds on a mission file's numbers. A finite number can still be far outside
+//! anything a vehicle meets (a current of 1e300 m/s, a start 1e300 m away): the errors, `V`
+//! and the field then overflow to infinity or lose every digit, and a check over them says
+//! nothing. Each bound below is generous for any underwater vehicle, and a file beyond one
+//! gets an error naming the field, the bound and its unit.
+
+use super::FieldError;
+
+/// Positions, waypoints, standoffs and arrival radii (m): 100 km from the origin.
+pub const MAX_DISTANCE: f64 = 1e5;
+/// Depth commands (m): deeper than the deepest ocean.
+pub const MAX_DEPTH: f64 = 1.1e4;
+/// Vehicle speeds and speed commands (m/s).
+pub const MAX_SPEED: f64 = 20.0;
+/// Ocean currents, their constant part per axis and their random part (m/s): about
+/// twice the strongest tidal streams.
+pub const MAX_CURRENT: f64 = 10.0;
+/// Angles: attitudes and attitude commands (deg).
+pub const MAX_ANGLE_DEG: f64 = 360.0;
+/// Angular rates (deg/s).
+pub const MAX_RATE_DEG: f64 = 720.0;
+/// Times: a run, a segment, a dwell, a window, a time constant (s): about 115 days.
+pub const MAX_TIME: f64 = 1e7;
+/// Angular frequencies of command signals (rad/s).
+pub const MAX_OMEGA: f64 = 1e3;
+/// Initial integral errors, in each integral's own unit.
+pub const MAX_INTEGRAL_ERROR: f64 = 1e3;
+/// A model error's factor on the plant against the controller's model: within 10x
+/// either way.
+pub const MODEL_ERROR_FACTOR: (f64, f64) = (0.1, 10.0);
+
+/// `x` if finite with `|x| <= max` (in `unit`), else an error on `field`.
+pub fn magnitude(field: &str, x: f64, max: f64, unit: &str) -> Result<f64, FieldError> {
+    if !x.is_finite() {
+        return Err(FieldError::new(field, format!("must be a finite number, got {x}")));
+    }
+    if x.abs() > max {
+        return Err(FieldError::new(
+            field,
+            format!("{} {unit} is beyond the physical bound |value| <= {} {unit}", show(x), show(max)),
+        ));
+    }
+    Ok(x)
+}
+
+/// `x` if finite, `> 0` and at most `max` (in `unit`), else an error on `field`.
+pub fn positive_at_most(field: &str, x: f64, max: f64, unit: &str) -> Result<f64, FieldError> {
+    super::positive(field, x)?;
+    magnitude(field, x, max, unit)
+}
+
+/// `x` if finite, `>= 0` and at most `max` (in `unit`), else an error on `field`.
+pub fn nonnegative_at_most(field: &str, x: f64, max: f64, unit: &str) -> Result<f64, FieldError> {
+    super::nonnegative(field, x)?;
+    magnitude(field, x, max, unit)
+}
+
+/// `x` if finite and within `[lo, hi]`, else an error on `field`.
+pub fn between(field: &str, x: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, FieldError> {
+    if !(x >= lo && x <= hi) {
+        return Err(FieldError::new(
+            field,
+            format!("must lie within [{lo}, {hi}] {unit}, got {}", show(x)),
+        ));
+    }
+    Ok(x)
+}
+
+/// `x` for a message: plain between 1e-4 and 1e7, else in exponent form (a file's 1e300
+/// is not printed as 301 digits).
+pub fn show(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e7).contains(&x.abs()) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_name_the_field_and_let_the_bound_itself_through() {
+        assert_eq!(magnitude("a", -MAX_SPEED, MAX_SPEED, "m/s"), Ok(-MAX_SPEED));
+        let e = magnitude("initial.velocity[0]", 1e300, MAX_SPEED, "m/s").unwrap_err();
+        assert_eq!(e.field, "initial.velocity[0]");
+        assert!(e.reason.contains("1e300 m/s") && e.reason.contains("<= 20 m/s"), "{}", e.reason);
+        assert!(magnitude("a", f64::NAN, 1.0, "m").unwrap_err().reason.contains("finite"));
+        assert!(positive_at_most("a", 0.0, 1.0, "s").is_err());
+        assert!(positive_at_most("a", 2.0, 1.0, "s").is_err());
+        assert_eq!(nonnegative_at_most("a", 0.0, 1.0, "s"), Ok(0.0));
+        assert!(nonnegative_at_most("a", -1.0, 1.0, "s").is_err());
+        assert!(between("f", 0.05, MODEL_ERROR_FACTOR, "").is_err());
+        assert!(between("f", f64::NAN, MODEL_ERROR_FACTOR, "").is_err());
+        assert_eq!(between("f", 10.0, MODEL_ERROR_FACTOR, ""), Ok(10.0));
+    }
+}
