@@ -498,3 +498,116 @@ fn merge_refuses_tampered_shards_by_name_without_panicking() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// `merge` adds only summaries a campaign could have written: counts that overflow, add
+/// up to more missions than a shard has, name a mission of another shard, a check or margin
+/// that does not exist, or a shard count that does not follow from the campaign's total
+/// are refused by name (they were added as they stood, and a u64 sum wrapped silently).
+#[test]
+fn merge_refuses_counts_no_campaign_could_have_written() {
+    let s = spec(3, 5.0, "");
+    let dirs: Vec<PathBuf> = (1..=2)
+        .map(|k| {
+            let d = tmp(&format!("counts{k}"));
+            run_into(
+                &s,
+                &Options {
+                    shard: Shard { index: k, of: 2 },
+                    ..Options::default()
+                },
+                &d,
+            );
+            d
+        })
+        .collect();
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(&str, Edit, &str); 10] = [
+        ("summary.json", |v| v["verdicts"]["passed"] = u64::MAX.into(), "verdicts"),
+        (
+            "summary.json",
+            |v| v["checks"]["no_zeno"]["passed"] = u64::MAX.into(),
+            "checks.no_zeno",
+        ),
+        (
+            "summary.json",
+            |v| v["checks"]["no_zeno"]["worst"]["mission"] = 1.into(),
+            "checks.no_zeno.worst",
+        ),
+        (
+            "summary.json",
+            |v| v["checks"]["made_up B1"] = v["checks"]["no_zeno"].clone(),
+            "\"made_up B1\" is not a check",
+        ),
+        (
+            "summary.json",
+            |v| {
+                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                m["histogram"]["counts"][0] = u64::MAX.into();
+            },
+            "histogram",
+        ),
+        (
+            "summary.json",
+            |v| {
+                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                m["histogram"]["counts"].as_array_mut().unwrap().pop();
+            },
+            "bins",
+        ),
+        (
+            "summary.json",
+            |v| v["failures"] = serde_json::json!([{"mission": 1, "reason": "x", "file": "a/b.toml"}]),
+            "failures",
+        ),
+        ("shard.json", |v| v["shards"][0]["index"] = 0.into(), "1 <= K <= N"),
+        ("shard.json", |v| v["steps"] = u64::MAX.into(), "steps"),
+        (
+            "both",
+            |v| {
+                // shard 1 of 2 holds missions 0 and 2; claim a third, consistently
+                v["missions"] = 3.into();
+                if v.get("verdicts").is_some() {
+                    let passed = v["verdicts"]["passed"].as_u64().unwrap();
+                    v["verdicts"]["passed"] = (passed + 1).into();
+                }
+            },
+            "a campaign of 4 missions has 2",
+        ),
+    ];
+    for (k, (file, edit, expected)) in cases.into_iter().enumerate() {
+        let copies: Vec<PathBuf> = dirs
+            .iter()
+            .enumerate()
+            .map(|(i, d)| {
+                let c = tmp(&format!("counts_case{k}_{i}"));
+                std::fs::create_dir_all(&c).unwrap();
+                for name in ["summary.json", "shard.json"] {
+                    std::fs::copy(d.join(name), c.join(name)).unwrap();
+                }
+                c
+            })
+            .collect();
+        for name in ["summary.json", "shard.json"] {
+            if file == name || file == "both" {
+                let p = copies[0].join(name);
+                let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+                edit(&mut v);
+                std::fs::write(&p, serde_json::to_string(&v).unwrap()).unwrap();
+            }
+        }
+        let out = tmp(&format!("counts_out{k}"));
+        let e = output::merge(&copies, &out).unwrap_err().to_string();
+        assert!(e.contains(expected), "case {k}: {e}");
+        assert!(!out.exists(), "case {k}: a refused merge leaves no output");
+        for c in &copies {
+            let _ = std::fs::remove_dir_all(c);
+        }
+    }
+    // untampered, the same shards merge
+    let out = tmp("counts_ok");
+    let merged = output::merge(&dirs, &out).unwrap();
+    assert_eq!(merged.missions, 3);
+    for d in dirs.iter().chain([&out]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

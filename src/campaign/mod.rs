@@ -164,6 +164,15 @@ impl Shard {
     pub fn includes(self, i: u64) -> bool {
         i % self.of == self.index - 1
     }
+
+    /// How many of the missions `0..total` are in this shard.
+    pub fn count_of(self, total: u64) -> u64 {
+        if total < self.index {
+            0
+        } else {
+            (total - self.index) / self.of + 1
+        }
+    }
 }
 
 /// A `--shard` value that is not `K/N` with `1 <= K <= N`.

@@ -176,6 +176,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
         if summary.digest != info.digest || summary.faults != info.faults || summary.missions != info.missions {
             return Err(merge_error(d, "shard.json and summary.json disagree"));
         }
+        if !(info.seconds >= 0.0 && info.seconds.is_finite()) {
+            return Err(merge_error(d, format!("shard.json: seconds: {} is not a duration", info.seconds)));
+        }
+        if info.shards.is_empty() {
+            return Err(merge_error(d, "shard.json: shards: names no shard"));
+        }
+        if let Some(s) = info.shards.iter().find(|s| s.index == 0 || s.index > s.of) {
+            return Err(merge_error(
+                d,
+                format!("shard.json: shards: {}/{} is not K/N with 1 <= K <= N", s.index, s.of),
+            ));
+        }
+        summary
+            .validate(&info.shards)
+            .map_err(|why| merge_error(d, format!("summary.json: {why}")))?;
         if let Some((_, i0, _)) = parts.first() {
             if info.digest != i0.digest {
                 return Err(merge_error(
@@ -194,6 +209,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
         }
         parts.push((d.clone(), info, summary));
     }
+    if parts.iter().try_fold(0u64, |a, (_, i, _)| a.checked_add(i.missions)).is_none() {
+        return Err(merge_error(first, "the shards' mission counts overflow"));
+    }
     let mut shards: Vec<Shard> = parts.iter().flat_map(|(_, i, _)| i.shards.clone()).collect();
     let of = shards.first().map_or(1, |s| s.of);
     if let Some(s) = shards.iter().find(|s| s.of != of) {
@@ -206,6 +224,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
     if let Some(k) = (1..=of).find(|k| !shards.iter().any(|s| s.index == *k)) {
         return Err(merge_error(first, format!("shard {k}/{of} is missing")));
     }
+    // every shard present, the campaign's count is the sum, and each shard's own count
+    // follows from it
+    let total: u64 = parts.iter().map(|(_, i, _)| i.missions).sum();
+    for (d, i, _) in &parts {
+        let expected: u64 = i.shards.iter().map(|s| s.count_of(total)).sum();
+        if i.missions != expected {
+            return Err(merge_error(
+                d,
+                format!(
+                    "shard.json: missions: {} where a campaign of {total} missions has {expected} in its shards",
+                    i.missions
+                ),
+            ));
+        }
+    }
     let staging = Staging::begin(out)?;
     let dir = staging.path();
     let mut parts = parts.into_iter();
@@ -215,7 +248,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
         copy_failures(&d, dir, &s)?;
         info.missions += i.missions;
         info.seconds += i.seconds;
-        info.steps += i.steps;
+        info.steps = info
+            .steps
+            .checked_add(i.steps)
+            .ok_or_else(|| merge_error(&d, "shard.json: steps: the shards' step counts overflow"))?;
         summary.merge(s);
     }
     info.shards = shards;

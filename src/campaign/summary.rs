@@ -353,6 +353,96 @@ impl Summary {
         }
     }
 
+    /// Checks that this summary (read from a shard folder `shards` describe) is one a
+    /// campaign could have written: its verdicts add up to its missions, no check, margin or
+    /// histogram counts more missions than it has, every name is a known check or margin,
+    /// every mission it names is one of the shards', each histogram has the fixed bins, and
+    /// a faulted campaign's detection figures cover its missions once. `cfbs campaign
+    /// merge` adds only summaries that pass, so that sums cannot overflow and no count
+    /// is carried over unexamined.
+    pub fn validate(&self, shards: &[super::Shard]) -> Result<(), String> {
+        let n = self.missions;
+        let sum = |xs: &[u64]| xs.iter().try_fold(0u64, |a, &x| a.checked_add(x));
+        let ours = |what: &str, m: u64| -> Result<(), String> {
+            if shards.iter().any(|s| s.includes(m)) {
+                Ok(())
+            } else {
+                Err(format!("{what}: mission {m} is not one of this folder's shards"))
+            }
+        };
+        let v = &self.verdicts;
+        if sum(&[v.passed, v.failed, v.not_verified]) != Some(n) {
+            return Err(format!(
+                "verdicts: {} passed, {} failed and {} not verified do not add up to its {n} missions",
+                v.passed, v.failed, v.not_verified
+            ));
+        }
+        for (k, c) in &self.checks {
+            let id = k.split(' ').next().unwrap_or_default();
+            if id.parse::<crate::checks::CheckId>().is_err() || k.split(' ').count() > 2 {
+                return Err(format!("checks: \"{k}\" is not a check (a check id and at most a behavior)"));
+            }
+            if sum(&[c.passed, c.failed, c.covered, c.not_applicable]).is_none_or(|t| t > n) {
+                return Err(format!("checks.{k}: its verdicts count more than its {n} missions"));
+            }
+            if let Some(w) = &c.worst {
+                ours(&format!("checks.{k}.worst"), w.mission)?;
+            }
+        }
+        for (k, m) in &self.margins {
+            if !Margin::ALL.iter().any(|x| x.name() == k) {
+                return Err(format!("margins: \"{k}\" is not a margin"));
+            }
+            if m.missions > n {
+                return Err(format!("margins.{k}: {} missions of its {n}", m.missions));
+            }
+            let h = &m.histogram;
+            if h.counts.len() != Histogram::default().counts.len() {
+                return Err(format!(
+                    "margins.{k}.histogram: {} bins, not the {} this cfbs writes",
+                    h.counts.len(),
+                    Histogram::default().counts.len()
+                ));
+            }
+            let counted = sum(&h.counts).and_then(|c| sum(&[c, h.below, h.above]));
+            if counted != Some(m.missions) {
+                return Err(format!(
+                    "margins.{k}.histogram: its counts do not add up to its {} missions",
+                    m.missions
+                ));
+            }
+            for (end, e) in [("worst", &m.worst), ("best", &m.best)] {
+                match e {
+                    Some(e) => ours(&format!("margins.{k}.{end}"), e.mission)?,
+                    None if m.missions > 0 => return Err(format!("margins.{k}.{end}: missing over {} missions", m.missions)),
+                    None => {}
+                }
+            }
+        }
+        if self.failures.len() as u64 > n || self.failures.windows(2).any(|w| w[0].mission >= w[1].mission) {
+            return Err(format!(
+                "failures: {} listed for {n} missions, each mission at most once and in order",
+                self.failures.len()
+            ));
+        }
+        for f in &self.failures {
+            ours("failures", f.mission)?;
+        }
+        match (&self.detection, self.faults.is_empty()) {
+            (None, true) => {}
+            (Some(d), false) => {
+                if sum(&[d.inapplicable, d.affected, d.unaffected, d.baseline_not_passed]) != Some(n)
+                    || sum(&[d.caught, d.not_verified]).is_none_or(|t| t > d.affected)
+                {
+                    return Err(format!("detection: its figures do not cover its {n} missions once"));
+                }
+            }
+            (None, false) => return Err("detection: missing in a faulted campaign".into()),
+            (Some(_), true) => return Err("detection: present in a campaign without faults".into()),
+        }
+        Ok(())
+    }
+
     /// Adds another summary of the same campaign (a shard's).
     pub fn merge(&mut self, o: Summary) {
         self.missions += o.missions;

@@ -3,6 +3,7 @@
 
 mod common;
 
+use cfbs_core::planner::leg::Leg;
 use cfbs_core::planner::signal::Signal;
 use cfbs_core::planner::{Guard, Planner, PlannerState, Segment, SegmentEnd, Supervision};
 use common::{mission, Mode, Toy};
@@ -25,6 +26,51 @@ fn a_sine_and_its_derivatives() {
     // through a dual number: the derivative of the value is the first derivative
     let d = s.eval(num_dual::Dual64::new(t, 1.0));
     assert!((d.eps - s.derivative(t, 1)).abs() < 1e-13);
+}
+
+#[test]
+fn a_signals_peak_is_its_largest_magnitude() {
+    let sine = Signal::Sine {
+        amplitude: -2.0,
+        omega: 3.0,
+        phase: 0.5,
+        offset: -1.5,
+    };
+    assert_eq!(sine.peak(), 3.5);
+    // sampled, the sine reaches its peak and never passes it
+    let sampled = (0..20_000).map(|k| sine.eval(k as f64 * 1e-4).abs()).fold(0.0, f64::max);
+    assert!(sampled <= 3.5 && sampled > 3.5 - 1e-6, "{sampled}");
+    let step = Signal::Step {
+        time: 1.0,
+        before: 0.5,
+        after: -4.0,
+    };
+    assert_eq!(step.peak(), 4.0);
+    assert_eq!(Signal::Constant { value: -7.25 }.peak(), 7.25);
+}
+
+#[test]
+fn a_leg_moves_at_its_speed_and_stops_at_its_end() {
+    let leg = Leg {
+        from: [1.0, -2.0, 3.0],
+        to: [4.0, 2.0, 3.0],
+        speed: 0.5,
+    };
+    // |to - from| = 5: 2 s in, 1 m along the direction (0.6, 0.8, 0)
+    assert_eq!(leg.at(0.0), [1.0, -2.0, 3.0]);
+    let p = leg.at(2.0);
+    for (x, want) in p.iter().zip([1.6, -1.2, 3.0]) {
+        assert!((x - want).abs() < 1e-15, "{p:?}");
+    }
+    assert_eq!(leg.at(10.0), [4.0, 2.0, 3.0], "at the end after 10 s");
+    assert_eq!(leg.at(1e9), [4.0, 2.0, 3.0], "and it stays there");
+    assert_eq!(leg.at(-1.0), [1.0, -2.0, 3.0], "not before its start");
+    let still = Leg {
+        from: [2.0, 2.0],
+        to: [2.0, 2.0],
+        speed: 1.0,
+    };
+    assert_eq!(still.at(5.0), [2.0, 2.0], "a leg of length 0 stays at its point");
 }
 
 #[test]

@@ -388,3 +388,51 @@ fn the_bound_accumulates_the_disturbance_at_the_certified_rate() {
     let (v, bound) = robust::series(&m, &trace, &[None, None]);
     assert!(v.iter().chain(&bound).all(|x| x.is_nan()));
 }
+
+#[test]
+fn the_coordinate_figure_is_the_largest_error_over_its_bound_at_any_row() {
+    // P~ = [[w]]: |nu| / sqrt((P~^-1) allowed) = sqrt(V~ / allowed), at every row of each
+    // activation, with allowed = B (1 + rel) + abs (1 + V~(t0))
+    let (m, trace) = pushed();
+    coordinate_figures_are_the_largest_ratios(&m, &trace, &certs(2.0, 1.0));
+    // slower than certified: the ratio grows row by row past 1, each row a new worst
+    let slower = legs(Toy {
+        k_claimed: 3.0,
+        ..Toy::new(2.0)
+    });
+    let trace = slower.simulate().unwrap();
+    coordinate_figures_are_the_largest_ratios(&slower, &trace, &certs(3.0, 2.5));
+    // barely slower: the ratio rises from its first row's 1 to its largest below sqrt(2)
+    // (where comparing the squared ratio against twice the worst, not its square, misses it)
+    let worst = coordinate_figures_are_the_largest_ratios(&slower, &trace, &certs(3.0, 2.05));
+    assert!(worst > 1.05 && worst < 2f64.sqrt(), "{worst}");
+}
+
+fn coordinate_figures_are_the_largest_ratios(
+    m: &cfbs_core::sim::Mission<Toy>,
+    trace: &cfbs_core::sim::trace::Trace,
+    c: &[Option<RobustCertificate>],
+) -> f64 {
+    let (v, bound) = robust::series(m, trace, c);
+    let r = robust::check(m, trace, c);
+    let mut worst = 0.0f64;
+    for (b, name) in [(0, "B1"), (1, "B2")] {
+        let expected = trace
+            .activations
+            .iter()
+            .filter(|a| a.behavior == b)
+            .flat_map(|a| {
+                let v0 = v[a.row_start];
+                (a.row_start..a.row_end).map(move |k| (k, v0))
+            })
+            .map(|(k, v0)| {
+                let allowed = bound[k] * (1.0 + robust::ROBUST_REL_TOLERANCE) + robust::ROBUST_ABS_TOLERANCE * (1.0 + v0);
+                (v[k] / allowed).sqrt()
+            })
+            .fold(0.0, f64::max);
+        let got = figure(named(&r, "ultimate_bound", name), "max_error_over_bound");
+        assert!((got / expected - 1.0).abs() < 1e-12, "{name}: {got} vs {expected}");
+        worst = worst.max(got);
+    }
+    worst
+}

@@ -618,3 +618,21 @@ fn switching_iss(
         ],
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::QuadraticForm;
+
+    #[test]
+    fn the_quadratic_form_is_nu_p_nu_of_a_matrix_not_symmetric() {
+        let p = vec![vec![2.0, -1.0, 0.5], vec![3.0, 1.0, -2.0], vec![0.25, 4.0, 5.0]];
+        let form = QuadraticForm::new(&p);
+        for nu in [[1.0, 0.0, 0.0], [0.3, -1.7, 2.2], [-4.0, 0.5, 0.125]] {
+            let direct: f64 = (0..3)
+                .flat_map(|i| (0..3).map(move |j| (i, j)))
+                .map(|(i, j)| nu[i] * p[i][j] * nu[j])
+                .sum();
+            assert!((form.value(&nu) - direct).abs() < 1e-12 * (1.0 + direct.abs()), "{nu:?}");
+        }
+    }
+}
