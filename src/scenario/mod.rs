@@ -116,6 +116,22 @@ pub struct RawPlanner {
     pub max_switches: Option<usize>,
 }
 
+impl RawPlanner {
+    /// The arrival radius (m), `default` if absent: positive, within
+    /// [`limits::MAX_DISTANCE`].
+    pub fn arrival_radius_or(&self, default: f64) -> Result<f64, FieldError> {
+        let r = self.arrival_radius.unwrap_or(default);
+        limits::positive_at_most("planner.arrival_radius", r, limits::MAX_DISTANCE, "m")
+    }
+
+    /// The Zeno count's window (s), `default` if absent: positive, within
+    /// [`limits::MAX_TIME`].
+    pub fn zeno_window_or(&self, default: f64) -> Result<f64, FieldError> {
+        let w = self.zeno_window.unwrap_or(default);
+        limits::positive_at_most("planner.zeno_window", w, limits::MAX_TIME, "s")
+    }
+}
+
 /// Declares a vehicle's scenario schema: the fields every scenario file has (`example`,
 /// `name`, `description`, `t_end`, `dt`, `faults`), then the vehicle's own, every unknown
 /// field refused. The vehicle's fields keep their attributes and visibility.

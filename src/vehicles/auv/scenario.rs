@@ -367,18 +367,8 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     }
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let (min_dwell, hysteresis, dwell_source) = one_dwell(&raw, exact.dwell.as_ref())?;
-    let radius = positive_at_most(
-        "planner.arrival_radius",
-        raw.planner.arrival_radius.unwrap_or(1.0),
-        limits::MAX_DISTANCE,
-        "m",
-    )?;
-    let zeno_window = positive_at_most(
-        "planner.zeno_window",
-        raw.planner.zeno_window.unwrap_or(60.0),
-        limits::MAX_TIME,
-        "s",
-    )?;
+    let radius = raw.planner.arrival_radius_or(1.0)?;
+    let zeno_window = raw.planner.zeno_window_or(60.0)?;
 
     let env = &raw.environment;
     let current = match &env.current {

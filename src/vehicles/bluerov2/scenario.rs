@@ -235,18 +235,8 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
             raw.gains, certified.min_dwell
         )
     };
-    let radius = positive_at_most(
-        "planner.arrival_radius",
-        raw.planner.arrival_radius.unwrap_or(0.3),
-        limits::MAX_DISTANCE,
-        "m",
-    )?;
-    let zeno_window = positive_at_most(
-        "planner.zeno_window",
-        raw.planner.zeno_window.unwrap_or(60.0),
-        limits::MAX_TIME,
-        "s",
-    )?;
+    let radius = raw.planner.arrival_radius_or(0.3)?;
+    let zeno_window = raw.planner.zeno_window_or(60.0)?;
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let start = angles("initial.pose", raw.initial.pose.unwrap_or([0.0; 6]))?;
     let velocity = raw.initial.velocity.unwrap_or([0.0; 6]);
