@@ -505,3 +505,27 @@ fn the_partial_floor_reaches_what_is_needed_or_is_the_whole_floor() {
         assert!((partial - floor).abs() <= 1e-12 * floor, "{partial} is not the floor {floor}");
     }
 }
+
+#[test]
+fn a_residual_the_whole_floor_covers_is_covered_by_the_part_summed() {
+    // k' = 1.09 against k = 1 at e = 1e-8 on x = 1e4: |V' + W| = (k' - k) e^2 lies above
+    // the floor's first term (x's, the largest |z_j|) and within the whole floor (x's and
+    // f's), so the partial sum must go on past its first term to the residual
+    let sys = Toy {
+        k_claimed: 1.09,
+        ..Toy::new(1.0)
+    };
+    let mode = Mode { behavior: 0, target: 1e4 };
+    let z = [1e4 + 1e-8, 1e4, 0.0];
+    let s = derivative_at(&sys, &mode, 0.0, &z);
+    let e = z[0] - z[1];
+    let first = 64.0 * f64::EPSILON * (2.0 * e + 2.0 * 1.09 * e) * z[0];
+    let floor = rounding_floor(&sys, &mode, 0.0, &z);
+    let needed = (s.vdot + s.w).abs();
+    assert!(
+        s.residual > DERIVATIVE_TOLERANCE && first < needed && needed <= floor,
+        "the construction: first term {first}, residual {needed}, whole floor {floor}"
+    );
+    assert!(s.rounding_floor >= needed, "{} against {needed}", s.rounding_floor);
+    assert!(sample_holds(&s), "{s:?}");
+}

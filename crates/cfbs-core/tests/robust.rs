@@ -436,3 +436,43 @@ fn coordinate_figures_are_the_largest_ratios(
     }
     worst
 }
+
+#[test]
+fn the_bound_takes_in_a_disturbance_only_from_the_rows_around_each_step() {
+    // a push d = 0.3 only during [2, 2.5) s of the first activation (B1, 0-5 s): the bound
+    // is the bare decay V~(0) e^(-2 alpha t) until a step's window of three rows (the row
+    // before, its own, the next) reaches the push, and only the push's rows feed it
+    let mut sys = Toy::new(2.0);
+    sys.bias = 0.3;
+    sys.pulse = Some((2.0, 2.5));
+    sys.departures = vec!["a push".into()];
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let (alpha, c) = (1.0, certs(2.0, 1.0));
+    let (v, bound) = robust::series(&m, &trace, &c);
+    let a = &trace.activations[0];
+    let v0 = v[a.row_start];
+    let rows = a.row_start..a.row_end;
+    // the rows whose own field has the push: p..=q
+    let p = rows.clone().find(|&k| trace.t[k] >= 2.0).unwrap();
+    let q = rows.clone().rfind(|&k| trace.t[k] < 2.5).unwrap();
+    let forced = |k: usize| bound[k] - v0 * (-2.0 * alpha * trace.t[k]).exp();
+    for (k, b) in bound.iter().enumerate().take(p - 1).skip(a.row_start) {
+        assert!(forced(k).abs() <= 1e-15 * b, "row {k} (t = {}): forced {}", trace.t[k], forced(k));
+    }
+    assert!(forced(p - 1) > 1e-6, "row p - 1: the next row's push is in its step");
+    // after the push: from the second row on whose window misses row q, the forced part
+    // only decays at the certified rate
+    for k in q + 2..a.row_end {
+        let step = (-2.0 * alpha * (trace.t[k] - trace.t[k - 1])).exp();
+        assert!(
+            (forced(k) - forced(k - 1) * step).abs() <= 1e-12 * forced(k),
+            "row {k} (t = {}): {} against {}",
+            trace.t[k],
+            forced(k),
+            forced(k - 1) * step
+        );
+    }
+    let grown = forced(q + 1) - forced(q) * (-2.0 * alpha * (trace.t[q + 1] - trace.t[q])).exp();
+    assert!(grown > 1e-9, "row q + 1: its step still reaches row q");
+}

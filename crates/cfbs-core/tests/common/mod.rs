@@ -42,6 +42,8 @@ pub struct Toy {
     pub budget: Option<f64>,
     /// A second constant push, a departure with no stated bound (0 for none).
     pub drift: f64,
+    /// `[on, off)`: the push `bias` acts only in this interval of time (always if `None`).
+    pub pulse: Option<(f64, f64)>,
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -57,6 +59,7 @@ impl Toy {
             reset_rates: true,
             budget: None,
             drift: 0.0,
+            pulse: None,
         }
     }
 }
@@ -95,8 +98,12 @@ impl ClosedLoop for Toy {
         ToyBehavior::ALL[mode.behavior]
     }
 
-    fn field<T: Real>(&self, _mode: &Mode, _t: f64, z: &[T], dz: &mut [T]) {
-        dz[0] = -(z[0] - z[1]) * T::c(self.k) + T::c(self.bias) + T::c(self.drift);
+    fn field<T: Real>(&self, _mode: &Mode, t: f64, z: &[T], dz: &mut [T]) {
+        let push = match self.pulse {
+            Some((on, off)) if t < on || t >= off => 0.0,
+            _ => self.bias,
+        };
+        dz[0] = -(z[0] - z[1]) * T::c(self.k) + T::c(push) + T::c(self.drift);
         dz[1] = T::zero();
         dz[2] = T::zero();
     }
