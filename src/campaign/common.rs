@@ -2,6 +2,7 @@
 //! draw itself (uniform, rounded as files write it), the field checks, the limits and the
 //! campaign's digest.
 
+use crate::scenario::limits::show;
 use crate::scenario::FieldError;
 use rand::rngs::ChaCha8Rng;
 use rand::RngExt;
@@ -27,13 +28,13 @@ pub struct Range {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RangeError {
     /// An end is NaN or infinite.
-    #[error("[{0}, {1}]: both ends must be finite numbers")]
+    #[error("[{}, {}]: both ends must be finite numbers", show(*.0), show(*.1))]
     NotFinite(f64, f64),
     /// `lo > hi`.
-    #[error("[{0}, {1}]: the lower end is above the upper")]
+    #[error("[{}, {}]: the lower end is above the upper", show(*.0), show(*.1))]
     Reversed(f64, f64),
     /// An end beyond 1e6.
-    #[error("[{0}, {1}]: an end beyond 1e6 is not a mission value")]
+    #[error("[{}, {}]: an end beyond 1e6 is not a mission value", show(*.0), show(*.1))]
     TooLarge(f64, f64),
 }
 
@@ -87,7 +88,7 @@ pub fn within(field: &str, r: Range, lo: f64, hi: f64, unit: &str) -> Result<Ran
     if r.lo < lo || r.hi > hi {
         return Err(FieldError::new(
             field,
-            format!("[{}, {}] must lie within [{lo}, {hi}] {unit}", r.lo, r.hi),
+            format!("[{}, {}] must lie within [{lo}, {hi}] {unit}", show(r.lo), show(r.hi)),
         ));
     }
     Ok(r)
