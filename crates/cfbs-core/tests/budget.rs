@@ -119,3 +119,15 @@ fn only_the_behaviors_that_ran_are_judged_on_their_own_activations() {
     assert_eq!(r[0].behavior.as_deref(), Some("B1"));
     assert_eq!(r[0].status, Status::Failed);
 }
+
+#[test]
+fn a_budget_that_is_not_finite_fails() {
+    // an infinite stated bound: every ratio measured / inf is 0, and the check passed on a
+    // budget that bounds nothing (its stated ultimate bound is infinite too)
+    let r = run(0.3, Some(f64::INFINITY));
+    assert_eq!(r.len(), 2);
+    for c in &r {
+        assert_eq!(c.status, Status::Failed, "{}", c.summary);
+        assert!(c.summary.contains("not a finite number"), "{}", c.summary);
+    }
+}

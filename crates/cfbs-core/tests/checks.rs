@@ -529,3 +529,26 @@ fn a_residual_the_whole_floor_covers_is_covered_by_the_part_summed() {
     assert!(s.rounding_floor >= needed, "{} against {needed}", s.rounding_floor);
     assert!(sample_holds(&s), "{s:?}");
 }
+
+#[test]
+fn a_v_that_is_not_finite_fails_the_trace_and_switching_checks() {
+    // from x = 1e200, V = w/2 (x - f)^2 overflows to inf at every row of every activation:
+    // "never rose" and "non-increasing" compare infinities (inf - inf is NaN, and NaN > tol
+    // is false), so without a look at the values both checks passed
+    let m = common::mission(Toy::new(2.0), &[(0, 0.0, 5.0), (1, 1.0, 5.0), (0, 0.0, 5.0)], 1e200, 2.0);
+    let trace = m.simulate().unwrap();
+    assert!(trace.v(0, 0).is_infinite());
+    for b in 0..2 {
+        let r = trace_monotone::check(&trace, b);
+        assert!(!r.passed && r.status == Status::Failed, "{}", r.summary);
+        assert!(r.summary.contains("not a finite number"), "{}", r.summary);
+        let r = cfbs_core::checks::switching::check(&m, &trace, b);
+        assert!(!r.passed && r.status == Status::Failed, "{}", r.summary);
+        assert!(r.summary.contains("is inf"), "{}", r.summary);
+    }
+    // the same mission from x = -1 passes both
+    let m = common::mission(Toy::new(2.0), &[(0, 0.0, 5.0), (1, 1.0, 5.0), (0, 0.0, 5.0)], -1.0, 2.0);
+    let trace = m.simulate().unwrap();
+    assert!(trace_monotone::check(&trace, 0).passed);
+    assert!(cfbs_core::checks::switching::check(&m, &trace, 0).passed);
+}

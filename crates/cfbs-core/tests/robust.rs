@@ -476,3 +476,17 @@ fn the_bound_takes_in_a_disturbance_only_from_the_rows_around_each_step() {
     let grown = forced(q + 1) - forced(q) * (-2.0 * alpha * (trace.t[q + 1] - trace.t[q])).exp();
     assert!(grown > 1e-9, "row q + 1: its step still reaches row q");
 }
+
+#[test]
+fn a_v_tilde_that_is_not_finite_fails_every_robust_check() {
+    // from x = 1e200, V~ overflows to inf: a ratio inf / inf is NaN, never above the worst
+    // so far, and the checks of B2 (whose bound is inf too) passed
+    let m = common::mission(Toy::new(2.0), &[(0, 0.0, 5.0), (1, 1.0, 5.0), (0, 0.0, 5.0)], 1e200, 2.0);
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(2.0, 1.0));
+    assert_eq!(r.len(), 6);
+    for c in &r {
+        assert_eq!(c.status, Status::Failed, "{}: {}", c.name, c.summary);
+        assert!(c.summary.contains("not a finite number"), "{}", c.summary);
+    }
+}

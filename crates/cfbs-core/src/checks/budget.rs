@@ -66,6 +66,7 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
         let mut tally = vec![Tally::default(); budgets.len()];
         let mut unbounded = vec![0.0f64; channels.len()];
         let mut f_nom = vec![0.0; n];
+        let mut non_finite: Option<String> = None;
         for a in &acts {
             let mode = &m.planner.segments[a.segment].mode;
             for k in (a.row_start..a.row_end).step_by(BUDGET_STRIDE) {
@@ -95,6 +96,12 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
                         })
                         .sum::<f64>()
                         .sqrt();
+                    if !(measured[j].is_finite() && budget.is_finite()) && non_finite.is_none() {
+                        non_finite = Some(format!(
+                            "the {} disturbance of {name} is {} against its budget {budget} at t = {t:.6} s",
+                            bd.channel, measured[j]
+                        ));
+                    }
                     tl.measured = tl.measured.max(measured[j]);
                     tl.budget = tl.budget.max(budget);
                     let ratio = measured[j] / (budget * (1.0 + BUDGET_REL_TOLERANCE) + BUDGET_ABS_TOLERANCE);
@@ -162,13 +169,11 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             figures.push(("stated_error_bounds", Value::Array(bounds)));
             figures.push(("measured_not_budgeted", json!(measured_only)));
         }
-        out.push(CheckResult::new(
-            CheckId::DisturbanceBudget,
-            Some(name.clone()),
-            passed,
-            summary,
-            figures,
-        ));
+        let result = CheckResult::new(CheckId::DisturbanceBudget, Some(name.clone()), passed, summary, figures);
+        out.push(match &non_finite {
+            Some(what) => result.not_finite(what),
+            None => result,
+        });
     }
     out
 }

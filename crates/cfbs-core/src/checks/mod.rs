@@ -182,6 +182,19 @@ impl CheckResult {
         }
     }
 
+    /// Fails the result because a value it compares is not a finite number (`what`: which,
+    /// where): a comparison with NaN is false and one of infinities is undecided, so the
+    /// check must not pass on them whatever its other figures say.
+    pub fn not_finite(mut self, what: &str) -> Self {
+        self.passed = false;
+        self.status = Status::Failed;
+        self.summary = format!(
+            "{what}, not a finite number the check can compare (the run left the range of f64): {}",
+            self.summary
+        );
+        self
+    }
+
     /// Relabels the result as outside the theorem's assumptions, for `reason` (a result
     /// already outside them keeps its first reason and notes the second).
     pub fn outside(mut self, reason: &str) -> Self {

@@ -154,6 +154,8 @@ struct Activation {
     /// Why the reset at its start could not zero the errors, if it could not
     /// ([`crate::system::ClosedLoop::reset_outside_assumptions`]).
     reset_clamped: Option<String>,
+    /// The first row where `V~` or `B` is not a finite number: time and the two values.
+    non_finite: Option<(f64, f64, f64)>,
 }
 
 /// The error map's value and directional derivative at a state, in buffers that are
@@ -252,6 +254,7 @@ fn activation<S: Structured>(
             .system
             .reset_outside_assumptions(mode, t0, trace.state(a.row_start))
             .map(|why| format!("{why} at the start at t = {t0:.3} s")),
+        non_finite: None,
     };
     let mut f_channel = vec![0.0; n];
     let (mut jet, mut jet_channel) = (ErrorJet::default(), ErrorJet::default());
@@ -316,6 +319,9 @@ fn activation<S: Structured>(
         let bound = v_start * decay + forced;
         let v = form.value(nu);
         out.values.push((v, bound));
+        if !(v.is_finite() && bound.is_finite()) && out.non_finite.is_none() {
+            out.non_finite = Some((t, v, bound));
+        }
         let allowed = bound * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start);
         let ratio = v / allowed;
         // (at the first row V~ = B: the figure is about what follows)
@@ -456,11 +462,17 @@ impl Evaluation {
             if let Some(why) = per[b].iter().filter(|(ia, _)| *ia > 0).find_map(|(_, a)| a.reset_clamped.clone()) {
                 switching = switching.outside(&why);
             }
-            let checks = [
+            let mut checks = [
                 iss_trace(name, c, &per[b], &channel_names),
                 ultimate_bound(name, c, &per[b]),
                 switching,
             ];
+            if let Some((t, v, bound)) = per[b].iter().find_map(|(_, a)| a.non_finite) {
+                let what = format!("V~ of {name} is {v} against its bound {bound} at t = {t:.6} s");
+                checks = checks.map(|r| r.not_finite(&what));
+                out.extend(checks);
+                continue;
+            }
             match per[b].iter().find_map(|(_, a)| a.left_envelope) {
                 None => out.extend(checks),
                 Some((t, j, s)) => {

@@ -99,6 +99,9 @@ pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckRes
             ("reset_defect", num(defect)),
         ],
     );
+    if let Some((t, v)) = s.iter().find(|(_, v)| !v.is_finite()) {
+        return result.not_finite(&format!("V of {name} at the start at t = {t:.6} s is {v}"));
+    }
     // a planner that skipped the reset is judged whatever the state; a reset the loop
     // cannot carry out at that state is outside the theorem
     match clamped {

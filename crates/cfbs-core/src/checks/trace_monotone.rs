@@ -25,8 +25,14 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
     let name = &trace.behavior_names[b];
     let (mut worst_rise, mut worst_ratio, mut worst_t) = (0.0f64, 0.0f64, f64::NAN);
     let mut count = 0;
+    let mut non_finite = None;
     for a in trace.activations.iter().filter(|a| a.behavior == b) {
         count += 1;
+        if non_finite.is_none() {
+            non_finite = (a.row_start..a.row_end)
+                .find(|&k| !trace.v(k, b).is_finite())
+                .map(|k| format!("V of {name} is {} at t = {:.6} s", trace.v(k, b), trace.t[k]));
+        }
         let rows = a.row_start..a.row_end;
         let v_max = rows.clone().map(|k| trace.v(k, b)).fold(0.0, f64::max);
         let (rise, at) = largest_rise(trace, b, rows);
@@ -46,7 +52,7 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
     } else {
         format!("V rose by {worst_rise:.3e} at t = {worst_t:.6} s during an activation of {name} ({worst_ratio:.1} x the tolerance)")
     };
-    CheckResult::new(
+    let result = CheckResult::new(
         CheckId::LyapunovTrace,
         Some(name.clone()),
         passed,
@@ -57,5 +63,9 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
             ("max_rise_t", num(worst_t)),
             ("rise_over_tolerance", num(worst_ratio)),
         ],
-    )
+    );
+    match non_finite {
+        Some(what) => result.not_finite(&what),
+        None => result,
+    }
 }
