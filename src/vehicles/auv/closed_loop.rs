@@ -241,15 +241,18 @@ pub struct AuvLoop {
 }
 
 fn ctl_state<T: Real>(z: &[T]) -> AuvCtlState<T> {
-    let f = |k: usize| (z[FILT + 2 * k], z[FILT + 2 * k + 1]);
+    // one length check for the whole block, then fixed offsets
+    let c: &[T; EI + 5 - FILT] = z[FILT..EI + 5].try_into().expect("the state holds the controller's block");
+    let f = |k: usize| (c[2 * k], c[2 * k + 1]);
+    let (xi, ei) = (XI - FILT, EI - FILT);
     AuvCtlState {
         pos: [f(0), f(1), f(2)],
         att: [f(3), f(4), f(5)],
         vel: [f(6), f(7)],
         rate: [f(8), f(9), f(10)],
-        xi_ned: [z[XI], z[XI + 1], z[XI + 2]],
-        xi_att: [z[XI + 3], z[XI + 4], z[XI + 5]],
-        e: [z[EI], z[EI + 1], z[EI + 2], z[EI + 3], z[EI + 4]],
+        xi_ned: [c[xi], c[xi + 1], c[xi + 2]],
+        xi_att: [c[xi + 3], c[xi + 4], c[xi + 5]],
+        e: [c[ei], c[ei + 1], c[ei + 2], c[ei + 3], c[ei + 4]],
     }
 }
 

@@ -179,6 +179,7 @@ pub struct AuvState<T> {
 impl<T: Real> AuvState<T> {
     /// From the first 12 entries of a state vector.
     pub fn from_slice(z: &[T]) -> Self {
+        let z: &[T; 12] = z[..12].try_into().expect("the state holds the plant's 12");
         Self {
             p: [z[0], z[1], z[2]],
             att: [z[3], z[4], z[5]],
