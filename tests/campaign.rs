@@ -521,7 +521,12 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
         })
         .collect();
     type Edit = fn(&mut serde_json::Value);
-    let cases: [(&str, Edit, &str); 10] = [
+    let cases: [(&str, Edit, &str); 11] = [
+        (
+            "summary.json",
+            |v| v["checks"]["x".repeat(100_000)] = v["checks"]["no_zeno"].clone(),
+            "is not a check",
+        ),
         ("summary.json", |v| v["verdicts"]["passed"] = u64::MAX.into(), "verdicts"),
         (
             "summary.json",
@@ -597,7 +602,8 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
         }
         let out = tmp(&format!("counts_out{k}"));
         let e = output::merge(&copies, &out).unwrap_err().to_string();
-        assert!(e.contains(expected), "case {k}: {e}");
+        assert!(e.contains(expected), "case {k}: {e:.300}");
+        assert!(e.len() < 1000, "case {k}: a {}-byte message", e.len());
         assert!(!out.exists(), "case {k}: a refused merge leaves no output");
         for c in &copies {
             let _ = std::fs::remove_dir_all(c);

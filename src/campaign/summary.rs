@@ -102,6 +102,15 @@ fn check_worst(key: &str) -> Worst {
         .map_or(Worst::High, Margin::worst)
 }
 
+/// A name read from a file, cut for a message (a hostile file's key can be megabytes).
+fn shown(key: &str) -> String {
+    const MAX: usize = 60;
+    match key.char_indices().nth(MAX) {
+        Some((cut, _)) => format!("{}...", &key[..cut]),
+        None => key.to_string(),
+    }
+}
+
 /// Keeps the worse of `slot` and `new` (`worst` says which end), ties to the lower mission.
 fn keep(slot: &mut Option<Extreme>, new: &Extreme, worst: Worst) {
     let replace = match slot {
@@ -377,9 +386,10 @@ impl Summary {
                 v.passed, v.failed, v.not_verified
             ));
         }
-        for (k, c) in &self.checks {
-            let id = k.split(' ').next().unwrap_or_default();
-            if id.parse::<crate::checks::CheckId>().is_err() || k.split(' ').count() > 2 {
+        for (key, c) in &self.checks {
+            let k = shown(key);
+            let id = key.split(' ').next().unwrap_or_default();
+            if id.parse::<crate::checks::CheckId>().is_err() || key.split(' ').count() > 2 {
                 return Err(format!("checks: \"{k}\" is not a check (a check id and at most a behavior)"));
             }
             if sum(&[c.passed, c.failed, c.covered, c.not_applicable]).is_none_or(|t| t > n) {
@@ -389,8 +399,9 @@ impl Summary {
                 ours(&format!("checks.{k}.worst"), w.mission)?;
             }
         }
-        for (k, m) in &self.margins {
-            if !Margin::ALL.iter().any(|x| x.name() == k) {
+        for (key, m) in &self.margins {
+            let k = shown(key);
+            if !Margin::ALL.iter().any(|x| x.name() == key) {
                 return Err(format!("margins: \"{k}\" is not a margin"));
             }
             if m.missions > n {
