@@ -104,3 +104,54 @@ fn the_drawn_driving_noise_is_the_seeded_one() {
         assert_eq!(reseeded.white(k), other, "period {k} of the new seed");
     }
 }
+
+/// The simulation records the nominal loop's field beside the run's where the loop reads
+/// the truth (the robust checks read it instead of evaluating the nominal loop again): at
+/// every row a step started from, it is bit for bit the nominal loop's own field, under a
+/// current, a model error and a thrust limit that saturates; a loop under noise or on its
+/// navigation estimate records none.
+#[test]
+fn the_recorded_nominal_field_is_the_nominal_loops_own() {
+    use cfbs::system::Structured;
+    let field_conditions = std::fs::read_to_string("scenarios/auv_triangle_field.toml").unwrap();
+    let noise = field_conditions.find("[environment.noise]").unwrap();
+    let planner = field_conditions.find("[planner]").unwrap();
+    let truth = format!("{}{}", &field_conditions[..noise], &field_conditions[planner..]).replace("t_end = 400.0", "t_end = 120.0");
+    let scn = cfbs::scenario::parse_with(&truth, "t.toml", cfbs::scenario::Files::Folder(Path::new("scenarios"))).unwrap();
+    let m = &scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap().mission;
+    let trace = m.simulate().unwrap();
+    let nominal = m.system.nominal();
+    let n = trace.state_names.len();
+    let (mut compared, mut saturated) = (0, 0);
+    for a in &trace.activations {
+        let mode = &m.planner.segments[a.segment].mode;
+        for k in a.row_start..a.row_end {
+            assert_eq!(trace.nominal_field_at(k).is_some(), trace.field_at(k).is_some(), "row {k}");
+            let Some(recorded) = trace.nominal_field_at(k) else {
+                continue;
+            };
+            let mut own = vec![0.0; n];
+            nominal.field(mode, trace.t[k], trace.state(k), &mut own);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(recorded), bits(&own), "row {k} (t = {})", trace.t[k]);
+            assert_ne!(
+                bits(recorded),
+                bits(trace.field_at(k).unwrap()),
+                "row {k}: the run's field differs (current)"
+            );
+            compared += 1;
+            if m.system.outside_assumptions_at(mode, trace.t[k], trace.state(k)).is_some() {
+                saturated += 1;
+            }
+        }
+    }
+    assert!(compared > 10_000 && saturated > 0, "{compared} rows, {saturated} saturated");
+    // noise, or the navigation estimate: none recorded
+    for file in ["scenarios/auv_triangle_field.toml", "scenarios/auv_triangle_nav.toml"] {
+        let text = std::fs::read_to_string(file).unwrap().replace("t_end = 400.0", "t_end = 5.0");
+        let scn = cfbs::scenario::parse_with(&text, "t.toml", cfbs::scenario::Files::Folder(Path::new("scenarios"))).unwrap();
+        let m = &scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap().mission;
+        let trace = m.simulate().unwrap();
+        assert!(trace.nominal_fields.is_empty() && trace.nominal_field_at(0).is_none(), "{file}");
+    }
+}
