@@ -52,17 +52,6 @@ pub trait ClosedLoop {
     /// `z'` in `mode` at time `t`: plant, filters, `xi` and integrators.
     fn field<T: Real>(&self, mode: &Self::Mode, t: f64, z: &[T], dz: &mut [T]);
 
-    /// [`ClosedLoop::field`] into `dz`, and, where the loop can take it from the same
-    /// evaluation, the field of its nominal loop ([`Structured::nominal`]) at the same point
-    /// into `nominal`, bit for bit what `self.nominal().field(..)` gives; returns whether it
-    /// did. The simulator records it at each row for the robust checks, which otherwise
-    /// evaluate the nominal loop there again. By default, the field alone (`false`).
-    fn field_and_nominal(&self, mode: &Self::Mode, t: f64, z: &[f64], dz: &mut [f64], nominal: &mut [f64]) -> bool {
-        let _ = nominal;
-        self.field(mode, t, z, dz);
-        false
-    }
-
     /// The reset applied when `mode` starts (Theorem 2): every filtered command of the
     /// behavior set to the current state, every `xi` to 0, integral errors kept.
     fn reset(&self, mode: &Self::Mode, t: f64, z: &mut [f64]);

@@ -270,44 +270,6 @@ fn write_ctl<T: Real>(d: &AuvCtlState<T>, dz: &mut [T]) {
 }
 
 impl AuvLoop {
-    /// [`ClosedLoop::field`], returning the plant's state, its rotation and the requested
-    /// thrusts it used (for [`ClosedLoop::field_and_nominal`]).
-    fn field_parts<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T], dz: &mut [T]) -> (AuvState<T>, Rotation<T>, Vector5<T>) {
-        let x = AuvState::from_slice(z);
-        let rot = Rotation::new(x.att);
-        let y = self.measured(t, z);
-        // (decided by the loop, not by comparing values: a dual number compares its real
-        // part only, and the derivatives may differ where the values agree)
-        let tilt = if self.reads_truth() {
-            rot.tilt
-        } else {
-            Tilt::new(y.att[0], y.att[1])
-        };
-        let (out, requested, applied) = self.control_of(mode, &y, tilt, z);
-        self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut dz[..12]);
-        write_ctl(&out.d, dz);
-        dz[CLOCK] = T::one();
-        match &self.current {
-            Some(
-                c @ Current {
-                    tau: Some(tau),
-                    sigma,
-                    period,
-                    ..
-                },
-            ) => {
-                let w = c.white((t / period).floor() as i64);
-                let gain = sigma * (2.0 / tau).sqrt() / period.sqrt();
-                for i in 0..3 {
-                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(gain * w[i]);
-                }
-            }
-            _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
-        }
-        dz[DIM..].iter_mut().for_each(|d| *d = T::zero());
-        (x, rot, requested)
-    }
-
     /// Length of the state vector: [`DIM`], and the navigation block if there is one.
     pub fn dim(&self) -> usize {
         DIM + if self.navigation.is_some() { nav::LEN } else { 0 }
@@ -496,23 +458,38 @@ impl ClosedLoop for AuvLoop {
     }
 
     fn field<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T], dz: &mut [T]) {
-        self.field_parts(mode, t, z, dz);
-    }
-
-    /// When the loop reads the truth, the nominal loop's controller sees what this one
-    /// sees and commands the same thrust: its field differs only in the plant's rows (the
-    /// controller's model, the requested thrust, no current) and the current's (0). Those
-    /// are computed here from this evaluation, the same arithmetic as the nominal loop's
-    /// own `field` (its saturation at an infinite limit returns the request unchanged).
-    fn field_and_nominal(&self, mode: &AuvMode, t: f64, z: &[f64], dz: &mut [f64], nominal: &mut [f64]) -> bool {
-        let (x, rot, requested) = self.field_parts(mode, t, z, dz);
-        if !self.reads_truth() {
-            return false;
+        let x = AuvState::from_slice(z);
+        let rot = Rotation::new(x.att);
+        let y = self.measured(t, z);
+        // (decided by the loop, not by comparing values: a dual number compares its real
+        // part only, and the derivatives may differ where the values agree)
+        let tilt = if self.reads_truth() {
+            rot.tilt
+        } else {
+            Tilt::new(y.att[0], y.att[1])
+        };
+        let (out, _, applied) = self.control_of(mode, &y, tilt, z);
+        self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut dz[..12]);
+        write_ctl(&out.d, dz);
+        dz[CLOCK] = T::one();
+        match &self.current {
+            Some(
+                c @ Current {
+                    tau: Some(tau),
+                    sigma,
+                    period,
+                    ..
+                },
+            ) => {
+                let w = c.white((t / period).floor() as i64);
+                let gain = sigma * (2.0 / tau).sqrt() / period.sqrt();
+                for i in 0..3 {
+                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(gain * w[i]);
+                }
+            }
+            _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
         }
-        nominal.copy_from_slice(dz);
-        crate::vehicles::auv::plant::derivative_with(&self.controller.model, &x, &rot, &requested, [0.0; 3], &mut nominal[..12]);
-        nominal[CUR..CUR + 3].iter_mut().for_each(|d| *d = 0.0);
-        true
+        dz[DIM..].iter_mut().for_each(|d| *d = T::zero());
     }
 
     fn sampler(&self) -> Option<Box<dyn crate::system::Sampler<Self>>> {

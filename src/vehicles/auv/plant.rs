@@ -228,26 +228,21 @@ impl AuvPlant {
     /// The 12 plant derivatives at state `s` (`rot`: its attitude's [`Rotation`]) under
     /// applied thrusts `thrust` (N) and NED current `current` (m/s).
     pub fn derivative<T: Real>(&self, s: &AuvState<T>, rot: &Rotation<T>, thrust: &Vector5<T>, current: [T; 3], out: &mut [T]) {
-        derivative_with(&self.params, s, rot, thrust, current, out);
+        let a = &self.params;
+        let wrench = a.allocation().map(T::c) * thrust;
+        let pd = rot.body_to_ned(s.vel);
+        let att_d = rot.tilt.omega_times(s.rate);
+        let (f, dv) = drift(a, s, &rot.tilt);
+        let m = T::c(a.m);
+        out[0] = pd[0] + current[0];
+        out[1] = pd[1] + current[1];
+        out[2] = pd[2] + current[2];
+        out[3..6].copy_from_slice(&att_d);
+        out[6] = f[0] + wrench[0] / m;
+        out[7] = dv;
+        out[8] = f[1] + wrench[1] / m;
+        out[9] = f[2] + wrench[2] / T::c(a.ixx);
+        out[10] = f[3] + wrench[3] / T::c(a.iyy);
+        out[11] = f[4] + wrench[4] / T::c(a.izz);
     }
-}
-
-/// [`AuvPlant::derivative`] of a plant with parameters `a` (the controller's model, for the
-/// nominal loop's field).
-pub fn derivative_with<T: Real>(a: &AuvParams, s: &AuvState<T>, rot: &Rotation<T>, thrust: &Vector5<T>, current: [T; 3], out: &mut [T]) {
-    let wrench = a.allocation().map(T::c) * thrust;
-    let pd = rot.body_to_ned(s.vel);
-    let att_d = rot.tilt.omega_times(s.rate);
-    let (f, dv) = drift(a, s, &rot.tilt);
-    let m = T::c(a.m);
-    out[0] = pd[0] + current[0];
-    out[1] = pd[1] + current[1];
-    out[2] = pd[2] + current[2];
-    out[3..6].copy_from_slice(&att_d);
-    out[6] = f[0] + wrench[0] / m;
-    out[7] = dv;
-    out[8] = f[1] + wrench[1] / m;
-    out[9] = f[2] + wrench[2] / T::c(a.ixx);
-    out[10] = f[3] + wrench[3] / T::c(a.iyy);
-    out[11] = f[4] + wrench[4] / T::c(a.izz);
 }

@@ -71,16 +71,10 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             let mode = &m.planner.segments[a.segment].mode;
             for k in (a.row_start..a.row_end).step_by(BUDGET_STRIDE) {
                 let (t, z) = (trace.t[k], trace.state(k));
-                let f_nom_row = match trace.nominal_field_at(k) {
-                    Some(recorded) => recorded,
-                    None => {
-                        nominal.field(mode, t, z, &mut f_nom);
-                        &f_nom[..]
-                    }
-                };
+                nominal.field(mode, t, z, &mut f_nom);
                 let measured: Vec<f64> = channels
                     .iter()
-                    .map(|(_, s)| size(m, s, crate::system::behavior::<S>(b), mode, t, z, f_nom_row))
+                    .map(|(_, s)| size(m, s, crate::system::behavior::<S>(b), mode, t, z, &f_nom))
                     .collect();
                 for (j, (ch, _)) in channels.iter().enumerate() {
                     if !budgets.iter().any(|bd| &bd.channel == ch) {
@@ -96,7 +90,7 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
                         .iter()
                         .map(|g| {
                             g.iter()
-                                .map(|s| size(m, s, crate::system::behavior::<S>(b), mode, t, z, f_nom_row))
+                                .map(|s| size(m, s, crate::system::behavior::<S>(b), mode, t, z, &f_nom))
                                 .fold(0.0f64, f64::max)
                                 .powi(2)
                         })

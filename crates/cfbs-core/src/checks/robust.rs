@@ -273,15 +273,8 @@ fn activation<S: Structured>(
                 &f
             }
         };
-        // the nominal loop's field: recorded by the simulation where the loop gives it
-        let f_nom_row = match trace.nominal_field_at(k) {
-            Some(recorded) => recorded,
-            None => {
-                nominal.field(mode, t, z, &mut f_nom);
-                &f_nom
-            }
-        };
-        jet.at(&m.system, b, z, f_run, f_nom_row);
+        nominal.field(mode, t, z, &mut f_nom);
+        jet.at(&m.system, b, z, f_run, &f_nom);
         let d2 = jet.d2();
         for (j, (_, sys)) in channels.iter().enumerate() {
             if channels.len() == 1 {
@@ -294,7 +287,7 @@ fn activation<S: Structured>(
                 continue;
             }
             sys.field(mode, t, z, &mut f_channel);
-            jet_channel.at(&m.system, b, z, &f_channel, f_nom_row);
+            jet_channel.at(&m.system, b, z, &f_channel, &f_nom);
             out.channels[j] = out.channels[j].max(jet_channel.d2().sqrt());
         }
         if out.left_envelope.is_none() {

@@ -97,8 +97,6 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
     trace.segment.reserve(rows);
     trace.z.reserve(rows * n);
     trace.fields.reserve(rows * n);
-    trace.nominal_fields.reserve(rows * n);
-    let mut any_nominal = false;
     trace.v.reserve(rows * trace.behavior_names.len());
     let mut rk = Rk4::new(n);
     let mut z = z0.to_vec();
@@ -152,13 +150,6 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
         if h > 0.0 {
             // the field the step started with, for the row it started from
             trace.fields.extend_from_slice(rk.first_stage());
-            match rk.first_nominal() {
-                Some(f) => {
-                    any_nominal = true;
-                    trace.nominal_fields.extend_from_slice(f);
-                }
-                None => trace.nominal_fields.extend(std::iter::repeat_n(f64::NAN, n)),
-            }
             std::mem::swap(&mut z, &mut z1);
             t = t1;
             if let Some(s) = &mut sampler {
@@ -179,7 +170,6 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
             }
             // no step starts from the last row in its mode
             trace.fields.extend(std::iter::repeat_n(f64::NAN, n));
-            trace.nominal_fields.extend(std::iter::repeat_n(f64::NAN, n));
             let from = sys.behavior_of(&plan.segments[ps.segment].mode).index();
             ps = plan.enter(next, t, &z);
             let new_mode = &plan.segments[ps.segment].mode;
@@ -199,9 +189,6 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
         }
     }
     close_activation(&mut trace);
-    if !any_nominal {
-        trace.nominal_fields = Vec::new();
-    }
     Ok(trace)
 }
 

@@ -7,9 +7,6 @@ use crate::system::ClosedLoop;
 pub struct Rk4 {
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,
-    /// The nominal loop's field at the last step's start, if the loop gave it.
-    nominal: Vec<f64>,
-    nominal_given: bool,
 }
 
 impl Rk4 {
@@ -18,8 +15,6 @@ impl Rk4 {
         Self {
             k: std::array::from_fn(|_| vec![0.0; n]),
             tmp: vec![0.0; n],
-            nominal: vec![0.0; n],
-            nominal_given: false,
         }
     }
 
@@ -28,17 +23,11 @@ impl Rk4 {
         &self.k[0]
     }
 
-    /// The nominal loop's field at the start of the last step, where the loop gave it
-    /// ([`ClosedLoop::field_and_nominal`]).
-    pub fn first_nominal(&self) -> Option<&[f64]> {
-        self.nominal_given.then_some(&self.nominal[..])
-    }
-
     /// Writes into `out` the RK4 step of length `h` from `(t, z)` in `mode`.
     pub fn step<S: ClosedLoop>(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64], h: f64, out: &mut [f64]) {
         let [k1, k2, k3, k4] = &mut self.k;
         let tmp = &mut self.tmp;
-        self.nominal_given = sys.field_and_nominal(mode, t, z, k1, &mut self.nominal);
+        sys.field(mode, t, z, k1);
         for i in 0..z.len() {
             tmp[i] = z[i] + 0.5 * h * k1[i];
         }

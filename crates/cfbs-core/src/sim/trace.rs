@@ -48,11 +48,6 @@ pub struct Trace {
     /// row before a switch, where no step started, and absent for the run's last row. The
     /// checks read it instead of evaluating the field there again ([`Trace::field_at`]).
     pub fields: Vec<f64>,
-    /// The nominal loop's field at the same points, where the loop gives it from the same
-    /// evaluation ([`crate::system::ClosedLoop::field_and_nominal`]), laid out like
-    /// `fields` (NaN rows where it did not); empty when the loop never gives it
-    /// ([`Trace::nominal_field_at`]).
-    pub nominal_fields: Vec<f64>,
     /// `V_i` of every behavior, row after row (`behavior_names.len()` values each).
     pub v: Vec<f64>,
     /// Activations in order; rows of one activation are contiguous.
@@ -86,14 +81,6 @@ impl Trace {
     pub fn field_at(&self, k: usize) -> Option<&[f64]> {
         let n = self.state_names.len();
         self.fields
-            .get(k * n..(k + 1) * n)
-            .filter(|f| f.first().is_some_and(|x| !x.is_nan()))
-    }
-
-    /// The nominal loop's field at the start of the step from row `k`, if the loop gave it.
-    pub fn nominal_field_at(&self, k: usize) -> Option<&[f64]> {
-        let n = self.state_names.len();
-        self.nominal_fields
             .get(k * n..(k + 1) * n)
             .filter(|f| f.first().is_some_and(|x| !x.is_nan()))
     }
