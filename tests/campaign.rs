@@ -456,14 +456,13 @@ fn surface_following_missions_and_a_reset_the_filters_cannot_do() {
     );
 }
 
-#[test]
-fn merge_refuses_tampered_shards_by_name_without_panicking() {
-    let s = spec(2, 5.0, "");
-    let dirs: Vec<PathBuf> = (1..=2)
+/// Shards 1/2 and 2/2 of `spec`, each in its own folder.
+fn two_shards(spec: &Spec, name: &str) -> Vec<PathBuf> {
+    (1..=2)
         .map(|k| {
-            let d = tmp(&format!("tamper{k}"));
+            let d = tmp(&format!("{name}{k}"));
             run_into(
-                &s,
+                spec,
                 &Options {
                     shard: Shard { index: k, of: 2 },
                     ..Options::default()
@@ -472,7 +471,13 @@ fn merge_refuses_tampered_shards_by_name_without_panicking() {
             );
             d
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn merge_refuses_tampered_shards_by_name_without_panicking() {
+    let s = spec(2, 5.0, "");
+    let dirs = two_shards(&s, "tamper");
     let edit = |d: &Path, name: &str, f: &dyn Fn(String) -> String| {
         let p = d.join(name);
         std::fs::write(&p, f(std::fs::read_to_string(&p).unwrap())).unwrap();
@@ -506,20 +511,7 @@ fn merge_refuses_tampered_shards_by_name_without_panicking() {
 #[test]
 fn merge_refuses_counts_no_campaign_could_have_written() {
     let s = spec(3, 5.0, "");
-    let dirs: Vec<PathBuf> = (1..=2)
-        .map(|k| {
-            let d = tmp(&format!("counts{k}"));
-            run_into(
-                &s,
-                &Options {
-                    shard: Shard { index: k, of: 2 },
-                    ..Options::default()
-                },
-                &d,
-            );
-            d
-        })
-        .collect();
+    let dirs = two_shards(&s, "counts");
     type Edit = fn(&mut serde_json::Value);
     let cases: [(&str, Edit, &str); 11] = [
         (

@@ -190,7 +190,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
         }
         summary
             .validate(&info.shards)
-            .map_err(|why| merge_error(d, format!("summary.json: {why}")))?;
+            .map_err(|e| merge_error(d, format!("summary.json: {}: {}", e.field, e.reason)))?;
         if let Some((_, i0, _)) = parts.first() {
             if info.digest != i0.digest {
                 return Err(merge_error(

@@ -5,6 +5,7 @@
 
 use super::margin::{Margin, Worst};
 use crate::report::RunVerdict;
+use crate::scenario::FieldError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -369,75 +370,95 @@ impl Summary {
     /// a faulted campaign's detection figures cover its missions once. `cfbs campaign
     /// merge` adds only summaries that pass, so that sums cannot overflow and no count
     /// is carried over unexamined.
-    pub fn validate(&self, shards: &[super::Shard]) -> Result<(), String> {
+    pub fn validate(&self, shards: &[super::Shard]) -> Result<(), FieldError> {
         let n = self.missions;
         let sum = |xs: &[u64]| xs.iter().try_fold(0u64, |a, &x| a.checked_add(x));
-        let ours = |what: &str, m: u64| -> Result<(), String> {
+        let ours = |field: String, m: u64| -> Result<(), FieldError> {
             if shards.iter().any(|s| s.includes(m)) {
                 Ok(())
             } else {
-                Err(format!("{what}: mission {m} is not one of this folder's shards"))
+                Err(FieldError::new(field, format!("mission {m} is not one of this folder's shards")))
             }
         };
         let v = &self.verdicts;
         if sum(&[v.passed, v.failed, v.not_verified]) != Some(n) {
-            return Err(format!(
-                "verdicts: {} passed, {} failed and {} not verified do not add up to its {n} missions",
-                v.passed, v.failed, v.not_verified
+            return Err(FieldError::new(
+                "verdicts",
+                format!(
+                    "{} passed, {} failed and {} not verified do not add up to its {n} missions",
+                    v.passed, v.failed, v.not_verified
+                ),
             ));
         }
         for (key, c) in &self.checks {
             let k = shown(key);
             let id = key.split(' ').next().unwrap_or_default();
             if id.parse::<crate::checks::CheckId>().is_err() || key.split(' ').count() > 2 {
-                return Err(format!("checks: \"{k}\" is not a check (a check id and at most a behavior)"));
+                return Err(FieldError::new(
+                    "checks",
+                    format!("\"{k}\" is not a check (a check id and at most a behavior)"),
+                ));
             }
             if sum(&[c.passed, c.failed, c.covered, c.not_applicable]).is_none_or(|t| t > n) {
-                return Err(format!("checks.{k}: its verdicts count more than its {n} missions"));
+                return Err(FieldError::new(
+                    format!("checks.{k}"),
+                    format!("its verdicts count more than its {n} missions"),
+                ));
             }
             if let Some(w) = &c.worst {
-                ours(&format!("checks.{k}.worst"), w.mission)?;
+                ours(format!("checks.{k}.worst"), w.mission)?;
             }
         }
         for (key, m) in &self.margins {
             let k = shown(key);
             if !Margin::ALL.iter().any(|x| x.name() == key) {
-                return Err(format!("margins: \"{k}\" is not a margin"));
+                return Err(FieldError::new("margins", format!("\"{k}\" is not a margin")));
             }
             if m.missions > n {
-                return Err(format!("margins.{k}: {} missions of its {n}", m.missions));
+                return Err(FieldError::new(
+                    format!("margins.{k}"),
+                    format!("{} missions of its {n}", m.missions),
+                ));
             }
             let h = &m.histogram;
-            if h.counts.len() != Histogram::default().counts.len() {
-                return Err(format!(
-                    "margins.{k}.histogram: {} bins, not the {} this cfbs writes",
-                    h.counts.len(),
-                    Histogram::default().counts.len()
+            let bins = Histogram::default().counts.len();
+            if h.counts.len() != bins {
+                return Err(FieldError::new(
+                    format!("margins.{k}.histogram"),
+                    format!("{} bins, not the {bins} this cfbs writes", h.counts.len()),
                 ));
             }
             let counted = sum(&h.counts).and_then(|c| sum(&[c, h.below, h.above]));
             if counted != Some(m.missions) {
-                return Err(format!(
-                    "margins.{k}.histogram: its counts do not add up to its {} missions",
-                    m.missions
+                return Err(FieldError::new(
+                    format!("margins.{k}.histogram"),
+                    format!("its counts do not add up to its {} missions", m.missions),
                 ));
             }
             for (end, e) in [("worst", &m.worst), ("best", &m.best)] {
                 match e {
-                    Some(e) => ours(&format!("margins.{k}.{end}"), e.mission)?,
-                    None if m.missions > 0 => return Err(format!("margins.{k}.{end}: missing over {} missions", m.missions)),
+                    Some(e) => ours(format!("margins.{k}.{end}"), e.mission)?,
+                    None if m.missions > 0 => {
+                        return Err(FieldError::new(
+                            format!("margins.{k}.{end}"),
+                            format!("missing over {} missions", m.missions),
+                        ))
+                    }
                     None => {}
                 }
             }
         }
         if self.failures.len() as u64 > n || self.failures.windows(2).any(|w| w[0].mission >= w[1].mission) {
-            return Err(format!(
-                "failures: {} listed for {n} missions, each mission at most once and in order",
-                self.failures.len()
+            return Err(FieldError::new(
+                "failures",
+                format!(
+                    "{} listed for {n} missions, each mission at most once and in order",
+                    self.failures.len()
+                ),
             ));
         }
         for f in &self.failures {
-            ours("failures", f.mission)?;
+            ours("failures".into(), f.mission)?;
         }
         match (&self.detection, self.faults.is_empty()) {
             (None, true) => {}
@@ -445,11 +466,14 @@ impl Summary {
                 if sum(&[d.inapplicable, d.affected, d.unaffected, d.baseline_not_passed]) != Some(n)
                     || sum(&[d.caught, d.not_verified]).is_none_or(|t| t > d.affected)
                 {
-                    return Err(format!("detection: its figures do not cover its {n} missions once"));
+                    return Err(FieldError::new(
+                        "detection",
+                        format!("its figures do not cover its {n} missions once"),
+                    ));
                 }
             }
-            (None, false) => return Err("detection: missing in a faulted campaign".into()),
-            (Some(_), true) => return Err("detection: present in a campaign without faults".into()),
+            (None, false) => return Err(FieldError::new("detection", "missing in a faulted campaign")),
+            (Some(_), true) => return Err(FieldError::new("detection", "present in a campaign without faults")),
         }
         Ok(())
     }
