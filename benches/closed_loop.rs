@@ -4,6 +4,7 @@
 use cfbs::checks::lyapunov_derivative::derivative_at;
 use cfbs::scenario::{parse, SECOND_ORDER_PAPER};
 use cfbs::sim::rk4::Rk4;
+use cfbs::system::ClosedLoop;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
@@ -19,7 +20,7 @@ fn benches(c: &mut Criterion) {
     let m = &s.mission;
     let mode = &m.planner.segments[0].mode;
     let z = [0.3, -0.2, 0.5, 0.1, 0.4, -0.6, 0.2, 0.05];
-    let mut rk = Rk4::new(z.len());
+    let mut rk = Rk4::new(z.len(), 0);
     let mut out = [0.0; 8];
     c.bench_function("second_order/rk4_step", |b| {
         b.iter(|| rk.step(&m.system, mode, black_box(1.0), black_box(&z), 1e-3, &mut out))
@@ -40,7 +41,7 @@ fn auv_benches(c: &mut Criterion) {
     let trace = m.simulate().unwrap();
     let k = trace.len() / 4;
     let z = trace.state(k).to_vec();
-    let mut rk = Rk4::new(z.len());
+    let mut rk = Rk4::new(z.len(), m.system.readout_names().len());
     let mut out = vec![0.0; z.len()];
     c.bench_function("auv/rk4_step", |b| {
         b.iter(|| rk.step(&m.system, mode, black_box(trace.t[k]), black_box(&z), 0.01, &mut out))
@@ -84,7 +85,7 @@ fn bluerov2_benches(c: &mut Criterion) {
     let mode = &m.planner.segments[1].mode;
     let trace = m.simulate().unwrap();
     let z = trace.state(trace.len() / 3).to_vec();
-    let mut rk = Rk4::new(z.len());
+    let mut rk = Rk4::new(z.len(), m.system.readout_names().len());
     let mut out = vec![0.0; z.len()];
     c.bench_function("bluerov2/rk4_step", |b| {
         b.iter(|| rk.step(&m.system, mode, black_box(1.0), black_box(&z), 1e-2, &mut out))

@@ -52,6 +52,49 @@ pub trait ClosedLoop {
     /// `z'` in `mode` at time `t`: plant, filters, `xi` and integrators.
     fn field<T: Real>(&self, mode: &Self::Mode, t: f64, z: &[T], dz: &mut [T]);
 
+    /// Names of the numbers the loop's field evaluation reads out at a state besides `z'`
+    /// (for example the applied thrusts and whether one saturated). The simulation records
+    /// them at every row a step starts from ([`crate::sim::trace::Trace::readout_at`]), so
+    /// that the checks and the metrics read them instead of evaluating the controller at the
+    /// row again. None by default.
+    fn readout_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// [`ClosedLoop::field`] at `z`, and the readout of [`ClosedLoop::readout_names`] from
+    /// the same evaluation, written into `readout` (of that length). By default the field
+    /// alone, for a loop without a readout.
+    fn field_and_readout(&self, mode: &Self::Mode, t: f64, z: &[f64], dz: &mut [f64], readout: &mut [f64]) {
+        let _ = readout;
+        self.field(mode, t, z, dz);
+    }
+
+    /// The readout of [`ClosedLoop::readout_names`] at `(t, z)`, for a state no step
+    /// started from: by default [`ClosedLoop::field_and_readout`]'s. A loop may evaluate it
+    /// more cheaply, but it must give the same numbers.
+    fn readout(&self, mode: &Self::Mode, t: f64, z: &[f64]) -> Vec<f64> {
+        let mut dz = vec![0.0; z.len()];
+        let mut readout = vec![0.0; self.readout_names().len()];
+        self.field_and_readout(mode, t, z, &mut dz, &mut readout);
+        readout
+    }
+
+    /// Why the theorem's assumptions fail at a state whose readout
+    /// ([`ClosedLoop::readout_names`]) is `readout`, if they do (for example a saturated
+    /// actuator); the checks then report the state instead of judging it. None by default.
+    fn outside_assumptions_in(&self, _readout: &[f64]) -> Option<String> {
+        None
+    }
+
+    /// Why the theorem's assumptions fail at `(t, z)`, if they do: by default
+    /// [`ClosedLoop::outside_assumptions_in`] of its readout ([`ClosedLoop::readout`]), the
+    /// one judgement whether the readout was recorded at a row or is evaluated afresh. A loop
+    /// without a readout may judge here directly instead; a loop with one must not, since
+    /// the checks then judge the rows a step started from by their recorded readout.
+    fn outside_assumptions_at(&self, mode: &Self::Mode, t: f64, z: &[f64]) -> Option<String> {
+        self.outside_assumptions_in(&self.readout(mode, t, z))
+    }
+
     /// The reset applied when `mode` starts (Theorem 2): every filtered command of the
     /// behavior set to the current state, every `xi` to 0, integral errors kept.
     fn reset(&self, mode: &Self::Mode, t: f64, z: &mut [f64]);
@@ -83,12 +126,6 @@ pub trait ClosedLoop {
 
     /// A sentence on the coordinates `V` is evaluated in, when they are not the plain ones.
     fn lyapunov_note(&self) -> Option<String> {
-        None
-    }
-
-    /// Why the theorem's assumptions fail at this state (for example a saturated actuator),
-    /// if they do; the checks then report the state instead of judging it.
-    fn outside_assumptions_at(&self, _mode: &Self::Mode, _t: f64, _z: &[f64]) -> Option<String> {
         None
     }
 

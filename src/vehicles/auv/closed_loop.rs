@@ -385,6 +385,44 @@ impl AuvLoop {
         (out, requested, applied)
     }
 
+    /// Writes `z'` at `z` into `dz` (the field, [`ClosedLoop::field`]) and gives the
+    /// controller's output and the thrusts requested and applied there.
+    fn field_control<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T], dz: &mut [T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
+        let x = AuvState::from_slice(z);
+        let rot = Rotation::new(x.att);
+        let y = self.measured(t, z);
+        // (decided by the loop, not by comparing values: a dual number compares its real
+        // part only, and the derivatives may differ where the values agree)
+        let tilt = if self.reads_truth() {
+            rot.tilt
+        } else {
+            Tilt::new(y.att[0], y.att[1])
+        };
+        let (out, requested, applied) = self.control_of(mode, &y, tilt, z);
+        self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut dz[..12]);
+        write_ctl(&out.d, dz);
+        dz[CLOCK] = T::one();
+        match &self.current {
+            Some(
+                c @ Current {
+                    tau: Some(tau),
+                    sigma,
+                    period,
+                    ..
+                },
+            ) => {
+                let w = c.white((t / period).floor() as i64);
+                let gain = sigma * (2.0 / tau).sqrt() / period.sqrt();
+                for i in 0..3 {
+                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(gain * w[i]);
+                }
+            }
+            _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
+        }
+        dz[DIM..].iter_mut().for_each(|d| *d = T::zero());
+        (out, requested, applied)
+    }
+
     /// The NED current at `z`.
     fn current_at<T: Real>(&self, z: &[T]) -> [T; 3] {
         match &self.current {
@@ -408,6 +446,49 @@ impl AuvLoop {
             }
             _ => f64::NAN,
         }
+    }
+}
+
+/// The AUV's readout ([`ClosedLoop::readout_names`]) of one evaluation of its loop, as the
+/// trace records it: the applied thrusts, 1 where the thrust limit cut a requested thrust
+/// (else 0), 1 where the yaw command fell back (else 0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AuvReadout {
+    /// Thrusts applied after saturation (N).
+    pub applied: [f64; 5],
+    /// Whether the thrust limit cut a requested thrust.
+    pub saturated: bool,
+    /// Whether the yaw command fell back ([`AuvControl::yaw_fallback`]).
+    pub yaw_fallback: bool,
+}
+
+impl AuvReadout {
+    /// Its length in a trace.
+    pub const LEN: usize = 7;
+
+    /// The readout of the controller's output `out` and the thrusts it led to.
+    fn of(out: &AuvControl<f64>, requested: &Vector5<f64>, applied: &Vector5<f64>) -> Self {
+        AuvReadout {
+            applied: std::array::from_fn(|k| applied[k]),
+            saturated: (requested - applied).amax() > 0.0,
+            yaw_fallback: out.yaw_fallback,
+        }
+    }
+
+    /// Reads it from a trace's row (`r` of length [`AuvReadout::LEN`]).
+    pub fn read(r: &[f64]) -> Self {
+        AuvReadout {
+            applied: std::array::from_fn(|k| r[k]),
+            saturated: r[5] > 0.0,
+            yaw_fallback: r[6] > 0.0,
+        }
+    }
+
+    /// Writes it into a trace's row.
+    fn write(&self, r: &mut [f64]) {
+        r[..5].copy_from_slice(&self.applied);
+        r[5] = if self.saturated { 1.0 } else { 0.0 };
+        r[6] = if self.yaw_fallback { 1.0 } else { 0.0 };
     }
 }
 
@@ -458,38 +539,32 @@ impl ClosedLoop for AuvLoop {
     }
 
     fn field<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T], dz: &mut [T]) {
-        let x = AuvState::from_slice(z);
-        let rot = Rotation::new(x.att);
-        let y = self.measured(t, z);
-        // (decided by the loop, not by comparing values: a dual number compares its real
-        // part only, and the derivatives may differ where the values agree)
-        let tilt = if self.reads_truth() {
-            rot.tilt
-        } else {
-            Tilt::new(y.att[0], y.att[1])
-        };
-        let (out, _, applied) = self.control_of(mode, &y, tilt, z);
-        self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut dz[..12]);
-        write_ctl(&out.d, dz);
-        dz[CLOCK] = T::one();
-        match &self.current {
-            Some(
-                c @ Current {
-                    tau: Some(tau),
-                    sigma,
-                    period,
-                    ..
-                },
-            ) => {
-                let w = c.white((t / period).floor() as i64);
-                let gain = sigma * (2.0 / tau).sqrt() / period.sqrt();
-                for i in 0..3 {
-                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(gain * w[i]);
-                }
-            }
-            _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
-        }
-        dz[DIM..].iter_mut().for_each(|d| *d = T::zero());
+        self.field_control(mode, t, z, dz);
+    }
+
+    /// The thrusts applied (N), whether one saturated and whether the yaw command fell back
+    /// ([`AuvLoop::control`]), from the evaluation of the field.
+    fn readout_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = ["T0", "T1", "T2", "T3", "T4"].map(String::from).to_vec();
+        names.extend(["saturated", "yaw_fallback"].map(String::from));
+        names
+    }
+
+    fn field_and_readout(&self, mode: &AuvMode, t: f64, z: &[f64], dz: &mut [f64], readout: &mut [f64]) {
+        let (out, requested, applied) = self.field_control(mode, t, z, dz);
+        AuvReadout::of(&out, &requested, &applied).write(readout);
+    }
+
+    /// (the controller alone: the plant's rows are not needed for it)
+    fn readout(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Vec<f64> {
+        let (out, requested, applied) = self.control(mode, t, z);
+        let mut readout = vec![0.0; AuvReadout::LEN];
+        AuvReadout::of(&out, &requested, &applied).write(&mut readout);
+        readout
+    }
+
+    fn outside_assumptions_in(&self, readout: &[f64]) -> Option<String> {
+        AuvReadout::read(readout).saturated.then(|| "thruster saturation".to_string())
     }
 
     fn sampler(&self) -> Option<Box<dyn crate::system::Sampler<Self>>> {
@@ -586,14 +661,10 @@ impl ClosedLoop for AuvLoop {
         v.extend((0..5).map(|k| 100.0 * applied[k] / a.full_thrust(k)));
         v.extend(out.raw);
         v.push(Self::standoff(mode, z));
-        v.push(if (requested - applied).amax() > 0.0 { 1.0 } else { 0.0 });
-        v.push(if out.yaw_fallback { 1.0 } else { 0.0 });
+        let r = AuvReadout::of(&out, &requested, &applied);
+        v.push(if r.saturated { 1.0 } else { 0.0 });
+        v.push(if r.yaw_fallback { 1.0 } else { 0.0 });
         v
-    }
-
-    fn outside_assumptions_at(&self, mode: &AuvMode, t: f64, z: &[f64]) -> Option<String> {
-        let (_, requested, applied) = self.control(mode, t, z);
-        ((requested - applied).amax() > 0.0).then(|| "thruster saturation".to_string())
     }
 
     fn perturbation_scale(&self) -> Vec<f64> {

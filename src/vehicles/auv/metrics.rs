@@ -5,7 +5,7 @@ use crate::report::metrics::{arrivals, ErrorStat, MissionMetrics, SETTLE};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
-use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode};
+use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvReadout};
 
 /// The tracking signals, in the order they are collected.
 const SIGNALS: [&str; 5] = ["depth_m", "roll_deg", "pitch_deg", "yaw_deg", "horizontal_m"];
@@ -19,9 +19,7 @@ impl crate::vehicles::Metrics for AuvLoop {
             ..MissionMetrics::default()
         };
         let deg = 180.0 / std::f64::consts::PI;
-        let names = m.system.output_names();
-        let col = |n: &str| names.iter().position(|x| x == n).expect("output exists");
-        let (sat, pct0, stand, fallback) = (col("saturated"), col("T0_pct"), col("standoff"), col("yaw_fallback"));
+        let params = &m.system.plant.params;
         for a in &trace.activations {
             let mode = &m.planner.segments[a.segment].mode;
             let b = trace.behavior_names[a.behavior].clone();
@@ -29,18 +27,23 @@ impl crate::vehicles::Metrics for AuvLoop {
             let mut stats: [ErrorStat; 5] = Default::default();
             for k in a.row_start..a.row_end {
                 let z = trace.state(k);
-                let o = m.system.outputs(mode, trace.t[k], z);
+                // the readout the step from this row recorded, else a fresh evaluation
+                let r = match trace.readout_at(k) {
+                    Some(r) => AuvReadout::read(r),
+                    None => AuvReadout::read(&m.system.readout(mode, trace.t[k], z)),
+                };
                 if k + 1 < a.row_end {
                     let dt = trace.t[k + 1] - trace.t[k];
-                    if o[sat] > 0.0 {
+                    if r.saturated {
                         out.saturated_seconds += dt;
                     }
-                    if o[fallback] > 0.0 {
+                    if r.yaw_fallback {
                         out.yaw_fallback_seconds += dt;
                     }
                 }
                 for i in 0..5 {
-                    out.peak_thrust_pct[i] = out.peak_thrust_pct[i].max(o[pct0 + i].abs());
+                    let pct = 100.0 * r.applied[i] / params.full_thrust(i);
+                    out.peak_thrust_pct[i] = out.peak_thrust_pct[i].max(pct.abs());
                 }
                 if trace.t[k] - a.t_start < SETTLE {
                     continue;
@@ -53,7 +56,7 @@ impl crate::vehicles::Metrics for AuvLoop {
                     stats[4].add((z[0] - z[12]).hypot(z[1] - z[14]));
                 }
                 if let AuvMode::B3 { follow, .. } = mode {
-                    stand_err = stand_err.max((o[stand] - follow.standoff).abs());
+                    stand_err = stand_err.max((AuvLoop::standoff(mode, z) - follow.standoff).abs());
                 }
             }
             if stats[0].samples > 0 {

@@ -114,11 +114,71 @@ impl RovLoop {
     }
 
     /// The control law at `z` in `mode`, the thrusts asked for and the thrusts applied.
+    /// Writes `z'` at `z` into `dz` (the field, [`ClosedLoop::field`]) and gives the
+    /// controller's output and the thrusts applied there.
+    fn field_control<T: Real>(&self, mode: &RovMode, z: &[T], dz: &mut [T]) -> (Control<T>, nalgebra::SVector<T, 8>) {
+        let (out, applied) = self.control(mode, z);
+        self.plant
+            .derivative(&z[..6], &z[6..12], &applied, self.current.unwrap_or([0.0; 3]), &mut dz[..12]);
+        let reference = Self::reference(mode, z[POSE_FILT + 10].value(), z[CLOCK].value());
+        let f = &self.controller.filters;
+        for k in 0..6 {
+            let (a, b) = f.pose[k].derivative(z[POSE_FILT + 2 * k], z[POSE_FILT + 2 * k + 1], T::c(reference[k]));
+            dz[POSE_FILT + 2 * k] = a;
+            dz[POSE_FILT + 2 * k + 1] = b;
+            let (a, b) = f.velocity[k].derivative(z[VEL_FILT + 2 * k], z[VEL_FILT + 2 * k + 1], out.alpha[k]);
+            dz[VEL_FILT + 2 * k] = a;
+            dz[VEL_FILT + 2 * k + 1] = b;
+            dz[XI + k] = out.xi_rate[k];
+            dz[EI + k] = out.e_rate[k];
+        }
+        dz[CLOCK] = T::one();
+        (out, applied)
+    }
+
     pub fn control<T: Real>(&self, mode: &RovMode, z: &[T]) -> (Control<T>, nalgebra::SVector<T, 8>) {
         let b = self.behavior_of(mode).index();
         let out = self.controller.control(b, &z[..6], &z[6..12], &ctl(z));
         let applied = self.plant.saturate(&out.thrust);
         (out, applied)
+    }
+}
+
+/// The BlueROV2's readout ([`ClosedLoop::readout_names`]) of one evaluation of its loop, as
+/// the trace records it: the applied thrusts, and 1 where the thrust limit cut a requested
+/// thrust (else 0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RovReadout {
+    /// Thrusts applied after saturation (N).
+    pub applied: [f64; 8],
+    /// Whether the thrust limit cut a requested thrust.
+    pub saturated: bool,
+}
+
+impl RovReadout {
+    /// Its length in a trace.
+    pub const LEN: usize = 9;
+
+    /// The readout of the controller's output `out` and the thrusts it led to.
+    fn of(out: &Control<f64>, applied: &nalgebra::SVector<f64, 8>) -> Self {
+        RovReadout {
+            applied: std::array::from_fn(|k| applied[k]),
+            saturated: (out.thrust - applied).amax() > 0.0,
+        }
+    }
+
+    /// Reads it from a trace's row (`r` of length [`RovReadout::LEN`]).
+    pub fn read(r: &[f64]) -> Self {
+        RovReadout {
+            applied: std::array::from_fn(|k| r[k]),
+            saturated: r[8] > 0.0,
+        }
+    }
+
+    /// Writes it into a trace's row.
+    fn write(&self, r: &mut [f64]) {
+        r[..8].copy_from_slice(&self.applied);
+        r[8] = if self.saturated { 1.0 } else { 0.0 };
     }
 }
 
@@ -150,22 +210,32 @@ impl ClosedLoop for RovLoop {
     }
 
     fn field<T: Real>(&self, mode: &RovMode, _t: f64, z: &[T], dz: &mut [T]) {
+        self.field_control(mode, z, dz);
+    }
+
+    /// The thrusts applied (N) and whether one saturated ([`RovLoop::control`]), from the
+    /// evaluation of the field.
+    fn readout_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = (1..=8).map(|k| format!("T{k}")).collect();
+        names.push("saturated".into());
+        names
+    }
+
+    fn field_and_readout(&self, mode: &RovMode, _t: f64, z: &[f64], dz: &mut [f64], readout: &mut [f64]) {
+        let (out, applied) = self.field_control(mode, z, dz);
+        RovReadout::of(&out, &applied).write(readout);
+    }
+
+    /// (the controller alone: the plant's rows are not needed for it)
+    fn readout(&self, mode: &RovMode, _t: f64, z: &[f64]) -> Vec<f64> {
         let (out, applied) = self.control(mode, z);
-        self.plant
-            .derivative(&z[..6], &z[6..12], &applied, self.current.unwrap_or([0.0; 3]), &mut dz[..12]);
-        let reference = Self::reference(mode, z[POSE_FILT + 10].value(), z[CLOCK].value());
-        let f = &self.controller.filters;
-        for k in 0..6 {
-            let (a, b) = f.pose[k].derivative(z[POSE_FILT + 2 * k], z[POSE_FILT + 2 * k + 1], T::c(reference[k]));
-            dz[POSE_FILT + 2 * k] = a;
-            dz[POSE_FILT + 2 * k + 1] = b;
-            let (a, b) = f.velocity[k].derivative(z[VEL_FILT + 2 * k], z[VEL_FILT + 2 * k + 1], out.alpha[k]);
-            dz[VEL_FILT + 2 * k] = a;
-            dz[VEL_FILT + 2 * k + 1] = b;
-            dz[XI + k] = out.xi_rate[k];
-            dz[EI + k] = out.e_rate[k];
-        }
-        dz[CLOCK] = T::one();
+        let mut readout = vec![0.0; RovReadout::LEN];
+        RovReadout::of(&out, &applied).write(&mut readout);
+        readout
+    }
+
+    fn outside_assumptions_in(&self, readout: &[f64]) -> Option<String> {
+        RovReadout::read(readout).saturated.then(|| "thruster saturation".to_string())
     }
 
     /// Theorem 2's reset: each pose filter starts at the pose moving at `J nu` (the
@@ -223,13 +293,8 @@ impl ClosedLoop for RovLoop {
         let mut v: Vec<f64> = applied.iter().copied().collect();
         v.extend(applied.iter().map(|f| 100.0 * f / lim));
         v.extend(Self::reference(mode, z[POSE_FILT + 10], z[CLOCK]));
-        v.push(if (out.thrust - applied).amax() > 0.0 { 1.0 } else { 0.0 });
+        v.push(if RovReadout::of(&out, &applied).saturated { 1.0 } else { 0.0 });
         v
-    }
-
-    fn outside_assumptions_at(&self, mode: &RovMode, _t: f64, z: &[f64]) -> Option<String> {
-        let (out, applied) = self.control(mode, z);
-        ((out.thrust - applied).amax() > 0.0).then(|| "thruster saturation".to_string())
     }
 
     fn perturbation_scale(&self) -> Vec<f64> {

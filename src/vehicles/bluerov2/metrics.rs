@@ -1,7 +1,7 @@
 //! A BlueROV2 run's mission metrics: tracking errors per behavior against the filtered
 //! commands, thruster saturation, peak thrusts and arrivals.
 
-use super::closed_loop::{RovLoop, POSE_FILT};
+use super::closed_loop::{RovLoop, RovReadout, POSE_FILT};
 use crate::report::metrics::{arrivals, ErrorStat, MissionMetrics, SETTLE};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
@@ -18,9 +18,7 @@ impl crate::vehicles::Metrics for RovLoop {
             peak_thrust_pct: vec![0.0; 8],
             ..MissionMetrics::default()
         };
-        let names = m.system.output_names();
-        let col = |n: &str| names.iter().position(|x| x == n).expect("output exists");
-        let (sat, pct0) = (col("saturated"), col("T1_pct"));
+        let lim = m.system.plant.params.thrust_limit;
         let deg = 180.0 / std::f64::consts::PI;
         let c = |z: &[f64], k: usize| z[POSE_FILT + 2 * k];
         for a in &trace.activations {
@@ -28,12 +26,16 @@ impl crate::vehicles::Metrics for RovLoop {
             let mut stats: [ErrorStat; 5] = Default::default();
             for k in a.row_start..a.row_end {
                 let z = trace.state(k);
-                let o = m.system.outputs(mode, trace.t[k], z);
-                if k + 1 < a.row_end && o[sat] > 0.0 {
+                // the readout the step from this row recorded, else a fresh evaluation
+                let r = match trace.readout_at(k) {
+                    Some(r) => RovReadout::read(r),
+                    None => RovReadout::read(&m.system.readout(mode, trace.t[k], z)),
+                };
+                if k + 1 < a.row_end && r.saturated {
                     out.saturated_seconds += trace.t[k + 1] - trace.t[k];
                 }
                 for i in 0..8 {
-                    out.peak_thrust_pct[i] = out.peak_thrust_pct[i].max(o[pct0 + i].abs());
+                    out.peak_thrust_pct[i] = out.peak_thrust_pct[i].max((100.0 * r.applied[i] / lim).abs());
                 }
                 if trace.t[k] - a.t_start < SETTLE {
                     continue;

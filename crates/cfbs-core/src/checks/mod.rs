@@ -292,7 +292,11 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
         let mode = &m.planner.segments[a.segment].mode;
         for k in (a.row_start..a.row_end).step_by(stride) {
             let (t, z) = (trace.t[k], trace.state(k));
-            let here = m.system.outside_assumptions_at(mode, t, z);
+            // the readout the step from this row recorded, else a fresh evaluation
+            let here = match trace.readout_at(k) {
+                Some(readout) => m.system.outside_assumptions_in(readout),
+                None => m.system.outside_assumptions_at(mode, t, z),
+            };
             let z_excluded = here.is_some();
             if let Some(why) = here {
                 saturated[a.behavior].get_or_insert((why, t));

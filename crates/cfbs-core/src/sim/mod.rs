@@ -86,9 +86,12 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
     let names = sys.state_names();
     let behaviors = sys.behavior_names();
     let n = names.len();
+    let readout_names = sys.readout_names();
+    let nr = readout_names.len();
     let mut trace = Trace {
         state_names: names,
         behavior_names: behaviors,
+        readout_names,
         ..Trace::default()
     };
     // every step is a row (plus one per switch): room for them all up front
@@ -97,8 +100,9 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
     trace.segment.reserve(rows);
     trace.z.reserve(rows * n);
     trace.fields.reserve(rows * n);
+    trace.readouts.reserve(rows * nr);
     trace.v.reserve(rows * trace.behavior_names.len());
-    let mut rk = Rk4::new(n);
+    let mut rk = Rk4::new(n, nr);
     let mut z = z0.to_vec();
     let mut z1 = vec![0.0; n];
     let mut t = 0.0;
@@ -150,6 +154,7 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
         if h > 0.0 {
             // the field the step started with, for the row it started from
             trace.fields.extend_from_slice(rk.first_stage());
+            trace.readouts.extend_from_slice(rk.first_readout());
             std::mem::swap(&mut z, &mut z1);
             t = t1;
             if let Some(s) = &mut sampler {
@@ -170,6 +175,7 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
             }
             // no step starts from the last row in its mode
             trace.fields.extend(std::iter::repeat_n(f64::NAN, n));
+            trace.readouts.extend(std::iter::repeat_n(f64::NAN, nr));
             let from = sys.behavior_of(&plan.segments[ps.segment].mode).index();
             ps = plan.enter(next, t, &z);
             let new_mode = &plan.segments[ps.segment].mode;

@@ -7,14 +7,17 @@ use crate::system::ClosedLoop;
 pub struct Rk4 {
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,
+    readout: Vec<f64>,
 }
 
 impl Rk4 {
-    /// Buffers for a state of length `n`.
-    pub fn new(n: usize) -> Self {
+    /// Buffers for a state of length `n` and a readout of `readout` numbers
+    /// ([`ClosedLoop::readout_names`]).
+    pub fn new(n: usize, readout: usize) -> Self {
         Self {
             k: std::array::from_fn(|_| vec![0.0; n]),
             tmp: vec![0.0; n],
+            readout: vec![0.0; readout],
         }
     }
 
@@ -23,11 +26,17 @@ impl Rk4 {
         &self.k[0]
     }
 
+    /// The loop's readout from the first stage of the last step
+    /// ([`ClosedLoop::field_and_readout`]).
+    pub fn first_readout(&self) -> &[f64] {
+        &self.readout
+    }
+
     /// Writes into `out` the RK4 step of length `h` from `(t, z)` in `mode`.
     pub fn step<S: ClosedLoop>(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64], h: f64, out: &mut [f64]) {
         let [k1, k2, k3, k4] = &mut self.k;
         let tmp = &mut self.tmp;
-        sys.field(mode, t, z, k1);
+        sys.field_and_readout(mode, t, z, k1, &mut self.readout);
         for i in 0..z.len() {
             tmp[i] = z[i] + 0.5 * h * k1[i];
         }

@@ -48,6 +48,12 @@ pub struct Trace {
     /// row before a switch, where no step started, and absent for the run's last row. The
     /// checks read it instead of evaluating the field there again ([`Trace::field_at`]).
     pub fields: Vec<f64>,
+    /// Names of the loop's readout ([`crate::system::ClosedLoop::readout_names`]).
+    pub readout_names: Vec<String>,
+    /// The loop's readout from the same evaluation as [`Trace::fields`], row after row
+    /// (`readout_names.len()` values each), NaN and absent where `fields` is
+    /// ([`Trace::readout_at`]).
+    pub readouts: Vec<f64>,
     /// `V_i` of every behavior, row after row (`behavior_names.len()` values each).
     pub v: Vec<f64>,
     /// Activations in order; rows of one activation are contiguous.
@@ -83,6 +89,17 @@ impl Trace {
         self.fields
             .get(k * n..(k + 1) * n)
             .filter(|f| f.first().is_some_and(|x| !x.is_nan()))
+    }
+
+    /// The loop's readout at row `k` from the evaluation the step from it started with, if
+    /// a step started there and the loop has a readout.
+    pub fn readout_at(&self, k: usize) -> Option<&[f64]> {
+        let m = self.readout_names.len();
+        if m == 0 {
+            return None;
+        }
+        self.field_at(k)?;
+        self.readouts.get(k * m..(k + 1) * m)
     }
 
     /// `V` of behavior `b` at row `k`.

@@ -133,8 +133,17 @@ impl ClosedLoop for Toy {
         Vec::new()
     }
 
-    fn outside_assumptions_at(&self, _mode: &Mode, _t: f64, z: &[f64]) -> Option<String> {
-        ((z[0] - z[1]).abs() > self.saturation).then(|| "the actuator saturates".to_string())
+    fn readout_names(&self) -> Vec<String> {
+        vec!["error".into()]
+    }
+
+    fn field_and_readout(&self, mode: &Mode, t: f64, z: &[f64], dz: &mut [f64], readout: &mut [f64]) {
+        self.field(mode, t, z, dz);
+        readout[0] = z[0] - z[1];
+    }
+
+    fn outside_assumptions_in(&self, readout: &[f64]) -> Option<String> {
+        (readout[0].abs() > self.saturation).then(|| "the actuator saturates".to_string())
     }
 
     fn perturbation_scale(&self) -> Vec<f64> {

@@ -1,0 +1,89 @@
+//! The readout a simulation records at each row (the applied thrusts and whether one
+//! saturated, from the evaluation the step started with) is the one a fresh evaluation of
+//! the loop gives there, bit for bit, and the checks and metrics that read it judge
+//! saturation as the loop does. Under a thrust limit low enough to saturate, and under
+//! current and model error, for the AUV and the BlueROV2.
+
+use cfbs::scenario::load;
+use cfbs::sim::trace::Trace;
+use cfbs::sim::Mission;
+use cfbs::system::ClosedLoop;
+use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvReadout};
+use cfbs::vehicles::auv::scenario::AuvScenario;
+use cfbs::vehicles::bluerov2::closed_loop::{RovLoop, RovReadout};
+use cfbs::vehicles::bluerov2::scenario::RovScenario;
+use std::path::Path;
+
+/// Every row's recorded readout against a fresh one; the rows that saturated.
+fn recorded_against_fresh<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, saturated: impl Fn(&[f64]) -> bool) -> usize {
+    assert_eq!(trace.readout_names, m.system.readout_names());
+    let mut rows_saturated = 0;
+    for a in &trace.activations {
+        let mode = &m.planner.segments[a.segment].mode;
+        for k in a.row_start..a.row_end {
+            let (t, z) = (trace.t[k], trace.state(k));
+            let fresh = m.system.readout(mode, t, z);
+            match trace.readout_at(k) {
+                Some(r) => assert_eq!(r, &fresh[..], "row {k} at t = {t}"),
+                // only where no step started from the row: an activation's last row
+                None => assert!(trace.field_at(k).is_none() && k + 1 == a.row_end, "row {k} has no readout"),
+            }
+            assert_eq!(m.system.outside_assumptions_in(&fresh), m.system.outside_assumptions_at(mode, t, z));
+            if saturated(&fresh) {
+                rows_saturated += 1;
+            }
+        }
+    }
+    rows_saturated
+}
+
+fn auv(file: &str, thrust_limit_pct: f64) -> Mission<AuvLoop> {
+    let scn = load(Path::new(file)).expect("the scenario reads");
+    let mut m = scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone();
+    m.system.plant.thrust_limit_pct = thrust_limit_pct;
+    m.config.t_end = 60.0;
+    m
+}
+
+#[test]
+fn the_auv_records_the_readout_a_fresh_evaluation_gives() {
+    for (file, limit) in [("scenarios/auv_triangle.toml", 100.0), ("scenarios/auv_triangle_field.toml", 15.0)] {
+        let m = auv(file, limit);
+        let trace = m.simulate().expect("the run finishes");
+        let saturated = recorded_against_fresh(&m, &trace, |r| AuvReadout::read(r).saturated);
+        // the paper's triangle at full thrust does not saturate; at 15 % under current it
+        // does, and not everywhere
+        if limit == 100.0 {
+            assert_eq!(saturated, 0, "{file}");
+        } else {
+            assert!(
+                saturated > 0 && saturated < trace.len(),
+                "{file}: {saturated} of {} rows",
+                trace.len()
+            );
+        }
+        let metrics = <AuvLoop as cfbs::vehicles::Metrics>::metrics(&m, &trace).expect("metrics");
+        assert_eq!(metrics.saturated_seconds > 0.0, saturated > 0, "{file}");
+    }
+}
+
+#[test]
+fn the_bluerov2_records_the_readout_a_fresh_evaluation_gives() {
+    for (file, limit) in [
+        ("scenarios/bluerov2_survey.toml", None),
+        ("scenarios/bluerov2_survey_current.toml", Some(1.0)),
+    ] {
+        let scn = load(Path::new(file)).expect("the scenario reads");
+        let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
+        if let Some(l) = limit {
+            m.system.plant.params.thrust_limit = l;
+        }
+        m.config.t_end = 60.0;
+        let trace = m.simulate().expect("the run finishes");
+        let saturated = recorded_against_fresh(&m, &trace, |r| RovReadout::read(r).saturated);
+        assert_eq!(saturated > 0, limit.is_some(), "{file}: {saturated} saturated rows");
+        assert!(saturated < trace.len(), "{file}");
+        let metrics = <RovLoop as cfbs::vehicles::Metrics>::metrics(&m, &trace).expect("metrics");
+        assert_eq!(metrics.saturated_seconds > 0.0, saturated > 0, "{file}");
+    }
+}
