@@ -2,12 +2,15 @@
 //! saturated, from the evaluation the step started with) is the one a fresh evaluation of
 //! the loop gives there, bit for bit, and the checks and metrics that read it judge
 //! saturation as the loop does. Under a thrust limit low enough to saturate, and under
-//! current and model error, for the AUV and the BlueROV2.
+//! current and model error, for the AUV and the BlueROV2. Where a loop says it is its
+//! nominal form but for its readout (`Structured::nominal_but_for_readout`), the robust
+//! checks take the recorded field for the nominal one at unsaturated rows: there the
+//! nominal loop's own field is the recorded one, bit for bit.
 
 use cfbs::scenario::load;
 use cfbs::sim::trace::Trace;
 use cfbs::sim::Mission;
-use cfbs::system::ClosedLoop;
+use cfbs::system::{ClosedLoop, Structured};
 use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvReadout};
 use cfbs::vehicles::auv::scenario::AuvScenario;
 use cfbs::vehicles::bluerov2::closed_loop::{RovLoop, RovReadout};
@@ -85,5 +88,85 @@ fn the_bluerov2_records_the_readout_a_fresh_evaluation_gives() {
         assert!(saturated < trace.len(), "{file}");
         let metrics = <RovLoop as cfbs::vehicles::Metrics>::metrics(&m, &trace).expect("metrics");
         assert_eq!(metrics.saturated_seconds > 0.0, saturated > 0, "{file}");
+    }
+}
+
+/// Where `m`'s loop claims to be its nominal form but for its readout, the nominal loop's
+/// field at every row whose readout shows the assumptions holding is the recorded field;
+/// at some saturated row it is not (so the readout is what separates them). Returns whether
+/// the loop made the claim.
+fn nominal_is_recorded_where_claimed<S: Structured>(m: &Mission<S>, trace: &Trace) -> bool {
+    let claimed = m.system.nominal_but_for_readout();
+    let nominal = m.system.nominal();
+    let (mut same, mut saturated_differs) = (0, false);
+    let mut f_nom = vec![0.0; trace.state_names.len()];
+    for a in &trace.activations {
+        let mode = &m.planner.segments[a.segment].mode;
+        for k in a.row_start..a.row_end {
+            let (Some(recorded), Some(r)) = (trace.field_at(k), trace.readout_at(k)) else {
+                continue;
+            };
+            nominal.field(mode, trace.t[k], trace.state(k), &mut f_nom);
+            if m.system.outside_assumptions_in(r).is_none() {
+                if claimed {
+                    assert_eq!(recorded, &f_nom[..], "row {k} at t = {}", trace.t[k]);
+                }
+                same += 1;
+            } else if recorded != &f_nom[..] {
+                saturated_differs = true;
+            }
+        }
+    }
+    if claimed {
+        assert!(
+            same > 0 && saturated_differs,
+            "{same} unsaturated rows; a saturated row differs: {saturated_differs}"
+        );
+    }
+    claimed
+}
+
+#[test]
+fn where_a_loop_is_nominal_but_for_its_readout_the_nominal_field_is_the_recorded_one() {
+    for (file, limit, claimed) in [
+        ("scenarios/auv_triangle.toml", 15.0, true),
+        ("scenarios/auv_triangle_field.toml", 15.0, false),
+        ("scenarios/auv_triangle_nav.toml", 15.0, false),
+    ] {
+        let m = auv(file, limit);
+        let trace = m.simulate().expect("the run finishes");
+        assert_eq!(nominal_is_recorded_where_claimed(&m, &trace), claimed, "{file}");
+    }
+    for (file, claimed) in [
+        ("scenarios/bluerov2_survey.toml", true),
+        ("scenarios/bluerov2_survey_current.toml", false),
+    ] {
+        let scn = load(Path::new(file)).expect("the scenario reads");
+        let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
+        m.system.plant.params.thrust_limit = 1.0;
+        m.config.t_end = 60.0;
+        let trace = m.simulate().expect("the run finishes");
+        assert_eq!(nominal_is_recorded_where_claimed(&m, &trace), claimed, "{file}");
+    }
+}
+
+#[test]
+fn saturation_is_the_disturbance_of_a_loop_nominal_but_for_its_readout() {
+    // the triangle at 40 % thrust, otherwise nominal (a third of its rows saturate): the
+    // recorded field stands for the nominal one only at unsaturated rows, so the saturated
+    // rows give the disturbance the ISS bound must cover; taken as none, V~ leaves the bound
+    let m = auv("scenarios/auv_triangle.toml", 40.0);
+    assert!(m.system.nominal_but_for_readout());
+    let trace = m.simulate().expect("the run finishes");
+    let certs = cfbs::certify::robust_certificates(&m.system);
+    let iss: Vec<_> = cfbs::checks::robust::check(&m, &trace, &certs)
+        .into_iter()
+        .filter(|c| c.name == cfbs::checks::CheckId::IssTrace)
+        .collect();
+    assert_eq!(iss.len(), 2);
+    for c in iss {
+        assert_eq!(c.status, cfbs::checks::Status::Passed, "{}", c.summary);
+        let d = c.figures["max_disturbance"].as_f64().expect("a number");
+        assert!(d > 1.0, "{:?}: largest |d| {d}", c.behavior);
     }
 }

@@ -197,6 +197,16 @@ pub trait Structured: ClosedLoop {
     where
         Self: Sized;
 
+    /// Whether this loop is its nominal form ([`Structured::nominal`]) but for what its
+    /// readout shows (a saturated actuator): then, at a state whose readout shows the
+    /// theorem's assumptions holding ([`ClosedLoop::outside_assumptions_in`] none), the
+    /// nominal loop's field is this loop's, bit for bit, and the robust checks take the
+    /// field the trace recorded there for the nominal one instead of evaluating it again.
+    /// False by default: the nominal field is always evaluated.
+    fn nominal_but_for_readout(&self) -> bool {
+        false
+    }
+
     /// The departures one at a time, for the reports: each is [`Structured::nominal`] with
     /// only that departure put back (`("current", ...)`, `("noise", ...)`), so that the
     /// robust checks can say how much of the disturbance each one makes. Together they

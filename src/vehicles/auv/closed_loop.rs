@@ -760,6 +760,12 @@ impl crate::system::Structured for AuvLoop {
         s
     }
 
+    /// Without current, noise, the navigation estimate or a model error the loop is its
+    /// nominal form but for the thrust limit, which the readout's saturation flag shows.
+    fn nominal_but_for_readout(&self) -> bool {
+        self.current.is_none() && self.reads_truth() && self.plant.params == self.controller.model
+    }
+
     fn nominal(&self) -> Self {
         AuvLoop {
             plant: AuvPlant {

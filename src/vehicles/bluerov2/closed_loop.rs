@@ -349,6 +349,14 @@ impl Structured for RovLoop {
         s
     }
 
+    /// Without current or a model error the loop is its nominal form but for the thrust
+    /// limit, which the readout's saturation flag shows.
+    fn nominal_but_for_readout(&self) -> bool {
+        let mut params = self.plant.params.clone();
+        params.thrust_limit = self.controller.model.thrust_limit;
+        self.current.is_none() && params == self.controller.model
+    }
+
     fn nominal(&self) -> Self {
         let mut params = self.controller.model.clone();
         params.thrust_limit = f64::INFINITY;

@@ -235,7 +235,7 @@ fn activation<S: Structured>(
         .matrix()
         .try_inverse()
         .unwrap_or_else(|| DMatrix::from_element(c.p.len(), c.p.len(), f64::INFINITY));
-    let (mut f, mut f_nom) = (vec![0.0; n], vec![0.0; n]);
+    let (mut f, mut nominal_f) = (vec![0.0; n], vec![0.0; n]);
     let form = QuadraticForm::new(&c.p);
     let t0 = trace.t[a.row_start];
     let nu0 = m.system.errors::<f64>(b, trace.state(a.row_start));
@@ -264,6 +264,7 @@ fn activation<S: Structured>(
     let dim = nu0.len();
     let mut nus: Vec<f64> = Vec::with_capacity(rows_len * dim);
     let mut d2s: Vec<f64> = Vec::with_capacity(rows_len);
+    let nominal_but_for_readout = m.system.nominal_but_for_readout();
     for k in a.row_start..a.row_end {
         let (t, z) = (trace.t[k], trace.state(k));
         let f_run = match trace.field_at(k) {
@@ -273,8 +274,16 @@ fn activation<S: Structured>(
                 &f
             }
         };
-        nominal.field(mode, t, z, &mut f_nom);
-        jet.at(&m.system, b, z, f_run, &f_nom);
+        // where the loop is its nominal form but for its readout and the row's recorded
+        // readout shows nothing, the nominal field is the recorded one (no disturbance)
+        let f_nom: &[f64] = if nominal_but_for_readout && trace.readout_at(k).is_some_and(|r| m.system.outside_assumptions_in(r).is_none())
+        {
+            f_run
+        } else {
+            nominal.field(mode, t, z, &mut nominal_f);
+            &nominal_f
+        };
+        jet.at(&m.system, b, z, f_run, f_nom);
         let d2 = jet.d2();
         for (j, (_, sys)) in channels.iter().enumerate() {
             if channels.len() == 1 {
@@ -287,7 +296,7 @@ fn activation<S: Structured>(
                 continue;
             }
             sys.field(mode, t, z, &mut f_channel);
-            jet_channel.at(&m.system, b, z, &f_channel, &f_nom);
+            jet_channel.at(&m.system, b, z, &f_channel, f_nom);
             out.channels[j] = out.channels[j].max(jet_channel.d2().sqrt());
         }
         if out.left_envelope.is_none() {
