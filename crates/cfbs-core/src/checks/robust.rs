@@ -184,6 +184,15 @@ impl ErrorJet {
         self.d.extend(e.iter().map(|x| x.eps));
     }
 
+    /// `nu(z)` and `J_nu(z) (f - f_nom) = 0` where `f_nom` is `f`: the error map alone.
+    pub(crate) fn undisturbed<S: Structured>(&mut self, sys: &S, b: S::Behavior, z: &[f64]) {
+        let e = sys.errors::<f64>(b, z);
+        self.nu.clear();
+        self.nu.extend_from_slice(&e);
+        self.d.clear();
+        self.d.resize(e.len(), 0.0);
+    }
+
     /// `|J_nu(z) (f - f_nom)|^2` of the last [`ErrorJet::at`].
     pub(crate) fn d2(&self) -> f64 {
         self.d.iter().map(|x| x * x).sum()
@@ -276,14 +285,15 @@ fn activation<S: Structured>(
         };
         // where the loop is its nominal form but for its readout and the row's recorded
         // readout shows nothing, the nominal field is the recorded one (no disturbance)
-        let f_nom: &[f64] = if nominal_but_for_readout && trace.readout_at(k).is_some_and(|r| m.system.outside_assumptions_in(r).is_none())
-        {
+        let undisturbed = nominal_but_for_readout && trace.readout_at(k).is_some_and(|r| m.system.outside_assumptions_in(r).is_none());
+        let f_nom: &[f64] = if undisturbed {
+            jet.undisturbed(&m.system, b, z);
             f_run
         } else {
             nominal.field(mode, t, z, &mut nominal_f);
+            jet.at(&m.system, b, z, f_run, &nominal_f);
             &nominal_f
         };
-        jet.at(&m.system, b, z, f_run, f_nom);
         let d2 = jet.d2();
         for (j, (_, sys)) in channels.iter().enumerate() {
             if channels.len() == 1 {

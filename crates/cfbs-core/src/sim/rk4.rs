@@ -36,21 +36,22 @@ impl Rk4 {
     pub fn step<S: ClosedLoop>(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64], h: f64, out: &mut [f64]) {
         let [k1, k2, k3, k4] = &mut self.k;
         let tmp = &mut self.tmp;
+        // (element by element over zipped slices: no bounds checks, and vector lanes)
+        let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
+            for ((s, zi), ki) in tmp.iter_mut().zip(z).zip(k) {
+                *s = zi + c * ki;
+            }
+        };
         sys.field_and_readout(mode, t, z, k1, &mut self.readout);
-        for i in 0..z.len() {
-            tmp[i] = z[i] + 0.5 * h * k1[i];
-        }
+        stage(tmp, k1, 0.5 * h);
         sys.field(mode, t + 0.5 * h, tmp, k2);
-        for i in 0..z.len() {
-            tmp[i] = z[i] + 0.5 * h * k2[i];
-        }
+        stage(tmp, k2, 0.5 * h);
         sys.field(mode, t + 0.5 * h, tmp, k3);
-        for i in 0..z.len() {
-            tmp[i] = z[i] + h * k3[i];
-        }
+        stage(tmp, k3, h);
         sys.field(mode, t + h, tmp, k4);
-        for i in 0..z.len() {
-            out[i] = z[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        let sixth = h / 6.0;
+        for ((((o, zi), a), (b, c)), d) in out.iter_mut().zip(z).zip(k1.iter()).zip(k2.iter().zip(k3.iter())).zip(k4.iter()) {
+            *o = zi + sixth * (a + 2.0 * b + 2.0 * c + d);
         }
     }
 }
