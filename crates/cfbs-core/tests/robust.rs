@@ -7,6 +7,7 @@ mod common;
 
 use cfbs_core::checks::robust::{self, reset_gain, RobustCertificate};
 use cfbs_core::checks::{CheckId, CheckResult, Status};
+use cfbs_core::system::Structured;
 use common::{mission, toy_certificate, Toy};
 use serde_json::Value;
 
@@ -488,5 +489,35 @@ fn a_v_tilde_that_is_not_finite_fails_every_robust_check() {
     for c in &r {
         assert_eq!(c.status, Status::Failed, "{}: {}", c.name, c.summary);
         assert!(c.summary.contains("not a finite number"), "{}", c.summary);
+    }
+}
+
+#[test]
+fn the_nominal_claim_gives_the_checks_the_nominal_loop_gives() {
+    // a toy without push or drift says it is its nominal form but for its readout: the
+    // robust checks then take the recorded field for the nominal one where the readout
+    // shows no saturation; the checks must be those of evaluating the nominal loop at
+    // every row, on perfect and slower-than-certified loops, with and without saturation
+    for (k, k_claimed, alpha, saturation) in [(2.0, 2.0, 1.0, f64::INFINITY), (2.0, 3.0, 2.5, 0.5), (2.0, 2.0, 1.0, 0.3)] {
+        let results = [true, false].map(|claims_nominal| {
+            let sys = Toy {
+                k_claimed,
+                saturation,
+                claims_nominal,
+                ..Toy::new(k)
+            };
+            assert_eq!(sys.nominal_but_for_readout(), claims_nominal);
+            let m = legs(sys);
+            let trace = m.simulate().unwrap();
+            robust::check(&m, &trace, &certs(k_claimed, alpha))
+        });
+        assert!(!results[0].is_empty());
+        for (a, b) in results[0].iter().zip(&results[1]) {
+            assert_eq!(
+                (a.name, &a.behavior, a.status, &a.summary),
+                (b.name, &b.behavior, b.status, &b.summary)
+            );
+            assert_eq!(a.figures, b.figures, "{} {:?}", a.name, a.behavior);
+        }
     }
 }

@@ -44,6 +44,9 @@ pub struct Toy {
     pub drift: f64,
     /// `[on, off)`: the push `bias` acts only in this interval of time (always if `None`).
     pub pulse: Option<(f64, f64)>,
+    /// Whether the toy says it is its nominal form but for its readout where it is (no push,
+    /// no drift: the "saturation" is a flag, not in the field).
+    pub claims_nominal: bool,
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -60,6 +63,7 @@ impl Toy {
             budget: None,
             drift: 0.0,
             pulse: None,
+            claims_nominal: true,
         }
     }
 }
@@ -176,6 +180,10 @@ impl Structured for Toy {
 
     fn sigma(&self, _behavior: ToyBehavior, z: &[f64]) -> Vec<f64> {
         vec![z[0]]
+    }
+
+    fn nominal_but_for_readout(&self) -> bool {
+        self.claims_nominal && self.bias == 0.0 && self.drift == 0.0
     }
 
     fn nominal(&self) -> Self {
