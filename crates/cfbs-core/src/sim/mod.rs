@@ -219,10 +219,6 @@ fn validate<S: ClosedLoop>(plan: &Planner<S::Mode>, z0: &[f64], sys: &S, cfg: &S
 }
 
 fn check_finite(names: &[String], t: f64, z: &[f64]) -> Result<(), SimError> {
-    // (one pass without early exit, which vector lanes take, then the entry if one is not)
-    if !z.iter().fold(false, |bad, v| bad | !v.is_finite()) {
-        return Ok(());
-    }
     match z.iter().position(|v| !v.is_finite()) {
         Some(k) => Err(SimError::NonFinite {
             t,

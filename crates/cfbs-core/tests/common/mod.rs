@@ -47,6 +47,9 @@ pub struct Toy {
     /// Whether the toy says it is its nominal form but for its readout where it is (no push,
     /// no drift: the "saturation" is a flag, not in the field).
     pub claims_nominal: bool,
+    /// `x'` gains `ramp t^3` (0 for none): a field that depends on time, for the
+    /// integrator's stage times.
+    pub ramp: f64,
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -64,6 +67,7 @@ impl Toy {
             drift: 0.0,
             pulse: None,
             claims_nominal: true,
+            ramp: 0.0,
         }
     }
 }
@@ -107,7 +111,7 @@ impl ClosedLoop for Toy {
             Some((on, off)) if t < on || t >= off => 0.0,
             _ => self.bias,
         };
-        dz[0] = -(z[0] - z[1]) * T::c(self.k) + T::c(push) + T::c(self.drift);
+        dz[0] = -(z[0] - z[1]) * T::c(self.k) + T::c(push) + T::c(self.drift) + T::c(self.ramp * t.powi(3));
         dz[1] = T::zero();
         dz[2] = T::zero();
     }
@@ -183,13 +187,14 @@ impl Structured for Toy {
     }
 
     fn nominal_but_for_readout(&self) -> bool {
-        self.claims_nominal && self.bias == 0.0 && self.drift == 0.0
+        self.claims_nominal && self.bias == 0.0 && self.drift == 0.0 && self.ramp == 0.0
     }
 
     fn nominal(&self) -> Self {
         Toy {
             bias: 0.0,
             drift: 0.0,
+            ramp: 0.0,
             saturation: f64::INFINITY,
             departures: Vec::new(),
             ..self.clone()
