@@ -50,21 +50,19 @@ fn auv(file: &str, thrust_limit_pct: f64) -> Mission<AuvLoop> {
 
 #[test]
 fn the_auv_records_the_readout_a_fresh_evaluation_gives() {
-    for (file, limit) in [("scenarios/auv_triangle.toml", 100.0), ("scenarios/auv_triangle_field.toml", 15.0)] {
+    // the paper's triangle at full thrust does not saturate; at 15 % under current, or
+    // with the navigation filter in the loop (the sampled states the steps start from), it
+    // does, and not everywhere
+    for (file, limit, saturates) in [
+        ("scenarios/auv_triangle.toml", 100.0, false),
+        ("scenarios/auv_triangle_field.toml", 15.0, true),
+        ("scenarios/auv_triangle_nav.toml", 40.0, true),
+    ] {
         let m = auv(file, limit);
         let trace = m.simulate().expect("the run finishes");
         let saturated = recorded_against_fresh(&m, &trace, |r| AuvReadout::read(r).saturated);
-        // the paper's triangle at full thrust does not saturate; at 15 % under current it
-        // does, and not everywhere
-        if limit == 100.0 {
-            assert_eq!(saturated, 0, "{file}");
-        } else {
-            assert!(
-                saturated > 0 && saturated < trace.len(),
-                "{file}: {saturated} of {} rows",
-                trace.len()
-            );
-        }
+        assert_eq!(saturated > 0, saturates, "{file}: {saturated} of {} rows", trace.len());
+        assert!(saturated < trace.len(), "{file}");
         let metrics = <AuvLoop as cfbs::vehicles::Metrics>::metrics(&m, &trace).expect("metrics");
         assert_eq!(metrics.saturated_seconds > 0.0, saturated > 0, "{file}");
     }
