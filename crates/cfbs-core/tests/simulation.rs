@@ -3,10 +3,11 @@
 
 mod common;
 
+use cfbs_core::real::Real;
 use cfbs_core::sim::rk4::Rk4;
 use cfbs_core::sim::SimError;
 use cfbs_core::system::ClosedLoop;
-use common::{mission, Mode, Toy};
+use common::{mission, Mode, Toy, ToyBehavior};
 
 #[test]
 fn rk4_takes_its_stages_at_the_start_the_midpoint_and_the_end() {
@@ -29,18 +30,18 @@ fn rk4_takes_its_stages_at_the_start_the_midpoint_and_the_end() {
 
 #[test]
 fn the_trace_records_the_readout_of_the_evaluation_each_step_started_with() {
-    // the toy's readout is x - f; two behaviors, so one switch
+    // the toy's readout is (x - f, x); two behaviors, so one switch
     let m = mission(Toy::new(2.0), &[(0, 1.0, 1.0), (1, -1.0, 1.0)], 0.0, 0.5);
     let trace = m.simulate().unwrap();
     assert_eq!(trace.readout_names, m.system.readout_names());
-    assert_eq!(trace.readout_names, vec!["error".to_string()]);
+    assert_eq!(trace.readout_names, vec!["error".to_string(), "x".to_string()]);
     let mut recorded = 0;
     for a in &trace.activations {
         let mode = &m.planner.segments[a.segment].mode;
         for k in a.row_start..a.row_end {
             let z = trace.state(k);
             let fresh = m.system.readout(mode, trace.t[k], z);
-            assert_eq!(fresh, vec![z[0] - z[1]]);
+            assert_eq!(fresh, vec![z[0] - z[1], z[0]]);
             match trace.readout_at(k) {
                 Some(r) => {
                     assert_eq!(r, &fresh[..], "row {k}");
@@ -64,5 +65,67 @@ fn a_state_that_stops_being_a_number_stops_the_run_by_name() {
             assert!(!value.is_finite() && t > 0.0 && t < 0.1, "{value} at {t}");
         }
         other => panic!("expected a non-finite state, got {other:?}"),
+    }
+}
+
+/// The toy without its readout: every provided method of the loop at its default.
+struct Plain(Toy);
+
+impl ClosedLoop for Plain {
+    type Mode = Mode;
+    type Behavior = ToyBehavior;
+
+    fn state_names(&self) -> Vec<String> {
+        self.0.state_names()
+    }
+
+    fn behavior_of(&self, mode: &Mode) -> ToyBehavior {
+        self.0.behavior_of(mode)
+    }
+
+    fn field<T: Real>(&self, mode: &Mode, t: f64, z: &[T], dz: &mut [T]) {
+        self.0.field(mode, t, z, dz)
+    }
+
+    fn reset(&self, mode: &Mode, t: f64, z: &mut [f64]) {
+        self.0.reset(mode, t, z)
+    }
+
+    fn lyapunov<T: Real>(&self, behavior: ToyBehavior, z: &[T]) -> T {
+        self.0.lyapunov(behavior, z)
+    }
+
+    fn decrease<T: Real>(&self, behavior: ToyBehavior, z: &[T]) -> T {
+        self.0.decrease(behavior, z)
+    }
+
+    fn outputs(&self, mode: &Mode, t: f64, z: &[f64]) -> Vec<f64> {
+        self.0.outputs(mode, t, z)
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        self.0.output_names()
+    }
+}
+
+#[test]
+fn a_loop_without_a_readout_runs_as_before_and_is_inside_its_assumptions() {
+    let toy = mission(Toy::new(2.0), &[(0, 1.0, 1.0), (1, -1.0, 1.0)], 0.0, 0.5);
+    let plain = cfbs_core::sim::Mission {
+        system: Plain(toy.system.clone()),
+        planner: toy.planner.clone(),
+        initial: toy.initial.clone(),
+        config: toy.config.clone(),
+        required_dwell: toy.required_dwell,
+        zeno_window: toy.zeno_window,
+    };
+    let (a, b) = (toy.simulate().unwrap(), plain.simulate().unwrap());
+    assert_eq!((&a.t, &a.z, &a.fields, &a.v), (&b.t, &b.z, &b.fields, &b.v));
+    assert!(b.readout_names.is_empty() && b.readouts.is_empty());
+    let mode = &plain.planner.segments[0].mode;
+    for k in 0..b.len() {
+        assert_eq!(b.readout_at(k), None);
+        assert_eq!(plain.system.readout(mode, b.t[k], b.state(k)), Vec::<f64>::new());
+        assert_eq!(plain.system.outside_assumptions_at(mode, b.t[k], b.state(k)), None);
     }
 }

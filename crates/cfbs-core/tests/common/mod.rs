@@ -142,12 +142,13 @@ impl ClosedLoop for Toy {
     }
 
     fn readout_names(&self) -> Vec<String> {
-        vec!["error".into()]
+        vec!["error".into(), "x".into()]
     }
 
     fn field_and_readout(&self, mode: &Mode, t: f64, z: &[f64], dz: &mut [f64], readout: &mut [f64]) {
         self.field(mode, t, z, dz);
         readout[0] = z[0] - z[1];
+        readout[1] = z[0];
     }
 
     fn outside_assumptions_in(&self, readout: &[f64]) -> Option<String> {
