@@ -115,12 +115,15 @@ fn a_loop_without_a_readout_runs_as_before_and_is_inside_its_assumptions() {
         system: Plain(toy.system.clone()),
         planner: toy.planner.clone(),
         initial: toy.initial.clone(),
-        config: toy.config.clone(),
+        config: toy.config,
         required_dwell: toy.required_dwell,
         zeno_window: toy.zeno_window,
     };
     let (a, b) = (toy.simulate().unwrap(), plain.simulate().unwrap());
-    assert_eq!((&a.t, &a.z, &a.fields, &a.v), (&b.t, &b.z, &b.fields, &b.v));
+    assert!(a.t == b.t && a.z == b.z && a.v == b.v, "the runs differ");
+    // (bit for bit: the fields are NaN at an activation's last row)
+    let bits = |f: &[f64]| f.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert!(bits(&a.fields) == bits(&b.fields), "the recorded fields differ");
     assert!(b.readout_names.is_empty() && b.readouts.is_empty());
     let mode = &plain.planner.segments[0].mode;
     for k in 0..b.len() {
