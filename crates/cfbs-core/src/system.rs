@@ -73,8 +73,13 @@ pub trait ClosedLoop {
     /// started from: by default [`ClosedLoop::field_and_readout`]'s. A loop may evaluate it
     /// more cheaply, but it must give the same numbers.
     fn readout(&self, mode: &Self::Mode, t: f64, z: &[f64]) -> Vec<f64> {
+        let n = self.readout_names().len();
+        if n == 0 {
+            // a loop without a readout: nothing to evaluate
+            return Vec::new();
+        }
         let mut dz = vec![0.0; z.len()];
-        let mut readout = vec![0.0; self.readout_names().len()];
+        let mut readout = vec![0.0; n];
         self.field_and_readout(mode, t, z, &mut dz, &mut readout);
         readout
     }
