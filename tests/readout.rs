@@ -48,6 +48,17 @@ fn auv(file: &str, thrust_limit_pct: f64) -> Mission<AuvLoop> {
     m
 }
 
+/// The BlueROV2 scenario `file` for 60 s, at thrust limit `thrust_limit` (N) if given.
+fn rov(file: &str, thrust_limit: Option<f64>) -> Mission<RovLoop> {
+    let scn = load(Path::new(file)).expect("the scenario reads");
+    let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
+    if let Some(l) = thrust_limit {
+        m.system.plant.params.thrust_limit = l;
+    }
+    m.config.t_end = 60.0;
+    m
+}
+
 #[test]
 fn the_auv_records_the_readout_a_fresh_evaluation_gives() {
     // the paper's triangle at full thrust does not saturate; at 15 % under current, or
@@ -74,12 +85,7 @@ fn the_bluerov2_records_the_readout_a_fresh_evaluation_gives() {
         ("scenarios/bluerov2_survey.toml", None),
         ("scenarios/bluerov2_survey_current.toml", Some(1.0)),
     ] {
-        let scn = load(Path::new(file)).expect("the scenario reads");
-        let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
-        if let Some(l) = limit {
-            m.system.plant.params.thrust_limit = l;
-        }
-        m.config.t_end = 60.0;
+        let m = rov(file, limit);
         let trace = m.simulate().expect("the run finishes");
         let saturated = recorded_against_fresh(&m, &trace, |r| RovReadout::read(r).saturated);
         assert_eq!(saturated > 0, limit.is_some(), "{file}: {saturated} saturated rows");
@@ -139,10 +145,7 @@ fn where_a_loop_is_nominal_but_for_its_readout_the_nominal_field_is_the_recorded
         ("scenarios/bluerov2_survey.toml", true),
         ("scenarios/bluerov2_survey_current.toml", false),
     ] {
-        let scn = load(Path::new(file)).expect("the scenario reads");
-        let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
-        m.system.plant.params.thrust_limit = 1.0;
-        m.config.t_end = 60.0;
+        let m = rov(file, Some(1.0));
         let trace = m.simulate().expect("the run finishes");
         assert_eq!(nominal_is_recorded_where_claimed(&m, &trace), claimed, "{file}");
     }

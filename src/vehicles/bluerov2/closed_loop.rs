@@ -113,7 +113,6 @@ impl RovLoop {
         }
     }
 
-    /// The control law at `z` in `mode`, the thrusts asked for and the thrusts applied.
     /// Writes `z'` at `z` into `dz` (the field, [`ClosedLoop::field`]) and gives the
     /// controller's output and the thrusts applied there.
     fn field_control<T: Real>(&self, mode: &RovMode, z: &[T], dz: &mut [T]) -> (Control<T>, nalgebra::SVector<T, 8>) {
@@ -136,6 +135,7 @@ impl RovLoop {
         (out, applied)
     }
 
+    /// The control law at `z` in `mode`, the thrusts asked for and the thrusts applied.
     pub fn control<T: Real>(&self, mode: &RovMode, z: &[T]) -> (Control<T>, nalgebra::SVector<T, 8>) {
         let b = self.behavior_of(mode).index();
         let out = self.controller.control(b, &z[..6], &z[6..12], &ctl(z));
