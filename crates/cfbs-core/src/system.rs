@@ -212,6 +212,27 @@ pub trait Structured: ClosedLoop {
         false
     }
 
+    /// Whether `variant` (one of this loop's [`Structured::nominal`],
+    /// [`Structured::departure_channels`] or [`Structured::departure_budgets`] loops)
+    /// controls as this loop does at every state: the same controller reading the same
+    /// measurements, so that its field follows from this loop's field and readout at a
+    /// state ([`Structured::field_after_readout`]). False by default.
+    fn shares_control(&self, _variant: &Self) -> bool
+    where
+        Self: Sized,
+    {
+        false
+    }
+
+    /// This loop's field at `(mode, t, z)` into `out`, given the field `field` and the
+    /// readout `readout` that a loop `source` with `source.shares_control(self)` had at the
+    /// same point (the row the simulation recorded): a loop whose field after its readout
+    /// is cheap (the plant driven by the recorded thrusts) computes only that part. Bit for
+    /// bit [`ClosedLoop::field`], which is the default.
+    fn field_after_readout(&self, mode: &Self::Mode, t: f64, z: &[f64], _field: &[f64], _readout: &[f64], out: &mut [f64]) {
+        self.field(mode, t, z, out);
+    }
+
     /// The departures one at a time, for the reports: each is [`Structured::nominal`] with
     /// only that departure put back (`("current", ...)`, `("noise", ...)`), so that the
     /// robust checks can say how much of the disturbance each one makes. Together they

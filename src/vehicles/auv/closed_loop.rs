@@ -402,6 +402,13 @@ impl AuvLoop {
         self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut dz[..12]);
         write_ctl(&out.d, dz);
         dz[CLOCK] = T::one();
+        self.current_field(t, z, dz);
+        dz[DIM..].iter_mut().for_each(|d| *d = T::zero());
+        (out, requested, applied)
+    }
+
+    /// Writes the current's rows of `z'` into `dz`: its Gauss-Markov part's, 0 without one.
+    fn current_field<T: Real>(&self, t: f64, z: &[T], dz: &mut [T]) {
         match &self.current {
             Some(
                 c @ Current {
@@ -419,8 +426,6 @@ impl AuvLoop {
             }
             _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
         }
-        dz[DIM..].iter_mut().for_each(|d| *d = T::zero());
-        (out, requested, applied)
     }
 
     /// The NED current at `z`.
@@ -764,6 +769,39 @@ impl crate::system::Structured for AuvLoop {
     /// nominal form but for the thrust limit, which the readout's saturation flag shows.
     fn nominal_but_for_readout(&self) -> bool {
         self.current.is_none() && self.reads_truth() && self.plant.params == self.controller.model
+    }
+
+    /// The same controller reading the plant's state itself (no noise, no navigation
+    /// error), the same range sensors (a B3 on ranges reads them), the same thrusters at
+    /// full thrust and the same limit or none: then the control is this loop's, and the
+    /// thrusts applied are this loop's wherever its readout shows no saturation.
+    fn shares_control(&self, variant: &Self) -> bool {
+        let (p, q) = (&self.plant, &variant.plant);
+        let thrusters = p.params.full_horizontal == q.params.full_horizontal
+            && p.params.full_vertical == q.params.full_vertical
+            && (p.thrust_limit_pct == q.thrust_limit_pct || q.thrust_limit_pct == f64::INFINITY);
+        let ranges = (
+            self.navigation.as_ref().map(|n| &n.config),
+            variant.navigation.as_ref().map(|n| &n.config),
+        );
+        self.reads_truth() && variant.reads_truth() && thrusters && ranges.0 == ranges.1 && self.controller == variant.controller
+    }
+
+    /// The plant's rows from the recorded thrusts (this loop's own plant and current), the
+    /// controller's rows as recorded; the whole field where the source's thrusts saturated
+    /// and this loop has no limit (its thrusts are then not the source's).
+    fn field_after_readout(&self, mode: &AuvMode, t: f64, z: &[f64], field: &[f64], readout: &[f64], out: &mut [f64]) {
+        let r = AuvReadout::read(readout);
+        if r.saturated && self.plant.thrust_limit_pct == f64::INFINITY {
+            self.field(mode, t, z, out);
+            return;
+        }
+        out.copy_from_slice(field);
+        let x = AuvState::from_slice(z);
+        let rot = Rotation::new(x.att);
+        let applied = Vector5::from_column_slice(&r.applied);
+        self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut out[..12]);
+        self.current_field(t, z, out);
     }
 
     fn nominal(&self) -> Self {

@@ -13,6 +13,7 @@
 //! names which).
 
 use super::robust::{ErrorJet, RobustCertificate};
+use super::variant_field::VariantField;
 use super::{num, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
@@ -38,17 +39,26 @@ struct Tally {
 }
 
 /// `|J_nu(z) (F_s(z) - F_nom(z))|`.
-fn size<S: Structured>(m: &Mission<S>, s: &S, b: S::Behavior, mode: &S::Mode, t: f64, z: &[f64], f_nom: &[f64]) -> f64 {
-    let mut f = vec![0.0; z.len()];
-    s.field(mode, t, z, &mut f);
-    let mut jet = ErrorJet::default();
-    jet.at(&m.system, b, z, &f, f_nom);
-    jet.d2().sqrt()
+fn size<S: Structured>(m: &Mission<S>, s: &VariantField<S>, b: S::Behavior, row: &Row<S>, f_nom: &[f64], buf: &mut Buffers) -> f64 {
+    let (t, z) = (row.trace.t[row.k], row.trace.state(row.k));
+    s.at(row.trace, row.k, row.mode, t, z, &mut buf.f);
+    buf.jet.at(&m.system, b, z, &buf.f, f_nom);
+    buf.jet.d2().sqrt()
 }
 
-/// The `disturbance_budget` check of every behavior that ran, when the loop states any
-/// budget (none otherwise: nothing is stated to hold the run to). `certs[b]`, when proved,
-/// gives the stated ultimate bound.
+/// A row of the trace where the disturbances are measured, in the mode it ran.
+struct Row<'a, S: Structured> {
+    trace: &'a Trace,
+    k: usize,
+    mode: &'a S::Mode,
+}
+
+/// The field and error-map buffers [`size`] reuses from call to call.
+struct Buffers {
+    f: Vec<f64>,
+    jet: ErrorJet,
+}
+
 pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Vec<CheckResult> {
     let budgets = m.system.departure_budgets();
     if budgets.is_empty() {
@@ -56,7 +66,22 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
     }
     let nominal = m.system.nominal();
     let channels = m.system.departure_channels();
+    let nominal_field = VariantField::new(&m.system, &nominal);
+    let channel_fields: Vec<VariantField<S>> = channels.iter().map(|(_, s)| VariantField::new(&m.system, s)).collect();
+    let group_fields: Vec<Vec<Vec<VariantField<S>>>> = budgets
+        .iter()
+        .map(|bd| {
+            bd.groups
+                .iter()
+                .map(|g| g.iter().map(|s| VariantField::new(&m.system, s)).collect())
+                .collect()
+        })
+        .collect();
     let n = trace.state_names.len();
+    let mut buf = Buffers {
+        f: vec![0.0; n],
+        jet: ErrorJet::default(),
+    };
     let mut out = Vec::new();
     for (b, name) in trace.behavior_names.iter().enumerate() {
         let acts: Vec<_> = trace.activations.iter().filter(|a| a.behavior == b).collect();
@@ -69,28 +94,29 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
         let mut non_finite: Option<String> = None;
         for a in &acts {
             let mode = &m.planner.segments[a.segment].mode;
+            let behavior = crate::system::behavior::<S>(b);
             for k in (a.row_start..a.row_end).step_by(BUDGET_STRIDE) {
                 let (t, z) = (trace.t[k], trace.state(k));
-                nominal.field(mode, t, z, &mut f_nom);
-                let measured: Vec<f64> = channels
+                let row = Row { trace, k, mode };
+                nominal_field.at(trace, k, mode, t, z, &mut f_nom);
+                let measured: Vec<f64> = channel_fields
                     .iter()
-                    .map(|(_, s)| size(m, s, crate::system::behavior::<S>(b), mode, t, z, &f_nom))
+                    .map(|s| size(m, s, behavior, &row, &f_nom, &mut buf))
                     .collect();
                 for (j, (ch, _)) in channels.iter().enumerate() {
                     if !budgets.iter().any(|bd| &bd.channel == ch) {
                         unbounded[j] = unbounded[j].max(measured[j]);
                     }
                 }
-                for (bd, tl) in budgets.iter().zip(tally.iter_mut()) {
+                for ((bd, groups), tl) in budgets.iter().zip(&group_fields).zip(tally.iter_mut()) {
                     let Some(j) = channels.iter().position(|(c, _)| *c == bd.channel) else {
                         continue;
                     };
-                    let budget = bd
-                        .groups
+                    let budget = groups
                         .iter()
                         .map(|g| {
                             g.iter()
-                                .map(|s| size(m, s, crate::system::behavior::<S>(b), mode, t, z, &f_nom))
+                                .map(|s| size(m, s, behavior, &row, &f_nom, &mut buf))
                                 .fold(0.0f64, f64::max)
                                 .powi(2)
                         })

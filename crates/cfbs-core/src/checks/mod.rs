@@ -19,6 +19,7 @@ pub mod lyapunov_derivative;
 pub mod robust;
 pub mod switching;
 pub mod trace_monotone;
+mod variant_field;
 pub mod zeno;
 
 use crate::sim::trace::Trace;

@@ -29,6 +29,7 @@
 //!   with `c_ij = lambda_max(S_i^-1 P~_j,ee)` and `S_i` the Schur complement of `P~_i` on
 //!   its integral errors.
 
+use super::variant_field::VariantField;
 use super::{num, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
@@ -231,8 +232,8 @@ impl QuadraticForm {
 
 fn activation<S: Structured>(
     m: &Mission<S>,
-    nominal: &S,
-    channels: &[(String, S)],
+    nominal: &VariantField<S>,
+    channels: &[VariantField<S>],
     trace: &Trace,
     a: &crate::sim::trace::Activation,
     c: &RobustCertificate,
@@ -290,12 +291,12 @@ fn activation<S: Structured>(
             jet.undisturbed(&m.system, b, z);
             f_run
         } else {
-            nominal.field(mode, t, z, &mut nominal_f);
+            nominal.at(trace, k, mode, t, z, &mut nominal_f);
             jet.at(&m.system, b, z, f_run, &nominal_f);
             &nominal_f
         };
         let d2 = jet.d2();
-        for (j, (_, sys)) in channels.iter().enumerate() {
+        for (j, sys) in channels.iter().enumerate() {
             if channels.len() == 1 {
                 // the one departure is all of them (the channels' contract): its `d` is `d`
                 out.channels[j] = out.channels[j].max(d2.sqrt());
@@ -305,7 +306,7 @@ fn activation<S: Structured>(
                 // a report figure, not a verdict: sampled
                 continue;
             }
-            sys.field(mode, t, z, &mut f_channel);
+            sys.at(trace, k, mode, t, z, &mut f_channel);
             jet_channel.at(&m.system, b, z, &f_channel, f_nom);
             out.channels[j] = out.channels[j].max(jet_channel.d2().sqrt());
         }
@@ -414,10 +415,12 @@ pub struct Evaluation {
 pub fn evaluate<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Evaluation {
     let nominal = m.system.nominal();
     let channels = m.system.departure_channels();
+    let fields: Vec<VariantField<S>> = channels.iter().map(|(_, sys)| VariantField::new(&m.system, sys)).collect();
+    let nominal_field = VariantField::new(&m.system, &nominal);
     let mut per: Vec<Vec<(usize, Activation)>> = (0..trace.behavior_names.len()).map(|_| Vec::new()).collect();
     for (ia, a) in trace.activations.iter().enumerate() {
         if let Some(Some(c)) = certs.get(a.behavior) {
-            per[a.behavior].push((ia, activation(m, &nominal, &channels, trace, a, c)));
+            per[a.behavior].push((ia, activation(m, &nominal_field, &fields, trace, a, c)));
         }
     }
     Evaluation {

@@ -1,0 +1,114 @@
+//! A variant of a loop (its nominal form, a departure channel, a departure's stated worst
+//! case) that controls as the loop does (`Structured::shares_control`) gives its field from
+//! the loop's recorded row (`Structured::field_after_readout`): bit for bit the field it
+//! evaluates itself, at every row, saturated or not. For the AUV under current (constant
+//! and Gauss-Markov), model error and a thrust limit that saturates, on B1/B2 and on B3
+//! reading its range sensors; where the loop reads noisy measurements or the navigation
+//! estimate nothing shares its control; a variant with another controller does not either,
+//! and taking its field from the row would be wrong.
+
+use cfbs::scenario::load;
+use cfbs::sim::trace::Trace;
+use cfbs::sim::Mission;
+use cfbs::system::{ClosedLoop, Structured};
+use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvReadout, Reads};
+use cfbs::vehicles::auv::scenario::AuvScenario;
+use std::path::Path;
+
+fn auv(file: &str, thrust_limit_pct: f64, t_end: f64) -> Mission<AuvLoop> {
+    let scn = load(Path::new(file)).expect("the scenario reads");
+    let mut m = scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone();
+    m.system.plant.thrust_limit_pct = thrust_limit_pct;
+    m.config.t_end = t_end;
+    m
+}
+
+/// Every variant of `m`'s loop: the nominal one, the channels', the budgets'.
+fn variants(m: &Mission<AuvLoop>) -> Vec<(String, AuvLoop)> {
+    let mut out = vec![("nominal".to_string(), m.system.nominal())];
+    out.extend(m.system.departure_channels());
+    for b in m.system.departure_budgets() {
+        for (g, group) in b.groups.into_iter().enumerate() {
+            out.extend(group.into_iter().map(|v| (format!("{} budget {g}", b.channel), v)));
+        }
+    }
+    out
+}
+
+/// Over every row of `trace` that recorded its field and readout: the variant's field
+/// from the row against its own, bit for bit (`same`) or not; the rows where the loop
+/// saturated.
+fn from_row_against_own(m: &Mission<AuvLoop>, trace: &Trace, variant: &AuvLoop, same: bool) -> usize {
+    let n = trace.state_names.len();
+    let (mut own, mut from_row) = (vec![0.0; n], vec![0.0; n]);
+    let (mut saturated, mut differs) = (0, false);
+    for a in &trace.activations {
+        let mode = &m.planner.segments[a.segment].mode;
+        for k in a.row_start..a.row_end {
+            let (Some(field), Some(readout)) = (trace.field_at(k), trace.readout_at(k)) else {
+                continue;
+            };
+            let (t, z) = (trace.t[k], trace.state(k));
+            variant.field(mode, t, z, &mut own);
+            variant.field_after_readout(mode, t, z, field, readout, &mut from_row);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            if same {
+                assert_eq!(bits(&from_row), bits(&own), "row {k} at t = {t}");
+            }
+            differs |= bits(&from_row) != bits(&own);
+            saturated += usize::from(AuvReadout::read(readout).saturated);
+        }
+    }
+    assert_eq!(differs, !same, "some row differs: {differs}");
+    saturated
+}
+
+#[test]
+fn a_variant_that_shares_the_control_has_its_own_field_from_the_recorded_row() {
+    // the triangle under current (constant plus Gauss-Markov) and a model error of 1.1,
+    // without its noise, at 40 % thrust (it saturates); the surface run reading the truth
+    // (B3 on its range sensors) under the same current
+    let mut triangle = auv("scenarios/auv_triangle_field.toml", 40.0, 60.0);
+    triangle.system.noise = None;
+    let mut surface = auv("scenarios/auv_surface_nav.toml", 40.0, 40.0);
+    surface.system.current = triangle.system.current.clone();
+    if let Some(n) = surface.system.navigation.as_mut() {
+        n.reads = Reads::Truth;
+    }
+    for m in [triangle, surface] {
+        let trace = m.simulate().expect("the run finishes");
+        let all = variants(&m);
+        assert!(all.len() >= 8, "{} variants", all.len());
+        for (name, v) in &all {
+            assert!(m.system.shares_control(v), "{name}");
+            let saturated = from_row_against_own(&m, &trace, v, true);
+            assert!(saturated > 0 && saturated < trace.len(), "{name}: {saturated} saturated rows");
+        }
+    }
+}
+
+#[test]
+fn nothing_shares_the_control_of_a_loop_reading_noise_or_the_estimate_nor_another_controller() {
+    for file in ["scenarios/auv_triangle_field.toml", "scenarios/auv_triangle_nav.toml"] {
+        let m = auv(file, 40.0, 10.0);
+        for (name, v) in variants(&m) {
+            assert!(!m.system.shares_control(&v), "{file}: {name}");
+        }
+    }
+    // a variant with another gain: not shared, and its field from the row would be wrong
+    let mut m = auv("scenarios/auv_triangle_field.toml", 40.0, 30.0);
+    m.system.noise = None;
+    let trace = m.simulate().expect("the run finishes");
+    let mut other = m.system.nominal();
+    other.controller.gains.iter_mut().for_each(|g| g.k_vel[0] *= 1.5);
+    assert!(!m.system.shares_control(&other));
+    from_row_against_own(&m, &trace, &other, false);
+    // a variant reading noise, or at another thrust limit
+    let mut noisy = m.system.nominal();
+    noisy.noise = auv("scenarios/auv_triangle_field.toml", 40.0, 1.0).system.noise;
+    assert!(!m.system.shares_control(&noisy));
+    let mut limited = m.system.nominal();
+    limited.plant.thrust_limit_pct = 60.0;
+    assert!(!m.system.shares_control(&limited));
+    from_row_against_own(&m, &trace, &limited, false);
+}
