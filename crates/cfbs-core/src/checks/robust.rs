@@ -200,37 +200,34 @@ impl ErrorJet {
     }
 }
 
-/// `V~ = nu^T P~ nu`, `P~` stored row by row, contiguous (it is evaluated at every row).
+/// `V~ = nu^T P~ nu`, stored as its upper triangle, contiguous (it is evaluated at every row).
 struct QuadraticForm {
     n: usize,
-    rows: Vec<f64>,
+    /// Row by row from the diagonal: `p_ii`, then `p_ij + p_ji` for `j > i`.
+    upper: Vec<f64>,
 }
 
 impl QuadraticForm {
     fn new(p: &[Vec<f64>]) -> Self {
-        QuadraticForm {
-            n: p.len(),
-            rows: p.iter().flatten().copied().collect(),
+        let n = p.len();
+        let mut upper = Vec::with_capacity(n * (n + 1) / 2);
+        for (i, row) in p.iter().enumerate() {
+            upper.push(row[i]);
+            upper.extend((i + 1..n).map(|j| row[j] + p[j][i]));
         }
+        QuadraticForm { n, upper }
     }
 
-    /// `sum_i nu_i (P~ nu)_i`.
     fn value(&self, nu: &[f64]) -> f64 {
-        self.rows.chunks_exact(self.n).zip(nu).map(|(row, x)| x * dot(row, nu)).sum()
-    }
-}
-
-/// `a . b` over four partial sums (lanes the compiler can keep in one vector register).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
-    let mut acc = [0.0; 4];
-    for (x, y) in ca.zip(cb) {
-        for l in 0..4 {
-            acc[l] += x[l] * y[l];
+        let (mut v, mut k) = (0.0, 0);
+        for i in 0..self.n {
+            let row = &self.upper[k..k + self.n - i];
+            let partial: f64 = row.iter().zip(&nu[i..self.n]).map(|(p, x)| p * x).sum();
+            v += nu[i] * partial;
+            k += self.n - i;
         }
+        v
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 fn activation<S: Structured>(
@@ -671,7 +668,7 @@ mod tests {
                 .sum();
             assert!((form.value(&nu) - direct).abs() < 1e-12 * (1.0 + direct.abs()), "{nu:?}");
         }
-        // sizes of whole lanes, a remainder, and both; every entry reached
+        // larger sizes, every entry reached
         let r = |i: usize, j: usize| crate::seeded::gaussian(3, i as i64, j as u64);
         for n in [4, 7, 9, 16] {
             let p: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| r(i, j)).collect()).collect();
