@@ -84,6 +84,21 @@ impl AuvParams {
         )
     }
 
+    /// The wrench `[Fu, Fw, tau_p, tau_q, tau_r]` of thrusts `[T0..T4]` (N): the
+    /// allocation (3.5)-(3.6) applied term by term in its columns' order, so the numbers
+    /// of `allocation() * thrust` without building the matrix at every evaluation.
+    pub fn wrench<T: Real>(&self, t: &Vector5<T>) -> Vector5<T> {
+        let c = T::c;
+        let (lrx, lry, lfx, lby) = (self.lrx, self.lry, self.lfx, self.lby);
+        Vector5::new(
+            t[0] + t[2],
+            t[1] + t[3] + t[4],
+            c(lry) * t[1] + c(-lry) * t[3],
+            c(-lrx) * t[1] + c(-lrx) * t[3] + c(lfx) * t[4],
+            c(lby) * t[0] + c(-lby) * t[2],
+        )
+    }
+
     /// Full thrust of thruster `k` (N): T0, T2 horizontal, T1, T3, T4 vertical.
     pub fn full_thrust(&self, k: usize) -> f64 {
         if k == 0 || k == 2 {
@@ -229,7 +244,7 @@ impl AuvPlant {
     /// applied thrusts `thrust` (N) and NED current `current` (m/s).
     pub fn derivative<T: Real>(&self, s: &AuvState<T>, rot: &Rotation<T>, thrust: &Vector5<T>, current: [T; 3], out: &mut [T]) {
         let a = &self.params;
-        let wrench = a.allocation().map(T::c) * thrust;
+        let wrench = a.wrench(thrust);
         let pd = rot.body_to_ned(s.vel);
         let att_d = rot.tilt.omega_times(s.rate);
         let (f, dv) = drift(a, s, &rot.tilt);
@@ -244,5 +259,37 @@ impl AuvPlant {
         out[9] = f[2] + wrench[2] / T::c(a.ixx);
         out[10] = f[3] + wrench[3] / T::c(a.iyy);
         out[11] = f[4] + wrench[4] / T::c(a.izz);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wrench_is_the_allocation_times_the_thrusts_bit_for_bit() {
+        let scn = crate::scenario::load(std::path::Path::new("scenarios/auv_triangle.toml")).expect("reads");
+        let mut a = scn
+            .get::<crate::vehicles::auv::scenario::AuvScenario>()
+            .expect("an AUV")
+            .mission
+            .system
+            .plant
+            .params
+            .clone();
+        for k in 0..2000i64 {
+            let g = |i: u64| crate::seeded::gaussian(41, k, i);
+            if k % 100 == 0 {
+                // other geometries too
+                (a.lrx, a.lry, a.lfx, a.lby) = (g(10).abs(), g(11).abs(), g(12).abs(), g(13).abs());
+            }
+            let scale = 10f64.powi((k % 7) as i32 - 3);
+            let t = Vector5::from_fn(|i, _| scale * g(i as u64));
+            let by_matrix = a.allocation() * t;
+            let w = a.wrench(&t);
+            for i in 0..5 {
+                assert_eq!(w[i].to_bits(), by_matrix[i].to_bits(), "thrusts {t:?}: row {i}");
+            }
+        }
     }
 }
