@@ -131,3 +131,31 @@ fn a_budget_that_is_not_finite_fails() {
         assert!(c.summary.contains("not a finite number"), "{}", c.summary);
     }
 }
+
+#[test]
+fn variants_sharing_the_control_give_the_same_checks_from_the_recorded_rows() {
+    // a push with a stated bound and a drift without: the nominal loop, both channels and
+    // the budget's extremes are variants; with `shares` their fields come from the rows
+    let run = |shares: bool| {
+        let mut sys = Toy::new(2.0);
+        (sys.bias, sys.drift, sys.budget, sys.shares) = (0.3, -0.1, Some(0.4), shares);
+        sys.departures = vec!["a constant push".into(), "a drift".into()];
+        let calls = sys.after_readout.clone();
+        let m = mission(sys, &[(0, 0.0, 5.0), (1, 1.0, 5.0)], -1.0, 2.0);
+        let trace = m.simulate().unwrap();
+        let certs = vec![Some(toy_certificate(0, 2.0, 1.0)), Some(toy_certificate(1, 2.0, 1.0))];
+        let mut checks = budget::check(&m, &trace, &certs);
+        checks.extend(cfbs_core::checks::robust::check(&m, &trace, &certs));
+        (checks, calls.load(std::sync::atomic::Ordering::Relaxed), trace.len())
+    };
+    let (evaluated, none, _) = run(false);
+    let (from_rows, calls, rows) = run(true);
+    assert_eq!(none, 0);
+    // the nominal field at every row; the budget's rows: nominal, 2 channels, 2 extremes
+    assert!(
+        calls >= rows + 5 * (rows / budget::BUDGET_STRIDE),
+        "{calls} fields from {rows} rows"
+    );
+    assert_eq!(evaluated.len(), 8);
+    assert_eq!(from_rows, evaluated);
+}

@@ -50,6 +50,11 @@ pub struct Toy {
     /// `x'` gains `ramp t^3` (0 for none): a field that depends on time, for the
     /// integrator's stage times.
     pub ramp: f64,
+    /// Whether the toy says its variants control as it does (the same gain `k`), so that
+    /// their fields follow from its recorded rows.
+    pub shares: bool,
+    /// How many fields were taken from a recorded row (`Structured::field_after_readout`).
+    pub after_readout: std::sync::Arc<std::sync::atomic::AtomicUsize>,
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -68,6 +73,8 @@ impl Toy {
             pulse: None,
             claims_nominal: true,
             ramp: 0.0,
+            shares: false,
+            after_readout: Default::default(),
         }
     }
 }
@@ -189,6 +196,22 @@ impl Structured for Toy {
 
     fn nominal_but_for_readout(&self) -> bool {
         self.claims_nominal && self.bias == 0.0 && self.drift == 0.0 && self.ramp == 0.0
+    }
+
+    fn shares_control(&self, variant: &Self) -> bool {
+        self.shares && variant.k == self.k
+    }
+
+    /// The control `-k (x - f)` from the recorded error, the pushes its own.
+    fn field_after_readout(&self, _mode: &Mode, t: f64, _z: &[f64], _field: &[f64], readout: &[f64], out: &mut [f64]) {
+        self.after_readout.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let push = match self.pulse {
+            Some((on, off)) if t < on || t >= off => 0.0,
+            _ => self.bias,
+        };
+        out[0] = -readout[0] * self.k + push + self.drift + self.ramp * t.powi(3);
+        out[1] = 0.0;
+        out[2] = 0.0;
     }
 
     fn nominal(&self) -> Self {
