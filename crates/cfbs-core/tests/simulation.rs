@@ -6,7 +6,7 @@ mod common;
 use cfbs_core::real::Real;
 use cfbs_core::sim::rk4::Rk4;
 use cfbs_core::sim::SimError;
-use cfbs_core::system::ClosedLoop;
+use cfbs_core::system::{ClosedLoop, Structured};
 use common::{mission, Mode, Toy, ToyBehavior};
 
 #[test]
@@ -130,5 +130,39 @@ fn a_loop_without_a_readout_runs_as_before_and_is_inside_its_assumptions() {
         assert_eq!(b.readout_at(k), None);
         assert_eq!(plain.system.readout(mode, b.t[k], b.state(k)), Vec::<f64>::new());
         assert_eq!(plain.system.outside_assumptions_at(mode, b.t[k], b.state(k)), None);
+    }
+}
+
+/// The toy's structure, with the default field from a recorded row.
+impl Structured for Plain {
+    fn structure(&self, behavior: ToyBehavior) -> cfbs_kernel::structure::ErrorStructure {
+        self.0.structure(behavior)
+    }
+
+    fn errors<T: Real>(&self, behavior: ToyBehavior, z: &[T]) -> Vec<T> {
+        self.0.errors(behavior, z)
+    }
+
+    fn sigma(&self, behavior: ToyBehavior, z: &[f64]) -> Vec<f64> {
+        self.0.sigma(behavior, z)
+    }
+
+    fn nominal(&self) -> Self {
+        Plain(self.0.nominal())
+    }
+}
+
+#[test]
+fn a_loop_evaluates_its_own_field_where_it_takes_nothing_from_a_recorded_row() {
+    // the default of `field_after_readout`: the loop's field, whatever the row says
+    let plain = Plain(Toy::new(2.0));
+    assert!(!plain.shares_control(&plain.nominal()));
+    let mode = Mode { behavior: 0, target: 1.0 };
+    for z in [[0.5, 1.0, 0.0], [-3.0, 2.0, 0.25]] {
+        let mut own = [f64::NAN; 3];
+        plain.field(&mode, 0.5, &z, &mut own);
+        let mut from_row = [f64::NAN; 3];
+        plain.field_after_readout(&mode, 0.5, &z, &[7.0; 3], &[9.0, 9.0], &mut from_row);
+        assert_eq!(from_row, own);
     }
 }

@@ -200,33 +200,33 @@ impl ErrorJet {
     }
 }
 
-/// `V~ = nu^T P~ nu`, stored as its upper triangle, contiguous (it is evaluated at every row).
+/// `V~ = nu^T P~ nu`, `P~` stored row by row, contiguous (it is evaluated at every row).
 struct QuadraticForm {
     n: usize,
-    /// Row by row from the diagonal: `p_ii`, then `p_ij + p_ji` for `j > i`.
-    upper: Vec<f64>,
+    rows: Vec<f64>,
+    /// `P~^T nu`, reused from call to call.
+    y: Vec<f64>,
 }
 
 impl QuadraticForm {
     fn new(p: &[Vec<f64>]) -> Self {
-        let n = p.len();
-        let mut upper = Vec::with_capacity(n * (n + 1) / 2);
-        for (i, row) in p.iter().enumerate() {
-            upper.push(row[i]);
-            upper.extend((i + 1..n).map(|j| row[j] + p[j][i]));
+        QuadraticForm {
+            n: p.len(),
+            rows: p.iter().flatten().copied().collect(),
+            y: vec![0.0; p.len()],
         }
-        QuadraticForm { n, upper }
     }
 
-    fn value(&self, nu: &[f64]) -> f64 {
-        let (mut v, mut k) = (0.0, 0);
-        for i in 0..self.n {
-            let row = &self.upper[k..k + self.n - i];
-            let partial: f64 = row.iter().zip(&nu[i..self.n]).map(|(p, x)| p * x).sum();
-            v += nu[i] * partial;
-            k += self.n - i;
+    /// `y = sum_i nu_i P~_i` row by row (each `y_j` its own sum: no chain of additions
+    /// through the whole form, which is what bounds a sum in sequence), then `y . nu`.
+    fn value(&mut self, nu: &[f64]) -> f64 {
+        self.y.iter_mut().for_each(|v| *v = 0.0);
+        for (row, x) in self.rows.chunks_exact(self.n.max(1)).zip(nu) {
+            for (yj, p) in self.y.iter_mut().zip(row) {
+                *yj += x * p;
+            }
         }
-        v
+        self.y.iter().zip(nu).map(|(a, b)| a * b).sum()
     }
 }
 
@@ -246,7 +246,7 @@ fn activation<S: Structured>(
         .try_inverse()
         .unwrap_or_else(|| DMatrix::from_element(c.p.len(), c.p.len(), f64::INFINITY));
     let (mut f, mut nominal_f) = (vec![0.0; n], vec![0.0; n]);
-    let form = QuadraticForm::new(&c.p);
+    let mut form = QuadraticForm::new(&c.p);
     let t0 = trace.t[a.row_start];
     let nu0 = m.system.errors::<f64>(b, trace.state(a.row_start));
     let v_start = form.value(&nu0);
@@ -660,7 +660,7 @@ mod tests {
     #[test]
     fn the_quadratic_form_is_nu_p_nu_of_a_matrix_not_symmetric() {
         let p = vec![vec![2.0, -1.0, 0.5], vec![3.0, 1.0, -2.0], vec![0.25, 4.0, 5.0]];
-        let form = QuadraticForm::new(&p);
+        let mut form = QuadraticForm::new(&p);
         for nu in [[1.0, 0.0, 0.0], [0.3, -1.7, 2.2], [-4.0, 0.5, 0.125]] {
             let direct: f64 = (0..3)
                 .flat_map(|i| (0..3).map(move |j| (i, j)))
@@ -672,7 +672,7 @@ mod tests {
         let r = |i: usize, j: usize| crate::seeded::gaussian(3, i as i64, j as u64);
         for n in [4, 7, 9, 16] {
             let p: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| r(i, j)).collect()).collect();
-            let form = QuadraticForm::new(&p);
+            let mut form = QuadraticForm::new(&p);
             for (i, j) in (0..n).flat_map(|i| (0..n).map(move |j| (i, j))) {
                 let mut nu = vec![0.0; n];
                 (nu[i], nu[j]) = (1.0, if i == j { 1.0 } else { 2.0 });

@@ -94,8 +94,18 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
         readout_names,
         ..Trace::default()
     };
-    // every step is a row (plus one per switch): room for them all up front
-    let rows = (cfg.t_end / cfg.dt).ceil() as usize + 2;
+    // every step is a row, plus one per time event (a step cut short at a segment's end)
+    // and one per switch (the reset's row): room for them all up front, since a vector
+    // that outgrows its room is copied whole (the state and field rows, 6 MB each for a
+    // 150 s AUV mission). Switches are at least a dwell apart; a run with more events
+    // than this still runs, its rows copied once more.
+    let steps = (cfg.t_end / cfg.dt).ceil() as usize + 2;
+    let dwells = if plan.min_dwell > 0.0 {
+        (cfg.t_end / plan.min_dwell).ceil().min(steps as f64) as usize
+    } else {
+        0
+    };
+    let rows = steps + 2 * (plan.segments.len() + dwells) + 16;
     trace.t.reserve(rows);
     trace.segment.reserve(rows);
     trace.z.reserve(rows * n);

@@ -92,14 +92,19 @@ impl Trace {
     }
 
     /// The loop's readout at row `k` from the evaluation the step from it started with, if
-    /// a step started there and the loop has a readout.
+    /// a step started there and the loop has a readout: marked as [`Trace::field_at`]
+    /// marks a field, by a first entry that is not NaN (a readout that begins with NaN is
+    /// not read; the checks evaluate the loop there instead). It reads the readout's row
+    /// alone, not the field's (a check that reads only readouts streams through their
+    /// rows, not through the fields').
     pub fn readout_at(&self, k: usize) -> Option<&[f64]> {
         let m = self.readout_names.len();
         if m == 0 {
             return None;
         }
-        self.field_at(k)?;
-        self.readouts.get(k * m..(k + 1) * m)
+        self.readouts
+            .get(k * m..(k + 1) * m)
+            .filter(|r| r.first().is_some_and(|x| !x.is_nan()))
     }
 
     /// `V` of behavior `b` at row `k`.
