@@ -119,6 +119,16 @@ pub trait ClosedLoop {
     /// integral errors `e - e*` under a constant model error, Remark 2).
     fn lyapunov<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> T;
 
+    /// `V_i(z)` of every behavior, in [`Behavior::ALL`]'s order, into `out` (the trace
+    /// records them at every row): bit for bit [`ClosedLoop::lyapunov`] of each, which is
+    /// the default; a loop whose behaviors share the work (the errors of one state) does it
+    /// once.
+    fn lyapunov_all(&self, z: &[f64], out: &mut [f64]) {
+        for (v, b) in out.iter_mut().zip(Self::Behavior::ALL) {
+            *v = self.lyapunov(*b, z);
+        }
+    }
+
     /// `W_i(z) >= 0`, the decrease the theorem promises: `V_i' = -W_i` under a perfect model.
     fn decrease<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> T;
 

@@ -631,6 +631,15 @@ impl ClosedLoop for AuvLoop {
             .lyapunov(behavior, &AuvState::from_slice(z), &ctl_state(z), &self.e_star)
     }
 
+    /// The compensated errors once, `V` of each behavior from them.
+    fn lyapunov_all(&self, z: &[f64], out: &mut [f64]) {
+        let s = ctl_state(z);
+        let nu = self.controller.compensated(&AuvState::from_slice(z), &s);
+        for (v, b) in out.iter_mut().zip(<AuvBehavior as crate::system::Behavior>::ALL) {
+            *v = self.controller.lyapunov_of(*b, &nu, &s, &self.e_star);
+        }
+    }
+
     fn decrease<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> T {
         self.controller.decrease(behavior, &AuvState::from_slice(z), &ctl_state(z))
     }

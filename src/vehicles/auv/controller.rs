@@ -381,9 +381,15 @@ impl AuvController {
     /// (sec. 4.3.5, 4.4.4): `1/2 |nu_pos|^2 + 1/2 |nu_Theta|^2 + 1/2 sum_k p2k (Kik (e_k - e*_k)^2 + nu_k^2)`,
     /// `nu_pos` all of `nu_ned` for B1 and B3 and `nu_d` for B2.
     pub fn lyapunov<T: Real>(&self, b: AuvBehavior, x: &AuvState<T>, s: &AuvCtlState<T>, e_star: &[f64; 5]) -> T {
+        self.lyapunov_of(b, &self.compensated(x, s), s, e_star)
+    }
+
+    /// [`AuvController::lyapunov`] from the compensated errors `nu` of the state
+    /// ([`AuvController::compensated`]), which the behaviors share.
+    pub fn lyapunov_of<T: Real>(&self, b: AuvBehavior, nu: &([T; 3], [T; 3], [T; 5]), s: &AuvCtlState<T>, e_star: &[f64; 5]) -> T {
         let full_position = b != AuvBehavior::B2;
         let g = &self.gains[b as usize];
-        let (nu_ned, nu_att, nu_k) = self.compensated(x, s);
+        let (nu_ned, nu_att, nu_k) = *nu;
         let half = T::c(0.5);
         let mut v = if full_position {
             half * (nu_ned[0] * nu_ned[0] + nu_ned[1] * nu_ned[1] + nu_ned[2] * nu_ned[2])

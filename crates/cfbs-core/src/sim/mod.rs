@@ -243,9 +243,9 @@ fn push_row<S: ClosedLoop>(sys: &S, ps: &PlannerState, t: f64, z: &[f64], trace:
     trace.t.push(t);
     trace.segment.push(ps.segment);
     trace.z.extend_from_slice(z);
-    for b in 0..trace.behavior_names.len() {
-        trace.v.push(sys.lyapunov(crate::system::behavior::<S>(b), z));
-    }
+    let start = trace.v.len();
+    trace.v.resize(start + trace.behavior_names.len(), 0.0);
+    sys.lyapunov_all(z, &mut trace.v[start..]);
 }
 
 fn begin_activation<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, ps: &PlannerState, t: f64, z: &[f64], trace: &mut Trace) {

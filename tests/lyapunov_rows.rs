@@ -1,0 +1,50 @@
+//! The `V` of every behavior the trace records at each row (`ClosedLoop::lyapunov_all`,
+//! which the AUV computes from one evaluation of the compensated errors) is each
+//! behavior's `ClosedLoop::lyapunov` there, bit for bit: for the AUV (also in shifted
+//! integral coordinates `e*` and under current, noise and model error), the BlueROV2 and
+//! the second-order example.
+
+use cfbs::scenario::load;
+use cfbs::sim::trace::Trace;
+use cfbs::sim::Mission;
+use cfbs::system::{behavior, ClosedLoop};
+use cfbs::vehicles::auv::scenario::AuvScenario;
+use cfbs::vehicles::bluerov2::scenario::RovScenario;
+use cfbs::vehicles::second_order::scenario::SecondOrderScenario;
+use std::path::Path;
+
+fn recorded_is_each<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) {
+    let nb = trace.behavior_names.len();
+    assert!(nb >= 2);
+    for k in 0..trace.len() {
+        for b in 0..nb {
+            let v = m.system.lyapunov(behavior::<S>(b), trace.state(k));
+            assert_eq!(trace.v(k, b).to_bits(), v.to_bits(), "row {k}, behavior {b}");
+        }
+    }
+}
+
+#[test]
+fn the_recorded_v_of_every_behavior_is_its_lyapunov_function_bit_for_bit() {
+    for file in [
+        "scenarios/auv_triangle.toml",
+        "scenarios/auv_triangle_field.toml",
+        "scenarios/auv_surface.toml",
+    ] {
+        let scn = load(Path::new(file)).expect("the scenario reads");
+        let mut m = scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone();
+        m.config.t_end = 30.0;
+        let trace = m.simulate().expect("the run finishes");
+        recorded_is_each(&m, &trace);
+        m.system.e_star = [0.01, -0.02, 0.003, 0.0, -0.005];
+        let trace = m.simulate().expect("the run finishes");
+        recorded_is_each(&m, &trace);
+    }
+    let scn = load(Path::new("scenarios/bluerov2_survey.toml")).expect("the scenario reads");
+    let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
+    m.config.t_end = 30.0;
+    recorded_is_each(&m, &m.simulate().expect("the run finishes"));
+    let scn = load(Path::new("scenarios/second_order_paper.toml")).expect("the scenario reads");
+    let m = scn.get::<SecondOrderScenario>().expect("a second-order scenario").mission.clone();
+    recorded_is_each(&m, &m.simulate().expect("the run finishes"));
+}
