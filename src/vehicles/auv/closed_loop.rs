@@ -373,13 +373,13 @@ impl AuvLoop {
     /// Controller output and the thrusts: requested (N) and applied after saturation (N).
     pub fn control<T: Real>(&self, mode: &AuvMode, t: f64, z: &[T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
         let y = self.measured(t, z);
-        self.control_of(mode, &y, Tilt::new(y.att[0], y.att[1]), z)
+        self.control_of(mode, &y, Rotation::new(y.att), z)
     }
 
-    /// [`AuvLoop::control`] at measured state `y` of tilt `tilt`.
-    fn control_of<T: Real>(&self, mode: &AuvMode, y: &AuvState<T>, tilt: Tilt<T>, z: &[T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
+    /// [`AuvLoop::control`] at measured state `y` of attitude `att`.
+    fn control_of<T: Real>(&self, mode: &AuvMode, y: &AuvState<T>, att: Rotation<T>, z: &[T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
         let outer = self.outer(mode, y, z, z[CLOCK].value());
-        let out = self.controller.control(y, tilt, &ctl_state(z), &outer);
+        let out = self.controller.control(y, &att, &ctl_state(z), &outer);
         let requested = self.controller.allocate(&out.wrench);
         let applied = self.plant.saturate(requested);
         (out, requested, applied)
@@ -393,12 +393,8 @@ impl AuvLoop {
         let y = self.measured(t, z);
         // (decided by the loop, not by comparing values: a dual number compares its real
         // part only, and the derivatives may differ where the values agree)
-        let tilt = if self.reads_truth() {
-            rot.tilt
-        } else {
-            Tilt::new(y.att[0], y.att[1])
-        };
-        let (out, requested, applied) = self.control_of(mode, &y, tilt, z);
+        let att = if self.reads_truth() { rot } else { Rotation::new(y.att) };
+        let (out, requested, applied) = self.control_of(mode, &y, att, z);
         self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut dz[..12]);
         write_ctl(&out.d, dz);
         dz[CLOCK] = T::one();
@@ -765,7 +761,8 @@ impl crate::system::Structured for AuvLoop {
         } else {
             let psi_c = z[FILT + 10];
             let heading_c = Rotation::with_heading(tilt, psi_c);
-            let (cg, a, b) = crate::vehicles::auv::controller::position_coupling(&heading_c, x.att[2] - psi_c, x.vel);
+            let att = Rotation::with_heading(tilt, x.att[2]);
+            let (cg, a, b) = crate::vehicles::auv::controller::position_coupling(&heading_c, &att, x.att[2] - psi_c, x.vel);
             s.extend([cg[0], cg[1]]);
             s.extend(a);
             s.extend(b);

@@ -171,8 +171,9 @@ pub struct AuvController {
     pub printed: PrintedForms,
 }
 
-/// `g(psib) = [(cos psib - 1)/psib, sin psib / psib]`, with its series near 0.
-pub fn g_of<T: Real>(x: T) -> [T; 2] {
+/// `g(psib) = [(cos psib - 1)/psib, sin psib / psib]` from `psib` and its sine and cosine
+/// `(s, c)`, with its series near 0.
+pub fn g_of<T: Real>(x: T, (s, c): (T, T)) -> [T; 2] {
     if x.value().abs() < 1e-4 {
         let x2 = x * x;
         [
@@ -180,7 +181,6 @@ pub fn g_of<T: Real>(x: T) -> [T; 2] {
             T::one() - x2 / T::c(6.0) + x2 * x2 / T::c(120.0),
         ]
     } else {
-        let (s, c) = x.sin_cos();
         [(c - T::one()) / x, s / x]
     }
 }
@@ -219,9 +219,10 @@ impl AuvController {
         )
     }
 
-    /// One evaluation: measured plant state `y` (`tilt`: its roll and pitch's [`Tilt`]),
+    /// One evaluation: measured plant state `y` (`att`: its attitude's [`Rotation`]),
     /// controller state `s`, outer loop `outer`.
-    pub fn control<T: Real>(&self, y: &AuvState<T>, tilt: Tilt<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
+    pub fn control<T: Real>(&self, y: &AuvState<T>, att: &Rotation<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
+        let tilt = att.tilt;
         let g = &self.gains[outer.behavior() as usize];
         let fl = &self.filters;
         let mut d = AuvCtlState {
@@ -265,7 +266,7 @@ impl AuvController {
                 let (psi_c_o, body, fallback) = yaw_command(&heading_c, psi_c, y.vel[1], u_ned_d, reverse); // (4.21)-(4.23)
                 yaw_fallback = fallback;
                 let v = y.vel[1];
-                let (cg, a_vec, b_vec) = position_coupling(&heading_c, y.att[2] - psi_c, y.vel);
+                let (cg, a_vec, b_vec) = position_coupling(&heading_c, att, y.att[2] - psi_c, y.vel);
                 let t_nc = if self.printed.t_nc_commanded {
                     Rotation::new([att_c[0], att_c[1], psi_c])
                 } else {
@@ -428,9 +429,12 @@ impl AuvController {
 /// The coefficients that couple the position errors to the yaw, surge and heave errors in
 /// B1/B3 (appendix B): `C g(psi - psi_c)` (4.36), `A` and `B` (4.61)-(4.62), at the
 /// measured roll, pitch and velocity turned to the filtered yaw `psi_c` (`heading_c`), and
-/// the yaw error `psi_b = psi - psi_c`. Returns `(C g, A, B)`.
-pub fn position_coupling<T: Real>(heading_c: &Rotation<T>, psi_b: T, vel: [T; 3]) -> ([T; 3], [T; 3], [T; 3]) {
-    let gg = g_of(psi_b);
+/// the yaw error `psi_b = psi - psi_c` of the measured attitude `att` (its sine and cosine
+/// by the angle difference, from the two headings'). Returns `(C g, A, B)`.
+pub fn position_coupling<T: Real>(heading_c: &Rotation<T>, att: &Rotation<T>, psi_b: T, vel: [T; 3]) -> ([T; 3], [T; 3], [T; 3]) {
+    let sin_b = att.sp * heading_c.cp - att.cp * heading_c.sp;
+    let cos_b = att.cp * heading_c.cp + att.sp * heading_c.sp;
+    let gg = g_of(psi_b, (sin_b, cos_b));
     let Tilt { sf, cf, st, ct, .. } = heading_c.tilt;
     let (sp, cp) = (heading_c.sp, heading_c.cp);
     let [u, v, w] = vel;
