@@ -166,3 +166,29 @@ fn a_loop_evaluates_its_own_field_where_it_takes_nothing_from_a_recorded_row() {
         assert_eq!(from_row, own);
     }
 }
+
+#[test]
+fn the_trace_has_room_for_every_row_of_a_run_with_switches_and_no_more_than_a_margin() {
+    // 100 segments of 0.055 s at dt = 0.01: every segment end cuts a step short (a time
+    // event) and adds the reset's row, so the run has a quarter more rows than t_end / dt
+    let segments: Vec<(usize, f64, f64)> = (0..100).map(|i| (i % 2, (i % 7) as f64 * 0.1, 0.055)).collect();
+    let m = mission(Toy::new(2.0), &segments, 0.0, 0.05);
+    let trace = m.simulate().unwrap();
+    let rows = trace.len();
+    let steps = (m.config.t_end / m.config.dt).ceil() as usize;
+    assert!(rows >= steps + segments.len(), "{rows} rows for {steps} steps");
+    let (n, nb, nr) = (trace.state_names.len(), trace.behavior_names.len(), trace.readout_names.len());
+    for (what, len, cap, width) in [
+        ("t", trace.t.len(), trace.t.capacity(), 1),
+        ("segment", trace.segment.len(), trace.segment.capacity(), 1),
+        ("z", trace.z.len(), trace.z.capacity(), n),
+        ("fields", trace.fields.len(), trace.fields.capacity(), n),
+        ("readouts", trace.readouts.len(), trace.readouts.capacity(), nr),
+        ("v", trace.v.len(), trace.v.capacity(), nb),
+    ] {
+        assert!(len <= rows * width, "{what}");
+        // reserved once: room for every row, and at most a margin of a quarter and 64 rows
+        assert!(cap >= rows * width, "{what}: {cap} for {rows} rows of {width}");
+        assert!(cap <= (rows + rows / 4 + 64) * width, "{what}: {cap} for {rows} rows of {width}");
+    }
+}

@@ -94,18 +94,12 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
         readout_names,
         ..Trace::default()
     };
-    // every step is a row, plus one per time event (a step cut short at a segment's end)
-    // and one per switch (the reset's row): room for them all up front, since a vector
-    // that outgrows its room is copied whole (the state and field rows, 6 MB each for a
-    // 150 s AUV mission). Switches are at least a dwell apart; a run with more events
-    // than this still runs, its rows copied once more.
-    let steps = (cfg.t_end / cfg.dt).ceil() as usize + 2;
-    let dwells = if plan.min_dwell > 0.0 {
-        (cfg.t_end / plan.min_dwell).ceil().min(steps as f64) as usize
-    } else {
-        0
-    };
-    let rows = steps + 2 * (plan.segments.len() + dwells) + 16;
+    // every step is a row, and each segment of a sequence adds at most three: its time
+    // event's (a step cut short at its end or at its dwell's), a guard crossing's and the
+    // reset's. Room for them all up front, since a vector that outgrows its room is copied
+    // whole (the state and field rows, 6 MB each for a 150 s AUV mission); a planner that
+    // switches more often (the memoryless zero-dwell fault) still runs, its rows copied.
+    let rows = (cfg.t_end / cfg.dt).ceil() as usize + 3 * plan.segments.len() + 16;
     trace.t.reserve(rows);
     trace.segment.reserve(rows);
     trace.z.reserve(rows * n);
