@@ -3,16 +3,19 @@
 //! the loop's recorded row (`Structured::field_after_readout`): bit for bit the field it
 //! evaluates itself, at every row, saturated or not. For the AUV under current (constant
 //! and Gauss-Markov), model error and a thrust limit that saturates, on B1/B2 and on B3
-//! reading its range sensors; where the loop reads noisy measurements or the navigation
+//! reading its range sensors, and for the BlueROV2 under current, model error and
+//! saturation; where the AUV reads noisy measurements or the navigation
 //! estimate nothing shares its control; a variant with another controller does not either,
 //! and taking its field from the row would be wrong.
 
 use cfbs::scenario::load;
 use cfbs::sim::trace::Trace;
 use cfbs::sim::Mission;
-use cfbs::system::{ClosedLoop, Structured};
+use cfbs::system::Structured;
 use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvReadout, Reads};
 use cfbs::vehicles::auv::scenario::AuvScenario;
+use cfbs::vehicles::bluerov2::closed_loop::RovReadout;
+use cfbs::vehicles::bluerov2::scenario::RovScenario;
 use std::path::Path;
 
 fn auv(file: &str, thrust_limit_pct: f64, t_end: f64) -> Mission<AuvLoop> {
@@ -24,7 +27,7 @@ fn auv(file: &str, thrust_limit_pct: f64, t_end: f64) -> Mission<AuvLoop> {
 }
 
 /// Every variant of `m`'s loop: the nominal one, the channels', the budgets'.
-fn variants(m: &Mission<AuvLoop>) -> Vec<(String, AuvLoop)> {
+fn variants<S: Structured + Clone>(m: &Mission<S>) -> Vec<(String, S)> {
     let mut out = vec![("nominal".to_string(), m.system.nominal())];
     out.extend(m.system.departure_channels());
     for b in m.system.departure_budgets() {
@@ -37,8 +40,8 @@ fn variants(m: &Mission<AuvLoop>) -> Vec<(String, AuvLoop)> {
 
 /// Over every row of `trace` that recorded its field and readout: the variant's field
 /// from the row against its own, bit for bit (`same`) or not; the rows where the loop
-/// saturated.
-fn from_row_against_own(m: &Mission<AuvLoop>, trace: &Trace, variant: &AuvLoop, same: bool) -> usize {
+/// saturated (`saturated` of the readout).
+fn from_row_against<S: Structured>(m: &Mission<S>, trace: &Trace, variant: &S, same: bool, saturated_in: impl Fn(&[f64]) -> bool) -> usize {
     let n = trace.state_names.len();
     let (mut own, mut from_row) = (vec![0.0; n], vec![0.0; n]);
     let (mut saturated, mut differs) = (0, false);
@@ -56,11 +59,16 @@ fn from_row_against_own(m: &Mission<AuvLoop>, trace: &Trace, variant: &AuvLoop, 
                 assert_eq!(bits(&from_row), bits(&own), "row {k} at t = {t}");
             }
             differs |= bits(&from_row) != bits(&own);
-            saturated += usize::from(AuvReadout::read(readout).saturated);
+            saturated += usize::from(saturated_in(readout));
         }
     }
     assert_eq!(differs, !same, "some row differs: {differs}");
     saturated
+}
+
+/// [`from_row_against`] for the AUV.
+fn from_row_against_own(m: &Mission<AuvLoop>, trace: &Trace, variant: &AuvLoop, same: bool) -> usize {
+    from_row_against(m, trace, variant, same, |r| AuvReadout::read(r).saturated)
 }
 
 #[test]
@@ -111,4 +119,37 @@ fn nothing_shares_the_control_of_a_loop_reading_noise_or_the_estimate_nor_anothe
     limited.plant.thrust_limit_pct = 60.0;
     assert!(!m.system.shares_control(&limited));
     from_row_against_own(&m, &trace, &limited, false);
+}
+
+#[test]
+fn the_bluerov2s_variants_share_its_control_under_current_model_error_and_saturation() {
+    // the survey under its current, with drag 1.2 times the model's and a thrust limit
+    // of 1 N (it saturates): the nominal loop, the three channels and the model error's
+    // two extremes, each from the row bit for bit
+    let scn = load(Path::new("scenarios/bluerov2_survey_current.toml")).expect("the scenario reads");
+    let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
+    m.config.t_end = 40.0;
+    let limit = 1.0;
+    m.system.plant = cfbs::vehicles::bluerov2::plant::RovPlant::new(cfbs::vehicles::bluerov2::plant::RovParams {
+        thrust_limit: limit,
+        ..m.system.controller.model.drag_scaled(1.2)
+    });
+    m.system.model_error = Some(1.2);
+    let trace = m.simulate().expect("the run finishes");
+    let all = variants(&m);
+    assert_eq!(all.len(), 6, "{:?}", all.iter().map(|(n, _)| n).collect::<Vec<_>>());
+    for (name, v) in &all {
+        assert!(m.system.shares_control(v), "{name}");
+        let saturated = from_row_against(&m, &trace, v, true, |r| RovReadout::read(r).saturated);
+        assert!(saturated > 0 && saturated < trace.len(), "{name}: {saturated} saturated rows");
+    }
+    // another gain, or another finite limit: not shared, and the field from the row differs
+    let mut other = m.system.nominal();
+    other.controller.gains.iter_mut().for_each(|g| g.k1 = g.k1.map(|k| 1.5 * k));
+    assert!(!m.system.shares_control(&other));
+    from_row_against(&m, &trace, &other, false, |r| RovReadout::read(r).saturated);
+    let mut limited = m.system.nominal();
+    limited.plant.params.thrust_limit = 2.0 * limit;
+    assert!(!m.system.shares_control(&limited));
+    from_row_against(&m, &trace, &limited, false, |r| RovReadout::read(r).saturated);
 }

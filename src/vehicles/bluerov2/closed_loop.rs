@@ -357,6 +357,29 @@ impl Structured for RovLoop {
         self.current.is_none() && params == self.controller.model
     }
 
+    /// The same controller (it reads the plant's state itself) and the same thrust limit or
+    /// none: then the control is this loop's, and the thrusts applied are this loop's
+    /// wherever its readout shows no saturation.
+    fn shares_control(&self, variant: &Self) -> bool {
+        let (p, q) = (self.plant.params.thrust_limit, variant.plant.params.thrust_limit);
+        (p == q || q == f64::INFINITY) && self.controller == variant.controller
+    }
+
+    /// The plant's rows from the recorded thrusts (this loop's own plant and current), the
+    /// controller's rows as recorded; the whole field where the source's thrusts saturated
+    /// and this loop has no limit.
+    fn field_after_readout(&self, mode: &RovMode, t: f64, z: &[f64], field: &[f64], readout: &[f64], out: &mut [f64]) {
+        let r = RovReadout::read(readout);
+        if r.saturated && self.plant.params.thrust_limit == f64::INFINITY {
+            self.field(mode, t, z, out);
+            return;
+        }
+        out.copy_from_slice(field);
+        let applied = nalgebra::SVector::<f64, 8>::from_column_slice(&r.applied);
+        self.plant
+            .derivative(&z[..6], &z[6..12], &applied, self.current.unwrap_or([0.0; 3]), &mut out[..12]);
+    }
+
     fn nominal(&self) -> Self {
         let mut params = self.controller.model.clone();
         params.thrust_limit = f64::INFINITY;
