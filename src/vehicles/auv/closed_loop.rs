@@ -395,12 +395,18 @@ impl AuvLoop {
         // part only, and the derivatives may differ where the values agree)
         let att = if self.reads_truth() { rot } else { Rotation::new(y.att) };
         let (out, requested, applied) = self.control_of(mode, &y, att, z);
-        self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut dz[..12]);
+        self.plant_field(t, z, &x, &rot, &applied, dz);
         write_ctl(&out.d, dz);
         dz[CLOCK] = T::one();
-        self.current_field(t, z, dz);
         dz[DIM..].iter_mut().for_each(|d| *d = T::zero());
         (out, requested, applied)
+    }
+
+    /// Writes the rows of `z'` that follow from the thrusts `applied` at plant state `x`
+    /// (of rotation `rot`): the plant's, under this loop's current, and the current's own.
+    fn plant_field<T: Real>(&self, t: f64, z: &[T], x: &AuvState<T>, rot: &Rotation<T>, applied: &Vector5<T>, dz: &mut [T]) {
+        self.plant.derivative(x, rot, applied, self.current_at(z), &mut dz[..12]);
+        self.current_field(t, z, dz);
     }
 
     /// Writes the current's rows of `z'` into `dz`: its Gauss-Markov part's, 0 without one.
@@ -804,10 +810,7 @@ impl crate::system::Structured for AuvLoop {
         }
         out.copy_from_slice(field);
         let x = AuvState::from_slice(z);
-        let rot = Rotation::new(x.att);
-        let applied = Vector5::from_column_slice(&r.applied);
-        self.plant.derivative(&x, &rot, &applied, self.current_at(z), &mut out[..12]);
-        self.current_field(t, z, out);
+        self.plant_field(t, z, &x, &Rotation::new(x.att), &Vector5::from_column_slice(&r.applied), out);
     }
 
     fn nominal(&self) -> Self {

@@ -117,8 +117,7 @@ impl RovLoop {
     /// controller's output and the thrusts applied there.
     fn field_control<T: Real>(&self, mode: &RovMode, z: &[T], dz: &mut [T]) -> (Control<T>, nalgebra::SVector<T, 8>) {
         let (out, applied) = self.control(mode, z);
-        self.plant
-            .derivative(&z[..6], &z[6..12], &applied, self.current.unwrap_or([0.0; 3]), &mut dz[..12]);
+        self.plant_field(z, &applied, dz);
         let reference = Self::reference(mode, z[POSE_FILT + 10].value(), z[CLOCK].value());
         let f = &self.controller.filters;
         for k in 0..6 {
@@ -133,6 +132,13 @@ impl RovLoop {
         }
         dz[CLOCK] = T::one();
         (out, applied)
+    }
+
+    /// Writes the plant's rows of `z'` at `z` under the thrusts `applied` and this loop's
+    /// current.
+    fn plant_field<T: Real>(&self, z: &[T], applied: &nalgebra::SVector<T, 8>, dz: &mut [T]) {
+        self.plant
+            .derivative(&z[..6], &z[6..12], applied, self.current.unwrap_or([0.0; 3]), &mut dz[..12]);
     }
 
     /// The control law at `z` in `mode`, the thrusts asked for and the thrusts applied.
@@ -375,9 +381,7 @@ impl Structured for RovLoop {
             return;
         }
         out.copy_from_slice(field);
-        let applied = nalgebra::SVector::<f64, 8>::from_column_slice(&r.applied);
-        self.plant
-            .derivative(&z[..6], &z[6..12], &applied, self.current.unwrap_or([0.0; 3]), &mut out[..12]);
+        self.plant_field(z, &nalgebra::SVector::<f64, 8>::from_column_slice(&r.applied), out);
     }
 
     fn nominal(&self) -> Self {

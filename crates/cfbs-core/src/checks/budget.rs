@@ -40,17 +40,19 @@ struct Tally {
 
 /// `|J_nu(z) (F_s(z) - F_nom(z))|`.
 fn size<S: Structured>(m: &Mission<S>, s: &VariantField<S>, b: S::Behavior, row: &Row<S>, f_nom: &[f64], buf: &mut Buffers) -> f64 {
-    let (t, z) = (row.trace.t[row.k], row.trace.state(row.k));
-    s.at(row.trace, row.k, row.mode, t, z, &mut buf.f);
-    buf.jet.at(&m.system, b, z, &buf.f, f_nom);
+    s.at(row.trace, row.k, row.mode, row.t, row.z, &mut buf.f);
+    buf.jet.at(&m.system, b, row.z, &buf.f, f_nom);
     buf.jet.d2().sqrt()
 }
 
-/// A row of the trace where the disturbances are measured, in the mode it ran.
+/// A row of the trace where the disturbances are measured, in the mode it ran: row `k`,
+/// its time `t` and state `z`.
 struct Row<'a, S: Structured> {
     trace: &'a Trace,
     k: usize,
     mode: &'a S::Mode,
+    t: f64,
+    z: &'a [f64],
 }
 
 /// The field and error-map buffers [`size`] reuses from call to call.
@@ -59,6 +61,9 @@ struct Buffers {
     jet: ErrorJet,
 }
 
+/// The `disturbance_budget` check of every behavior that ran, when the loop states any
+/// budget (none otherwise: nothing is stated to hold the run to). `certs[b]`, when proved,
+/// gives the stated ultimate bound.
 pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Vec<CheckResult> {
     let budgets = m.system.departure_budgets();
     if budgets.is_empty() {
@@ -97,7 +102,7 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             let behavior = crate::system::behavior::<S>(b);
             for k in (a.row_start..a.row_end).step_by(BUDGET_STRIDE) {
                 let (t, z) = (trace.t[k], trace.state(k));
-                let row = Row { trace, k, mode };
+                let row = Row { trace, k, mode, t, z };
                 nominal_field.at(trace, k, mode, t, z, &mut f_nom);
                 let measured: Vec<f64> = channel_fields
                     .iter()
