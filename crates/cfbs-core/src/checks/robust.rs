@@ -200,33 +200,45 @@ impl ErrorJet {
     }
 }
 
-/// `V~ = nu^T P~ nu`, `P~` stored row by row, contiguous (it is evaluated at every row).
+/// `V~ = nu^T P~ nu` (it is evaluated at every row), `P~` stored by blocks of [`BLOCK`]
+/// columns: block `b` holds row `i`'s columns `BLOCK b ..` at `n b + i`, zero beyond `n`.
 struct QuadraticForm {
     n: usize,
-    rows: Vec<f64>,
-    /// `P~^T nu`, reused from call to call.
-    y: Vec<f64>,
+    blocks: Vec<[f64; BLOCK]>,
 }
+
+/// Columns of `P~` summed together in [`QuadraticForm::value`]: their partial sums stay in
+/// registers across the rows.
+const BLOCK: usize = 8;
 
 impl QuadraticForm {
     fn new(p: &[Vec<f64>]) -> Self {
-        QuadraticForm {
-            n: p.len(),
-            rows: p.iter().flatten().copied().collect(),
-            y: vec![0.0; p.len()],
-        }
+        let n = p.len();
+        let blocks = (0..n.div_ceil(BLOCK))
+            .flat_map(|b| {
+                p.iter()
+                    .map(move |row| std::array::from_fn(|l| row.get(BLOCK * b + l).copied().unwrap_or(0.0)))
+            })
+            .collect();
+        QuadraticForm { n, blocks }
     }
 
-    /// `y = sum_i nu_i P~_i` row by row (each `y_j` its own sum: no chain of additions
-    /// through the whole form, which is what bounds a sum in sequence), then `y . nu`.
-    fn value(&mut self, nu: &[f64]) -> f64 {
-        self.y.iter_mut().for_each(|v| *v = 0.0);
-        for (row, x) in self.rows.chunks_exact(self.n.max(1)).zip(nu) {
-            for (yj, p) in self.y.iter_mut().zip(row) {
-                *yj += x * p;
+    /// `y = sum_i nu_i P~_i` (each `y_j` its own sum over the rows in order: no chain of
+    /// additions through the whole form, which is what bounds a sum in sequence), then
+    /// `y . nu` in order over `j < n`. Each entry's operations are those of the plain
+    /// double loop; the blocks only keep eight sums in registers at a time.
+    fn value(&self, nu: &[f64]) -> f64 {
+        let mut v = 0.0;
+        for (b, block) in self.blocks.chunks_exact(self.n.max(1)).enumerate() {
+            let mut y = [0.0; BLOCK];
+            for (p, x) in block.iter().zip(nu) {
+                for (yj, pj) in y.iter_mut().zip(p) {
+                    *yj += x * pj;
+                }
             }
+            v = y.iter().zip(nu.iter().skip(BLOCK * b)).fold(v, |v, (a, b)| v + a * b);
         }
-        self.y.iter().zip(nu).map(|(a, b)| a * b).sum()
+        v
     }
 }
 
@@ -246,7 +258,7 @@ fn activation<S: Structured>(
         .try_inverse()
         .unwrap_or_else(|| DMatrix::from_element(c.p.len(), c.p.len(), f64::INFINITY));
     let (mut f, mut nominal_f) = (vec![0.0; n], vec![0.0; n]);
-    let mut form = QuadraticForm::new(&c.p);
+    let form = QuadraticForm::new(&c.p);
     let t0 = trace.t[a.row_start];
     let nu0 = m.system.errors::<f64>(b, trace.state(a.row_start));
     let v_start = form.value(&nu0);
@@ -660,7 +672,7 @@ mod tests {
     #[test]
     fn the_quadratic_form_is_nu_p_nu_of_a_matrix_not_symmetric() {
         let p = vec![vec![2.0, -1.0, 0.5], vec![3.0, 1.0, -2.0], vec![0.25, 4.0, 5.0]];
-        let mut form = QuadraticForm::new(&p);
+        let form = QuadraticForm::new(&p);
         for nu in [[1.0, 0.0, 0.0], [0.3, -1.7, 2.2], [-4.0, 0.5, 0.125]] {
             let direct: f64 = (0..3)
                 .flat_map(|i| (0..3).map(move |j| (i, j)))
@@ -672,7 +684,7 @@ mod tests {
         let r = |i: usize, j: usize| crate::seeded::gaussian(3, i as i64, j as u64);
         for n in [4, 7, 9, 16] {
             let p: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| r(i, j)).collect()).collect();
-            let mut form = QuadraticForm::new(&p);
+            let form = QuadraticForm::new(&p);
             for (i, j) in (0..n).flat_map(|i| (0..n).map(move |j| (i, j))) {
                 let mut nu = vec![0.0; n];
                 (nu[i], nu[j]) = (1.0, if i == j { 1.0 } else { 2.0 });
