@@ -129,6 +129,15 @@ pub trait ClosedLoop {
         }
     }
 
+    /// States that `V_i` of `behavior` does not read (a filter's rate, a clock), a hint that
+    /// makes the exact derivative check cheaper: it takes their part of `grad V . F` in one
+    /// dual evaluation instead of one each ([`crate::checks::lyapunov_derivative`]). A wrong
+    /// hint leaves `V'` exact; it can only shrink the check's scale, which makes the check
+    /// stricter, never laxer. Default: none.
+    fn lyapunov_ignores(&self, _behavior: Self::Behavior) -> Vec<usize> {
+        Vec::new()
+    }
+
     /// `W_i(z) >= 0`, the decrease the theorem promises: `V_i' = -W_i` under a perfect model.
     fn decrease<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> T;
 

@@ -132,6 +132,54 @@ fn the_exact_derivative_is_the_chain_rule_along_the_field() {
     );
 }
 
+/// The states a loop says `V` does not read enter `V'` as one dual evaluation: where the
+/// loop is right the sample is the one without the hint, bit for bit; where it is wrong
+/// `V'` is still exact and only the scale shrinks, so a failing sample still fails.
+#[test]
+fn a_hint_of_what_v_ignores_changes_nothing_when_right_and_loosens_nothing_when_wrong() {
+    let mode = Mode { behavior: 1, target: 0.0 };
+    let states = [[1.0, 0.5, 4.0], [0.3, -0.2, -1.5], [2.0, 2.0, 0.7], [-1.0, 0.25, 0.0]];
+    let moving = Toy {
+        r_rate: -0.5,
+        ..Toy::new(3.0)
+    };
+    let hinted = Toy {
+        ignores: vec![2, 7],
+        ..moving.clone()
+    };
+    for z in states {
+        let plain = derivative_at(&moving, &mode, 0.0, &z);
+        assert_eq!(derivative_at(&hinted, &mode, 0.0, &z), plain, "{z:?}");
+        assert!(sample_holds(&plain), "{plain:?}");
+    }
+    // V reads r after all: V' = 2 e x' + r_weight r r', whatever the hint
+    let reads = Toy {
+        r_weight: 0.6,
+        ..moving.clone()
+    };
+    let wrongly = Toy {
+        ignores: vec![2],
+        ..reads.clone()
+    };
+    for z in states {
+        let (plain, hint) = (derivative_at(&reads, &mode, 0.0, &z), derivative_at(&wrongly, &mode, 0.0, &z));
+        let e = z[0] - z[1];
+        let exact = 2.0 * e * (-3.0 * e) + 0.6 * z[2] * (-0.5 * z[2]);
+        assert!((hint.vdot - exact).abs() <= 1e-15 * (1.0 + exact.abs()), "{z:?}: {hint:?}");
+        assert!((hint.vdot - plain.vdot).abs() <= 1e-15 * (1.0 + exact.abs()), "{z:?}");
+        assert!(
+            hint.scale <= plain.scale && hint.residual >= plain.residual,
+            "{hint:?} against {plain:?}"
+        );
+        if z[2] != 0.0 {
+            assert!(!sample_holds(&plain) && !sample_holds(&hint), "{z:?}: {hint:?}");
+        }
+    }
+    // only r moves: its term is the whole of V' and of the scale
+    let s = derivative_at(&wrongly, &mode, 0.0, &[0.5, 0.5, 2.0]);
+    assert_eq!((s.vdot, s.scale), (-1.2, 1.2), "0.6 r r' = 0.6 * 2 * -1: {s:?}");
+}
+
 #[test]
 fn where_the_first_order_terms_vanish_the_second_order_floor_holds() {
     // e = 1e-10 on x = 1e4: 64 eps sum |..| |z| ~ 1e-19 is below (1e3 eps (1 + 1e4))^2 ~ 5e-18

@@ -5,7 +5,10 @@
 //! number through [`ClosedLoop::lyapunov`] (forward-mode automatic differentiation: exact
 //! up to floating-point rounding, no step size). Then `V_i' = sum_k dV_i/dz_k F_k` and the
 //! residual `|V_i' + W_i|` is measured relative to `scale = sum_k |dV_i/dz_k F_k|`, the size
-//! of the terms that must cancel (or `W_i` when larger).
+//! of the terms that must cancel (or `W_i` when larger). The states the loop says `V_i` does
+//! not read ([`ClosedLoop::lyapunov_ignores`]) enter as one term, `grad V . F` along them
+//! alone by one dual evaluation: 0 when the loop is right, and if it is wrong `V'` is still
+//! exact and the scale only smaller.
 //!
 //! Where `V'` and `W` are themselves at the rounding level (for example `nu ~ 1e-8` of the
 //! state's size, so that `nu = x - x_c` carries a relative rounding error of 1e-8), a fixed
@@ -86,14 +89,30 @@ pub fn derivative_at<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) 
     let mut f = vec![0.0; n];
     sys.field(mode, t, z, &mut f);
     let mut zd: Vec<Dual64> = z.iter().map(|&x| Dual64::from_re(x)).collect();
+    let mut ignored = vec![false; n];
+    for k in sys.lyapunov_ignores(b) {
+        if let Some(i) = ignored.get_mut(k) {
+            *i = true;
+        }
+    }
     let (mut vdot, mut scale) = (0.0, 0.0);
     for k in 0..n {
-        if f[k] == 0.0 {
+        if f[k] == 0.0 || ignored[k] {
             continue;
         }
         zd[k].eps = 1.0;
         let term = sys.lyapunov(b, &zd).eps * f[k];
         zd[k].eps = 0.0;
+        vdot += term;
+        scale += term.abs();
+    }
+    // the states V is said not to read, along F together: 0 if the hint is right, and
+    // their exact part of V' if not (one term in the scale where it would have been many)
+    if ignored.contains(&true) {
+        for k in (0..n).filter(|&k| ignored[k]) {
+            zd[k].eps = f[k];
+        }
+        let term = sys.lyapunov(b, &zd).eps;
         vdot += term;
         scale += term.abs();
     }

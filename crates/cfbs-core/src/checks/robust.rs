@@ -332,6 +332,8 @@ fn activation<S: Structured>(
     }
     let d2_max = d2s.iter().copied().fold(0.0f64, f64::max);
     let (mut forced, mut t_prev) = (0.0f64, t0);
+    // the step `h` last seen and `exp(-2 alpha h)` (none yet)
+    let mut step = (f64::NAN, f64::NAN);
     // per coordinate, over the settled rows: the largest (P~^-1)_ii B, whose root is the bound
     let mut settled_bound2 = vec![f64::NAN; dim];
     for (i, nu) in nus.chunks_exact(dim).enumerate() {
@@ -344,7 +346,12 @@ fn activation<S: Structured>(
             .iter()
             .copied()
             .fold(0.0f64, f64::max);
-        let step = (-2.0 * c.alpha * (t - t_prev)).exp();
+        // (the rows are mostly one step apart: the factor of the last step again)
+        let h = t - t_prev;
+        if h != step.0 {
+            step = (h, (-2.0 * c.alpha * h).exp());
+        }
+        let step = step.1;
         forced = forced * step + c.gamma * d2_step * (1.0 - step) / (2.0 * c.alpha);
         t_prev = t;
         let decay = (-2.0 * c.alpha * (t - t0)).exp();

@@ -223,6 +223,9 @@ fn validate<S: ClosedLoop>(plan: &Planner<S::Mode>, z0: &[f64], sys: &S, cfg: &S
 }
 
 fn check_finite(names: &[String], t: f64, z: &[f64]) -> Result<(), SimError> {
+    if all_finite(z) {
+        return Ok(());
+    }
     match z.iter().position(|v| !v.is_finite()) {
         Some(k) => Err(SimError::NonFinite {
             t,
@@ -231,6 +234,19 @@ fn check_finite(names: &[String], t: f64, z: &[f64]) -> Result<(), SimError> {
         }),
         None => Ok(()),
     }
+}
+
+/// Whether every entry of `z` is a finite number: one pass in four lanes without early
+/// exit (the test of every step; [`check_finite`] looks for the first one only when not).
+fn all_finite(z: &[f64]) -> bool {
+    let mut bad = [false; 4];
+    let mut chunks = z.chunks_exact(4);
+    for c in &mut chunks {
+        for (b, v) in bad.iter_mut().zip(c) {
+            *b |= !v.is_finite();
+        }
+    }
+    !(bad.contains(&true) || chunks.remainder().iter().any(|v| !v.is_finite()))
 }
 
 fn push_row<S: ClosedLoop>(sys: &S, ps: &PlannerState, t: f64, z: &[f64], trace: &mut Trace) {
@@ -257,5 +273,33 @@ fn close_activation(trace: &mut Trace) {
     let end = trace.len();
     if let Some(a) = trace.activations.last_mut() {
         a.row_end = end;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    /// Every length up to three full lanes and a remainder, every position, one or two
+    /// non-finite entries (two in one lane too), and finite extremes.
+    #[test]
+    fn all_finite_finds_every_non_finite_entry() {
+        let finite = [f64::MAX, -f64::MAX, f64::MIN_POSITIVE, 5e-324, -0.0, 0.0, 1.5];
+        for n in 0..14 {
+            let z: Vec<f64> = (0..n).map(|i| finite[i % finite.len()]).collect();
+            assert!(all_finite(&z), "{z:?}");
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for i in 0..n {
+                    let mut one = z.clone();
+                    one[i] = bad;
+                    assert!(!all_finite(&one), "{one:?}");
+                    for j in (i + 1)..n {
+                        let mut two = one.clone();
+                        two[j] = bad;
+                        assert!(!all_finite(&two), "{two:?}");
+                    }
+                }
+            }
+        }
     }
 }

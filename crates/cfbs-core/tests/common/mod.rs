@@ -3,7 +3,7 @@
 //!
 //! State `z = [x, f, r]`: a plant `x`, a filtered command `f` (a "command filter" state
 //! that the reset sets to the behavior's target) and its rate `r` (which `V` does not
-//! depend on). Behavior `b` (0 or 1) has `V_b = w_b/2 (x - f)^2` with `w = [1, 2]`, and the
+//! depend on unless `r_weight` says so; `r' = r_rate r`, 0 unless set). Behavior `b` (0 or 1) has `V_b = w_b/2 (x - f)^2` with `w = [1, 2]`, and the
 //! field `x' = -k (x - f) + bias`, `f' = 0`, `r' = 0`, so that `V_b' = -w_b k (x - f)^2 =
 //! -W_b` exactly when `bias = 0`.
 
@@ -55,6 +55,12 @@ pub struct Toy {
     pub shares: bool,
     /// How many fields were taken from a recorded row (`Structured::field_after_readout`).
     pub after_readout: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    /// `r' = r_rate r` (0: the rate stays put).
+    pub r_rate: f64,
+    /// `V_b` gains `r_weight/2 r^2` (0: `V` does not read `r`).
+    pub r_weight: f64,
+    /// The states the toy says `V` does not read (`ClosedLoop::lyapunov_ignores`).
+    pub ignores: Vec<usize>,
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -75,6 +81,9 @@ impl Toy {
             ramp: 0.0,
             shares: false,
             after_readout: Default::default(),
+            r_rate: 0.0,
+            r_weight: 0.0,
+            ignores: Vec::new(),
         }
     }
 }
@@ -120,7 +129,7 @@ impl ClosedLoop for Toy {
         };
         dz[0] = -(z[0] - z[1]) * T::c(self.k) + T::c(push) + T::c(self.drift) + T::c(self.ramp * t.powi(3));
         dz[1] = T::zero();
-        dz[2] = T::zero();
+        dz[2] = z[2] * T::c(self.r_rate);
     }
 
     fn reset(&self, mode: &Mode, _t: f64, z: &mut [f64]) {
@@ -132,7 +141,11 @@ impl ClosedLoop for Toy {
 
     fn lyapunov<T: Real>(&self, behavior: ToyBehavior, z: &[T]) -> T {
         let e = z[0] - z[1];
-        e * e * T::c(0.5 * WEIGHTS[behavior.index()])
+        e * e * T::c(0.5 * WEIGHTS[behavior.index()]) + z[2] * z[2] * T::c(0.5 * self.r_weight)
+    }
+
+    fn lyapunov_ignores(&self, _behavior: ToyBehavior) -> Vec<usize> {
+        self.ignores.clone()
     }
 
     fn decrease<T: Real>(&self, behavior: ToyBehavior, z: &[T]) -> T {
