@@ -195,8 +195,23 @@ pub trait Structured: ClosedLoop {
     /// The error vector `nu` of `behavior` at `z`, in the structure's coordinate order.
     fn errors<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> Vec<T>;
 
+    /// [`Structured::errors`] written into `out` (cleared first): the robust checks ask at
+    /// every row, and a loop that writes them in place saves an allocation there. By
+    /// default, [`Structured::errors`] copied.
+    fn errors_into<T: Real>(&self, behavior: Self::Behavior, z: &[T], out: &mut Vec<T>) {
+        out.clear();
+        out.extend(self.errors(behavior, z));
+    }
+
     /// The coefficients `sigma` of `behavior` at `z`, in the structure's order.
     fn sigma(&self, behavior: Self::Behavior, z: &[f64]) -> Vec<f64>;
+
+    /// [`Structured::sigma`] written into `out` (cleared first), as
+    /// [`Structured::errors_into`]. By default, [`Structured::sigma`] copied.
+    fn sigma_into(&self, behavior: Self::Behavior, z: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.sigma(behavior, z));
+    }
 
     /// Where `behavior`'s coefficients range: the envelope the rate and dissipation
     /// inequalities are certified on. By default a structure without coefficients is

@@ -755,8 +755,14 @@ impl crate::system::Structured for AuvLoop {
     }
 
     fn errors<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> Vec<T> {
+        let mut v = Vec::with_capacity(16);
+        self.errors_into(behavior, z, &mut v);
+        v
+    }
+
+    fn errors_into<T: Real>(&self, behavior: AuvBehavior, z: &[T], v: &mut Vec<T>) {
         let (nu_ned, nu_att, nu_k) = self.controller.compensated(&AuvState::from_slice(z), &ctl_state(z));
-        let mut v: Vec<T> = Vec::with_capacity(16);
+        v.clear();
         if behavior == AuvBehavior::B2 {
             v.push(nu_ned[2]);
         } else {
@@ -765,15 +771,20 @@ impl crate::system::Structured for AuvLoop {
         v.extend(nu_att);
         v.extend(nu_k);
         v.extend((0..5).map(|k| z[EI + k] - T::c(self.e_star[k])));
-        v
     }
 
     fn sigma(&self, behavior: AuvBehavior, z: &[f64]) -> Vec<f64> {
+        let mut s = Vec::with_capacity(17);
+        self.sigma_into(behavior, z, &mut s);
+        s
+    }
+
+    fn sigma_into(&self, behavior: AuvBehavior, z: &[f64], s: &mut Vec<f64>) {
         let x = AuvState::from_slice(z);
         let tilt = Tilt::new(x.att[0], x.att[1]);
         let Tilt { sf, cf, ct, tt, sec, .. } = tilt;
         let omega = [1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf * sec, cf * sec];
-        let mut s = Vec::with_capacity(17);
+        s.clear();
         if behavior == AuvBehavior::B2 {
             s.push(ct * cf);
         } else {
@@ -786,7 +797,6 @@ impl crate::system::Structured for AuvLoop {
             s.extend(b);
         }
         s.extend(omega);
-        s
     }
 
     /// Without current, noise, the navigation estimate or a model error the loop is its

@@ -165,6 +165,7 @@ struct Activation {
 pub(crate) struct ErrorJet {
     zd: Vec<Dual64>,
     diff: Vec<f64>,
+    ed: Vec<Dual64>,
     /// `nu(z)`.
     pub nu: Vec<f64>,
     /// `J_nu(z) dir`.
@@ -178,20 +179,18 @@ impl ErrorJet {
         self.diff.extend(f.iter().zip(f_nom).map(|(x, y)| x - y));
         self.zd.clear();
         self.zd.extend(z.iter().zip(&self.diff).map(|(&x, &v)| Dual64::new(x, v)));
-        let e = sys.errors(b, &self.zd);
+        sys.errors_into(b, &self.zd, &mut self.ed);
         self.nu.clear();
-        self.nu.extend(e.iter().map(|x| x.re));
+        self.nu.extend(self.ed.iter().map(|x| x.re));
         self.d.clear();
-        self.d.extend(e.iter().map(|x| x.eps));
+        self.d.extend(self.ed.iter().map(|x| x.eps));
     }
 
     /// `nu(z)` and `J_nu(z) (f - f_nom) = 0` where `f_nom` is `f`: the error map alone.
     pub(crate) fn undisturbed<S: Structured>(&mut self, sys: &S, b: S::Behavior, z: &[f64]) {
-        let e = sys.errors::<f64>(b, z);
-        self.nu.clear();
-        self.nu.extend_from_slice(&e);
+        sys.errors_into::<f64>(b, z, &mut self.nu);
         self.d.clear();
-        self.d.resize(e.len(), 0.0);
+        self.d.resize(self.nu.len(), 0.0);
     }
 
     /// `|J_nu(z) (f - f_nom)|^2` of the last [`ErrorJet::at`].
@@ -280,6 +279,7 @@ fn activation<S: Structured>(
     };
     let mut f_channel = vec![0.0; n];
     let (mut jet, mut jet_channel) = (ErrorJet::default(), ErrorJet::default());
+    let mut sigma = Vec::new();
     // first the disturbance and the errors at every row, then the bound, whose step
     // integral looks one row ahead
     let rows_len = a.row_end - a.row_start;
@@ -323,7 +323,8 @@ fn activation<S: Structured>(
             out.channels[j] = out.channels[j].max(jet_channel.d2().sqrt());
         }
         if out.left_envelope.is_none() {
-            if let Some((j, s)) = c.outside_envelope(&m.system.sigma(b, z)) {
+            m.system.sigma_into(b, z, &mut sigma);
+            if let Some((j, s)) = c.outside_envelope(&sigma) {
                 out.left_envelope = Some((t, j, s));
             }
         }
