@@ -12,6 +12,11 @@ pub trait Real: RealField + Copy {
     fn c(x: f64) -> Self;
     /// The `f64` value (the real part of a dual number).
     fn value(self) -> f64;
+    /// `(sin x, cos x)`: the real part by the `libm` crate's `sincos` (within an ulp, and
+    /// without the platform library's switch of the rounding mode at every call), a dual
+    /// number's parts by the chain rule on it, so that the `f64` evaluation of a model and
+    /// the real part of its dual evaluation agree bit for bit.
+    fn sincos(self) -> (Self, Self);
 }
 
 impl Real for f64 {
@@ -23,6 +28,10 @@ impl Real for f64 {
     fn value(self) -> f64 {
         self
     }
+    #[inline]
+    fn sincos(self) -> (Self, Self) {
+        libm::sincos(self)
+    }
 }
 
 impl Real for num_dual::Dual64 {
@@ -33,6 +42,11 @@ impl Real for num_dual::Dual64 {
     #[inline]
     fn value(self) -> f64 {
         self.re
+    }
+    #[inline]
+    fn sincos(self) -> (Self, Self) {
+        let (s, c) = libm::sincos(self.re);
+        (num_dual::Dual64::new(s, c * self.eps), num_dual::Dual64::new(c, -s * self.eps))
     }
 }
 
@@ -47,6 +61,17 @@ impl Real for num_dual::HyperDual64 {
     fn value(self) -> f64 {
         self.re
     }
+    /// `f(x + e1 + e2 + e12) = f + f' (e1 + e2 + e12) + f'' e1 e2`, with `sin' = cos` and
+    /// `sin'' = -sin`, `cos' = -sin` and `cos'' = -cos`.
+    #[inline]
+    fn sincos(self) -> (Self, Self) {
+        let (s, c) = libm::sincos(self.re);
+        let (e1, e2, e12) = (self.eps1, self.eps2, self.eps1eps2);
+        (
+            num_dual::HyperDual64::new(s, c * e1, c * e2, c * e12 - s * e1 * e2),
+            num_dual::HyperDual64::new(c, -s * e1, -s * e2, -s * e12 - c * e1 * e2),
+        )
+    }
 }
 
 /// `x` clipped to `[lo, hi]`, written with comparisons on the real part so that a dual
@@ -59,5 +84,43 @@ pub fn clip<T: Real>(x: T, lo: f64, hi: f64) -> T {
         T::c(lo)
     } else {
         x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+    use num_dual::{Dual64, DualNum, HyperDual64};
+
+    /// `sincos` is `sin` and `cos` to within an ulp in `f64`; a dual number's real part is
+    /// the `f64` value bit for bit, and its derivative parts are num-dual's own (the chain
+    /// rule through `sin` and `cos`) to rounding, first and mixed second order.
+    #[test]
+    fn sincos_is_sine_and_cosine_with_their_derivatives() {
+        let ulp = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).abs();
+        for k in 0..4001 {
+            let x = -20.0 + 0.01 * k as f64 + 1e-7 * (k % 7) as f64;
+            let (s, c) = x.sincos();
+            assert!(ulp(s, x.sin()) <= 1 && ulp(c, x.cos()) <= 1, "{x}");
+            let d = Dual64::new(x, 0.7 - 0.001 * k as f64);
+            let (ds, dc) = d.sincos();
+            let (rs, rc) = (d.sin(), d.cos());
+            assert_eq!((ds.re.to_bits(), dc.re.to_bits()), (s.to_bits(), c.to_bits()));
+            assert!((ds.eps - rs.eps).abs() <= 1e-15 && (dc.eps - rc.eps).abs() <= 1e-15, "{x}");
+            let h = HyperDual64::new(x, 0.3, -1.1 + 0.0005 * k as f64, 0.25);
+            let (hs, hc) = h.sincos();
+            let (qs, qc) = (h.sin(), h.cos());
+            assert_eq!((hs.re.to_bits(), hc.re.to_bits()), (s.to_bits(), c.to_bits()));
+            for (a, b) in [
+                (hs.eps1, qs.eps1),
+                (hs.eps2, qs.eps2),
+                (hs.eps1eps2, qs.eps1eps2),
+                (hc.eps1, qc.eps1),
+                (hc.eps2, qc.eps2),
+                (hc.eps1eps2, qc.eps1eps2),
+            ] {
+                assert!((a - b).abs() <= 1e-14, "{x}: {a} against {b}");
+            }
+        }
     }
 }

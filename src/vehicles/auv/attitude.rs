@@ -25,8 +25,8 @@ pub struct Tilt<T> {
 impl<T: Real> Tilt<T> {
     /// The tilt of roll `phi`, pitch `theta`.
     pub fn new(phi: T, theta: T) -> Self {
-        let (sf, cf) = phi.sin_cos();
-        let (st, ct) = theta.sin_cos();
+        let (sf, cf) = phi.sincos();
+        let (st, ct) = theta.sincos();
         let sec = T::one() / ct;
         Tilt {
             sf,
@@ -84,7 +84,7 @@ impl<T: Real> Rotation<T> {
 
     /// `tilt` turned to heading `psi`.
     pub fn with_heading(tilt: Tilt<T>, psi: T) -> Self {
-        let (sp, cp) = psi.sin_cos();
+        let (sp, cp) = psi.sincos();
         Rotation { tilt, sp, cp }
     }
 
