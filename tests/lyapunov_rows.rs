@@ -9,6 +9,7 @@ use cfbs::scenario::load;
 use cfbs::sim::trace::Trace;
 use cfbs::sim::Mission;
 use cfbs::system::{behavior, ClosedLoop};
+use cfbs::vehicles::auv::closed_loop::AuvLoop;
 use cfbs::vehicles::auv::scenario::AuvScenario;
 use cfbs::vehicles::bluerov2::scenario::RovScenario;
 use cfbs::vehicles::second_order::scenario::SecondOrderScenario;
@@ -26,15 +27,25 @@ fn recorded_is_each<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) {
     }
 }
 
-#[test]
-fn the_recorded_v_of_every_behavior_is_its_lyapunov_function_bit_for_bit() {
-    for file in [
+/// The AUV missions of these tests: the pool triangle, the field triangle (current, noise,
+/// model error) and a surface following.
+fn auv_missions() -> Vec<(&'static str, Mission<AuvLoop>)> {
+    [
         "scenarios/auv_triangle.toml",
         "scenarios/auv_triangle_field.toml",
         "scenarios/auv_surface.toml",
-    ] {
+    ]
+    .into_iter()
+    .map(|file| {
         let scn = load(Path::new(file)).expect("the scenario reads");
-        let mut m = scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone();
+        (file, scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone())
+    })
+    .collect()
+}
+
+#[test]
+fn the_recorded_v_of_every_behavior_is_its_lyapunov_function_bit_for_bit() {
+    for (_, mut m) in auv_missions() {
         m.config.t_end = 30.0;
         let trace = m.simulate().expect("the run finishes");
         recorded_is_each(&m, &trace);
@@ -56,13 +67,7 @@ fn the_recorded_v_of_every_behavior_is_its_lyapunov_function_bit_for_bit() {
 /// random perturbations of them; and each state `V` reads has a nonzero partial somewhere.
 #[test]
 fn the_auv_states_v_ignores_have_a_zero_partial_derivative() {
-    for file in [
-        "scenarios/auv_triangle.toml",
-        "scenarios/auv_triangle_field.toml",
-        "scenarios/auv_surface.toml",
-    ] {
-        let scn = load(Path::new(file)).expect("the scenario reads");
-        let mut m = scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone();
+    for (file, mut m) in auv_missions() {
         m.config.t_end = 20.0;
         m.system.e_star = [0.01, -0.02, 0.003, 0.0, -0.005];
         let trace = m.simulate().expect("the run finishes");
