@@ -645,8 +645,9 @@ impl ClosedLoop for AuvLoop {
     /// `V` reads the compensated errors and the integral errors: not the sway, the filters'
     /// rates, the clock or the current; B2's not the north and east errors either.
     fn lyapunov_ignores(&self, behavior: AuvBehavior) -> Vec<usize> {
+        const SWAY: usize = 7; // v, the plant state's eighth entry
         let mut k = Vec::with_capacity(22);
-        k.extend([7, CLOCK, CUR, CUR + 1, CUR + 2]);
+        k.extend([SWAY, CLOCK, CUR, CUR + 1, CUR + 2]);
         k.extend((0..11).map(|f| FILT + 2 * f + 1));
         if behavior == AuvBehavior::B2 {
             k.extend([0, 1, FILT, FILT + 2, XI, XI + 1]);

@@ -97,9 +97,9 @@ impl RovParams {
 
 /// `R(Theta)`, body to NED (ZYX Euler angles), row-major.
 pub fn rotation<T: Real>(phi: T, theta: T, psi: T) -> [[T; 3]; 3] {
-    let (sf, cf) = (phi.sin(), phi.cos());
-    let (st, ct) = (theta.sin(), theta.cos());
-    let (sp, cp) = (psi.sin(), psi.cos());
+    let (sf, cf) = phi.sincos();
+    let (st, ct) = theta.sincos();
+    let (sp, cp) = psi.sincos();
     [
         [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
         [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
@@ -109,7 +109,7 @@ pub fn rotation<T: Real>(phi: T, theta: T, psi: T) -> [[T; 3]; 3] {
 
 /// `T(Theta)`: Euler-angle rates from body rates, row-major.
 pub fn angular<T: Real>(phi: T, theta: T) -> [[T; 3]; 3] {
-    let (sf, cf) = (phi.sin(), phi.cos());
+    let (sf, cf) = phi.sincos();
     let (tt, ct) = (theta.tan(), theta.cos());
     let (zero, one) = (T::zero(), T::one());
     [[one, sf * tt, cf * tt], [zero, cf, -sf], [zero, sf / ct, cf / ct]]
@@ -117,8 +117,8 @@ pub fn angular<T: Real>(phi: T, theta: T) -> [[T; 3]; 3] {
 
 /// `T(Theta)^-1`: body rates from Euler-angle rates, row-major.
 pub fn angular_inverse<T: Real>(phi: T, theta: T) -> [[T; 3]; 3] {
-    let (sf, cf) = (phi.sin(), phi.cos());
-    let (st, ct) = (theta.sin(), theta.cos());
+    let (sf, cf) = phi.sincos();
+    let (st, ct) = theta.sincos();
     let (zero, one) = (T::zero(), T::one());
     [[one, zero, -st], [zero, cf, ct * sf], [zero, -sf, ct * cf]]
 }
@@ -164,7 +164,7 @@ pub fn hydrodynamics<T: Real>(a: &RovParams, eta: &[T], nu: &[T]) -> [T; 6] {
     };
     let (weight, buoyancy) = a.weight_buoyancy();
     let (phi, theta) = (eta[3], eta[4]);
-    let (sf, cf, st, ct) = (phi.sin(), phi.cos(), theta.sin(), theta.cos());
+    let ((sf, cf), (st, ct)) = (phi.sincos(), theta.sincos());
     let wb = T::c(weight - buoyancy);
     let rb = a.buoyancy_centre.map(|x| T::c(x * buoyancy));
     // g(eta) with r_g = 0, r_b = (xb, yb, zb) (Fossen 2021, eq. 4.6)
