@@ -7,10 +7,6 @@
 //! x2' = 2 zeta wn ( S_R( wn/(2 zeta) (S_M(xc_o) - x1) ) - x2 )      (Fig. A.1)
 //! ```
 //!
-//! It is evaluated multiplied out, `x2' = S'(wn^2 (S_M(xc_o) - x1)) - 2 zeta wn x2` with
-//! `S'` the limit `2 zeta wn rate` (the same number, since `2 zeta wn > 0`), so that it
-//! divides by nothing.
-//!
 //! With no limits `S_M`, `S_R` are the identity and this is the linear filter (A.1),
 //! `x2' = -2 zeta wn x2 - wn^2 (x1 - xc_o)`, with transfer function
 //! `wn^2 / (s^2 + 2 zeta wn s + wn^2)` (unity DC gain). The rate state is a first-order lag
@@ -83,17 +79,13 @@ impl CommandFilter {
             Some((lo, hi)) => clip(input, lo, hi),
             None => input,
         };
-        // 2 zeta wn (S_R(wn/(2 zeta) (target - x1)) - x2), multiplied out: the rate limit `r`
-        // on `wn/(2 zeta) (target - x1)` is the limit `2 zeta wn r` on `wn^2 (target - x1)`
-        // (2 zeta wn > 0), so the filter divides by nothing (a division costs a campaign
-        // more than a dozen products: docs/PERFORMANCE.md)
-        let two_zeta_wn = 2.0 * self.zeta * self.wn;
-        let accel = (target - x1) * T::c(self.wn * self.wn);
-        let accel = match self.limits.rate {
-            Some(r) => clip(accel, -two_zeta_wn * r, two_zeta_wn * r),
-            None => accel,
+        let two_zeta_wn = T::c(2.0 * self.zeta * self.wn);
+        let rate_cmd = (target - x1) * T::c(self.wn / (2.0 * self.zeta));
+        let rate_cmd = match self.limits.rate {
+            Some(r) => clip(rate_cmd, -r, r),
+            None => rate_cmd,
         };
-        (x2, accel - T::c(two_zeta_wn) * x2)
+        (x2, two_zeta_wn * (rate_cmd - x2))
     }
 
     /// The state `(x1, x2)` that starts the filter at `value` moving at `rate` (Theorem
@@ -214,31 +206,6 @@ mod tests {
     }
 
     proptest! {
-        /// The division-free form the filter evaluates is Fig. A.1's
-        /// `2 zeta wn (S_R(wn/(2 zeta) (S_M(xc_o) - x1)) - x2)` to within rounding, inside
-        /// and outside both limits.
-        #[test]
-        fn the_rate_equation_is_fig_a1s(
-            wn in 0.1f64..60.0,
-            zeta in 0.2f64..2.0,
-            rate in 0.01f64..5.0,
-            x1 in -4.0f64..4.0,
-            x2 in -5.0f64..5.0,
-            input in -20.0f64..20.0,
-        ) {
-            for limits in [FilterLimits::NONE, FilterLimits { magnitude: Some((-1.0, 3.0)), rate: Some(rate) }] {
-                let f = CommandFilter::new(wn, zeta, limits).unwrap();
-                let target = limits.magnitude.map_or(input, |(lo, hi)| input.clamp(lo, hi));
-                let cmd = wn / (2.0 * zeta) * (target - x1);
-                let cmd = limits.rate.map_or(cmd, |r| cmd.clamp(-r, r));
-                let printed = 2.0 * zeta * wn * (cmd - x2);
-                let (d1, d2) = f.derivative(x1, x2, input);
-                prop_assert_eq!(d1, x2);
-                let scale = 2.0 * zeta * wn * (cmd.abs() + x2.abs()) + wn * wn * (target - x1).abs();
-                prop_assert!((d2 - printed).abs() <= 1e-14 * scale, "{} against {}", d2, printed);
-            }
-        }
-
         /// The rate limit holds at every step for any input sequence; the magnitude limit
         /// holds for the well-damped filter (zeta >= 1) started at rest within it.
         #[test]

@@ -421,11 +421,9 @@ impl AuvLoop {
                 },
             ) => {
                 let w = c.white((t / period).floor() as i64);
-                // x' = -x/tau + sigma sqrt(2/(tau period)) w, by one reciprocal of tau
-                let inv_tau = 1.0 / tau;
-                let gain = sigma * (2.0 * inv_tau / period).sqrt();
+                let gain = sigma * (2.0 / tau).sqrt() / period.sqrt();
                 for i in 0..3 {
-                    dz[CUR + i] = -z[CUR + i] * T::c(inv_tau) + T::c(gain * w[i]);
+                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(gain * w[i]);
                 }
             }
             _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),
@@ -950,7 +948,7 @@ impl crate::system::Structured for AuvLoop {
                 "drag and buoyancy",
                 |g| AuvLoop {
                     plant: AuvPlant {
-                        params: self.controller.model.scaled(g).into(),
+                        params: self.controller.model.scaled(g),
                         ..base.plant.clone()
                     },
                     ..base.clone()

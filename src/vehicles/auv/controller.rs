@@ -10,8 +10,7 @@
 use crate::filter::CommandFilter;
 use crate::real::{clip, Real};
 use crate::vehicles::auv::attitude::{Rotation, Tilt};
-use crate::vehicles::auv::model::AuvModel;
-use crate::vehicles::auv::plant::{drift, AuvState};
+use crate::vehicles::auv::plant::{drift, AuvParams, AuvState};
 use nalgebra::{Matrix5, Vector5};
 use std::f64::consts::PI;
 
@@ -156,7 +155,7 @@ pub const MIN_HORIZONTAL_SPEED: f64 = 0.05;
 #[derive(Clone, Debug, PartialEq)]
 pub struct AuvController {
     /// The controller's model of the vehicle.
-    pub model: AuvModel,
+    pub model: AuvParams,
     /// Gains of B1, B2, B3 (chapter 5 uses one set for all three).
     pub gains: [AuvGains; 3],
     /// Filters.
@@ -182,8 +181,7 @@ pub fn g_of<T: Real>(x: T, (s, c): (T, T)) -> [T; 2] {
             T::one() - x2 / T::c(6.0) + x2 * x2 / T::c(120.0),
         ]
     } else {
-        let inv = T::one() / x;
-        [(c - T::one()) * inv, s * inv]
+        [(c - T::one()) / x, s / x]
     }
 }
 
@@ -208,10 +206,10 @@ impl AuvController {
         let two = T::c(2.0);
         let roll_sign = if self.flip_roll_sign { -1.0 } else { 1.0 };
         let [fu, fw, tp, tq, tr] = [wrench[0], wrench[1], wrench[2], wrench[3], wrench[4]];
-        let t4 = (tq + T::c(a.lrx) * fw) * T::c(a.inv_pitch_lever);
+        let t4 = (tq + T::c(a.lrx) * fw) / T::c(a.lrx + a.lfx);
         let pair = fw - t4; // T1 + T3
-        let diff = tp * T::c(roll_sign * a.inv_lry); // T1 - T3
-        let horizontal = tr * T::c(a.inv_lby); // T0 - T2
+        let diff = tp * T::c(roll_sign / a.lry); // T1 - T3
+        let horizontal = tr / T::c(a.lby); // T0 - T2
         Vector5::new(
             (fu + horizontal) / two,
             (pair + diff) / two,
@@ -469,8 +467,7 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
     if norm.value() < MIN_HORIZONTAL_SPEED {
         return (psi_c, heading_c.ned_to_body(u_ned_d), true);
     }
-    let inv_norm = T::one() / norm;
-    let ratio = c * inv_norm;
+    let ratio = c / norm;
     let clipped = ratio.value().abs() > 1.0;
     let base = b.atan2(a);
     let cos_delta = clip(ratio, -1.0, 1.0);
@@ -482,7 +479,7 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
     } else {
         (T::one() - cos_delta * cos_delta).sqrt()
     };
-    let (sb, cb) = (b * inv_norm, a * inv_norm);
+    let (sb, cb) = (b / norm, a / norm);
     let mut best: Option<(T, [T; 3], f64)> = None;
     for (cand, sign) in [(base + delta, T::one()), (base - delta, -T::one())] {
         let rot = Rotation {
@@ -492,7 +489,7 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
         };
         let body = rot.ned_to_body(u_ned_d);
         let forward = if reverse { -body[0].value() } else { body[0].value() };
-        let k = ((psi_c.value() - cand.value()) * (0.5 / PI)).round();
+        let k = ((psi_c.value() - cand.value()) / (2.0 * PI)).round();
         let unwrapped = cand + T::c(2.0 * PI * k);
         let distance = (unwrapped.value() - psi_c.value()).abs();
         let score = if forward > 0.0 { distance } else { distance + 1e6 };

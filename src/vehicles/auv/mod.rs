@@ -9,7 +9,6 @@ pub mod controller;
 pub mod figures;
 pub mod hull;
 pub mod metrics;
-pub mod model;
 pub mod plant;
 pub mod scenario;
 pub mod scene;

@@ -7,7 +7,6 @@
 
 use crate::real::Real;
 use crate::vehicles::auv::attitude::{Rotation, Tilt};
-use crate::vehicles::auv::model::AuvModel;
 use nalgebra::{Matrix5, Vector5};
 use serde::{Deserialize, Serialize};
 
@@ -206,22 +205,20 @@ impl<T: Real> AuvState<T> {
 }
 
 /// The drift terms `f` of `x' = f + control/inertia` for `u, w, p, q, r` and the sway
-/// acceleration `v'` (3.13)-(3.18), at state `s` (of tilt `tilt`) with parameters `a`
-/// (each force over the mass or inertia as the product with its reciprocal).
-pub fn drift<T: Real>(a: &AuvModel, s: &AuvState<T>, tilt: &Tilt<T>) -> ([T; 5], T) {
+/// acceleration `v'` (3.13)-(3.18), at state `s` (of tilt `tilt`) with parameters `a`.
+pub fn drift<T: Real>(a: &AuvParams, s: &AuvState<T>, tilt: &Tilt<T>) -> ([T; 5], T) {
     let [u, v, w] = s.vel;
     let [p, q, r] = s.rate;
     let Tilt { sf, cf, st, ct, .. } = *tilt;
     let wb = T::c(a.weight - a.buoyancy);
     let b = T::c(a.buoyancy);
-    let inv_m = T::c(a.inv_m);
-    let [inv_ixx, inv_iyy, inv_izz] = a.inv_inertia.map(T::c);
-    let fu = (-T::c(a.xu) * u - T::c(a.xuu) * sq_abs(u) - wb * st) * inv_m;
-    let fw = (-T::c(a.zw) * w - T::c(a.zww) * sq_abs(w) + wb * ct * cf) * inv_m;
-    let fp = (-T::c(a.kp) * p - T::c(a.kpp) * sq_abs(p) - T::c(a.yb) * b * ct * cf + T::c(a.zb) * b * ct * sf) * inv_ixx;
-    let fq = (-T::c(a.mq) * q - T::c(a.mqq) * sq_abs(q) + T::c(a.zb) * b * st + T::c(a.xb) * b * ct * cf) * inv_iyy;
-    let fr = (-T::c(a.nr) * r - T::c(a.nrr) * sq_abs(r) - T::c(a.xb) * b * ct * sf - T::c(a.yb) * b * st) * inv_izz;
-    let dv = (-T::c(a.xv) * v - T::c(a.xvv) * sq_abs(v) + wb * ct * sf) * inv_m;
+    let m = T::c(a.m);
+    let fu = (-T::c(a.xu) * u - T::c(a.xuu) * sq_abs(u) - wb * st) / m;
+    let fw = (-T::c(a.zw) * w - T::c(a.zww) * sq_abs(w) + wb * ct * cf) / m;
+    let fp = (-T::c(a.kp) * p - T::c(a.kpp) * sq_abs(p) - T::c(a.yb) * b * ct * cf + T::c(a.zb) * b * ct * sf) / T::c(a.ixx);
+    let fq = (-T::c(a.mq) * q - T::c(a.mqq) * sq_abs(q) + T::c(a.zb) * b * st + T::c(a.xb) * b * ct * cf) / T::c(a.iyy);
+    let fr = (-T::c(a.nr) * r - T::c(a.nrr) * sq_abs(r) - T::c(a.xb) * b * ct * sf - T::c(a.yb) * b * st) / T::c(a.izz);
+    let dv = (-T::c(a.xv) * v - T::c(a.xvv) * sq_abs(v) + wb * ct * sf) / m;
     ([fu, fw, fp, fq, fr], dv)
 }
 
@@ -229,7 +226,7 @@ pub fn drift<T: Real>(a: &AuvModel, s: &AuvState<T>, tilt: &Tilt<T>) -> ([T; 5],
 #[derive(Clone, Debug, PartialEq)]
 pub struct AuvPlant {
     /// The true parameters.
-    pub params: AuvModel,
+    pub params: AuvParams,
     /// Thruster limit in percent of full thrust (100 by default, 80 in the field tests).
     pub thrust_limit_pct: f64,
 }
@@ -238,7 +235,7 @@ impl AuvPlant {
     /// Thrusts (N) after saturation at the limit, from requested thrusts (N).
     pub fn saturate<T: Real>(&self, t: Vector5<T>) -> Vector5<T> {
         Vector5::from_fn(|k, _| {
-            let lim = self.params.full_thrust(k) * (self.thrust_limit_pct * 0.01);
+            let lim = self.params.full_thrust(k) * self.thrust_limit_pct / 100.0;
             crate::real::clip(t[k], -lim, lim)
         })
     }
@@ -251,18 +248,17 @@ impl AuvPlant {
         let pd = rot.body_to_ned(s.vel);
         let att_d = rot.tilt.omega_times(s.rate);
         let (f, dv) = drift(a, s, &rot.tilt);
-        let inv_m = T::c(a.inv_m);
-        let [inv_ixx, inv_iyy, inv_izz] = a.inv_inertia.map(T::c);
+        let m = T::c(a.m);
         out[0] = pd[0] + current[0];
         out[1] = pd[1] + current[1];
         out[2] = pd[2] + current[2];
         out[3..6].copy_from_slice(&att_d);
-        out[6] = f[0] + wrench[0] * inv_m;
+        out[6] = f[0] + wrench[0] / m;
         out[7] = dv;
-        out[8] = f[1] + wrench[1] * inv_m;
-        out[9] = f[2] + wrench[2] * inv_ixx;
-        out[10] = f[3] + wrench[3] * inv_iyy;
-        out[11] = f[4] + wrench[4] * inv_izz;
+        out[8] = f[1] + wrench[1] / m;
+        out[9] = f[2] + wrench[2] / T::c(a.ixx);
+        out[10] = f[3] + wrench[3] / T::c(a.iyy);
+        out[11] = f[4] + wrench[4] / T::c(a.izz);
     }
 }
 
@@ -280,7 +276,6 @@ mod tests {
             .system
             .plant
             .params
-            .params()
             .clone();
         for k in 0..2000i64 {
             let g = |i: u64| crate::seeded::gaussian(41, k, i);

@@ -143,7 +143,7 @@ impl crate::vehicles::Faults for AuvLoop {
             Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
             Fault::DropIntegral => m.system.controller.drop_integral = true,
             Fault::FlipRollSign => m.system.controller.flip_roll_sign = true,
-            Fault::UnderestimatedDrag => m.system.controller.model = m.system.controller.model.drag_scaled(0.5).into(),
+            Fault::UnderestimatedDrag => m.system.controller.model = m.system.controller.model.drag_scaled(0.5),
             Fault::SkipFilterReset => m.planner.reset_on_switch = false,
             Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
             Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => {
@@ -480,11 +480,11 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     }
     let system = AuvLoop {
         plant: AuvPlant {
-            params: plant_params.into(),
+            params: plant_params,
             thrust_limit_pct: thrust_limit,
         },
         controller: AuvController {
-            model: params.into(),
+            model: params,
             gains,
             filters,
             drop_backstepping: false,
