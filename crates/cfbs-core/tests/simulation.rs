@@ -1,13 +1,15 @@
 //! The simulator on the toy system (`common`): RK4's stage times, the readout it records at
-//! each row, and a state that stops being a number.
+//! each row, a state that stops being a number, the configurations it refuses, the last
+//! step cut to the end time, and the field evaluations a step costs.
 
 mod common;
 
 use cfbs_core::real::Real;
 use cfbs_core::sim::rk4::Rk4;
-use cfbs_core::sim::SimError;
+use cfbs_core::sim::{SimConfig, SimError};
 use cfbs_core::system::{ClosedLoop, Structured};
 use common::{mission, Mode, Toy, ToyBehavior};
+use std::sync::atomic::Ordering;
 
 #[test]
 fn rk4_takes_its_stages_at_the_start_the_midpoint_and_the_end() {
@@ -169,9 +171,11 @@ fn a_loop_evaluates_its_own_field_where_it_takes_nothing_from_a_recorded_row() {
 
 #[test]
 fn the_trace_has_room_for_every_row_of_a_run_with_switches_and_no_more_than_a_margin() {
-    // 100 segments of 0.055 s at dt = 0.01: every segment end cuts a step short (a time
-    // event) and adds the reset's row, so the run has a quarter more rows than t_end / dt
-    let segments: Vec<(usize, f64, f64)> = (0..100).map(|i| (i % 2, (i % 7) as f64 * 0.1, 0.055)).collect();
+    // 101 segments of 0.055 s at dt = 0.01: every segment end cuts a step short (a time
+    // event) and adds the reset's row, so the run has a quarter more rows than t_end / dt.
+    // (The room reserved is then an odd number of rows, 875, so that a vector reserved for
+    // half of them and doubled twice does not land on the same room by chance.)
+    let segments: Vec<(usize, f64, f64)> = (0..101).map(|i| (i % 2, (i % 7) as f64 * 0.1, 0.055)).collect();
     let m = mission(Toy::new(2.0), &segments, 0.0, 0.05);
     let trace = m.simulate().unwrap();
     let rows = trace.len();
@@ -191,4 +195,120 @@ fn the_trace_has_room_for_every_row_of_a_run_with_switches_and_no_more_than_a_ma
         assert!(cap >= rows * width, "{what}: {cap} for {rows} rows of {width}");
         assert!(cap <= (rows + rows / 4 + 64) * width, "{what}: {cap} for {rows} rows of {width}");
     }
+    // and every vector has room for the same number of rows: none was reserved for fewer
+    // and grew on its own
+    let room = trace.t.capacity();
+    for (what, cap, width) in [
+        ("segment", trace.segment.capacity(), 1),
+        ("z", trace.z.capacity(), n),
+        ("fields", trace.fields.capacity(), n),
+        ("readouts", trace.readouts.capacity(), nr),
+        ("v", trace.v.capacity(), nb),
+    ] {
+        assert_eq!(cap, room * width, "{what}: room for {} rows, t for {room}", cap / width);
+    }
+    assert!(!trace.is_empty());
+    assert!(cfbs_core::sim::trace::Trace::default().is_empty());
+}
+
+#[test]
+fn a_configuration_the_run_cannot_use_is_refused_by_its_field() {
+    let good = mission(Toy::new(2.0), &[(0, 1.0, 1.0)], 0.0, 0.5);
+    assert!(good.simulate().is_ok());
+    let field = |m: &cfbs_core::sim::Mission<Toy>| match m.simulate() {
+        Err(SimError::Config { field, .. }) => field,
+        other => panic!("expected a configuration error, got {other:?}"),
+    };
+    for dt in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+        let mut m = good.clone();
+        m.config.dt = dt;
+        assert_eq!(field(&m), "dt", "dt = {dt}");
+    }
+    for t_end in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let mut m = good.clone();
+        m.config.t_end = t_end;
+        assert_eq!(field(&m), "t_end", "t_end = {t_end}");
+    }
+    let mut m = good.clone();
+    m.planner.segments.clear();
+    assert_eq!(field(&m), "segments");
+    for initial in [
+        vec![0.0, 0.0],
+        vec![0.0; 4],
+        vec![0.0, f64::NAN, 0.0],
+        vec![f64::NEG_INFINITY, 0.0, 0.0],
+    ] {
+        let mut m = good.clone();
+        m.initial = initial.clone();
+        assert_eq!(field(&m), "initial", "{initial:?}");
+    }
+    // the smallest positive values are usable
+    let mut m = good.clone();
+    m.config = SimConfig {
+        dt: 0.25,
+        t_end: f64::MIN_POSITIVE,
+        ..m.config
+    };
+    assert!(m.simulate().is_ok());
+}
+
+#[test]
+fn the_last_step_is_cut_to_land_on_the_end_time() {
+    // x' = -k (x - 1) from 0: x(t) = 1 - exp(-k t); the segment outlasts the run, so the end
+    // time alone cuts the last step (1.005 s at dt = 0.01: 100 steps and one of 0.005 s)
+    let k = 2.0;
+    let mut m = mission(Toy::new(k), &[(0, 1.0, 10.0)], 0.0, 0.5);
+    m.config.t_end = 1.005;
+    let trace = m.simulate().unwrap();
+    assert_eq!(*trace.t.last().unwrap(), 1.005);
+    assert_eq!(trace.steps, 101);
+    assert_eq!(trace.len(), 102, "the start's row and one per step");
+    let x = trace.state(trace.len() - 1)[0];
+    let exact = 1.0 - (-k * 1.005f64).exp();
+    assert!((x - exact).abs() < 1e-9, "x(t_end) = {x}, exactly {exact}");
+    let names: Vec<Option<usize>> = ["x", "f", "r", "y"].iter().map(|n| trace.state_index(n)).collect();
+    assert_eq!(names, [Some(0), Some(1), Some(2), None]);
+    let last_step = trace.t[101] - trace.t[100];
+    assert!((last_step - 0.005).abs() < 1e-12, "{last_step}");
+}
+
+#[test]
+fn a_step_evaluates_the_field_four_times_and_a_switch_adds_a_row() {
+    // time events only (no guard): RK4's four stages per step, nothing re-integrated
+    let m = mission(Toy::new(2.0), &[(0, 1.0, 0.503), (1, -1.0, 0.5), (0, 0.5, 0.752)], 0.0, 0.25);
+    let before = m.system.evaluations.load(Ordering::Relaxed);
+    let trace = m.simulate().unwrap();
+    let evaluations = m.system.evaluations.load(Ordering::Relaxed) - before;
+    assert_eq!(trace.switches.len(), 2);
+    assert_eq!(evaluations, 4 * trace.steps, "{} steps", trace.steps);
+    // the start's row, one per step and the reset's row at each switch
+    assert_eq!(trace.len(), 1 + trace.steps + trace.switches.len());
+    // 0.503 s, 0.5 s and 0.752 s at dt = 0.01: 51 + 50 + 76 steps, each segment's last cut
+    assert_eq!(trace.steps, 51 + 50 + 76);
+}
+
+#[test]
+fn a_guard_that_holds_at_a_steps_start_switches_there_without_a_step() {
+    // memoryless on the filtered command f: segment 0 (target 0) where f >= 0.5, segment 1
+    // (target 1) below. Each reset sets f to the other side, so the planner switches again
+    // at once, at t = 0, until max_switches: a Zeno run that takes no step at all
+    use cfbs_core::planner::{Guard, Supervision};
+    let mut m = mission(Toy::new(2.0), &[(0, 0.0, 1.0), (1, 1.0, 1.0)], 0.0, 0.0);
+    m.planner.supervision = Supervision::Memoryless {
+        guard: Guard::Threshold {
+            state: 1,
+            state_name: "f".into(),
+            threshold: cfbs_core::planner::signal::Signal::Constant { value: 0.5 },
+            rising: true,
+        },
+        high: 0,
+        low: 1,
+    };
+    m.config.max_switches = 7;
+    let trace = m.simulate().unwrap();
+    assert!(trace.stopped_early.is_some());
+    assert_eq!(trace.switches.len(), 7);
+    assert_eq!(trace.steps, 0, "a step of length 0 was taken");
+    assert!(trace.t.iter().all(|&t| t == 0.0), "{:?}", trace.t);
+    assert_eq!(trace.len(), 1 + trace.switches.len());
 }

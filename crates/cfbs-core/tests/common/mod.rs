@@ -61,6 +61,8 @@ pub struct Toy {
     pub r_weight: f64,
     /// The states the toy says `V` does not read (`ClosedLoop::lyapunov_ignores`).
     pub ignores: Vec<usize>,
+    /// How many times its field was evaluated.
+    pub evaluations: std::sync::Arc<std::sync::atomic::AtomicUsize>,
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -84,6 +86,7 @@ impl Toy {
             r_rate: 0.0,
             r_weight: 0.0,
             ignores: Vec::new(),
+            evaluations: Default::default(),
         }
     }
 }
@@ -123,6 +126,7 @@ impl ClosedLoop for Toy {
     }
 
     fn field<T: Real>(&self, _mode: &Mode, t: f64, z: &[T], dz: &mut [T]) {
+        self.evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let push = match self.pulse {
             Some((on, off)) if t < on || t >= off => 0.0,
             _ => self.bias,
