@@ -196,7 +196,8 @@ fn the_trace_has_room_for_every_row_of_a_run_with_switches_and_no_more_than_a_ma
         assert!(cap <= (rows + rows / 4 + 64) * width, "{what}: {cap} for {rows} rows of {width}");
     }
     // and every vector has room for the same number of rows: none was reserved for fewer
-    // and grew on its own
+    // and grew on its own (std's `reserve` on an empty vector allocates the room asked,
+    // exactly, for any element size; a growth doubles it instead)
     let room = trace.t.capacity();
     for (what, cap, width) in [
         ("segment", trace.segment.capacity(), 1),
