@@ -92,6 +92,29 @@ fn a_mission_depends_on_the_seed_and_its_index_alone() {
 }
 
 #[test]
+fn the_certificate_cache_gives_each_structure_its_own_certificates_once() {
+    use campaign::mission::CertificateCache;
+    let s = spec(50, 20.0, "");
+    let of_scale = |scale: f64| {
+        let d = (0..50)
+            .map(|i| Draw::new(&s, i))
+            .find(|d| d.gain_scale == scale)
+            .expect("a mission of that gain scale");
+        campaign::Generator::build(&s, &d, &[]).unwrap().system
+    };
+    // other gains, so other loop structures and other certificates
+    let (a, b) = (of_scale(0.9), of_scale(1.1));
+    let cache = CertificateCache::default();
+    let (ca, cb) = (cache.get(&a), cache.get(&b));
+    assert_eq!(*ca, cfbs::certify::robust_certificates(&a));
+    assert_eq!(*cb, cfbs::certify::robust_certificates(&b));
+    assert_ne!(*ca, *cb);
+    // asked again, each structure's certificates come from the cache, not a new search
+    assert!(std::sync::Arc::ptr_eq(&ca, &cache.get(&a)));
+    assert!(std::sync::Arc::ptr_eq(&cb, &cache.get(&b)));
+}
+
+#[test]
 fn four_shards_merged_give_exactly_the_whole_campaign() {
     // a defect in the controller under test, so that the summary has failures and files
     let s = spec(12, 20.0, "faults = [\"flip-roll-sign\"]");
