@@ -115,6 +115,57 @@ fn the_certificate_cache_gives_each_structure_its_own_certificates_once() {
 }
 
 #[test]
+fn a_check_outside_its_assumptions_gives_the_summary_no_figure() {
+    use campaign::margin::Margin;
+    use cfbs::checks::Status;
+    let s = spec(50, 20.0, "");
+    let cache = campaign::mission::CertificateCache::default();
+    let (mut outside, mut figures) = (0, 0);
+    for i in 0..6 {
+        let m = campaign::Generator::build(&s, &Draw::new(&s, i), &[]).unwrap();
+        let checked = campaign::mission::check(&m, 1, &cache);
+        let r = campaign::mission::result(i, &checked);
+        assert_eq!(r.checks.len(), checked.checks.len());
+        for (e, c) in r.checks.iter().zip(&checked.checks) {
+            assert_eq!(e.key, campaign::mission::key(c));
+            if c.status == Status::OutsideAssumptions {
+                assert_eq!(e.figure, None, "mission {i}: {} is not verified, so it has no figure", e.key);
+                outside += 1;
+            } else {
+                // a judged check gives the figure it was judged on (where it has a finite one)
+                let figure = Margin::for_check(c.name).and_then(|m| m.of_check(c));
+                assert_eq!(e.figure, figure, "mission {i}: {}", e.key);
+                figures += usize::from(figure.is_some());
+            }
+        }
+    }
+    // (the first six missions have checks of both kinds: half of them fly under a current)
+    assert!(outside > 0 && figures > 0, "{outside} not verified, {figures} figures");
+}
+
+#[test]
+fn runs_that_differ_in_length_or_in_one_state_differ() {
+    use campaign::mission::traces_differ;
+    let s = spec(50, 20.0, "");
+    let d = Draw::new(&s, 0);
+    let build = || campaign::Generator::build(&s, &d, &[]).unwrap();
+    let whole = build().simulate().unwrap();
+    assert!(!traces_differ(&whole, &whole));
+    // the last row cut off: the same switches, the same states where both have rows
+    let mut short = whole.clone();
+    short.t.pop();
+    short.z.truncate(short.t.len() * short.state_names.len());
+    assert_eq!(short.len() + 1, whole.len());
+    assert!(traces_differ(&short, &whole) && traces_differ(&whole, &short));
+    // the same length and switches, one initial state moved
+    let mut m = build();
+    m.initial[0] += 1e-6;
+    let moved = m.simulate().unwrap();
+    assert_eq!((moved.len(), &moved.switches), (whole.len(), &whole.switches));
+    assert!(traces_differ(&moved, &whole));
+}
+
+#[test]
 fn four_shards_merged_give_exactly_the_whole_campaign() {
     // a defect in the controller under test, so that the summary has failures and files
     let s = spec(12, 20.0, "faults = [\"flip-roll-sign\"]");
