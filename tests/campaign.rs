@@ -274,6 +274,40 @@ fn a_failing_mission_comes_back_as_a_file_cfbs_run_fails_and_shrunk() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Shrinking keeps a failure: the shrunk mission fails one of the checks the original
+/// failed. `skip-filter-reset` fails only where a behavior starts again after a switch, so
+/// some simpler candidates (fewer legs) pass, and a search that took any of them would
+/// return a mission that fails nothing.
+#[test]
+fn a_shrunk_mission_still_fails_a_check_the_original_failed() {
+    use campaign::{mission, shrink, Generator};
+    use cfbs::report::RunVerdict;
+    let s = spec(8, 30.0, "faults = [\"skip-filter-reset\"]");
+    let (faults, thin) = (&s.common().faults, s.common().derivative_thin);
+    let cache = mission::CertificateCache::default();
+    let mut shrunk = 0;
+    for i in 0..8 {
+        let d = Draw::new(&s, i);
+        let run = mission::check(&s.build(&d, faults).unwrap(), thin, &cache);
+        if run.verdict != RunVerdict::Failed {
+            continue;
+        }
+        let failed: Vec<String> = run.checks.iter().filter(|c| c.fails()).map(mission::key).collect();
+        let Some(small) = shrink::shrink(&s, &[], &d, &run.checks, &cache).unwrap() else {
+            continue;
+        };
+        assert_ne!(small, d);
+        let again = mission::check(&s.build(&small, faults).unwrap(), thin, &cache);
+        assert!(
+            again.checks.iter().any(|c| c.fails() && failed.contains(&mission::key(c))),
+            "mission {i} failed {failed:?}; shrunk, it fails {:?}",
+            mission::failed_checks(&again.checks)
+        );
+        shrunk += 1;
+    }
+    assert!(shrunk > 0, "no mission of the eight failed and shrank");
+}
+
 /// The control-law and reset faults are caught in every mission they change (under a
 /// current too: the derivative identity is judged on the nominal loop). `zero-dwell` can
 /// change when the planner switches without breaking the dwell, which is all the stability
