@@ -308,6 +308,51 @@ fn a_shrunk_mission_still_fails_a_check_the_original_failed() {
     assert!(shrunk > 0, "no mission of the eight failed and shrank");
 }
 
+/// Shrinking a missed fault keeps the miss: in the shrunk mission `zero-dwell` still
+/// changes the run, no check fails, and the run without the fault passes.
+#[test]
+fn a_shrunk_missed_fault_still_changes_the_run_and_still_goes_uncaught() {
+    use campaign::{mission, shrink, Generator};
+    use cfbs::report::RunVerdict;
+    let s = spec(24, 25.0, "");
+    let thin = s.common().derivative_thin;
+    let cache = mission::CertificateCache::default();
+    let probed = [Fault::ZeroDwell];
+    // the faulted run and the run without faults (None where the fault cannot be put in)
+    let both = |d: &Draw| {
+        let faulted = s.build(d, &probed).ok()?;
+        Some((
+            mission::check(&faulted, thin, &cache),
+            mission::check(&s.build(d, &[]).unwrap(), thin, &cache),
+        ))
+    };
+    let missed = |(run, base): &(mission::Checked, mission::Checked)| {
+        run.verdict != RunVerdict::Failed
+            && base.verdict == RunVerdict::Passed
+            && mission::traces_differ(run.trace.as_ref().unwrap(), base.trace.as_ref().unwrap())
+    };
+    let mut shrunk = 0;
+    for i in 0..24 {
+        let d = Draw::new(&s, i);
+        let Some(runs) = both(&d).filter(missed) else {
+            continue;
+        };
+        let Some(small) = shrink::shrink(&s, &probed, &d, &runs.0.checks, &cache).unwrap() else {
+            continue;
+        };
+        assert_ne!(small, d);
+        let again = both(&small).expect("the fault goes into the shrunk mission");
+        assert!(
+            missed(&again),
+            "mission {i} shrunk: faulted {:?}, without the fault {:?}",
+            again.0.verdict,
+            again.1.verdict
+        );
+        shrunk += 1;
+    }
+    assert!(shrunk > 0, "no missed mission of the 24 shrank");
+}
+
 /// The control-law and reset faults are caught in every mission they change (under a
 /// current too: the derivative identity is judged on the nominal loop). `zero-dwell` can
 /// change when the planner switches without breaking the dwell, which is all the stability
