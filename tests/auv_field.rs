@@ -1,10 +1,12 @@
 //! The AUV's field is the controller's applied thrust through the plant, whatever the
 //! controller reads. The field hands the plant's attitude trigonometry to the controller
-//! when the loop reads the truth; here it is checked against the two computed apart, in
+//! when the loop reads the truth, and the controller's drift to the plant when the loop
+//! also has the plant's own model; here it is checked against the two computed apart, in
 //! `f64` and along random directions in dual numbers, on a loop that reads the truth, one
 //! under measurement noise and one that reads the navigation estimate (whose attitude error
 //! is sometimes exactly 0 while its derivative is not: a dual number's `==` sees only the
-//! value, so the sharing must not be decided by comparing values).
+//! value, so the sharing must not be decided by comparing values), each with and without a
+//! model error (a plant whose drag and buoyancy are not the controller's model's).
 
 use cfbs::navigation::columns as nav;
 use cfbs::real::Real;
@@ -56,10 +58,14 @@ proptest! {
         vel in prop::array::uniform3(-0.5f64..0.5),
         nav_error in prop::array::uniform12(-0.05f64..0.05),
         zero_attitude_error in any::<bool>(),
+        model_error in prop::option::of(0.5f64..1.5),
         direction in prop::collection::vec(-1.0f64..1.0, 256),
         t in 0.0f64..100.0,
     ) {
-        let (sys, mode, z0) = mission(FILES[which]);
+        let (mut sys, mode, z0) = mission(FILES[which]);
+        if let Some(factor) = model_error {
+            sys.plant.params = sys.plant.params.drag_scaled(factor);
+        }
         let mut z = z0.clone();
         z[3..6].copy_from_slice(&att);
         z[6..9].copy_from_slice(&vel);

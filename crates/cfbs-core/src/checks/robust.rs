@@ -87,12 +87,29 @@ impl RobustCertificate {
         (0..self.names.len()).filter(|&i| is_integral(&self.names[i])).collect()
     }
 
+    /// The envelope as the trace checks test it ([`Envelope::outside`]).
+    fn envelope(&self) -> Envelope {
+        Envelope(
+            self.boxes
+                .iter()
+                .map(|&(c, r)| (c, r + 1e-12 * (1.0 + c.abs() + r.abs())))
+                .collect(),
+        )
+    }
+}
+
+/// Each coefficient's centre and how far from it a value may lie: its radius and a
+/// rounding slack of `1e-12 (1 + |centre| + |radius|)`, summed once for all the rows.
+struct Envelope(Vec<(f64, f64)>);
+
+impl Envelope {
     /// The first coefficient outside the envelope, with its value.
-    fn outside_envelope(&self, sigma: &[f64]) -> Option<(usize, f64)> {
-        sigma.iter().zip(&self.boxes).enumerate().find_map(|(j, (s, (c, r)))| {
-            let slack = 1e-12 * (1.0 + c.abs() + r.abs());
-            ((s - c).abs() > r + slack).then_some((j, *s))
-        })
+    fn outside(&self, sigma: &[f64]) -> Option<(usize, f64)> {
+        sigma
+            .iter()
+            .zip(&self.0)
+            .enumerate()
+            .find_map(|(j, (s, (c, reach)))| ((s - c).abs() > *reach).then_some((j, *s)))
     }
 }
 
@@ -258,6 +275,7 @@ fn activation<S: Structured>(
         .unwrap_or_else(|| DMatrix::from_element(c.p.len(), c.p.len(), f64::INFINITY));
     let (mut f, mut nominal_f) = (vec![0.0; n], vec![0.0; n]);
     let form = QuadraticForm::new(&c.p);
+    let envelope = c.envelope();
     let t0 = trace.t[a.row_start];
     let nu0 = m.system.errors::<f64>(b, trace.state(a.row_start));
     let v_start = form.value(&nu0);
@@ -324,7 +342,7 @@ fn activation<S: Structured>(
         }
         if out.left_envelope.is_none() {
             m.system.sigma_into(b, z, &mut sigma);
-            if let Some((j, s)) = c.outside_envelope(&sigma) {
+            if let Some((j, s)) = envelope.outside(&sigma) {
                 out.left_envelope = Some((t, j, s));
             }
         }
