@@ -20,7 +20,7 @@ use crate::seeded::gaussian;
 use crate::system::ClosedLoop;
 use crate::vehicles::auv::attitude::{Rotation, Tilt};
 use crate::vehicles::auv::controller::{AuvBehavior, AuvControl, AuvController, AuvCtlState, OuterLoop};
-use crate::vehicles::auv::plant::{drift, AuvPlant, AuvState};
+use crate::vehicles::auv::plant::{AuvPlant, AuvState};
 use crate::vehicles::auv::scene::AuvScene;
 use crate::vehicles::auv::surface::{parallel_attitude, Surface};
 use nalgebra::{UnitQuaternion, Vector3, Vector5};
@@ -378,20 +378,8 @@ impl AuvLoop {
 
     /// [`AuvLoop::control`] at measured state `y` of attitude `att`.
     fn control_of<T: Real>(&self, mode: &AuvMode, y: &AuvState<T>, att: Rotation<T>, z: &[T]) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
-        self.control_with(mode, y, att, z, drift(&self.controller.model, y, &att.tilt).0)
-    }
-
-    /// [`AuvLoop::control_of`] with the controller model's drift `f` at `y` given.
-    fn control_with<T: Real>(
-        &self,
-        mode: &AuvMode,
-        y: &AuvState<T>,
-        att: Rotation<T>,
-        z: &[T],
-        f: [T; 5],
-    ) -> (AuvControl<T>, Vector5<T>, Vector5<T>) {
         let outer = self.outer(mode, y, z, z[CLOCK].value());
-        let out = self.controller.control_with(y, &att, &ctl_state(z), &outer, f);
+        let out = self.controller.control(y, &att, &ctl_state(z), &outer);
         let requested = self.controller.allocate(&out.wrench);
         let applied = self.plant.saturate(requested);
         (out, requested, applied)
@@ -406,18 +394,8 @@ impl AuvLoop {
         // (decided by the loop, not by comparing values: a dual number compares its real
         // part only, and the derivatives may differ where the values agree)
         let att = if self.reads_truth() { rot } else { Rotation::new(y.att) };
-        // reading the truth with the plant's own model, the controller's drift is the plant's
-        let model_drift = drift(&self.controller.model, &y, &att.tilt);
-        let shared = self.reads_truth() && self.plant.params.same_bits(&self.controller.model);
-        let (out, requested, applied) = self.control_with(mode, &y, att, z, model_drift.0);
-        let plant_drift = if shared {
-            model_drift
-        } else {
-            drift(&self.plant.params, &x, &rot.tilt)
-        };
-        self.plant
-            .derivative_with(&x, &rot, &applied, self.current_at(z), plant_drift, &mut dz[..12]);
-        self.current_field(t, z, dz);
+        let (out, requested, applied) = self.control_of(mode, &y, att, z);
+        self.plant_field(t, z, &x, &rot, &applied, dz);
         write_ctl(&out.d, dz);
         dz[CLOCK] = T::one();
         dz[DIM..].iter_mut().for_each(|d| *d = T::zero());

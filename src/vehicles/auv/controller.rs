@@ -222,19 +222,6 @@ impl AuvController {
     /// One evaluation: measured plant state `y` (`att`: its attitude's [`Rotation`]),
     /// controller state `s`, outer loop `outer`.
     pub fn control<T: Real>(&self, y: &AuvState<T>, att: &Rotation<T>, s: &AuvCtlState<T>, outer: &OuterLoop<T>) -> AuvControl<T> {
-        self.control_with(y, att, s, outer, drift(&self.model, y, &att.tilt).0)
-    }
-
-    /// [`AuvController::control`] with the model's drift `f` at `y` given
-    /// (`drift(&self.model, y, &att.tilt).0`, computed by a caller who needs it too).
-    pub fn control_with<T: Real>(
-        &self,
-        y: &AuvState<T>,
-        att: &Rotation<T>,
-        s: &AuvCtlState<T>,
-        outer: &OuterLoop<T>,
-        f: [T; 5],
-    ) -> AuvControl<T> {
         let tilt = att.tilt;
         let g = &self.gains[outer.behavior() as usize];
         let fl = &self.filters;
@@ -346,6 +333,7 @@ impl AuvController {
         let rate_bs = tilt.omega_transpose_times(nu_att).map(|v| v * bs);
 
         // Speed and rate loops (4.49)-(4.50).
+        let (f, _) = drift(&self.model, y, &tilt);
         let vel_c_o = [u_c_o, w_c_o];
         let vel_meas = [y.vel[0], y.vel[2]];
         let vel_bs = [u_bs, w_bs];

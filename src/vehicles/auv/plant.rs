@@ -141,71 +141,6 @@ impl AuvParams {
         ]
     }
 
-    /// Whether every parameter of `self` and `other` is the same number bit for bit (and so
-    /// every function of them gives the same result), in one pass without early exit.
-    pub fn same_bits(&self, other: &Self) -> bool {
-        // (every field named: a new parameter does not compile until it is compared)
-        let AuvParams {
-            m,
-            weight,
-            buoyancy,
-            xu,
-            xuu,
-            xv,
-            xvv,
-            zw,
-            zww,
-            xb,
-            yb,
-            zb,
-            ixx,
-            kp,
-            kpp,
-            iyy,
-            mq,
-            mqq,
-            izz,
-            nr,
-            nrr,
-            lrx,
-            lry,
-            lfx,
-            lby,
-            full_horizontal,
-            full_vertical,
-        } = self;
-        let d = |x: &f64, y: f64| x.to_bits() ^ y.to_bits();
-        let o = other;
-        (d(m, o.m)
-            | d(weight, o.weight)
-            | d(buoyancy, o.buoyancy)
-            | d(xu, o.xu)
-            | d(xuu, o.xuu)
-            | d(xv, o.xv)
-            | d(xvv, o.xvv)
-            | d(zw, o.zw)
-            | d(zww, o.zww)
-            | d(xb, o.xb)
-            | d(yb, o.yb)
-            | d(zb, o.zb)
-            | d(ixx, o.ixx)
-            | d(kp, o.kp)
-            | d(kpp, o.kpp)
-            | d(iyy, o.iyy)
-            | d(mq, o.mq)
-            | d(mqq, o.mqq)
-            | d(izz, o.izz)
-            | d(nr, o.nr)
-            | d(nrr, o.nrr)
-            | d(lrx, o.lrx)
-            | d(lry, o.lry)
-            | d(lfx, o.lfx)
-            | d(lby, o.lby)
-            | d(full_horizontal, o.full_horizontal)
-            | d(full_vertical, o.full_vertical))
-            == 0
-    }
-
     /// Every drag coefficient (linear and quadratic) times `factor`, the rest unchanged.
     pub fn drag_scaled(&self, factor: f64) -> Self {
         let s = self.scaled(factor);
@@ -308,24 +243,11 @@ impl AuvPlant {
     /// The 12 plant derivatives at state `s` (`rot`: its attitude's [`Rotation`]) under
     /// applied thrusts `thrust` (N) and NED current `current` (m/s).
     pub fn derivative<T: Real>(&self, s: &AuvState<T>, rot: &Rotation<T>, thrust: &Vector5<T>, current: [T; 3], out: &mut [T]) {
-        self.derivative_with(s, rot, thrust, current, drift(&self.params, s, &rot.tilt), out);
-    }
-
-    /// [`AuvPlant::derivative`] with the drift at `s` given (`drift(&self.params, s, &rot.tilt)`,
-    /// computed by the caller, who may have it already).
-    pub fn derivative_with<T: Real>(
-        &self,
-        s: &AuvState<T>,
-        rot: &Rotation<T>,
-        thrust: &Vector5<T>,
-        current: [T; 3],
-        (f, dv): ([T; 5], T),
-        out: &mut [T],
-    ) {
         let a = &self.params;
         let wrench = a.wrench(thrust);
         let pd = rot.body_to_ned(s.vel);
         let att_d = rot.tilt.omega_times(s.rate);
+        let (f, dv) = drift(a, s, &rot.tilt);
         let m = T::c(a.m);
         out[0] = pd[0] + current[0];
         out[1] = pd[1] + current[1];
