@@ -659,14 +659,15 @@ fn merge_refuses_tampered_shards_by_name_without_panicking() {
 
 /// `merge` adds only summaries a campaign could have written: counts that overflow, add
 /// up to more missions than a shard has, name a mission of another shard, a check or margin
-/// that does not exist, or a shard count that does not follow from the campaign's total
-/// are refused by name (they were added as they stood, and a u64 sum wrapped silently).
+/// that does not exist, a margin of no mission or without its worst or best, failures out
+/// of order, or a shard count that does not follow from the campaign's total are refused
+/// by name (they were added as they stood, and a u64 sum wrapped silently).
 #[test]
 fn merge_refuses_counts_no_campaign_could_have_written() {
     let s = spec(3, 5.0, "");
     let dirs = two_shards(&s, "counts");
     type Edit = fn(&mut serde_json::Value);
-    let cases: [(&str, Edit, &str); 11] = [
+    let cases: [(&str, Edit, &str); 16] = [
         (
             "summary.json",
             |v| v["checks"]["x".repeat(100_000)] = v["checks"]["no_zeno"].clone(),
@@ -708,6 +709,63 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
             "summary.json",
             |v| v["failures"] = serde_json::json!([{"mission": 1, "reason": "x", "file": "a/b.toml"}]),
             "failures",
+        ),
+        (
+            "summary.json",
+            |v| {
+                let (k, m) = v["margins"]
+                    .as_object_mut()
+                    .unwrap()
+                    .iter()
+                    .next()
+                    .map(|(k, m)| (k.clone(), m.clone()))
+                    .unwrap();
+                v["margins"].as_object_mut().unwrap().remove(&k);
+                v["margins"]["made_up"] = m;
+            },
+            "\"made_up\" is not a margin",
+        ),
+        (
+            "summary.json",
+            |v| {
+                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                m["worst"] = serde_json::Value::Null;
+            },
+            ".worst: missing over",
+        ),
+        (
+            "summary.json",
+            |v| {
+                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                m["best"] = serde_json::Value::Null;
+            },
+            ".best: missing over",
+        ),
+        (
+            "summary.json",
+            |v| {
+                // a margin of no mission, consistently empty
+                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                m["missions"] = 0.into();
+                m["worst"] = serde_json::Value::Null;
+                m["best"] = serde_json::Value::Null;
+                let h = &mut m["histogram"];
+                h["below"] = 0.into();
+                h["above"] = 0.into();
+                h["counts"].as_array_mut().unwrap().iter_mut().for_each(|c| *c = 0.into());
+            },
+            "a margin counts at least one",
+        ),
+        (
+            "summary.json",
+            // both of shard 1's missions (0 and 2), but out of order
+            |v| {
+                v["failures"] = serde_json::json!([
+                    {"mission": 2, "reason": "x", "file": "a/b.toml"},
+                    {"mission": 0, "reason": "y", "file": "a/c.toml"}
+                ])
+            },
+            "in order",
         ),
         ("shard.json", |v| v["shards"][0]["index"] = 0.into(), "1 <= K <= N"),
         ("shard.json", |v| v["steps"] = u64::MAX.into(), "steps"),

@@ -414,10 +414,11 @@ impl Summary {
             if !Margin::ALL.iter().any(|x| x.name() == key) {
                 return Err(FieldError::new("margins", format!("\"{k}\" is not a margin")));
             }
-            if m.missions > n {
+            // (a margin is written for the missions that gave it: at least one)
+            if m.missions == 0 || m.missions > n {
                 return Err(FieldError::new(
                     format!("margins.{k}"),
-                    format!("{} missions of its {n}", m.missions),
+                    format!("{} missions of its {n}: a margin counts at least one", m.missions),
                 ));
             }
             let h = &m.histogram;
@@ -436,16 +437,13 @@ impl Summary {
                 ));
             }
             for (end, e) in [("worst", &m.worst), ("best", &m.best)] {
-                match e {
-                    Some(e) => ours(format!("margins.{k}.{end}"), e.mission)?,
-                    None if m.missions > 0 => {
-                        return Err(FieldError::new(
-                            format!("margins.{k}.{end}"),
-                            format!("missing over {} missions", m.missions),
-                        ))
-                    }
-                    None => {}
-                }
+                let Some(e) = e else {
+                    return Err(FieldError::new(
+                        format!("margins.{k}.{end}"),
+                        format!("missing over {} missions", m.missions),
+                    ));
+                };
+                ours(format!("margins.{k}.{end}"), e.mission)?;
             }
         }
         if self.failures.len() as u64 > n || self.failures.windows(2).any(|w| w[0].mission >= w[1].mission) {
