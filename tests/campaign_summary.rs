@@ -123,3 +123,61 @@ proptest! {
         prop_assert_eq!(back, whole);
     }
 }
+
+/// A faulted summary of `probes` (one mission each, in order), over the whole campaign.
+fn faulted(probes: &[Probe]) -> Summary {
+    let mut s = Summary::new("t", "digest", 3, vec!["zero-dwell".to_string()]);
+    for (i, p) in probes.iter().enumerate() {
+        let mut r = result(
+            i as u64,
+            &Raw {
+                verdict: 0,
+                checks: Vec::new(),
+                margins: Vec::new(),
+                failed: false,
+                probe: 0,
+            },
+            true,
+        );
+        r.detection = Some(*p);
+        s.add(r);
+    }
+    s
+}
+
+/// `merge` takes a faulted shard's detection figures only when they cover its missions
+/// once and count no more caught or unverified missions than affected ones: at the bound
+/// (nothing missed) and below it (one missed) they are a campaign's, one caught mission
+/// more is not, and neither is a faulted summary without them or a fault-free one with them.
+#[test]
+fn a_faulted_shards_detection_figures_must_cover_its_missions() {
+    let all = [cfbs::campaign::Shard::ALL];
+    let missed = faulted(&[
+        Probe::Inapplicable,
+        Probe::NoBaseline,
+        Probe::Unaffected,
+        Probe::Caught,
+        Probe::NotVerified,
+        Probe::Missed,
+    ]);
+    let none_missed = faulted(&[Probe::Unaffected, Probe::Caught, Probe::NotVerified]);
+    for s in [&missed, &none_missed] {
+        assert_eq!(s.validate(&all), Ok(()), "{:?}", s.detection);
+    }
+    let refused = |s: &Summary, what: &str| {
+        let e = s.validate(&all).expect_err(what).to_string();
+        assert!(e.contains("detection"), "{what}: {e}");
+    };
+    let mut more = none_missed.clone();
+    more.detection.as_mut().unwrap().caught += 1;
+    refused(&more, "one caught mission more than affected");
+    let mut uncovered = missed.clone();
+    uncovered.detection.as_mut().unwrap().inapplicable += 1;
+    refused(&uncovered, "a mission counted twice");
+    let mut without = missed.clone();
+    without.detection = None;
+    refused(&without, "a faulted summary without detection figures");
+    let mut clean = Summary::new("t", "digest", 3, Vec::new());
+    clean.detection = missed.detection.clone();
+    refused(&clean, "a fault-free summary with detection figures");
+}
