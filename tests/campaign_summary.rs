@@ -19,15 +19,18 @@ fn status(k: u8) -> Status {
     [Status::Passed, Status::Failed, Status::OutsideAssumptions][k as usize % 3]
 }
 
+/// Every outcome of a faulted mission.
+const PROBES: [Probe; 6] = [
+    Probe::Inapplicable,
+    Probe::NoBaseline,
+    Probe::Unaffected,
+    Probe::Caught,
+    Probe::NotVerified,
+    Probe::Missed,
+];
+
 fn probe(k: u8) -> Probe {
-    [
-        Probe::Inapplicable,
-        Probe::NoBaseline,
-        Probe::Unaffected,
-        Probe::Caught,
-        Probe::NotVerified,
-        Probe::Missed,
-    ][k as usize % 6]
+    PROBES[k as usize % PROBES.len()]
 }
 
 /// Values from a small set, so that ties between missions are common.
@@ -152,14 +155,7 @@ fn faulted(probes: &[Probe]) -> Summary {
 #[test]
 fn a_faulted_shards_detection_figures_must_cover_its_missions() {
     let all = [cfbs::campaign::Shard::ALL];
-    let missed = faulted(&[
-        Probe::Inapplicable,
-        Probe::NoBaseline,
-        Probe::Unaffected,
-        Probe::Caught,
-        Probe::NotVerified,
-        Probe::Missed,
-    ]);
+    let missed = faulted(&PROBES);
     let none_missed = faulted(&[Probe::Unaffected, Probe::Caught, Probe::NotVerified]);
     for s in [&missed, &none_missed] {
         assert_eq!(s.validate(&all), Ok(()), "{:?}", s.detection);
