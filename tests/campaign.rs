@@ -754,7 +754,7 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
                 h["above"] = 0.into();
                 h["counts"].as_array_mut().unwrap().iter_mut().for_each(|c| *c = 0.into());
             },
-            "a margin counts at least one",
+            "no mission: a summary has a margin only for",
         ),
         (
             "summary.json",

@@ -414,12 +414,13 @@ impl Summary {
             if !Margin::ALL.iter().any(|x| x.name() == key) {
                 return Err(FieldError::new("margins", format!("\"{k}\" is not a margin")));
             }
-            // (a margin is written for the missions that gave it: at least one)
             if m.missions == 0 || m.missions > n {
-                return Err(FieldError::new(
-                    format!("margins.{k}"),
-                    format!("{} missions of its {n}: a margin counts at least one", m.missions),
-                ));
+                let why = if m.missions == 0 {
+                    "no mission: a summary has a margin only for the missions that gave it".to_string()
+                } else {
+                    format!("{} missions of its {n}", m.missions)
+                };
+                return Err(FieldError::new(format!("margins.{k}"), why));
             }
             let h = &m.histogram;
             let bins = Histogram::default().counts.len();
