@@ -3,10 +3,11 @@
 //! when the loop reads the truth (and the controller's drift is the plant's only where its
 //! model is the plant's: a field that shared it would be wrong under a model error); here
 //! it is checked against the two computed apart, in `f64` and along random directions in
-//! dual numbers, on a loop that reads the truth, one under measurement noise and one that reads the navigation estimate (whose attitude error
-//! is sometimes exactly 0 while its derivative is not: a dual number's `==` sees only the
-//! value, so the sharing must not be decided by comparing values), each with and without a
-//! model error (a plant whose drag and buoyancy are not the controller's model's).
+//! dual numbers, on a loop that reads the truth, one under measurement noise and one that
+//! reads the navigation estimate (whose attitude error is sometimes exactly 0 while its
+//! derivative is not: a dual number's `==` sees only the value, so the sharing must not be
+//! decided by comparing values), each with and without a model error (a plant whose drag
+//! and buoyancy are not the controller's model's).
 
 use cfbs::navigation::columns as nav;
 use cfbs::real::Real;

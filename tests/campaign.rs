@@ -657,6 +657,11 @@ fn merge_refuses_tampered_shards_by_name_without_panicking() {
     }
 }
 
+/// The first margin of a summary's JSON.
+fn first_margin(v: &mut serde_json::Value) -> &mut serde_json::Value {
+    v["margins"].as_object_mut().unwrap().values_mut().next().unwrap()
+}
+
 /// `merge` adds only summaries a campaign could have written: counts that overflow, add
 /// up to more missions than a shard has, name a mission of another shard, a check or margin
 /// that does not exist, a margin of no mission or without its worst or best, failures out
@@ -692,7 +697,7 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
         (
             "summary.json",
             |v| {
-                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                let m = first_margin(v);
                 m["histogram"]["counts"][0] = u64::MAX.into();
             },
             "histogram",
@@ -700,7 +705,7 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
         (
             "summary.json",
             |v| {
-                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                let m = first_margin(v);
                 m["histogram"]["counts"].as_array_mut().unwrap().pop();
             },
             "bins",
@@ -728,7 +733,7 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
         (
             "summary.json",
             |v| {
-                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                let m = first_margin(v);
                 m["worst"] = serde_json::Value::Null;
             },
             ".worst: missing over",
@@ -736,7 +741,7 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
         (
             "summary.json",
             |v| {
-                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                let m = first_margin(v);
                 m["best"] = serde_json::Value::Null;
             },
             ".best: missing over",
@@ -745,7 +750,7 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
             "summary.json",
             |v| {
                 // a margin of no mission, consistently empty
-                let m = v["margins"].as_object_mut().unwrap().values_mut().next().unwrap();
+                let m = first_margin(v);
                 m["missions"] = 0.into();
                 m["worst"] = serde_json::Value::Null;
                 m["best"] = serde_json::Value::Null;

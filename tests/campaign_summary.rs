@@ -86,7 +86,7 @@ fn result(index: u64, r: &Raw, faulted: bool) -> MissionResult {
         margins: r
             .margins
             .iter()
-            .map(|&(m, v)| (Margin::ALL[m as usize % 12], value(v)))
+            .map(|&(m, v)| (Margin::ALL[m as usize % Margin::ALL.len()], value(v)))
             .filter(|(m, _)| seen_margins.insert(*m))
             .collect(),
         failure: r.failed.then(|| Failure {

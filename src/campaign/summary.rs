@@ -414,12 +414,12 @@ impl Summary {
             if !Margin::ALL.iter().any(|x| x.name() == key) {
                 return Err(FieldError::new("margins", format!("\"{k}\" is not a margin")));
             }
-            if m.missions == 0 || m.missions > n {
-                let why = if m.missions == 0 {
-                    "no mission: a summary has a margin only for the missions that gave it".to_string()
-                } else {
-                    format!("{} missions of its {n}", m.missions)
-                };
+            let why = match m.missions {
+                0 => Some("no mission: a summary has a margin only for the missions that gave it".to_string()),
+                x if x > n => Some(format!("{x} missions of its {n}")),
+                _ => None,
+            };
+            if let Some(why) = why {
                 return Err(FieldError::new(format!("margins.{k}"), why));
             }
             let h = &m.histogram;
