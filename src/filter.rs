@@ -32,15 +32,18 @@ impl FilterLimits {
     };
 }
 
-/// A second-order command filter (Appendix A).
+/// A second-order command filter (Appendix A): its parameters, and the two products of
+/// them the field multiplies by, formed once (each evaluation's arithmetic is the same, and
+/// the same bits, as forming them there).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CommandFilter {
-    /// Undamped natural frequency `wn` (rad/s), > 0.
-    pub wn: f64,
-    /// Damping ratio `zeta`, > 0.
-    pub zeta: f64,
-    /// Magnitude and rate limits.
-    pub limits: FilterLimits,
+    wn: f64,
+    zeta: f64,
+    limits: FilterLimits,
+    /// `2 zeta wn`.
+    two_zeta_wn: f64,
+    /// `wn / (2 zeta)`.
+    rate_gain: f64,
 }
 
 /// Why filter parameters were rejected: the parameter's name and the reason.
@@ -69,7 +72,33 @@ impl CommandFilter {
         if let Some(r) = limits.rate {
             positive("rate", r)?;
         }
-        Ok(Self { wn, zeta, limits })
+        Ok(Self::of_valid(wn, zeta, limits))
+    }
+
+    /// A filter of parameters already validated (the exact gains' loader checks them).
+    pub(crate) fn of_valid(wn: f64, zeta: f64, limits: FilterLimits) -> Self {
+        Self {
+            wn,
+            zeta,
+            limits,
+            two_zeta_wn: 2.0 * zeta * wn,
+            rate_gain: wn / (2.0 * zeta),
+        }
+    }
+
+    /// Undamped natural frequency `wn` (rad/s), > 0.
+    pub fn wn(&self) -> f64 {
+        self.wn
+    }
+
+    /// Damping ratio `zeta`, > 0.
+    pub fn zeta(&self) -> f64 {
+        self.zeta
+    }
+
+    /// Magnitude and rate limits.
+    pub fn limits(&self) -> FilterLimits {
+        self.limits
     }
 
     /// `(x1', x2')` at filter state `(x1, x2)` with input `xc_o`.
@@ -79,8 +108,8 @@ impl CommandFilter {
             Some((lo, hi)) => clip(input, lo, hi),
             None => input,
         };
-        let two_zeta_wn = T::c(2.0 * self.zeta * self.wn);
-        let rate_cmd = (target - x1) * T::c(self.wn / (2.0 * self.zeta));
+        let two_zeta_wn = T::c(self.two_zeta_wn);
+        let rate_cmd = (target - x1) * T::c(self.rate_gain);
         let rate_cmd = match self.limits.rate {
             Some(r) => clip(rate_cmd, -r, r),
             None => rate_cmd,

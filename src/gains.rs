@@ -37,14 +37,14 @@ impl From<&exact::Dwell> for DwellSpec {
 
 /// A command filter for the simulator.
 pub fn filter(f: &exact::Filter) -> CommandFilter {
-    CommandFilter {
-        wn: to_f64(&f.wn),
-        zeta: to_f64(&f.zeta),
-        limits: FilterLimits {
+    CommandFilter::of_valid(
+        to_f64(&f.wn),
+        to_f64(&f.zeta),
+        FilterLimits {
             magnitude: f.magnitude.as_ref().map(|(lo, hi)| (to_f64(lo), to_f64(hi))),
             rate: f.rate.as_ref().map(to_f64),
         },
-    }
+    )
 }
 
 /// The AUV's command filters for the simulator.

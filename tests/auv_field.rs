@@ -110,4 +110,26 @@ fn the_drawn_driving_noise_is_the_seeded_one() {
         let other: [f64; 3] = std::array::from_fn(|i| cfbs::seeded::gaussian(78, k, 100 + i as u64));
         assert_eq!(reseeded.white(k), other, "period {k} of the new seed");
     }
+    // the driving gain formed at the draw is the formula's, and a current whose parameters
+    // changed after the draw has its own
+    let gain = |c: &Current, tau: f64| c.sigma * (2.0 / tau).sqrt() / c.period.sqrt();
+    assert_eq!(drawn.gain(30.0), gain(&drawn, 30.0));
+    for changed in [
+        Current {
+            sigma: 0.02,
+            ..drawn.clone()
+        },
+        Current {
+            period: 0.05,
+            ..drawn.clone()
+        },
+        Current {
+            tau: Some(10.0),
+            ..drawn.clone()
+        },
+    ] {
+        let tau = changed.tau.expect("a Gauss-Markov part");
+        assert_eq!(changed.gain(tau), gain(&changed, tau), "{changed:?}");
+        assert_ne!(changed.gain(tau), drawn.gain(30.0), "{changed:?}");
+    }
 }

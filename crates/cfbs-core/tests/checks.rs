@@ -440,7 +440,7 @@ fn the_perturbation_is_the_documented_seeded_normal() {
     for row in [0usize, 7, 12345] {
         let p = perturbed_state(&z, &scale, row);
         for i in 0..3 {
-            let g = cfbs_core::seeded::gaussian(0x5eed, row as i64, i as u64);
+            let g = cfbs_core::seeded::gaussian_pair(0x5eed, row as i64, (i / 2) as u64)[i % 2];
             assert_eq!(p[i], z[i] + scale[i] * g, "row {row}, entry {i}");
         }
         assert_eq!(p[1], -2.0, "a zero scale does not move its entry");
@@ -451,6 +451,40 @@ fn the_perturbation_is_the_documented_seeded_normal() {
         vec![0.0; 3],
         "a perturbation of 0 moves it"
     );
+}
+
+/// The pair's two legs are independent standard normals, the first [`gaussian`]'s value
+/// (to the sine/cosine's ulp): moments and correlation over 40,000 draws.
+#[test]
+fn a_seeded_pair_is_two_independent_standard_normals() {
+    use cfbs_core::seeded::{gaussian, gaussian_pair};
+    let n = 40_000;
+    let (mut sum, mut sq, mut cross) = ([0.0f64; 2], [0.0f64; 2], 0.0f64);
+    for k in 0..n {
+        let g = gaussian_pair(0x5eed, k, 3);
+        let first = gaussian(0x5eed, k, 3);
+        assert!(
+            (g[0] - first).abs() <= 4.0 * f64::EPSILON * first.abs().max(1.0),
+            "draw {k}: {g:?} against {first}"
+        );
+        for l in 0..2 {
+            sum[l] += g[l];
+            sq[l] += g[l] * g[l];
+        }
+        cross += g[0] * g[1];
+    }
+    let n = n as f64;
+    for l in 0..2 {
+        let mean = sum[l] / n;
+        let var = sq[l] / n - mean * mean;
+        // (standard errors: 0.005 for the mean, 0.007 for the variance)
+        assert!(
+            mean.abs() < 0.025 && (var - 1.0).abs() < 0.035,
+            "leg {l}: mean {mean}, variance {var}"
+        );
+    }
+    let corr = cross / n;
+    assert!(corr.abs() < 0.025, "the legs correlate: {corr}");
 }
 
 #[test]

@@ -140,6 +140,8 @@ pub struct Current {
 pub struct DrawnNoise {
     seed: u64,
     draws: std::sync::Arc<[[f64; 3]]>,
+    /// `(tau, sigma, period)` when drawn and the driving gain of [`Current::gain`] at them.
+    gain: Option<([f64; 3], f64)>,
 }
 
 impl PartialEq for DrawnNoise {
@@ -162,13 +164,32 @@ impl Current {
     pub fn drawn_to(self, horizon: f64) -> Self {
         let periods = (horizon / self.period).ceil().clamp(0.0, Self::MAX_DRAWN as f64) as usize;
         let draws: Vec<[f64; 3]> = (0..periods).map(|k| Self::draw(self.seed, k as i64)).collect();
+        let gain = self
+            .tau
+            .map(|tau| ([tau, self.sigma, self.period], Self::gain_of(tau, self.sigma, self.period)));
         Current {
             drawn: DrawnNoise {
                 seed: self.seed,
                 draws: draws.into(),
+                gain,
             },
             ..self
         }
+    }
+
+    /// The white noise's gain in the Gauss-Markov part's derivative,
+    /// `sigma sqrt(2 / tau) / sqrt(period)` (a held standard normal per period, so that
+    /// the part's variance is `sigma^2`): formed when the noise was drawn, unless the
+    /// parameters changed since.
+    pub fn gain(&self, tau: f64) -> f64 {
+        match self.drawn.gain {
+            Some(([t, s, p], g)) if t == tau && s == self.sigma && p == self.period => g,
+            _ => Self::gain_of(tau, self.sigma, self.period),
+        }
+    }
+
+    fn gain_of(tau: f64, sigma: f64, period: f64) -> f64 {
+        sigma * (2.0 / tau).sqrt() / period.sqrt()
     }
 
     /// The driving noise of hold period `k`: a standard normal per axis, seeded by
@@ -414,14 +435,11 @@ impl AuvLoop {
         match &self.current {
             Some(
                 c @ Current {
-                    tau: Some(tau),
-                    sigma,
-                    period,
-                    ..
+                    tau: Some(tau), period, ..
                 },
             ) => {
                 let w = c.white((t / period).floor() as i64);
-                let gain = sigma * (2.0 / tau).sqrt() / period.sqrt();
+                let gain = c.gain(*tau);
                 for i in 0..3 {
                     dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(gain * w[i]);
                 }
@@ -621,7 +639,7 @@ impl ClosedLoop for AuvLoop {
             (&f.rate[2], y.rate[2], "yaw rate"),
         ];
         filters.into_iter().find_map(|(filter, value, name)| {
-            let (lo, hi) = filter.limits.magnitude?;
+            let (lo, hi) = filter.limits().magnitude?;
             (value < lo || value > hi).then(|| {
                 format!("the {name} command filter's range [{lo:.4}, {hi:.4}] does not hold the state {value:.4}: the reset cannot start it there")
             })

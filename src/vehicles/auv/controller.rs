@@ -12,7 +12,6 @@ use crate::real::{clip, Real};
 use crate::vehicles::auv::attitude::{Rotation, Tilt};
 use crate::vehicles::auv::plant::{drift, AuvParams, AuvState};
 use nalgebra::{Matrix5, Vector5};
-use std::f64::consts::PI;
 
 /// Gains of the AUV behaviors (ch. 5 uses one set for every behavior), in `f64`.
 pub type AuvGains = crate::kernel::gains::AuvLoopGains<f64>;
@@ -453,10 +452,17 @@ pub fn position_coupling<T: Real>(heading_c: &Rotation<T>, att: &Rotation<T>, ps
 
 /// The yaw command of (4.21): the heading at which the desired NED velocity `u_ned_d` is
 /// reachable with the measured `phi, theta, v`, the solution with forward (or, when
-/// `reverse`, backward) surge, unwrapped next to the filtered `psi_c` (`heading_c`: the
-/// measured tilt turned to `psi_c`). Returns the command, `u_ned_d` in the body frame at
-/// the commanded heading (4.22)-(4.23), and whether it fell back (clipped arccos, or
-/// Assumption 1's horizontal speed bound).
+/// `reverse`, backward) surge nearest the filtered `psi_c` (`heading_c`: the measured tilt
+/// turned to `psi_c`), unwrapped next to it. Returns the command, `u_ned_d` in the body
+/// frame at the commanded heading (4.22)-(4.23), and whether it fell back (clipped arccos,
+/// or Assumption 1's horizontal speed bound).
+///
+/// The two solutions are `atan2(b, a) +- arccos(c / |(a, b)|)`. Each candidate's sine and
+/// cosine come from `(b, a) / |(a, b)|` and the arccos's by the angle sum, and its sine and
+/// cosine relative to `psi_c` by the angle difference; the nearer candidate is the one of
+/// larger relative cosine (the wrapped distance is in `[0, pi]`, where the cosine falls),
+/// and the command is `psi_c + atan2` of the chosen relative sine and cosine: one arc
+/// tangent, the candidate's own derivative.
 pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T; 3], reverse: bool) -> (T, [T; 3], bool) {
     let tilt = heading_c.tilt;
     let Tilt { sf, cf, st, ct, .. } = tilt;
@@ -469,19 +475,17 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
     }
     let ratio = c / norm;
     let clipped = ratio.value().abs() > 1.0;
-    let base = b.atan2(a);
     let cos_delta = clip(ratio, -1.0, 1.0);
-    let delta = cos_delta.acos();
-    // the candidates' sines and cosines from base's (b, a) / norm and delta's by the angle
-    // sum; clipped, delta is 0 or pi, its sine 0 (and its derivative, as the clip's)
+    // clipped, the arccos is 0 or pi, its sine 0 (and its derivative, as the clip's)
     let sin_delta = if clipped {
         T::zero()
     } else {
         (T::one() - cos_delta * cos_delta).sqrt()
     };
     let (sb, cb) = (b / norm, a / norm);
-    let mut best: Option<(T, [T; 3], f64)> = None;
-    for (cand, sign) in [(base + delta, T::one()), (base - delta, -T::one())] {
+    // (the relative sine and cosine, the body-frame velocity, the score: larger is nearer)
+    let mut best: Option<((T, T), [T; 3], f64)> = None;
+    for sign in [T::one(), -T::one()] {
         let rot = Rotation {
             tilt,
             sp: sb * cos_delta + sign * cb * sin_delta,
@@ -489,14 +493,20 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
         };
         let body = rot.ned_to_body(u_ned_d);
         let forward = if reverse { -body[0].value() } else { body[0].value() };
-        let k = ((psi_c.value() - cand.value()) / (2.0 * PI)).round();
-        let unwrapped = cand + T::c(2.0 * PI * k);
-        let distance = (unwrapped.value() - psi_c.value()).abs();
-        let score = if forward > 0.0 { distance } else { distance + 1e6 };
-        if best.as_ref().is_none_or(|(_, _, s)| score < *s) {
-            best = Some((unwrapped, body, score));
+        let relative = (
+            rot.sp * heading_c.cp - rot.cp * heading_c.sp,
+            rot.cp * heading_c.cp + rot.sp * heading_c.sp,
+        );
+        // a backward solution only where neither is forward (cosines are in [-1, 1])
+        let score = if forward > 0.0 {
+            relative.1.value()
+        } else {
+            relative.1.value() - 4.0
+        };
+        if best.as_ref().is_none_or(|(_, _, s)| score > *s) {
+            best = Some((relative, body, score));
         }
     }
-    let (psi_c_o, body, _) = best.expect("two candidates");
-    (psi_c_o, body, clipped)
+    let ((sin_rel, cos_rel), body, _) = best.expect("two candidates");
+    (psi_c + sin_rel.atan2(cos_rel), body, clipped)
 }

@@ -99,9 +99,14 @@ impl AuvParams {
         )
     }
 
+    /// Whether thruster `k` is one of the horizontal pair (T0, T2).
+    pub fn is_horizontal(k: usize) -> bool {
+        k == 0 || k == 2
+    }
+
     /// Full thrust of thruster `k` (N): T0, T2 horizontal, T1, T3, T4 vertical.
     pub fn full_thrust(&self, k: usize) -> f64 {
-        if k == 0 || k == 2 {
+        if Self::is_horizontal(k) {
             self.full_horizontal
         } else {
             self.full_vertical
@@ -234,8 +239,11 @@ pub struct AuvPlant {
 impl AuvPlant {
     /// Thrusts (N) after saturation at the limit, from requested thrusts (N).
     pub fn saturate<T: Real>(&self, t: Vector5<T>) -> Vector5<T> {
+        // the two thruster kinds' limits, each formed once
+        let limit = |full: f64| full * self.thrust_limit_pct / 100.0;
+        let (horizontal, vertical) = (limit(self.params.full_horizontal), limit(self.params.full_vertical));
         Vector5::from_fn(|k, _| {
-            let lim = self.params.full_thrust(k) * self.thrust_limit_pct / 100.0;
+            let lim = if AuvParams::is_horizontal(k) { horizontal } else { vertical };
             crate::real::clip(t[k], -lim, lim)
         })
     }

@@ -225,15 +225,17 @@ fn num(x: f64) -> Value {
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
 }
 
-/// The state the derivative check adds beside row `row`'s state `z`: entry `i` moved by
-/// `scale[i]` times a standard normal seeded by `(0x5eed, row, i)`, so that a run's
-/// checks draw the same perturbations every time.
+/// The state the derivative check adds beside row `row`'s state `z`: entries `2j` and
+/// `2j + 1` moved by their `scale` times the two standard normals of
+/// [`crate::seeded::gaussian_pair`] seeded by `(0x5eed, row, j)`, so that a run's checks
+/// draw the same perturbations every time.
 pub fn perturbed_state(z: &[f64], scale: &[f64], row: usize) -> Vec<f64> {
-    z.iter()
-        .zip(scale)
-        .enumerate()
-        .map(|(i, (x, s))| x + s * crate::seeded::gaussian(0x5eed, row as i64, i as u64))
-        .collect()
+    let mut out = Vec::with_capacity(z.len());
+    for (j, (x, s)) in z.chunks(2).zip(scale.chunks(2)).enumerate() {
+        let g = crate::seeded::gaussian_pair(0x5eed, row as i64, j as u64);
+        out.extend(x.iter().zip(s).zip(g).map(|((x, s), g)| x + s * g));
+    }
+    out
 }
 
 /// Most states at which [`check_mission`] evaluates the exact derivative along a trace.

@@ -355,6 +355,7 @@ fn activation<S: Structured>(
     let mut step = (f64::NAN, f64::NAN);
     // per coordinate, over the settled rows: the largest (P~^-1)_ii B, whose root is the bound
     let mut settled_bound2 = vec![f64::NAN; dim];
+    let pinv_diag: Vec<f64> = (0..dim).map(|i| pinv[(i, i)]).collect();
     for (i, nu) in nus.chunks_exact(dim).enumerate() {
         let (k, t) = (a.row_start + i, trace.t[a.row_start + i]);
         // forced(t) = gamma int_t0^t e^(-2 alpha (t - s)) |d(s)|^2 ds, with |d|^2 over each
@@ -387,16 +388,24 @@ fn activation<S: Structured>(
             out.worst_ratio = (ratio, t);
         }
         let settled = v_start * decay <= SETTLED * forced;
-        // |nu_i| / sqrt((P~^-1)_ii allowed), compared squared: the root only for a new worst
+        // |nu_i| / sqrt((P~^-1)_ii allowed), compared squared: the root only for a new worst;
+        // the quotient itself only where a product test within a relative 1e-12 (far above
+        // the rounding of either side) says it may exceed the worst, or where the worst is
+        // so small that the product's rounding is no longer relative
         let worst2 = out.worst_coordinate.0 * out.worst_coordinate.0;
-        for (i, x) in nu.iter().enumerate() {
-            let r2 = x * x / (pinv[(i, i)] * allowed);
-            if r2 > worst2 && r2.sqrt() > out.worst_coordinate.0 {
-                out.worst_coordinate = (r2.sqrt(), i, t);
+        let within = worst2 * (1.0 - 1e-12);
+        for ((i, x), &p_ii) in nu.iter().enumerate().zip(&pinv_diag) {
+            let x2 = x * x;
+            let q = p_ii * allowed;
+            if x2 >= within * q || worst2 < 1e-200 {
+                let r2 = x2 / q;
+                if r2 > worst2 && r2.sqrt() > out.worst_coordinate.0 {
+                    out.worst_coordinate = (r2.sqrt(), i, t);
+                }
             }
             if settled {
                 out.settled[i].0 = out.settled[i].0.max(x.abs());
-                settled_bound2[i] = settled_bound2[i].max(pinv[(i, i)] * bound);
+                settled_bound2[i] = settled_bound2[i].max(p_ii * bound);
             }
         }
         out.bound_end = bound;
