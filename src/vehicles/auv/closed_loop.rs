@@ -440,9 +440,8 @@ impl AuvLoop {
             ) => {
                 let w = c.white((t / period).floor() as i64);
                 let gain = c.gain(*tau);
-                let rate = T::c(1.0 / tau);
                 for i in 0..3 {
-                    dz[CUR + i] = -z[CUR + i] * rate + T::c(gain * w[i]);
+                    dz[CUR + i] = -z[CUR + i] / T::c(*tau) + T::c(gain * w[i]);
                 }
             }
             _ => dz[CUR..CUR + 3].iter_mut().for_each(|d| *d = T::zero()),

@@ -180,8 +180,7 @@ pub fn g_of<T: Real>(x: T, (s, c): (T, T)) -> [T; 2] {
             T::one() - x2 / T::c(6.0) + x2 * x2 / T::c(120.0),
         ]
     } else {
-        let inv = T::one() / x;
-        [(c - T::one()) * inv, s * inv]
+        [(c - T::one()) / x, s / x]
     }
 }
 
@@ -474,8 +473,7 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
     if norm.value() < MIN_HORIZONTAL_SPEED {
         return (psi_c, heading_c.ned_to_body(u_ned_d), true);
     }
-    let inv_norm = T::one() / norm;
-    let ratio = c * inv_norm;
+    let ratio = c / norm;
     let clipped = ratio.value().abs() > 1.0;
     let cos_delta = clip(ratio, -1.0, 1.0);
     // clipped, the arccos is 0 or pi, its sine 0 (and its derivative, as the clip's)
@@ -484,7 +482,7 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
     } else {
         (T::one() - cos_delta * cos_delta).sqrt()
     };
-    let (sb, cb) = (b * inv_norm, a * inv_norm);
+    let (sb, cb) = (b / norm, a / norm);
     // (the relative sine and cosine, the body-frame velocity, the score: larger is nearer)
     let mut best: Option<((T, T), [T; 3], f64)> = None;
     for sign in [T::one(), -T::one()] {

@@ -217,14 +217,13 @@ pub fn drift<T: Real>(a: &AuvParams, s: &AuvState<T>, tilt: &Tilt<T>) -> ([T; 5]
     let Tilt { sf, cf, st, ct, .. } = *tilt;
     let wb = T::c(a.weight - a.buoyancy);
     let b = T::c(a.buoyancy);
-    // (one division by the mass for the three translational rows)
-    let inv_m = T::c(1.0 / a.m);
-    let fu = (-T::c(a.xu) * u - T::c(a.xuu) * sq_abs(u) - wb * st) * inv_m;
-    let fw = (-T::c(a.zw) * w - T::c(a.zww) * sq_abs(w) + wb * ct * cf) * inv_m;
+    let m = T::c(a.m);
+    let fu = (-T::c(a.xu) * u - T::c(a.xuu) * sq_abs(u) - wb * st) / m;
+    let fw = (-T::c(a.zw) * w - T::c(a.zww) * sq_abs(w) + wb * ct * cf) / m;
     let fp = (-T::c(a.kp) * p - T::c(a.kpp) * sq_abs(p) - T::c(a.yb) * b * ct * cf + T::c(a.zb) * b * ct * sf) / T::c(a.ixx);
     let fq = (-T::c(a.mq) * q - T::c(a.mqq) * sq_abs(q) + T::c(a.zb) * b * st + T::c(a.xb) * b * ct * cf) / T::c(a.iyy);
     let fr = (-T::c(a.nr) * r - T::c(a.nrr) * sq_abs(r) - T::c(a.xb) * b * ct * sf - T::c(a.yb) * b * st) / T::c(a.izz);
-    let dv = (-T::c(a.xv) * v - T::c(a.xvv) * sq_abs(v) + wb * ct * sf) * inv_m;
+    let dv = (-T::c(a.xv) * v - T::c(a.xvv) * sq_abs(v) + wb * ct * sf) / m;
     ([fu, fw, fp, fq, fr], dv)
 }
 
@@ -257,14 +256,14 @@ impl AuvPlant {
         let pd = rot.body_to_ned(s.vel);
         let att_d = rot.tilt.omega_times(s.rate);
         let (f, dv) = drift(a, s, &rot.tilt);
-        let inv_m = T::c(1.0 / a.m);
+        let m = T::c(a.m);
         out[0] = pd[0] + current[0];
         out[1] = pd[1] + current[1];
         out[2] = pd[2] + current[2];
         out[3..6].copy_from_slice(&att_d);
-        out[6] = f[0] + wrench[0] * inv_m;
+        out[6] = f[0] + wrench[0] / m;
         out[7] = dv;
-        out[8] = f[1] + wrench[1] * inv_m;
+        out[8] = f[1] + wrench[1] / m;
         out[9] = f[2] + wrench[2] / T::c(a.ixx);
         out[10] = f[3] + wrench[3] / T::c(a.iyy);
         out[11] = f[4] + wrench[4] / T::c(a.izz);

@@ -15,19 +15,11 @@ pub struct Leg<const N: usize> {
 impl<const N: usize> Leg<N> {
     /// The reference `tau` s after the start: `from + dir min(speed tau, |to - from|)`.
     pub fn at(&self, tau: f64) -> [f64; N] {
-        let len2 = self.from.iter().zip(&self.to).map(|(a, b)| (b - a) * (b - a)).sum::<f64>();
-        if len2 == 0.0 {
+        let len = self.from.iter().zip(&self.to).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt();
+        if len == 0.0 {
             return self.from;
         }
-        let run = self.speed * tau;
-        // past the end by more than the root's rounding the fraction is len / len = 1, the
-        // same bits without the root and the quotient
-        let s = if run > 0.0 && run * run >= len2 * (1.0 + 1e-12) {
-            1.0
-        } else {
-            let len = len2.sqrt();
-            run.clamp(0.0, len) / len
-        };
+        let s = (self.speed * tau).clamp(0.0, len) / len;
         std::array::from_fn(|i| self.from[i] + s * (self.to[i] - self.from[i]))
     }
 }
