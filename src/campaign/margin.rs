@@ -29,7 +29,11 @@ impl Worst {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Margin {
-    /// `lyapunov_derivative`: largest `|V' + W| / scale` (fails above 1e-9).
+    /// `lyapunov_derivative`: largest `|V' + W| / scale` among the samples the relative
+    /// tolerance decides (fails above 1e-9). A sample above the tolerance but within its
+    /// rounding floor holds and is counted apart (`rounding_level_samples`), so a passing
+    /// mission's figure is at most the limit: one near it says that the residuals reach the
+    /// tolerance there, not that the mission nearly failed.
     DerivativeResidual,
     /// `lyapunov_trace`: largest rise of `V` over its tolerance (fails above 1).
     VRise,
@@ -94,7 +98,7 @@ impl Margin {
     /// What it measures, for the reports.
     pub fn description(self) -> &'static str {
         match self {
-            Margin::DerivativeResidual => "lyapunov_derivative: |V' + W| / scale (limit 1e-9)",
+            Margin::DerivativeResidual => "lyapunov_derivative: |V' + W| / scale where the tolerance decides (limit 1e-9)",
             Margin::VRise => "lyapunov_trace: rise of V over its tolerance (limit 1)",
             Margin::ResetDefect => "switching_nonincreasing: V at a start against V after the reset (relative)",
             Margin::Dwell => "no_zeno: smallest time between switches (s; limit: the dwell)",

@@ -202,8 +202,10 @@ pub fn histogram(path: &Path, title: &str, x_label: &str, bars: &[(f64, f64, u64
         let xs = bars.iter().flat_map(|b| [lg(b.0), lg(b.1)]).chain(limit.map(lg));
         let (x0, x1) = range(xs);
         let top = bars.iter().map(|b| b.2).max().unwrap_or(1) as f64 * 1.1;
+        // about 85 characters fit the width at size 20: a longer title gets a smaller font
+        let size = (1700.0 / title.chars().count().max(1) as f64).clamp(11.0, 20.0);
         let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
+            .caption(title, ("sans-serif", size))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(70)
