@@ -663,7 +663,8 @@ fn first_margin(v: &mut serde_json::Value) -> &mut serde_json::Value {
 }
 
 /// `merge` adds only summaries a campaign could have written: counts that overflow, add
-/// up to more missions than a shard has, name a mission of another shard, a check or margin
+/// up to more missions than a shard has, name a mission of another shard or beyond the
+/// campaign's count, a check or margin
 /// that does not exist, a margin of no mission or without its worst or best, failures out
 /// of order, or a shard count that does not follow from the campaign's total are refused
 /// by name (they were added as they stood, and a u64 sum wrapped silently).
@@ -672,7 +673,7 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
     let s = spec(3, 5.0, "");
     let dirs = two_shards(&s, "counts");
     type Edit = fn(&mut serde_json::Value);
-    let cases: [(&str, Edit, &str); 16] = [
+    let cases: [(&str, Edit, &str); 18] = [
         (
             "summary.json",
             |v| v["checks"]["x".repeat(100_000)] = v["checks"]["no_zeno"].clone(),
@@ -771,6 +772,17 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
                 ])
             },
             "in order",
+        ),
+        (
+            "summary.json",
+            // mission 4 would be shard 1's (4 = 0 mod 2), but the campaign has 3
+            |v| first_margin(v)["worst"]["mission"] = 4.into(),
+            "mission 4 is beyond the campaign's 3 missions",
+        ),
+        (
+            "summary.json",
+            |v| v["failures"] = serde_json::json!([{"mission": 4, "reason": "x", "file": "a/b.toml"}]),
+            "failures: mission 4 is beyond the campaign's 3 missions",
         ),
         ("shard.json", |v| v["shards"][0]["index"] = 0.into(), "1 <= K <= N"),
         ("shard.json", |v| v["steps"] = u64::MAX.into(), "steps"),

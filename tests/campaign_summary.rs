@@ -165,10 +165,10 @@ fn a_faulted_shards_detection_figures_must_cover_its_missions() {
     let missed = faulted(&PROBES);
     let none_missed = faulted(&[Probe::Unaffected, Probe::Caught, Probe::NotVerified]);
     for s in [&missed, &none_missed] {
-        assert_eq!(s.validate(&all), Ok(()), "{:?}", s.detection);
+        assert_eq!(s.validate(&all, s.missions), Ok(()), "{:?}", s.detection);
     }
     let refused = |s: &Summary, what: &str| {
-        let e = s.validate(&all).expect_err(what).to_string();
+        let e = s.validate(&all, s.missions).expect_err(what).to_string();
         assert!(e.contains("detection"), "{what}: {e}");
     };
     let mut more = none_missed.clone();
@@ -270,6 +270,6 @@ proptest! {
                 prop_assert_eq!(d.not_verified, probes(&[Probe::NotVerified]));
             }
         }
-        prop_assert_eq!(s.validate(&[cfbs::campaign::Shard::ALL]), Ok(()));
+        prop_assert_eq!(s.validate(&[cfbs::campaign::Shard::ALL], s.missions), Ok(()));
     }
 }

@@ -188,9 +188,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
                 format!("shard.json: shards: {}/{} is not K/N with 1 <= K <= N", s.index, s.of),
             ));
         }
-        summary
-            .validate(&info.shards)
-            .map_err(|e| merge_error(d, format!("summary.json: {}: {}", e.field, e.reason)))?;
         if let Some((_, i0, _)) = parts.first() {
             if info.digest != i0.digest {
                 return Err(merge_error(
@@ -224,10 +221,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
     if let Some(k) = (1..=of).find(|k| !shards.iter().any(|s| s.index == *k)) {
         return Err(merge_error(first, format!("shard {k}/{of} is missing")));
     }
-    // every shard present, the campaign's count is the sum, and each shard's own count
-    // follows from it
+    // every shard present, the campaign's count is the sum, each shard's own count
+    // follows from it, and each summary names only its shards' missions of that campaign
     let total: u64 = parts.iter().map(|(_, i, _)| i.missions).sum();
-    for (d, i, _) in &parts {
+    for (d, i, summary) in &parts {
         let expected: u64 = i.shards.iter().map(|s| s.count_of(total)).sum();
         if i.missions != expected {
             return Err(merge_error(
@@ -238,6 +235,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
                 ),
             ));
         }
+        summary
+            .validate(&i.shards, total)
+            .map_err(|e| merge_error(d, format!("summary.json: {}: {}", e.field, e.reason)))?;
     }
     let staging = Staging::begin(out)?;
     let dir = staging.path();

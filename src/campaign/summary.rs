@@ -363,18 +363,26 @@ impl Summary {
         }
     }
 
-    /// Checks that this summary (read from a shard folder `shards` describe) is one a
-    /// campaign could have written: its verdicts add up to its missions, no check, margin or
-    /// histogram counts more missions than it has, every name is a known check or margin,
-    /// every mission it names is one of the shards', each histogram has the fixed bins, and
-    /// a faulted campaign's detection figures cover its missions once. `cfbs campaign
-    /// merge` adds only summaries that pass, so that sums cannot overflow and no count
-    /// is carried over unexamined.
-    pub fn validate(&self, shards: &[super::Shard]) -> Result<(), FieldError> {
+    /// Checks that this summary (read from a shard folder `shards` describe, of a campaign
+    /// of `total` missions) is one a campaign could have written: its verdicts add up to its
+    /// missions, no check, margin or histogram counts more missions than it has, every name
+    /// is a known check or margin, every mission it names is one of the shards' (below
+    /// `total`), each histogram has the fixed bins, and a faulted campaign's detection
+    /// figures cover its missions once. `cfbs campaign merge` adds only summaries that
+    /// pass, so that sums cannot overflow and no count is carried over unexamined.
+    pub fn validate(&self, shards: &[super::Shard], total: u64) -> Result<(), FieldError> {
         let n = self.missions;
         let sum = |xs: &[u64]| xs.iter().try_fold(0u64, |a, &x| a.checked_add(x));
         let ours = |field: String, m: u64| -> Result<(), FieldError> {
-            if shards.iter().any(|s| s.includes(m)) {
+            if m >= total {
+                Err(FieldError::new(
+                    field,
+                    format!(
+                        "mission {m} is beyond the campaign's {total} missions (0 to {})",
+                        total.saturating_sub(1)
+                    ),
+                ))
+            } else if shards.iter().any(|s| s.includes(m)) {
                 Ok(())
             } else {
                 Err(FieldError::new(field, format!("mission {m} is not one of this folder's shards")))
