@@ -220,3 +220,111 @@ fn huge_physical_numbers_are_refused_by_name() {
         assert_eq!(e.field, field, "{e}");
     }
 }
+
+/// The same for the numbers that have no vehicle behind them: the second-order example's
+/// initial state and model error (no unit), the yaw example's initial heading, rate and
+/// integral error and command, the second-order commands, and a surface's position, size
+/// and depth. A second-order start at 1e150
+/// overflowed `V~` and its summary printed a 300-digit ratio; a bowl 1e308 m deep was
+/// simulated. The bounds themselves are accepted.
+#[test]
+fn huge_numbers_of_the_examples_and_the_surfaces_are_refused_by_name() {
+    let read = |f: &str| std::fs::read_to_string(format!("scenarios/{f}")).unwrap();
+    let (so, yaw, pool) = (read("second_order_paper.toml"), read("yaw_wn_sweep.toml"), read("auv_surface.toml"));
+    let bowl = "kind = \"bowl\"\ncentre = [0.0, 0.0]\nhalf_length = 45.72\nhalf_width = 30.48\ncentre_depth = 11.58\nrim_depth = 4.88";
+    assert!(pool.contains(bowl));
+    let hull = |line: &str| {
+        let mut h = [
+            "kind = \"wigley-hull\"",
+            "centre = [0.0, 0.0]",
+            "length = 40.0",
+            "beam = 8.0",
+            "draft = 4.0",
+        ];
+        let key = line.split(" = ").next().unwrap();
+        h.iter_mut().filter(|l| l.starts_with(key)).for_each(|l| *l = line);
+        pool.replace(bowl, &h.join("\n"))
+    };
+    let cases = [
+        (so.replace("x1 = 0.0", "x1 = 1e150"), "initial.x1"),
+        (so.replace("x2 = 0.0", "x2 = -2e6"), "initial.x2"),
+        (so.replace("\ne = 1.0", "\ne = 1e300"), "initial.e"),
+        (so.replacen("amplitude = 1.0", "amplitude = 1e300", 1), "segment[0].x1c"),
+        (so.replacen("omega = 1.0", "omega = 1e9", 1), "segment[0].x1c.omega"),
+        (yaw.replace("amplitude = 0.5", "amplitude = 1e10"), "command.psi_c"),
+        (so.replace("model_error = 0.0", "model_error = 1e20"), "plant.model_error"),
+        (yaw.replace("psi = 0.0", "psi = 1e20"), "initial.psi"),
+        (yaw.replace("r = 0.25", "r = 1e300"), "initial.r"),
+        (
+            pool.replace("centre_depth = 11.58", "centre_depth = 1e308"),
+            "surfaces.pool.centre_depth",
+        ),
+        (
+            pool.replace("half_length = 45.72", "half_length = 1e300"),
+            "surfaces.pool.half_length",
+        ),
+        (
+            pool.replace("centre = [0.0, 0.0]", "centre = [0.0, -1e200]"),
+            "surfaces.pool.centre[1]",
+        ),
+        (hull("draft = 1e300"), "surfaces.pool.draft"),
+        (hull("beam = 1e300"), "surfaces.pool.beam"),
+    ];
+    for (text, field) in cases {
+        let e = parse_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.reason.contains("beyond the physical bound"), "{e}");
+    }
+    for text in [
+        so.replace("x1 = 0.0", "x1 = 1e6"),
+        yaw.replace("psi = 0.0", "psi = 6.28"),
+        pool.replace("centre_depth = 11.58", "centre_depth = 11000.0"),
+        hull("draft = 4.5"),
+    ] {
+        parse_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+    }
+}
+
+/// A vehicle file's numbers within the physical bound of their kind: a lever arm of 1e12 m,
+/// a mass or drag of 1e300, an added mass of 1e308 kg (whose run overflowed and failed a
+/// check, where the file is what is wrong) are refused by name before any run, for both
+/// vehicles; the shipped files and numbers at a bound are read.
+#[test]
+fn huge_vehicle_numbers_are_refused_by_name() {
+    let read = |f: &str| std::fs::read_to_string(format!("scenarios/{f}")).unwrap();
+    let load = |scenario: &str, vehicle_file: &str, vehicle: String| {
+        let files = vec![
+            (vehicle_file.to_string(), vehicle),
+            ("gains/paper.toml".to_string(), read("gains/paper.toml")),
+            ("gains/bluerov2.toml".to_string(), read("gains/bluerov2.toml")),
+        ];
+        parse_with(&read(scenario), "v.toml", Files::Memory(&files))
+    };
+    let (auv, rov) = (read("vehicles/cetus2.toml"), read("vehicles/bluerov2_heavy.toml"));
+    let auv_case = |from: &str, to: &str| load("auv_b2_attitude.toml", "vehicles/cetus2.toml", auv.replacen(from, to, 1));
+    let rov_case = |from: &str, to: &str| load("bluerov2_survey.toml", "vehicles/bluerov2_heavy.toml", rov.replacen(from, to, 1));
+    for (from, to, field) in [
+        ("lby = 0.17", "lby = 1e12", "vehicle.lby"),
+        ("m = 117.02", "m = 1e300", "vehicle.m"),
+        ("xuu = 105.16", "xuu = 1e300", "vehicle.xuu"),
+        ("izz = 30.7391", "izz = 1e13", "vehicle.izz"),
+        ("weight = 1156.0", "weight = 2e9", "vehicle.weight"),
+    ] {
+        assert!(auv.contains(from), "{from}");
+        let e = auv_case(from, to).unwrap_err();
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.reason.contains("beyond the physical bound"), "{e}");
+    }
+    for (from, to, field) in [
+        ("added_mass = [6.36,", "added_mass = [1e308,", "vehicle.added_mass[0]"),
+        ("gravity = 9.82", "gravity = 1e5", "vehicle.gravity"),
+        ("position = [0.156,", "position = [1e4,", "vehicle.thrusters[0].position[0]"),
+    ] {
+        assert!(rov.contains(from), "{from}");
+        let e = rov_case(from, to).unwrap_err();
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.reason.contains("beyond the physical bound"), "{e}");
+    }
+    auv_case("lby = 0.17", "lby = 1000.0").unwrap();
+    rov_case("gravity = 9.82", "gravity = 100.0").unwrap();
+}

@@ -5,6 +5,7 @@
 //! gets an error naming the field, the bound and its unit.
 
 use super::FieldError;
+use crate::planner::signal::Signal;
 
 /// Positions, waypoints, standoffs and arrival radii (m): 100 km from the origin.
 pub const MAX_DISTANCE: f64 = 1e5;
@@ -25,6 +26,27 @@ pub const MAX_TIME: f64 = 1e7;
 pub const MAX_OMEGA: f64 = 1e3;
 /// Initial integral errors, in each integral's own unit.
 pub const MAX_INTEGRAL_ERROR: f64 = 1e3;
+/// The second-order example's initial state and model error, which have no unit (the
+/// paper's are of order 1): a million times that; beyond it `V` and the field's
+/// polynomials lose the digits the checks compare.
+pub const MAX_ABSTRACT: f64 = 1e6;
+/// A vehicle file's masses, added masses included (kg): a large submarine is 1e7 kg.
+pub const MAX_MASS: f64 = 1e8;
+/// A vehicle file's forces: weight, buoyancy, full thrust (N).
+pub const MAX_FORCE: f64 = 1e9;
+/// A vehicle file's lengths: lever arms, thruster positions, centres of buoyancy (m).
+pub const MAX_LENGTH: f64 = 1e3;
+/// A vehicle file's moments of inertia, added inertia included (kg m^2): the largest mass
+/// at the largest length.
+pub const MAX_INERTIA: f64 = 1e12;
+/// A vehicle file's drag coefficients, linear and quadratic, each in its own unit.
+pub const MAX_DRAG: f64 = 1e12;
+/// A vehicle file's displaced volume (m^3).
+pub const MAX_VOLUME: f64 = 1e5;
+/// A vehicle file's water density (kg/m^3): sea water is about 1025.
+pub const MAX_DENSITY: f64 = 1e4;
+/// A vehicle file's gravity (m/s^2): Earth's is 9.81.
+pub const MAX_GRAVITY: f64 = 100.0;
 /// A model error's factor on the plant against the controller's model: within 10x
 /// either way.
 pub const MODEL_ERROR_FACTOR: (f64, f64) = (0.1, 10.0);
@@ -41,6 +63,19 @@ pub fn magnitude(field: &str, x: f64, max: f64, unit: &str) -> Result<f64, Field
         ));
     }
     Ok(x)
+}
+
+/// A command signal, in the file's `unit` times `scale`, whose values stay within `max`
+/// (in `unit`) and whose frequency and step time are physical ([`MAX_OMEGA`],
+/// [`MAX_TIME`]); else an error on `field` or its `omega` or `time`.
+pub fn signal(field: &str, s: &Signal, scale: f64, max: f64, unit: &str) -> Result<(), FieldError> {
+    magnitude(field, s.peak() / scale, max, unit)?;
+    match *s {
+        Signal::Sine { omega, .. } => magnitude(&format!("{field}.omega"), omega, MAX_OMEGA, "rad/s")?,
+        Signal::Step { time, .. } => magnitude(&format!("{field}.time"), time, MAX_TIME, "s")?,
+        Signal::Constant { .. } => 0.0,
+    };
+    Ok(())
 }
 
 /// `x` if finite, `> 0` and at most `max` (in `unit`), else an error on `field`.

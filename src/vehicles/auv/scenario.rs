@@ -218,6 +218,7 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldErro
     ] {
         nonnegative(&format!("vehicle.{f}"), v)?;
     }
+    vehicle_bounds(&p)?;
     if p.allocation().try_inverse().is_none() {
         return Err(FieldError::new(
             "vehicle",
@@ -225,6 +226,23 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldErro
         ));
     }
     Ok(p)
+}
+
+/// Each of the vehicle's numbers within the physical bound of its kind
+/// ([`limits::MAX_MASS`] and the others): a lever arm of 1e12 m or a drag of 1e308 is no
+/// vehicle, and the field overflows or loses its digits.
+fn vehicle_bounds(p: &AuvParams) -> Result<(), FieldError> {
+    for (f, v) in p.fields() {
+        let (max, unit) = match f {
+            "m" => (limits::MAX_MASS, "kg"),
+            "weight" | "buoyancy" | "full_horizontal" | "full_vertical" => (limits::MAX_FORCE, "N"),
+            "xb" | "yb" | "zb" | "lrx" | "lry" | "lfx" | "lby" => (limits::MAX_LENGTH, "m"),
+            "ixx" | "iyy" | "izz" => (limits::MAX_INERTIA, "kg m^2"),
+            _ => (limits::MAX_DRAG, "(its unit)"),
+        };
+        magnitude(&format!("vehicle.{f}"), v, max, unit)?;
+    }
+    Ok(())
 }
 
 /// Reads the `[auv]` gains of the gains file `name`.
@@ -239,12 +257,7 @@ pub fn load_gains(files: Files<'_>, name: &str) -> Result<ExactAuvGains, FieldEr
 /// within `max` (in the file's `unit`) and whose frequency and step time are physical.
 fn value(field: &str, v: &Value, scale: f64, max: f64, unit: &str) -> Result<Signal, FieldError> {
     let s = raw_value(field, v, scale)?;
-    magnitude(field, s.peak() / scale, max, unit)?;
-    match s {
-        Signal::Sine { omega, .. } => magnitude(&format!("{field}.omega"), omega, limits::MAX_OMEGA, "rad/s")?,
-        Signal::Step { time, .. } => magnitude(&format!("{field}.time"), time, limits::MAX_TIME, "s")?,
-        Signal::Constant { .. } => 0.0,
-    };
+    limits::signal(field, &s, scale, max, unit)?;
     Ok(s)
 }
 

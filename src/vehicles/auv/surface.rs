@@ -2,6 +2,7 @@
 //! the vehicle and a ship hull above it (a Wigley hull, a standard analytic hull form, or
 //! any hull as an STL mesh).
 
+use crate::scenario::limits::{magnitude, positive_at_most, MAX_DEPTH, MAX_DISTANCE};
 use serde::{Deserialize, Serialize};
 
 /// A surface, as depth (m, positive down) over the horizontal plane.
@@ -50,20 +51,21 @@ pub struct WigleyHull {
     pub draft: f64,
 }
 
-fn centre_finite(centre: [f64; 2]) -> Result<(), crate::kernel::FieldError> {
-    crate::scenario::finite("centre[0]", centre[0])?;
-    crate::scenario::finite("centre[1]", centre[1])?;
+/// The surface's horizontal position, within the bound of any position (a surface
+/// 1e300 m away is no pool or hull a vehicle meets).
+fn centre_within(centre: [f64; 2]) -> Result<(), crate::kernel::FieldError> {
+    magnitude("centre[0]", centre[0], MAX_DISTANCE, "m")?;
+    magnitude("centre[1]", centre[1], MAX_DISTANCE, "m")?;
     Ok(())
 }
 
 impl Bowl {
     fn validate(&self) -> Result<(), crate::kernel::FieldError> {
-        use crate::scenario::positive;
-        centre_finite(self.centre)?;
-        positive("half_length", self.half_length)?;
-        positive("half_width", self.half_width)?;
-        positive("centre_depth", self.centre_depth)?;
-        positive("rim_depth", self.rim_depth)?;
+        centre_within(self.centre)?;
+        positive_at_most("half_length", self.half_length, MAX_DISTANCE, "m")?;
+        positive_at_most("half_width", self.half_width, MAX_DISTANCE, "m")?;
+        positive_at_most("centre_depth", self.centre_depth, MAX_DEPTH, "m")?;
+        positive_at_most("rim_depth", self.rim_depth, MAX_DEPTH, "m")?;
         if self.rim_depth > self.centre_depth {
             return Err(crate::kernel::FieldError::new(
                 "rim_depth",
@@ -84,11 +86,10 @@ impl Bowl {
 
 impl WigleyHull {
     fn validate(&self) -> Result<(), crate::kernel::FieldError> {
-        use crate::scenario::positive;
-        centre_finite(self.centre)?;
-        positive("length", self.length)?;
-        positive("beam", self.beam)?;
-        positive("draft", self.draft)?;
+        centre_within(self.centre)?;
+        positive_at_most("length", self.length, MAX_DISTANCE, "m")?;
+        positive_at_most("beam", self.beam, MAX_DISTANCE, "m")?;
+        positive_at_most("draft", self.draft, MAX_DEPTH, "m")?;
         Ok(())
     }
 
@@ -105,8 +106,9 @@ impl WigleyHull {
 }
 
 impl Surface {
-    /// Checks the geometry: every number finite, lengths and depths positive (the rim no
-    /// deeper than the centre of a bowl); names the first field that is not.
+    /// Checks the geometry: every number finite, lengths and depths positive and within
+    /// the physical bounds of positions and depths ([`crate::scenario::limits`]), the rim
+    /// no deeper than the centre of a bowl; names the first field that is not.
     pub fn validate(&self) -> Result<(), crate::kernel::FieldError> {
         match self {
             Surface::Bowl(b) => b.validate(),

@@ -109,6 +109,7 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<RovParams, FieldErro
             ));
         }
     }
+    vehicle_bounds(&p)?;
     if allocation_inverse(&p.allocation()).is_none() {
         return Err(FieldError::new(
             "vehicle.thrusters",
@@ -116,6 +117,58 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<RovParams, FieldErro
         ));
     }
     Ok(p)
+}
+
+/// Each of the vehicle's numbers within the physical bound of its kind
+/// ([`limits::MAX_MASS`] and the others): an added mass of 1e308 kg is no vehicle, and
+/// the field overflows.
+fn vehicle_bounds(p: &RovParams) -> Result<(), FieldError> {
+    let one = |field: String, x: f64, max: f64, unit: &str| magnitude(&field, x, max, unit).map(|_| ());
+    one("vehicle.mass".into(), p.mass, limits::MAX_MASS, "kg")?;
+    one("vehicle.volume".into(), p.volume, limits::MAX_VOLUME, "m^3")?;
+    one("vehicle.density".into(), p.density, limits::MAX_DENSITY, "kg/m^3")?;
+    one("vehicle.gravity".into(), p.gravity, limits::MAX_GRAVITY, "m/s^2")?;
+    one("vehicle.thrust_limit".into(), p.thrust_limit, limits::MAX_FORCE, "N")?;
+    for k in 0..3 {
+        one(format!("vehicle.inertia[{k}]"), p.inertia[k], limits::MAX_INERTIA, "kg m^2")?;
+        one(
+            format!("vehicle.buoyancy_centre[{k}]"),
+            p.buoyancy_centre[k],
+            limits::MAX_LENGTH,
+            "m",
+        )?;
+    }
+    for k in 0..6 {
+        let (max, unit) = if k < 3 {
+            (limits::MAX_MASS, "kg")
+        } else {
+            (limits::MAX_INERTIA, "kg m^2")
+        };
+        one(format!("vehicle.added_mass[{k}]"), p.added_mass[k], max, unit)?;
+        one(
+            format!("vehicle.linear_drag[{k}]"),
+            p.linear_drag[k],
+            limits::MAX_DRAG,
+            "(its unit)",
+        )?;
+        one(
+            format!("vehicle.quadratic_drag[{k}]"),
+            p.quadratic_drag[k],
+            limits::MAX_DRAG,
+            "(its unit)",
+        )?;
+    }
+    for (i, t) in p.thrusters.iter().enumerate() {
+        for k in 0..3 {
+            one(
+                format!("vehicle.thrusters[{i}].position[{k}]"),
+                t.position[k],
+                limits::MAX_LENGTH,
+                "m",
+            )?;
+        }
+    }
+    Ok(())
 }
 
 fn angles(field: &str, v: [f64; 6]) -> Result<[f64; 6], FieldError> {

@@ -5,6 +5,7 @@ use crate::gains::{second_order_gains, RawSoB1, RawSoB2};
 use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use crate::poly::Poly;
+use crate::scenario::limits::{self, magnitude};
 use crate::scenario::{finite, nonnegative, positive, FieldError, RawPlanner, DEFAULT_MAX_SWITCHES};
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -151,7 +152,7 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
         Some(m) => (poly("model.f1", &m.f1, &["x1"])?, poly("model.f2", &m.f2, &["x1", "x2"])?),
         None => (f1.clone(), f2.clone()),
     };
-    let model_error = finite("plant.model_error", raw.plant.model_error)?;
+    let model_error = magnitude("plant.model_error", raw.plant.model_error, limits::MAX_ABSTRACT, "(no unit)")?;
     let (b1, b2) = second_order_gains(&raw.b1, &raw.b2, "")?;
     let system = SecondOrderLoop {
         plant: SecondOrderPlant { f1, f2, model_error },
@@ -194,9 +195,9 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
         segments.push(segment(s, &names).map_err(|e| e.within(&format!("segment[{k}]")))?);
     }
     let mut initial = vec![0.0; names.len()];
-    initial[0] = finite("initial.x1", raw.initial.x1)?;
-    initial[1] = finite("initial.x2", raw.initial.x2)?;
-    initial[2] = finite("initial.e", raw.initial.e)?;
+    initial[0] = magnitude("initial.x1", raw.initial.x1, limits::MAX_ABSTRACT, "(no unit)")?;
+    initial[1] = magnitude("initial.x2", raw.initial.x2, limits::MAX_ABSTRACT, "(no unit)")?;
+    initial[2] = magnitude("initial.e", raw.initial.e, limits::MAX_ABSTRACT, "(no unit)")?;
     let planner = Planner {
         segments,
         min_dwell,
@@ -222,6 +223,7 @@ fn segment(s: &RawSegment, names: &[String]) -> Result<Segment<SecondOrderMode>,
             .clone()
             .ok_or_else(|| FieldError::new(name, format!("behavior {} needs the command {name}", s.behavior)))?;
         sig.validate().map_err(|e| e.within(name))?;
+        limits::signal(name, &sig, 1.0, limits::MAX_ABSTRACT, "(no unit)")?;
         Ok(sig)
     };
     let mode = match s.behavior.as_str() {

@@ -6,7 +6,8 @@ use crate::filter::{CommandFilter, FilterLimits};
 use crate::planner::signal::Signal;
 use crate::planner::{Planner, Segment, SegmentEnd, Supervision};
 use crate::poly::Poly;
-use crate::scenario::{finite, positive, FieldError};
+use crate::scenario::limits::{self, magnitude};
+use crate::scenario::{positive, FieldError};
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
 use crate::vehicles::yaw::closed_loop::{YawLoop, YawMode, YawVariant};
@@ -134,6 +135,7 @@ pub fn build(raw: Raw) -> Result<YawScenario, FieldError> {
     }
     let psi_c = raw.command.psi_c.clone();
     psi_c.validate().map_err(|e| e.within("command.psi_c"))?;
+    limits::signal("command.psi_c", &psi_c, 1.0, limits::MAX_ANGLE_DEG.to_radians(), "rad")?;
     if !psi_c.is_smooth() {
         return Err(FieldError::new(
             "command.psi_c",
@@ -142,9 +144,9 @@ pub fn build(raw: Raw) -> Result<YawScenario, FieldError> {
     }
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, 0)?;
     let initial = [
-        finite("initial.psi", raw.initial.psi)?,
-        finite("initial.r", raw.initial.r)?,
-        finite("initial.e_r", raw.initial.e_r)?,
+        magnitude("initial.psi", raw.initial.psi, limits::MAX_ANGLE_DEG.to_radians(), "rad")?,
+        magnitude("initial.r", raw.initial.r, limits::MAX_RATE_DEG.to_radians(), "rad/s")?,
+        magnitude("initial.e_r", raw.initial.e_r, limits::MAX_INTEGRAL_ERROR, "rad")?,
     ];
     let mission = |variant, wn: f64| -> Result<Mission<YawLoop>, FieldError> {
         let filter = CommandFilter::new(wn, zeta, FilterLimits::NONE).map_err(|e| FieldError::new(e.field, e.reason))?;

@@ -14,7 +14,7 @@
 
 use super::robust::{ErrorJet, RobustCertificate};
 use super::variant_field::VariantField;
-use super::{num, CheckId, CheckResult};
+use super::{num, times, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::Structured;
@@ -162,9 +162,9 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             )
         } else {
             format!(
-                "{} adds {:.3} x its stated budget at t = {:.3} s during {name}: the departure is larger than the scenario states (for example the controller's model is off by more than the stated model error); {}",
+                "{} adds {} x its stated budget at t = {:.3} s during {name}: the departure is larger than the scenario states (for example the controller's model is off by more than the stated model error); {}",
                 worst.2,
-                worst.0,
+                times(worst.0, 3),
                 worst.1,
                 parts.join("; ")
             )

@@ -220,6 +220,17 @@ pub fn trace_tolerance(v_max: f64) -> f64 {
     TRACE_REL_TOLERANCE * v_max.abs() + TRACE_ABS_TOLERANCE
 }
 
+/// A failing ratio for a summary, with `decimals` decimals up to 1e6 and in exponent form
+/// beyond: a run whose numbers grew towards the end of `f64`'s range gives ratios of 1e150,
+/// which are not printed as 151 digits.
+fn times(x: f64, decimals: usize) -> String {
+    if x.is_finite() && x.abs() >= 1e6 {
+        format!("{x:.decimals$e}")
+    } else {
+        format!("{x:.decimals$}")
+    }
+}
+
 /// JSON number, or `null` for a non-finite value.
 fn num(x: f64) -> Value {
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
@@ -366,4 +377,18 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
     }
     out.push(zeno::check(trace, m.required_dwell, m.zeno_window));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    /// Plain up to 1e6, exponent form beyond; infinities and NaN as they are.
+    #[test]
+    fn a_failing_ratio_is_short_however_large() {
+        assert_eq!(super::times(2.5, 3), "2.500");
+        assert_eq!(super::times(999_999.0, 1), "999999.0");
+        assert_eq!(super::times(1e6, 3), "1.000e6");
+        assert_eq!(super::times(3.3e150, 3), "3.300e150");
+        assert_eq!(super::times(f64::INFINITY, 3), "inf");
+        assert_eq!(super::times(f64::NAN, 1), "NaN");
+    }
 }

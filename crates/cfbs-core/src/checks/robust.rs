@@ -30,7 +30,7 @@
 //!   its integral errors.
 
 use super::variant_field::VariantField;
-use super::{num, CheckId, CheckResult};
+use super::{num, times, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::Structured;
@@ -575,8 +575,11 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
         )
     } else {
         format!(
-            "V~ of {name} exceeds its ISS bound by {:.3} x at t = {:.3} s (alpha {:.4}, gamma {:.4}, largest |d| from the departures {d_max:.3e}): the loop is not the certified one",
-            worst.0, worst.1, c.alpha, c.gamma
+            "V~ of {name} exceeds its ISS bound by {} x at t = {:.3} s (alpha {:.4}, gamma {:.4}, largest |d| from the departures {d_max:.3e}): the loop is not the certified one",
+            times(worst.0, 3),
+            worst.1,
+            c.alpha,
+            c.gamma
         )
     };
     CheckResult::new(
@@ -633,8 +636,10 @@ fn ultimate_bound(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)
         )
     } else {
         format!(
-            "{} of {name} exceeds its certified bound by {:.3} x at t = {:.3} s",
-            c.names[worst.1], worst.0, worst.2
+            "{} of {name} exceeds its certified bound by {} x at t = {:.3} s",
+            c.names[worst.1],
+            times(worst.0, 3),
+            worst.2
         )
     };
     CheckResult::new(
@@ -683,8 +688,9 @@ fn switching_iss(
             100.0 * worst.0
         ),
         (None, false) => format!(
-            "V~ of {name} at the start at t = {:.3} s is {:.3} x the reset gain times the previous activation's certified bound: the reset left more than the integral errors, or the activation before it left its ISS bound",
-            worst.1, worst.0
+            "V~ of {name} at the start at t = {:.3} s is {} x the reset gain times the previous activation's certified bound: the reset left more than the integral errors, or the activation before it left its ISS bound",
+            worst.1,
+            times(worst.0, 3)
         ),
     };
     CheckResult::new(

@@ -1,7 +1,7 @@
 //! Along a simulated trace, `V_i` of the active behavior never rises during an activation
 //! by more than the integration tolerance [`trace_tolerance`].
 
-use super::{num, trace_tolerance, CheckId, CheckResult};
+use super::{num, times, trace_tolerance, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 
 /// Largest rise of `V_b` above its running minimum over the rows `rows` of `trace`, and the
@@ -50,7 +50,10 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
             100.0 * worst_ratio
         )
     } else {
-        format!("V rose by {worst_rise:.3e} at t = {worst_t:.6} s during an activation of {name} ({worst_ratio:.1} x the tolerance)")
+        format!(
+            "V rose by {worst_rise:.3e} at t = {worst_t:.6} s during an activation of {name} ({} x the tolerance)",
+            times(worst_ratio, 1)
+        )
     };
     let result = CheckResult::new(
         CheckId::LyapunovTrace,
