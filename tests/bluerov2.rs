@@ -345,6 +345,7 @@ fn a_bad_bluerov2_campaign_file_names_its_field() {
     let parse = |t: String| cfbs::campaign::parse(&t, Files::Folder(dir)).map(|_| ()).unwrap_err();
     let text = campaign_text(10);
     assert_eq!(parse(text.replace("count = [1, 5]", "count = [0, 5]")).field, "legs.count");
+    assert_eq!(parse(text.replace("station = 1.0", "station = 1e308")).field, "legs.station");
     assert_eq!(parse(text.replace("speed = [0.1, 0.5]", "speed = [0.1, 5.0]")).field, "legs.speed");
     assert_eq!(parse(text.replace("current = 0.33", "current = 1.5")).field, "environment.current");
     assert_eq!(parse(text.replace("example = \"bluerov2\"", "example = \"rov9\"")).field, "example");

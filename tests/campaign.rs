@@ -476,6 +476,11 @@ fn bad_campaign_files_name_the_field() {
         ),
         (spec_text(5, 20.0, "bogus = 1"), "bogus"),
         (
+            // two weights of 1e308 summed to infinity: every leg was drawn as B3
+            spec_text(5, 20.0, "").replace("count = [1, 3]", "count = [1, 3]\nb1 = 1e308\nb2 = 1e308"),
+            "legs.b1",
+        ),
+        (
             spec_text(5, 20.0, "gain_scales = []").replace("gain_scales = [0.9, 1.0, 1.1]\n", ""),
             "gain_scales",
         ),

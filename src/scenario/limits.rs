@@ -47,6 +47,10 @@ pub const MAX_VOLUME: f64 = 1e5;
 pub const MAX_DENSITY: f64 = 1e4;
 /// A vehicle file's gravity (m/s^2): Earth's is 9.81.
 pub const MAX_GRAVITY: f64 = 100.0;
+/// A campaign's relative leg weights: only their ratios matter, and a bound keeps their
+/// sum finite (two weights of 1e308 summed to infinity, and every draw was of the last
+/// kind).
+pub const MAX_WEIGHT: f64 = 1e6;
 /// A model error's factor on the plant against the controller's model: within 10x
 /// either way.
 pub const MODEL_ERROR_FACTOR: (f64, f64) = (0.1, 10.0);

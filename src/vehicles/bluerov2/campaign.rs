@@ -9,7 +9,7 @@ use super::scenario::RovScenario;
 use crate::campaign::common::{invalid_draw, leg_count, round9, uniform, within, Common, Range, Tables};
 use crate::campaign::Generator;
 use crate::fault::Fault;
-use crate::scenario::{self, nonnegative, FieldError, Files, ScenarioError};
+use crate::scenario::{self, limits, nonnegative, FieldError, Files, ScenarioError};
 use crate::sim::Mission;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -129,8 +129,8 @@ impl RovCampaign {
                 "a BlueROV2 campaign follows no surface (its behaviors are station keeping and tracking)",
             ));
         }
-        nonnegative("legs.station", raw.legs.station)?;
-        nonnegative("legs.track", raw.legs.track)?;
+        limits::nonnegative_at_most("legs.station", raw.legs.station, limits::MAX_WEIGHT, "(relative)")?;
+        limits::nonnegative_at_most("legs.track", raw.legs.track, limits::MAX_WEIGHT, "(relative)")?;
         if raw.legs.station + raw.legs.track <= 0.0 {
             return Err(FieldError::new("legs.station", "legs.station and legs.track cannot both be 0"));
         }

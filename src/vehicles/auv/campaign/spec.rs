@@ -127,7 +127,7 @@ impl Spec {
         let (common, raw): (Common, Raw) = Common::read(text, files, "auv")?;
         leg_count(raw.legs.count)?;
         for (f, w) in [("legs.b1", raw.legs.b1), ("legs.b2", raw.legs.b2), ("legs.b3", raw.legs.b3)] {
-            crate::scenario::nonnegative(f, w)?;
+            limits::nonnegative_at_most(f, w, limits::MAX_WEIGHT, "(relative)")?;
         }
         if raw.legs.b1 + raw.legs.b2 + raw.legs.b3 <= 0.0 {
             return Err(FieldError::new("legs.b1", "legs.b1, legs.b2 and legs.b3 cannot all be 0"));
