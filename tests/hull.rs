@@ -116,7 +116,16 @@ fn hostile_stl_files_are_refused_with_the_field_named() {
     // finite but far: a footprint no grid should be made for
     let mut far = good.clone();
     far[84 + 12..84 + 16].copy_from_slice(&1e30f32.to_le_bytes());
+    let mut deep = good.clone();
+    deep[84 + 20..84 + 24].copy_from_slice(&1e30f32.to_le_bytes());
+    let facet = |v: [[f32; 3]; 3]| {
+        let vs: String = v.iter().map(|p| format!("vertex {} {} {}\n", p[0], p[1], p[2])).collect();
+        format!("solid x\nfacet normal 0 0 1\nouter loop\n{vs}endloop\nendfacet\nendsolid x\n").into_bytes()
+    };
     for (what, bytes) in [
+        ("a vertex 1e30 m deep", deep),
+        ("one degenerate triangle", facet([[0.0, 0.0, 1.0]; 3])),
+        ("one vertical triangle", facet([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])),
         ("empty", Vec::new()),
         ("garbage", b"this is not a mesh".to_vec()),
         ("a header claiming 4 billion triangles", huge_count),

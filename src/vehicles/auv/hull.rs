@@ -6,6 +6,7 @@
 //! hull scenario uses.
 
 use crate::navigation::truth::Hit;
+use crate::scenario::limits::MAX_DEPTH;
 use crate::scenario::{FieldError, Files};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -228,6 +229,19 @@ impl MeshHull {
         }
         if triangles.is_empty() {
             return Err(bad("no triangles".into()));
+        }
+        if let Some(k) = triangles.iter().position(|t| t.iter().any(|v| v.z.abs() > MAX_DEPTH)) {
+            return Err(bad(format!(
+                "triangle {k} has a vertex more than {MAX_DEPTH} m deep or high (placed at the origin)"
+            )));
+        }
+        // what the altimeters see from below is the horizontal projection: a mesh whose
+        // every triangle is degenerate or vertical has none, and B3 would follow no hull
+        let projected = |[a, b, c]: &[Vector3<f64>; 3]| (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        if triangles.iter().all(|t| projected(t) == 0.0) {
+            return Err(bad(
+                "no triangle covers any horizontal area (each is degenerate or vertical): the altimeters would see no hull".into(),
+            ));
         }
         let mesh = TriMesh::new(triangles).map_err(|e| bad(e.to_string()))?;
         self.mesh = Some(Arc::new(mesh));
