@@ -303,25 +303,18 @@ fn huge_vehicle_numbers_are_refused_by_name() {
     let (auv, rov) = (read("vehicles/cetus2.toml"), read("vehicles/bluerov2_heavy.toml"));
     let auv_case = |from: &str, to: &str| load("auv_b2_attitude.toml", "vehicles/cetus2.toml", auv.replacen(from, to, 1));
     let rov_case = |from: &str, to: &str| load("bluerov2_survey.toml", "vehicles/bluerov2_heavy.toml", rov.replacen(from, to, 1));
-    for (from, to, field) in [
-        ("lby = 0.17", "lby = 1e12", "vehicle.lby"),
-        ("m = 117.02", "m = 1e300", "vehicle.m"),
-        ("xuu = 105.16", "xuu = 1e300", "vehicle.xuu"),
-        ("izz = 30.7391", "izz = 1e13", "vehicle.izz"),
-        ("weight = 1156.0", "weight = 2e9", "vehicle.weight"),
+    for (is_auv, from, to, field) in [
+        (true, "lby = 0.17", "lby = 1e12", "vehicle.lby"),
+        (true, "m = 117.02", "m = 1e300", "vehicle.m"),
+        (true, "xuu = 105.16", "xuu = 1e300", "vehicle.xuu"),
+        (true, "izz = 30.7391", "izz = 1e13", "vehicle.izz"),
+        (true, "weight = 1156.0", "weight = 2e9", "vehicle.weight"),
+        (false, "added_mass = [6.36,", "added_mass = [1e308,", "vehicle.added_mass[0]"),
+        (false, "gravity = 9.82", "gravity = 1e5", "vehicle.gravity"),
+        (false, "position = [0.156,", "position = [1e4,", "vehicle.thrusters[0].position[0]"),
     ] {
-        assert!(auv.contains(from), "{from}");
-        let e = auv_case(from, to).unwrap_err();
-        assert_eq!(e.field, field, "{e}");
-        assert!(e.reason.contains("beyond the physical bound"), "{e}");
-    }
-    for (from, to, field) in [
-        ("added_mass = [6.36,", "added_mass = [1e308,", "vehicle.added_mass[0]"),
-        ("gravity = 9.82", "gravity = 1e5", "vehicle.gravity"),
-        ("position = [0.156,", "position = [1e4,", "vehicle.thrusters[0].position[0]"),
-    ] {
-        assert!(rov.contains(from), "{from}");
-        let e = rov_case(from, to).unwrap_err();
+        assert!(if is_auv { &auv } else { &rov }.contains(from), "{from}");
+        let e = if is_auv { auv_case(from, to) } else { rov_case(from, to) }.unwrap_err();
         assert_eq!(e.field, field, "{e}");
         assert!(e.reason.contains("beyond the physical bound"), "{e}");
     }
