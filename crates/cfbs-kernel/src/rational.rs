@@ -116,12 +116,15 @@ pub fn to_string(q: &Q) -> String {
     }
 }
 
-/// The `f64` nearest to `q` (up to the rounding of one division; `NaN` when the numerator
-/// or denominator is beyond `f64`'s range).
+/// The `f64` nearest to `q`, ties to even, subnormals included (num-rational's conversion,
+/// which divides the integers with enough bits instead of rounding each to `f64` first),
+/// and `NaN` where `q` is beyond `f64`'s range. Rounding the numerator and denominator
+/// first, as this did before, was off by an ulp where either has more than 53 bits, and
+/// gave `NaN` for `1e-309`, whose denominator is beyond `f64` although `q` is not.
 pub fn to_f64(q: &Q) -> f64 {
     use num_traits::ToPrimitive;
-    match (q.numer().to_f64(), q.denom().to_f64()) {
-        (Some(n), Some(d)) if n.is_finite() && d.is_finite() => n / d,
+    match q.to_f64() {
+        Some(x) if x.is_finite() => x,
         _ => f64::NAN,
     }
 }

@@ -79,6 +79,13 @@ fn rationals_parse_print_and_compute_exactly() {
     assert_eq!(rational::to_f64(&q("1/4")), 0.25);
     assert_eq!(rational::to_f64(&q("-3/8")), -0.375);
     assert!(rational::to_f64(&q("1e400")).is_nan());
+    assert!(rational::to_f64(&q("-1e400")).is_nan());
+    // the nearest f64, not the quotient of the two rounded integers (which is an ulp off
+    // here, 1.539915426006527), and a value whose denominator alone is beyond f64's range
+    assert_eq!(rational::to_f64(&q("15190200933143598459/9864308569553361059")), 1.5399154260065269);
+    assert_eq!(rational::to_f64(&q("1e-309")), 1e-309);
+    assert_eq!(rational::to_f64(&q("-1e-320")), -1e-320);
+    assert_eq!(rational::to_f64(&q("1e-400")), 0.0);
     assert_eq!(rational::from_f64(0.1), q("1/10"));
     assert_eq!(rational::from_f64(-2.5), q("-5/2"));
     assert_eq!(rational::round(0.123456789, 3), q("0.123"));
