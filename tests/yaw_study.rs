@@ -15,21 +15,69 @@ fn cfbs_minus_bs_scales_like_one_over_wn() {
     assert!(r.passed, "{:#?}", r.checks);
 }
 
-/// The O(1/wn) claim needs the controllers to start from one consistent state: started
-/// with a yaw-rate error only BS sees (r(0) = 0 while psi_c^o'(0) = 0.25), the filtered
-/// loop's start-up transient does not shrink with wn and the slope check fails.
+/// The shipped study with each `(from, to)` of `edits` made, run.
+fn study_with(edits: &[(&str, &str)]) -> cfbs::report::RunReport {
+    let mut text = std::fs::read_to_string("scenarios/yaw_wn_sweep.toml").unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from}");
+        text = text.replacen(from, to, 1);
+    }
+    let scn = parse(&text, "yaw-edited").unwrap();
+    run_scenario(&scn, "yaw-edited", &[], None).unwrap()
+}
+
+fn distance(r: &cfbs::report::RunReport) -> &cfbs::checks::CheckResult {
+    r.checks.iter().find(|c| c.name == "bs_cfbs_distance").unwrap()
+}
+
+/// The O(1/wn) claim is for runs that start where both controllers agree: the reset starts
+/// the CFBS heading filter at the plant's `(psi, r)`, so a start away from the raw
+/// command's `(psi_c^o(0), psi_c^o'(0))` is outside the claim, reported as such (the run
+/// not verified), not as a failure, although the slope is off (-0.32 for `r(0) = 0`). Other
+/// commands whose start agrees pass.
 #[test]
-fn inconsistent_start_breaks_the_scaling() {
-    let text = std::fs::read_to_string("scenarios/yaw_wn_sweep.toml").unwrap();
-    let text = text
-        .lines()
-        .map(|l| if l.starts_with("r = ") { "r = 0.0" } else { l })
-        .collect::<Vec<_>>()
-        .join("\n");
-    let scn = parse(&text, "yaw-inconsistent").unwrap();
-    let r = run_scenario(&scn, "yaw-inconsistent", &[], None).unwrap();
-    let c = r.checks.iter().find(|c| c.name == "bs_cfbs_distance").unwrap();
-    assert!(!c.passed, "slope {}", c.figures["fitted_slope"]);
+fn an_inconsistent_start_is_outside_the_claim_not_a_failure() {
+    for edits in [
+        vec![("r = 0.25", "r = 0.0")],
+        vec![("amplitude = 0.5", "amplitude = 1.0")],
+        vec![("psi = 0.0", "psi = 0.1")],
+    ] {
+        let r = study_with(&edits);
+        let c = distance(&r);
+        assert_eq!(c.status, cfbs::checks::Status::OutsideAssumptions, "{edits:?}: {}", c.summary);
+        assert!(c.summary.contains("start where both controllers agree"), "{}", c.summary);
+        assert_eq!(r.verdict, cfbs::report::RunVerdict::NotVerified, "{edits:?}");
+    }
+    for edits in [
+        [("amplitude = 0.5", "amplitude = 1.0"), ("r = 0.25", "r = 0.5")],
+        [("amplitude = 0.5", "amplitude = -0.5"), ("r = 0.25", "r = -0.25")],
+    ] {
+        let r = study_with(&edits);
+        assert_eq!(
+            distance(&r).status,
+            cfbs::checks::Status::Passed,
+            "{edits:?}: {}",
+            distance(&r).summary
+        );
+    }
+}
+
+/// Mutant: CFBS loops whose model of the damping `f(r)` is not BS's (the linear term
+/// doubled) command another torque at every state, do not approach BS as `wn` grows, and
+/// from the consistent start the distance check fails. (A gain of its own, `K_psi` 1.5
+/// times BS's, does not: from a start without error both track with errors of O(1/wn).)
+#[test]
+fn cfbs_with_another_model_than_bs_fails_the_scaling() {
+    use cfbs::vehicles::VehicleScenario;
+    let scn = load(Path::new("scenarios/yaw_wn_sweep.toml")).unwrap();
+    let mut study = scn.get::<cfbs::vehicles::yaw::scenario::YawScenario>().unwrap().clone();
+    let other = cfbs::poly::Poly::parse("-1.0*r - 0.1*r^3", &["r"]).unwrap();
+    for (_, m) in &mut study.cfbs {
+        m.system.controller.f = other.clone();
+    }
+    let r = study.run(&[], None, 0.1).unwrap();
+    let c = distance(&r);
+    assert_eq!(c.status, cfbs::checks::Status::Failed, "{}", c.summary);
 }
 
 /// Mutant: without `r_bs` the identity fails along the trace once the error dynamics are

@@ -39,6 +39,11 @@ pub struct YawLoop {
 crate::vehicles::state_layout!(PSI, R, E, PSIC, PSIC_D, RC, RC_D, XI, CLOCK);
 
 impl YawLoop {
+    /// The heading and yaw rate `(psi, r)` of state `z`.
+    pub fn heading_and_rate(z: &[f64]) -> (f64, f64) {
+        (z[PSI], z[R])
+    }
+
     fn control<T: Real>(&self, z: &[T]) -> YawOutput<T> {
         let c = &self.controller;
         match self.variant {

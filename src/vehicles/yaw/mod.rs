@@ -112,7 +112,10 @@ fn run_study(s: &YawScenario, out: Option<&Path>, period: f64) -> Result<RunRepo
         Vec::new(),
     );
     distance.figures = figures_map;
-    checks_out.push(distance);
+    checks_out.push(match start_outside_claim(s) {
+        Some(why) => distance.outside(&why),
+        None => distance,
+    });
     report.checks = checks_out;
     report.simulation = SimStats {
         steps,
@@ -127,6 +130,25 @@ fn run_study(s: &YawScenario, out: Option<&Path>, period: f64) -> Result<RunRepo
         report.files.extend(figures::figures(dir, &curves, &max_diff, slope, intercept)?);
     }
     Ok(report)
+}
+
+/// Why the study starts outside the O(1/wn) claim, if it does. The reset starts each CFBS
+/// heading filter at the plant's `(psi, r)`; where that is not the raw command's
+/// `(psi_c^o(0), psi_c^o'(0))`, the filtered command closes the gap within `1/wn`, by a
+/// torque that grows with `wn` and that BS never applies, and the runs differ by O(1) as
+/// `wn` grows (measured: `max |psi_CFBS - psi_BS|` tends to 0.11 from `wn = 80` to 320 at
+/// `r(0)` 0.5 away from the command's rate), not O(1/wn). The claim is for runs that start
+/// where both controllers agree.
+fn start_outside_claim(s: &YawScenario) -> Option<String> {
+    let m = &s.backstepping;
+    let (psi, r) = closed_loop::YawLoop::heading_and_rate(&m.initial);
+    let (psi_c, rate_c) = (m.system.command.eval(0.0), m.system.command.derivative(0.0, 1));
+    let agree = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()));
+    (!(agree(psi, psi_c) && agree(r, rate_c))).then(|| {
+        format!(
+            "the CFBS filters start at the plant's (psi, r) = ({psi}, {r}) and the raw command at t = 0 is (psi_c, psi_c') = ({psi_c}, {rate_c}): the O(1/wn) distance is claimed for a start where both controllers agree"
+        )
+    })
 }
 
 /// `t, psi_BS, r_BS, tau_BS` then `psi` of every CFBS run, at the CSV output rows of the BS run.
