@@ -26,8 +26,8 @@ pub const MAX_TIME: f64 = 1e7;
 pub const MAX_OMEGA: f64 = 1e3;
 /// Initial integral errors, in each integral's own unit.
 pub const MAX_INTEGRAL_ERROR: f64 = 1e3;
-/// The second-order example's initial state and model error, which have no unit (the
-/// paper's are of order 1): a million times that; beyond it `V` and the field's
+/// The second-order example's initial state, model error and commands, which have no unit
+/// (the paper's are of order 1): a million times that; beyond it `V` and the field's
 /// polynomials lose the digits the checks compare.
 pub const MAX_ABSTRACT: f64 = 1e6;
 /// A vehicle file's masses, added masses included (kg): a large submarine is 1e7 kg.

@@ -116,11 +116,11 @@ pub fn to_string(q: &Q) -> String {
     }
 }
 
-/// The `f64` nearest to `q`, ties to even, subnormals included (num-rational's conversion,
-/// which divides the integers with enough bits instead of rounding each to `f64` first),
-/// and `NaN` where `q` is beyond `f64`'s range. Rounding the numerator and denominator
-/// first, as this did before, was off by an ulp where either has more than 53 bits, and
-/// gave `NaN` for `1e-309`, whose denominator is beyond `f64` although `q` is not.
+/// The `f64` nearest to `q`, ties to even, subnormals included, and `NaN` where `q` is
+/// beyond `f64`'s range: num-rational's conversion, which divides the integers with enough
+/// bits. (Rounding the numerator and the denominator to `f64` first is an ulp off where
+/// either has more than 53 bits, and `NaN` for `1e-309`, whose denominator alone is beyond
+/// `f64`.)
 pub fn to_f64(q: &Q) -> f64 {
     use num_traits::ToPrimitive;
     match q.to_f64() {
