@@ -1,7 +1,8 @@
 //! The IMU (sec. 3.3.1): accelerometers and fiber-optic gyros sampled at every integration
 //! step, each axis with white noise and a bias that is a random walk. Each output is the
 //! mean over its sample period (the increments a strapdown IMU delivers), by the trapezoid
-//! rule on the true motion at the period's ends.
+//! rule on the true motion at the period's ends: its start as the step begins, after the
+//! sample and any reset that changed the thrust there ([`crate::system::Sampler::starts_step`]).
 
 use super::eskf::ImuModel;
 use super::truth::Truth;

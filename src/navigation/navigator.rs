@@ -43,7 +43,8 @@ pub struct Navigator {
     sensors: Vec<Box<dyn Aiding>>,
     filter: Option<Eskf>,
     imu: ImuTruth,
-    /// The IMU's noise-free output at the last sample time.
+    /// The IMU's noise-free output where the step being integrated started
+    /// ([`Sampler::starts_step`]): the trapezoid's first end.
     ideal: Option<ImuSample>,
     /// Its last output (what the filter propagated with, and the rate the controller reads).
     held: Option<ImuSample>,
@@ -251,7 +252,6 @@ impl<S: Navigated> Sampler<S> for Navigator {
             None => {
                 let ideal = self.imu.ideal(&truth);
                 self.held = Some(self.imu.output(&ideal, &ideal, self.k, sys.imu_period()));
-                self.ideal = Some(ideal);
                 self.start(&truth)
             }
             Some(mut f) => {
@@ -265,7 +265,6 @@ impl<S: Navigated> Sampler<S> for Navigator {
                         .output(self.ideal.as_ref().unwrap_or(&ideal), &ideal, self.k, sys.imu_period());
                     f.predict(&out.force, &out.rate, h);
                     self.held = Some(out);
-                    self.ideal = Some(ideal);
                 }
                 f
             }
@@ -275,5 +274,13 @@ impl<S: Navigated> Sampler<S> for Navigator {
         self.t_prev = t;
         self.write(sys, &filter, &truth, z);
         self.filter = Some(filter);
+    }
+
+    /// The motion's start for the IMU's mean over the step: the acceleration the plant has
+    /// from `z` on, after this sample's estimate (and any reset) changed the thrust. The
+    /// truth [`Sampler::sample`] saw at the same `t` is the acceleration before that change,
+    /// the end of the step before.
+    fn starts_step(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64]) {
+        self.ideal = Some(self.imu.ideal(&sys.truth(mode, t, z)));
     }
 }

@@ -184,6 +184,13 @@ pub trait Sampler<S: ClosedLoop> {
     /// behavior's reset), in `mode`: update the discrete state and write the sampled
     /// states of `z`.
     fn sample(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &mut [f64]);
+
+    /// At time `t`, in `mode`, just before a step from `z`: after the last
+    /// [`Sampler::sample`] and after any reset the planner applied since, so `z` is the
+    /// state the step integrates from. A discrete part that measures the motion over the
+    /// step (an IMU's mean over its sample period) takes the motion's start here: a sample
+    /// or a reset changes what the controller reads, and with it the acceleration.
+    fn starts_step(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64]);
 }
 
 /// A closed loop whose behaviors expose their compensated-error structure (for the

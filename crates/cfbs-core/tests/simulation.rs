@@ -1,6 +1,7 @@
 //! The simulator on the toy system (`common`): RK4's stage times, the readout it records at
 //! each row, a state that stops being a number, the configurations it refuses, the last
-//! step cut to the end time, and the field evaluations a step costs.
+//! step cut to the end time, the field evaluations a step costs, and the state a loop's
+//! discrete part sees at each step's start.
 
 mod common;
 
@@ -286,6 +287,39 @@ fn a_step_evaluates_the_field_four_times_and_a_switch_adds_a_row() {
     assert_eq!(trace.len(), 1 + trace.steps + trace.switches.len());
     // 0.503 s, 0.5 s and 0.752 s at dt = 0.01: 51 + 50 + 76 steps, each segment's last cut
     assert_eq!(trace.steps, 51 + 50 + 76);
+}
+
+/// The discrete part sees the state every step integrates from: after its own sample and
+/// after the reset of each switch (the rows a step starts from), never the state before
+/// either (a sample here writes `r`, and each reset sets it to 0).
+#[test]
+fn the_sampler_sees_each_step_start_after_its_sample_and_the_reset() {
+    let log = common::StepLog::default();
+    let sys = Toy {
+        step_starts: Some(log.clone()),
+        ..Toy::new(2.0)
+    };
+    let m = mission(sys, &[(0, 1.0, 0.503), (1, -1.0, 0.5), (0, 0.5, 0.752)], 0.0, 0.25);
+    let trace = m.simulate().unwrap();
+    assert_eq!(trace.switches.len(), 2);
+    let calls = log.lock().unwrap().clone();
+    let bits = |t: f64, z: &[f64]| (t.to_bits(), z.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    let starts: Vec<_> = (0..trace.len())
+        .filter(|&k| trace.field_at(k).is_some())
+        .map(|k| bits(trace.t[k], trace.state(k)))
+        .collect();
+    assert_eq!(starts.len(), trace.steps);
+    let seen: Vec<_> = calls.iter().map(|(t, z)| bits(*t, z)).collect();
+    let first = seen.iter().zip(&starts).position(|(a, b)| a != b);
+    assert!(
+        seen == starts,
+        "one call per step, with the state it starts from: {} calls, {} steps, first differing at {first:?}",
+        seen.len(),
+        starts.len()
+    );
+    // the first step and the first after each switch start after a reset (r = 0 there, the
+    // sample count elsewhere)
+    assert_eq!(calls.iter().filter(|(_, z)| z[2] == 0.0).count(), 1 + trace.switches.len());
 }
 
 #[test]

@@ -7,7 +7,7 @@
 //! step's start, to [`EVENT_TOLERANCE`] s: the switch happens at the first time the guard
 //! holds for the numerical solution, not at the next grid point. A loop's discrete-time
 //! part ([`crate::system::Sampler`]) acts at the start, before the first reset, and after
-//! every accepted step.
+//! every accepted step, and sees the state each step starts from.
 
 pub mod rk4;
 pub mod trace;
@@ -128,6 +128,9 @@ pub fn simulate<S: ClosedLoop>(sys: &S, plan: &Planner<S::Mode>, z0: &[f64], cfg
         }
         if let Some(te) = event.filter(|&te| te <= t1) {
             (h, t1, at_event) = (te - t, te, true);
+        }
+        if let Some(s) = &mut sampler {
+            s.starts_step(sys, mode, t, &z);
         }
         rk.step(sys, mode, t, &z, h, &mut z1);
         check_finite(&trace.state_names, t1, &z1)?;

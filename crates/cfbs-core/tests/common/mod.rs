@@ -63,6 +63,29 @@ pub struct Toy {
     pub ignores: Vec<usize>,
     /// How many times its field was evaluated.
     pub evaluations: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    /// With a log, the toy has a discrete part: each sample sets `r` to the number of
+    /// samples so far, and the time and state each step starts from are logged.
+    pub step_starts: Option<StepLog>,
+}
+
+/// The `(t, z)` a toy's discrete part was given at each step's start.
+pub type StepLog = std::sync::Arc<std::sync::Mutex<Vec<(f64, Vec<f64>)>>>;
+
+/// The toy's discrete part ([`Toy::step_starts`]).
+struct Counter {
+    samples: f64,
+    log: StepLog,
+}
+
+impl cfbs_core::system::Sampler<Toy> for Counter {
+    fn sample(&mut self, _sys: &Toy, _mode: &Mode, _t: f64, z: &mut [f64]) {
+        self.samples += 1.0;
+        z[2] = self.samples;
+    }
+
+    fn starts_step(&mut self, _sys: &Toy, _mode: &Mode, t: f64, z: &[f64]) {
+        self.log.lock().unwrap().push((t, z.to_vec()));
+    }
 }
 
 pub const WEIGHTS: [f64; 2] = [1.0, 2.0];
@@ -87,6 +110,7 @@ impl Toy {
             r_weight: 0.0,
             ignores: Vec::new(),
             evaluations: Default::default(),
+            step_starts: None,
         }
     }
 }
@@ -134,6 +158,15 @@ impl ClosedLoop for Toy {
         dz[0] = -(z[0] - z[1]) * T::c(self.k) + T::c(push) + T::c(self.drift) + T::c(self.ramp * t.powi(3));
         dz[1] = T::zero();
         dz[2] = z[2] * T::c(self.r_rate);
+    }
+
+    fn sampler(&self) -> Option<Box<dyn cfbs_core::system::Sampler<Self>>> {
+        self.step_starts.as_ref().map(|log| {
+            Box::new(Counter {
+                samples: 0.0,
+                log: log.clone(),
+            }) as Box<dyn cfbs_core::system::Sampler<Self>>
+        })
     }
 
     fn reset(&self, mode: &Mode, _t: f64, z: &mut [f64]) {
