@@ -338,4 +338,57 @@ fn an_inconsistency_cannot_widen_its_own_nees_bounds() {
     let bad = nees_trace(1000, |k| if k < 100 { 1.5e7 } else { 15.0 });
     let t = cfbs::navigation::consistency::nees(&bad, 0, &cfg).unwrap();
     assert!(!t.passed(), "{t:?}");
+    // the batch means' reported bounds keep the cap: within one sample's spread of 1
+    assert!(
+        t.batch_means.1 < 1.0 + 4.0 * cfbs::navigation::consistency::MAX_BATCH_SPREAD,
+        "{t:?}"
+    );
+}
+
+/// An error the sensors observe slowly keeps its initial draw for the whole run: NEES/15 at
+/// 1.3 in every batch is a consistent filter's run, which bounds from the batches' spread
+/// (here none) reject and one sample's bounds accept; beyond those it fails.
+#[test]
+fn a_run_wide_nees_offset_is_within_one_samples_bounds_and_a_larger_one_fails() {
+    let cfg = cfbs::navigation::config::ConsistencyConfig::default();
+    let test = |nees15: f64| cfbs::navigation::consistency::nees(&nees_trace(1000, |_| 15.0 * nees15), 0, &cfg).unwrap();
+    let offset = test(1.3);
+    assert!(offset.passed(), "{offset:?}");
+    assert!(offset.normalized > offset.batch_means.1, "{offset:?}");
+    for wrong in [2.6, 0.2] {
+        let t = test(wrong);
+        assert!(!t.passed(), "NEES/15 {wrong}: {t:?}");
+    }
+}
+
+/// `significance` is the check's false-alarm probability, split over its tests: with the
+/// NEES and four sensors, a sum that a single test at 0.01 rejects but one at 0.01 / 5
+/// accepts passes the check, and a sum beyond both fails it.
+#[test]
+fn the_check_splits_its_significance_over_its_tests() {
+    use cfbs::navigation::columns as col;
+    use cfbs::navigation::sensor::SensorId;
+    let cfg = cfbs::navigation::config::ConsistencyConfig::default();
+    let rows = 1000;
+    let upper = |alpha: f64| ChiSquareTest::new(rows as f64, rows as f64, rows, alpha).unwrap().upper;
+    let (single, split) = (upper(cfg.significance), upper(cfg.significance / 5.0));
+    assert!(single < split);
+    let with_pressure = |nis: f64| {
+        let mut trace = nees_trace(rows, |k| if k % 2 == 0 { 12.0 } else { 18.0 });
+        let n = trace.state_names.len();
+        for k in 0..rows {
+            for s in SensorId::ALL {
+                let o = k * n + col::sensor(s);
+                let value = if s == SensorId::Pressure { nis } else { 1.0 };
+                trace.z[o..o + 3].copy_from_slice(&[value, 1.0, (k + 1) as f64]);
+            }
+        }
+        cfbs::navigation::consistency::consistency(&trace, 0, &cfg, &SensorId::ALL)
+    };
+    let between = with_pressure(0.5 * (single + split));
+    assert!(between.passed, "{}", between.summary);
+    assert_eq!(between.figures["significance_per_test"], cfg.significance / 5.0);
+    assert!(between.figures["pressure"]["normalized"].as_f64().unwrap() > single);
+    let beyond = with_pressure(split + 0.01);
+    assert!(!beyond.passed, "{}", beyond.summary);
 }

@@ -38,7 +38,9 @@ impl Default for InitialError {
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ConsistencyConfig {
-    /// Significance of each two-sided chi-square test.
+    /// Significance of `navigation_consistency`: the probability that a consistent filter
+    /// fails it. Its NEES test and each sensor's NIS test are made at this divided by
+    /// their number (Bonferroni).
     pub significance: f64,
     /// Number of batches of the NEES test (at least 2).
     pub nees_batches: usize,

@@ -6,7 +6,7 @@
 //!   consistency each is chi-square with 15 degrees of freedom, mean 15. The samples of one
 //!   run are strongly correlated in time (a bias error lasts hundreds of seconds), so the
 //!   chi-square bounds of their sum, which assume white samples, would reject a consistent
-//!   filter far more often than stated; the mean is tested by batch means instead
+//!   filter far more often than stated; the mean is held to one sample's bounds instead
 //!   ([`nees`]).
 //! - **NIS**, per aiding sensor: every innovation's `y^T S^-1 y` (the gated ones too: a
 //!   gate that hides a broken model must not hide it from the test). Innovations of a
@@ -80,13 +80,19 @@ fn column(trace: &Trace, block: usize, offset: usize) -> impl Iterator<Item = f6
 /// of a batch is the same.
 pub const MAX_BATCH_SPREAD: f64 = 0.365_148_371_670_110_7;
 
-/// The NEES test of a trace's navigation block at `block`, by batch means: the run is cut
-/// into `nees_batches` batches of equal duration, and the mean NEES over the run (divided
-/// by 15) is held to `1 +- t s / sqrt(B)`, `s` the spread of the batch means (divided by
-/// 15, at most [`MAX_BATCH_SPREAD`]), `t` Student's quantile of `B - 1` degrees of freedom
-/// at `significance`. Batch means of a correlated series are close to independent once a
-/// batch is long against the correlation time; the chi-square bounds of `15 K` for `K`
-/// samples, which assume white samples, are reported beside it.
+/// The NEES test of a trace's navigation block at `block`: the mean NEES over the run
+/// (divided by 15) against the two-sided bounds of one chi-square(15)/15 sample at
+/// `significance`, the mean's distribution where its samples are completely correlated.
+///
+/// One run's samples are far from white, and not only over a batch: an error in a
+/// direction the sensors observe slowly (a bias, the heading) keeps its initial draw for
+/// much of the run, an offset every batch shares. No split of one run into batches sees
+/// it, so bounds from their spread reject a consistent filter far more often than stated
+/// (docs/NAVIGATION.md). Reported beside the verdict's bounds: the batch means' (the run
+/// cut into `nees_batches` batches of equal duration, the mean held to
+/// `1 +- t s / sqrt(B)`, `s` their spread, at most [`MAX_BATCH_SPREAD`], `t` Student's
+/// quantile of `B - 1` degrees of freedom), and the white samples' chi-square bounds of
+/// `15 K` for `K` samples.
 pub fn nees(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Option<NeesTest> {
     let b = cfg.nees_batches;
     let t_end = *trace.t.last()?;
@@ -116,12 +122,14 @@ pub fn nees(trace: &Trace, block: usize, cfg: &ConsistencyConfig) -> Option<Nees
         .ok()?
         .inverse_cdf(1.0 - cfg.significance / 2.0);
     let half = t * spread / (b as f64).sqrt();
+    let correlated = ChiSquareTest::new(mean * 15.0, 15.0, n, cfg.significance)?;
     Some(NeesTest {
         batches: b,
         samples: n,
         normalized: mean,
-        lower: 1.0 - half,
-        upper: 1.0 + half,
+        lower: correlated.lower,
+        upper: correlated.upper,
+        batch_means: (1.0 - half, 1.0 + half),
         white: ChiSquareTest::new(mean * 15.0 * n as f64, 15.0 * n as f64, n, cfg.significance)?,
     })
 }
@@ -135,10 +143,12 @@ pub struct NeesTest {
     pub samples: usize,
     /// Mean NEES over the run, divided by 15.
     pub normalized: f64,
-    /// Lower bound of `normalized`.
+    /// Lower bound of `normalized`: one chi-square(15)/15 sample's.
     pub lower: f64,
-    /// Upper bound of `normalized`.
+    /// Upper bound of `normalized`: one chi-square(15)/15 sample's.
     pub upper: f64,
+    /// The batch means' bounds, for reference.
+    pub batch_means: (f64, f64),
     /// The chi-square test as if the samples were white, for reference.
     pub white: ChiSquareTest,
 }
@@ -157,6 +167,7 @@ impl NeesTest {
             "lower": self.lower,
             "upper": self.upper,
             "passed": self.passed(),
+            "batch_means_bounds": [self.batch_means.0, self.batch_means.1],
             "white_samples_bounds": [self.white.lower, self.white.upper],
         })
     }
@@ -186,8 +197,20 @@ pub fn nis(trace: &Trace, block: usize, s: SensorId, cfg: &ConsistencyConfig) ->
 /// `navigation_consistency`: the NEES test and the NIS test of each of `sensors`. Passed
 /// when every test with samples lies within its bounds and the NEES has samples; a sensor
 /// without innovations is named as not verified.
+///
+/// `cfg.significance` is the check's: the probability that a consistent filter fails it.
+/// Each of its `1 + sensors.len()` tests is made at that divided by their number
+/// (Bonferroni), so that the tests together reject a consistent filter at most that often,
+/// whatever their dependence; at `cfg.significance` each, five tests would reject one up to
+/// five times as often.
 pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors: &[SensorId]) -> CheckResult {
-    let mut figures: Vec<(&str, Value)> = Vec::new();
+    let tests = 1 + sensors.len();
+    let each = ConsistencyConfig {
+        significance: cfg.significance / tests as f64,
+        ..*cfg
+    };
+    let cfg = &each;
+    let mut figures: Vec<(&str, Value)> = vec![("significance_per_test", json!(cfg.significance))];
     let mut failed = Vec::new();
     let mut unverified = Vec::new();
     let nees = nees(trace, block, cfg);
@@ -224,8 +247,9 @@ pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors
     let mut summary = if passed {
         let t = nees.as_ref().map_or(f64::NAN, |t| t.normalized);
         format!(
-            "NEES/15 = {t:.3} and every sensor's NIS within their {} chi-square bounds",
-            1.0 - cfg.significance
+            "NEES/15 = {t:.3} and every sensor's NIS within their bounds ({tests} tests at {:.4} each: {} for the check)",
+            cfg.significance,
+            cfg.significance * tests as f64
         )
     } else if failed.is_empty() {
         "no NEES samples: the filter is not verified".to_string()
