@@ -42,7 +42,8 @@ pub struct ConsistencyConfig {
     /// fails it. Its NEES test and each sensor's NIS test are made at this divided by
     /// their number (Bonferroni).
     pub significance: f64,
-    /// Number of batches of the NEES test (at least 2).
+    /// Number of batches of the NEES batch-means bounds reported beside the test's (at
+    /// least 2; a run with fewer rows is too short for the test).
     pub nees_batches: usize,
     /// The biases must have converged by this time (s); the dissertation's filter took
     /// about 500 s (sec. 4.6).
