@@ -84,10 +84,17 @@ pub fn rounding_floor_to<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f6
 
 /// The exact derivative of `V` of `mode`'s behavior at `(t, z)`.
 pub fn derivative_at<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64]) -> DerivativeSample {
+    let mut f = vec![0.0; z.len()];
+    sys.field(mode, t, z, &mut f);
+    derivative_along(sys, mode, t, z, &f)
+}
+
+/// [`derivative_at`] where the field `f` at `(t, z)` is already known (bit for bit
+/// [`ClosedLoop::field`]: a row's recorded field, or one evaluation that also gave the
+/// readout).
+pub fn derivative_along<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64], f: &[f64]) -> DerivativeSample {
     let b = sys.behavior_of(mode);
     let n = z.len();
-    let mut f = vec![0.0; n];
-    sys.field(mode, t, z, &mut f);
     let mut zd: Vec<Dual64> = z.iter().map(|&x| Dual64::from_re(x)).collect();
     let mut ignored = vec![false; n];
     for k in sys.lyapunov_ignores(b) {

@@ -301,6 +301,7 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
     let mut excluded: Vec<usize> = vec![0; nb];
     let mut saturated: Vec<Option<(String, f64)>> = vec![None; nb];
     let mut active = vec![false; nb];
+    let (mut f, mut readout) = (vec![0.0; trace.state_names.len()], vec![0.0; ident.readout_names().len()]);
     for a in &trace.activations {
         active[a.behavior] = true;
         let mode = &m.planner.segments[a.segment].mode;
@@ -320,15 +321,19 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
             }
             let perturbed = perturbed_state(z, &scale, k);
             for (i, state) in [z, &perturbed[..]].into_iter().enumerate() {
-                // the row's own state was just asked of the run's loop
-                let outside = match (i, identity_on) {
-                    (0, None) => z_excluded,
-                    _ => ident.outside_assumptions_at(mode, t, state).is_some(),
+                // the row's own state on the run's loop: its field and readout were recorded
+                let recorded = if i == 0 && identity_on.is_none() { trace.field_at(k) } else { None };
+                let outside = match recorded {
+                    Some(field) => {
+                        f.copy_from_slice(field);
+                        z_excluded
+                    }
+                    None => field_and_judgement(ident, mode, t, state, &mut f, &mut readout).is_some(),
                 };
                 if outside {
                     excluded[a.behavior] += 1;
                 } else {
-                    samples[a.behavior].push(lyapunov_derivative::derivative_at(ident, mode, t, state));
+                    samples[a.behavior].push(lyapunov_derivative::derivative_along(ident, mode, t, state, &f));
                 }
             }
         }
@@ -377,6 +382,22 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
     }
     out.push(zeno::check(trace, m.required_dwell, m.zeno_window));
     out
+}
+
+/// The field at `(t, z)` into `f` and why the theorem's assumptions fail there
+/// ([`ClosedLoop::outside_assumptions_at`]): for a loop with a readout, both from one
+/// evaluation (`readout` of its length); for one without, the loop's own judgement, and the
+/// field only where the state is inside them.
+fn field_and_judgement<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, z: &[f64], f: &mut [f64], readout: &mut [f64]) -> Option<String> {
+    if readout.is_empty() {
+        let why = sys.outside_assumptions_at(mode, t, z);
+        if why.is_none() {
+            sys.field(mode, t, z, f);
+        }
+        return why;
+    }
+    sys.field_and_readout(mode, t, z, f, readout);
+    sys.outside_assumptions_in(readout)
 }
 
 #[cfg(test)]
