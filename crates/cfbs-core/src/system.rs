@@ -189,8 +189,9 @@ pub trait Sampler<S: ClosedLoop> {
     /// [`Sampler::sample`] and after any reset the planner applied since, so `z` is the
     /// state the step integrates from. A discrete part that measures the motion over the
     /// step (an IMU's mean over its sample period) takes the motion's start here: a sample
-    /// or a reset changes what the controller reads, and with it the acceleration.
-    fn starts_step(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64]);
+    /// or a reset changes what the controller reads, and with it the acceleration. Nothing
+    /// by default: a discrete part that only samples.
+    fn starts_step(&mut self, _sys: &S, _mode: &S::Mode, _t: f64, _z: &[f64]) {}
 }
 
 /// A closed loop whose behaviors expose their compensated-error structure (for the
