@@ -204,7 +204,7 @@ pub fn nis(trace: &Trace, block: usize, s: SensorId, cfg: &ConsistencyConfig) ->
 /// whatever their dependence; at `cfg.significance` each, five tests would reject one up to
 /// five times as often.
 pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors: &[SensorId]) -> CheckResult {
-    let tests = 1 + sensors.len();
+    let (tests, overall) = (1 + sensors.len(), cfg.significance);
     let each = ConsistencyConfig {
         significance: cfg.significance / tests as f64,
         ..*cfg
@@ -247,9 +247,8 @@ pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors
     let mut summary = if passed {
         let t = nees.as_ref().map_or(f64::NAN, |t| t.normalized);
         format!(
-            "NEES/15 = {t:.3} and every sensor's NIS within their bounds ({tests} tests at {:.4} each: {} for the check)",
-            cfg.significance,
-            cfg.significance * tests as f64
+            "NEES/15 = {t:.3} and every sensor's NIS within their bounds ({tests} tests at {:.4} each: {overall} for the check)",
+            cfg.significance
         )
     } else if failed.is_empty() {
         "no NEES samples: the filter is not verified".to_string()
