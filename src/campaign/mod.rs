@@ -17,6 +17,7 @@ pub mod mission;
 pub mod output;
 pub mod progress;
 pub mod shrink;
+pub mod steal;
 pub mod summary;
 
 use crate::fault::Fault;
@@ -277,6 +278,9 @@ pub struct Outcome {
     pub faults: Vec<Fault>,
     /// Wall-clock seconds.
     pub seconds: f64,
+    /// The share of the machine's CPU time the hypervisor held back meanwhile
+    /// ([`steal`]); `None` where the machine does not say.
+    pub steal: Option<f64>,
     /// Integration steps simulated (fault-free baselines included).
     pub steps: u64,
     /// The campaign's digest.
@@ -301,6 +305,7 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
     let names: Vec<String> = probed.iter().map(|f| f.name().to_string()).collect();
     let cache = CertificateCache::default();
     let start = std::time::Instant::now();
+    let ticks = steal::CpuTicks::now();
     let count = (0..spec.common().missions).filter(|&i| opts.shard.includes(i)).count() as u64;
     let bar = progress::Progress::new(opts.progress, count);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -346,6 +351,7 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
         cases,
         faults,
         seconds: start.elapsed().as_secs_f64(),
+        steal: steal::CpuTicks::now().zip(ticks).and_then(|(now, then)| now.steal_since(&then)),
         steps: acc.steps,
         digest: spec.common().digest.clone(),
     })

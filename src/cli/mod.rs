@@ -283,10 +283,14 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
     }
     report(&outcome.summary, &args.out);
     println!(
-        "  {:.1} s, {:.1} missions/s, {:.3e} checked steps/s",
+        "  {:.1} s, {:.1} missions/s, {:.3e} checked steps/s{}",
         outcome.seconds,
         outcome.summary.missions as f64 / outcome.seconds.max(1e-9),
-        outcome.steps as f64 / outcome.seconds.max(1e-9)
+        outcome.steps as f64 / outcome.seconds.max(1e-9),
+        outcome
+            .steal
+            .map(|s| format!("; the hypervisor held back {:.0} % of the CPU time meanwhile (steal)", 100.0 * s))
+            .unwrap_or_default()
     );
     campaign_exit(&outcome.summary)
 }
