@@ -4,7 +4,9 @@
 //! the time a virtual CPU was ready to run but not running as *steal*, in the aggregate
 //! `cpu` line of `/proc/stat`. A campaign's wall-clock time on such a machine depends on
 //! the host as much as on cfbs. With 40 % steal, two cores do the work of 1.2. So a timed
-//! campaign says how much was stolen (docs/PERFORMANCE.md).
+//! campaign says how much was stolen (docs/PERFORMANCE.md). Steal is only the part of a
+//! host's load that the guest can see: other guests also slow it through shared caches,
+//! memory and hyperthread siblings, with no steal counted.
 
 /// The aggregate CPU counters of `/proc/stat`, in clock ticks summed over the CPUs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
