@@ -146,6 +146,7 @@ fn positive(field: &'static str, x: f64) -> Result<(), FilterError> {
 }
 
 #[cfg(test)]
+#[allow(clippy::disallowed_methods)] // (the platform's functions are the reference here)
 mod tests {
     use super::*;
     use proptest::prelude::*;

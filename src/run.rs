@@ -193,8 +193,8 @@ pub fn run_mission<S: crate::system::Structured>(
 
 /// Least-squares slope and intercept of `log10 y` against `log10 x`.
 pub fn loglog_fit(x: &[f64], y: &[f64]) -> (f64, f64) {
-    let lx: Vec<f64> = x.iter().map(|v| v.log10()).collect();
-    let ly: Vec<f64> = y.iter().map(|v| v.log10()).collect();
+    let lx: Vec<f64> = x.iter().map(|&v| libm::log10(v)).collect();
+    let ly: Vec<f64> = y.iter().map(|&v| libm::log10(v)).collect();
     let n = lx.len() as f64;
     let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
     let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();

@@ -2,6 +2,7 @@
 //! plant is the documented plant: integrating EQUATIONS.md section 4 (written again here,
 //! independently of `src/`, from the reference text) from a logged state with the logged
 //! thrusts reproduces the next logged state.
+#![allow(clippy::disallowed_methods)] // (the platform's functions are a reference or a test input here)
 
 use cfbs::run::run_scenario;
 use cfbs::scenario::load;

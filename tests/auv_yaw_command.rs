@@ -5,6 +5,7 @@
 //! cosines with one arc tangent; here the printed form, with its own arc tangent, arccos and
 //! unwrapping, is the oracle: for the value, the body-frame velocity, the fallback flag and,
 //! in dual numbers along a random direction, the derivative the checks differentiate.
+#![allow(clippy::disallowed_methods)] // (the platform's functions are a reference or a test input here)
 
 use cfbs::real::Real;
 use cfbs::vehicles::auv::attitude::{Rotation, Tilt};

@@ -55,7 +55,7 @@ fn write_summary(dir: &Path, summary: &Summary) -> Result<(), OutputError> {
             if st.histogram.below > 0 {
                 // zeros and values below the lowest bin, drawn as one bar under it
                 let lo = 10f64.powi(super::summary::LOWEST_DECADE);
-                bars.insert(0, (lo / 10f64.powf(0.25), lo, st.histogram.below));
+                bars.insert(0, (lo / libm::pow(10.0, 0.25), lo, st.histogram.below));
             }
             plot::histogram(&path, &title, m.name(), &bars, m.limit())?;
         }

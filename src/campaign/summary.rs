@@ -47,7 +47,7 @@ impl Histogram {
         if x.is_nan() || x < 10f64.powi(LOWEST_DECADE) {
             return None;
         }
-        let k = ((x.log10() - LOWEST_DECADE as f64) * BINS_PER_DECADE as f64).floor();
+        let k = ((libm::log10(x) - LOWEST_DECADE as f64) * BINS_PER_DECADE as f64).floor();
         Some(k.clamp(0.0, ((HIGHEST_DECADE - LOWEST_DECADE) * BINS_PER_DECADE) as f64) as usize)
     }
 
@@ -71,7 +71,7 @@ impl Histogram {
 
     /// `(lower edge, upper edge, count)` of each nonempty bin.
     pub fn bars(&self) -> Vec<(f64, f64, u64)> {
-        let edge = |k: usize| 10f64.powf(LOWEST_DECADE as f64 + k as f64 / BINS_PER_DECADE as f64);
+        let edge = |k: usize| libm::pow(10.0, LOWEST_DECADE as f64 + k as f64 / BINS_PER_DECADE as f64);
         self.counts
             .iter()
             .enumerate()

@@ -198,7 +198,11 @@ impl RobustParts {
 /// rate was found.
 pub fn envelope(s: &ErrorStructure, env: &Envelope) -> Option<(Q, Q, Q)> {
     let parts = RobustParts::new(s, env);
-    let f = |le: f64, lt: f64| parts.best_alpha(10f64.powf(le), 10f64.powf(lt)).unwrap_or(f64::NEG_INFINITY);
+    let f = |le: f64, lt: f64| {
+        parts
+            .best_alpha(libm::pow(10.0, le), libm::pow(10.0, lt))
+            .unwrap_or(f64::NEG_INFINITY)
+    };
     // log10 eps in [-4, 0], log10 tau in [-3, 1]
     let mut best = (f64::NEG_INFINITY, -2.0, 0.0);
     for i in 0..=16 {
@@ -228,8 +232,8 @@ pub fn envelope(s: &ErrorStructure, env: &Envelope) -> Option<(Q, Q, Q)> {
     if !(a.is_finite() && a > 0.0) {
         return None;
     }
-    let eps = rational::round(10f64.powf(le), 6);
-    let tau = rational::round(10f64.powf(lt), 6);
+    let eps = rational::round(libm::pow(10.0, le), 6);
+    let tau = rational::round(libm::pow(10.0, lt), 6);
     let mut fraction = 0.999;
     for _ in 0..20 {
         let alpha = rational::round(fraction * a, 8);

@@ -59,8 +59,8 @@ pub fn wrap(a: f64) -> f64 {
 /// `T(Theta)`, the map from body rates to Euler-angle rates (3.2); to first order also
 /// from a body-frame rotation error to the Euler angles' error.
 pub fn euler_rate_matrix(att: [f64; 3]) -> nalgebra::Matrix3<f64> {
-    let (sf, cf) = att[0].sin_cos();
-    let (tt, ct) = (att[1].tan(), att[1].cos());
+    let (sf, cf) = libm::sincos(att[0]);
+    let (tt, ct) = (libm::tan(att[1]), libm::cos(att[1]));
     nalgebra::Matrix3::new(1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct)
 }
 

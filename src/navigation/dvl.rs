@@ -77,7 +77,7 @@ impl Dvl {
     pub fn beam(&self, i: usize) -> Vector3<f64> {
         let a = self.beam_angle.to_radians();
         let az = (45.0 + 90.0 * i as f64).to_radians();
-        Vector3::new(a.sin() * az.cos(), a.sin() * az.sin(), a.cos())
+        Vector3::new(libm::sin(a) * libm::cos(az), libm::sin(a) * libm::sin(az), libm::cos(a))
     }
 }
 
@@ -94,7 +94,7 @@ impl Aiding for Dvl {
     fn measure(&self, truth: &Truth, scene: &dyn Scene, noise: &mut dyn FnMut() -> f64) -> Option<Reading> {
         let r = truth.q.to_rotation_matrix().into_inner();
         let v_body = r.transpose() * truth.v;
-        let cos_limit = self.incidence_limit.to_radians().cos();
+        let cos_limit = libm::cos(self.incidence_limit.to_radians());
         let (mut values, mut parts) = (Vec::new(), Vec::new());
         for i in 0..4 {
             let b = self.beam(i);

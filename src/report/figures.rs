@@ -109,7 +109,7 @@ pub struct RobustSeries {
 /// `log10 x`, NaN for `x <= 0` (a gap in the curve, not a line to minus infinity).
 pub fn log10_or_gap(x: f64) -> f64 {
     if x > 0.0 {
-        x.log10()
+        libm::log10(x)
     } else {
         f64::NAN
     }

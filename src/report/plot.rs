@@ -198,7 +198,7 @@ pub fn histogram(path: &Path, title: &str, x_label: &str, bars: &[(f64, f64, u64
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
-        let lg = |x: f64| x.log10();
+        let lg = |x: f64| libm::log10(x);
         let xs = bars.iter().flat_map(|b| [lg(b.0), lg(b.1)]).chain(limit.map(lg));
         let (x0, x1) = range(xs);
         let top = bars.iter().map(|b| b.2).max().unwrap_or(1) as f64 * 1.1;

@@ -17,6 +17,11 @@ pub trait Real: RealField + Copy {
     /// number's parts by the chain rule on it, so that the `f64` evaluation of a model and
     /// the real part of its dual evaluation agree bit for bit.
     fn sincos(self) -> (Self, Self);
+    /// `atan2(self, x)`, the angle of `(x, self)`: the real part by the `libm` crate's
+    /// `atan2`, so that it is the same bits on every machine (the platform library's may
+    /// pick another code path by CPU or by its version), a dual number's other parts those
+    /// of [`nalgebra::RealField::atan2`], which are algebraic in the real parts.
+    fn portable_atan2(self, x: Self) -> Self;
 }
 
 impl Real for f64 {
@@ -31,6 +36,10 @@ impl Real for f64 {
     #[inline]
     fn sincos(self) -> (Self, Self) {
         libm::sincos(self)
+    }
+    #[inline]
+    fn portable_atan2(self, x: Self) -> Self {
+        libm::atan2(self, x)
     }
 }
 
@@ -47,6 +56,14 @@ impl Real for num_dual::Dual64 {
     fn sincos(self) -> (Self, Self) {
         let (s, c) = libm::sincos(self.re);
         (num_dual::Dual64::new(s, c * self.eps), num_dual::Dual64::new(c, -s * self.eps))
+    }
+    #[inline]
+    // (the platform's atan2 of the real part is replaced: only the algebraic parts are kept)
+    #[allow(clippy::disallowed_methods)]
+    fn portable_atan2(self, x: Self) -> Self {
+        let mut a = RealField::atan2(self, x);
+        a.re = libm::atan2(self.re, x.re);
+        a
     }
 }
 
@@ -72,6 +89,14 @@ impl Real for num_dual::HyperDual64 {
             num_dual::HyperDual64::new(c, -s * e1, -s * e2, -s * e12 - c * e1 * e2),
         )
     }
+    #[inline]
+    // (the platform's atan2 of the real part is replaced: only the algebraic parts are kept)
+    #[allow(clippy::disallowed_methods)]
+    fn portable_atan2(self, x: Self) -> Self {
+        let mut a = RealField::atan2(self, x);
+        a.re = libm::atan2(self.re, x.re);
+        a
+    }
 }
 
 /// `x` clipped to `[lo, hi]`, written with comparisons on the real part so that a dual
@@ -88,6 +113,7 @@ pub fn clip<T: Real>(x: T, lo: f64, hi: f64) -> T {
 }
 
 #[cfg(test)]
+#[allow(clippy::disallowed_methods)] // (the platform's functions are the reference here)
 mod tests {
     use super::Real;
     use num_dual::{Dual64, DualNum, HyperDual64};
@@ -121,6 +147,37 @@ mod tests {
             ] {
                 assert!((a - b).abs() <= 1e-14, "{x}: {a} against {b}");
             }
+        }
+    }
+
+    /// `portable_atan2` is `atan2` to within an ulp in `f64`, in every quadrant and on the
+    /// axes; a dual or hyper-dual number's real part is the `f64` value bit for bit, and
+    /// its derivative parts are those of `d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)`.
+    #[test]
+    fn portable_atan2_is_the_angle_with_its_derivatives() {
+        let ulp = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).abs();
+        for k in 0..2000 {
+            let angle = -3.2 + 0.0032 * k as f64;
+            let r = 10f64.powi(k % 9 - 4);
+            let (y, x) = (r * angle.sin(), r * angle.cos());
+            let a = y.portable_atan2(x);
+            assert!(ulp(a, y.atan2(x)) <= 1, "({y}, {x})");
+            let (dy, dx) = (0.3 - 0.0004 * k as f64, -0.8 + 0.0007 * k as f64);
+            let d = Dual64::new(y, dy).portable_atan2(Dual64::new(x, dx));
+            assert_eq!(d.re.to_bits(), a.to_bits());
+            let slope = (x * dy - y * dx) / (x * x + y * y);
+            assert!(
+                (d.eps - slope).abs() <= 1e-12 * slope.abs().max(1.0),
+                "({y}, {x}): {} against {slope}",
+                d.eps
+            );
+            let h = HyperDual64::new(y, dy, 0.5, 0.0).portable_atan2(HyperDual64::new(x, dx, -0.2, 0.0));
+            let q = HyperDual64::new(y, dy, 0.5, 0.0).atan2(HyperDual64::new(x, dx, -0.2, 0.0));
+            assert_eq!(h.re.to_bits(), a.to_bits());
+            assert_eq!((h.eps1, h.eps2, h.eps1eps2), (q.eps1, q.eps2, q.eps1eps2));
+        }
+        for (y, x) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (-0.0, -1.0)] {
+            assert_eq!(y.portable_atan2(x).to_bits(), y.atan2(x).to_bits(), "({y}, {x})");
         }
     }
 }

@@ -14,7 +14,7 @@ fn splitmix(mut x: u64) -> u64 {
 /// stage inside one hold period sees the same value and runs are reproducible.
 pub fn gaussian(seed: u64, k: i64, channel: u64) -> f64 {
     let (radius, angle) = box_muller(seed, k, channel);
-    radius * angle.cos()
+    radius * libm::cos(angle)
 }
 
 /// Two independent standard normals that depend only on `(seed, k, channel)`: the two
@@ -32,5 +32,5 @@ fn box_muller(seed: u64, k: i64, channel: u64) -> (f64, f64) {
     let h = splitmix(seed ^ splitmix((k as u64).wrapping_mul(0x1000_0000_01B3) ^ channel.wrapping_mul(0x9E37)));
     let u1 = ((h >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
     let u2 = ((splitmix(h) >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
-    ((-2.0 * u1.ln()).sqrt(), 2.0 * std::f64::consts::PI * u2)
+    ((-2.0 * libm::log(u1)).sqrt(), 2.0 * std::f64::consts::PI * u2)
 }

@@ -2,6 +2,7 @@
 //! returns for a mission inside the assumptions, for each planted fault, and outside the
 //! assumptions; and the planner's minimum dwell on random missions whose timed and guarded
 //! segments are shorter and longer than the dwell, in every switch direction.
+#![allow(clippy::disallowed_methods)] // (the platform's functions are a reference or a test input here)
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The planner's pieces on their own: command signals and their derivatives, guard values,
 //! arming, segment choice, the memoryless (`zero-dwell`) supervision and its mutant.
+#![allow(clippy::disallowed_methods)] // (the platform's functions are a reference or a test input here)
 
 mod common;
 

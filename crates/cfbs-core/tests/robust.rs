@@ -2,6 +2,7 @@
 //! covers passes with the measured disturbance; a loop that is not the certified one, a
 //! certificate that claims too much, an envelope left, or a reset that leaves more than the
 //! integral errors fails; a behavior without a certificate is not verified.
+#![allow(clippy::disallowed_methods)] // (the platform's functions are a reference or a test input here)
 
 mod common;
 

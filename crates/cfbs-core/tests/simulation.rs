@@ -2,6 +2,7 @@
 //! each row, a state that stops being a number, the configurations it refuses, the last
 //! step cut to the end time, the field evaluations a step costs, and the state a loop's
 //! discrete part sees at each step's start.
+#![allow(clippy::disallowed_methods)] // (the platform's functions are a reference or a test input here)
 
 mod common;
 

@@ -508,5 +508,5 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
         }
     }
     let ((sin_rel, cos_rel), body, _) = best.expect("two candidates");
-    (psi_c + sin_rel.atan2(cos_rel), body, clipped)
+    (psi_c + sin_rel.portable_atan2(cos_rel), body, clipped)
 }

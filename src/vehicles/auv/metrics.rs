@@ -53,7 +53,7 @@ impl crate::vehicles::Metrics for AuvLoop {
                 stats[2].add((z[4] - z[20]) * deg);
                 stats[3].add((z[5] - z[22]) * deg);
                 if !matches!(mode, AuvMode::B2 { .. }) {
-                    stats[4].add((z[0] - z[12]).hypot(z[1] - z[14]));
+                    stats[4].add(libm::hypot(z[0] - z[12], z[1] - z[14]));
                 }
                 if let AuvMode::B3 { follow, .. } = mode {
                     stand_err = stand_err.max((AuvLoop::standoff(mode, z) - follow.standoff).abs());

@@ -155,7 +155,8 @@ impl Surface {
 /// when heading `psi`, each clipped to +-`limit` rad: pitch `-atan(slope ahead)`, roll
 /// `atan(slope to starboard)`.
 pub fn parallel_attitude([gn, ge]: [f64; 2], psi: f64, limit: f64) -> [f64; 2] {
-    let ahead = gn * psi.cos() + ge * psi.sin();
-    let right = -gn * psi.sin() + ge * psi.cos();
-    [right.atan().clamp(-limit, limit), (-ahead.atan()).clamp(-limit, limit)]
+    let (sp, cp) = libm::sincos(psi);
+    let ahead = gn * cp + ge * sp;
+    let right = -gn * sp + ge * cp;
+    [libm::atan(right).clamp(-limit, limit), (-libm::atan(ahead)).clamp(-limit, limit)]
 }

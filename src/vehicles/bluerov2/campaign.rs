@@ -248,7 +248,7 @@ impl Generator for RovCampaign {
             integral_errors,
             gain_scale,
             legs,
-            current: current_on.then(|| [speed * heading.cos(), speed * heading.sin()]),
+            current: current_on.then(|| [speed * libm::cos(heading), speed * libm::sin(heading)]),
             model_error: model_on.then_some(round9(factor)),
         };
         r(&mut d.start);

@@ -40,7 +40,7 @@ impl crate::vehicles::Metrics for RovLoop {
                 if trace.t[k] - a.t_start < SETTLE {
                     continue;
                 }
-                stats[0].add((z[0] - c(z, 0)).hypot(z[1] - c(z, 1)));
+                stats[0].add(libm::hypot(z[0] - c(z, 0), z[1] - c(z, 1)));
                 stats[1].add(z[2] - c(z, 2));
                 for i in 0..3 {
                     stats[2 + i].add((z[3 + i] - c(z, 3 + i)) * deg);

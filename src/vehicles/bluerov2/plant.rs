@@ -110,7 +110,8 @@ pub fn rotation<T: Real>(phi: T, theta: T, psi: T) -> [[T; 3]; 3] {
 /// `T(Theta)`: Euler-angle rates from body rates, row-major.
 pub fn angular<T: Real>(phi: T, theta: T) -> [[T; 3]; 3] {
     let (sf, cf) = phi.sincos();
-    let (tt, ct) = (theta.tan(), theta.cos());
+    let (st, ct) = theta.sincos();
+    let tt = st / ct;
     let (zero, one) = (T::zero(), T::one());
     [[one, sf * tt, cf * tt], [zero, cf, -sf], [zero, sf / ct, cf / ct]]
 }

@@ -236,7 +236,7 @@ fn segments(raw: &Raw, start: [f64; 6], radius: f64) -> Result<Vec<Segment<RovMo
                 let (dx, dy) = (to[0] - at[0], to[1] - at[1]);
                 heading = match s.heading {
                     Some(h) => magnitude(&f("heading"), h, limits::MAX_ANGLE_DEG, "deg")? * DEG,
-                    None if dx.hypot(dy) > 1e-9 => dy.atan2(dx),
+                    None if libm::hypot(dx, dy) > 1e-9 => libm::atan2(dy, dx),
                     None => heading,
                 };
                 let mode = RovMode::Track {

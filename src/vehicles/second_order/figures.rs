@@ -60,7 +60,7 @@ impl Figures for super::closed_loop::SecondOrderLoop {
             .iter()
             .zip(c.get("x2b"))
             .zip(&c.behavior)
-            .map(|((e1, e2), &b)| if b == 0 { e1.hypot(e2) } else { e2.abs() })
+            .map(|((e1, e2), &b)| if b == 0 { libm::hypot(*e1, e2) } else { e2.abs() })
             .collect();
         let fig3 = [
             Panel {

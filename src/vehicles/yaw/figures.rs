@@ -16,8 +16,8 @@ pub struct YawCurve {
 
 /// The yaw study's figure: the difference over time for each `wn`, and the log-log fit.
 pub fn figures(dir: &Path, curves: &[YawCurve], max_diff: &[f64], slope: f64, intercept: f64) -> Result<Vec<String>, OutputError> {
-    let lw: Vec<f64> = curves.iter().map(|c| c.wn.log10()).collect();
-    let ld: Vec<f64> = max_diff.iter().map(|d| d.log10()).collect();
+    let lw: Vec<f64> = curves.iter().map(|c| libm::log10(c.wn)).collect();
+    let ld: Vec<f64> = max_diff.iter().map(|&d| libm::log10(d)).collect();
     let fit: Vec<f64> = lw.iter().map(|x| intercept + slope * x).collect();
     let panels = [
         Panel {

@@ -369,12 +369,12 @@ fn activation<S: Structured>(
         // (the rows are mostly one step apart: the factor of the last step again)
         let h = t - t_prev;
         if h != step.0 {
-            step = (h, (-2.0 * c.alpha * h).exp());
+            step = (h, libm::exp(-2.0 * c.alpha * h));
         }
         let step = step.1;
         forced = forced * step + c.gamma * d2_step * (1.0 - step) / (2.0 * c.alpha);
         t_prev = t;
-        let decay = (-2.0 * c.alpha * (t - t0)).exp();
+        let decay = libm::exp(-2.0 * c.alpha * (t - t0));
         let bound = v_start * decay + forced;
         let v = form.value(nu);
         out.values.push((v, bound));

@@ -61,7 +61,7 @@ impl Signal {
             } => {
                 // d^k/dt^k sin(w t + p) = w^k sin(w t + p + k pi/2)
                 let arg = t * T::c(omega) + T::c(phase + f64::from(order) * std::f64::consts::FRAC_PI_2);
-                let base = T::c(amplitude * omega.powi(order as i32)) * arg.sin();
+                let base = T::c(amplitude * omega.powi(order as i32)) * arg.sincos().0;
                 if order == 0 {
                     base + T::c(offset)
                 } else {

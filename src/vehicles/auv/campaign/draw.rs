@@ -119,7 +119,7 @@ impl Draw {
         let current_on = rng.random::<f64>() < e.current;
         let speed = e.current_speed.map_or(0.0, |r| uniform(&mut rng, r));
         let heading = uniform(&mut rng, Range { lo: 0.0, hi: 360.0 }).to_radians();
-        let current = current_on.then(|| [speed * heading.cos(), speed * heading.sin()]);
+        let current = current_on.then(|| [speed * libm::cos(heading), speed * libm::sin(heading)]);
         let noise = rng.random::<f64>() < e.noise;
         let model_on = rng.random::<f64>() < e.model_error;
         let factor = e.model_error_factor.map_or(1.0, |r| uniform(&mut rng, r));
