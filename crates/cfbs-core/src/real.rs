@@ -161,7 +161,8 @@ mod tests {
             let r = 10f64.powi(k % 9 - 4);
             let (y, x) = (r * angle.sin(), r * angle.cos());
             let a = y.portable_atan2(x);
-            assert!(ulp(a, y.atan2(x)) <= 1, "({y}, {x})");
+            // (each within an ulp of the angle, so within two of each other on any platform)
+            assert!(ulp(a, y.atan2(x)) <= 2, "({y}, {x})");
             let (dy, dx) = (0.3 - 0.0004 * k as f64, -0.8 + 0.0007 * k as f64);
             let d = Dual64::new(y, dy).portable_atan2(Dual64::new(x, dx));
             assert_eq!(d.re.to_bits(), a.to_bits());
