@@ -392,3 +392,32 @@ fn the_check_splits_its_significance_over_its_tests() {
     let beyond = with_pressure(split + 0.01);
     assert!(!beyond.passed, "{}", beyond.summary);
 }
+
+#[test]
+fn a_sensor_without_innovations_leaves_the_check_not_verified_not_passed() {
+    use cfbs::checks::Status;
+    use cfbs::navigation::columns as col;
+    use cfbs::navigation::sensor::SensorId;
+    let cfg = cfbs::navigation::config::ConsistencyConfig::default();
+    let rows = 1000;
+    let run = |lbl_innovations: bool| {
+        let mut trace = nees_trace(rows, |k| if k % 2 == 0 { 12.0 } else { 18.0 });
+        let n = trace.state_names.len();
+        for k in 0..rows {
+            for s in SensorId::ALL {
+                if s == SensorId::Lbl && !lbl_innovations {
+                    continue;
+                }
+                let o = k * n + col::sensor(s);
+                trace.z[o..o + 3].copy_from_slice(&[1.0, 1.0, (k + 1) as f64]);
+            }
+        }
+        cfbs::navigation::consistency::consistency(&trace, 0, &cfg, &SensorId::ALL)
+    };
+    let all = run(true);
+    assert_eq!(all.status, Status::Passed, "{}", all.summary);
+    let silent = run(false);
+    assert!(!silent.passed, "{}", silent.summary);
+    assert_eq!(silent.status, Status::OutsideAssumptions, "{}", silent.summary);
+    assert!(silent.summary.contains("lbl"), "{}", silent.summary);
+}

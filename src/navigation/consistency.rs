@@ -195,8 +195,9 @@ pub fn nis(trace: &Trace, block: usize, s: SensorId, cfg: &ConsistencyConfig) ->
 }
 
 /// `navigation_consistency`: the NEES test and the NIS test of each of `sensors`. Passed
-/// when every test with samples lies within its bounds and the NEES has samples; a sensor
-/// without innovations is named as not verified.
+/// when every test is made and lies within its bounds; failed when a test that was made
+/// lies outside them; otherwise not verified, naming what had no samples (the NEES, or a
+/// sensor without innovations).
 ///
 /// `cfg.significance` is the check's: the probability that a consistent filter fails it.
 /// Each of its `1 + sensors.len()` tests is made at that divided by their number
@@ -259,11 +260,15 @@ pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors
         summary.push_str(&format!("; not verified: {}", unverified.join(", ")));
     }
     let result = CheckResult::new(CheckId::NavigationConsistency, None, passed, summary, figures);
-    if nees.is_none() && failed.is_empty() {
-        // nothing failed, nothing was shown: not verified, never passed
-        return result.outside("the run has fewer rows than the NEES test has batches");
+    if !failed.is_empty() {
+        return result;
     }
-    result
+    // nothing failed, but a test that was not made shows nothing: not verified, never passed
+    match nees {
+        None => result.outside("the run has fewer rows than the NEES test has batches"),
+        Some(_) if !unverified.is_empty() => result.outside(&format!("no NIS test of {}", unverified.join(", "))),
+        Some(_) => result,
+    }
 }
 
 /// `bias_convergence`: the time after which every bias estimate stays within its
