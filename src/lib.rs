@@ -28,6 +28,7 @@ pub mod filter;
 pub mod gains;
 pub mod linsolve;
 pub mod navigation;
+pub mod outcome;
 pub mod poly;
 pub mod report;
 pub mod run;

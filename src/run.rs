@@ -160,6 +160,14 @@ pub fn check_structured<S: crate::system::Structured>(
     (all, evaluation)
 }
 
+/// A run's robust evaluation and the certificates it was made against.
+pub struct Robust {
+    /// The evaluation.
+    pub evaluation: checks::robust::Evaluation,
+    /// The behaviors' certified dissipation inequalities.
+    pub certs: Vec<Option<checks::robust::RobustCertificate>>,
+}
+
 /// Simulates a switching mission, runs every check and writes the trace; `extra` adds the
 /// vehicle's own figures (and mission metrics) once the trace exists.
 pub fn run_mission<S: crate::system::Structured>(
@@ -167,7 +175,7 @@ pub fn run_mission<S: crate::system::Structured>(
     m: &Mission<S>,
     out: Option<&Path>,
     period: f64,
-    extra: impl FnOnce(&Trace, &checks::robust::Evaluation, &mut RunReport, Option<&Path>) -> Result<(), OutputError>,
+    extra: impl FnOnce(&Trace, &Robust, &mut RunReport, Option<&Path>) -> Result<(), OutputError>,
 ) -> Result<RunReport, RunError> {
     let (trace, seconds) = simulate_timed(m);
     let trace = match trace {
@@ -187,7 +195,7 @@ pub fn run_mission<S: crate::system::Structured>(
         csv::write_trace(&dir.join("trace.csv"), m, &trace, period)?;
         report.files.push("trace.csv".into());
     }
-    extra(&trace, &evaluation, &mut report, out)?;
+    extra(&trace, &Robust { evaluation, certs }, &mut report, out)?;
     Ok(report)
 }
 

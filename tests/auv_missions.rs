@@ -112,8 +112,17 @@ fn field_faults_are_caught_by_the_checks_that_apply() {
         assert_eq!(r.verdict, cfbs::report::RunVerdict::Failed, "{fault}");
         assert!(failed(&r).contains(&check), "{fault}: failed {:?}", failed(&r));
     }
+    // fault-free: every stability claim holds or is judged by its counterpart, and the
+    // certified bounds are far wider than the mission's tolerances: not verified
     let r = run("auv_triangle_field", &[]);
-    assert_eq!(r.verdict, cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
+    assert_eq!(r.verdict, cfbs::report::RunVerdict::NotVerified, "{:#?}", r.checks);
+    assert_eq!(stability(&r), cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
+}
+
+/// The verdict of the stability checks alone (every check but `mission_outcome`).
+fn stability(r: &RunReport) -> cfbs::report::RunVerdict {
+    let others: Vec<_> = r.checks.iter().filter(|c| c.name != "mission_outcome").cloned().collect();
+    cfbs::report::RunVerdict::of(&others)
 }
 
 #[test]
@@ -143,11 +152,14 @@ fn noise_current_and_model_error_are_judged_by_the_robust_checks() {
         + "\n[environment]\nmodel_error = 1.2\ncurrent = { constant = [0.03, -0.02, 0.0], tau = 20.0, sigma = 0.02, seed = 3 }\nnoise = { position = 0.02, attitude = 0.2, velocity = 0.01, rate = 0.2, seed = 5 }\n";
     let scn = cfbs::scenario::parse_with(&text, "noisy.toml", Files::Folder(Path::new("scenarios"))).unwrap();
     let r = run_scenario(&scn, "noisy.toml", &[], None).unwrap();
-    assert_eq!(r.verdict, cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
-    assert_eq!(r.verdict.exit_code(), 0);
+    // the stability claims hold; the certified bounds are wider than the default
+    // tolerances, so the mission is not verified (exit 3), never passed
+    assert_eq!(stability(&r), cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
+    assert_eq!(r.verdict, cfbs::report::RunVerdict::NotVerified, "{:#?}", r.checks);
+    assert_eq!(r.verdict.exit_code(), 3);
     let headline = r.verdict.headline(&r.checks);
     assert!(
-        headline.starts_with("passed: 4 of") && !headline.contains("all checks passed"),
+        headline.starts_with("NOT VERIFIED") && !headline.contains("all checks passed"),
         "{headline}"
     );
     // the derivative identity is the controller's claim about its nominal loop: judged

@@ -97,6 +97,12 @@ proptest! {
         let scn = parse_with(&text, "random.toml", Files::Folder(Path::new(&dir))).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let r = run_scenario(&scn, "random.toml", &[], None).map_err(|e| TestCaseError::fail(e.to_string()))?;
         for c in &r.checks {
+            // what happened to the vehicle may fail (a random mission may tumble it past the
+            // certified envelope: tests/outcome.rs holds that rule); no stability claim may
+            if c.name == "mission_outcome" {
+                prop_assert!(c.status != Status::Failed || c.summary.starts_with("the mission failed: "), "{}", c.summary);
+                continue;
+            }
             prop_assert!(c.status != Status::Failed, "{} [{:?}]: {}", c.name, c.behavior, c.summary);
             let nominal = c.name == "lyapunov_trace" || c.name == "switching_nonincreasing";
             if current.is_some() && nominal {

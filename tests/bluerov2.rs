@@ -27,7 +27,11 @@ fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
     let scn = load(Path::new(SURVEY)).unwrap();
     let r = cfbs::run_scenario(&scn, SURVEY, &[], None).unwrap();
     assert_eq!(r.verdict, RunVerdict::Passed, "{}", r.markdown());
-    assert_eq!(r.checks.len(), 13, "every nominal and robust check, for both behaviors");
+    assert_eq!(
+        r.checks.len(),
+        14,
+        "every nominal and robust check, for both behaviors, and mission_outcome"
+    );
     assert!(r.checks.iter().all(|c| c.status == Status::Passed));
     assert_eq!(r.switches.len(), 8, "five station keeps and four lines");
     let m = r.mission.as_ref().unwrap();
@@ -35,14 +39,25 @@ fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
     assert!((m.final_depth - 3.0).abs() < 0.05, "final depth {}", m.final_depth);
     assert!(m.peak_thrust_pct.iter().all(|p| *p < 100.0), "{:?}", m.peak_thrust_pct);
     let track = &m.tracking["track"];
-    assert!(track["horizontal_m"].max < 0.05, "{:?}", track["horizontal_m"]);
+    assert!(
+        track[&cfbs::outcome::Signal::Horizontal].max < 0.05,
+        "{:?}",
+        track[&cfbs::outcome::Signal::Horizontal]
+    );
 }
 
 #[test]
 fn in_a_current_with_a_model_error_the_robust_checks_judge_it() {
     let scn = load(Path::new(FIELD)).unwrap();
     let r = cfbs::run_scenario(&scn, FIELD, &[], None).unwrap();
-    assert_eq!(r.verdict, RunVerdict::Passed, "{}", r.markdown());
+    // every stability claim holds, but the certified bounds are wider than the mission's
+    // default tolerances: not verified, and mission_outcome says by how much
+    assert_eq!(r.verdict, RunVerdict::NotVerified, "{}", r.markdown());
+    let others: Vec<_> = r.checks.iter().filter(|c| c.name != "mission_outcome").cloned().collect();
+    assert_eq!(RunVerdict::of(&others), RunVerdict::Passed, "{}", r.markdown());
+    let outcome = r.checks.iter().find(|c| c.name == "mission_outcome").unwrap();
+    assert_eq!(outcome.status, Status::OutsideAssumptions, "{}", outcome.summary);
+    assert!(outcome.summary.contains("x the tolerance"), "{}", outcome.summary);
     let by = |name: &str| r.checks.iter().filter(move |c| c.name == name).collect::<Vec<_>>();
     for c in by("iss_trace")
         .into_iter()
@@ -318,8 +333,14 @@ fn a_bluerov2_campaign_runs_through_the_registry_and_catches_its_faults() {
     let outcome = c.run(&cfbs::campaign::Options::default()).unwrap();
     let v = &outcome.summary.verdicts;
     assert_eq!(outcome.summary.missions, 24);
-    assert_eq!(v.failed, 0, "{:?}", outcome.summary.failures);
-    assert!(v.passed >= 12, "{v:?}");
+    // no stability check fails; a mission may fail only what happened to the vehicle
+    for f in outcome.summary.failures.iter().filter(|f| f.reason.starts_with("failed")) {
+        assert!(f.reason.starts_with("failed mission_outcome ("), "{f:?}");
+    }
+    assert!(v.failed <= 3, "{:?}", outcome.summary.failures);
+    // (most of the rest are not verified: their certified bounds are wider than the default
+    // tolerances)
+    assert!(v.passed >= 6, "{v:?}");
     // a planted defect is caught in every mission it changes
     let opts = cfbs::campaign::Options {
         faults: vec![Fault::DropBackstepping],

@@ -177,17 +177,33 @@ fn the_field_triangle_is_judged_by_the_robust_checks() {
         dir.join("out").to_str().unwrap(),
     ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(out.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.contains("passed: 4 of") && !stdout.contains("all checks passed"), "{stdout}");
+    // every stability check passes or is judged, and the certified bounds are far wider
+    // than the mission's tolerances: not verified, exit 3
+    assert_eq!(out.status.code(), Some(3), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        stdout.contains("NOT VERIFIED") && stdout.contains("mission_outcome") && !stdout.contains("all checks passed"),
+        "{stdout}"
+    );
     assert!(
         stdout.contains("PASS lyapunov_derivative [B1]") && stdout.contains("on the nominal loop"),
         "{stdout}"
     );
-    assert!(stdout.contains("lyapunov_trace by iss_trace"), "{stdout}");
+    assert!(stdout.contains("[judged by iss_trace]"), "{stdout}");
     let r = report(&dir.join("out"));
-    assert_eq!(r["verdict"], "passed");
+    assert_eq!(r["verdict"], "not-verified");
     for c in r["checks"].as_array().unwrap() {
         let judged = c["status"] == "passed" || c.get("covered_by").is_some();
-        assert!(judged, "{c}");
+        assert!(judged || c["name"] == "mission_outcome", "{c}");
     }
+    let outcome = r["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "mission_outcome")
+        .unwrap();
+    assert_eq!(outcome["status"], "outside-assumptions", "{outcome}");
+    assert!(
+        outcome["certified"]["B1"]["horizontal_m"]["bound_over_tolerance"].as_f64().unwrap() > 1.0,
+        "{outcome}"
+    );
 }

@@ -156,12 +156,15 @@ pub struct Common {
     pub faults: Vec<crate::fault::Fault>,
     /// The scenario `[planner]` table every mission gets.
     pub planner: toml::Table,
+    /// What every mission needs (`[tolerances]`; [`crate::outcome::Tolerances::campaign`]
+    /// by default), written into each mission's scenario file.
+    pub tolerances: crate::outcome::Tolerances,
     /// SHA-256 of the campaign file and the files it reads: shards of one campaign have it.
     pub digest: String,
 }
 
 /// The keys of a campaign file [`Common`] reads; the rest is the vehicle's.
-const COMMON_KEYS: [&str; 12] = [
+const COMMON_KEYS: [&str; 13] = [
     "example",
     "name",
     "missions",
@@ -174,6 +177,7 @@ const COMMON_KEYS: [&str; 12] = [
     "derivative_thin",
     "faults",
     "planner",
+    "tolerances",
 ];
 
 #[derive(Deserialize)]
@@ -196,6 +200,8 @@ struct RawCommon {
     faults: Vec<crate::fault::Fault>,
     #[serde(default)]
     planner: toml::Table,
+    #[serde(default = "crate::outcome::Tolerances::campaign")]
+    tolerances: crate::outcome::Tolerances,
 }
 
 impl Common {
@@ -246,6 +252,7 @@ impl Common {
                 format!("must be 1 to 1000000, got {derivative_thin}"),
             ));
         }
+        raw.tolerances.validate("tolerances")?;
         let vehicle = files.read(&raw.vehicle).map_err(|e| FieldError::new("vehicle", e.reason))?;
         let gains = files.read(&raw.gains).map_err(|e| FieldError::new("gains", e.reason))?;
         let mut rest: toml::Table = crate::scenario::from_toml(text)?;
@@ -268,6 +275,7 @@ impl Common {
                 derivative_thin,
                 faults: raw.faults,
                 planner: raw.planner,
+                tolerances: raw.tolerances,
             },
             own,
         ))

@@ -152,12 +152,13 @@ impl Margin {
     }
 
     /// The tracking signal, for the tracking margins.
-    fn tracking_signal(self) -> Option<&'static str> {
+    fn tracking_signal(self) -> Option<crate::outcome::Signal> {
+        use crate::outcome::Signal;
         Some(match self {
-            Margin::DepthError => "depth_m",
-            Margin::HorizontalError => "horizontal_m",
-            Margin::RollError => "roll_deg",
-            Margin::PitchError => "pitch_deg",
+            Margin::DepthError => Signal::Depth,
+            Margin::HorizontalError => Signal::Horizontal,
+            Margin::RollError => Signal::Roll,
+            Margin::PitchError => Signal::Pitch,
             _ => return None,
         })
     }
@@ -189,7 +190,7 @@ impl Margin {
             return metrics?
                 .tracking
                 .values()
-                .filter_map(|stats| stats.get(signal))
+                .filter_map(|stats| stats.get(&signal))
                 .filter(|e| e.samples > 0)
                 .map(|e| e.max)
                 .reduce(|a, b| a.max(b));

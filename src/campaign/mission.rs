@@ -60,8 +60,13 @@ pub struct Checked {
     pub trace: Option<Trace>,
 }
 
-/// Simulates `m` and runs every check.
-pub fn check<S: crate::vehicles::Metrics>(m: &Mission<S>, thin: usize, cache: &CertificateCache) -> Checked {
+/// Simulates `m` and runs every check, `mission_outcome` against `tol` among them.
+pub fn check<S: crate::vehicles::Metrics>(
+    m: &Mission<S>,
+    thin: usize,
+    cache: &CertificateCache,
+    tol: &crate::outcome::Tolerances,
+) -> Checked {
     let trace = match m.simulate() {
         Ok(t) => t,
         Err(e) => {
@@ -75,10 +80,14 @@ pub fn check<S: crate::vehicles::Metrics>(m: &Mission<S>, thin: usize, cache: &C
         }
     };
     let certs = cache.get(&m.system);
-    let (checks, _) = crate::run::check_structured(m, &trace, &certs, thin);
+    let (mut checks, evaluation) = crate::run::check_structured(m, &trace, &certs, thin);
+    let metrics = S::metrics(m, &trace);
+    if let Some(mm) = &metrics {
+        checks.push(crate::vehicles::outcome(m, &trace, &evaluation, &certs, tol, mm));
+    }
     Checked {
         verdict: RunVerdict::of(&checks),
-        metrics: S::metrics(m, &trace),
+        metrics,
         checks,
         trace: Some(trace),
     }
@@ -88,6 +97,31 @@ pub fn check<S: crate::vehicles::Metrics>(m: &Mission<S>, thin: usize, cache: &C
 pub fn failed_checks(checks: &[CheckResult]) -> String {
     let names: Vec<String> = checks.iter().filter(|c| c.fails()).map(key).collect();
     names.join(", ")
+}
+
+/// Why a mission that did not pass is listed: the failed checks and the first one's
+/// summary, or the first check nothing judged and its summary; `None` for a passed one.
+pub fn reason(checks: &[CheckResult], verdict: RunVerdict) -> Option<String> {
+    let first = |c: &CheckResult| {
+        let mut s: String = c.summary.chars().take(240).collect();
+        if s.len() < c.summary.len() {
+            s.push_str(" ...");
+        }
+        format!("{}: {s}", key(c))
+    };
+    match verdict {
+        RunVerdict::Passed => None,
+        RunVerdict::Failed => {
+            let c = checks.iter().find(|c| c.fails())?;
+            Some(format!("failed {} ({})", failed_checks(checks), first(c)))
+        }
+        RunVerdict::NotVerified => {
+            let c = checks
+                .iter()
+                .find(|c| c.status == Status::OutsideAssumptions && c.covered_by.is_none())?;
+            Some(format!("not verified ({})", first(c)))
+        }
+    }
 }
 
 /// `"check behavior"` or `"check"`.

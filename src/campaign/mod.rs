@@ -384,13 +384,18 @@ fn one<G: Generator>(
         }
         m => m?,
     };
-    let checked = mission::check(&m, spec.common().derivative_thin, cache);
+    let checked = mission::check(&m, spec.common().derivative_thin, cache, &spec.common().tolerances);
     let mut steps = checked.trace.as_ref().map_or(0, |t| t.steps as u64);
     let mut result = mission::result(index, &checked);
     let reason = if probed.is_empty() {
-        (checked.verdict == RunVerdict::Failed).then(|| format!("failed {}", mission::failed_checks(&checked.checks)))
+        mission::reason(&checked.checks, checked.verdict)
     } else {
-        let base = mission::check(&spec.build(&draw, &spec.common().faults)?, spec.common().derivative_thin, cache);
+        let base = mission::check(
+            &spec.build(&draw, &spec.common().faults)?,
+            spec.common().derivative_thin,
+            cache,
+            &spec.common().tolerances,
+        );
         steps += base.trace.as_ref().map_or(0, |t| t.steps as u64);
         let affected = match (&checked.trace, &base.trace) {
             (Some(a), Some(b)) => mission::traces_differ(a, b),
@@ -418,7 +423,8 @@ fn one<G: Generator>(
     let case = match reason {
         None => None,
         Some(reason) => {
-            let shrunk = if shrink_it {
+            // a not-verified mission is listed, not shrunk: no check failed for the shrinker to keep
+            let shrunk = if shrink_it && (checked.verdict == RunVerdict::Failed || !probed.is_empty()) {
                 shrink::shrink(spec, probed, &draw, &checked.checks, cache)?
             } else {
                 None

@@ -29,14 +29,19 @@ pub fn shrink<G: Generator>(
             Err(e) if e.field == "faults" => return Ok(false),
             b => b?,
         };
-        let run = mission::check(&built, spec.common().derivative_thin, cache);
+        let run = mission::check(&built, spec.common().derivative_thin, cache, &spec.common().tolerances);
         if probed.is_empty() {
             return Ok(run.checks.iter().any(|c| c.fails() && failed.contains(&mission::key(c))));
         }
         if run.verdict == RunVerdict::Failed {
             return Ok(false);
         }
-        let base = mission::check(&spec.build(d, &spec.common().faults)?, spec.common().derivative_thin, cache);
+        let base = mission::check(
+            &spec.build(d, &spec.common().faults)?,
+            spec.common().derivative_thin,
+            cache,
+            &spec.common().tolerances,
+        );
         Ok(base.verdict == RunVerdict::Passed
             && match (&run.trace, &base.trace) {
                 (Some(a), Some(b)) => mission::traces_differ(a, b),

@@ -587,11 +587,14 @@ impl Summary {
             }
         }
         if !self.failures.is_empty() {
-            s += &format!("\n## Missions to look at ({})\n\n", self.failures.len());
+            s += &format!(
+                "\n## Missions to look at ({})\n\nEvery mission that failed or was not verified (and, in a faulted campaign, each fault not caught), with why; `cfbs run` on its file reproduces it.\n\n",
+                self.failures.len()
+            );
             for f in self.failures.iter().take(200) {
-                s += &format!("- mission {}: {}: `{}`", f.mission, f.reason, f.file);
+                s += &format!("- mission {}: {}: `cfbs run {}`", f.mission, f.reason, f.file);
                 if let Some(sh) = &f.shrunk {
-                    s += &format!(", shrunk: `{sh}`");
+                    s += &format!(", shrunk: `cfbs run {sh}`");
                 }
                 s += "\n";
             }

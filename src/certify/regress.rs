@@ -211,10 +211,10 @@ fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, Unit)
         Unit::Count,
     )];
     if let Some(m) = &r.mission {
-        let signals: std::collections::BTreeSet<&String> = m.tracking.values().flat_map(|s| s.keys()).collect();
+        let signals: std::collections::BTreeSet<&crate::outcome::Signal> = m.tracking.values().flat_map(|s| s.keys()).collect();
         for signal in signals {
-            let unit = match signal.rsplit('_').next() {
-                Some("deg") => Unit::Degrees,
+            let unit = match signal.unit() {
+                "deg" => Unit::Degrees,
                 _ => Unit::Metres,
             };
             let worst = m

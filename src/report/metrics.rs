@@ -14,17 +14,24 @@ pub struct ErrorStat {
     pub rms: f64,
     /// Rows counted.
     pub samples: usize,
+    /// Time of the largest (s).
+    pub max_t: f64,
 }
 
 impl ErrorStat {
-    pub fn add(&mut self, x: f64) {
-        self.max = self.max.max(x.abs());
+    /// Adds the row at time `t` whose error is `x` (a NaN error counts as the largest).
+    pub fn add(&mut self, x: f64, t: f64) {
+        if larger(x.abs(), self.max) || self.samples == 0 {
+            (self.max, self.max_t) = (if x.is_nan() { f64::NAN } else { x.abs() }, t);
+        }
         self.rms += x * x;
         self.samples += 1;
     }
     /// Adds another's rows (before [`ErrorStat::finish`]).
     pub fn merge(&mut self, o: &ErrorStat) {
-        self.max = self.max.max(o.max);
+        if o.samples > 0 && (larger(o.max, self.max) || self.samples == 0) {
+            (self.max, self.max_t) = (o.max, o.max_t);
+        }
         self.rms += o.rms;
         self.samples += o.samples;
     }
@@ -33,6 +40,12 @@ impl ErrorStat {
             self.rms = (self.rms / self.samples as f64).sqrt();
         }
     }
+}
+
+/// Whether `x` replaces `max` as the largest: it is larger, or NaN where `max` is not (a NaN
+/// error is the largest and stays: it never passes a tolerance).
+fn larger(x: f64, max: f64) -> bool {
+    !max.is_nan() && x.partial_cmp(&max).is_none_or(|o| o == std::cmp::Ordering::Greater)
 }
 
 /// An arrival at a waypoint: the segment, the time and the distance left.
@@ -51,7 +64,7 @@ pub struct Arrival {
 pub struct MissionMetrics {
     /// Per behavior: tracking errors against the filtered commands (state minus filtered
     /// command; SI units, angles in degrees) after the first `settle` seconds of each activation.
-    pub tracking: BTreeMap<String, BTreeMap<String, ErrorStat>>,
+    pub tracking: BTreeMap<String, BTreeMap<crate::outcome::Signal, ErrorStat>>,
     /// Seconds after each activation start left out of `tracking`.
     pub settle: f64,
     /// Seconds during which at least one thruster was at its limit.
@@ -69,6 +82,8 @@ pub struct MissionMetrics {
     /// Surface following: largest |standoff - commanded standoff| per activation, after
     /// `settle` s.
     pub standoff_errors: Vec<f64>,
+    /// The attitude and depth extremes and the unreached waypoints the outcome rules read.
+    pub excursions: crate::outcome::Excursions,
 }
 /// Seconds after an activation start excluded from the tracking statistics.
 pub const SETTLE: f64 = 10.0;

@@ -95,10 +95,15 @@ impl RunVerdict {
                 checks.iter().filter(|c| c.fails()).count(),
                 checks.len()
             ),
-            RunVerdict::NotVerified => format!(
-                "NOT VERIFIED: no check failed, but {na} of {} checks were not applicable (outside the theorem's assumptions)",
-                checks.len()
-            ),
+            RunVerdict::NotVerified => {
+                let mut names: Vec<String> = checks.iter().filter(|c| unjudged(c)).map(|c| c.name.to_string()).collect();
+                names.dedup();
+                format!(
+                    "NOT VERIFIED: no check failed, but {na} of {} checks could not conclude (outside the theorem's assumptions, or a guarantee too wide for the mission's tolerances: {})",
+                    checks.len(),
+                    names.join(", ")
+                )
+            }
         }
     }
 }

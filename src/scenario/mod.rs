@@ -167,6 +167,7 @@ macro_rules! scenario_schema {
                     description: self.description.clone().unwrap_or_default(),
                     faults: self.faults.clone(),
                     notes,
+                    tolerances: $crate::outcome::Tolerances::default(),
                 }
             }
         }

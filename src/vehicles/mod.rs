@@ -28,6 +28,7 @@ pub mod yaw;
 
 use crate::fault::Fault;
 use crate::kernel::system::Derivation;
+use crate::outcome::Signal;
 use crate::report::figures::RobustSeries;
 use crate::report::metrics::MissionMetrics;
 use crate::report::{OutputError, RunReport};
@@ -91,6 +92,8 @@ pub struct Header {
     pub faults: Vec<Fault>,
     /// Notes the report starts with (where the dwell came from, say).
     pub notes: Vec<String>,
+    /// What the mission needs (`[tolerances]`), for a vehicle with mission metrics.
+    pub tolerances: crate::outcome::Tolerances,
 }
 
 /// A vehicle's figures of a run (each vehicle's `figures`).
@@ -105,6 +108,62 @@ pub trait Metrics: Structured + Sized {
     fn metrics(_m: &Mission<Self>, _trace: &Trace) -> Option<MissionMetrics> {
         None
     }
+
+    /// The signals the mission holds behavior `b` to (`mission_outcome` judges their
+    /// compensated errors; the metrics report every tracking error): each signal, the
+    /// error coordinates of [`Structured::errors`] whose Euclidean norm it is, and the
+    /// factor to its unit (none by default).
+    fn mission_signals(&self, _b: Self::Behavior) -> Vec<(Signal, Vec<usize>, f64)> {
+        Vec::new()
+    }
+}
+
+/// The `mission_outcome` check of `trace`, a run of `m` whose other checks gave the robust
+/// `evaluation` against `certs`: its `metrics` against `tol`, and under a departure from
+/// the theorem's assumptions (a departure, or a thruster at its limit) the certified
+/// bounds the vehicle maps to its signals ([`Metrics::bounded_signals`]).
+pub fn outcome<S: Metrics>(
+    m: &Mission<S>,
+    trace: &Trace,
+    evaluation: &crate::checks::robust::Evaluation,
+    certs: &[Option<crate::checks::robust::RobustCertificate>],
+    tol: &crate::outcome::Tolerances,
+    metrics: &MissionMetrics,
+) -> crate::checks::CheckResult {
+    use crate::outcome::Guarantee;
+    let departed = !m.system.departures().is_empty() || crate::checks::saturated_anywhere(m, trace);
+    let (mut measured, mut guarantees) = (crate::outcome::Measured::new(), Vec::new());
+    for (b, name) in trace.behavior_names.iter().enumerate() {
+        let behavior = crate::system::behavior::<S>(b);
+        let signals = m.system.mission_signals(behavior);
+        let mut nu = Vec::new();
+        for a in trace.activations.iter().filter(|a| a.behavior == b) {
+            for k in (a.row_start..a.row_end).filter(|&k| trace.t[k] - a.t_start >= metrics.settle) {
+                m.system.errors_into(behavior, trace.state(k), &mut nu);
+                for (s, coords, scale) in &signals {
+                    let x = scale * coords.iter().map(|&i| nu[i] * nu[i]).sum::<f64>().sqrt();
+                    measured.entry(name.clone()).or_default().entry(*s).or_default().add(x, trace.t[k]);
+                }
+            }
+        }
+        if !departed {
+            continue;
+        }
+        for (s, coords, scale) in signals {
+            let g = match evaluation.bound_after(trace, certs, b, &coords, scale, metrics.settle) {
+                Ok(Some(v)) => Guarantee::Bound(v),
+                Ok(None) => continue,
+                Err(why) => Guarantee::None(why),
+            };
+            guarantees.push((name.clone(), s, g));
+        }
+    }
+    measured
+        .values_mut()
+        .flat_map(|m| m.values_mut())
+        .for_each(crate::report::metrics::ErrorStat::finish);
+    let guarantees = departed.then_some(guarantees);
+    crate::outcome::check(tol, &measured, &metrics.excursions, &guarantees)
 }
 
 /// A vehicle's own checks of a run, beyond the core's (navigation consistency); none by
@@ -166,11 +225,17 @@ where
 
     fn run(&self, faults: &[Fault], out: Option<&Path>, period: f64) -> Result<RunReport, RunError> {
         let m = self.with_faults(faults).map_err(input)?;
-        let mut report = run_mission(&self.header.description, &m, out, period, |trace, evaluation, report, out| {
+        let mut report = run_mission(&self.header.description, &m, out, period, |trace, robust, report, out| {
             report.mission = L::metrics(&m, trace);
+            if let Some(metrics) = &report.mission {
+                let tol = &self.header.tolerances;
+                report
+                    .checks
+                    .push(outcome(&m, trace, &robust.evaluation, &robust.certs, tol, metrics));
+            }
             report.checks.extend(L::own_checks(&m, trace));
             if let Some(dir) = out {
-                let (v, bound) = evaluation.series(trace);
+                let (v, bound) = robust.evaluation.series(trace);
                 report.files.extend(L::figures(dir, &m, trace, &RobustSeries { v, bound })?);
             }
             Ok(())

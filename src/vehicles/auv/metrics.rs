@@ -1,14 +1,16 @@
 //! An AUV run's mission metrics: tracking errors per behavior, thruster saturation,
 //! arrivals and surface standoff.
 
+use crate::outcome::{Excursions, Signal};
 use crate::report::metrics::{arrivals, ErrorStat, MissionMetrics, SETTLE};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
 use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode, AuvReadout};
+use crate::vehicles::auv::controller::AuvBehavior;
 
 /// The tracking signals, in the order they are collected.
-const SIGNALS: [&str; 5] = ["depth_m", "roll_deg", "pitch_deg", "yaw_deg", "horizontal_m"];
+const SIGNALS: [Signal; 5] = [Signal::Depth, Signal::Roll, Signal::Pitch, Signal::Yaw, Signal::Horizontal];
 
 impl crate::vehicles::Metrics for AuvLoop {
     /// Tracking errors, saturation, peak thrusts, arrivals and the final depth of run `trace`.
@@ -48,12 +50,13 @@ impl crate::vehicles::Metrics for AuvLoop {
                 if trace.t[k] - a.t_start < SETTLE {
                     continue;
                 }
-                stats[0].add(z[2] - z[16]);
-                stats[1].add((z[3] - z[18]) * deg);
-                stats[2].add((z[4] - z[20]) * deg);
-                stats[3].add((z[5] - z[22]) * deg);
+                let t = trace.t[k];
+                stats[0].add(z[2] - z[16], t);
+                stats[1].add((z[3] - z[18]) * deg, t);
+                stats[2].add((z[4] - z[20]) * deg, t);
+                stats[3].add((z[5] - z[22]) * deg, t);
                 if !matches!(mode, AuvMode::B2 { .. }) {
-                    stats[4].add(libm::hypot(z[0] - z[12], z[1] - z[14]));
+                    stats[4].add(libm::hypot(z[0] - z[12], z[1] - z[14]), t);
                 }
                 if let AuvMode::B3 { follow, .. } = mode {
                     stand_err = stand_err.max((AuvLoop::standoff(mode, z) - follow.standoff).abs());
@@ -63,7 +66,7 @@ impl crate::vehicles::Metrics for AuvLoop {
                 let entry = out.tracking.entry(b).or_default();
                 for (name, s) in SIGNALS.iter().zip(&stats) {
                     if s.samples > 0 {
-                        entry.entry(name.to_string()).or_default().merge(s);
+                        entry.entry(*name).or_default().merge(s);
                     }
                 }
             }
@@ -76,7 +79,25 @@ impl crate::vehicles::Metrics for AuvLoop {
         }
         out.arrivals = arrivals(m, trace);
         out.final_depth = trace.state(trace.len() - 1)[2];
+        out.excursions = Excursions::of(m, trace, 2, 3);
         Some(out)
+    }
+
+    /// B1/B3 are held to their path: `nu_n, nu_e` (horizontal) and `nu_d` (depth; B3's
+    /// altitude error), not to the heading and attitude their guidance computes; B2 to its
+    /// depth and attitude: `nu_d`, `nu_phi`, `nu_theta`, `nu_psi` (rad, to degrees)
+    /// ([`crate::kernel::structure::auv_trajectory`], [`crate::kernel::structure::auv_depth`]).
+    fn mission_signals(&self, b: AuvBehavior) -> Vec<(Signal, Vec<usize>, f64)> {
+        let deg = 180.0 / std::f64::consts::PI;
+        match b {
+            AuvBehavior::B2 => vec![
+                (Signal::Depth, vec![0], 1.0),
+                (Signal::Roll, vec![1], deg),
+                (Signal::Pitch, vec![2], deg),
+                (Signal::Yaw, vec![3], deg),
+            ],
+            _ => vec![(Signal::Horizontal, vec![0, 1], 1.0), (Signal::Depth, vec![2], 1.0)],
+        }
     }
 }
 

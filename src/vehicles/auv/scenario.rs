@@ -33,6 +33,8 @@ crate::scenario::scenario_schema! {
         surfaces: BTreeMap<String, Surface>,
         #[serde(default)]
         navigation: Option<crate::navigation::NavigationConfig>,
+        #[serde(default)]
+        tolerances: crate::outcome::Tolerances,
         segment: Vec<RawSegment>
     }
 }
@@ -511,7 +513,9 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         model_error,
         navigation,
     };
-    let header = raw.header("AUV mission", vec![dwell_source]);
+    raw.tolerances.validate("tolerances")?;
+    let mut header = raw.header("AUV mission", vec![dwell_source]);
+    header.tolerances = raw.tolerances.clone();
     let mission = Mission {
         system,
         planner: Planner::sequence(segments, min_dwell, hysteresis),

@@ -284,8 +284,9 @@ impl Generator for RovCampaign {
         })
     }
 
-    /// One segment fewer (from the end), no current, no model error, nominal gains, the
-    /// integral errors at 0.
+    /// One segment fewer (from the end), no current, no model error, the integral errors at
+    /// 0; never other gains (the controller under test: the shrunk file flies the folder's
+    /// `gains.toml`).
     fn simpler(&self, d: &RovDraw) -> Vec<RovDraw> {
         let mut out = Vec::new();
         for k in (0..d.legs.len()).rev() {
@@ -304,12 +305,6 @@ impl Generator for RovCampaign {
         if d.model_error.is_some() {
             out.push(RovDraw {
                 model_error: None,
-                ..d.clone()
-            });
-        }
-        if d.gain_scale != 1.0 {
-            out.push(RovDraw {
-                gain_scale: 1.0,
                 ..d.clone()
             });
         }
@@ -347,6 +342,9 @@ impl Generator for RovCampaign {
         initial.insert("integral_errors".into(), arr(&d.integral_errors));
         t.insert("initial".into(), Value::Table(initial));
         t.insert("planner".into(), Value::Table(self.common.planner.clone()));
+        if let Ok(Value::Table(tol)) = Value::try_from(&self.common.tolerances) {
+            t.insert("tolerances".into(), Value::Table(tol));
+        }
         let mut segments = vec![{
             let mut s = Table::new();
             s.insert("behavior".into(), "station".into());

@@ -2,13 +2,14 @@
 //! commands, thruster saturation, peak thrusts and arrivals.
 
 use super::closed_loop::{RovLoop, RovReadout, POSE_FILT};
+use crate::outcome::{Excursions, Signal};
 use crate::report::metrics::{arrivals, ErrorStat, MissionMetrics, SETTLE};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
 
 /// The tracking signals, in the order they are collected.
-const SIGNALS: [&str; 5] = ["horizontal_m", "depth_m", "roll_deg", "pitch_deg", "yaw_deg"];
+const SIGNALS: [Signal; 5] = [Signal::Horizontal, Signal::Depth, Signal::Roll, Signal::Pitch, Signal::Yaw];
 
 impl crate::vehicles::Metrics for RovLoop {
     /// Tracking errors, saturation, peak thrusts, arrivals and the final depth of run `trace`.
@@ -40,16 +41,17 @@ impl crate::vehicles::Metrics for RovLoop {
                 if trace.t[k] - a.t_start < SETTLE {
                     continue;
                 }
-                stats[0].add(libm::hypot(z[0] - c(z, 0), z[1] - c(z, 1)));
-                stats[1].add(z[2] - c(z, 2));
+                let t = trace.t[k];
+                stats[0].add(libm::hypot(z[0] - c(z, 0), z[1] - c(z, 1)), t);
+                stats[1].add(z[2] - c(z, 2), t);
                 for i in 0..3 {
-                    stats[2 + i].add((z[3 + i] - c(z, 3 + i)) * deg);
+                    stats[2 + i].add((z[3 + i] - c(z, 3 + i)) * deg, t);
                 }
             }
             let entry = out.tracking.entry(trace.behavior_names[a.behavior].clone()).or_default();
             for (name, s) in SIGNALS.iter().zip(&stats) {
                 if s.samples > 0 {
-                    entry.entry(name.to_string()).or_default().merge(s);
+                    entry.entry(*name).or_default().merge(s);
                 }
             }
         }
@@ -59,7 +61,21 @@ impl crate::vehicles::Metrics for RovLoop {
         }
         out.arrivals = arrivals(m, trace);
         out.final_depth = trace.state(trace.len() - 1)[2];
+        out.excursions = Excursions::of(m, trace, 2, 3);
         Some(out)
+    }
+
+    /// Every behavior: `nu_x, nu_y` (horizontal), `nu_z` (depth), `nu_phi`, `nu_theta`,
+    /// `nu_psi` (rad, to degrees), the first six coordinates of its structure.
+    fn mission_signals(&self, _b: Self::Behavior) -> Vec<(Signal, Vec<usize>, f64)> {
+        let deg = 180.0 / std::f64::consts::PI;
+        vec![
+            (Signal::Horizontal, vec![0, 1], 1.0),
+            (Signal::Depth, vec![2], 1.0),
+            (Signal::Roll, vec![3], deg),
+            (Signal::Pitch, vec![4], deg),
+            (Signal::Yaw, vec![5], deg),
+        ]
     }
 }
 

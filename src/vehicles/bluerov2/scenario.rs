@@ -38,6 +38,9 @@ crate::scenario::scenario_schema! {
         pub model_error: Option<f64>,
         /// The planner.
         pub planner: RawPlanner,
+        /// What the mission needs.
+        #[serde(default)]
+        pub tolerances: crate::outcome::Tolerances,
         /// The mission.
         pub segment: Vec<RawSegment>
     }
@@ -344,7 +347,9 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
         initial[EI + k] = integral[k];
     }
     system.reset(&segments[0].mode, 0.0, &mut initial);
-    let header = raw.header("BlueROV2 mission", vec![dwell_source]);
+    raw.tolerances.validate("tolerances")?;
+    let mut header = raw.header("BlueROV2 mission", vec![dwell_source]);
+    header.tolerances = raw.tolerances.clone();
     let mission = Mission {
         system,
         planner: Planner::sequence(segments, min_dwell, hysteresis),

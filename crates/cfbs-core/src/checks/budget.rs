@@ -4,7 +4,10 @@
 //! magnitude, the model error's stated factor), evaluated at the same states through the
 //! same closed-loop code. A controller whose model is off by more than the scenario states
 //! (an underestimated drag) admits more disturbance than stated and fails here, although
-//! `iss_trace`, which takes whatever disturbance the run had, passes.
+//! `iss_trace`, which takes whatever disturbance the run had, passes. The comparison stops
+//! where an activation leaves the behavior's certified envelope: the budgets and the
+//! dissipation inequality are stated on it, so past it the check is not applicable
+//! (unless it already failed inside).
 //!
 //! From the budgets and the behavior's dissipation inequality, the stated ultimate bound:
 //! `V~ <= gamma dbar^2 / (2 alpha)` and `|nu_i| <= sqrt((P~^-1)_ii gamma dbar^2 / (2 alpha))`
@@ -97,11 +100,21 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
         let mut unbounded = vec![0.0f64; channels.len()];
         let mut f_nom = vec![0.0; n];
         let mut non_finite: Option<String> = None;
+        let envelope = certs.get(b).and_then(Option::as_ref).map(|c| (c, c.envelope()));
+        let mut left: Option<(f64, String)> = None;
         for a in &acts {
             let mode = &m.planner.segments[a.segment].mode;
             let behavior = crate::system::behavior::<S>(b);
             for k in (a.row_start..a.row_end).step_by(BUDGET_STRIDE) {
                 let (t, z) = (trace.t[k], trace.state(k));
+                // the budgets are stated for the certified envelope: outside it, not compared
+                if let Some((c, env)) = &envelope {
+                    if let Some((j, s)) = env.outside(&m.system.sigma(behavior, z)) {
+                        let sigma = c.sigma_names.get(j).map_or("a coefficient", String::as_str);
+                        left.get_or_insert((t, format!("{sigma} = {s:.4}")));
+                        break;
+                    }
+                }
                 let row = Row { trace, k, mode, t, z };
                 nominal_field.at(trace, k, mode, t, z, &mut f_nom);
                 let measured: Vec<f64> = channel_fields
@@ -200,10 +213,15 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             figures.push(("stated_error_bounds", Value::Array(bounds)));
             figures.push(("measured_not_budgeted", json!(measured_only)));
         }
+        figures.push(("left_envelope_t", num(left.as_ref().map_or(f64::NAN, |l| l.0))));
         let result = CheckResult::new(CheckId::DisturbanceBudget, Some(name.clone()), passed, summary, figures);
-        out.push(match &non_finite {
-            Some(what) => result.not_finite(what),
-            None => result,
+        out.push(match (&non_finite, &left) {
+            (Some(what), _) => result.not_finite(what),
+            // a budget exceeded inside the envelope fails; past it nothing is stated
+            (None, Some((t, what))) if passed => result.outside(&format!(
+                "{what} at t = {t:.3} s is outside the certified envelope of {name}; the budgets are compared only inside it"
+            )),
+            _ => result,
         });
     }
     out

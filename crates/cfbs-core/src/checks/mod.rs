@@ -68,11 +68,14 @@ pub enum CheckId {
     NavigationConsistency,
     /// Navigation in the loop: every IMU bias estimate converged in the stated time.
     BiasConvergence,
+    /// What happened to the vehicle against the mission's tolerances, and whether the
+    /// guarantee the other checks gave implies them.
+    MissionOutcome,
 }
 
 impl CheckId {
     /// Every check.
-    pub const ALL: [CheckId; 12] = [
+    pub const ALL: [CheckId; 13] = [
         CheckId::Simulation,
         CheckId::LyapunovDerivative,
         CheckId::LyapunovTrace,
@@ -85,6 +88,7 @@ impl CheckId {
         CheckId::BsCfbsDistance,
         CheckId::NavigationConsistency,
         CheckId::BiasConvergence,
+        CheckId::MissionOutcome,
     ];
 
     /// The name in reports.
@@ -102,6 +106,7 @@ impl CheckId {
             CheckId::BsCfbsDistance => "bs_cfbs_distance",
             CheckId::NavigationConsistency => "navigation_consistency",
             CheckId::BiasConvergence => "bias_convergence",
+            CheckId::MissionOutcome => "mission_outcome",
         }
     }
 }
@@ -281,12 +286,29 @@ pub fn check_mission_sparse<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: 
 /// thrust limit), so it is judged on that loop's field at the states the run visited (and
 /// their perturbations) instead of being reported as not applicable. A defect of the
 /// control law is in the nominal loop too, so it fails here whatever the run's conditions.
+///
+/// Saturation alone counts as such a departure: the applied thrust is not the commanded
+/// one, so a saturated state says nothing about the control law on the run's own loop,
+/// while the nominal loop (no thrust limit) evaluates the law itself there. A control-law
+/// defect cannot hide behind a thrust limit.
 pub fn check_structured_mission<S: Structured>(m: &Mission<S>, trace: &Trace, thin: usize) -> Vec<CheckResult> {
-    if m.system.departures().is_empty() {
+    if m.system.departures().is_empty() && !saturated_anywhere(m, trace) {
         return check_mission_sparse(m, trace, thin);
     }
     let nominal = m.system.nominal();
     check_mission_on(m, trace, thin, Some(&nominal))
+}
+
+/// Whether the theorem's assumptions fail at some row of `trace` (a thruster at its
+/// limit): by the readout the step from the row recorded, else by a fresh judgement.
+pub fn saturated_anywhere<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> bool {
+    trace.activations.iter().any(|a| {
+        let mode = &m.planner.segments[a.segment].mode;
+        (a.row_start..a.row_end).any(|k| match trace.readout_at(k) {
+            Some(r) => m.system.outside_assumptions_in(r).is_some(),
+            None => m.system.outside_assumptions_at(mode, trace.t[k], trace.state(k)).is_some(),
+        })
+    })
 }
 
 /// The checks, with the derivative identity evaluated on `identity_on` (the nominal loop)
@@ -355,12 +377,13 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
         let mut switch_check = switching::check(m, trace, b);
         // a skipped reset is a planner defect, judged whatever the run's conditions
         let reset_applied = switch_check.figures.get("reset_applied") == Some(&Value::Bool(true));
+        if identity_on.is_some() {
+            derivative.summary +=
+                " (on the nominal loop: the controller's own model, no current, noise or thrust limit, at the states this run visited)";
+            derivative.figures.insert("evaluated_on".into(), "nominal loop".into());
+        }
         if !departures.is_empty() {
-            if identity_on.is_some() {
-                derivative.summary +=
-                    " (on the nominal loop: the controller's own model, no current, noise or thrust limit, at the states this run visited)";
-                derivative.figures.insert("evaluated_on".into(), "nominal loop".into());
-            } else {
+            if identity_on.is_none() {
                 derivative = derivative.outside(&departures);
             }
             trace_check = trace_check.outside(&departures);
@@ -368,7 +391,7 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
                 switch_check = switch_check.outside(&departures);
             }
         } else {
-            if samples[b].is_empty() {
+            if samples[b].is_empty() && identity_on.is_none() {
                 derivative = derivative.outside("every sampled state saturated");
             }
             if let Some((why, t)) = &saturated[b] {

@@ -88,7 +88,7 @@ impl RobustCertificate {
     }
 
     /// The envelope as the trace checks test it ([`Envelope::outside`]).
-    fn envelope(&self) -> Envelope {
+    pub(super) fn envelope(&self) -> Envelope {
         Envelope(
             self.boxes
                 .iter()
@@ -100,11 +100,11 @@ impl RobustCertificate {
 
 /// Each coefficient's centre and how far from it a value may lie: its radius and a
 /// rounding slack of `1e-12 (1 + |centre| + |radius|)`, summed once for all the rows.
-struct Envelope(Vec<(f64, f64)>);
+pub(super) struct Envelope(Vec<(f64, f64)>);
 
 impl Envelope {
     /// The first coefficient outside the envelope, with its value.
-    fn outside(&self, sigma: &[f64]) -> Option<(usize, f64)> {
+    pub(super) fn outside(&self, sigma: &[f64]) -> Option<(usize, f64)> {
         sigma
             .iter()
             .zip(&self.0)
@@ -500,6 +500,46 @@ impl Evaluation {
             }
         }
         (v, bound)
+    }
+
+    /// Behavior `b`'s certified bound on `|(nu_i)_{i in coords}|` (the Euclidean norm of
+    /// those coordinates, times `scale`) over the rows of its activations at least `settle`
+    /// seconds after their starts: the largest `scale sqrt(B(t) sum_i (P~^-1)_ii)` there
+    /// (each `nu_i^2 <= (P~^-1)_ii V~ <= (P~^-1)_ii B`). `Err` says why there is none: `b`
+    /// has no certificate, or an activation left its envelope, or its bound is not finite.
+    /// `Ok(None)`: no row is that late.
+    pub fn bound_after(
+        &self,
+        trace: &Trace,
+        certs: &[Option<RobustCertificate>],
+        b: usize,
+        coords: &[usize],
+        scale: f64,
+        settle: f64,
+    ) -> Result<Option<f64>, String> {
+        let Some(Some(c)) = certs.get(b) else {
+            return Err("no proved dissipation inequality".into());
+        };
+        let pinv = c.matrix().try_inverse().ok_or("P~ is singular")?;
+        let sum: f64 = coords.iter().map(|&i| pinv[(i, i)]).sum();
+        let mut worst: Option<f64> = None;
+        for (ia, act) in self.per.get(b).into_iter().flatten() {
+            let a = &trace.activations[*ia];
+            if let Some((t, _, _)) = act.left_envelope {
+                return Err(format!("it left the certified envelope at t = {t:.3} s"));
+            }
+            for (k, (_, bound)) in (a.row_start..a.row_end).zip(&act.values) {
+                if trace.t[k] - a.t_start < settle {
+                    continue;
+                }
+                let v = scale * (bound.max(0.0) * sum).sqrt();
+                if !v.is_finite() {
+                    return Err(format!("its bound is not finite at t = {:.3} s", trace.t[k]));
+                }
+                worst = Some(worst.map_or(v, |w: f64| w.max(v)));
+            }
+        }
+        Ok(worst)
     }
 
     /// The three robust checks of every behavior that ran.

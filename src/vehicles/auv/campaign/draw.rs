@@ -194,6 +194,9 @@ impl Draw {
         initial.insert("integral_errors".into(), arr(&self.integral_errors));
         t.insert("initial".into(), Value::Table(initial));
         t.insert("planner".into(), Value::Table(spec.common.planner.clone()));
+        if let Ok(Value::Table(tol)) = Value::try_from(&spec.common.tolerances) {
+            t.insert("tolerances".into(), Value::Table(tol));
+        }
         let mut env = Table::new();
         let e = &spec.environment;
         if let Some([n, east]) = self.current {
@@ -333,7 +336,8 @@ impl Draw {
 
     /// Simpler missions than this one, simplest change first: one segment fewer, a
     /// departure fewer, values rounded or zeroed. The shrinker keeps the first that still
-    /// fails the same way.
+    /// fails the same way. The gains are the controller under test, not the mission: every
+    /// simpler mission keeps them, so the shrunk file flies the folder's `gains.toml`.
     pub fn simpler(&self) -> Vec<Draw> {
         let mut out = Vec::new();
         if self.legs.len() > 1 {
@@ -354,7 +358,6 @@ impl Draw {
         push(&|d| d.noise = false);
         push(&|d| d.model_error = None);
         push(&|d| d.thrust_limit = 100.0);
-        push(&|d| d.gain_scale = 1.0);
         push(&|d| d.start = [0.0, 0.0, d.start[2].round(), 0.0]);
         push(&|d| d.integral_errors = d.integral_errors.map(|e| (e * 100.0).round() / 100.0));
         for i in 0..self.legs.len() {

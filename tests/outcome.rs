@@ -1,0 +1,220 @@
+//! `mission_outcome` and the verdict rules that say what happened to the vehicle: a lost
+//! vehicle fails, a broken controller under saturation fails, a bound wider than the
+//! mission's tolerance is not verified, and each rule fails when it is taken away.
+
+use cfbs::checks::{CheckId, CheckResult, Status};
+use cfbs::fault::Fault;
+use cfbs::outcome::{self, Arrivals, Excursions, Extreme, Guarantee, Signal, Tolerances, Unreached};
+use cfbs::report::metrics::ErrorStat;
+use cfbs::report::{RunReport, RunVerdict};
+use cfbs::run::run_scenario;
+use cfbs::scenario::{parse_with, Files};
+use std::path::Path;
+
+/// The triangle (sec. 5.2.1) with its thrusters limited to `thrust` percent, and `faults`.
+fn triangle(thrust: f64, faults: &[Fault]) -> RunReport {
+    let text = std::fs::read_to_string("scenarios/auv_triangle.toml").unwrap();
+    assert!(text.contains("\nthrust_limit = 100.0\n"));
+    let text = text.replacen("\nthrust_limit = 100.0\n", &format!("\nthrust_limit = {thrust:?}\n"), 1);
+    let scn = parse_with(&text, "variant.toml", Files::Folder(Path::new("scenarios"))).unwrap_or_else(|e| panic!("{e}"));
+    run_scenario(&scn, "variant.toml", faults, None).unwrap()
+}
+
+fn outcome_of(r: &RunReport) -> &CheckResult {
+    r.checks
+        .iter()
+        .find(|c| c.name == CheckId::MissionOutcome)
+        .expect("mission_outcome")
+}
+
+/// Thrusters at 30 % and a perfect model: the vehicle cannot hold its depth and breaks the
+/// surface; before `mission_outcome` every check passed or was judged by its counterpart.
+#[test]
+fn a_vehicle_that_left_the_water_fails_whatever_the_theorems_say() {
+    let r = triangle(30.0, &[]);
+    assert_eq!(r.verdict, RunVerdict::Failed, "{:#?}", r.checks);
+    let o = outcome_of(&r);
+    assert_eq!(o.status, Status::Failed);
+    assert!(o.summary.contains("left the water"), "{}", o.summary);
+    assert!(o.summary.contains("was not reached"), "{}", o.summary);
+    // the stability checks alone would have let it through
+    let others: Vec<CheckResult> = r.checks.iter().filter(|c| c.name != CheckId::MissionOutcome).cloned().collect();
+    assert_ne!(RunVerdict::of(&others), RunVerdict::Failed, "{others:#?}");
+}
+
+/// Every state saturated and the backstepping term dropped: the identity is judged on the
+/// nominal loop (no thrust limit) at the states the run visited, so the fault fails there.
+#[test]
+fn a_control_law_fault_cannot_hide_behind_saturation() {
+    let r = triangle(5.0, &[Fault::DropBackstepping]);
+    let derivative: Vec<&CheckResult> = r.checks.iter().filter(|c| c.name == CheckId::LyapunovDerivative).collect();
+    assert!(!derivative.is_empty());
+    for c in derivative {
+        assert_eq!(c.status, Status::Failed, "{}", c.summary);
+        assert!(c.summary.contains("nominal loop"), "{}", c.summary);
+    }
+    // fault-free under the same limit, the identity holds on the nominal loop
+    let r = triangle(5.0, &[]);
+    for c in r.checks.iter().filter(|c| c.name == CheckId::LyapunovDerivative) {
+        assert_eq!(c.status, Status::Passed, "{}", c.summary);
+    }
+}
+
+/// B1's compensated horizontal error at most `max` (at t = 12 s), and a run that stayed in
+/// control.
+fn measured(max: f64) -> (outcome::Measured, Excursions) {
+    let mut e = ErrorStat::default();
+    e.add(max, 12.0);
+    e.finish();
+    let mut m = outcome::Measured::new();
+    m.entry("B1".into()).or_default().insert(Signal::Horizontal, e);
+    let x = Excursions {
+        max_tilt_deg: Extreme { value: 5.0, t: 1.0 },
+        min_depth_m: Extreme { value: 1.0, t: 0.0 },
+        max_depth_m: Extreme { value: 2.0, t: 3.0 },
+        ..Excursions::default()
+    };
+    (m, x)
+}
+
+/// The rules one at a time, each at its boundary.
+#[test]
+fn each_rule_decides_at_its_limit() {
+    let tol = Tolerances::default();
+    let check = |(m, x): &(outcome::Measured, Excursions), g: &outcome::Guarantees| outcome::check(&tol, m, x, g);
+    let ok = measured(1.5);
+    assert_eq!(check(&ok, &None).status, Status::Passed);
+    // an error past the tolerance fails, naming the signal and the time
+    let r = check(&measured(2.5), &None);
+    assert_eq!(r.status, Status::Failed);
+    assert!(r.summary.contains("horizontal_m") && r.summary.contains("12.000"), "{}", r.summary);
+    assert_eq!(check(&measured(2.0), &None).status, Status::Passed);
+    // NaN never passes, and a later finite row does not hide it
+    assert_eq!(check(&measured(f64::NAN), &None).status, Status::Failed);
+    let mut e = ErrorStat::default();
+    for (x, t) in [(0.5, 1.0), (f64::NAN, 2.0), (0.7, 3.0)] {
+        e.add(x, t);
+    }
+    assert!(e.max.is_nan() && e.max_t == 2.0, "{e:?}");
+    // a tumble
+    let mut m = measured(1.0);
+    m.1.max_tilt_deg = Extreme { value: 90.5, t: 7.0 };
+    let r = check(&m, &None);
+    assert_eq!(r.status, Status::Failed);
+    assert!(r.summary.contains("tumbled"), "{}", r.summary);
+    m.1.max_tilt_deg.value = 89.9;
+    assert_eq!(check(&m, &None).status, Status::Passed);
+    // above the water, below a floor
+    let mut m = measured(1.0);
+    m.1.min_depth_m.value = -0.3;
+    assert_eq!(check(&m, &None).status, Status::Failed);
+    let floor = Tolerances {
+        max_depth_m: Some(1.5),
+        ..Tolerances::default()
+    };
+    let m = measured(1.0);
+    assert_eq!(outcome::check(&floor, &m.0, &m.1, &None).status, Status::Failed);
+    // a state that is not finite
+    let mut m = measured(1.0);
+    m.1.non_finite_t = Some(3.0);
+    assert_eq!(check(&m, &None).status, Status::Failed);
+    // a certified bound within the tolerance passes; wider, or none, is not verified
+    let g = |b: Guarantee| Some(vec![("B1".to_string(), Signal::Horizontal, b)]);
+    assert_eq!(check(&ok, &g(Guarantee::Bound(1.99))).status, Status::Passed);
+    let r = check(&ok, &g(Guarantee::Bound(895.0)));
+    assert_eq!(r.status, Status::OutsideAssumptions);
+    assert!(r.summary.contains("448 x") || r.summary.contains("447.500 x"), "{}", r.summary);
+    assert_eq!(RunVerdict::of(&[r]), RunVerdict::NotVerified);
+    let r = check(&ok, &g(Guarantee::None("it left the certified envelope at t = 3.000 s".into())));
+    assert_eq!(r.status, Status::OutsideAssumptions);
+    assert!(r.summary.contains("envelope"), "{}", r.summary);
+    // a measured failure outranks a wide bound
+    assert_eq!(check(&measured(3.0), &g(Guarantee::Bound(895.0))).status, Status::Failed);
+}
+
+/// Waypoints: every one must be reached by default; a campaign's `underway` lets the one
+/// under way at the end and the never-started ones after it go.
+#[test]
+fn a_waypoint_never_reached_fails_unless_the_mission_allows_it() {
+    let (m, mut x) = measured(1.0);
+    let underway = Unreached {
+        segment: 3,
+        underway: true,
+        distance_start: 20.0,
+        distance_end: 4.0,
+    };
+    let later = Unreached {
+        segment: 5,
+        underway: false,
+        distance_start: f64::NAN,
+        distance_end: f64::NAN,
+    };
+    x.unreached = vec![underway, later];
+    let every = Tolerances::default();
+    let r = outcome::check(&every, &m, &x, &None);
+    assert_eq!(r.status, Status::Failed);
+    assert!(r.summary.contains("segment 3") && r.summary.contains("segment 5"), "{}", r.summary);
+    let campaign = Tolerances::campaign();
+    assert_eq!(campaign.arrivals, Arrivals::Underway);
+    assert_eq!(outcome::check(&campaign, &m, &x, &None).status, Status::Passed);
+    assert_eq!(
+        outcome::check(
+            &Tolerances {
+                arrivals: Arrivals::None,
+                ..every
+            },
+            &m,
+            &x,
+            &None
+        )
+        .status,
+        Status::Passed
+    );
+}
+
+/// A disturbed run whose certified bound is far wider than the mission's tolerance is not
+/// verified, and says by how much; a tolerance the bound meets lets it pass.
+#[test]
+fn a_bound_wider_than_the_tolerance_is_not_verified() {
+    let text = std::fs::read_to_string("scenarios/bluerov2_survey_current.toml").unwrap();
+    let run = |t: &str| {
+        let scn = parse_with(t, "rov.toml", Files::Folder(Path::new("scenarios"))).unwrap_or_else(|e| panic!("{e}"));
+        run_scenario(&scn, "rov.toml", &[], None).unwrap()
+    };
+    let r = run(&text);
+    let o = outcome_of(&r);
+    assert_eq!(o.status, Status::OutsideAssumptions, "{}", o.summary);
+    assert!(
+        o.summary.contains("certified bound") && o.summary.contains("x the tolerance"),
+        "{}",
+        o.summary
+    );
+    assert_eq!(r.verdict, RunVerdict::NotVerified);
+    let loose = text + "\n[tolerances]\nhorizontal_m = 1000.0\ndepth_m = 1000.0\nroll_deg = 1000.0\npitch_deg = 1000.0\nyaw_deg = 1000.0\n";
+    let r = run(&loose);
+    assert_eq!(outcome_of(&r).status, Status::Passed, "{}", outcome_of(&r).summary);
+}
+
+/// `[tolerances]` is read with every field checked.
+#[test]
+fn tolerances_are_checked_by_name() {
+    let text = std::fs::read_to_string("scenarios/auv_triangle.toml").unwrap();
+    let parse = |extra: &str| {
+        parse_with(
+            &format!("{text}\n[tolerances]\n{extra}\n"),
+            "t.toml",
+            Files::Folder(Path::new("scenarios")),
+        )
+    };
+    assert!(parse("horizontal_m = 3.0").is_ok());
+    let e = parse("horizontal_m = -1.0").unwrap_err();
+    assert_eq!(e.field, "tolerances.horizontal_m", "{e}");
+    let e = parse("tilt_limit_deg = 400.0").unwrap_err();
+    assert_eq!(e.field, "tolerances.tilt_limit_deg", "{e}");
+    let e = parse("min_depth_m = 2.0\nmax_depth_m = 1.0").unwrap_err();
+    assert_eq!(e.field, "tolerances.max_depth_m", "{e}");
+    let e = parse("horizontal = 3.0").unwrap_err();
+    assert!(e.to_string().contains("horizontal"), "{e}");
+    let e = parse("arrivals = \"some\"").unwrap_err();
+    assert!(e.to_string().contains("arrivals"), "{e}");
+}
