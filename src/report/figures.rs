@@ -102,8 +102,17 @@ impl Columns {
 pub struct RobustSeries {
     /// `V~`.
     pub v: Vec<f64>,
-    /// The bound `B`.
+    /// The bound `B` with `iss_trace`'s allowance: the limit the check holds `V~` to.
     pub bound: Vec<f64>,
+}
+
+/// The two horizontal lines `+limit` and `-limit` across a panel.
+pub fn limits(c: &Columns, label: &str, limit: f64) -> [Series; 2] {
+    let line = |v: f64| vec![v; c.t.len()];
+    [
+        c.series(&format!("+{label}"), line(limit), Style::Limit),
+        c.series(&format!("-{label}"), line(-limit), Style::Limit),
+    ]
 }
 
 /// `log10 x`, NaN for `x <= 0` (a gap in the curve, not a line to minus infinity).
@@ -133,7 +142,7 @@ pub fn lyapunov_panels(c: &Columns, trace: &Trace, robust: &RobustSeries) -> [Pa
             y_label: "log10 V~".into(),
             series: vec![
                 c.series("V~", log(&robust.v), Style::Actual),
-                c.series("certified bound B(t)", log(&robust.bound), Style::Filtered),
+                c.series("certified bound B(t) + the check's allowance", log(&robust.bound), Style::Filtered),
             ],
         },
     ]

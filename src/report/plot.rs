@@ -32,6 +32,8 @@ pub enum Style {
     Filtered,
     /// Solid in the n-th extra color.
     Other(usize),
+    /// A limit a check or the plant holds the curves to: long grey dashes.
+    Limit,
 }
 
 /// One panel: its title, y-axis label and curves.
@@ -68,6 +70,7 @@ fn color(s: Style) -> RGBColor {
         Style::Command => RGBColor(44, 160, 44),
         Style::Filtered => RGBColor(214, 39, 40),
         Style::Other(k) => EXTRA[k % EXTRA.len()],
+        Style::Limit => RGBColor(120, 120, 120),
     }
 }
 
@@ -144,6 +147,7 @@ pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[
                     let anno = match s.style {
                         Style::Command => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
                         Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
+                        Style::Limit => chart.draw_series(DashedLineSeries::new(run, 12, 6, c.stroke_width(1))),
                         _ => chart.draw_series(LineSeries::new(run, style)),
                     }
                     .map_err(|e| draw_error(path, e))?;

@@ -70,6 +70,7 @@ impl Figures for RovLoop {
             y_label: "%".into(),
             series: (1..=8)
                 .map(|k| c.series(&format!("T{k}"), c.get(&format!("T{k}_pct")), Style::Other(k)))
+                .chain(crate::report::figures::limits(&c, "thrust limit", 100.0))
                 .collect(),
         }];
         let lyap = lyapunov_panels(&c, trace, robust);

@@ -490,13 +490,17 @@ pub fn series<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robu
 }
 
 impl Evaluation {
-    /// `V~` and `B` at every row of `trace` (NaN where no certificate applies).
+    /// `V~` and what `iss_trace` holds it to at every row of `trace` (NaN where no
+    /// certificate applies): the bound `B` with the check's allowance,
+    /// `B (1 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE (1 + V~(t0))`, so that a figure
+    /// of a passing run never shows `V~` above its drawn limit.
     pub fn series(&self, trace: &Trace) -> (Vec<f64>, Vec<f64>) {
         let (mut v, mut bound) = (vec![f64::NAN; trace.len()], vec![f64::NAN; trace.len()]);
         for (ia, act) in self.per.iter().flatten() {
             let a = &trace.activations[*ia];
+            let floor = ROBUST_ABS_TOLERANCE * (1.0 + act.v_start);
             for (k, (x, b)) in (a.row_start..a.row_end).zip(&act.values) {
-                (v[k], bound[k]) = (*x, *b);
+                (v[k], bound[k]) = (*x, b * (1.0 + ROBUST_REL_TOLERANCE) + floor);
             }
         }
         (v, bound)
