@@ -481,6 +481,56 @@ pub fn check(tol: &Tolerances, measured: &Measured, excursions: &Excursions, gua
     CheckResult::new(CheckId::MissionOutcome, None, true, summary, figures)
 }
 
+/// One signal of one behavior as the report lists it: the measured worst compensated error,
+/// the certified bound on it (under a departure), the tolerance.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GuaranteeRow {
+    /// The behavior.
+    pub behavior: String,
+    /// The signal.
+    pub signal: Signal,
+    /// Largest measured compensated error after the settle time.
+    pub measured: f64,
+    /// The certified bound over the same rows, if the run departed from the theorem's
+    /// assumptions and the behavior had one.
+    pub bound: Option<f64>,
+    /// The tolerance.
+    pub tolerance: f64,
+}
+
+/// The rows of `measured` beside `guarantees`.
+pub fn table(tol: &Tolerances, measured: &Measured, guarantees: &Guarantees) -> Vec<GuaranteeRow> {
+    let mut rows = Vec::new();
+    for (b, stats) in measured {
+        for (s, e) in stats {
+            let bound = guarantees.iter().flatten().find_map(|(gb, gs, g)| match g {
+                Guarantee::Bound(v) if gb == b && gs == s => Some(*v),
+                _ => None,
+            });
+            rows.push(GuaranteeRow {
+                behavior: b.clone(),
+                signal: *s,
+                measured: e.max,
+                bound,
+                tolerance: tol.tracking(*s),
+            });
+        }
+    }
+    rows
+}
+
+/// A behavior's certified envelope rate beside the best rate its envelope's vertices allow
+/// for the same `P~` (floating point, a report figure).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RateRow {
+    /// The behavior.
+    pub behavior: String,
+    /// The certified rate `alpha`.
+    pub certified: f64,
+    /// `min over the vertices of lambda_min(P~^-1/2 (-(A^T P~ + P~ A)/2) P~^-1/2)`.
+    pub vertex_best: Option<f64>,
+}
+
 /// A figure for a summary: 3 significant figures, exponent form beyond 1e5.
 fn short(x: f64) -> String {
     if x.is_finite() && x.abs() >= 1e5 {

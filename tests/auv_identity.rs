@@ -151,7 +151,7 @@ fn allocation_and_plant_use_one_matrix() {
     assert!((back - wrench).amax() < 1e-12, "the fault's allocation inverts its own matrix");
 }
 
-/// The AUV errata of EQUATIONS.md (proofs/ERRATA.md, A1-A5): each printed form, switched on
+/// The AUV errata (proofs/ERRATA.md, A1-A5): each printed form, switched on
 /// alone, breaks `V' = -W` at most random states of the behavior it belongs to; the
 /// corrected forms (the default, tested above) hold.
 #[test]

@@ -1,6 +1,6 @@
 //! The trace contract: `trace.csv` has the documented columns, at every 10 ms step, and its
-//! plant is the documented plant: integrating EQUATIONS.md section 4 (written again here,
-//! independently of `src/`, from the reference text) from a logged state with the logged
+//! plant is the documented plant: integrating the dissertation's (3.1), (3.2), (3.13)-(3.18)
+//! (written again here, independently of `src/`) from a logged state with the logged
 //! thrusts reproduces the next logged state.
 #![allow(clippy::disallowed_methods)] // (the platform's functions are a reference or a test input here)
 
@@ -32,7 +32,7 @@ const LRY: f64 = 0.15;
 const LFX: f64 = 0.565;
 const LBY: f64 = 0.17;
 
-/// EQUATIONS.md section 4: (3.1), (3.2), (3.13)-(3.18) with the thruster map; `roll_sign`
+/// The plant: (3.1), (3.2), (3.13)-(3.18) with the thruster map; `roll_sign`
 /// -1 gives the printed (3.12) roll row instead of (3.15)'s (the mutant).
 fn plant(x: &[f64; 12], t: &[f64; 5], roll_sign: f64) -> [f64; 12] {
     let [_, _, _, ph, th, ps, u, v, w, p, q, r] = *x;

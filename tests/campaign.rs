@@ -459,7 +459,7 @@ fn a_few_hundred_missions_from_a_test_never_fail() {
     assert!(v.passed > 100, "{v:?}");
     let iss = o.summary.margins.get("v_over_iss_bound").expect("robust margins");
     assert_eq!(
-        iss.histogram.counts.iter().sum::<u64>() + iss.histogram.below + iss.histogram.above,
+        iss.histogram.counts.iter().sum::<u64>() + iss.histogram.zeros + iss.histogram.below + iss.histogram.above,
         iss.missions
     );
 }

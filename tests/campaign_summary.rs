@@ -250,7 +250,7 @@ proptest! {
             };
             let h = &stats.histogram;
             prop_assert_eq!(stats.missions, values.len() as u64, "{}", m.name());
-            prop_assert_eq!(h.counts.iter().sum::<u64>() + h.below + h.above, values.len() as u64, "{}", m.name());
+            prop_assert_eq!(h.counts.iter().sum::<u64>() + h.zeros + h.below + h.above, values.len() as u64, "{}", m.name());
             prop_assert_eq!(stats.worst.as_ref().map(|e| (e.mission, e.value)), extreme(&values, m.worst()), "{}", m.name());
             prop_assert_eq!(stats.best.as_ref().map(|e| (e.mission, e.value)), extreme(&values, m.worst().opposite()), "{}", m.name());
         }

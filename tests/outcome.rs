@@ -218,3 +218,70 @@ fn tolerances_are_checked_by_name() {
     let e = parse("arrivals = \"some\"").unwrap_err();
     assert!(e.to_string().contains("arrivals"), "{e}");
 }
+
+/// The report's vertex rate is the best rate the envelope allows for the certificate's own
+/// `P~`: never below the certified rate (a certified rate above it would be a false claim),
+/// and on the AUV the figures the field triangle's report gives.
+#[test]
+fn the_certified_rates_stand_beside_the_best_their_vertices_allow() {
+    use cfbs::system::{Behavior, ClosedLoop, Structured};
+    use cfbs::vehicles::auv::scenario::AuvScenario;
+    let scn = cfbs::scenario::load(Path::new("scenarios/auv_triangle_field.toml")).unwrap();
+    let sys = &scn.get::<AuvScenario>().unwrap().mission.system;
+    let certs = cfbs::certify::robust_certificates(sys);
+    let mut rates = Vec::new();
+    for (&b, c) in <cfbs::vehicles::auv::closed_loop::AuvLoop as ClosedLoop>::Behavior::ALL
+        .iter()
+        .zip(&certs)
+    {
+        let c = c.as_ref().expect("a certificate");
+        let best = cfbs::certify::vertex_rate(&sys.structure(b), c).expect("a vertex rate");
+        assert!(c.alpha <= best, "{b:?}: certified {} above the vertex best {best}", c.alpha);
+        rates.push(best);
+    }
+    // B1 and B3 share their structure but for the depth gain; B2 has its own
+    assert!((rates[0] - 0.04685).abs() < 1e-4, "{rates:?}");
+    // the figure reads the certificate's own P~: another P~ gives another best rate
+    let c = certs[0].clone().unwrap();
+    let mut skewed = c.clone();
+    skewed.p[0][0] *= 100.0;
+    let worse = cfbs::certify::vertex_rate(
+        &sys.structure(<cfbs::vehicles::auv::closed_loop::AuvLoop as ClosedLoop>::Behavior::ALL[0]),
+        &skewed,
+    )
+    .unwrap();
+    assert!((worse - rates[0]).abs() > 1e-6, "{worse} vs {}", rates[0]);
+}
+
+/// What the Lyapunov figures draw: on the demo's triangle and the BlueROV2 survey, whose
+/// `iss_trace` passes, `V~` is nowhere above the drawn limit (the bound with the check's
+/// allowance), while the bare bound alone is crossed where `V~` sits at the rounding level.
+#[test]
+fn no_passing_v_tilde_is_drawn_above_its_limit() {
+    fn case<L: cfbs::system::Structured>(m: &cfbs::sim::Mission<L>) -> (usize, usize) {
+        let trace = m.simulate().unwrap();
+        let certs = cfbs::certify::robust_certificates(&m.system);
+        let e = cfbs::checks::robust::evaluate(m, &trace, &certs);
+        for c in e.checks(&trace, &certs).iter().filter(|c| c.name == CheckId::IssTrace) {
+            assert_eq!(c.status, Status::Passed, "{}", c.summary);
+        }
+        let (v, limit) = e.limit_series(&trace);
+        let (_, bound) = e.series(&trace);
+        let drawn = v.iter().zip(&limit).filter(|(v, l)| v.is_finite() && l.is_finite()).count();
+        let above = v.iter().zip(&limit).filter(|(v, l)| v > l).count();
+        let above_bare = v.iter().zip(&bound).filter(|(v, b)| v > b).count();
+        assert!(drawn > 1000);
+        (above, above_bare)
+    }
+    let scn = cfbs::scenario::load(Path::new("scenarios/auv_triangle.toml")).unwrap();
+    let auv = &scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap().mission;
+    let (above, above_bare) = case(auv);
+    assert_eq!(above, 0);
+    assert!(
+        above_bare > 0,
+        "the bare bound is crossed at the rounding level (the allowance decides)"
+    );
+    let scn = cfbs::scenario::load(Path::new("scenarios/bluerov2_survey.toml")).unwrap();
+    let rov = &scn.get::<cfbs::vehicles::bluerov2::scenario::RovScenario>().unwrap().mission;
+    assert_eq!(case(rov).0, 0);
+}

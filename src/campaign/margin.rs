@@ -102,7 +102,7 @@ impl Margin {
             Margin::VRise => "lyapunov_trace: rise of V over its tolerance (limit 1)",
             Margin::ResetDefect => "switching_nonincreasing: V at a start against V after the reset (relative)",
             Margin::Dwell => "no_zeno: smallest time between switches (s; limit: the dwell)",
-            Margin::IssRatio => "iss_trace: V~ over its ISS bound (limit 1)",
+            Margin::IssRatio => "iss_trace: V~ over its ISS bound, 1 s or more into each activation (limit 1)",
             Margin::ErrorBoundRatio => "ultimate_bound: |nu_i| over its bound (limit 1)",
             Margin::StartRatio => "switching_iss: V~ at a start over the reset allowance (limit 1)",
             Margin::BudgetRatio => "disturbance_budget: a stated departure's disturbance over its budget (limit 1)",
@@ -139,7 +139,7 @@ impl Margin {
             Margin::VRise => (CheckId::LyapunovTrace, "rise_over_tolerance", Some("max_rise_t")),
             Margin::ResetDefect => (CheckId::SwitchingNonincreasing, "reset_defect", None),
             Margin::Dwell => (CheckId::NoZeno, "min_time_between_switches", None),
-            Margin::IssRatio => (CheckId::IssTrace, "max_v_over_bound", Some("max_v_over_bound_t")),
+            Margin::IssRatio => (CheckId::IssTrace, "max_v_over_bound_later", Some("max_v_over_bound_later_t")),
             Margin::ErrorBoundRatio => (CheckId::UltimateBound, "max_error_over_bound", None),
             Margin::StartRatio => (CheckId::SwitchingIss, "max_start_over_allowed", Some("max_start_over_allowed_t")),
             Margin::BudgetRatio => (

@@ -83,7 +83,7 @@ pub fn check<S: crate::vehicles::Metrics>(
     let (mut checks, evaluation) = crate::run::check_structured(m, &trace, &certs, thin);
     let metrics = S::metrics(m, &trace);
     if let Some(mm) = &metrics {
-        checks.push(crate::vehicles::outcome(m, &trace, &evaluation, &certs, tol, mm));
+        checks.push(crate::vehicles::outcome(m, &trace, &evaluation, &certs, tol, mm).0);
     }
     Checked {
         verdict: RunVerdict::of(&checks),

@@ -50,10 +50,14 @@ fn write_summary(dir: &Path, summary: &Summary) -> Result<(), OutputError> {
     for m in Margin::ALL {
         if let Some(st) = summary.margins.get(m.name()) {
             let path = dir.join("histograms").join(format!("{}.png", m.name()));
-            let title = format!("{}: {} missions", m.description(), st.missions);
+            let mut title = format!("{}: {} missions", m.description(), st.missions);
+            if st.histogram.zeros > 0 {
+                // an exact zero has no place on a log axis: counted in the title, not drawn
+                title += &format!(", {} of them exactly 0", st.histogram.zeros);
+            }
             let mut bars = st.histogram.bars();
             if st.histogram.below > 0 {
-                // zeros and values below the lowest bin, drawn as one bar under it
+                // values below the lowest bin, drawn as one bar under it
                 let lo = 10f64.powi(super::summary::LOWEST_DECADE);
                 bars.insert(0, (lo / libm::pow(10.0, 0.25), lo, st.histogram.below));
             }

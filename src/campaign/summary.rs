@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 pub const FORMAT: u32 = 1;
 
 /// Histogram bins per decade.
-pub const BINS_PER_DECADE: i32 = 4;
+pub const BINS_PER_DECADE: i32 = 20;
 /// The lowest bin starts at `10^LOWEST_DECADE`; smaller values (and 0) go to `below`.
 pub const LOWEST_DECADE: i32 = -16;
 /// The highest bin ends at `10^HIGHEST_DECADE`; larger values go to `above`.
@@ -22,7 +22,10 @@ pub const HIGHEST_DECADE: i32 = 8;
 /// Counts of a value over logarithmic bins `[10^(k/4), 10^((k+1)/4))`.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Histogram {
-    /// Values below `10^LOWEST_DECADE` (and zeros).
+    /// Exact zeros (a margin that is exactly 0: no rise, no disturbance).
+    #[serde(default)]
+    pub zeros: u64,
+    /// Values below `10^LOWEST_DECADE`, other than zeros.
     pub below: u64,
     /// `counts[k]`: values in bin `k` from `10^LOWEST_DECADE`.
     pub counts: Vec<u64>,
@@ -33,6 +36,7 @@ pub struct Histogram {
 impl Default for Histogram {
     fn default() -> Self {
         Histogram {
+            zeros: 0,
             below: 0,
             counts: vec![0; ((HIGHEST_DECADE - LOWEST_DECADE) * BINS_PER_DECADE) as usize],
             above: 0,
@@ -53,6 +57,10 @@ impl Histogram {
 
     /// Counts `x`.
     pub fn add(&mut self, x: f64) {
+        if x == 0.0 {
+            self.zeros += 1;
+            return;
+        }
         match Histogram::bin(x) {
             None => self.below += 1,
             Some(k) if k >= self.counts.len() => self.above += 1,
@@ -62,6 +70,7 @@ impl Histogram {
 
     /// Adds another histogram's counts.
     pub fn merge(&mut self, o: &Histogram) {
+        self.zeros += o.zeros;
         self.below += o.below;
         self.above += o.above;
         for (a, b) in self.counts.iter_mut().zip(&o.counts) {
@@ -438,7 +447,7 @@ impl Summary {
                     format!("{} bins, not the {bins} this cfbs writes", h.counts.len()),
                 ));
             }
-            let counted = sum(&h.counts).and_then(|c| sum(&[c, h.below, h.above]));
+            let counted = sum(&h.counts).and_then(|c| sum(&[c, h.zeros, h.below, h.above]));
             if counted != Some(m.missions) {
                 return Err(FieldError::new(
                     format!("margins.{k}.histogram"),

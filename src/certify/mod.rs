@@ -181,6 +181,95 @@ pub fn robust_certificates<S: crate::system::Structured>(sys: &S) -> Vec<Option<
         .collect()
 }
 
+/// Most coefficients whose box corners [`vertex_rate`] enumerates (2^20 vertices).
+pub const MAX_VERTEX_COEFFICIENTS: usize = 20;
+
+/// Each behavior that ran in `trace` and has a certificate in `certs`: its certified rate
+/// beside the best rate the envelope's vertices allow for the same `P~` ([`vertex_rate`]).
+pub fn vertex_rates<S: crate::system::Structured>(
+    sys: &S,
+    certs: &[Option<crate::checks::robust::RobustCertificate>],
+    trace: &crate::sim::trace::Trace,
+) -> Vec<crate::outcome::RateRow> {
+    let mut out = Vec::new();
+    for (b, name) in trace.behavior_names.iter().enumerate() {
+        let Some(Some(c)) = certs.get(b) else { continue };
+        if !trace.activations.iter().any(|a| a.behavior == b) || c.boxes.is_empty() {
+            continue;
+        }
+        let st = sys.structure(crate::system::behavior::<S>(b));
+        out.push(crate::outcome::RateRow {
+            behavior: name.clone(),
+            certified: c.alpha,
+            vertex_best: vertex_rate(&st, c),
+        });
+    }
+    out
+}
+
+/// The largest `alpha` with `A(sigma)^T P~ + P~ A(sigma) + 2 alpha P~ <= 0` at every vertex
+/// of `c`'s envelope (the coefficients that enter it at their box corners, the others at
+/// their centres), for `c`'s own `P~`: since the inequality is affine in `sigma`, the best
+/// rate the envelope allows for that `P~`. Floating point (`None` past
+/// [`MAX_VERTEX_COEFFICIENTS`] entering coefficients or for a `P~` that is not positive
+/// definite); a report figure, not a claim.
+pub fn vertex_rate(st: &crate::kernel::structure::ErrorStructure, c: &crate::checks::robust::RobustCertificate) -> Option<f64> {
+    use nalgebra::DMatrix;
+    let n = c.p.len();
+    let p = DMatrix::from_fn(n, n, |i, j| 0.5 * (c.p[i][j] + c.p[j][i]));
+    let l_inv = p.clone().cholesky()?.l().try_inverse()?;
+    let entering: Vec<usize> = (0..c.boxes.len()).filter(|&j| c.boxes[j].1.is_finite()).collect();
+    if entering.len() > MAX_VERTEX_COEFFICIENTS || st.sigma.len() != c.boxes.len() {
+        return None;
+    }
+    // W(sigma) = L^-1 (-(A^T P + P A)/2) L^-T is affine in sigma: W0 at the centres (the
+    // coefficients that do not enter at theirs, 0 if unbounded) plus +-radius_j W_j
+    let w_of = |a: &[Vec<f64>]| {
+        let a = DMatrix::from_fn(n, n, |i, j| a[i][j]);
+        let m = -(a.transpose() * &p + &p * &a) * 0.5;
+        let w = &l_inv * m * l_inv.transpose();
+        (&w + w.transpose()) * 0.5
+    };
+    let centre: Vec<f64> = c.boxes.iter().map(|b| if b.0.is_finite() { b.0 } else { 0.0 }).collect();
+    let mut low = centre.clone();
+    for &j in &entering {
+        low[j] -= c.boxes[j].1;
+    }
+    let w_low = w_of(&st.matrix_at(&low));
+    // the change of W as sigma_j goes from its low corner to its high one
+    let steps: Vec<DMatrix<f64>> = entering
+        .iter()
+        .map(|&j| {
+            let mut high = low.clone();
+            high[j] += 2.0 * c.boxes[j].1;
+            w_of(&st.matrix_at(&high)) - &w_low
+        })
+        .collect();
+    // every corner once, in Gray-code order: one coefficient changes from one to the next
+    let mut w = w_low;
+    let mut at_high = vec![false; entering.len()];
+    let mut best = f64::INFINITY;
+    for k in 0u64..(1u64 << entering.len()) {
+        if k > 0 {
+            let bit = k.trailing_zeros() as usize;
+            if at_high[bit] {
+                w -= &steps[bit];
+            } else {
+                w += &steps[bit];
+            }
+            at_high[bit] = !at_high[bit];
+        }
+        // a Cholesky factorization of W - best I says whether this corner can lower the
+        // least eigenvalue; only then is it computed
+        let shifted = &w - DMatrix::identity(n, n) * if best.is_finite() { best } else { 0.0 };
+        if !best.is_finite() || shifted.cholesky().is_none() {
+            let least = w.clone().symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min);
+            best = best.min(least);
+        }
+    }
+    Some(best)
+}
+
 /// Whether coefficient matrix `sj` enters the certified inequality: `S_j^T P~ + P~ S_j`
 /// (exact) is not 0. The structure claim gives `S_j^T P + P S_j = 0`, so where also
 /// `S_j^T E + E S_j = 0` the coefficient drops out of the LMI and the inequality holds for

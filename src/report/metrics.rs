@@ -84,6 +84,12 @@ pub struct MissionMetrics {
     pub standoff_errors: Vec<f64>,
     /// The attitude and depth extremes and the unreached waypoints the outcome rules read.
     pub excursions: crate::outcome::Excursions,
+    /// Each signal the mission holds a behavior to: measured worst, certified bound, tolerance.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub guarantees: Vec<crate::outcome::GuaranteeRow>,
+    /// Each certified behavior's envelope rate beside the best its vertices allow.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rates: Vec<crate::outcome::RateRow>,
 }
 /// Seconds after an activation start excluded from the tracking statistics.
 pub const SETTLE: f64 = 10.0;
@@ -122,6 +128,29 @@ impl MissionMetrics {
                 .collect::<Vec<_>>()
                 .join("; ");
             s += "\n";
+        }
+        if !self.guarantees.is_empty() {
+            s += "\nWhat the mission needs, what the run did and what is certified (compensated errors, after the settle time; the bound only under a departure from the theorem's assumptions):\n\n| behavior | signal | measured worst | certified bound | bound / measured | tolerance |\n|---|---|---|---|---|---|\n";
+            for r in &self.guarantees {
+                let (b, ratio) = match r.bound {
+                    Some(b) => (format!("{b:.4}"), format!("{:.1}", b / r.measured)),
+                    None => ("-".into(), "-".into()),
+                };
+                s += &format!(
+                    "| {} | {} | {:.4} | {b} | {ratio} | {} |\n",
+                    r.behavior, r.signal, r.measured, r.tolerance
+                );
+            }
+        }
+        if !self.rates.is_empty() {
+            s += "\nCertified envelope rates beside the best rate the envelope's vertices allow for the same P~:\n\n| behavior | certified alpha | vertex best | ratio |\n|---|---|---|---|\n";
+            for r in &self.rates {
+                let (best, ratio) = match r.vertex_best {
+                    Some(v) => (format!("{v:.6}"), format!("{:.3}", r.certified / v)),
+                    None => ("-".into(), "-".into()),
+                };
+                s += &format!("| {} | {:.6} | {best} | {ratio} |\n", r.behavior, r.certified);
+            }
         }
         if !self.standoff_errors.is_empty() {
             s += &format!("\nB3 standoff errors (max per leg, m): {:?}\n", self.standoff_errors);

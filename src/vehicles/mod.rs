@@ -129,7 +129,7 @@ pub fn outcome<S: Metrics>(
     certs: &[Option<crate::checks::robust::RobustCertificate>],
     tol: &crate::outcome::Tolerances,
     metrics: &MissionMetrics,
-) -> crate::checks::CheckResult {
+) -> (crate::checks::CheckResult, Vec<crate::outcome::GuaranteeRow>) {
     use crate::outcome::Guarantee;
     let departed = !m.system.departures().is_empty() || crate::checks::saturated_anywhere(m, trace);
     let (mut measured, mut guarantees) = (crate::outcome::Measured::new(), Vec::new());
@@ -163,7 +163,10 @@ pub fn outcome<S: Metrics>(
         .flat_map(|m| m.values_mut())
         .for_each(crate::report::metrics::ErrorStat::finish);
     let guarantees = departed.then_some(guarantees);
-    crate::outcome::check(tol, &measured, &metrics.excursions, &guarantees)
+    (
+        crate::outcome::check(tol, &measured, &metrics.excursions, &guarantees),
+        crate::outcome::table(tol, &measured, &guarantees),
+    )
 }
 
 /// A vehicle's own checks of a run, beyond the core's (navigation consistency); none by
@@ -227,15 +230,16 @@ where
         let m = self.with_faults(faults).map_err(input)?;
         let mut report = run_mission(&self.header.description, &m, out, period, |trace, robust, report, out| {
             report.mission = L::metrics(&m, trace);
-            if let Some(metrics) = &report.mission {
+            if let Some(metrics) = &mut report.mission {
                 let tol = &self.header.tolerances;
-                report
-                    .checks
-                    .push(outcome(&m, trace, &robust.evaluation, &robust.certs, tol, metrics));
+                let (check, rows) = outcome(&m, trace, &robust.evaluation, &robust.certs, tol, metrics);
+                report.checks.push(check);
+                metrics.guarantees = rows;
+                metrics.rates = crate::certify::vertex_rates(&m.system, &robust.certs, trace);
             }
             report.checks.extend(L::own_checks(&m, trace));
             if let Some(dir) = out {
-                let (v, bound) = robust.evaluation.series(trace);
+                let (v, bound) = robust.evaluation.limit_series(trace);
                 report.files.extend(L::figures(dir, &m, trace, &RobustSeries { v, bound })?);
             }
             Ok(())

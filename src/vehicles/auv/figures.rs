@@ -97,7 +97,11 @@ impl Figures for crate::vehicles::auv::closed_loop::AuvLoop {
             y_label: "%".into(),
             series: (0..5)
                 .map(|k| c.series(&format!("T{k}"), c.get(&format!("T{k}_pct")), Style::Other(k)))
-                .chain(crate::report::figures::limits(&c, "thrust limit", m.system.plant.thrust_limit_pct.min(100.0)))
+                .chain(crate::report::figures::limits(
+                    &c,
+                    "thrust limit",
+                    m.system.plant.thrust_limit_pct.min(100.0),
+                ))
                 .collect(),
         }];
         let errs = |k: usize| -> f64 {

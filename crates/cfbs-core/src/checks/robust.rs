@@ -55,6 +55,12 @@ pub const ROBUST_ABS_TOLERANCE: f64 = 1e-9;
 /// within 1 % of what the disturbance alone allows.
 pub const SETTLED: f64 = 0.01;
 
+/// `iss_trace`'s margin figure (`max_v_over_bound_later`) leaves out each activation's first
+/// this-many seconds: right after a start `V~` and `B` both equal `V~(t0)` and part at the
+/// difference of their rates, so the largest ratio of every activation is about 1 at its
+/// second row whatever the margin; the verdict is on every row.
+pub const MARGIN_AFTER: f64 = 1.0;
+
 /// With more than one departure, each one's own disturbance (`disturbance_by_departure`, a
 /// figure for the report) is evaluated at every this-many rows of an activation.
 pub const CHANNEL_STRIDE: usize = 10;
@@ -152,6 +158,8 @@ pub fn reset_gain(from: &RobustCertificate, to: &RobustCertificate) -> Option<f6
 struct Activation {
     /// Largest `V~ / B` and where.
     worst_ratio: (f64, f64),
+    /// The same over the rows at least [`MARGIN_AFTER`] s after the start.
+    worst_later: (f64, f64),
     /// Largest `|nu_i| / bound_i` and the coordinate and time.
     worst_coordinate: (f64, usize, f64),
     /// After the transient ([`SETTLED`]): per coordinate, the largest `|nu_i|` and the
@@ -281,6 +289,7 @@ fn activation<S: Structured>(
     let v_start = form.value(&nu0);
     let mut out = Activation {
         worst_ratio: (0.0, t0),
+        worst_later: (0.0, f64::NAN),
         worst_coordinate: (0.0, 0, t0),
         settled: vec![(f64::NAN, f64::NAN); c.p.len()],
         bound_end: v_start,
@@ -387,6 +396,9 @@ fn activation<S: Structured>(
         if k > a.row_start && ratio > out.worst_ratio.0 {
             out.worst_ratio = (ratio, t);
         }
+        if t - t0 >= MARGIN_AFTER && ratio > out.worst_later.0 {
+            out.worst_later = (ratio, t);
+        }
         let settled = v_start * decay <= SETTLED * forced;
         // |nu_i| / sqrt((P~^-1)_ii allowed), compared squared: the root only for a new worst;
         // the quotient itself only where a product test within a relative 1e-12 (far above
@@ -490,17 +502,27 @@ pub fn series<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robu
 }
 
 impl Evaluation {
+    /// `V~` and `B` at every row of `trace` (NaN where no certificate applies).
+    pub fn series(&self, trace: &Trace) -> (Vec<f64>, Vec<f64>) {
+        self.series_with(trace, |b, _| b)
+    }
+
     /// `V~` and what `iss_trace` holds it to at every row of `trace` (NaN where no
     /// certificate applies): the bound `B` with the check's allowance,
     /// `B (1 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE (1 + V~(t0))`, so that a figure
     /// of a passing run never shows `V~` above its drawn limit.
-    pub fn series(&self, trace: &Trace) -> (Vec<f64>, Vec<f64>) {
+    pub fn limit_series(&self, trace: &Trace) -> (Vec<f64>, Vec<f64>) {
+        self.series_with(trace, |b, v_start| {
+            b * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start)
+        })
+    }
+
+    fn series_with(&self, trace: &Trace, limit: impl Fn(f64, f64) -> f64) -> (Vec<f64>, Vec<f64>) {
         let (mut v, mut bound) = (vec![f64::NAN; trace.len()], vec![f64::NAN; trace.len()]);
         for (ia, act) in self.per.iter().flatten() {
             let a = &trace.activations[*ia];
-            let floor = ROBUST_ABS_TOLERANCE * (1.0 + act.v_start);
             for (k, (x, b)) in (a.row_start..a.row_end).zip(&act.values) {
-                (v[k], bound[k]) = (*x, b * (1.0 + ROBUST_REL_TOLERANCE) + floor);
+                (v[k], bound[k]) = (*x, limit(*b, act.v_start));
             }
         }
         (v, bound)
@@ -606,6 +628,10 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
         .iter()
         .map(|(_, a)| a.worst_ratio)
         .fold((0.0, f64::NAN), |w, r| if r.0 > w.0 { r } else { w });
+    let later = acts
+        .iter()
+        .map(|(_, a)| a.worst_later)
+        .fold((0.0, f64::NAN), |w, r| if r.0 > w.0 { r } else { w });
     let left = acts.iter().find_map(|(_, a)| a.left_envelope);
     let d_max = acts.iter().map(|(_, a)| a.d_max).fold(0.0, f64::max);
     let passed = worst.0 <= 1.0;
@@ -635,6 +661,8 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
             ("activations", acts.len().into()),
             ("max_v_over_bound", num(worst.0)),
             ("max_v_over_bound_t", num(worst.1)),
+            ("max_v_over_bound_later", num(later.0)),
+            ("max_v_over_bound_later_t", num(later.1)),
             ("max_disturbance", num(d_max)),
             ("alpha", num(c.alpha)),
             ("gamma", num(c.gamma)),
