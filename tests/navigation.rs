@@ -429,3 +429,107 @@ fn a_sensor_without_innovations_leaves_the_check_not_verified_not_passed() {
     assert_eq!(silent.status, Status::OutsideAssumptions, "{}", silent.summary);
     assert!(silent.summary.contains("lbl"), "{}", silent.summary);
 }
+
+/// The regularized lower incomplete gamma function `P(a, x)`, written here apart from the
+/// library the checks use (series below `a + 1`, Lentz's continued fraction above).
+fn gamma_p(a: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    let log_front = a * libm::log(x) - x - libm::lgamma(a);
+    if x < a + 1.0 {
+        let (mut term, mut sum, mut n) = (1.0 / a, 1.0 / a, a);
+        while term.abs() > sum.abs() * 1e-17 {
+            n += 1.0;
+            term *= x / n;
+            sum += term;
+        }
+        libm::exp(libm::log(sum) + log_front)
+    } else {
+        let tiny = 1e-300;
+        let mut b = x + 1.0 - a;
+        let (mut c, mut d) = (1.0 / tiny, 1.0 / b);
+        let mut h = d;
+        for i in 1..100_000 {
+            let an = -(i as f64) * (i as f64 - a);
+            b += 2.0;
+            d = an * d + b;
+            d = if d.abs() < tiny { tiny } else { d };
+            c = b + an / c;
+            c = if c.abs() < tiny { tiny } else { c };
+            d = 1.0 / d;
+            let delta = d * c;
+            h *= delta;
+            if (delta - 1.0).abs() < 1e-16 {
+                break;
+            }
+        }
+        1.0 - libm::exp(log_front) * h
+    }
+}
+
+/// The `p`-quantile of chi-square(`k`), by bisection on [`gamma_p`].
+fn chi_square_quantile(k: f64, p: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, k + 50.0 * (2.0 * k).sqrt() + 100.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if gamma_p(k / 2.0, mid / 2.0) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The chi-square bounds are the quantiles of the test's own degrees of freedom, pinned to
+/// 1e-9 against quantiles computed here: a test one degree of freedom off moves them by
+/// more (4.6e-6 at 6,001 degrees of freedom).
+#[test]
+fn chi_square_bounds_are_the_quantiles_of_their_degrees_of_freedom() {
+    for (dof, significance) in [
+        (1.0, 0.05),
+        (3.0, 0.01),
+        (4.0, 0.002),
+        (15.0, 0.002),
+        (6001.0, 0.002),
+        (18003.0, 0.002),
+    ] {
+        let t = ChiSquareTest::new(dof * 1.01, dof, 1, significance).unwrap();
+        let lower = chi_square_quantile(dof, significance / 2.0) / dof;
+        let upper = chi_square_quantile(dof, 1.0 - significance / 2.0) / dof;
+        assert!((t.lower - lower).abs() <= 1e-9 * lower, "dof {dof}: lower {} vs {lower}", t.lower);
+        assert!((t.upper - upper).abs() <= 1e-9 * upper, "dof {dof}: upper {} vs {upper}", t.upper);
+        assert!((t.normalized - 1.01).abs() < 1e-15);
+        // one degree of freedom off is outside that
+        let off = chi_square_quantile(dof + 1.0, significance / 2.0) / (dof + 1.0);
+        assert!((off - lower).abs() > 1e-9 * lower, "dof {dof}");
+    }
+}
+
+/// Each sensor's NIS test counts its measurement's dimension per innovation (pressure 1,
+/// attitude 3, the DVL's four beams, the four LBL ranges of this scenario), and its bounds
+/// are the quantiles of the total it reports.
+#[test]
+fn each_nis_test_has_its_sensors_degrees_of_freedom() {
+    let r = run(TRIANGLE, &[]);
+    let c = check(&r, CheckId::NavigationConsistency);
+    let significance = c.figures["significance_per_test"].as_f64().unwrap();
+    for (sensor, dim) in [("pressure", 1.0), ("attitude", 3.0), ("dvl", 4.0), ("lbl", 4.0)] {
+        let f = &c.figures[sensor];
+        let (dof, samples) = (f["dof"].as_f64().unwrap(), f["samples"].as_f64().unwrap());
+        assert!(samples > 100.0, "{sensor}: {f}");
+        assert_eq!(dof, dim * samples, "{sensor}: {f}");
+        let lower = chi_square_quantile(dof, significance / 2.0) / dof;
+        assert!((f["lower"].as_f64().unwrap() - lower).abs() <= 1e-9 * lower, "{sensor}: {f}");
+    }
+    // the NEES: 15 degrees of freedom a sample (the error state's dimension), its white
+    // bounds those of 15 times the samples, and its run bounds one chi-square(15)/15 sample's
+    let f = &c.figures["nees"];
+    let samples = f["samples"].as_f64().unwrap();
+    let white = chi_square_quantile(15.0 * samples, significance / 2.0) / (15.0 * samples);
+    let got = f["white_samples_bounds"][0].as_f64().unwrap();
+    assert!((got - white).abs() <= 1e-9 * white, "{f}: {got} vs {white}");
+    let one = chi_square_quantile(15.0, significance / 2.0) / 15.0;
+    assert!((f["lower"].as_f64().unwrap() - one).abs() <= 1e-9 * one, "{f}");
+}

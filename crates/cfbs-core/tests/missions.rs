@@ -145,12 +145,26 @@ fn the_reset_defect_is_relative_to_one_plus_the_entry_and_the_first_worst_is_rep
 fn a_reset_that_keeps_the_filter_rates_is_invisible_to_v() {
     // V does not depend on the rate state r, so a reset that skips it changes no check;
     // docs/CHECKS.md says why the theorem does not need it (the rates enter no V_i).
+    // (proofs/theorems-ch2.md, "What the reset must set"). Beside the full reset: both pass
+    // every check, the runs differ after the first start, and V at each start is the same
+    // function of the state before it (the rates enter no V_i)
     let mut sys = Toy::new(2.0);
     sys.reset_rates = false;
     let mut m = back_and_forth(sys);
     m.initial[2] = 3.0;
     let trace = m.simulate().unwrap();
     assert!(check_mission(&m, &trace).iter().all(|r| r.passed));
+    let mut full = m.clone();
+    full.system.reset_rates = true;
+    let full_trace = full.simulate().unwrap();
+    assert!(check_mission(&full, &full_trace).iter().all(|r| r.passed));
+    assert!(!trace.switches.is_empty());
+    let differ = (0..trace.len().min(full_trace.len())).any(|k| trace.state(k) != full_trace.state(k));
+    assert!(differ, "keeping the rates changes the run");
+    for (a, b) in trace.switches.iter().zip(&full_trace.switches).take(1) {
+        // the first start follows the same activation: the same state, the same V
+        assert_eq!(a.v_at_start, b.v_at_start);
+    }
 }
 
 #[test]
