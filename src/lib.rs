@@ -26,6 +26,7 @@ pub mod cli;
 pub mod fault;
 pub mod filter;
 pub mod gains;
+pub mod input;
 pub mod linsolve;
 pub mod navigation;
 pub mod outcome;

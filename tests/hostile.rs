@@ -321,3 +321,38 @@ fn huge_vehicle_numbers_are_refused_by_name() {
     auv_case("lby = 0.17", "lby = 1000.0").unwrap();
     rov_case("gravity = 9.82", "gravity = 100.0").unwrap();
 }
+
+/// A named pipe where a file is expected (the scenario, the vehicle it reads, a gains file,
+/// a certificate): refused at once, naming the file and saying what it is, never waited on.
+/// (Before, each of these blocked forever on the pipe's open.)
+#[cfg(unix)]
+#[test]
+fn a_named_pipe_is_refused_not_waited_on() {
+    let dir = std::env::temp_dir().join(format!("cfbs-fifo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("vehicles")).unwrap();
+    let pipe = dir.join("pipe.toml");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&pipe)
+        .arg(dir.join("vehicles/p.toml"))
+        .status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+    let e = cfbs::input::read_text(&pipe).unwrap_err();
+    assert!(e.to_string().contains("named pipe"), "{e}");
+    let e = cfbs::scenario::load(&pipe).unwrap_err();
+    assert!(e.to_string().contains("named pipe"), "{e}");
+    let text = std::fs::read_to_string("scenarios/auv_triangle.toml")
+        .unwrap()
+        .replace("vehicles/cetus2.toml", "vehicles/p.toml")
+        .replace("gains/paper.toml", "../../scenarios/gains/paper.toml");
+    let e = parse_with(&text, "t.toml", Files::Folder(&dir)).unwrap_err();
+    assert_eq!(e.field, "vehicle", "{e}");
+    assert!(e.reason.contains("named pipe"), "{e}");
+    let e = cfbs::certify::read_gains(&pipe).unwrap_err();
+    assert!(e.to_string().contains("named pipe"), "{e}");
+    let e = cfbs::input::read_bytes(&dir).unwrap_err();
+    assert!(e.to_string().contains("folder") || e.to_string().contains("directory"), "{e}");
+    // a regular file reads as before
+    assert!(cfbs::input::read_text(Path::new("scenarios/auv_triangle.toml")).is_ok());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -113,7 +113,7 @@ impl<G: Generator> Campaign for G {
 /// (default `"auv"`) names the vehicle in [`crate::vehicles::REGISTRY`] whose campaign
 /// generator reads the rest.
 pub fn load(path: &std::path::Path) -> Result<Box<dyn Campaign>, FieldError> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::input::read_text(path)
         .map_err(|e| FieldError::new("(file)", format!("cannot read the campaign {}: {e}", path.display())))?;
     let dir = path
         .parent()

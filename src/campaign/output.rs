@@ -151,7 +151,7 @@ fn read_json<T: serde::de::DeserializeOwned>(dir: &Path, name: &str) -> Result<T
     if meta.len() > 1 << 30 {
         return Err(merge_error(dir, format!("{name}: {} bytes is not a campaign summary", meta.len())));
     }
-    let text = fs::read_to_string(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
+    let text = crate::input::read_text(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
     let mut de = serde_json::Deserializer::from_str(&text);
     serde_path_to_error::deserialize(&mut de).map_err(|e| merge_error(dir, format!("{name}: field {}: {}", e.path(), e.inner())))
 }

@@ -145,7 +145,7 @@ pub fn parse_gains(text: &str) -> Result<Gains, crate::kernel::FieldError> {
 /// Reads a gains file ([`parse_gains`]).
 pub fn read_gains(path: &Path) -> Result<Gains, CertifyError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| CertifyError::Unreadable {
+    let text = crate::input::read_text(path).map_err(|e| CertifyError::Unreadable {
         file: file.clone(),
         reason: e.to_string(),
     })?;

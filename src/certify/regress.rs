@@ -164,7 +164,7 @@ pub fn vehicle_scenarios(dir: &Path, examples: &[&str]) -> Result<Vec<PathBuf>, 
     for entry in std::fs::read_dir(dir).map_err(|e| file_error(dir, e))? {
         let p = entry.map_err(|e| file_error(dir, e))?.path();
         if p.extension().is_some_and(|x| x == "toml") {
-            let text = std::fs::read_to_string(&p).map_err(|e| file_error(&p, e))?;
+            let text = crate::input::read_text(&p).map_err(|e| file_error(&p, e))?;
             let table: toml::Table = toml::from_str(&text).map_err(|e| file_error(&p, e.message().trim()))?;
             if table.get("example").and_then(|v| v.as_str()).is_some_and(|e| examples.contains(&e)) {
                 out.push(p);
@@ -196,7 +196,7 @@ enum Unit {
 
 /// Scenario metrics: failed checks, largest tracking errors, time in saturation.
 fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, Unit)>, RegressError> {
-    let text = std::fs::read_to_string(scenario).map_err(|e| file_error(scenario, e))?;
+    let text = crate::input::read_text(scenario).map_err(|e| file_error(scenario, e))?;
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| file_error(scenario, e.message().trim()))?;
     let abs = std::fs::canonicalize(gains_path).map_err(|e| file_error(gains_path, e))?;
     table.insert("gains".into(), toml::Value::String(abs.display().to_string()));

@@ -358,7 +358,7 @@ fn certify_cmd(gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
 
 fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCode {
     let start = std::time::Instant::now();
-    let cert = match std::fs::read(path)
+    let cert = match crate::input::read_bytes(path)
         .map_err(|e| e.to_string())
         .and_then(|b| crate::certify::read(&b).map_err(|e| e.to_string()))
     {
@@ -451,7 +451,7 @@ fn regress_cmd(
 }
 
 fn sos_cmd(path: &std::path::Path) -> ExitCode {
-    let parsed = std::fs::read_to_string(path)
+    let parsed = crate::input::read_text(path)
         .map_err(|e| format!("cannot read: {e}"))
         .and_then(|t| crate::sos::parse(&t).map_err(|e| format!("{}: {}", e.field, e.reason)));
     let (problem, field) = match parsed {

@@ -38,7 +38,7 @@ impl Files<'_> {
         match self {
             Files::Folder(dir) => {
                 let p = dir.join(name);
-                std::fs::read_to_string(&p).map_err(|e| FieldError::new(name, format!("cannot read {}: {e}", p.display())))
+                crate::input::read_text(&p).map_err(|e| FieldError::new(name, format!("cannot read {}: {e}", p.display())))
             }
             Files::Embedded => EMBEDDED_FILES
                 .iter()
@@ -67,7 +67,7 @@ impl Files<'_> {
                 format!("{} is {len} bytes, more than the {limit} allowed", p.display()),
             ));
         }
-        std::fs::read(&p).map_err(err)
+        crate::input::read_bytes(&p).map_err(err)
     }
 }
 
@@ -223,7 +223,7 @@ impl Scenario {
 /// Reads and checks the scenario at `path`.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+    let text = crate::input::read_text(path).map_err(|e| ScenarioError {
         file: file.clone(),
         field: "(file)".into(),
         reason: format!("cannot read the scenario: {e}"),

@@ -116,7 +116,7 @@ pub struct Spec {
 impl Spec {
     /// Reads the campaign at `path` (its vehicle and gains relative to its folder).
     pub fn load(path: &Path) -> Result<Spec, FieldError> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::input::read_text(path)
             .map_err(|e| FieldError::new("(file)", format!("cannot read the campaign {}: {e}", path.display())))?;
         let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
         Spec::parse(&text, Files::Folder(dir))
