@@ -356,3 +356,43 @@ fn a_named_pipe_is_refused_not_waited_on() {
     assert!(cfbs::input::read_text(Path::new("scenarios/auv_triangle.toml")).is_ok());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A fixed-length vector with an entry too many or too few is refused, naming the field and
+/// both lengths: before, serde read the first entries and dropped the rest in silence.
+#[test]
+fn a_vector_of_the_wrong_length_is_refused_not_cut() {
+    let read = |file: &str| std::fs::read_to_string(file).unwrap();
+    let parse = |text: &str| parse_with(text, "v.toml", Files::Folder(Path::new("scenarios")));
+    let auv = read("scenarios/auv_triangle.toml");
+    let e = parse(&auv.replacen("[initial]\n", "[initial]\nattitude = [0.0, 0.0, -90.0, 5.0]\n", 1)).unwrap_err();
+    assert_eq!(e.field, "initial.attitude", "{e}");
+    assert!(e.reason.contains("invalid length 4") && e.reason.contains("exactly 3"), "{e}");
+    let e = parse(&auv.replacen(
+        "integral_errors = [0.02, 0.02, 0.005, 0.005, 0.005]",
+        "integral_errors = [0.02, 0.02, 0.005, 0.005]",
+        1,
+    ))
+    .unwrap_err();
+    assert_eq!(e.field, "initial.integral_errors", "{e}");
+    let nav = read("scenarios/auv_triangle_nav.toml");
+    let e = parse(&nav.replacen("[40.0, 25.0, 3.0], [-40.0", "[40.0, 25.0, 3.0, 4.0], [-40.0", 1)).unwrap_err();
+    assert!(e.field.contains("transponders"), "{e}");
+    let rov = read("scenarios/bluerov2_survey.toml");
+    let e = parse(&rov.replacen(
+        "pose = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]",
+        "pose = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0]",
+        1,
+    ))
+    .unwrap_err();
+    assert!(e.field.ends_with("pose"), "{e}");
+    let vehicle =
+        read("scenarios/vehicles/bluerov2_heavy.toml").replacen("inertia = [0.26, 0.23, 0.37]", "inertia = [0.26, 0.23, 0.37, 1.0]", 1);
+    let files = vec![
+        ("vehicles/bluerov2_heavy.toml".to_string(), vehicle),
+        ("gains/bluerov2.toml".to_string(), read("scenarios/gains/bluerov2.toml")),
+    ];
+    let e = parse_with(&rov, "v.toml", Files::Memory(&files)).unwrap_err();
+    assert!(e.field.contains("inertia"), "{e}");
+    // the right lengths read as before
+    assert!(parse(&auv).is_ok() && parse(&nav).is_ok() && parse(&rov).is_ok());
+}

@@ -14,6 +14,7 @@ use serde::Deserialize;
 #[serde(deny_unknown_fields)]
 pub struct Lbl {
     /// Transponder positions (NED, m).
+    #[serde(deserialize_with = "crate::scenario::exact::rows")]
     pub transponders: Vec<[f64; 3]>,
     /// Interrogation rate (Hz).
     #[serde(default = "default_rate")]

@@ -23,6 +23,7 @@ pub struct Altimeters {
     /// Largest range (m).
     pub max_range: f64,
     /// Mounting points in the body frame (m); each looks along the body's up axis.
+    #[serde(deserialize_with = "crate::scenario::exact::matrix")]
     pub mounts: [[f64; 3]; 3],
 }
 

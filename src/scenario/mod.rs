@@ -92,6 +92,7 @@ impl std::error::Error for ScenarioError {}
 
 pub use crate::kernel::FieldError;
 
+pub mod exact;
 pub mod limits;
 
 /// The `[planner]` table of a mission file.

@@ -45,6 +45,7 @@ pub struct MeshHull {
     pub file: String,
     /// Where the mesh's origin lies (NED, m).
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub origin: [f64; 3],
     /// The triangles, once read.
     #[serde(skip)]

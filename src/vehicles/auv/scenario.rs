@@ -47,14 +47,19 @@ fn hundred() -> f64 {
 #[serde(deny_unknown_fields)]
 struct RawInitial {
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     position: [f64; 3],
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     attitude: [f64; 3],
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     velocity: [f64; 3],
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     rates: [f64; 3],
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     integral_errors: [f64; 5],
 }
 
@@ -73,6 +78,7 @@ struct RawEnvironment {
 #[serde(deny_unknown_fields)]
 struct RawCurrent {
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     constant: [f64; 3],
     #[serde(default)]
     tau: Option<f64>,

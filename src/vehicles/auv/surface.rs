@@ -24,6 +24,7 @@ pub enum Surface {
 #[serde(deny_unknown_fields)]
 pub struct Bowl {
     /// Centre `[n0, e0]` (m).
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub centre: [f64; 2],
     /// Half-length along north (m).
     pub half_length: f64,
@@ -42,6 +43,7 @@ pub struct Bowl {
 #[serde(deny_unknown_fields)]
 pub struct WigleyHull {
     /// Midship position `[n0, e0]` (m).
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub centre: [f64; 2],
     /// Length `L` (m).
     pub length: f64,

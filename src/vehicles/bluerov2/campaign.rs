@@ -53,6 +53,7 @@ pub struct Initial {
     /// Heading (deg).
     pub yaw: Range,
     /// Largest `|e_k|` of each integral error at the start.
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub integral_errors: [f64; 6],
 }
 

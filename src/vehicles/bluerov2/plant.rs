@@ -27,8 +27,10 @@ pub type Allocation = SMatrix<f64, 6, 8>;
 #[serde(deny_unknown_fields)]
 pub struct Thruster {
     /// Position in the body frame (m).
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub position: [f64; 3],
     /// Unit thrust direction in the body frame.
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub direction: [f64; 3],
 }
 
@@ -45,14 +47,19 @@ pub struct RovParams {
     /// Gravity (m/s^2).
     pub gravity: f64,
     /// Moments of inertia `Ix, Iy, Iz` (kg m^2).
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub inertia: [f64; 3],
     /// Centre of buoyancy in the body frame (m); the centre of gravity is the origin.
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub buoyancy_centre: [f64; 3],
     /// Added mass `X_u', Y_v', Z_w', K_p', M_q', N_r'` (kg, kg m^2), as positive numbers.
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub added_mass: [f64; 6],
     /// Linear drag `Xu, Yv, Zw, Kp, Mq, Nr` (positive).
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub linear_drag: [f64; 6],
     /// Quadratic drag `Xu|u|, ...` (positive).
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub quadratic_drag: [f64; 6],
     /// The eight thrusters.
     pub thrusters: [Thruster; 8],

@@ -32,6 +32,7 @@ crate::scenario::scenario_schema! {
         pub initial: RawInitial,
         /// A constant current, NED (m/s).
         #[serde(default)]
+        #[serde(deserialize_with = "crate::scenario::exact::option")]
         pub current: Option<[f64; 3]>,
         /// The plant's drag is this factor times the model's (the stated model error).
         #[serde(default)]
@@ -52,12 +53,15 @@ crate::scenario::scenario_schema! {
 pub struct RawInitial {
     /// `[x, y, z, roll, pitch, yaw]` (m, deg).
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::option")]
     pub pose: Option<[f64; 6]>,
     /// Body velocity `[u, v, w, p, q, r]` (m/s, deg/s).
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::option")]
     pub velocity: Option<[f64; 6]>,
     /// Integral errors `e_u .. e_r`.
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::option")]
     pub integral_errors: Option<[f64; 6]>,
 }
 
@@ -66,9 +70,11 @@ crate::scenario::segment_schema! {
     pub struct RawSegment {
         /// Station: `[x, y, z, roll, pitch, yaw]` (m, deg).
         #[serde(default)]
+        #[serde(deserialize_with = "crate::scenario::exact::option")]
         pub pose: Option<[f64; 6]>,
         /// Track: the leg's end (m); it starts where the previous segment's reference ended.
         #[serde(default)]
+        #[serde(deserialize_with = "crate::scenario::exact::option")]
         pub to: Option<[f64; 3]>,
         /// Track: speed along the leg (m/s).
         #[serde(default)]

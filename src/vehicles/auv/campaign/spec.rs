@@ -58,6 +58,7 @@ pub struct Initial {
     pub yaw: Range,
     /// Integral errors `e_u, e_w, e_p, e_q, e_r`: each drawn from `[-x, x]`.
     #[serde(default)]
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub integral_errors: [f64; 5],
 }
 
