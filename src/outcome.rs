@@ -225,8 +225,7 @@ pub struct Excursions {
     pub min_depth_m: Extreme,
     /// Greatest depth (m).
     pub max_depth_m: Extreme,
-    /// Arrival-guarded segments not reached: `(segment, distance left at the end or NaN
-    /// if it never started, whether it was under way at the end and closing in)`.
+    /// The arrival-guarded segments the run did not complete.
     pub unreached: Vec<Unreached>,
     /// The first time the state was not a finite number.
     pub non_finite_t: Option<f64>,
@@ -239,9 +238,9 @@ pub struct Unreached {
     pub segment: usize,
     /// Whether it was under way when the mission ended (else it never started).
     pub underway: bool,
-    /// Distance to its waypoint when it started and at the end (m; NaN if it never started).
+    /// Distance to its waypoint when it started (m; NaN if it never started).
     pub distance_start: f64,
-    /// Distance at the end (m).
+    /// Distance to its waypoint at the end (m; NaN if it never started).
     pub distance_end: f64,
 }
 
