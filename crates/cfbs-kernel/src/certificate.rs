@@ -160,6 +160,12 @@ pub fn read(bytes: &[u8]) -> Result<Certificate, ReadError> {
             reason: format!("{} bytes; a certificate is at most {MAX_BYTES}", bytes.len()),
         });
     }
+    if let Some((at, key)) = crate::unique_keys::first_repeat(bytes) {
+        return Err(ReadError {
+            field: at,
+            reason: format!("the key \"{key}\" appears twice in one object: a reader and the kernel could take different values"),
+        });
+    }
     let mut de = serde_json::Deserializer::from_slice(bytes);
     let cert: Certificate = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();

@@ -27,6 +27,7 @@ pub mod rational;
 pub mod statement;
 pub mod structure;
 pub mod system;
+pub mod unique_keys;
 pub mod verify;
 
 use std::fmt;

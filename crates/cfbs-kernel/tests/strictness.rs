@@ -105,3 +105,30 @@ fn an_envelope_claim_refuses_a_singular_p_tilde_and_a_zero_tau() {
         assert_eq!(e.reason, "tau must be positive", "tau {tau}");
     }
 }
+
+/// A key repeated within one object of a certificate (a gain, an evidence number, a
+/// derived value, or a top-level field) is refused, naming the object and the key: JSON
+/// readers take the last or the first, so the file would say two things.
+#[test]
+fn a_certificate_with_a_key_twice_is_refused_by_name() {
+    use cfbs_kernel::certificate::read;
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../proofs/certificates/paper.json")).unwrap();
+    assert!(read(text.as_bytes()).is_ok());
+    // a repeat inside the gains object: 5 then the certified 0.2
+    assert!(text.contains("\"k_ne\": \"0.2\","));
+    let repeated = text.replacen("\"k_ne\": \"0.2\",", "\"k_ne\": \"5\", \"k_ne\": \"0.2\",", 1);
+    let e = read(repeated.as_bytes()).unwrap_err();
+    assert!(e.reason.contains("\"k_ne\" appears twice"), "{e:?}");
+    assert!(e.field.contains("gains"), "{e:?}");
+    // top level
+    let top = text.replacen('{', "{\n  \"version\": 3,", 1);
+    let e = read(top.as_bytes()).unwrap_err();
+    assert_eq!(e.field, "(file)", "{e:?}");
+    assert!(e.reason.contains("appears twice"), "{e:?}");
+    // the same key in two different objects is not a repeat
+    assert!(cfbs_kernel::unique_keys::first_repeat(br#"{"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]}"#).is_none());
+    assert_eq!(
+        cfbs_kernel::unique_keys::first_repeat(br#"{"a": {"b": [{"x": 1, "x": 2}]}}"#),
+        Some(("a.b[0]".to_string(), "x".to_string()))
+    );
+}
