@@ -84,11 +84,10 @@ impl std::fmt::Display for Signal {
 pub enum Arrivals {
     /// Every one before the end (a scenario's default).
     Every,
-    /// Every one but the one under way when the mission ends and those after it (a
-    /// campaign's default: its missions are cut at a fixed length, so the last leg may be
-    /// cut short; a vehicle lost on it fails its tilt or depth limits instead).
-    Underway,
-    /// None.
+    /// None beyond those the run reached (a campaign's default: its missions are cut at a
+    /// fixed length, so the last leg may be cut short; a segment that ended did so at its
+    /// waypoint, since its guard is the arrival; a vehicle lost on the last leg fails its
+    /// tilt or depth limits instead).
     None,
 }
 
@@ -165,10 +164,10 @@ impl Default for Tolerances {
 }
 
 impl Tolerances {
-    /// A campaign's default: a scenario's, with [`Arrivals::Underway`].
+    /// A campaign's default: a scenario's, with [`Arrivals::None`].
     pub fn campaign() -> Self {
         Tolerances {
-            arrivals: Arrivals::Underway,
+            arrivals: Arrivals::None,
             ..Tolerances::default()
         }
     }
@@ -368,16 +367,7 @@ pub fn check(tol: &Tolerances, measured: &Measured, excursions: &Excursions, gua
             x.max_depth_m.value, x.max_depth_m.t
         ));
     }
-    for u in &x.unreached {
-        let allowed = match tol.arrivals {
-            Arrivals::None => true,
-            Arrivals::Every => false,
-            // the one under way at the end and those after it (never started)
-            Arrivals::Underway => true,
-        };
-        if allowed {
-            continue;
-        }
+    for u in x.unreached.iter().filter(|_| tol.arrivals == Arrivals::Every) {
         failures.push(if u.underway {
             format!(
                 "the waypoint of segment {} was not reached: {:.3} m left at the end ({:.3} m when it started)",

@@ -132,8 +132,8 @@ fn each_rule_decides_at_its_limit() {
     assert_eq!(check(&measured(3.0), &g(Guarantee::Bound(895.0))).status, Status::Failed);
 }
 
-/// Waypoints: every one must be reached by default; a campaign's `underway` lets the one
-/// under way at the end and the never-started ones after it go.
+/// Waypoints: every one must be reached by default; a campaign's `none` (its missions are
+/// cut at a fixed length) lets the one under way at the end and those after it go.
 #[test]
 fn a_waypoint_never_reached_fails_unless_the_mission_allows_it() {
     let (m, mut x) = measured(1.0);
@@ -155,7 +155,7 @@ fn a_waypoint_never_reached_fails_unless_the_mission_allows_it() {
     assert_eq!(r.status, Status::Failed);
     assert!(r.summary.contains("segment 3") && r.summary.contains("segment 5"), "{}", r.summary);
     let campaign = Tolerances::campaign();
-    assert_eq!(campaign.arrivals, Arrivals::Underway);
+    assert_eq!(campaign.arrivals, Arrivals::None);
     assert_eq!(outcome::check(&campaign, &m, &x, &None).status, Status::Passed);
     assert_eq!(
         outcome::check(

@@ -141,7 +141,8 @@ pub fn outcome<S: Metrics>(
             for k in (a.row_start..a.row_end).filter(|&k| trace.t[k] - a.t_start >= metrics.settle) {
                 m.system.errors_into(behavior, trace.state(k), &mut nu);
                 for (s, coords, scale) in &signals {
-                    let x = scale * coords.iter().map(|&i| nu[i] * nu[i]).sum::<f64>().sqrt();
+                    // a coordinate the errors do not have (a vehicle's wrong index) is NaN: it fails
+                    let x = scale * coords.iter().map(|&i| nu.get(i).map_or(f64::NAN, |v| v * v)).sum::<f64>().sqrt();
                     measured.entry(name.clone()).or_default().entry(*s).or_default().add(x, trace.t[k]);
                 }
             }

@@ -547,6 +547,9 @@ impl Evaluation {
             return Err("no proved dissipation inequality".into());
         };
         let pinv = c.matrix().try_inverse().ok_or("P~ is singular")?;
+        if let Some(&i) = coords.iter().find(|&&i| i >= c.p.len()) {
+            return Err(format!("the certificate has no coordinate {i}"));
+        }
         let sum: f64 = coords.iter().map(|&i| pinv[(i, i)]).sum();
         let mut worst: Option<f64> = None;
         for (ia, act) in self.per.get(b).into_iter().flatten() {
