@@ -222,6 +222,18 @@ fn four_shards_merged_give_exactly_the_whole_campaign() {
     ];
     let e = output::merge(&twice, &tmp("m2")).unwrap_err().to_string();
     assert!(e.contains("twice"), "{e}");
+    // a copy of shard 2 under another name: the error names the copy, then the original
+    let forged = tmp("forged");
+    std::fs::create_dir_all(&forged).unwrap();
+    for f in ["shard.json", "summary.json"] {
+        std::fs::copy(shard_dirs[1].join(f), forged.join(f)).unwrap();
+    }
+    let with_copy: Vec<_> = shard_dirs.iter().cloned().chain([forged.clone()]).collect();
+    let e = output::merge(&with_copy, &tmp("m2b")).unwrap_err().to_string();
+    let (at_copy, at_original) = (e.find(&forged.display().to_string()), e.find(&shard_dirs[1].display().to_string()));
+    assert!(at_copy.is_some() && at_original.is_some() && at_copy < at_original, "{e}");
+    assert!(e.contains("/4 is given twice: here and in"), "{e}");
+    let _ = std::fs::remove_dir_all(&forged);
     let other = spec(12, 21.0, "faults = [\"flip-roll-sign\"]");
     let other_dir = tmp("other");
     run_into(

@@ -113,6 +113,30 @@ fn bad_input_exits_2_naming_the_problem() {
     assert_eq!(out.status.code(), Some(2));
 }
 
+/// A negative or out-of-range number on the command line is answered with what the option
+/// takes, never with the parser's advice to quote it; a thread count is 1 to four per core.
+#[test]
+fn command_line_numbers_are_refused_with_what_they_take() {
+    let campaign = "scenarios/campaigns/auv_random.toml";
+    for (args, says) in [
+        (
+            vec!["run", PAPER, "--trace-period", "-1"],
+            "--trace-period: must be a finite number of seconds > 0",
+        ),
+        (vec!["campaign", campaign, "--shard", "-1/2"], "is not a whole number >= 1"),
+        (vec!["campaign", campaign, "--shard", "3/2"], "need 1 <= K <= N"),
+        (vec!["campaign", campaign, "--jobs", "0"], "0 threads: give 1 to"),
+        (vec!["campaign", campaign, "--jobs", "5000"], "5000 threads: give 1 to"),
+        (vec!["campaign", campaign, "--jobs", "-3"], "is not a whole number of threads"),
+    ] {
+        let out = cfbs(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!err.contains("use '--"), "{args:?}: {err}");
+    }
+}
+
 #[test]
 fn every_command_has_help() {
     for args in [vec!["--help"], vec!["run", "--help"], vec!["demo", "--help"]] {

@@ -396,3 +396,113 @@ fn a_vector_of_the_wrong_length_is_refused_not_cut() {
     // the right lengths read as before
     assert!(parse(&auv).is_ok() && parse(&nav).is_ok() && parse(&rov).is_ok());
 }
+
+/// Every table of every shipped scenario, given as an array instead (`dvl = []`,
+/// `planner = [5.0]`), is refused naming that table: serde's structs would read an array
+/// field by field, so `[]` was every default and a short array the first fields. Built from
+/// the files themselves, so a table added to a schema is covered by construction.
+#[test]
+fn a_table_given_as_an_array_is_refused_by_name() {
+    fn tables(v: &toml::Value, path: String, out: &mut Vec<String>) {
+        match v {
+            toml::Value::Table(t) => {
+                if !path.is_empty() {
+                    out.push(path.clone());
+                }
+                for (k, x) in t {
+                    tables(x, if path.is_empty() { k.clone() } else { format!("{path}.{k}") }, out);
+                }
+            }
+            toml::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    tables(x, format!("{path}[{i}]"), out);
+                }
+            }
+            _ => {}
+        }
+    }
+    fn replace(v: &mut toml::Value, path: &str, with: toml::Value) {
+        let (head, rest) = match path.find(['.', '[']) {
+            Some(0) => {
+                let close = path.find(']').unwrap();
+                let i: usize = path[1..close].parse().unwrap();
+                let rest = path[close + 1..].trim_start_matches('.');
+                let slot = &mut v.as_array_mut().unwrap()[i];
+                return if rest.is_empty() { *slot = with } else { replace(slot, rest, with) };
+            }
+            Some(n) => (&path[..n], path[n..].trim_start_matches('.')),
+            None => (path, ""),
+        };
+        let slot = v.as_table_mut().unwrap().get_mut(head).unwrap();
+        if rest.is_empty() {
+            *slot = with;
+        } else {
+            replace(slot, rest, with);
+        }
+    }
+    let mut checked = 0;
+    let mut shipped: Vec<_> = std::fs::read_dir("scenarios")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    shipped.sort();
+    for file in shipped {
+        let file = file.display().to_string();
+        let text = std::fs::read_to_string(&file).unwrap();
+        let doc: toml::Value = toml::from_str(&text).unwrap();
+        let mut paths = Vec::new();
+        tables(&doc, String::new(), &mut paths);
+        for path in paths {
+            for with in [toml::Value::Array(vec![]), toml::Value::Array(vec![toml::Value::Float(5.0)])] {
+                let mut bad = doc.clone();
+                replace(&mut bad, &path, with.clone());
+                let body = toml::to_string(&bad).unwrap();
+                let e = parse_with(&body, "t.toml", Files::Folder(Path::new("scenarios")))
+                    .err()
+                    .unwrap_or_else(|| panic!("{file}: {path} = {with} was accepted"));
+                assert!(e.field.starts_with(&path), "{file}: {path} = {with}: {e}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 100, "{checked}");
+}
+
+/// Messages name the field the user wrote, the file it is in and the key at fault: a field
+/// inside a tagged table (a surface's `half_length`), a command that is neither a number nor
+/// a signal, a key given twice, a referenced file that is not the kind the field needs.
+#[test]
+fn messages_name_the_real_field_and_file() {
+    let read = |file: &str| std::fs::read_to_string(file).unwrap();
+    let parse = |text: &str| parse_with(text, "v.toml", Files::Folder(Path::new("scenarios")));
+    let surface = read("scenarios/auv_surface.toml");
+    let e = parse(&surface.replacen("half_length = 45.72", "half_length = \"abc\"", 1)).unwrap_err();
+    assert_eq!(e.field, "surfaces.pool.half_length", "{e}");
+    let e = parse(&surface.replacen("half_length = 45.72", "half_lenght = 45.72", 1)).unwrap_err();
+    assert_eq!(e.field, "surfaces.pool.half_lenght", "{e}");
+    assert!(e.reason.contains("unknown field"), "{e}");
+    let auv = read("scenarios/auv_triangle.toml");
+    let e = parse(&auv.replacen("depth = 1.5", "depth = \"deep\"", 1)).unwrap_err();
+    assert_eq!(e.field, "segment[0].depth", "{e}");
+    assert!(e.reason.contains("a number or a signal table"), "{e}");
+    let e = parse(&auv.replacen("depth = 1.5", "depth = { kind = \"sine\", amplitude = \"x\", omega = 1.0 }", 1)).unwrap_err();
+    assert!(e.field.starts_with("segment[0].depth"), "{e}");
+    assert!(e.reason.contains("string \"x\""), "{e}");
+    let e = parse(&auv.replacen("t_end = 400.0", "t_end = 400.0\nt_end = 300.0", 1)).unwrap_err();
+    assert!(e.reason.contains("duplicate key at `t_end`"), "{e}");
+    // a vehicle path naming the gains file, and one naming a file that is not TOML
+    let e = parse(&auv.replacen("vehicles/cetus2.toml", "gains/paper.toml", 1)).unwrap_err();
+    assert!(
+        e.field.starts_with("vehicle.") && e.reason.contains("in \"gains/paper.toml\""),
+        "{e}"
+    );
+    let e = parse(&auv.replacen("vehicles/cetus2.toml", "hulls/wigley_30m.stl", 1)).unwrap_err();
+    assert_eq!(e.field, "vehicle", "{e}");
+    assert!(e.reason.contains("wigley_30m.stl"), "{e}");
+    let e = parse(&auv.replacen("gains/paper.toml", "vehicles/cetus2.toml", 1)).unwrap_err();
+    assert!(
+        e.field.starts_with("gains") && e.reason.contains("in \"vehicles/cetus2.toml\""),
+        "{e}"
+    );
+}

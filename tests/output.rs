@@ -157,3 +157,31 @@ fn the_trace_period_sets_the_rows_and_is_validated() {
         assert!(!out.exists(), "{bad}: something was written");
     }
 }
+
+/// The hidden lock and staging names never make a legal destination fail: a 255-byte folder
+/// name (the most a file system allows) is written, with a shortened hidden lock beside it;
+/// a destination where no lock can be made is refused naming the destination and why.
+#[test]
+fn the_longest_legal_folder_name_is_written_and_an_unlockable_place_is_named() {
+    let base = tempfile::tempdir().unwrap();
+    let long = "M".repeat(255);
+    let out = base.path().join(&long);
+    let o = cfbs(&["run", PAPER, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join(".cfbs-run").is_file());
+    let hidden: Vec<String> = names(base.path()).into_iter().filter(|n| n.starts_with('.')).collect();
+    assert_eq!(hidden.len(), 1, "{hidden:?}");
+    assert!(hidden[0].ends_with(".cfbs-lock") && hidden[0].len() < 255, "{hidden:?}");
+    // two long names that share their first 200 bytes keep apart
+    let other = base.path().join(format!("{}N", "M".repeat(254)));
+    let o = cfbs(&["run", PAPER, "--out", other.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(names(base.path()).iter().filter(|n| n.ends_with(".cfbs-lock")).count(), 2);
+    #[cfg(target_os = "linux")]
+    {
+        let o = cfbs(&["run", PAPER, "--out", "/proc/cfbs-no-such-out"]);
+        assert_eq!(o.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains("/proc/cfbs-no-such-out: cannot create the lock file"), "{e}");
+    }
+}

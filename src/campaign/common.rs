@@ -241,8 +241,11 @@ impl Common {
         for (i, g) in gain_scales.iter().enumerate() {
             let f = format!("gain_scales[{i}]");
             crate::scenario::positive(&f, *g)?;
-            if *g > 100.0 {
-                return Err(FieldError::new(f, format!("{g}: a factor above 100 is not a gain change")));
+            if !(0.01..=100.0).contains(g) {
+                return Err(FieldError::new(
+                    f,
+                    format!("{}: a factor outside [0.01, 100] is not a gain change", show(*g)),
+                ));
             }
         }
         let derivative_thin = raw.derivative_thin.unwrap_or(DEFAULT_DERIVATIVE_THIN);

@@ -183,7 +183,7 @@ pub enum ShardError {
     #[error("\"{0}\": write K/N, e.g. 3/8")]
     Form(String),
     /// A side that is not a whole number.
-    #[error("\"{given}\": {part}: {reason}")]
+    #[error("\"{given}\": \"{part}\" is not a whole number >= 1 ({reason}); write K/N with 1 <= K <= N, e.g. 3/8")]
     Number {
         /// The whole value.
         given: String,

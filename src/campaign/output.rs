@@ -213,15 +213,26 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
     if parts.iter().try_fold(0u64, |a, (_, i, _)| a.checked_add(i.missions)).is_none() {
         return Err(merge_error(first, "the shards' mission counts overflow"));
     }
-    let mut shards: Vec<Shard> = parts.iter().flat_map(|(_, i, _)| i.shards.clone()).collect();
-    let of = shards.first().map_or(1, |s| s.of);
-    if let Some(s) = shards.iter().find(|s| s.of != of) {
-        return Err(merge_error(first, format!("shard {s} is not one of {of}")));
+    // each shard with the folder that holds it, so an error names the folder at fault
+    let mut shards: Vec<(Shard, &Path)> = parts
+        .iter()
+        .flat_map(|(d, i, _)| i.shards.iter().map(move |s| (*s, d.as_path())))
+        .collect();
+    let of = shards.first().map_or(1, |(s, _)| s.of);
+    if let Some((s, d)) = shards.iter().find(|(s, _)| s.of != of) {
+        return Err(merge_error(
+            d,
+            format!("shard {s} is not one of {of} (as {} says)", first.display()),
+        ));
     }
-    shards.sort_by_key(|s| s.index);
-    if let Some(w) = shards.windows(2).find(|w| w[0] == w[1]) {
-        return Err(merge_error(first, format!("shard {} given twice", w[0])));
+    shards.sort_by_key(|(s, _)| s.index);
+    if let Some(w) = shards.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(merge_error(
+            w[1].1,
+            format!("shard {} is given twice: here and in {}", w[1].0, w[0].1.display()),
+        ));
     }
+    let shards: Vec<Shard> = shards.into_iter().map(|(s, _)| s).collect();
     if let Some(k) = (1..=of).find(|k| !shards.iter().any(|s| s.index == *k)) {
         return Err(merge_error(first, format!("shard {k}/{of} is missing")));
     }

@@ -36,7 +36,7 @@ pub enum Command {
         #[arg(long = "fault", value_name = "NAME")]
         faults: Vec<Fault>,
         /// Seconds between trace.csv rows (default 0.01; 1 makes a 400 s run's trace 100x smaller).
-        #[arg(long, value_name = "SECONDS", default_value_t = crate::report::csv::OUTPUT_PERIOD)]
+        #[arg(long, value_name = "SECONDS", default_value_t = crate::report::csv::OUTPUT_PERIOD, allow_hyphen_values = true)]
         trace_period: f64,
     },
     /// Certify a gain set: every stability claim, found with clarabel and re-verified in exact arithmetic.
@@ -102,13 +102,13 @@ pub struct CampaignArgs {
     #[arg(short, long, default_value = "cfbs-campaign")]
     pub out: PathBuf,
     /// Run only shard K of N (missions i with i mod N = K - 1).
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<crate::campaign::Shard>,
     /// Inject a known defect into every mission (repeatable); the summary reports the detection rate.
     #[arg(long = "fault", value_name = "NAME")]
     pub faults: Vec<Fault>,
-    /// Worker threads (default: one per core).
-    #[arg(long)]
+    /// Worker threads, 1 to four per core (default: one per core).
+    #[arg(long, value_parser = parse_jobs, allow_hyphen_values = true)]
     pub jobs: Option<usize>,
     /// Do not shrink failing missions.
     #[arg(long)]
@@ -116,6 +116,17 @@ pub struct CampaignArgs {
     /// Write mission N's scenario (with its vehicle and gains) into --out instead of running.
     #[arg(long, value_name = "N")]
     pub extract: Option<u64>,
+}
+
+/// `--jobs`: a whole number from 1 to four per core (more threads than that only wait).
+fn parse_jobs(s: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let most = 4 * cores;
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=most).contains(&n) => Ok(n),
+        Ok(n) => Err(format!("{n} threads: give 1 to {most} (four per core on this machine's {cores})")),
+        Err(e) => Err(format!("{s:?} is not a whole number of threads: {e}")),
+    }
 }
 
 /// The campaign subcommands.

@@ -8,6 +8,10 @@
 //! the marker): cfbs never replaces a folder of the user's. Two runs into one destination at
 //! once are refused: each holds an advisory lock on `.NAME.cfbs-lock` beside it (released
 //! when the process ends, however it ends; the empty file stays).
+//!
+//! The hidden names never make a legal destination fail: a name too long to carry the
+//! hidden prefix and suffix within the file system's 255 bytes is shortened to its first
+//! bytes and a hash of the whole name ([`hidden_stem`]).
 
 use super::OutputError;
 use std::fs::{self, File, TryLockError};
@@ -21,7 +25,7 @@ pub const MARKER: &str = ".cfbs-run";
 pub struct Staging {
     target: PathBuf,
     parent: PathBuf,
-    name: String,
+    stem: String,
     tmp: tempfile::TempDir,
     _lock: File,
 }
@@ -31,6 +35,26 @@ fn refuse(path: &Path, reason: impl Into<String>) -> OutputError {
         path: path.display().to_string(),
         reason: reason.into(),
     }
+}
+
+/// The longest stem of a hidden name: with `.cfbs-tmp-` and a six-character suffix, or
+/// `.cfbs-old-` and a process id, it stays well inside 255 bytes.
+const MAX_STEM: usize = 200;
+
+/// `.NAME`, or for a long name `.PREFIX~HASH` (its first bytes, then 16 hex digits of the
+/// SHA-256 of the whole name), so that two long names that share a prefix stay apart.
+fn hidden_stem(name: &str) -> String {
+    use sha2::{Digest, Sha256};
+    if name.len() < MAX_STEM {
+        return format!(".{name}");
+    }
+    let mut cut = MAX_STEM - 20;
+    while !name.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    let digest = Sha256::digest(name.as_bytes());
+    let hash: String = digest.iter().take(8).map(|b| format!("{b:02x}")).collect();
+    format!(".{}~{hash}", &name[..cut])
 }
 
 /// Whether `target` may be replaced: missing, an empty folder, or a run's output folder.
@@ -69,26 +93,32 @@ impl Staging {
             .unwrap_or(Path::new("."))
             .to_path_buf();
         fs::create_dir_all(&parent).map_err(|e| OutputError::io(&parent, e))?;
-        let lock_path = parent.join(format!(".{name}.cfbs-lock"));
+        let stem = hidden_stem(&name);
+        let lock_path = parent.join(format!("{stem}.cfbs-lock"));
         let lock = File::options()
             .create(true)
             .truncate(false)
             .write(true)
             .open(&lock_path)
-            .map_err(|e| OutputError::io(&lock_path, e))?;
+            .map_err(|e| {
+                refuse(
+                    target,
+                    format!("cannot create the lock file {} beside it: {e}", lock_path.display()),
+                )
+            })?;
         match lock.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => return Err(refuse(target, "another cfbs run is writing into it now")),
             Err(TryLockError::Error(e)) => return Err(OutputError::io(&lock_path, e)),
         }
         let tmp = tempfile::Builder::new()
-            .prefix(&format!(".{name}.cfbs-tmp-"))
+            .prefix(&format!("{stem}.cfbs-tmp-"))
             .tempdir_in(&parent)
-            .map_err(|e| OutputError::io(&parent, e))?;
+            .map_err(|e| refuse(target, format!("cannot create a temporary folder in {}: {e}", parent.display())))?;
         Ok(Self {
             target: target.to_path_buf(),
             parent,
-            name,
+            stem,
             tmp,
             _lock: lock,
         })
@@ -105,7 +135,7 @@ impl Staging {
         fs::write(&marker, format!("complete: written by cfbs {}\n", env!("CARGO_PKG_VERSION")))
             .map_err(|e| OutputError::io(&marker, e))?;
         let old = if replaceable(&self.target)? {
-            let old = self.parent.join(format!(".{}.cfbs-old-{}", self.name, std::process::id()));
+            let old = self.parent.join(format!("{}.cfbs-old-{}", self.stem, std::process::id()));
             fs::rename(&self.target, &old).map_err(|e| OutputError::io(&self.target, e))?;
             Some(old)
         } else {

@@ -94,6 +94,8 @@ pub use crate::kernel::FieldError;
 
 pub mod exact;
 pub mod limits;
+pub mod strict;
+pub mod tagged;
 
 /// The `[planner]` table of a mission file.
 #[derive(Clone, Debug, serde::Deserialize)]
@@ -291,13 +293,27 @@ fn line_of(text: &str, at: usize) -> usize {
         .count()
 }
 
-/// Deserializes a TOML file's text into `T`; an error names the field's full path (from the
-/// deserializer, not from the text) and the line.
+/// ` at `TEXT`` for the text a parse error points at (a duplicate key, say), when it is
+/// short and on one line; else nothing.
+fn quote(text: &str, span: std::ops::Range<usize>) -> String {
+    match text.get(span) {
+        Some(t) if !t.trim().is_empty() && t.len() <= 60 && !t.contains(['\n', '\r']) => format!(" at `{}`", t.trim()),
+        _ => String::new(),
+    }
+}
+
+/// Deserializes a TOML file's text into `T`, every struct from a table ([`strict`]); an
+/// error names the field's full path (from the deserializer, not from the text) and the line.
 pub fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, FieldError> {
     let at_line = |span: Option<std::ops::Range<usize>>| span.map(|s| format!(" (line {})", line_of(text, s.start))).unwrap_or_default();
-    let de = toml::Deserializer::parse(text)
-        .map_err(|e| FieldError::new("(file)", format!("{}{}", e.message().trim().replace('\n', " "), at_line(e.span()))))?;
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        let quoted = e.span().map(|s| quote(text, s)).unwrap_or_default();
+        FieldError::new(
+            "(file)",
+            format!("{}{quoted}{}", e.message().trim().replace('\n', " "), at_line(e.span())),
+        )
+    })?;
+    serde_path_to_error::deserialize(strict::Strict(de)).map_err(|e| {
         let mut path = e.path().to_string();
         if path == "." || path == "?" {
             path = "(file)".into();
@@ -307,18 +323,32 @@ pub fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, FieldE
             path = format!("{}...", &path[..cut]);
         }
         let inner = e.into_inner();
-        FieldError::new(
-            path,
-            format!("{}{}", inner.message().trim().replace('\n', " "), at_line(inner.span())),
-        )
+        let message = inner.message().trim().replace('\n', " ");
+        let (path, message) = match tagged::split(&message) {
+            Some((field, reason)) if path == "(file)" => (field.to_string(), reason.to_string()),
+            Some((field, reason)) => (format!("{path}.{field}"), reason.to_string()),
+            None => (path, message.clone()),
+        };
+        FieldError::new(path, format!("{message}{}", at_line(inner.span())))
     })
 }
 
 /// Reads the TOML file `name` (a vehicle file, say) from `files` into `T`; an error is on
-/// `field`, with the path inside the file after it.
+/// `field` and names the file and the path inside it ([`in_file`]).
 pub fn read_toml<T: serde::de::DeserializeOwned>(files: Files<'_>, name: &str, field: &str) -> Result<T, FieldError> {
     let text = files.read(name).map_err(|e| FieldError::new(field, e.to_string()))?;
-    from_toml(&text).map_err(|e| e.within(field))
+    from_toml(&text).map_err(|e| in_file(field, name, e))
+}
+
+/// An error `e` inside the file `name` that the scenario's `field` refers to: on the path
+/// `field.PATH` inside the file, naming the file (`vehicle.m: in "v.toml": ...`) or, for an
+/// error of the whole file, on `field`, saying it is not the file `field` needs.
+pub fn in_file(field: &str, name: &str, e: FieldError) -> FieldError {
+    if e.field == "(file)" {
+        FieldError::new(field, format!("\"{name}\" is not a readable {field} file: {}", e.reason))
+    } else {
+        FieldError::new(format!("{field}.{}", e.field), format!("in \"{name}\": {}", e.reason))
+    }
 }
 
 /// `x` if finite and > 0, else an error on `field`.

@@ -48,7 +48,38 @@ pub struct ClaimRecord {
     pub detail: String,
     /// How the evidence was found (informative: the kernel never reads it).
     #[serde(default)]
-    pub solver: Value,
+    pub solver: SolverNotes,
+}
+
+/// A claim's solver notes: kept as the file wrote them and never parsed, so that notes of
+/// any depth (valid JSON the kernel has no use for) neither reject a certificate nor cost
+/// a recursion.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct SolverNotes(Box<serde_json::value::RawValue>);
+
+impl SolverNotes {
+    /// The notes of `v`.
+    pub fn of(v: &Value) -> Self {
+        Self(serde_json::value::to_raw_value(v).expect("a JSON value serializes"))
+    }
+
+    /// The notes' JSON text.
+    pub fn text(&self) -> &str {
+        self.0.get()
+    }
+}
+
+impl Default for SolverNotes {
+    fn default() -> Self {
+        Self::of(&Value::Null)
+    }
+}
+
+impl PartialEq for SolverNotes {
+    fn eq(&self, other: &Self) -> bool {
+        self.text() == other.text()
+    }
 }
 
 /// A certificate file.
@@ -101,7 +132,7 @@ impl Certificate {
                 evidence: e.to_json(),
                 verdict: o.verdict,
                 detail: o.detail,
-                solver,
+                solver: SolverNotes::of(&solver),
             })
             .collect();
         Certificate {
@@ -160,7 +191,8 @@ pub fn read(bytes: &[u8]) -> Result<Certificate, ReadError> {
             reason: format!("{} bytes; a certificate is at most {MAX_BYTES}", bytes.len()),
         });
     }
-    if let Some((at, key)) = crate::unique_keys::first_repeat(bytes) {
+    let walked = crate::unique_keys::walk(bytes);
+    if let crate::unique_keys::Walked::Repeat(at, key) = walked {
         return Err(ReadError {
             field: at,
             reason: format!("the key \"{key}\" appears twice in one object: a reader and the kernel could take different values"),
@@ -178,6 +210,12 @@ pub fn read(bytes: &[u8]) -> Result<Certificate, ReadError> {
         field: "(file)".into(),
         reason: e.to_string(),
     })?;
+    if let crate::unique_keys::Walked::Unread(reason) = walked {
+        return Err(ReadError {
+            field: "(file)".into(),
+            reason: format!("cannot be checked for repeated keys: {reason}"),
+        });
+    }
     if cert.claims.len() > MAX_CLAIMS {
         return Err(ReadError {
             field: "claims".into(),

@@ -2,27 +2,54 @@
 //! last-wins, so a reader of the file and the kernel could disagree about what was
 //! certified (`"k_ne": "5", "k_ne": "0.2"` checks as 0.2). This pass walks the whole
 //! document once, before it is read, and names the first repeated key and where it is.
+//! A claim's `solver` notes, which the kernel never parses ([`crate::certificate::SolverNotes`]),
+//! are skipped the way the reader skips them, so the walk reads exactly what the reader does.
 
 use serde::de::{DeserializeSeed, Error, MapAccess, SeqAccess, Visitor};
 use std::cell::RefCell;
 use std::collections::HashSet;
 
-/// The path and key of the first key repeated within one object of `bytes` (JSON), if
-/// any; `None` also when `bytes` is not JSON or nests too deep (the reader reports that).
-pub fn first_repeat(bytes: &[u8]) -> Option<(String, String)> {
+/// What a walk over a document found.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Walked {
+    /// No key twice in one object.
+    Clean,
+    /// The first repeated key: the object's path and the key.
+    Repeat(String, String),
+    /// The walk could not finish (not JSON, or nested too deep), for this reason: the
+    /// document must not be accepted unless the reader refuses it too.
+    Unread(String),
+}
+
+/// Walks `bytes` (JSON) for a key repeated within one object.
+pub fn walk(bytes: &[u8]) -> Walked {
     let found = RefCell::new(None);
     let mut de = serde_json::Deserializer::from_slice(bytes);
-    let _ = Walk {
+    let result = Walk {
         path: String::new(),
         found: &found,
     }
     .deserialize(&mut de);
-    found.into_inner()
+    match (found.into_inner(), result) {
+        (Some((path, key)), _) => Walked::Repeat(path, key),
+        (None, Ok(())) => Walked::Clean,
+        (None, Err(e)) => Walked::Unread(e.to_string()),
+    }
 }
 
 struct Walk<'a> {
     path: String,
     found: &'a RefCell<Option<(String, String)>>,
+}
+
+impl Walk<'_> {
+    /// Whether this object is a claim (`claims[N]`), whose `solver` notes are not read.
+    fn in_claim(&self) -> bool {
+        self.path
+            .strip_prefix("claims[")
+            .and_then(|r| r.strip_suffix(']'))
+            .is_some_and(|n| n.bytes().all(|b| b.is_ascii_digit()))
+    }
 }
 
 impl<'de> DeserializeSeed<'de> for Walk<'_> {
@@ -83,6 +110,10 @@ impl<'de> Visitor<'de> for Walk<'_> {
             if !seen.insert(key.clone()) {
                 *self.found.borrow_mut() = Some((if self.path.is_empty() { "(file)".into() } else { self.path.clone() }, key));
                 return Err(A::Error::custom("a repeated key"));
+            }
+            if key == "solver" && self.in_claim() {
+                a.next_value::<serde::de::IgnoredAny>()?;
+                continue;
             }
             a.next_value_seed(Walk { path, found: self.found })?;
         }

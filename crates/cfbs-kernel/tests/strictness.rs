@@ -126,9 +126,39 @@ fn a_certificate_with_a_key_twice_is_refused_by_name() {
     assert_eq!(e.field, "(file)", "{e:?}");
     assert!(e.reason.contains("appears twice"), "{e:?}");
     // the same key in two different objects is not a repeat
-    assert!(cfbs_kernel::unique_keys::first_repeat(br#"{"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]}"#).is_none());
+    use cfbs_kernel::unique_keys::{walk, Walked};
+    assert_eq!(walk(br#"{"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]}"#), Walked::Clean);
     assert_eq!(
-        cfbs_kernel::unique_keys::first_repeat(br#"{"a": {"b": [{"x": 1, "x": 2}]}}"#),
-        Some(("a.b[0]".to_string(), "x".to_string()))
+        walk(br#"{"a": {"b": [{"x": 1, "x": 2}]}}"#),
+        Walked::Repeat("a.b[0]".to_string(), "x".to_string())
     );
+}
+
+/// A claim's `solver` notes are informative and never parsed: notes nested 127 deep (valid
+/// JSON, deeper than a JSON reader's recursion limit once inside the claim) are accepted, and
+/// a key repeated after them is still found. Nesting that deep where the kernel reads
+/// (the evidence) is refused, and so is a walk that cannot finish on a file the reader accepts.
+#[test]
+fn deep_solver_notes_are_not_read_and_hide_nothing() {
+    use cfbs_kernel::certificate::{check, read};
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../proofs/certificates/paper.json")).unwrap();
+    let mut cert: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let deep = format!("{}1{}", "{\"a\":".repeat(127), "}".repeat(127));
+    let placeholder = "\"DEEP-NOTES\"";
+    cert["claims"][0]["solver"] = serde_json::Value::String("DEEP-NOTES".into());
+    let with_deep = serde_json::to_string_pretty(&cert).unwrap().replacen(placeholder, &deep, 1);
+    let read_back = read(with_deep.as_bytes()).unwrap();
+    assert_eq!(read_back.claims[0].solver.text().len(), deep.len());
+    let report = check(&read_back, None);
+    assert!(report.passed(), "{:?}", report.problems);
+    // a repeat after the deep notes is still seen
+    let repeated = with_deep.replacen("\"k_ne\": \"0.2\",", "\"k_ne\": \"5\", \"k_ne\": \"0.2\",", 1);
+    assert_ne!(repeated, with_deep);
+    let e = read(repeated.as_bytes()).unwrap_err();
+    assert!(e.reason.contains("\"k_ne\" appears twice"), "{e:?}");
+    // the same depth inside the evidence, which the kernel reads, is refused
+    cert["claims"][0]["solver"] = serde_json::Value::Null;
+    cert["claims"][0]["evidence"] = serde_json::Value::String("DEEP-NOTES".into());
+    let deep_evidence = serde_json::to_string(&cert).unwrap().replacen(placeholder, &deep, 1);
+    assert!(read(deep_evidence.as_bytes()).is_err());
 }

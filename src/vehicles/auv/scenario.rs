@@ -112,11 +112,25 @@ struct RawNoise {
 }
 
 /// A number or a signal (angles in degrees).
-#[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+#[derive(Clone, Debug)]
 enum Value {
     Number(f64),
     Signal(Signal),
+}
+
+impl<'de> Deserialize<'de> for Value {
+    /// A number, or a signal table read with its own path ([`crate::scenario::tagged`]).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match toml::Value::deserialize(d)? {
+            toml::Value::Float(x) => Ok(Value::Number(x)),
+            toml::Value::Integer(i) => Ok(Value::Number(i as f64)),
+            toml::Value::Table(t) => crate::scenario::tagged::body(t).map(Value::Signal),
+            other => Err(serde::de::Error::custom(format!(
+                "a {} where a number or a signal table ({{ kind = \"constant\", \"sine\" or \"step\", ... }}) is expected",
+                other.type_str()
+            ))),
+        }
+    }
 }
 
 crate::scenario::segment_schema! {
@@ -256,7 +270,7 @@ fn vehicle_bounds(p: &AuvParams) -> Result<(), FieldError> {
 /// Reads the `[auv]` gains of the gains file `name`.
 pub fn load_gains(files: Files<'_>, name: &str) -> Result<ExactAuvGains, FieldError> {
     let text = files.read(name).map_err(|e| FieldError::new("gains", e.to_string()))?;
-    let set = crate::gains::parse(&text).map_err(|e| FieldError::new(format!("gains ({name}): {}", e.field), e.reason))?;
+    let set = crate::gains::parse(&text).map_err(|e| crate::scenario::in_file("gains", name, e))?;
     set.auv
         .ok_or_else(|| FieldError::new("gains", format!("{name} has no [auv] section")))
 }

@@ -6,7 +6,7 @@ use crate::scenario::limits::{magnitude, positive_at_most, MAX_DEPTH, MAX_DISTAN
 use serde::{Deserialize, Serialize};
 
 /// A surface, as depth (m, positive down) over the horizontal plane.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum Surface {
     /// The pool's bottom.
@@ -15,6 +15,21 @@ pub enum Surface {
     WigleyHull(WigleyHull),
     /// A ship's hull from an STL file.
     Mesh(super::hull::MeshHull),
+}
+
+impl<'de> Deserialize<'de> for Surface {
+    /// By `kind`, the rest of the table read with its own path ([`crate::scenario::tagged`]).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use crate::scenario::tagged::{body, take_tag};
+        const KINDS: &[&str] = &["bowl", "wigley-hull", "mesh"];
+        let mut table = toml::Table::deserialize(d)?;
+        match take_tag::<D::Error>(&mut table, "kind", KINDS)?.as_str() {
+            "bowl" => body(table).map(Surface::Bowl),
+            "wigley-hull" => body(table).map(Surface::WigleyHull),
+            "mesh" => body(table).map(Surface::Mesh),
+            other => Err(serde::de::Error::unknown_variant(other, KINDS)),
+        }
+    }
 }
 
 /// An elliptic-paraboloid bowl: `rim + (centre - rim)(1 - rho^2)` for `rho <= 1`, where

@@ -276,7 +276,7 @@ fn segments(raw: &Raw, start: [f64; 6], radius: f64) -> Result<Vec<Segment<RovMo
 pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
     let params = load_vehicle(files, &raw.vehicle)?;
     let text = files.read(&raw.gains).map_err(|e| FieldError::new("gains", e.to_string()))?;
-    let gains = ExactGains::parse(&text).map_err(|e| FieldError::new(format!("gains ({}): {}", raw.gains, e.field), e.reason))?;
+    let gains = ExactGains::parse(&text).map_err(|e| crate::scenario::in_file("gains", &raw.gains, e))?;
     let certified = crate::gains::DwellSpec::from(&gains.dwell);
     let min_dwell = match raw.planner.min_dwell {
         Some(x) => positive_at_most("planner.min_dwell", x, limits::MAX_TIME, "s")?,
