@@ -8,13 +8,36 @@ use std::path::Path;
 
 /// The bytes of the regular file at `path` (a symbolic link to one is followed).
 pub fn read_bytes(path: &Path) -> std::io::Result<Vec<u8>> {
-    let mut f = open(path)?;
+    read_open(open(path, Links::Follow)?)
+}
+
+/// The bytes of the regular file at `path`, which must not be a symbolic link: for the
+/// files inside a folder cfbs wrote (a shard's summary), where a link is never expected.
+pub fn read_bytes_unlinked(path: &Path) -> std::io::Result<Vec<u8>> {
+    read_open(open(path, Links::Refuse)?)
+}
+
+/// Whether the last component of a path may be a symbolic link.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Links {
+    Follow,
+    Refuse,
+}
+
+/// The most bytes any input file may have (each reader has its own, smaller limit too).
+pub const MAX_BYTES: u64 = 1 << 30;
+
+fn read_open(f: std::fs::File) -> std::io::Result<Vec<u8>> {
     let meta = f.metadata()?;
     if !meta.is_file() {
         return Err(std::io::Error::other(format!("not a regular file (it is {})", kind(&meta))));
     }
     let mut out = Vec::with_capacity(meta.len().min(1 << 24) as usize);
-    f.read_to_end(&mut out)?;
+    // bounded even if the file grows while it is read
+    f.take(MAX_BYTES + 1).read_to_end(&mut out)?;
+    if out.len() as u64 > MAX_BYTES {
+        return Err(std::io::Error::other(format!("more than {MAX_BYTES} bytes: not an input file")));
+    }
     Ok(out)
 }
 
@@ -24,15 +47,34 @@ pub fn read_text(path: &Path) -> std::io::Result<String> {
         .map_err(|_| std::io::Error::new(std::io::ErrorKind::InvalidData, "stream did not contain valid UTF-8"))
 }
 
+/// The text of the regular file at `path`, UTF-8 and not a symbolic link.
+pub fn read_text_unlinked(path: &Path) -> std::io::Result<String> {
+    String::from_utf8(read_bytes_unlinked(path)?)
+        .map_err(|_| std::io::Error::new(std::io::ErrorKind::InvalidData, "stream did not contain valid UTF-8"))
+}
+
+/// A symbolic link where none is expected.
+fn is_a_link() -> std::io::Error {
+    std::io::Error::other("a symbolic link, where a file cfbs wrote is expected (links are not followed)")
+}
+
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
-fn open(path: &Path) -> std::io::Result<std::fs::File> {
+fn open(path: &Path, links: Links) -> std::io::Result<std::fs::File> {
     use std::os::unix::fs::OpenOptionsExt;
-    // without O_NONBLOCK, opening a named pipe waits for a writer
-    std::fs::OpenOptions::new().read(true).custom_flags(libc::O_NONBLOCK).open(path)
+    // without O_NONBLOCK, opening a named pipe waits for a writer; O_NOFOLLOW refuses a
+    // link as the last component (ELOOP)
+    let flags = libc::O_NONBLOCK | if links == Links::Refuse { libc::O_NOFOLLOW } else { 0 };
+    match std::fs::OpenOptions::new().read(true).custom_flags(flags).open(path) {
+        Err(e) if links == Links::Refuse && e.raw_os_error() == Some(libc::ELOOP) => Err(is_a_link()),
+        other => other,
+    }
 }
 
 #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-fn open(path: &Path) -> std::io::Result<std::fs::File> {
+fn open(path: &Path, links: Links) -> std::io::Result<std::fs::File> {
+    if links == Links::Refuse && std::fs::symlink_metadata(path)?.file_type().is_symlink() {
+        return Err(is_a_link());
+    }
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
         return Err(std::io::Error::other(format!("not a regular file (it is {})", kind(&meta))));

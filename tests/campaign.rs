@@ -420,6 +420,48 @@ fn a_fault_that_changes_nothing_is_unaffected_not_caught() {
     );
 }
 
+/// A fault one mission cannot take does not keep the others out of it: with
+/// `nav-flip-dvl-beam` (these missions have no navigation) beside `drop-backstepping`, the
+/// control-law fault is still put into every mission and caught. A fault campaign in which
+/// the faults changed no mission tested nothing: `cfbs campaign` exits 3 (not verified) and
+/// says so, where it exited 0.
+#[test]
+fn a_fault_that_cannot_apply_hides_no_other_and_alone_tests_nothing() {
+    let s = spec(3, 10.0, "");
+    let run = |faults: Vec<Fault>| {
+        campaign::run(
+            &s,
+            &Options {
+                faults,
+                ..Options::default()
+            },
+        )
+        .unwrap()
+        .summary
+        .detection
+        .unwrap()
+    };
+    let alone = run(vec![Fault::NavFlipDvlBeam]);
+    assert_eq!((alone.inapplicable, alone.affected), (3, 0), "{alone:?}");
+    let both = run(vec![Fault::NavFlipDvlBeam, Fault::DropBackstepping]);
+    assert_eq!(both.inapplicable, 0, "{both:?}");
+    assert!(both.affected > 0 && both.caught == both.affected, "{both:?}");
+    let dir = tmp("nothing-tested");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = Path::new("scenarios/campaigns").join(format!("cfbs-test-{}-nothing.toml", std::process::id()));
+    std::fs::write(&file, spec_text(2, 5.0, "")).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cfbs"))
+        .args(["campaign", file.to_str().unwrap(), "--fault", "nav-flip-dvl-beam", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_file(&file);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("the faults changed no mission"), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_missed_fault_counts_against_detection_and_is_listed() {
     use campaign::summary::{Failure, MissionResult, Probe, Summary};
@@ -859,6 +901,64 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
     let merged = output::merge(&dirs, &out).unwrap();
     assert_eq!(merged.missions, 3);
     for d in dirs.iter().chain([&out]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// `merge` never follows a symbolic link in a shard folder: a failure folder or a file in
+/// one replaced by a link (to a folder of secrets, say), or `summary.json` as a link, is
+/// refused naming the shard, and nothing it points to is copied; a failure file listed
+/// anywhere but where a campaign writes it is refused too.
+#[cfg(unix)]
+#[test]
+fn merge_follows_no_link_and_copies_only_what_a_campaign_wrote() {
+    let s = spec(2, 5.0, "faults = [\"flip-roll-sign\"]");
+    let dirs = two_shards(&s, "links");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dirs[0].join("summary.json")).unwrap()).unwrap();
+    let file = summary["failures"][0]["file"].as_str().expect("a failed mission").to_string();
+    let folder = dirs[0].join(&file).parent().unwrap().to_path_buf();
+    let secrets = tmp("secrets");
+    std::fs::create_dir_all(&secrets).unwrap();
+    std::fs::write(secrets.join("gshadow"), "secret").unwrap();
+    let out = tmp("links-out");
+    // the failure folder as a link
+    let saved = tmp("links-saved");
+    std::fs::rename(&folder, &saved).unwrap();
+    std::os::unix::fs::symlink(&secrets, &folder).unwrap();
+    let e = output::merge(&dirs, &out).unwrap_err().to_string();
+    assert!(e.contains(&dirs[0].display().to_string()) && e.contains("symbolic link"), "{e}");
+    assert!(!out.exists());
+    std::fs::remove_file(&folder).unwrap();
+    std::fs::rename(&saved, &folder).unwrap();
+    assert!(output::merge(&dirs, &tmp("links-ok")).is_ok());
+    // a file in it as a link
+    let scenario = dirs[0].join(&file);
+    let original = std::fs::read(&scenario).unwrap();
+    std::fs::remove_file(&scenario).unwrap();
+    std::os::unix::fs::symlink(secrets.join("gshadow"), &scenario).unwrap();
+    let e = output::merge(&dirs, &out).unwrap_err().to_string();
+    assert!(e.contains("symbolic link"), "{e}");
+    assert!(!out.exists());
+    std::fs::remove_file(&scenario).unwrap();
+    std::fs::write(&scenario, original).unwrap();
+    // summary.json as a link to a copy of itself
+    let copy = secrets.join("summary.json");
+    std::fs::rename(dirs[1].join("summary.json"), &copy).unwrap();
+    std::os::unix::fs::symlink(&copy, dirs[1].join("summary.json")).unwrap();
+    let e = output::merge(&dirs, &out).unwrap_err().to_string();
+    assert!(e.contains("summary.json") && e.contains("symbolic link"), "{e}");
+    // a listed file outside the failures folder
+    let p = dirs[1].join("summary.json");
+    std::fs::remove_file(&p).unwrap();
+    let text = std::fs::read_to_string(&copy).unwrap();
+    let listed = serde_json::from_str::<serde_json::Value>(&text).unwrap()["failures"][0]["file"]
+        .as_str()
+        .expect("shard 2's mission failed too")
+        .to_string();
+    std::fs::write(&p, text.replacen(&format!("\"{listed}\""), "\"shard.json/x\"", 1)).unwrap();
+    let e = output::merge(&dirs, &out).unwrap_err().to_string();
+    assert!(e.contains("not where a campaign writes it"), "{e}");
+    for d in dirs.iter().chain([&secrets, &tmp("links-ok")]) {
         let _ = std::fs::remove_dir_all(d);
     }
 }

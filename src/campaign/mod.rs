@@ -367,23 +367,34 @@ fn one<G: Generator>(
     shrink_it: bool,
 ) -> Result<(summary::MissionResult, Option<Case>, u64), CampaignError> {
     let draw = spec.draw(index);
-    let all = crate::scenario::merge_faults(&spec.common().faults, probed);
-    let m = match spec.build(&draw, &all) {
+    let common = &spec.common().faults;
+    let with = |faults: &[Fault]| spec.build(&draw, &crate::scenario::merge_faults(common, faults));
+    // the probed faults this mission's shape admits: one that cannot be put into it does
+    // not keep the others out
+    let (m, probed) = match with(probed) {
         Err(e) if !probed.is_empty() && e.field == "faults" => {
-            // a probed fault this mission's shape does not admit: nothing to detect, and
-            // nothing was run (not verified)
-            let result = summary::MissionResult {
-                index,
-                verdict: RunVerdict::NotVerified,
-                checks: Vec::new(),
-                margins: Vec::new(),
-                failure: None,
-                detection: Some(summary::Probe::Inapplicable),
-            };
-            return Ok((result, None, 0));
+            let admitted: Vec<Fault> = probed.iter().copied().filter(|f| with(&[*f]).is_ok()).collect();
+            match with(&admitted) {
+                Ok(m) if !admitted.is_empty() => (m, admitted),
+                Err(e) if e.field != "faults" => return Err(e.into()),
+                _ => {
+                    // no probed fault fits: nothing to detect, and nothing was run
+                    let result = summary::MissionResult {
+                        index,
+                        verdict: RunVerdict::NotVerified,
+                        checks: Vec::new(),
+                        margins: Vec::new(),
+                        failure: None,
+                        detection: Some(summary::Probe::Inapplicable),
+                    };
+                    return Ok((result, None, 0));
+                }
+            }
         }
-        m => m?,
+        m => (m?, probed.to_vec()),
     };
+    let probed = probed.as_slice();
+    let all = crate::scenario::merge_faults(common, probed);
     let checked = mission::check(&m, spec.common().derivative_thin, cache, &spec.common().tolerances);
     let mut steps = checked.trace.as_ref().map_or(0, |t| t.steps as u64);
     let mut result = mission::result(index, &checked);

@@ -151,7 +151,7 @@ fn read_json<T: serde::de::DeserializeOwned>(dir: &Path, name: &str) -> Result<T
     if meta.len() > 1 << 30 {
         return Err(merge_error(dir, format!("{name}: {} bytes is not a campaign summary", meta.len())));
     }
-    let text = crate::input::read_text(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
+    let text = crate::input::read_text_unlinked(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
     let mut de = serde_json::Deserializer::from_str(&text);
     serde_path_to_error::deserialize(&mut de).map_err(|e| merge_error(dir, format!("{name}: field {}: {}", e.path(), e.inner())))
 }
@@ -276,24 +276,79 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
     Ok(summary)
 }
 
-/// Copies the failure folders `summary` lists from shard folder `from` into `to`.
+/// Copies the failure folders `summary` lists from shard folder `from` into `to`. A shard
+/// folder is one cfbs wrote: each listed file must be where a campaign puts it
+/// ([`super::failure_file`]), no folder on the way and no file in it may be a symbolic link
+/// or anything but a regular file, and nothing is followed.
 fn copy_failures(from: &Path, to: &Path, summary: &Summary) -> Result<(), CampaignError> {
     for f in &summary.failures {
-        let rel = Path::new(&f.file)
-            .parent()
-            .ok_or_else(|| merge_error(from, format!("failure file {}", f.file)))?;
-        if rel.components().any(|c| !matches!(c, std::path::Component::Normal(_))) {
-            return Err(merge_error(from, format!("failure file {} is not inside the shard folder", f.file)));
+        if f.file != failure_file(f.mission, false) {
+            return Err(merge_error(
+                from,
+                format!(
+                    "summary.json: failures: mission {}'s file {:?} is not where a campaign writes it",
+                    f.mission, f.file
+                ),
+            ));
         }
-        let src = from.join(rel);
+        if let Some(s) = f.shrunk.as_ref().filter(|s| **s != failure_file(f.mission, true)) {
+            return Err(merge_error(
+                from,
+                format!(
+                    "summary.json: failures: mission {}'s shrunk file {s:?} is not where a campaign writes it",
+                    f.mission
+                ),
+            ));
+        }
+        let rel = Path::new(&f.file).parent().expect("a failure file is in its folder");
+        let mut src = from.to_path_buf();
+        for c in rel.components() {
+            src.push(c);
+            let meta = fs::symlink_metadata(&src).map_err(|e| merge_error(from, format!("{}: {e}", src.display())))?;
+            if !meta.is_dir() {
+                return Err(merge_error(
+                    from,
+                    format!(
+                        "{} is {}, not a folder cfbs wrote (links are not followed)",
+                        src.display(),
+                        what(&meta)
+                    ),
+                ));
+            }
+        }
         let dst = to.join(rel);
         fs::create_dir_all(&dst).map_err(|e| OutputError::io(&dst, e))?;
         for entry in fs::read_dir(&src).map_err(|e| merge_error(from, format!("{}: {e}", src.display())))? {
             let entry = entry.map_err(|e| merge_error(from, format!("{}: {e}", src.display())))?;
-            if entry.file_type().map_err(|e| OutputError::io(&entry.path(), e))?.is_file() {
-                fs::copy(entry.path(), dst.join(entry.file_name())).map_err(|e| OutputError::io(&entry.path(), e))?;
+            let path = entry.path();
+            let meta = fs::symlink_metadata(&path).map_err(|e| merge_error(from, format!("{}: {e}", path.display())))?;
+            if !meta.is_file() {
+                return Err(merge_error(
+                    from,
+                    format!(
+                        "{} is {}, not a file cfbs wrote (links are not followed)",
+                        path.display(),
+                        what(&meta)
+                    ),
+                ));
             }
+            let bytes = crate::input::read_bytes_unlinked(&path).map_err(|e| merge_error(from, format!("{}: {e}", path.display())))?;
+            write(&dst, &entry.file_name().to_string_lossy(), &bytes)?;
         }
     }
     Ok(())
+}
+
+/// What a path that is not the expected kind is, for a message.
+fn what(meta: &fs::Metadata) -> &'static str {
+    let t = meta.file_type();
+    if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_dir() {
+        "a folder"
+    } else if t.is_file() {
+        "a file"
+    } else {
+        "not a regular file or folder"
+    }
 }

@@ -197,10 +197,14 @@ pub fn main(cli: Cli) -> ExitCode {
 /// Exit code of a campaign: 1 if a mission failed (or a fault went uncaught), 3 if none
 /// did but some were not verified, else 0.
 fn campaign_exit(s: &crate::campaign::summary::Summary) -> ExitCode {
-    let missed = s.detection.as_ref().is_some_and(|d| d.caught < d.affected);
-    // (a not-verified faulted run is not caught: exit 1 as for a miss)
-    let code = if s.detection.is_some() {
-        u8::from(missed)
+    // a not-verified faulted run is not caught: exit 1 as for a miss; a fault campaign in
+    // which the faults changed no mission tested nothing: not verified
+    let code = if let Some(d) = &s.detection {
+        if d.affected == 0 {
+            3
+        } else {
+            u8::from(d.caught < d.affected)
+        }
     } else if s.verdicts.failed > 0 {
         1
     } else if s.verdicts.not_verified > 0 {
@@ -234,6 +238,12 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
                 d.unaffected,
                 d.baseline_not_passed
             );
+            if d.affected == 0 {
+                println!(
+                    "  not verified: the faults changed no mission ({} could not take them, {} ran unchanged, {} had no passing baseline), so nothing was tested",
+                    d.inapplicable, d.unaffected, d.baseline_not_passed
+                );
+            }
         }
         for f in s.failures.iter().take(10) {
             println!("  mission {}: {} ({})", f.mission, f.reason, f.shrunk.as_ref().unwrap_or(&f.file));
