@@ -225,7 +225,7 @@ fn four_shards_merged_give_exactly_the_whole_campaign() {
     // a copy of shard 2 under another name: the error names the copy, then the original
     let forged = tmp("forged");
     std::fs::create_dir_all(&forged).unwrap();
-    for f in ["shard.json", "summary.json"] {
+    for f in ["shard.json", "summary.json", "missions.jsonl"] {
         std::fs::copy(shard_dirs[1].join(f), forged.join(f)).unwrap();
     }
     let with_copy: Vec<_> = shard_dirs.iter().cloned().chain([forged.clone()]).collect();
@@ -873,7 +873,7 @@ fn merge_refuses_counts_no_campaign_could_have_written() {
             .map(|(i, d)| {
                 let c = tmp(&format!("counts_case{k}_{i}"));
                 std::fs::create_dir_all(&c).unwrap();
-                for name in ["summary.json", "shard.json"] {
+                for name in ["summary.json", "shard.json", "missions.jsonl"] {
                     std::fs::copy(d.join(name), c.join(name)).unwrap();
                 }
                 c
@@ -957,8 +957,109 @@ fn merge_follows_no_link_and_copies_only_what_a_campaign_wrote() {
         .to_string();
     std::fs::write(&p, text.replacen(&format!("\"{listed}\""), "\"shard.json/x\"", 1)).unwrap();
     let e = output::merge(&dirs, &out).unwrap_err().to_string();
-    assert!(e.contains("not where a campaign writes it"), "{e}");
+    assert!(e.contains("failures"), "{e}");
     for d in dirs.iter().chain([&secrets, &tmp("links-ok")]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// Shards that cannot lie: a summary edited apart from its missions (`missions.jsonl`),
+/// missions edited apart from the hash `shard.json` keeps, a record cut off or given twice
+/// are refused naming the shard; missions and summary edited together with a new hash (a
+/// consistent forgery) get past the merge, and `--audit` catches them by simulating the
+/// missions again; `--spec` holds the shards to that campaign file's digest and count.
+#[test]
+fn forged_cut_and_replayed_shards_are_refused_and_an_audit_catches_a_consistent_forgery() {
+    use campaign::output::{merge_audited, Audit};
+    let s = spec(4, 5.0, "");
+    let dirs = two_shards(&s, "forge");
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    let set_hash = |d: &Path| {
+        let mut info: serde_json::Value = serde_json::from_str(&read(&d.join("shard.json"))).unwrap();
+        info["records_sha256"] = campaign::records::sha256(&std::fs::read(d.join("missions.jsonl")).unwrap()).into();
+        std::fs::write(d.join("shard.json"), serde_json::to_string(&info).unwrap()).unwrap();
+    };
+    let (summary0, missions0, shard0) = (
+        read(&dirs[0].join("summary.json")),
+        read(&dirs[0].join("missions.jsonl")),
+        read(&dirs[0].join("shard.json")),
+    );
+    let restore = || {
+        std::fs::write(dirs[0].join("summary.json"), &summary0).unwrap();
+        std::fs::write(dirs[0].join("missions.jsonl"), &missions0).unwrap();
+        std::fs::write(dirs[0].join("shard.json"), &shard0).unwrap();
+    };
+    let merge_err = |k: &str| output::merge(&dirs, &tmp(k)).unwrap_err().to_string();
+    let named = |e: &str| e.contains(&dirs[0].display().to_string());
+    // the first mission's verdict, as the record says it
+    let first: serde_json::Value = serde_json::from_str(missions0.lines().next().unwrap()).unwrap();
+    let verdict = first["verdict"].as_str().unwrap().to_string();
+    let other = if verdict == "passed" { "failed" } else { "passed" };
+    // 1. the summary alone: one mission moved to another verdict
+    let mut v: serde_json::Value = serde_json::from_str(&summary0).unwrap();
+    let key = |w: &str| {
+        if w == "not-verified" {
+            "not_verified".to_string()
+        } else {
+            w.to_string()
+        }
+    };
+    v["verdicts"][key(&verdict)] = (v["verdicts"][key(&verdict)].as_u64().unwrap() - 1).into();
+    v["verdicts"][key(other)] = (v["verdicts"][key(other)].as_u64().unwrap() + 1).into();
+    let forged_summary = serde_json::to_string_pretty(&v).unwrap();
+    std::fs::write(dirs[0].join("summary.json"), &forged_summary).unwrap();
+    let e = merge_err("fg1");
+    assert!(named(&e) && e.contains("verdicts: not what its missions add up to"), "{e}");
+    // 2. the missions too, without the hash
+    let forged_missions = missions0.replacen(&format!("\"verdict\":\"{verdict}\""), &format!("\"verdict\":\"{other}\""), 1);
+    assert_ne!(forged_missions, missions0);
+    std::fs::write(dirs[0].join("missions.jsonl"), &forged_missions).unwrap();
+    let e = merge_err("fg2");
+    assert!(named(&e) && e.contains("SHA-256"), "{e}");
+    // 3. and the hash: the merge cannot tell; the audit simulates the mission again
+    set_hash(&dirs[0]);
+    assert!(output::merge(&dirs, &tmp("fg3")).is_ok());
+    let audit = |k: usize| Audit {
+        spec: &s,
+        per_shard: k,
+        seed: 7,
+    };
+    let e = merge_audited(&dirs, &tmp("fg4"), Some(audit(2))).unwrap_err().to_string();
+    assert!(named(&e) && e.contains("audit: mission") && e.contains("verdict"), "{e}");
+    // 4. cut: the last record dropped (hash made to match)
+    restore();
+    let cut: String = missions0.lines().take(1).map(|l| format!("{l}\n")).collect();
+    std::fs::write(dirs[0].join("missions.jsonl"), &cut).unwrap();
+    set_hash(&dirs[0]);
+    let e = merge_err("fg5");
+    assert!(named(&e) && e.contains("1 missions where shard.json says 2"), "{e}");
+    // 5. replayed: a record given twice
+    let first_line = missions0.lines().next().unwrap();
+    std::fs::write(dirs[0].join("missions.jsonl"), format!("{first_line}\n{first_line}\n")).unwrap();
+    set_hash(&dirs[0]);
+    let e = merge_err("fg6");
+    assert!(named(&e) && e.contains("each once, in order"), "{e}");
+    // untampered: merged and audited against the campaign file; another file is refused
+    restore();
+    let merged = tmp("fg-ok");
+    merge_audited(&dirs, &merged, Some(audit(2))).unwrap();
+    let whole = tmp("fg-whole");
+    run_into(&s, &Options::default(), &whole);
+    assert_eq!(read(&merged.join("missions.jsonl")), read(&whole.join("missions.jsonl")));
+    let bigger = spec(5, 5.0, "");
+    let e = merge_audited(
+        &dirs,
+        &tmp("fg7"),
+        Some(Audit {
+            spec: &bigger,
+            per_shard: 0,
+            seed: 0,
+        }),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("not a shard of that campaign"), "{e}");
+    for d in dirs.iter().chain([&merged, &whole]) {
         let _ = std::fs::remove_dir_all(d);
     }
 }

@@ -362,6 +362,11 @@ fn a_run_wide_nees_offset_is_within_one_samples_bounds_and_a_larger_one_fails() 
     let test = |nees15: f64| cfbs::navigation::consistency::nees(&nees_trace(1000, |_| 15.0 * nees15), 0, &cfg).unwrap();
     let offset = test(1.3);
     assert!(offset.passed(), "{offset:?}");
+    // the figure is the mean NEES over the state's 15 dimensions, exactly
+    for x in [1.0, 1.3, 0.7] {
+        let t = test(x);
+        assert!((t.normalized - x).abs() < 1e-12 && (t.white.normalized - x).abs() < 1e-12, "NEES/15 {x}: {t:?}");
+    }
     assert!(offset.normalized > offset.batch_means.1, "{offset:?}");
     for wrong in [2.6, 0.2] {
         let t = test(wrong);

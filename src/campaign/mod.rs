@@ -16,6 +16,7 @@ pub mod memory;
 pub mod mission;
 pub mod output;
 pub mod progress;
+pub mod records;
 pub mod shrink;
 pub mod steal;
 pub mod summary;
@@ -93,6 +94,13 @@ pub trait Campaign: Sync {
 
     /// Writes mission `index` (with `faults`) as a scenario folder (`--extract`).
     fn extract(&self, staging: crate::report::staging::Staging, index: u64, faults: &[Fault]) -> Result<&'static str, CampaignError>;
+
+    /// The settings of its file.
+    fn settings(&self) -> &common::Common;
+
+    /// Mission `index` run again as a campaign runs it, with the probed `faults` and
+    /// shrinking or not: its record, bit for bit what the campaign wrote (an audit).
+    fn mission(&self, index: u64, faults: &[Fault], shrink: bool) -> Result<summary::MissionResult, CampaignError>;
 }
 
 impl<G: Generator> Campaign for G {
@@ -106,6 +114,14 @@ impl<G: Generator> Campaign for G {
 
     fn extract(&self, staging: crate::report::staging::Staging, index: u64, faults: &[Fault]) -> Result<&'static str, CampaignError> {
         output::write_mission(staging, self, index, faults)
+    }
+
+    fn settings(&self) -> &common::Common {
+        self.common()
+    }
+
+    fn mission(&self, index: u64, faults: &[Fault], shrink: bool) -> Result<summary::MissionResult, CampaignError> {
+        one(self, faults, index, &CertificateCache::default(), shrink).map(|(r, _, _)| r)
     }
 }
 
@@ -272,6 +288,10 @@ pub struct Case {
 pub struct Outcome {
     /// The summary.
     pub summary: Summary,
+    /// Every mission's result, by index (`missions.jsonl`, [`records`]).
+    pub records: Vec<summary::MissionResult>,
+    /// Whether failures were shrunk (a record lists the shrunk file).
+    pub shrink: bool,
     /// The failures (or missed faults), by index.
     pub cases: Vec<Case>,
     /// Every fault in the missions: the campaign file's, then the probed ones.
@@ -294,6 +314,7 @@ pub fn failure_file(index: u64, shrunk: bool) -> String {
 
 struct Acc {
     summary: Summary,
+    records: Vec<summary::MissionResult>,
     cases: Vec<Case>,
     steps: u64,
 }
@@ -317,6 +338,7 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
         })?;
     let empty = || Acc {
         summary: Summary::new(&spec.common().name, &spec.common().digest, spec.common().seed, names.clone()),
+        records: Vec::new(),
         cases: Vec::new(),
         steps: 0,
     };
@@ -331,6 +353,7 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
             })
             .try_fold(empty, |mut acc, r| {
                 let (result, case, steps) = r?;
+                acc.records.push(result.clone());
                 acc.summary.add(result);
                 acc.cases.extend(case);
                 acc.steps += steps;
@@ -338,6 +361,7 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
             })
             .try_reduce(empty, |mut a, b| {
                 a.summary.merge(b.summary);
+                a.records.extend(b.records);
                 a.cases.extend(b.cases);
                 a.steps += b.steps;
                 Ok(a)
@@ -346,8 +370,12 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
     bar.finish();
     let mut cases = acc.cases;
     cases.sort_by_key(|c| c.index);
+    let mut records = acc.records;
+    records.sort_by_key(|r| r.index);
     Ok(Outcome {
         summary: acc.summary,
+        records,
+        shrink: opts.shrink,
         cases,
         faults,
         seconds: start.elapsed().as_secs_f64(),

@@ -4,7 +4,8 @@
 //! read. Written in one step ([`crate::report::staging`]): all of it or nothing.
 
 use super::margin::Margin;
-use super::summary::Summary;
+use super::records;
+use super::summary::{MissionResult, Summary};
 use super::{failure_file, CampaignError, Generator, Outcome, Shard};
 use crate::report::{plot, staging::Staging, write_atomic, OutputError};
 use serde::{Deserialize, Serialize};
@@ -26,6 +27,13 @@ pub struct ShardInfo {
     pub seconds: f64,
     /// Integration steps simulated.
     pub steps: u64,
+    /// The cfbs version that ran the missions (a merge takes shards of one version only:
+    /// another may judge a mission otherwise).
+    pub cfbs_version: String,
+    /// Whether failures were shrunk.
+    pub shrink: bool,
+    /// SHA-256 of `missions.jsonl`.
+    pub records_sha256: String,
 }
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
@@ -85,6 +93,8 @@ pub fn write_campaign(staging: Staging, shard: Shard, outcome: &Outcome) -> Resu
             write(dir, &failure_file(case.index, true), s.as_bytes())?;
         }
     }
+    let records = super::records::encode(&outcome.records).map_err(|e| OutputError::encode("missions.jsonl", e))?;
+    write(dir, super::records::FILE, &records)?;
     let info = ShardInfo {
         digest: outcome.digest.clone(),
         faults: outcome.summary.faults.clone(),
@@ -92,6 +102,9 @@ pub fn write_campaign(staging: Staging, shard: Shard, outcome: &Outcome) -> Resu
         missions: outcome.summary.missions,
         seconds: outcome.seconds,
         steps: outcome.steps,
+        cfbs_version: env!("CARGO_PKG_VERSION").into(),
+        shrink: outcome.shrink,
+        records_sha256: super::records::sha256(&records),
     };
     write(dir, "shard.json", &json("shard.json", &info)?)?;
     staging.commit()?;
@@ -158,8 +171,26 @@ fn read_json<T: serde::de::DeserializeOwned>(dir: &Path, name: &str) -> Result<T
 
 /// Merges the shard folders `dirs` of one campaign into `out`: the same summary as the
 /// campaign run whole. Refuses shards of different campaigns or faults, repeated shards,
-/// and a missing shard.
+/// a missing shard, and a summary that is not what its missions add up to.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
+    merge_audited(dirs, out, None)
+}
+
+/// An audit of a merge: the campaign file the shards claim to be of, and how many missions
+/// of each shard to simulate again, drawn from `seed`.
+pub struct Audit<'a> {
+    /// The campaign, read from the user's own file.
+    pub spec: &'a dyn super::Campaign,
+    /// Missions per shard.
+    pub per_shard: usize,
+    /// Seed of the draw of the missions.
+    pub seed: u64,
+}
+
+/// [`merge`], and with `audit`, first: the shards are of that campaign file (its digest and
+/// mission count), and each audited mission simulated again gives its record bit for bit
+/// (missions are deterministic), else the shard is refused, naming the mission and field.
+pub fn merge_audited(dirs: &[PathBuf], out: &Path, audit: Option<Audit<'_>>) -> Result<Summary, CampaignError> {
     let first = dirs
         .first()
         .ok_or_else(|| merge_error(Path::new("(none)"), "name at least one shard folder"))?;
@@ -167,6 +198,17 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
     for d in dirs {
         let info: ShardInfo = read_json(d, "shard.json")?;
         let summary: Summary = read_json(d, "summary.json")?;
+        if info.cfbs_version != env!("CARGO_PKG_VERSION") {
+            return Err(merge_error(
+                d,
+                format!(
+                    "shard.json: cfbs_version: written by cfbs {}, this is {} (another version may judge a mission otherwise)",
+                    short(&info.cfbs_version),
+                    env!("CARGO_PKG_VERSION")
+                ),
+            ));
+        }
+
         if summary.format != super::summary::FORMAT {
             return Err(merge_error(
                 d,
@@ -206,6 +248,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
             }
             if info.faults != i0.faults {
                 return Err(merge_error(d, format!("faults {:?} against {:?}", info.faults, i0.faults)));
+            }
+            if info.shrink != i0.shrink {
+                return Err(merge_error(
+                    d,
+                    "shard.json: shrink: failures shrunk in one shard and not in another",
+                ));
             }
         }
         parts.push((d.clone(), info, summary));
@@ -254,6 +302,29 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
             .validate(&i.shards, total)
             .map_err(|e| merge_error(d, format!("summary.json: {}: {}", e.field, e.reason)))?;
     }
+    // then each summary against its missions, every one of them the shard's
+    let mut records: Vec<(PathBuf, Vec<MissionResult>)> = Vec::new();
+    for (d, i, summary) in &parts {
+        records.push((d.clone(), read_records(d, i, summary)?));
+    }
+    for ((d, rs), (_, i, _)) in records.iter().zip(&parts) {
+        if let Some(r) = rs
+            .iter()
+            .find(|r| r.index >= total || !i.shards.iter().any(|s| s.includes(r.index)))
+        {
+            return Err(merge_error(
+                d,
+                format!(
+                    "{}: mission {} is not one of this folder's shards of {total} missions",
+                    records::FILE,
+                    r.index
+                ),
+            ));
+        }
+    }
+    if let Some(a) = &audit {
+        audit_shards(a, &parts, &records, total)?;
+    }
     let staging = Staging::begin(out)?;
     let dir = staging.path();
     let mut parts = parts.into_iter();
@@ -270,10 +341,130 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
         summary.merge(s);
     }
     info.shards = shards;
+    let mut all: Vec<MissionResult> = records.into_iter().flat_map(|(_, r)| r).collect();
+    all.sort_by_key(|r| r.index);
+    let bytes = records::encode(&all).map_err(|e| OutputError::encode("missions.jsonl", e))?;
+    write(dir, records::FILE, &bytes)?;
+    info.records_sha256 = records::sha256(&bytes);
     write_summary(dir, &summary)?;
     write(dir, "shard.json", &json("shard.json", &info)?)?;
     staging.commit()?;
     Ok(summary)
+}
+
+/// Checks the shards against the audit's campaign file and simulates its missions again.
+fn audit_shards(
+    a: &Audit<'_>,
+    parts: &[(PathBuf, ShardInfo, Summary)],
+    records: &[(PathBuf, Vec<MissionResult>)],
+    total: u64,
+) -> Result<(), CampaignError> {
+    use rand::seq::IndexedRandom;
+    use rand::SeedableRng;
+    let common = a.spec.settings();
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(a.seed);
+    for ((d, info, summary), (_, rs)) in parts.iter().zip(records) {
+        if info.digest != common.digest {
+            return Err(merge_error(
+                d,
+                format!(
+                    "shard.json: digest: {} where the campaign file's is {} (not a shard of that campaign)",
+                    short(&info.digest),
+                    short(&common.digest)
+                ),
+            ));
+        }
+        if total != common.missions {
+            return Err(merge_error(
+                d,
+                format!("the shards hold {total} missions where the campaign file has {}", common.missions),
+            ));
+        }
+        let faults = summary
+            .faults
+            .iter()
+            .map(|f| {
+                f.parse::<crate::fault::Fault>()
+                    .map_err(|e| merge_error(d, format!("summary.json: faults: {e}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        for r in rs.sample(&mut rng, a.per_shard) {
+            let again = a.spec.mission(r.index, &faults, info.shrink)?;
+            let (ours, theirs) = (serde_json::to_value(&again), serde_json::to_value(r));
+            if ours.as_ref().ok() != theirs.as_ref().ok() || ours.is_err() {
+                let field = match (ours, theirs) {
+                    (Ok(serde_json::Value::Object(x)), Ok(serde_json::Value::Object(y))) => {
+                        x.keys().find(|k| x.get(*k) != y.get(*k)).cloned().unwrap_or_default()
+                    }
+                    _ => String::new(),
+                };
+                return Err(merge_error(
+                    d,
+                    format!(
+                        "audit: mission {} simulated again differs from its record in {}: {field} (the shard's figures were edited)",
+                        r.index,
+                        records::FILE
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The records of shard folder `dir` (`missions.jsonl`): the file `shard.json`'s hash names,
+/// one record per mission in increasing order, as many as the shard ran, adding up to
+/// exactly its `summary.json` (a summary edited apart from its missions is refused, naming
+/// the first field that differs).
+fn read_records(dir: &Path, info: &ShardInfo, summary: &Summary) -> Result<Vec<MissionResult>, CampaignError> {
+    let name = records::FILE;
+    let bytes = crate::input::read_bytes_unlinked(&dir.join(name)).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
+    let hash = records::sha256(&bytes);
+    if hash != info.records_sha256 {
+        return Err(merge_error(
+            dir,
+            format!(
+                "{name}: its SHA-256 is {}, shard.json says {} (the file was altered, cut or replaced)",
+                short(&hash),
+                short(&info.records_sha256)
+            ),
+        ));
+    }
+    let rs = records::decode(&bytes).map_err(|(line, why)| merge_error(dir, format!("{name}: line {line}: {why}")))?;
+    if let Some(w) = rs.windows(2).find(|w| w[1].index <= w[0].index) {
+        return Err(merge_error(
+            dir,
+            format!("{name}: mission {} after mission {} (each once, in order)", w[1].index, w[0].index),
+        ));
+    }
+    if rs.len() as u64 != info.missions {
+        return Err(merge_error(
+            dir,
+            format!("{name}: {} missions where shard.json says {}", rs.len(), info.missions),
+        ));
+    }
+    let mut rebuilt = Summary::new(&summary.name, &summary.digest, summary.seed, summary.faults.clone());
+    for r in &rs {
+        rebuilt.add(r.clone());
+    }
+    // compared as written (a figure that is not a number is written as null)
+    let (a, b) = (serde_json::to_value(&rebuilt), serde_json::to_value(summary));
+    if a.as_ref().ok() != b.as_ref().ok() || a.is_err() {
+        let field = match (a, b) {
+            (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) => a
+                .keys()
+                .chain(b.keys())
+                .find(|k| a.get(*k) != b.get(*k))
+                .cloned()
+                .unwrap_or_default(),
+            _ => String::new(),
+        };
+        return Err(merge_error(
+            dir,
+            format!("summary.json: {field}: not what its missions add up to ({name}): edited apart from them"),
+        ));
+    }
+    Ok(rs)
 }
 
 /// Copies the failure folders `summary` lists from shard folder `from` into `to`. A shard

@@ -192,7 +192,8 @@ pub struct Failure {
 }
 
 /// What a probed fault did in one mission.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Probe {
     /// The fault cannot be put into this mission (it needs a mission of another shape).
     Inapplicable,
@@ -257,7 +258,8 @@ pub struct Summary {
 }
 
 /// One check of one mission, as the summary takes it.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CheckEntry {
     /// `"check behavior"`.
     pub key: String,
@@ -266,11 +268,14 @@ pub struct CheckEntry {
     /// Not applicable, and judged by a counterpart.
     pub covered: bool,
     /// The figure its verdict is decided on, and the time it refers to.
+    #[serde(with = "super::records::figure_at")]
     pub figure: Option<(f64, Option<f64>)>,
 }
 
-/// What one mission gave, as the summary takes it.
-#[derive(Clone, Debug)]
+/// What one mission gave, as the summary takes it: a line of a campaign folder's
+/// `missions.jsonl`, from which its `summary.json` follows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MissionResult {
     /// Index.
     pub index: u64,
@@ -279,6 +284,7 @@ pub struct MissionResult {
     /// Its checks.
     pub checks: Vec<CheckEntry>,
     /// Per margin, its value.
+    #[serde(with = "super::records::margins")]
     pub margins: Vec<(Margin, f64)>,
     /// The mission to list, if any.
     pub failure: Option<Failure>,

@@ -140,6 +140,17 @@ pub enum CampaignCommand {
         /// Output folder.
         #[arg(short, long)]
         out: PathBuf,
+        /// Simulate this many missions of each shard again and refuse a shard whose records
+        /// differ (needs --spec).
+        #[arg(long, value_name = "K", requires = "spec")]
+        audit: Option<usize>,
+        /// The campaign file the shards must be of (its digest and mission count), checked
+        /// even without --audit.
+        #[arg(long, value_name = "FILE")]
+        spec: Option<PathBuf>,
+        /// Seed of the audit's draw of missions (default: from the clock; printed).
+        #[arg(long, value_name = "N", requires = "audit")]
+        audit_seed: Option<u64>,
     },
 }
 
@@ -253,8 +264,40 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
         eprintln!("cfbs: {e}");
         ExitCode::from(2)
     };
-    if let Some(CampaignCommand::Merge { dirs, out }) = args.merge {
-        return match output::merge(&dirs, &out) {
+    if let Some(CampaignCommand::Merge {
+        dirs,
+        out,
+        audit,
+        spec,
+        audit_seed,
+    }) = args.merge
+    {
+        let spec = match spec.as_deref().map(campaign::load).transpose() {
+            Ok(s) => s,
+            Err(e) => {
+                let file = spec.map(|p| p.display().to_string()).unwrap_or_default();
+                return fail(CampaignError::Spec { file, error: e });
+            }
+        };
+        let seed = audit_seed.unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos() as u64)
+        });
+        // with --spec alone the shards are held to its digest and count, none simulated
+        let audit = spec.as_ref().map(|s| {
+            let k = audit.unwrap_or(0);
+            println!(
+                "checking the shards against {} and simulating {k} missions of each again (--audit-seed {seed})",
+                s.title()
+            );
+            output::Audit {
+                spec: s.as_ref(),
+                per_shard: k,
+                seed,
+            }
+        });
+        return match output::merge_audited(&dirs, &out, audit) {
             Ok(s) => {
                 report(&s, &out);
                 campaign_exit(&s)
