@@ -1063,3 +1063,104 @@ fn forged_cut_and_replayed_shards_are_refused_and_an_audit_catches_a_consistent_
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// A campaign killed with SIGKILL part way (a preempted job), again and again, and resumed
+/// each time with `--resume`, ends with the folder of an uninterrupted run: the same
+/// `summary.json`, `missions.jsonl` and failure files, byte for byte, and the same
+/// `shard.json` but for its wall-clock time. A resume of another run's journal is refused.
+#[cfg(unix)]
+#[test]
+fn a_campaign_killed_and_resumed_ends_as_one_never_killed() {
+    use std::process::Command;
+    let spec = Path::new("scenarios/campaigns").join(format!("cfbs-test-{}-resume.toml", std::process::id()));
+    let text = std::fs::read_to_string("scenarios/campaigns/auv_random.toml").unwrap();
+    let text: String = text
+        .lines()
+        .map(|l| if l.starts_with("missions = ") { "missions = 32" } else { l })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&spec, text).unwrap();
+    let cfbs = |out: &Path, resume: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_cfbs"));
+        c.args(["campaign", spec.to_str().unwrap(), "--jobs", "2", "--out"]).arg(out);
+        if resume {
+            c.arg("--resume");
+        }
+        c.stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null());
+        c
+    };
+    let whole = tmp("resume-whole");
+    assert!(cfbs(&whole, false).status().unwrap().code().is_some());
+    let killed = tmp("resume-killed");
+    let journal = killed
+        .parent()
+        .unwrap()
+        .join(format!(".{}.cfbs-journal", killed.file_name().unwrap().to_str().unwrap()));
+    let mut kills = 0;
+    for ms in [100u64, 300, 500, 800, 1200, 1700] {
+        let mut child = cfbs(&killed, kills > 0).spawn().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(ms));
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap(); // SIGKILL
+            kills += 1;
+        }
+        child.wait().unwrap();
+        if killed.exists() {
+            break;
+        }
+    }
+    assert!(kills >= 2, "the campaign ended before it could be killed twice");
+    assert!(journal.is_file() || killed.exists());
+    if !killed.exists() {
+        assert!(cfbs(&killed, true).status().unwrap().code().is_some());
+    }
+    assert!(!journal.exists(), "the journal outlived the run");
+    let files = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d.join("failures"))
+            .map(|r| r.map(|e| e.unwrap().file_name().to_string_lossy().to_string()).collect())
+            .unwrap_or_default();
+        v.sort();
+        v
+    };
+    for name in ["summary.json", "summary.md", "missions.jsonl"] {
+        assert_eq!(
+            std::fs::read(whole.join(name)).unwrap(),
+            std::fs::read(killed.join(name)).unwrap(),
+            "{name} after {kills} kills"
+        );
+    }
+    assert_eq!(files(&whole), files(&killed));
+    for f in files(&whole) {
+        let scenario = format!("failures/{f}/scenario.toml");
+        assert_eq!(
+            std::fs::read(whole.join(&scenario)).unwrap(),
+            std::fs::read(killed.join(&scenario)).unwrap()
+        );
+    }
+    let info = |d: &Path| {
+        let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("shard.json")).unwrap()).unwrap();
+        v["seconds"] = 0.into();
+        v
+    };
+    assert_eq!(info(&whole), info(&killed));
+    // a journal of another run (here: another shard) is not continued
+    std::fs::write(
+        &journal,
+        "{\"digest\":\"x\",\"faults\":[],\"shard\":{\"index\":1,\"of\":2},\"shrink\":true,\"cfbs_version\":\"0\"}\n",
+    )
+    .unwrap();
+    let again = tmp("resume-other");
+    let j2 = again
+        .parent()
+        .unwrap()
+        .join(format!(".{}.cfbs-journal", again.file_name().unwrap().to_str().unwrap()));
+    std::fs::rename(&journal, &j2).unwrap();
+    let out = cfbs(&again, true).stderr(std::process::Stdio::piped()).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("the journal is of another run"));
+    let _ = std::fs::remove_file(&spec);
+    let _ = std::fs::remove_file(&j2);
+    for d in [&whole, &killed, &again] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -365,7 +365,10 @@ fn a_run_wide_nees_offset_is_within_one_samples_bounds_and_a_larger_one_fails() 
     // the figure is the mean NEES over the state's 15 dimensions, exactly
     for x in [1.0, 1.3, 0.7] {
         let t = test(x);
-        assert!((t.normalized - x).abs() < 1e-12 && (t.white.normalized - x).abs() < 1e-12, "NEES/15 {x}: {t:?}");
+        assert!(
+            (t.normalized - x).abs() < 1e-12 && (t.white.normalized - x).abs() < 1e-12,
+            "NEES/15 {x}: {t:?}"
+        );
     }
     assert!(offset.normalized > offset.batch_means.1, "{offset:?}");
     for wrong in [2.6, 0.2] {

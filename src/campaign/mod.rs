@@ -11,6 +11,7 @@
 //! into exactly the summary of the whole campaign (docs/CAMPAIGNS.md).
 
 pub mod common;
+pub mod journal;
 pub mod margin;
 pub mod memory;
 pub mod mission;
@@ -253,6 +254,10 @@ pub struct Options {
     pub shrink: bool,
     /// Progress display.
     pub progress: progress::Mode,
+    /// Where to journal each completed mission ([`journal`]), if anywhere.
+    pub journal: Option<std::path::PathBuf>,
+    /// Continue the run the journal holds, running only the missions it lacks.
+    pub resume: bool,
 }
 
 impl Default for Options {
@@ -263,13 +268,16 @@ impl Default for Options {
             jobs: None,
             shrink: true,
             progress: progress::Mode::Off,
+            journal: None,
+            resume: false,
         }
     }
 }
 
 /// A mission a campaign returns, as the files that reproduce it: its scenario file and,
 /// when shrinking found one, a simpler one that fails the same way.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Case {
     /// The mission's index.
     pub index: u64,
@@ -327,7 +335,24 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
     let cache = CertificateCache::default();
     let start = std::time::Instant::now();
     let ticks = steal::CpuTicks::now();
-    let count = (0..spec.common().missions).filter(|&i| opts.shard.includes(i)).count() as u64;
+    let header = journal::Header {
+        digest: spec.common().digest.clone(),
+        faults: names.clone(),
+        shard: opts.shard,
+        shrink: opts.shrink,
+        cfbs_version: env!("CARGO_PKG_VERSION").into(),
+    };
+    let (journal, done) = match &opts.journal {
+        Some(path) => {
+            let (j, done) = journal::Journal::open(path, &header, opts.resume)?;
+            (Some(j), done)
+        }
+        None => (None, Vec::new()),
+    };
+    let finished: std::collections::HashSet<u64> = done.iter().map(|e| e.record.index).collect();
+    let count = (0..spec.common().missions)
+        .filter(|&i| opts.shard.includes(i) && !finished.contains(&i))
+        .count() as u64;
     let bar = progress::Progress::new(opts.progress, count);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.unwrap_or(0))
@@ -345,9 +370,16 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
     let acc = pool.install(|| {
         (0..spec.common().missions)
             .into_par_iter()
-            .filter(|&i| opts.shard.includes(i))
+            .filter(|&i| opts.shard.includes(i) && !finished.contains(&i))
             .map(|i| {
                 let r = one(spec, &probed, i, &cache, opts.shrink);
+                if let (Some(j), Ok((record, case, steps))) = (&journal, &r) {
+                    j.append(&journal::Entry {
+                        record: record.clone(),
+                        case: case.clone(),
+                        steps: *steps,
+                    })?;
+                }
                 bar.tick();
                 r
             })
@@ -368,6 +400,13 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
             })
     })?;
     bar.finish();
+    let mut acc = acc;
+    for e in done {
+        acc.records.push(e.record.clone());
+        acc.summary.add(e.record);
+        acc.cases.extend(e.case);
+        acc.steps += e.steps;
+    }
     let mut cases = acc.cases;
     cases.sort_by_key(|c| c.index);
     let mut records = acc.records;

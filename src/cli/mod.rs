@@ -113,6 +113,10 @@ pub struct CampaignArgs {
     /// Do not shrink failing missions.
     #[arg(long)]
     pub no_shrink: bool,
+    /// Continue a campaign killed part way into the same --out (with the same spec, shard,
+    /// faults and cfbs): only the missions its journal lacks are run.
+    #[arg(long)]
+    pub resume: bool,
     /// Write mission N's scenario (with its vehicle and gains) into --out instead of running.
     #[arg(long, value_name = "N")]
     pub extract: Option<u64>,
@@ -337,6 +341,8 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
         jobs: args.jobs,
         shrink: !args.no_shrink,
         progress: progress::Mode::Auto,
+        journal: Some(staging.journal_path()),
+        resume: args.resume,
     };
     let outcome = match spec.run(&opts) {
         Ok(o) => o,

@@ -2,7 +2,8 @@
 //! the destination and, once everything is written, renames it into place with a completion
 //! marker ([`MARKER`]) inside: a folder cfbs left has the marker and every file of one run,
 //! or does not exist. An input error, a failed write or a killed process leaves the
-//! destination as it was (a killed run leaves only a hidden `.NAME.cfbs-tmp-*` folder).
+//! destination as it was (a killed run leaves only a hidden `.NAME.cfbs-tmp-*` folder,
+//! which the next run into that destination removes).
 //!
 //! The destination must be missing, an empty folder or a folder a previous run wrote (it has
 //! the marker): cfbs never replaces a folder of the user's. Two runs into one destination at
@@ -111,6 +112,16 @@ impl Staging {
             Err(TryLockError::WouldBlock) => return Err(refuse(target, "another cfbs run is writing into it now")),
             Err(TryLockError::Error(e)) => return Err(OutputError::io(&lock_path, e)),
         }
+        // a killed run's temporary folders: ours to remove, now that we hold the lock
+        let leftover = format!("{stem}.cfbs-tmp-");
+        if let Ok(entries) = fs::read_dir(&parent) {
+            for e in entries.flatten() {
+                let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+                if is_dir && e.file_name().to_str().is_some_and(|n| n.starts_with(&leftover)) {
+                    let _ = fs::remove_dir_all(e.path());
+                }
+            }
+        }
         let tmp = tempfile::Builder::new()
             .prefix(&format!("{stem}.cfbs-tmp-"))
             .tempdir_in(&parent)
@@ -129,6 +140,13 @@ impl Staging {
         self.tmp.path()
     }
 
+    /// A hidden file beside the destination where a long run keeps what it has done
+    /// (`.NAME.cfbs-journal`, [`crate::campaign::journal`]): it outlives a killed process
+    /// and is removed once the folder is committed.
+    pub fn journal_path(&self) -> PathBuf {
+        self.parent.join(format!("{}.cfbs-journal", self.stem))
+    }
+
     /// Marks the folder complete and moves it into place, replacing an older run's folder.
     pub fn commit(self) -> Result<(), OutputError> {
         let marker = self.tmp.path().join(MARKER);
@@ -141,6 +159,7 @@ impl Staging {
         } else {
             None
         };
+        let journal = self.journal_path();
         let tmp = self.tmp.keep();
         if let Err(e) = fs::rename(&tmp, &self.target) {
             if let Some(old) = &old {
@@ -152,6 +171,9 @@ impl Staging {
         if let Some(old) = old {
             fs::remove_dir_all(&old).map_err(|e| OutputError::io(&old, e))?;
         }
-        Ok(())
+        match fs::remove_file(&journal) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(OutputError::io(&journal, e)),
+            _ => Ok(()),
+        }
     }
 }
