@@ -1164,3 +1164,22 @@ fn a_campaign_killed_and_resumed_ends_as_one_never_killed() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// `--missions N` runs the file's first N missions: the same records as the file with
+/// `missions = N`, under a digest of its own (its shards never merge with the whole file's).
+#[test]
+fn the_first_missions_of_a_file_are_the_campaign_of_that_many() {
+    let file = Path::new("scenarios/campaigns").join(format!("cfbs-test-{}-first.toml", std::process::id()));
+    std::fs::write(&file, spec_text(10, 5.0, "")).unwrap();
+    let first = campaign::load_first(&file, Some(3)).unwrap();
+    let whole = campaign::load_first(&file, None).unwrap();
+    let e = campaign::load_first(&file, Some(11)).err().unwrap();
+    let _ = std::fs::remove_file(&file);
+    assert_eq!(e.field, "--missions", "{e}");
+    assert_eq!(first.settings().missions, 3);
+    assert_ne!(first.settings().digest, whole.settings().digest);
+    let three = spec(3, 5.0, "");
+    let a = first.run(&Options::default()).unwrap();
+    let b = campaign::run(&three, &Options::default()).unwrap();
+    assert_eq!(a.records, b.records);
+}

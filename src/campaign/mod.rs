@@ -130,8 +130,24 @@ impl<G: Generator> Campaign for G {
 /// (default `"auv"`) names the vehicle in [`crate::vehicles::REGISTRY`] whose campaign
 /// generator reads the rest.
 pub fn load(path: &std::path::Path) -> Result<Box<dyn Campaign>, FieldError> {
-    let text = crate::input::read_text(path)
+    load_first(path, None)
+}
+
+/// [`load`], keeping only the first `missions` of the file's missions when given (`--missions`):
+/// the campaign the file would be with `missions = N`, a campaign of its own (its digest
+/// is of that text, so its shards merge with each other, never with the whole file's).
+pub fn load_first(path: &std::path::Path, missions: Option<u64>) -> Result<Box<dyn Campaign>, FieldError> {
+    let mut text = crate::input::read_text(path)
         .map_err(|e| FieldError::new("(file)", format!("cannot read the campaign {}: {e}", path.display())))?;
+    if let Some(n) = missions {
+        let mut table: toml::Table = crate::scenario::from_toml(&text)?;
+        let has = table.get("missions").and_then(|v| v.as_integer()).unwrap_or(0);
+        if n == 0 || n > has.max(0) as u64 {
+            return Err(FieldError::new("--missions", format!("{n}: give 1 to the file's {has} missions")));
+        }
+        table.insert("missions".into(), toml::Value::Integer(n as i64));
+        text = toml::to_string(&table).map_err(|e| FieldError::new("--missions", e.to_string()))?;
+    }
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())

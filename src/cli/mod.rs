@@ -113,6 +113,10 @@ pub struct CampaignArgs {
     /// Do not shrink failing missions.
     #[arg(long)]
     pub no_shrink: bool,
+    /// Run only the file's first N missions: the campaign the file would be with
+    /// `missions = N` (its own digest).
+    #[arg(long, value_name = "N")]
+    pub missions: Option<u64>,
     /// Continue a campaign killed part way into the same --out (with the same spec, shard,
     /// faults and cfbs): only the missions its journal lacks are run.
     #[arg(long)]
@@ -313,7 +317,7 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
         eprintln!("cfbs: campaign: name a campaign file");
         return ExitCode::from(2);
     };
-    let spec = match campaign::load(&path) {
+    let spec = match campaign::load_first(&path, args.missions) {
         Ok(s) => s,
         Err(error) => {
             return fail(CampaignError::Spec {
