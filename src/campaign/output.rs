@@ -160,11 +160,22 @@ fn merge_error(dir: &Path, reason: impl Into<String>) -> CampaignError {
 
 fn read_json<T: serde::de::DeserializeOwned>(dir: &Path, name: &str) -> Result<T, CampaignError> {
     let p = dir.join(name);
-    let meta = fs::metadata(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
+    let meta = fs::symlink_metadata(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
     if meta.len() > 1 << 30 {
         return Err(merge_error(dir, format!("{name}: {} bytes is not a campaign summary", meta.len())));
     }
     let text = crate::input::read_text_unlinked(&p).map_err(|e| merge_error(dir, format!("{name}: {e}")))?;
+    // a key twice in one object would be read last-wins: the file would say two things
+    use crate::kernel::unique_keys::{walk, Walked};
+    match walk(text.as_bytes()) {
+        Walked::Repeat(at, key) => {
+            return Err(merge_error(dir, format!("{name}: {at}: the key \"{key}\" appears twice in one object")));
+        }
+        Walked::Unread(why) if serde_json::from_str::<serde_json::Value>(&text).is_ok() => {
+            return Err(merge_error(dir, format!("{name}: cannot be checked for repeated keys: {why}")));
+        }
+        _ => {}
+    }
     let mut de = serde_json::Deserializer::from_str(&text);
     serde_path_to_error::deserialize(&mut de).map_err(|e| merge_error(dir, format!("{name}: field {}: {}", e.path(), e.inner())))
 }
