@@ -720,7 +720,9 @@ fn merge_refuses_tampered_shards_by_name_without_panicking() {
     let e = output::merge(&dirs, &tmp("tm3")).unwrap_err().to_string();
     assert!(e.contains("shard.json"), "{e}");
     // a key twice in one object (read last-wins, the file would say two things)
-    edit(&dirs[0], "shard.json", &|t| t.replacen("\"digest\":", "\"digest\": \"x\", \"digest\":", 1));
+    edit(&dirs[0], "shard.json", &|t| {
+        t.replacen("\"digest\":", "\"digest\": \"x\", \"digest\":", 1)
+    });
     let e = output::merge(&dirs, &tmp("tm4")).unwrap_err().to_string();
     assert!(e.contains("the key \"digest\" appears twice"), "{e}");
     for d in &dirs {

@@ -169,7 +169,10 @@ fn read_json<T: serde::de::DeserializeOwned>(dir: &Path, name: &str) -> Result<T
     use crate::kernel::unique_keys::{walk, Walked};
     match walk(text.as_bytes()) {
         Walked::Repeat(at, key) => {
-            return Err(merge_error(dir, format!("{name}: {at}: the key \"{key}\" appears twice in one object")));
+            return Err(merge_error(
+                dir,
+                format!("{name}: {at}: the key \"{key}\" appears twice in one object"),
+            ));
         }
         Walked::Unread(why) if serde_json::from_str::<serde_json::Value>(&text).is_ok() => {
             return Err(merge_error(dir, format!("{name}: cannot be checked for repeated keys: {why}")));
