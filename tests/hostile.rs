@@ -18,6 +18,15 @@ fn scenario(text: &str) -> Result<(), String> {
     }
 }
 
+fn read(file: &str) -> String {
+    std::fs::read_to_string(file).unwrap()
+}
+
+/// Parses `text` as a scenario whose referenced files are in `scenarios/`.
+fn parse(text: &str) -> Result<cfbs::scenario::Scenario, cfbs::scenario::ScenarioError> {
+    parse_with(text, "v.toml", Files::Folder(Path::new("scenarios")))
+}
+
 fn files() -> Vec<String> {
     [
         "scenarios/second_order_paper.toml",
@@ -361,8 +370,6 @@ fn a_named_pipe_is_refused_not_waited_on() {
 /// both lengths: before, serde read the first entries and dropped the rest in silence.
 #[test]
 fn a_vector_of_the_wrong_length_is_refused_not_cut() {
-    let read = |file: &str| std::fs::read_to_string(file).unwrap();
-    let parse = |text: &str| parse_with(text, "v.toml", Files::Folder(Path::new("scenarios")));
     let auv = read("scenarios/auv_triangle.toml");
     let e = parse(&auv.replacen("[initial]\n", "[initial]\nattitude = [0.0, 0.0, -90.0, 5.0]\n", 1)).unwrap_err();
     assert_eq!(e.field, "initial.attitude", "{e}");
@@ -474,8 +481,6 @@ fn a_table_given_as_an_array_is_refused_by_name() {
 /// a signal, a key given twice, a referenced file that is not the kind the field needs.
 #[test]
 fn messages_name_the_real_field_and_file() {
-    let read = |file: &str| std::fs::read_to_string(file).unwrap();
-    let parse = |text: &str| parse_with(text, "v.toml", Files::Folder(Path::new("scenarios")));
     let surface = read("scenarios/auv_surface.toml");
     let e = parse(&surface.replacen("half_length = 45.72", "half_length = \"abc\"", 1)).unwrap_err();
     assert_eq!(e.field, "surfaces.pool.half_length", "{e}");

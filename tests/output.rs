@@ -185,3 +185,18 @@ fn the_longest_legal_folder_name_is_written_and_an_unlockable_place_is_named() {
         assert!(e.contains("/proc/cfbs-no-such-out: cannot create the lock file"), "{e}");
     }
 }
+
+/// A killed run's temporary folder is removed by the next run into that destination, and
+/// only its own: another destination's, whose name starts with this one's, stays.
+#[test]
+fn a_killed_runs_leftover_is_removed_and_no_other() {
+    let base = tempfile::tempdir().unwrap();
+    let leftover = base.path().join(".busy.cfbs-tmp-AbC123");
+    let other = base.path().join(".busy.cfbs-tmp-x.cfbs-tmp-AbC123");
+    std::fs::create_dir_all(&leftover).unwrap();
+    std::fs::create_dir_all(&other).unwrap();
+    let o = cfbs(&["run", PAPER, "--out", base.path().join("busy").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!leftover.exists(), "{:?}", names(base.path()));
+    assert!(other.exists(), "{:?}", names(base.path()));
+}

@@ -509,39 +509,47 @@ fn copy_failures(from: &Path, to: &Path, summary: &Summary) -> Result<(), Campai
         let mut src = from.to_path_buf();
         for c in rel.components() {
             src.push(c);
-            let meta = fs::symlink_metadata(&src).map_err(|e| merge_error(from, format!("{}: {e}", src.display())))?;
-            if !meta.is_dir() {
-                return Err(merge_error(
-                    from,
-                    format!(
-                        "{} is {}, not a folder cfbs wrote (links are not followed)",
-                        src.display(),
-                        what(&meta)
-                    ),
-                ));
-            }
+            written(from, &src, Kind::Folder)?;
         }
         let dst = to.join(rel);
         fs::create_dir_all(&dst).map_err(|e| OutputError::io(&dst, e))?;
         for entry in fs::read_dir(&src).map_err(|e| merge_error(from, format!("{}: {e}", src.display())))? {
             let entry = entry.map_err(|e| merge_error(from, format!("{}: {e}", src.display())))?;
             let path = entry.path();
-            let meta = fs::symlink_metadata(&path).map_err(|e| merge_error(from, format!("{}: {e}", path.display())))?;
-            if !meta.is_file() {
-                return Err(merge_error(
-                    from,
-                    format!(
-                        "{} is {}, not a file cfbs wrote (links are not followed)",
-                        path.display(),
-                        what(&meta)
-                    ),
-                ));
-            }
+            written(from, &path, Kind::File)?;
             let bytes = crate::input::read_bytes_unlinked(&path).map_err(|e| merge_error(from, format!("{}: {e}", path.display())))?;
             write(&dst, &entry.file_name().to_string_lossy(), &bytes)?;
         }
     }
     Ok(())
+}
+
+/// What a campaign writes at a path in its folder.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Folder,
+    File,
+}
+
+/// `Ok` when `path`, in shard folder `from`, is the `kind` a campaign writes there, read
+/// without following a link; else the error naming the shard and what the path is.
+fn written(from: &Path, path: &Path, kind: Kind) -> Result<(), CampaignError> {
+    let meta = fs::symlink_metadata(path).map_err(|e| merge_error(from, format!("{}: {e}", path.display())))?;
+    let (ok, noun) = match kind {
+        Kind::Folder => (meta.is_dir(), "folder"),
+        Kind::File => (meta.is_file(), "file"),
+    };
+    if ok {
+        return Ok(());
+    }
+    Err(merge_error(
+        from,
+        format!(
+            "{} is {}, not a {noun} cfbs wrote (links are not followed)",
+            path.display(),
+            what(&meta)
+        ),
+    ))
 }
 
 /// What a path that is not the expected kind is, for a message.

@@ -126,14 +126,40 @@ pub struct CampaignArgs {
     pub extract: Option<u64>,
 }
 
+/// A `--jobs` value that is not a thread count this machine can use.
+#[derive(Debug, thiserror::Error)]
+pub enum JobsError {
+    /// Not a whole number.
+    #[error("{given:?} is not a whole number of threads: {reason}")]
+    Number {
+        /// The value given.
+        given: String,
+        /// Why it does not parse.
+        reason: std::num::ParseIntError,
+    },
+    /// Outside 1 to four per core.
+    #[error("{given} threads: give 1 to {most} (four per core on this machine's {cores})")]
+    Range {
+        /// The count given.
+        given: usize,
+        /// The most allowed.
+        most: usize,
+        /// The machine's cores.
+        cores: usize,
+    },
+}
+
 /// `--jobs`: a whole number from 1 to four per core (more threads than that only wait).
-fn parse_jobs(s: &str) -> Result<usize, String> {
+fn parse_jobs(s: &str) -> Result<usize, JobsError> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let most = 4 * cores;
     match s.trim().parse::<usize>() {
         Ok(n) if (1..=most).contains(&n) => Ok(n),
-        Ok(n) => Err(format!("{n} threads: give 1 to {most} (four per core on this machine's {cores})")),
-        Err(e) => Err(format!("{s:?} is not a whole number of threads: {e}")),
+        Ok(given) => Err(JobsError::Range { given, most, cores }),
+        Err(reason) => Err(JobsError::Number {
+            given: s.to_string(),
+            reason,
+        }),
     }
 }
 

@@ -38,6 +38,9 @@ fn refuse(path: &Path, reason: impl Into<String>) -> OutputError {
     }
 }
 
+/// Random characters at the end of a temporary folder's name.
+const TMP_SUFFIX: usize = 6;
+
 /// The longest stem of a hidden name: with `.cfbs-tmp-` and a six-character suffix, or
 /// `.cfbs-old-` and a process id, it stays well inside 255 bytes.
 const MAX_STEM: usize = 200;
@@ -112,18 +115,25 @@ impl Staging {
             Err(TryLockError::WouldBlock) => return Err(refuse(target, "another cfbs run is writing into it now")),
             Err(TryLockError::Error(e)) => return Err(OutputError::io(&lock_path, e)),
         }
-        // a killed run's temporary folders: ours to remove, now that we hold the lock
+        // a killed run's temporary folders: ours to remove, now that we hold the lock (the
+        // exact form `tempfile` gives them, so another destination's, whose name merely
+        // starts with ours, is never matched)
         let leftover = format!("{stem}.cfbs-tmp-");
+        let ours = |n: &str| {
+            n.strip_prefix(&leftover)
+                .is_some_and(|r| r.len() == TMP_SUFFIX && r.bytes().all(|b| b.is_ascii_alphanumeric()))
+        };
         if let Ok(entries) = fs::read_dir(&parent) {
             for e in entries.flatten() {
                 let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
-                if is_dir && e.file_name().to_str().is_some_and(|n| n.starts_with(&leftover)) {
+                if is_dir && e.file_name().to_str().is_some_and(ours) {
                     let _ = fs::remove_dir_all(e.path());
                 }
             }
         }
         let tmp = tempfile::Builder::new()
             .prefix(&format!("{stem}.cfbs-tmp-"))
+            .rand_bytes(TMP_SUFFIX)
             .tempdir_in(&parent)
             .map_err(|e| refuse(target, format!("cannot create a temporary folder in {}: {e}", parent.display())))?;
         Ok(Self {
