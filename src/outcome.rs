@@ -518,6 +518,9 @@ pub struct RateRow {
     pub certified: f64,
     /// `min over the vertices of lambda_min(P~^-1/2 (-(A^T P~ + P~ A)/2) P~^-1/2)`.
     pub vertex_best: Option<f64>,
+    /// The behavior's proved decay rate (its error-rate claim) and the vertex best for its
+    /// own `P~`.
+    pub decay: Option<(f64, Option<f64>)>,
 }
 
 /// A figure for a summary: 3 significant figures, exponent form beyond 1e5.

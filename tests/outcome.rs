@@ -235,19 +235,28 @@ fn the_certified_rates_stand_beside_the_best_their_vertices_allow() {
         .zip(&certs)
     {
         let c = c.as_ref().expect("a certificate");
-        let best = cfbs::certify::vertex_rate(&sys.structure(b), c).expect("a vertex rate");
+        let best = cfbs::certify::vertex_rate(&sys.structure(b), &c.p, &c.boxes).expect("a vertex rate");
+        let d = c.decay.as_ref().expect("a decay rate");
+        let decay_best = cfbs::certify::vertex_rate(&sys.structure(b), &d.p, &c.boxes).expect("a vertex rate");
+        // the decay rate's own P~ is searched per loop: within 0.9 of what its vertices allow
+        assert!(
+            d.alpha <= decay_best && d.alpha >= 0.9 * decay_best,
+            "{b:?}: decay {} beside {decay_best}",
+            d.alpha
+        );
         assert!(c.alpha <= best, "{b:?}: certified {} above the vertex best {best}", c.alpha);
         rates.push(best);
     }
     // B1 and B3 share their structure but for the depth gain; B2 has its own
-    assert!((rates[0] - 0.04685).abs() < 1e-4, "{rates:?}");
+    assert!((rates[0] - 0.03921).abs() < 1e-4, "{rates:?}");
     // the figure reads the certificate's own P~: another P~ gives another best rate
     let c = certs[0].clone().unwrap();
     let mut skewed = c.clone();
     skewed.p[0][0] *= 100.0;
     let worse = cfbs::certify::vertex_rate(
         &sys.structure(<cfbs::vehicles::auv::closed_loop::AuvLoop as ClosedLoop>::Behavior::ALL[0]),
-        &skewed,
+        &skewed.p,
+        &skewed.boxes,
     )
     .unwrap();
     assert!((worse - rates[0]).abs() > 1e-6, "{worse} vs {}", rates[0]);

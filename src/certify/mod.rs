@@ -36,13 +36,13 @@ fn search(s: &Statement, rate: Option<&Evidence>) -> (Evidence, Value) {
             structure,
             envelope: Ok(env),
         } => match rates::envelope(structure, env) {
-            Some((alpha, eps, tau)) => (
-                Evidence::EnvelopeRate { alpha, eps, tau },
-                json!({"method": "generalized eigenvalue over a grid and pattern search of (eps, tau)", "seconds": start.elapsed().as_secs_f64()}),
+            Some((alpha, aug)) => (
+                Evidence::EnvelopeRate { alpha, aug },
+                json!({"method": "generalized eigenvalue over a grid of one (eps, tau) for all loops, then a pattern search of each loop's own", "seconds": start.elapsed().as_secs_f64()}),
             ),
             None => (
                 Evidence::None,
-                json!({"note": "no positive rate found with P~ = P + eps E on this envelope"}),
+                json!({"note": "no positive rate found with P~ = P + sum_k eps_k E_k on this envelope"}),
             ),
         },
         Subject::LinearDissipation { a } => match rate {
@@ -63,15 +63,15 @@ fn search(s: &Statement, rate: Option<&Evidence>) -> (Evidence, Value) {
             structure,
             envelope: Ok(env),
         } => match rate {
-            Some(Evidence::EnvelopeRate { alpha, eps, tau }) => match rates::envelope_dissipation(structure, env, alpha, eps, tau) {
+            Some(Evidence::EnvelopeRate { alpha, aug }) => match rates::envelope_dissipation(structure, env, alpha, aug) {
                 Some(d) => (
                     Evidence::EnvelopeDissipation {
                         alpha: d.alpha,
-                        eps: eps.clone(),
-                        tau: tau.clone(),
+                        aug: d.aug,
                         gamma: d.gamma,
+                        gamma_e: d.gamma_e,
                     },
-                    json!({"method": "Schur complement of the bounded LMI at fractions of the rate, gamma = lambda_max(P~ (-M)^-1 P~)", "ultimate_bound_per_unit_disturbance": d.bound_per_disturbance, "seconds": start.elapsed().as_secs_f64()}),
+                    json!({"method": "Schur complement of the bounded LMI at fractions of the rate, gamma = lambda_max(P~ D (-M)^-1 P~ D) with gamma_integral = 16 gamma, each fraction's augmentation by a pattern search of the ultimate bound", "ultimate_bound_per_unit_disturbance": d.bound_per_disturbance, "seconds": start.elapsed().as_secs_f64()}),
                 ),
                 None => none("no gamma found on this envelope"),
             },
@@ -201,25 +201,26 @@ pub fn vertex_rates<S: crate::system::Structured>(
         out.push(crate::outcome::RateRow {
             behavior: name.clone(),
             certified: c.alpha,
-            vertex_best: vertex_rate(&st, c),
+            vertex_best: vertex_rate(&st, &c.p, &c.boxes),
+            decay: c.decay.as_ref().map(|d| (d.alpha, vertex_rate(&st, &d.p, &c.boxes))),
         });
     }
     out
 }
 
 /// The largest `alpha` with `A(sigma)^T P~ + P~ A(sigma) + 2 alpha P~ <= 0` at every vertex
-/// of `c`'s envelope (the coefficients that enter it at their box corners, the others at
-/// their centres), for `c`'s own `P~`: since the inequality is affine in `sigma`, the best
+/// of the envelope `boxes` (the coefficients that enter it at their box corners, the others
+/// at their centres), for `P~ = pt`: since the inequality is affine in `sigma`, the best
 /// rate the envelope allows for that `P~`. Floating point (`None` past
 /// [`MAX_VERTEX_COEFFICIENTS`] entering coefficients or for a `P~` that is not positive
 /// definite); a report figure, not a claim.
-pub fn vertex_rate(st: &crate::kernel::structure::ErrorStructure, c: &crate::checks::robust::RobustCertificate) -> Option<f64> {
+pub fn vertex_rate(st: &crate::kernel::structure::ErrorStructure, pt: &[Vec<f64>], boxes: &[(f64, f64)]) -> Option<f64> {
     use nalgebra::DMatrix;
-    let n = c.p.len();
-    let p = DMatrix::from_fn(n, n, |i, j| 0.5 * (c.p[i][j] + c.p[j][i]));
+    let n = pt.len();
+    let p = DMatrix::from_fn(n, n, |i, j| 0.5 * (pt[i][j] + pt[j][i]));
     let l_inv = p.clone().cholesky()?.l().try_inverse()?;
-    let entering: Vec<usize> = (0..c.boxes.len()).filter(|&j| c.boxes[j].1.is_finite()).collect();
-    if entering.len() > MAX_VERTEX_COEFFICIENTS || st.sigma.len() != c.boxes.len() {
+    let entering: Vec<usize> = (0..boxes.len()).filter(|&j| boxes[j].1.is_finite()).collect();
+    if entering.len() > MAX_VERTEX_COEFFICIENTS || st.sigma.len() != boxes.len() {
         return None;
     }
     // W(sigma) = L^-1 (-(A^T P + P A)/2) L^-T is affine in sigma: W0 at the centres (the
@@ -230,10 +231,10 @@ pub fn vertex_rate(st: &crate::kernel::structure::ErrorStructure, c: &crate::che
         let w = &l_inv * m * l_inv.transpose();
         (&w + w.transpose()) * 0.5
     };
-    let centre: Vec<f64> = c.boxes.iter().map(|b| if b.0.is_finite() { b.0 } else { 0.0 }).collect();
+    let centre: Vec<f64> = boxes.iter().map(|b| if b.0.is_finite() { b.0 } else { 0.0 }).collect();
     let mut low = centre.clone();
     for &j in &entering {
-        low[j] -= c.boxes[j].1;
+        low[j] -= boxes[j].1;
     }
     let w_low = w_of(&st.matrix_at(&low));
     // the change of W as sigma_j goes from its low corner to its high one
@@ -241,7 +242,7 @@ pub fn vertex_rate(st: &crate::kernel::structure::ErrorStructure, c: &crate::che
         .iter()
         .map(|&j| {
             let mut high = low.clone();
-            high[j] += 2.0 * c.boxes[j].1;
+            high[j] += 2.0 * boxes[j].1;
             w_of(&st.matrix_at(&high)) - &w_low
         })
         .collect();
@@ -288,11 +289,15 @@ fn robust_certificate(
 ) -> Option<crate::checks::robust::RobustCertificate> {
     use crate::kernel::rational::{to_f64, QMatrix};
     let f64s = |m: &QMatrix| m.iter().map(|r| r.iter().map(to_f64).collect()).collect();
-    let (alpha, gamma, p, boxes) = if st.sigma.is_empty() {
+    let (alpha, gamma, gamma_integral, p, boxes, decay) = if st.sigma.is_empty() {
         let a = statement::constant_matrix(st);
         let rate = rates::linear(&a)?;
         let (d, p) = rates::linear_dissipation(&a, &rate.alpha)?;
-        (d.alpha, d.gamma, f64s(&p), Vec::new())
+        let decay = crate::checks::robust::Decay {
+            alpha: to_f64(&rate.alpha),
+            p: f64s(&rate.p),
+        };
+        (d.alpha, d.gamma.clone(), d.gamma, f64s(&p), Vec::new(), decay)
     } else {
         let Coefficients::Envelope { envelope: Ok(env), .. } = coefficients else {
             return None;
@@ -300,23 +305,29 @@ fn robust_certificate(
         if env.boxes.len() != st.sigma.len() {
             return None;
         }
-        let (alpha, eps, tau) = rates::envelope(st, env)?;
-        let d = rates::envelope_dissipation(st, env, &alpha, &eps, &tau)?;
-        let pt = crate::kernel::rate::augmented_p(st, &eps);
+        let (alpha, aug) = rates::envelope(st, env)?;
+        let d = rates::envelope_dissipation(st, env, &alpha, &aug)?;
+        let pt = crate::kernel::rate::augmented_p(st, &d.aug);
         let boxes = env
             .boxes
             .iter()
             .zip(&st.sigma)
             .map(|((c, r), (_, sj))| (to_f64(c), if enters(sj, &pt) { to_f64(r) } else { f64::INFINITY }))
             .collect();
-        (d.alpha, d.gamma, f64s(&pt), boxes)
+        let decay = crate::checks::robust::Decay {
+            alpha: to_f64(&alpha),
+            p: f64s(&crate::kernel::rate::augmented_p(st, &aug)),
+        };
+        (d.alpha, d.gamma, d.gamma_e, f64s(&pt), boxes, decay)
     };
     Some(crate::checks::robust::RobustCertificate {
         alpha: crate::kernel::rational::to_f64(&alpha),
         gamma: crate::kernel::rational::to_f64(&gamma),
+        gamma_integral: crate::kernel::rational::to_f64(&gamma_integral),
         p,
         boxes,
         names: st.names.clone(),
         sigma_names: st.sigma.iter().map(|(n, _)| n.clone()).collect(),
+        decay: Some(decay),
     })
 }

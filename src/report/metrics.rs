@@ -143,13 +143,14 @@ impl MissionMetrics {
             }
         }
         if !self.rates.is_empty() {
-            s += "\nCertified envelope rates beside the best rate the envelope's vertices allow for the same P~:\n\n| behavior | certified alpha | vertex best | ratio |\n|---|---|---|---|\n";
+            s += "\nCertified envelope rates beside the best rate the envelope's vertices allow for the same P~ (the decay rate of the error-rate claim, and the dissipation inequality's, which trades part of it for its gain):\n\n| behavior | decay alpha | vertex best | ratio | dissipation alpha | vertex best | ratio |\n|---|---|---|---|---|---|---|\n";
+            let cells = |alpha: f64, best: Option<f64>| match best {
+                Some(v) => format!("{alpha:.6} | {v:.6} | {:.3}", alpha / v),
+                None => format!("{alpha:.6} | - | -"),
+            };
             for r in &self.rates {
-                let (best, ratio) = match r.vertex_best {
-                    Some(v) => (format!("{v:.6}"), format!("{:.3}", r.certified / v)),
-                    None => ("-".into(), "-".into()),
-                };
-                s += &format!("| {} | {:.6} | {best} | {ratio} |\n", r.behavior, r.certified);
+                let decay = r.decay.map_or("- | - | -".to_string(), |(a, b)| cells(a, b));
+                s += &format!("| {} | {decay} | {} |\n", r.behavior, cells(r.certified, r.vertex_best));
             }
         }
         if !self.standoff_errors.is_empty() {

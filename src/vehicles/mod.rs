@@ -236,7 +236,10 @@ where
                 let (check, rows) = outcome(&m, trace, &robust.evaluation, &robust.certs, tol, metrics);
                 report.checks.push(check);
                 metrics.guarantees = rows;
-                metrics.rates = crate::certify::vertex_rates(&m.system, &robust.certs, trace);
+                // (2^17 corners per behavior: a figure for the written report only)
+                if out.is_some() {
+                    metrics.rates = crate::certify::vertex_rates(&m.system, &robust.certs, trace);
+                }
             }
             report.checks.extend(L::own_checks(&m, trace));
             if let Some(dir) = out {

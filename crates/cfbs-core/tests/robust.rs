@@ -182,10 +182,12 @@ fn the_reset_gain_is_the_generalized_eigenvalue_on_the_integral_errors() {
     let cert = |p: Vec<Vec<f64>>, names: &[&str]| RobustCertificate {
         alpha: 1.0,
         gamma: 1.0,
+        gamma_integral: 1.0,
         p,
         boxes: Vec::new(),
         names: names.iter().map(|s| s.to_string()).collect(),
         sigma_names: Vec::new(),
+        decay: None,
     };
     // P_i = [[2, 1], [1, 3]] on (nu, e): Schur complement on e = 3 - 1/2 = 5/2; P_j,ee = 5
     let from = cert(vec![vec![2.0, 1.0], vec![1.0, 3.0]], &["nu", "e"]);

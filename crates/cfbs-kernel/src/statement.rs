@@ -258,7 +258,7 @@ fn behavior_statements(system: &Name, b: &BehaviorClaims, out: &mut Vec<Statemen
             Statement {
                 id: ClaimId::of(system, &b.behavior, ClaimKind::ErrorRate),
                 text: format!(
-                    "the whole compensated-error system of {name} (with its integral errors) decays exponentially at rate alpha on the envelope {statement}: V~ = nu^T P~ nu, P~ = P + eps E, V~' <= -2 alpha V~"
+                    "the whole compensated-error system of {name} (with its integral errors) decays exponentially at rate alpha on the envelope {statement}: V~ = nu^T P~ nu, P~ = P + sum_k eps_k E_k, V~' <= -2 alpha V~"
                 ),
                 subject: Subject::EnvelopeRate {
                     structure: st.clone(),
@@ -268,7 +268,7 @@ fn behavior_statements(system: &Name, b: &BehaviorClaims, out: &mut Vec<Statemen
             Statement {
                 id: ClaimId::of(system, &b.behavior, ClaimKind::Dissipation),
                 text: format!(
-                    "{name}'s whole compensated-error system with a disturbance d in every coordinate (current, model error, measurement error, saturation defect), nu' = A(sigma) nu + d, is input-to-state stable on the envelope {statement}: V~ = nu^T P~ nu, V~' <= -2 alpha V~ + gamma |d|^2, so V~(t) <= V~(t0) e^(-2 alpha (t - t0)) + gamma sup|d|^2 / (2 alpha)"
+                    "{name}'s whole compensated-error system with a disturbance d in every coordinate (current, model error, measurement error, saturation defect), nu' = A(sigma) nu + d, is input-to-state stable on the envelope {statement}: V~ = nu^T P~ nu, V~' <= -2 alpha V~ + gamma |d_nu|^2 + gamma_integral |d_e|^2 (d_nu on the compensated errors, d_e on the integral errors), so V~(t) <= V~(t0) e^(-2 alpha (t - t0)) + sup(gamma |d_nu|^2 + gamma_integral |d_e|^2) / (2 alpha)"
                 ),
                 subject: Subject::EnvelopeDissipation {
                     structure: st.clone(),

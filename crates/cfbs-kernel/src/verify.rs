@@ -1,9 +1,9 @@
 //! Verdicts: a derived [`Statement`] and the evidence a certificate offers for it give an
 //! [`Outcome`], decided in exact arithmetic. The evidence is only ever numbers to check
-//! (`P`, `alpha`, `eps`, `tau`); what they must satisfy comes from the statement.
+//! (`P`, `alpha`, `eps`, `tau`, `gamma`); what they must satisfy comes from the statement.
 
 use crate::claim::{ClaimKind, Name};
-use crate::rate;
+use crate::rate::{self, Augmentation};
 use crate::rational::{self, QMatrix, Q};
 use crate::statement::{q, Coupling, Statement, Subject};
 use crate::structure::ErrorStructure;
@@ -40,14 +40,13 @@ pub enum Evidence {
         /// `P`.
         p: QMatrix,
     },
-    /// `P~ = P + eps E` decays at `alpha` on the envelope, with bound parameter `tau`.
+    /// `P~ = P + sum_k eps_k E_k` decays at `alpha` on the envelope, with bound parameters
+    /// `tau_k`.
     EnvelopeRate {
         /// The rate.
         alpha: Q,
-        /// The coupling weight.
-        eps: Q,
-        /// The splitting parameter.
-        tau: Q,
+        /// `eps_k` and `tau_k` per integral error.
+        aug: Augmentation,
     },
     /// `V = x^T P x` satisfies `V' <= -2 alpha V + gamma |d|^2`.
     Dissipation {
@@ -58,16 +57,17 @@ pub enum Evidence {
         /// `P`.
         p: QMatrix,
     },
-    /// `V~ = nu^T P~ nu` satisfies `V~' <= -2 alpha V~ + gamma |d|^2` on the envelope.
+    /// `V~ = nu^T P~ nu` satisfies `V~' <= -2 alpha V~ + gamma |d_nu|^2 + gamma_e |d_e|^2`
+    /// on the envelope.
     EnvelopeDissipation {
         /// The rate.
         alpha: Q,
-        /// The coupling weight.
-        eps: Q,
-        /// The splitting parameter.
-        tau: Q,
-        /// The gain on `|d|^2`.
+        /// `eps_k` and `tau_k` per integral error.
+        aug: Augmentation,
+        /// The gain on `|d_nu|^2` (the compensated errors).
         gamma: Q,
+        /// The gain on `|d_e|^2` (the integral errors).
+        gamma_e: Q,
     },
 }
 
@@ -81,10 +81,15 @@ impl Evidence {
         match self {
             Evidence::None => json!({}),
             Evidence::Rate { alpha, p } => json!({"alpha": q(alpha), "p": matrix_of(p)}),
-            Evidence::EnvelopeRate { alpha, eps, tau } => json!({"alpha": q(alpha), "eps": q(eps), "tau": q(tau)}),
+            Evidence::EnvelopeRate { alpha, aug } => json!({"alpha": q(alpha), "eps": list(&aug.eps), "tau": list(&aug.tau)}),
             Evidence::Dissipation { alpha, gamma, p } => json!({"alpha": q(alpha), "gamma": q(gamma), "p": matrix_of(p)}),
-            Evidence::EnvelopeDissipation { alpha, eps, tau, gamma } => {
-                json!({"alpha": q(alpha), "eps": q(eps), "tau": q(tau), "gamma": q(gamma)})
+            Evidence::EnvelopeDissipation {
+                alpha,
+                aug,
+                gamma,
+                gamma_e,
+            } => {
+                json!({"alpha": q(alpha), "eps": list(&aug.eps), "tau": list(&aug.tau), "gamma": q(gamma), "gamma_integral": q(gamma_e)})
             }
         }
     }
@@ -100,7 +105,7 @@ impl Evidence {
             Subject::LinearRate { .. } => &["alpha", "p"],
             Subject::EnvelopeRate { .. } => &["alpha", "eps", "tau"],
             Subject::LinearDissipation { .. } => &["alpha", "gamma", "p"],
-            Subject::EnvelopeDissipation { .. } => &["alpha", "eps", "tau", "gamma"],
+            Subject::EnvelopeDissipation { .. } => &["alpha", "eps", "tau", "gamma", "gamma_integral"],
             _ => &[],
         };
         if let Some(k) = obj.keys().find(|k| !keys.contains(&k.as_str())) {
@@ -121,25 +126,50 @@ impl Evidence {
                 alpha: key("alpha")?,
                 p: square(&obj["p"], a.len())?,
             },
-            Subject::EnvelopeRate { .. } => Evidence::EnvelopeRate {
+            Subject::EnvelopeRate { structure, .. } => Evidence::EnvelopeRate {
                 alpha: key("alpha")?,
-                eps: key("eps")?,
-                tau: key("tau")?,
+                aug: augmentation(obj, structure)?,
             },
             Subject::LinearDissipation { a } => Evidence::Dissipation {
                 alpha: key("alpha")?,
                 gamma: key("gamma")?,
                 p: square(&obj["p"], a.len())?,
             },
-            Subject::EnvelopeDissipation { .. } => Evidence::EnvelopeDissipation {
+            Subject::EnvelopeDissipation { structure, .. } => Evidence::EnvelopeDissipation {
                 alpha: key("alpha")?,
-                eps: key("eps")?,
-                tau: key("tau")?,
+                aug: augmentation(obj, structure)?,
                 gamma: key("gamma")?,
+                gamma_e: key("gamma_integral")?,
             },
             _ => unreachable!("no keys are allowed for the other kinds"),
         })
     }
+}
+
+fn list(v: &[Q]) -> Value {
+    Value::Array(v.iter().map(q).collect())
+}
+
+/// `evidence.eps` and `evidence.tau`: one rational per integral error of `structure`.
+fn augmentation(obj: &serde_json::Map<String, Value>, structure: &ErrorStructure) -> Result<Augmentation, FieldError> {
+    let n = rate::integral_coordinates(structure).len();
+    let read = |k: &str| -> Result<Vec<Q>, FieldError> {
+        let items = obj[k].as_array().filter(|a| a.len() == n).ok_or_else(|| {
+            FieldError::new(
+                format!("evidence.{k}"),
+                format!("must be a list of {n} rationals, one per integral error"),
+            )
+        })?;
+        items
+            .iter()
+            .enumerate()
+            .map(|(i, x)| number(x, &format!("evidence.{k}[{i}]")))
+            .collect()
+    };
+    Ok(Augmentation {
+        eps: read("eps")?,
+        tau: read("tau")?,
+    })
 }
 
 /// `evidence.p`: an `n x n` matrix of rationals.
@@ -383,15 +413,28 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
             (Subject::LinearDissipation { a }, Evidence::Dissipation { alpha, gamma, p }) => {
                 dissipation_outcome(alpha, gamma, || rate::verify_dissipation(a, p, alpha, gamma))
             }
-            (Subject::EnvelopeDissipation { structure, envelope }, Evidence::EnvelopeDissipation { alpha, eps, tau, gamma }) => {
-                match envelope.as_ref().map(|env| (env, rate::envelope_premises(structure, env, tau))) {
-                    Err(why) => Outcome::undecided(why.to_string()),
-                    Ok((_, Err(premise))) => Outcome::undecided(premise.reason),
-                    Ok((env, Ok(()))) => dissipation_outcome(alpha, gamma, || {
-                        rate::verify_robust_dissipation(structure, env, eps, tau, alpha, gamma)
-                    }),
-                }
-            }
+            (
+                Subject::EnvelopeDissipation { structure, envelope },
+                Evidence::EnvelopeDissipation {
+                    alpha,
+                    aug,
+                    gamma,
+                    gamma_e,
+                },
+            ) => match envelope.as_ref().map(|env| (env, rate::envelope_premises(structure, env, aug))) {
+                Err(why) => Outcome::undecided(why.to_string()),
+                Ok((_, Err(premise))) => Outcome::undecided(premise.reason),
+                Ok(_) if !gamma_e.is_positive() => Outcome::undecided("gamma_integral is not positive"),
+                Ok((env, Ok(()))) => dissipation_outcome(alpha, gamma, || {
+                    rate::verify_robust_dissipation(structure, env, aug, alpha, gamma, gamma_e).map(|d| {
+                        format!(
+                            "gamma_integral = {} ({:.6}); {d}",
+                            rational::to_string(gamma_e),
+                            rational::to_f64(gamma_e)
+                        )
+                    })
+                }),
+            },
             (Subject::LinearRate { a }, Evidence::Rate { alpha, p }) => {
                 if alpha.is_positive() {
                     rate_outcome(alpha, rate::verify(a, p, alpha), |e| {
@@ -401,15 +444,15 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                     Outcome::undecided("alpha is not positive")
                 }
             }
-            (Subject::EnvelopeRate { structure, envelope }, Evidence::EnvelopeRate { alpha, eps, tau }) => {
-                match envelope.as_ref().map(|env| (env, rate::envelope_premises(structure, env, tau))) {
+            (Subject::EnvelopeRate { structure, envelope }, Evidence::EnvelopeRate { alpha, aug }) => {
+                match envelope.as_ref().map(|env| (env, rate::envelope_premises(structure, env, aug))) {
                     Err(why) => Outcome::undecided(why.to_string()),
                     Ok(_) if !alpha.is_positive() => Outcome::undecided("alpha is not positive"),
                     Ok((_, Err(premise))) => Outcome::undecided(premise.reason),
-                    Ok((env, Ok(()))) => rate_outcome(alpha, rate::verify_robust(structure, env, eps, tau, alpha), |e| {
+                    Ok((env, Ok(()))) => rate_outcome(alpha, rate::verify_robust(structure, env, aug, alpha), |e| {
                         format!(
-                            "V~ with eps = {} does not decay at rate {} on the box: {e}",
-                            rational::to_string(eps),
+                            "V~ with eps = [{}] does not decay at rate {} on the box: {e}",
+                            aug.eps.iter().map(rational::to_string).collect::<Vec<_>>().join(", "),
                             rational::to_string(alpha)
                         )
                     }),

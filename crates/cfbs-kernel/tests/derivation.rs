@@ -234,7 +234,10 @@ fn an_envelope_box_of_negative_radius_is_not_a_premise_of_any_rate() {
         boxes: vec![(q("0"), q(r))],
         statement: "test".into(),
     };
-    assert!(cfbs_kernel::rate::envelope_premises(&st, &env("1"), &q("1")).is_ok());
-    let e = cfbs_kernel::rate::envelope_premises(&st, &env("-1"), &q("1")).unwrap_err();
+    assert!(
+        cfbs_kernel::rate::envelope_premises(&st, &env("1"), &cfbs_kernel::rate::Augmentation::uniform(&st, &q("1/10"), &q("1"))).is_ok()
+    );
+    let e = cfbs_kernel::rate::envelope_premises(&st, &env("-1"), &cfbs_kernel::rate::Augmentation::uniform(&st, &q("1/10"), &q("1")))
+        .unwrap_err();
     assert!(e.reason.contains("negative radius"), "{e}");
 }

@@ -242,7 +242,7 @@ fn rate_checks_decide_exactly_and_say_why() {
 fn the_augmented_p_pairs_each_loop_with_its_integral_error() {
     let g = paper();
     let st = structure::auv_depth(&g.auv.as_ref().unwrap().behaviors[1]);
-    let pt = rate::augmented_p(&st, &q("1/10"));
+    let pt = rate::augmented_p(&st, &rate::Augmentation::uniform(&st, &q("1/10"), &Q::one()));
     let idx = |n: &str| st.names.iter().position(|x| x == n).unwrap();
     for l in ["u", "w", "p", "q", "r"] {
         let (a, b) = (idx(&format!("nu_{l}")), idx(&format!("e_{l}")));
@@ -257,27 +257,33 @@ fn the_augmented_p_pairs_each_loop_with_its_integral_error() {
         assert_eq!(row[i], st.p[i]);
     }
     let env = envelope::auv(&st).unwrap();
-    assert!(rate::verify_robust(&st, &env, &q("1/100"), &q("0"), &q("1/100"))
-        .unwrap_err()
-        .reason
-        .contains("tau"));
+    assert!(
+        rate::verify_robust(&st, &env, &rate::Augmentation::uniform(&st, &q("1/100"), &q("0")), &q("1/100"))
+            .unwrap_err()
+            .reason
+            .contains("tau")
+    );
     let short = envelope::Envelope {
         boxes: env.boxes[1..].to_vec(),
         statement: env.statement.clone(),
     };
-    assert!(rate::verify_robust(&st, &short, &q("1/100"), &q("1"), &q("1/100"))
-        .unwrap_err()
-        .reason
-        .contains("every coefficient"));
+    assert!(
+        rate::verify_robust(&st, &short, &rate::Augmentation::uniform(&st, &q("1/100"), &q("1")), &q("1/100"))
+            .unwrap_err()
+            .reason
+            .contains("every coefficient")
+    );
     // P~ not positive definite for a huge eps
-    assert!(rate::verify_robust(&st, &env, &q("100"), &q("1"), &q("1/100"))
-        .unwrap_err()
-        .reason
-        .starts_with("P~ is not positive definite"));
+    assert!(
+        rate::verify_robust(&st, &env, &rate::Augmentation::uniform(&st, &q("100"), &q("1")), &q("1/100"))
+            .unwrap_err()
+            .reason
+            .starts_with("P~ is not positive definite")
+    );
     // M = base + 2 alpha P~
-    let base = rate::robust_base(&st, &env, &q("1/50"), &q("1/2"));
-    let full = rate::robust_matrix(&st, &env, &q("1/50"), &q("1/2"), &q("1/20"));
-    let pt = rate::augmented_p(&st, &q("1/50"));
+    let base = rate::robust_base(&st, &env, &rate::Augmentation::uniform(&st, &q("1/50"), &q("1/2")));
+    let full = rate::robust_matrix(&st, &env, &rate::Augmentation::uniform(&st, &q("1/50"), &q("1/2")), &q("1/20"));
+    let pt = rate::augmented_p(&st, &rate::Augmentation::uniform(&st, &q("1/50"), &Q::one()));
     assert_eq!(full, rational::add_scaled(&base, &pt, &q("1/10")));
 }
 
@@ -552,16 +558,14 @@ fn verdicts_and_texts_come_from_the_evidence() {
             p: p.clone(),
         };
     }
-    if let Evidence::EnvelopeRate { eps, tau, .. } = &ev[24] {
+    if let Evidence::EnvelopeRate { aug, .. } = &ev[24] {
         ev2[24] = Evidence::EnvelopeRate {
             alpha: q("0"),
-            eps: eps.clone(),
-            tau: tau.clone(),
+            aug: aug.clone(),
         };
         ev2[32] = Evidence::EnvelopeRate {
             alpha: q("1"),
-            eps: eps.clone(),
-            tau: tau.clone(),
+            aug: aug.clone(),
         };
     }
     ev2[11] = ev[24].clone();
@@ -657,11 +661,24 @@ fn evidence_is_read_strictly() {
     );
     let long = "1".repeat(cfbs_kernel::verify::MAX_EVIDENCE_TEXT + 1);
     assert_eq!(field(rate, json!({"alpha": long, "p": [["1", "0"], ["0", "1"]]})), "evidence.alpha");
-    assert_eq!(field(env, json!({"alpha": "1", "eps": "1"})), "evidence.tau");
-    assert_eq!(field(env, json!({"alpha": "1", "eps": "1", "tau": "z"})), "evidence.tau");
-    assert_eq!(field(env, json!({"alpha": "1", "eps": "z", "tau": "1"})), "evidence.eps");
-    let e = Evidence::from_json(env, &json!({"alpha": "1/2", "eps": "1/3", "tau": "2"})).unwrap();
-    assert_eq!(e.to_json(), json!({"alpha": "1/2", "eps": "1/3", "tau": "2"}));
+    // one eps and one tau per integral error (five on the AUV), each a rational string
+    let five = |x: &str| json!([x, x, x, x, x]);
+    assert_eq!(field(env, json!({"alpha": "1", "eps": five("1")})), "evidence.tau");
+    assert_eq!(
+        field(env, json!({"alpha": "1", "eps": five("1"), "tau": five("z")})),
+        "evidence.tau[0]"
+    );
+    assert_eq!(field(env, json!({"alpha": "1", "eps": "1", "tau": five("1")})), "evidence.eps");
+    assert_eq!(
+        field(env, json!({"alpha": "1", "eps": ["1", "1"], "tau": five("1")})),
+        "evidence.eps"
+    );
+    assert_eq!(
+        field(env, json!({"alpha": "1", "eps": ["1", "1", "1", "1", "x"], "tau": five("1")})),
+        "evidence.eps[4]"
+    );
+    let e = Evidence::from_json(env, &json!({"alpha": "1/2", "eps": five("1/3"), "tau": five("2")})).unwrap();
+    assert_eq!(e.to_json(), json!({"alpha": "1/2", "eps": five("1/3"), "tau": five("2")}));
     let r = Evidence::from_json(rate, &json!({"alpha": "1/2", "p": [["1", "0"], ["0", "2"]]})).unwrap();
     assert_eq!(r.to_json(), json!({"alpha": "1/2", "p": [["1", "0"], ["0", "2"]]}));
     assert_eq!(Evidence::None.to_json(), json!({}));
@@ -978,7 +995,7 @@ fn the_bounded_lmi_is_the_documented_formula() {
     // by hand: P~, A(c), A^T P~ + P~ A, then each spread |n| (tau e_a e_a^T + e_b e_b^T / tau)
     // with tau on the integral error's side, plus r |n_aa| on the diagonal
     let pt = m(&[&["2", "1/10", "0"], &["1/10", "1", "0"], &["0", "0", "1"]]);
-    assert_eq!(rate::augmented_p(&st, &eps), pt);
+    assert_eq!(rate::augmented_p(&st, &rate::Augmentation::uniform(&st, &eps, &Q::one())), pt);
     let a = m(&[&["0", "1", "1/2"], &["-2", "-3", "1"], &["-1", "0", "-1"]]);
     let sym = |x: &QMatrix, y: &QMatrix| rational::add_scaled(&rational::mul(&rational::transpose(x), y), &rational::mul(y, x), &Q::one());
     let mut expect = sym(&a, &pt);
@@ -998,7 +1015,7 @@ fn the_bounded_lmi_is_the_documented_formula() {
             }
         }
     }
-    assert_eq!(rate::robust_base(&st, &env, &eps, &tau), expect);
+    assert_eq!(rate::robust_base(&st, &env, &rate::Augmentation::uniform(&st, &eps, &tau)), expect);
     // the numbers themselves, worked out apart from this code (so the loop above is not
     // merely the code's twin)
     assert_eq!(
@@ -1009,7 +1026,7 @@ fn the_bounded_lmi_is_the_documented_formula() {
             &["1/10", "21/20", "-79/40"]
         ])
     );
-    let full = rate::robust_matrix(&st, &env, &eps, &tau, &alpha);
+    let full = rate::robust_matrix(&st, &env, &rate::Augmentation::uniform(&st, &eps, &tau), &alpha);
     assert_eq!(full, rational::add_scaled(&expect, &pt, &(q("2") * &alpha)));
 }
 
@@ -1128,7 +1145,13 @@ fn a_dissipation_claim_on_the_envelope_and_its_outcomes() {
     let (b2, so) = (at("auv/B2/dissipation"), at("second_order/B1/dissipation"));
     assert_eq!(st[b2].id.kind, ClaimKind::Dissipation);
     let out = evaluate(&st, &ev);
-    let Evidence::EnvelopeDissipation { alpha, eps, tau, gamma } = &ev[b2] else {
+    let Evidence::EnvelopeDissipation {
+        alpha,
+        aug,
+        gamma,
+        gamma_e,
+    } = &ev[b2]
+    else {
         panic!("{:?}", ev[b2])
     };
     assert_eq!(out[b2].verdict, Verdict::Proved);
@@ -1145,28 +1168,49 @@ fn a_dissipation_claim_on_the_envelope_and_its_outcomes() {
     else {
         panic!()
     };
-    assert!(rate::verify_robust_dissipation(structure, env, eps, tau, alpha, gamma).is_ok());
-    assert!(rate::verify_robust_dissipation(structure, env, eps, tau, alpha, &(gamma * q("99/100"))).is_err());
-    assert!(rate::verify_robust_dissipation(structure, env, eps, &q("0"), alpha, gamma)
-        .unwrap_err()
-        .reason
-        .contains("tau"));
-    assert!(rate::verify_robust_dissipation(structure, env, &q("10"), tau, alpha, gamma)
-        .unwrap_err()
-        .reason
-        .starts_with("P~ is not positive definite"));
+    assert!(rate::verify_robust_dissipation(structure, env, aug, alpha, gamma, gamma_e).is_ok());
+    assert!(rate::verify_robust_dissipation(structure, env, aug, alpha, &(gamma * q("99/100")), gamma_e).is_err());
+    assert!(rate::verify_robust_dissipation(structure, env, aug, alpha, gamma, &(gamma_e * q("99/100"))).is_err());
+    assert!(rate::verify_robust_dissipation(
+        structure,
+        env,
+        &rate::Augmentation {
+            tau: vec![q("0"); aug.tau.len()],
+            ..aug.clone()
+        },
+        alpha,
+        gamma,
+        gamma_e
+    )
+    .unwrap_err()
+    .reason
+    .contains("tau"));
+    assert!(rate::verify_robust_dissipation(
+        structure,
+        env,
+        &rate::Augmentation {
+            eps: vec![q("10"); aug.eps.len()],
+            ..aug.clone()
+        },
+        alpha,
+        gamma,
+        gamma_e
+    )
+    .unwrap_err()
+    .reason
+    .starts_with("P~ is not positive definite"));
     let short = envelope::Envelope {
         boxes: env.boxes[1..].to_vec(),
         statement: env.statement.clone(),
     };
-    assert!(rate::verify_robust_dissipation(structure, &short, eps, tau, alpha, gamma).is_err());
+    assert!(rate::verify_robust_dissipation(structure, &short, aug, alpha, gamma, gamma_e).is_err());
     // outcomes: too small a gain is refuted, non-positive numbers undecided, none undecided
     let mut ev2 = ev.clone();
     ev2[b2] = Evidence::EnvelopeDissipation {
         alpha: alpha.clone(),
-        eps: eps.clone(),
-        tau: tau.clone(),
+        aug: aug.clone(),
         gamma: gamma * q("1/2"),
+        gamma_e: gamma_e.clone(),
     };
     let Evidence::Dissipation { alpha: sa, gamma: sg, p } = &ev[so] else {
         panic!()
@@ -1233,13 +1277,27 @@ fn dissipation_evidence_is_read_strictly() {
     assert_eq!(field(lin, json!({"alpha": "1", "gamma": "x", "p": p})), "evidence.gamma");
     assert_eq!(field(lin, json!({"alpha": "1", "gamma": "2", "p": [["1"]]})), "evidence.p");
     assert_eq!(field(lin, json!({"alpha": "1", "gamma": "2", "p": p, "eps": "1"})), "evidence.eps");
-    assert_eq!(field(env, json!({"alpha": "1", "eps": "1", "tau": "1"})), "evidence.gamma");
+    let five = |x: &str| json!([x, x, x, x, x]);
     assert_eq!(
-        field(env, json!({"alpha": "1", "eps": "1", "tau": "1", "gamma": "1", "p": p})),
+        field(
+            env,
+            json!({"alpha": "1", "eps": five("1"), "tau": five("1"), "gamma_integral": "1"})
+        ),
+        "evidence.gamma"
+    );
+    assert_eq!(
+        field(env, json!({"alpha": "1", "eps": five("1"), "tau": five("1"), "gamma": "1"})),
+        "evidence.gamma_integral"
+    );
+    assert_eq!(
+        field(
+            env,
+            json!({"alpha": "1", "eps": five("1"), "tau": five("1"), "gamma": "1", "gamma_integral": "1", "p": p})
+        ),
         "evidence.p"
     );
-    let e = Evidence::from_json(env, &json!({"alpha": "1/2", "eps": "1/3", "tau": "2", "gamma": "7"})).unwrap();
-    assert_eq!(e.to_json(), json!({"alpha": "1/2", "eps": "1/3", "tau": "2", "gamma": "7"}));
+    let full = json!({"alpha": "1/2", "eps": five("1/3"), "tau": five("2"), "gamma": "7", "gamma_integral": "9"});
+    assert_eq!(Evidence::from_json(env, &full).unwrap().to_json(), full);
     let e = Evidence::from_json(lin, &json!({"alpha": "1/2", "gamma": "7", "p": p})).unwrap();
     assert_eq!(e.to_json(), json!({"alpha": "1/2", "gamma": "7", "p": p}));
     assert_eq!(Evidence::from_json(lin, &json!({})).unwrap(), Evidence::None);
@@ -1256,28 +1314,34 @@ fn an_envelope_claim_needs_a_skew_spread() {
     let ev = evidence_of(&derive(&g), &c);
     let statements = derive(&g);
     let at = |id: &str| statements.iter().position(|s| s.id.to_string() == id).unwrap();
-    let Evidence::EnvelopeRate { alpha, eps, tau } = &ev[at("auv/B2/error-rate")] else {
+    let Evidence::EnvelopeRate { alpha, aug } = &ev[at("auv/B2/error-rate")] else {
         panic!()
     };
-    let Evidence::EnvelopeDissipation { alpha: da, gamma, .. } = &ev[at("auv/B2/dissipation")] else {
+    let Evidence::EnvelopeDissipation {
+        alpha: da,
+        aug: daug,
+        gamma,
+        gamma_e,
+    } = &ev[at("auv/B2/dissipation")]
+    else {
         panic!()
     };
-    assert!(rate::verify_robust(&st, &env, eps, tau, alpha).is_ok());
+    assert!(rate::verify_robust(&st, &env, aug, alpha).is_ok());
     let mut odd = st.clone();
     // ctheta_cphi: nu_d' += c nu_w, but nu_w' no longer -= c nu_d / p2w
     odd.sigma[0].1[5][0] = q("0");
-    let e = rate::verify_robust(&odd, &env, eps, tau, alpha).unwrap_err();
+    let e = rate::verify_robust(&odd, &env, aug, alpha).unwrap_err();
     assert!(
         e.reason.starts_with("P S_ctheta_cphi + S_ctheta_cphi^T P is not 0 at (nu_d, nu_w)"),
         "{}",
         e.reason
     );
-    let e = rate::verify_robust_dissipation(&odd, &env, eps, tau, da, gamma).unwrap_err();
+    let e = rate::verify_robust_dissipation(&odd, &env, daug, da, gamma, gamma_e).unwrap_err();
     assert!(e.reason.contains("the box bound does not cover this coefficient"), "{}", e.reason);
     // with a zero radius the coefficient is fixed at its centre, inside A(c): no premise
     let mut fixed = env.clone();
     fixed.boxes[0].1 = q("0");
-    assert!(!rate::verify_robust(&odd, &fixed, eps, tau, alpha).is_err_and(|e| e.reason.contains("is not 0 at")));
+    assert!(!rate::verify_robust(&odd, &fixed, aug, alpha).is_err_and(|e| e.reason.contains("is not 0 at")));
 }
 
 #[test]
@@ -1288,17 +1352,18 @@ fn a_failed_premise_is_undecided_not_refuted() {
     let mut ev = evidence_of(&st, &committed());
     let at = |id: &str| st.iter().position(|s| s.id.to_string() == id).unwrap();
     let (rate_i, diss_i) = (at("auv/B2/error-rate"), at("auv/B2/dissipation"));
-    if let Evidence::EnvelopeRate { tau, .. } = &mut ev[rate_i] {
-        *tau = q("0");
+    // one loop's tau: the premise names its integral error
+    if let Evidence::EnvelopeRate { aug, .. } = &mut ev[rate_i] {
+        aug.tau[2] = q("0");
     }
-    if let Evidence::EnvelopeDissipation { tau, .. } = &mut ev[diss_i] {
-        *tau = q("-1");
+    if let Evidence::EnvelopeDissipation { aug, .. } = &mut ev[diss_i] {
+        aug.tau[2] = q("-1");
     }
     let out = evaluate(&st, &ev);
     for i in [rate_i, diss_i] {
         assert_eq!(
             (out[i].verdict, out[i].detail.as_str()),
-            (Verdict::Undecided, "tau must be positive"),
+            (Verdict::Undecided, "tau must be positive (e_p is not)"),
             "{}",
             st[i].id
         );

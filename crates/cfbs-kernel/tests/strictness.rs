@@ -93,16 +93,24 @@ fn an_envelope_claim_refuses_a_singular_p_tilde_and_a_zero_tau() {
     let s = one_loop();
     // P~ = [[1, eps], [eps, 1]]: singular at eps = 1, indefinite beyond
     for eps in ["1", "2", "-1"] {
-        let e = rate::verify_robust(&s, &no_box(), &q(eps), &q("1"), &q("1/1000")).unwrap_err();
+        let e = rate::verify_robust(&s, &no_box(), &rate::Augmentation::uniform(&s, &q(eps), &q("1")), &q("1/1000")).unwrap_err();
         assert!(e.reason.starts_with("P~ is not positive definite"), "eps {eps}: {e}");
-        let e = rate::verify_robust_dissipation(&s, &no_box(), &q(eps), &q("1"), &q("1/1000"), &q("1000")).unwrap_err();
+        let e = rate::verify_robust_dissipation(
+            &s,
+            &no_box(),
+            &rate::Augmentation::uniform(&s, &q(eps), &q("1")),
+            &q("1/1000"),
+            &q("1000"),
+            &q("1000"),
+        )
+        .unwrap_err();
         assert!(e.reason.starts_with("P~ is not positive definite"), "eps {eps}: {e}");
     }
     // a small eps gives a definite P~ and a positive rate
-    assert!(rate::verify_robust(&s, &no_box(), &q("1/10"), &q("1"), &q("1/100")).is_ok());
+    assert!(rate::verify_robust(&s, &no_box(), &rate::Augmentation::uniform(&s, &q("1/10"), &q("1")), &q("1/100")).is_ok());
     for tau in ["0", "-1"] {
-        let e = rate::verify_robust(&s, &no_box(), &q("1/10"), &q(tau), &q("1/100")).unwrap_err();
-        assert_eq!(e.reason, "tau must be positive", "tau {tau}");
+        let e = rate::verify_robust(&s, &no_box(), &rate::Augmentation::uniform(&s, &q("1/10"), &q(tau)), &q("1/100")).unwrap_err();
+        assert!(e.reason.starts_with("tau must be positive ("), "tau {tau}: {}", e.reason);
     }
 }
 

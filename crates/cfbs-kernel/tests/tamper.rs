@@ -53,21 +53,22 @@ fn rescaled(f: &str) -> Value {
         .map(|(s, r)| {
             let e = match Evidence::from_json(&s.subject, &r.evidence).unwrap() {
                 Evidence::Rate { alpha, p } => Evidence::Rate { alpha: alpha * &f, p },
-                Evidence::EnvelopeRate { alpha, eps, tau } => Evidence::EnvelopeRate {
-                    alpha: alpha * &f,
-                    eps,
-                    tau,
-                },
+                Evidence::EnvelopeRate { alpha, aug } => Evidence::EnvelopeRate { alpha: alpha * &f, aug },
                 Evidence::Dissipation { alpha, gamma, p } => Evidence::Dissipation {
                     alpha: alpha * &f,
                     gamma,
                     p,
                 },
-                Evidence::EnvelopeDissipation { alpha, eps, tau, gamma } => Evidence::EnvelopeDissipation {
-                    alpha: alpha * &f,
-                    eps,
-                    tau,
+                Evidence::EnvelopeDissipation {
+                    alpha,
+                    aug,
                     gamma,
+                    gamma_e,
+                } => Evidence::EnvelopeDissipation {
+                    alpha: alpha * &f,
+                    aug,
+                    gamma,
+                    gamma_e,
                 },
                 Evidence::None => Evidence::None,
             };

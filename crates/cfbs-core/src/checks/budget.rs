@@ -204,7 +204,8 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
                 .map(|((ch, _), _)| ch.as_str())
                 .collect();
             let d2 = tally.iter().map(|t| t.budget * t.budget).sum::<f64>() + unbounded.iter().map(|x| x * x).sum::<f64>();
-            let v = c.gamma * d2 / (2.0 * c.alpha);
+            // (the budgets bound |d|, not its parts: the larger gain weighs all of it)
+            let v = c.gamma.max(c.gamma_integral) * d2 / (2.0 * c.alpha);
             let pinv = c.matrix().try_inverse();
             let bounds: Vec<Value> = (0..c.p.len())
                 .map(|i| json!({"error": c.names[i], "bound": num(pinv.as_ref().map_or(f64::NAN, |p| (p[(i, i)] * v).sqrt()))}))

@@ -1,6 +1,8 @@
 //! The robust (input-to-state) checks: what a run under current, model error, measurement
 //! noise and saturation must satisfy, given a behavior's certified dissipation inequality
-//! `V~' <= -2 alpha V~ + gamma |d|^2` for `nu' = A(sigma) nu + d` on an envelope of `sigma`.
+//! `V~' <= -2 alpha V~ + gamma |d_nu|^2 + gamma_integral |d_e|^2` for `nu' = A(sigma) nu + d`
+//! on an envelope of `sigma` (`d_nu` the disturbance on the compensated errors, `d_e` on the
+//! integral errors).
 //!
 //! The disturbance admitted at a state is what the departures add there: `d_dep =
 //! J_nu(z) (F(z) - F_nom(z))`, the difference between the run's vector field (as the
@@ -18,8 +20,9 @@
 //! assumptions: its three checks are reported, not judged.
 //!
 //! - `iss_trace`: along each activation from `t0`, the comparison lemma's
-//!   `V~(t) <= V~(t0) e^(-2 alpha (t - t0)) + gamma int_t0^t e^(-2 alpha (t - s)) |d_dep(s)|^2 ds`
-//!   (`B(t)`), the integral over each step with the larger `|d_dep|^2` of its two rows; it
+//!   `V~(t) <= V~(t0) e^(-2 alpha (t - t0)) + int_t0^t e^(-2 alpha (t - s)) w(s) ds` with
+//!   `w = gamma |d_nu|^2 + gamma_integral |d_e|^2` of `d_dep`
+//!   (`B(t)`), the integral over each step with the largest `w` of its rows and the next; it
 //!   forgets a disturbance at the certified rate, so a saturated start does not loosen the
 //!   bound for the rest of the activation;
 //! - `ultimate_bound`: each coordinate `|nu_i(t)| <= sqrt((P~^-1)_ii B(t))` (the bound on
@@ -70,8 +73,11 @@ pub const CHANNEL_STRIDE: usize = 10;
 pub struct RobustCertificate {
     /// The rate `alpha`.
     pub alpha: f64,
-    /// The gain `gamma` on `|d|^2`.
+    /// The gain `gamma` on `|d_nu|^2`, the disturbance on the compensated errors.
     pub gamma: f64,
+    /// The gain on `|d_e|^2`, the disturbance on the integral errors (coordinates whose
+    /// names start with `e`); `gamma` where the inequality weighs every coordinate alike.
+    pub gamma_integral: f64,
     /// `P~` (or `P`) in the structure's coordinates: `V~ = nu^T P~ nu`.
     pub p: Vec<Vec<f64>>,
     /// `(centre, radius)` of each coefficient `sigma_j`: the envelope.
@@ -80,12 +86,32 @@ pub struct RobustCertificate {
     pub names: Vec<String>,
     /// Names of the coefficients `sigma_j`, for reports.
     pub sigma_names: Vec<String>,
+    /// The behavior's proved decay rate without disturbance (its error-rate claim), whose
+    /// `P~` may differ: the dissipation inequality trades part of the rate for its gain.
+    pub decay: Option<Decay>,
+}
+
+/// A proved decay rate `V~' <= -2 alpha V~` of `V~ = nu^T P~ nu`, in floating point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decay {
+    /// The rate `alpha`.
+    pub alpha: f64,
+    /// `P~`.
+    pub p: Vec<Vec<f64>>,
 }
 
 impl RobustCertificate {
     pub(crate) fn matrix(&self) -> DMatrix<f64> {
         let n = self.p.len();
         DMatrix::from_fn(n, n, |i, j| self.p[i][j])
+    }
+
+    /// `gamma |d_nu|^2 + gamma_integral |d_e|^2`: the disturbance's weight in the bound.
+    pub fn weighted_d2(&self, d: &[f64]) -> f64 {
+        d.iter()
+            .zip(&self.names)
+            .map(|(x, n)| x * x * if is_integral(n) { self.gamma_integral } else { self.gamma })
+            .sum()
     }
 
     /// Coordinates of the integral errors (kept by the reset).
@@ -313,6 +339,8 @@ fn activation<S: Structured>(
     let dim = nu0.len();
     let mut nus: Vec<f64> = Vec::with_capacity(rows_len * dim);
     let mut d2s: Vec<f64> = Vec::with_capacity(rows_len);
+    // gamma |d_nu|^2 + gamma_integral |d_e|^2 per row: the bound's forcing
+    let mut w2s: Vec<f64> = Vec::with_capacity(rows_len);
     let nominal_but_for_readout = m.system.nominal_but_for_readout();
     for k in a.row_start..a.row_end {
         let (t, z) = (trace.t[k], trace.state(k));
@@ -357,6 +385,7 @@ fn activation<S: Structured>(
         }
         nus.extend_from_slice(&jet.nu);
         d2s.push(d2);
+        w2s.push(c.weighted_d2(&jet.d));
     }
     let d2_max = d2s.iter().copied().fold(0.0f64, f64::max);
     let (mut forced, mut t_prev) = (0.0f64, t0);
@@ -367,11 +396,12 @@ fn activation<S: Structured>(
     let pinv_diag: Vec<f64> = (0..dim).map(|i| pinv[(i, i)]).collect();
     for (i, nu) in nus.chunks_exact(dim).enumerate() {
         let (k, t) = (a.row_start + i, trace.t[a.row_start + i]);
-        // forced(t) = gamma int_t0^t e^(-2 alpha (t - s)) |d(s)|^2 ds, with |d|^2 over each
-        // step taken as the largest at its two rows and the next: the integrator's stages
+        // forced(t) = int_t0^t e^(-2 alpha (t - s)) w(s) ds, w = gamma |d_nu|^2 +
+        // gamma_integral |d_e|^2, with w over each step taken as the largest at its two rows
+        // and the next: the integrator's stages
         // reach states the rows do not show, and where a thruster starts to saturate just
         // after a row a stage is already saturated (docs/CHECKS.md)
-        let d2_step = d2s[i.saturating_sub(1)..(i + 2).min(rows_len)]
+        let w2_step = w2s[i.saturating_sub(1)..(i + 2).min(rows_len)]
             .iter()
             .copied()
             .fold(0.0f64, f64::max);
@@ -381,7 +411,7 @@ fn activation<S: Structured>(
             step = (h, libm::exp(-2.0 * c.alpha * h));
         }
         let step = step.1;
-        forced = forced * step + c.gamma * d2_step * (1.0 - step) / (2.0 * c.alpha);
+        forced = forced * step + w2_step * (1.0 - step) / (2.0 * c.alpha);
         t_prev = t;
         let decay = libm::exp(-2.0 * c.alpha * (t - t0));
         let bound = v_start * decay + forced;
@@ -783,7 +813,24 @@ fn switching_iss(
 
 #[cfg(test)]
 mod tests {
-    use super::QuadraticForm;
+    use super::{QuadraticForm, RobustCertificate};
+
+    #[test]
+    fn the_disturbance_is_weighed_by_its_part() {
+        // gamma on the compensated errors, gamma_integral on the integral errors (e, e_*)
+        let c = RobustCertificate {
+            alpha: 1.0,
+            gamma: 2.0,
+            gamma_integral: 32.0,
+            p: vec![vec![1.0; 4]; 4],
+            boxes: Vec::new(),
+            names: ["nu_u", "e_u", "e", "nu_e"].map(String::from).to_vec(),
+            sigma_names: Vec::new(),
+            decay: None,
+        };
+        assert_eq!(c.weighted_d2(&[1.0, 0.0, 0.0, 3.0]), 2.0 * 10.0);
+        assert_eq!(c.weighted_d2(&[0.0, 1.0, 2.0, 0.0]), 32.0 * 5.0);
+    }
 
     #[test]
     fn the_quadratic_form_is_nu_p_nu_of_a_matrix_not_symmetric() {

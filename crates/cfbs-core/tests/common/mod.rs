@@ -315,10 +315,12 @@ pub fn toy_certificate(b: usize, k: f64, alpha: f64) -> cfbs_core::checks::robus
     cfbs_core::checks::robust::RobustCertificate {
         alpha,
         gamma: WEIGHTS[b] / (2.0 * (k - alpha)),
+        gamma_integral: WEIGHTS[b] / (2.0 * (k - alpha)),
         p: vec![vec![WEIGHTS[b]]],
         boxes: vec![(0.0, 10.0)],
         names: vec!["nu".into()],
         sigma_names: vec!["x".into()],
+        decay: None,
     }
 }
 
