@@ -248,7 +248,7 @@ fn the_certified_rates_stand_beside_the_best_their_vertices_allow() {
         rates.push(best);
     }
     // B1 and B3 share their structure but for the depth gain; B2 has its own
-    assert!((rates[0] - 0.03921).abs() < 1e-4, "{rates:?}");
+    assert!((rates[0] - 0.03688).abs() < 1e-4, "{rates:?}");
     // the figure reads the certificate's own P~: another P~ gives another best rate
     let c = certs[0].clone().unwrap();
     let mut skewed = c.clone();

@@ -71,7 +71,7 @@ fn search(s: &Statement, rate: Option<&Evidence>) -> (Evidence, Value) {
                         gamma: d.gamma,
                         gamma_e: d.gamma_e,
                     },
-                    json!({"method": "Schur complement of the bounded LMI at fractions of the rate, gamma = lambda_max(P~ D (-M)^-1 P~ D) with gamma_integral = 16 gamma, each fraction's augmentation by a pattern search of the ultimate bound", "ultimate_bound_per_unit_disturbance": d.bound_per_disturbance, "seconds": start.elapsed().as_secs_f64()}),
+                    json!({"method": "Schur complement of the bounded LMI at fractions of the rate, gamma = lambda_max(P~ D (-M)^-1 P~ D) with gamma_integral = 64 gamma, each fraction's augmentation by a pattern search of the ultimate bound", "ultimate_bound_per_unit_disturbance": d.bound_per_disturbance, "seconds": start.elapsed().as_secs_f64()}),
                 ),
                 None => none("no gamma found on this envelope"),
             },

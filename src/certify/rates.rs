@@ -426,8 +426,9 @@ const SEARCHED_FRACTIONS: usize = 2;
 
 /// `gamma_e / gamma`: the integral errors' disturbance is weighed this many times the
 /// compensated errors' (it is 0 but for measurement and navigation error, which an
-/// integrator integrates; a larger ratio brings `gamma` closer to its value with no `d_e`).
-pub const INTEGRAL_GAIN_RATIO: f64 = 16.0;
+/// integrator integrates; a larger ratio brings `gamma` closer to its value with no `d_e`;
+/// 64 gave the narrowest bounds of 4, 16, 64 and 1024 on the shipped disturbed scenarios).
+pub const INTEGRAL_GAIN_RATIO: f64 = 64.0;
 
 /// Evidence for `V~' <= -2 alpha V~ + gamma |d_nu|^2 + gamma_e |d_e|^2` of a behavior's error
 /// system on `env` (`gamma_e = ` [`INTEGRAL_GAIN_RATIO`] `gamma`): for each fraction of the
