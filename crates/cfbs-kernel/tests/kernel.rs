@@ -1171,34 +1171,21 @@ fn a_dissipation_claim_on_the_envelope_and_its_outcomes() {
     assert!(rate::verify_robust_dissipation(structure, env, aug, alpha, gamma, gamma_e).is_ok());
     assert!(rate::verify_robust_dissipation(structure, env, aug, alpha, &(gamma * q("99/100")), gamma_e).is_err());
     assert!(rate::verify_robust_dissipation(structure, env, aug, alpha, gamma, &(gamma_e * q("99/100"))).is_err());
-    assert!(rate::verify_robust_dissipation(
-        structure,
-        env,
-        &rate::Augmentation {
-            tau: vec![q("0"); aug.tau.len()],
-            ..aug.clone()
-        },
-        alpha,
-        gamma,
-        gamma_e
-    )
-    .unwrap_err()
-    .reason
-    .contains("tau"));
-    assert!(rate::verify_robust_dissipation(
-        structure,
-        env,
-        &rate::Augmentation {
-            eps: vec![q("10"); aug.eps.len()],
-            ..aug.clone()
-        },
-        alpha,
-        gamma,
-        gamma_e
-    )
-    .unwrap_err()
-    .reason
-    .starts_with("P~ is not positive definite"));
+    let refused = |a: rate::Augmentation| {
+        rate::verify_robust_dissipation(structure, env, &a, alpha, gamma, gamma_e)
+            .unwrap_err()
+            .reason
+    };
+    let zero_tau = rate::Augmentation {
+        tau: vec![q("0"); aug.tau.len()],
+        ..aug.clone()
+    };
+    assert!(refused(zero_tau).contains("tau"));
+    let large_eps = rate::Augmentation {
+        eps: vec![q("10"); aug.eps.len()],
+        ..aug.clone()
+    };
+    assert!(refused(large_eps).starts_with("P~ is not positive definite"));
     let short = envelope::Envelope {
         boxes: env.boxes[1..].to_vec(),
         statement: env.statement.clone(),
