@@ -182,7 +182,8 @@ pub fn run_mission<S: crate::system::Structured>(
         Ok(t) => t,
         Err(e) => return Ok(empty_report(vec![diverged(&e)], 0, seconds)),
     };
-    let certs = crate::certify::robust_certificates(&m.system);
+    let sets = crate::certify::robust_certificate_sets(&m.system);
+    let certs = checks::robust::narrowest_holding(m, &trace, &sets);
     let (all, evaluation) = check_structured(m, &trace, &certs, 1);
     let mut report = empty_report(all, trace.steps, seconds);
     report.switches = trace.switches.clone();

@@ -106,8 +106,8 @@ fn the_certificate_cache_gives_each_structure_its_own_certificates_once() {
     let (a, b) = (of_scale(0.9), of_scale(1.1));
     let cache = CertificateCache::default();
     let (ca, cb) = (cache.get(&a), cache.get(&b));
-    assert_eq!(*ca, cfbs::certify::robust_certificates(&a));
-    assert_eq!(*cb, cfbs::certify::robust_certificates(&b));
+    assert_eq!(*ca, cfbs::certify::robust_certificate_sets(&a));
+    assert_eq!(*cb, cfbs::certify::robust_certificate_sets(&b));
     assert_ne!(*ca, *cb);
     // asked again, each structure's certificates come from the cache, not a new search
     assert!(std::sync::Arc::ptr_eq(&ca, &cache.get(&a)));

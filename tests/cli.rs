@@ -163,10 +163,10 @@ fn demo_runs_the_embedded_triangle_into_cfbs_out() {
     assert!(dir.join("cfbs-out/auv_track.png").exists());
 }
 
-/// Outside the theorem's assumptions (an AUV with measurement noise and a current) where
-/// the robust checks cannot judge either (the attitude legs pitch to the envelope's 60 deg
-/// edge and past it by a hair): no check fails, but the run is not verified: exit 3, never
-/// "passed".
+/// Outside the theorem's assumptions (an AUV with measurement noise and a current): the
+/// attitude legs pitch to the first envelope's 60 deg edge and past it by a hair, so the
+/// robust checks judge on the 70 deg envelope, whose bounds are wider than the mission's
+/// tolerances: no check fails, but the run is not verified: exit 3, never "passed".
 #[test]
 fn a_run_outside_the_assumptions_is_not_verified() {
     let dir = out_dir("not-verified");
@@ -183,7 +183,8 @@ fn a_run_outside_the_assumptions_is_not_verified() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(3), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
     assert!(stdout.contains("NOT VERIFIED") && !stdout.contains("passed ->"), "{stdout}");
-    assert!(stdout.contains("outside the certified envelope"), "{stdout}");
+    assert!(stdout.contains("on the envelope |roll|, |pitch| <= 70 deg"), "{stdout}");
+    assert!(stdout.contains("the guarantee does not imply them"), "{stdout}");
     assert_eq!(report(&dir.join("out"))["verdict"], "not-verified");
 }
 

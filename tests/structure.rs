@@ -75,3 +75,59 @@ fn auv_behaviors_have_their_exposed_structure() {
         }
     }
 }
+
+/// Each AUV envelope holds the coefficients the loop computes wherever its premises hold
+/// (|roll|, |pitch| within its angle, |body velocity| <= 1 m/s, any heading and heading
+/// command), the corners included; one degree past its angle, `Omega_22 = cos(roll)` leaves.
+#[test]
+fn the_auv_coefficients_lie_in_each_envelope_within_its_angles() {
+    use cfbs::kernel::envelope;
+    use cfbs::kernel::rational::to_f64;
+    let scn = load(Path::new("scenarios/auv_triangle.toml")).expect("the scenario reads");
+    let sys = &scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap().mission.system;
+    let outside = |b: AuvBehavior, env: &envelope::Envelope, z: &[f64]| -> Option<String> {
+        let names = sys.structure(b).sigma;
+        sys.sigma(b, z)
+            .iter()
+            .zip(&env.boxes)
+            .zip(&names)
+            .find(|((s, (c, r)), _)| (*s - to_f64(c)).abs() > to_f64(r) + 1e-12)
+            .map(|((s, _), (n, _))| format!("{n} = {s}"))
+    };
+    let mut seed = 11;
+    for b in [AuvBehavior::B1, AuvBehavior::B2] {
+        let st = sys.structure(b);
+        for (env, deg) in [(envelope::auv(&st).unwrap(), 60.0), (envelope::auv_wide(&st).unwrap(), 70.0)] {
+            let lim = f64::to_radians(deg);
+            for k in 0..2000 {
+                let mut z = vec![0.0; cfbs::vehicles::auv::closed_loop::DIM];
+                // the corners and the axes' ends first (where each bound is nearest), then inside
+                let edges = [
+                    (1.0, 1.0),
+                    (1.0, -1.0),
+                    (-1.0, 1.0),
+                    (-1.0, -1.0),
+                    (0.0, 1.0),
+                    (0.0, -1.0),
+                    (1.0, 0.0),
+                    (-1.0, 0.0),
+                ];
+                let (roll, pitch) = if k < edges.len() {
+                    (lim * edges[k].0, lim * edges[k].1)
+                } else {
+                    (lim * lcg(&mut seed), lim * lcg(&mut seed))
+                };
+                (z[3], z[4], z[5]) = (roll, pitch, 3.2 * lcg(&mut seed));
+                let v = [lcg(&mut seed), lcg(&mut seed), lcg(&mut seed)];
+                let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1.0);
+                (z[6], z[7], z[8]) = (v[0] / norm, v[1] / norm, v[2] / norm);
+                z[12 + 10] = 3.2 * lcg(&mut seed);
+                assert_eq!(outside(b, &env, &z), None, "{b:?} at {deg} deg: {z:?}");
+            }
+            let mut z = vec![0.0; cfbs::vehicles::auv::closed_loop::DIM];
+            z[3] = f64::to_radians(deg + 1.0);
+            let left = outside(b, &env, &z).expect("one degree past the envelope");
+            assert!(left.starts_with("Omega_22"), "{left}");
+        }
+    }
+}

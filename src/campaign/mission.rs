@@ -13,11 +13,12 @@ use crate::sim::Mission;
 use crate::system::{Behavior, Structured};
 use std::sync::{Arc, Mutex};
 
-/// The structures of a loop's behaviors and their certificates.
-type Entry = (Vec<ErrorStructure>, Arc<Vec<Option<RobustCertificate>>>);
+/// The structures of a loop's behaviors and their certificates (per behavior, on each of
+/// its envelopes, narrowest first).
+type Entry = (Vec<ErrorStructure>, Arc<Vec<Vec<RobustCertificate>>>);
 
 /// The robust certificates of every loop structure seen so far: they depend on the
-/// structures alone ([`crate::certify::robust_certificates`]), so missions with equal
+/// structures alone ([`crate::certify::robust_certificate_sets`]), so missions with equal
 /// structures share one search and one exact check.
 #[derive(Default)]
 pub struct CertificateCache {
@@ -26,14 +27,14 @@ pub struct CertificateCache {
 
 impl CertificateCache {
     /// The certificates of `sys`'s behaviors.
-    pub fn get<S: Structured>(&self, sys: &S) -> Arc<Vec<Option<RobustCertificate>>> {
+    pub fn get<S: Structured>(&self, sys: &S) -> Arc<Vec<Vec<RobustCertificate>>> {
         let key: Vec<ErrorStructure> = S::Behavior::ALL.iter().map(|&b| sys.structure(b)).collect();
         if let Some((_, c)) = self.lock().iter().find(|(k, _)| *k == key) {
             return c.clone();
         }
         // certified outside the lock (tens of ms); two threads may both certify a new
         // structure once, with the same result
-        let certs = Arc::new(crate::certify::robust_certificates(sys));
+        let certs = Arc::new(crate::certify::robust_certificate_sets(sys));
         let mut seen = self.lock();
         if !seen.iter().any(|(k, _)| *k == key) {
             seen.push((key, certs.clone()));
@@ -79,7 +80,7 @@ pub fn check<S: crate::vehicles::Metrics>(
             };
         }
     };
-    let certs = cache.get(&m.system);
+    let certs = crate::checks::robust::narrowest_holding(m, &trace, &cache.get(&m.system));
     let (mut checks, evaluation) = crate::run::check_structured(m, &trace, &certs, thin);
     let metrics = S::metrics(m, &trace);
     if let Some(mm) = &metrics {

@@ -181,6 +181,24 @@ pub fn robust_certificates<S: crate::system::Structured>(sys: &S) -> Vec<Option<
         .collect()
 }
 
+/// Each behavior's dissipation inequalities on its envelope and on each of its wider ones
+/// ([`crate::system::Structured::wider_coefficients`]), narrowest first, each certified as
+/// [`robust_certificates`] certifies the first; the robust checks use the narrowest that
+/// holds a run ([`crate::checks::robust::narrowest_holding`]).
+pub fn robust_certificate_sets<S: crate::system::Structured>(sys: &S) -> Vec<Vec<crate::checks::robust::RobustCertificate>> {
+    use crate::system::{Behavior, ClosedLoop};
+    <S as ClosedLoop>::Behavior::ALL
+        .iter()
+        .map(|&b| {
+            let st = sys.structure(b);
+            std::iter::once(sys.coefficients(b))
+                .chain(sys.wider_coefficients(b))
+                .filter_map(|c| robust_certificate(&st, &c))
+                .collect()
+        })
+        .collect()
+}
+
 /// Most coefficients whose box corners [`vertex_rate`] enumerates (2^20 vertices).
 pub const MAX_VERTEX_COEFFICIENTS: usize = 20;
 
@@ -289,6 +307,10 @@ fn robust_certificate(
 ) -> Option<crate::checks::robust::RobustCertificate> {
     use crate::kernel::rational::{to_f64, QMatrix};
     let f64s = |m: &QMatrix| m.iter().map(|r| r.iter().map(to_f64).collect()).collect();
+    let statement = match coefficients {
+        Coefficients::Envelope { statement, .. } => statement.clone(),
+        Coefficients::Constant => "none needed (constant coefficients)".to_string(),
+    };
     let (alpha, gamma, gamma_integral, p, boxes, decay) = if st.sigma.is_empty() {
         let a = statement::constant_matrix(st);
         let rate = rates::linear(&a)?;
@@ -328,6 +350,7 @@ fn robust_certificate(
         boxes,
         names: st.names.clone(),
         sigma_names: st.sigma.iter().map(|(n, _)| n.clone()).collect(),
+        envelope_statement: statement,
         decay: Some(decay),
     })
 }

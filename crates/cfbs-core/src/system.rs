@@ -236,6 +236,14 @@ pub trait Structured: ClosedLoop {
         }
     }
 
+    /// Wider envelopes than [`Structured::coefficients`]'s, narrowest first: a run whose
+    /// activations of `behavior` leave the first is judged against the narrowest of these
+    /// that holds them (certified the same way, at the lower rates a wider box allows).
+    /// None by default.
+    fn wider_coefficients(&self, _behavior: Self::Behavior) -> Vec<Coefficients> {
+        Vec::new()
+    }
+
     /// The same closed loop under the theorem's assumptions: the plant the controller
     /// models, no current, no measurement noise, no actuator saturation; the controller
     /// (with any defect it has) unchanged. The robust checks take the difference of the two

@@ -187,6 +187,7 @@ fn the_reset_gain_is_the_generalized_eigenvalue_on_the_integral_errors() {
         boxes: Vec::new(),
         names: names.iter().map(|s| s.to_string()).collect(),
         sigma_names: Vec::new(),
+        envelope_statement: "test".into(),
         decay: None,
     };
     // P_i = [[2, 1], [1, 3]] on (nu, e): Schur complement on e = 3 - 1/2 = 5/2; P_j,ee = 5
@@ -523,4 +524,31 @@ fn the_nominal_claim_gives_the_checks_the_nominal_loop_gives() {
             assert_eq!(a.figures, b.figures, "{} {:?}", a.name, a.behavior);
         }
     }
+}
+
+/// Of nested envelopes the checks take, per behavior, the narrowest that holds every row of
+/// its activations, and the narrowest when none does (so the checks say where it left).
+#[test]
+fn the_narrowest_envelope_that_holds_a_run_is_the_one_judged() {
+    let (m, trace) = pushed();
+    // x runs from -1 to about 1.15 under the push (B1's first leg starts at -1)
+    let with_radius = |b: usize, r: f64| RobustCertificate {
+        boxes: vec![(0.0, r)],
+        ..toy_certificate(b, 2.0, 1.0)
+    };
+    let sets: Vec<Vec<RobustCertificate>> = (0..2)
+        .map(|b| vec![with_radius(b, 0.5), with_radius(b, 5.0), with_radius(b, 50.0)])
+        .collect();
+    let chosen = robust::narrowest_holding(&m, &trace, &sets);
+    for (b, c) in chosen.iter().enumerate() {
+        assert_eq!(c.as_ref().unwrap().boxes[0].1, 5.0, "B{}", b + 1);
+    }
+    // none holds: the narrowest, whose checks report the exit
+    let tight: Vec<Vec<RobustCertificate>> = (0..2).map(|b| vec![with_radius(b, 0.5), with_radius(b, 0.6)]).collect();
+    let chosen = robust::narrowest_holding(&m, &trace, &tight);
+    assert_eq!(chosen[0].as_ref().unwrap().boxes[0].1, 0.5);
+    let r = robust::check(&m, &trace, &chosen);
+    assert_eq!(named(&r, "iss_trace", "B1").status, Status::OutsideAssumptions);
+    // a behavior with no certificate has none
+    assert!(robust::narrowest_holding(&m, &trace, &[Vec::new(), sets[1].clone()])[0].is_none());
 }

@@ -773,6 +773,15 @@ impl crate::system::Structured for AuvLoop {
         }
     }
 
+    /// The wider AUV envelope of [`crate::kernel::envelope::auv_wide`] (|roll|, |pitch| up
+    /// to 70 deg), for runs that leave the first.
+    fn wider_coefficients(&self, behavior: AuvBehavior) -> Vec<crate::system::Coefficients> {
+        vec![crate::system::Coefficients::Envelope {
+            statement: crate::kernel::envelope::AUV_ENVELOPE_WIDE.into(),
+            envelope: crate::kernel::envelope::auv_wide(&self.structure(behavior)),
+        }]
+    }
+
     fn errors<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> Vec<T> {
         let mut v = Vec::with_capacity(16);
         self.errors_into(behavior, z, &mut v);

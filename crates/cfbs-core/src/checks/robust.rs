@@ -86,6 +86,8 @@ pub struct RobustCertificate {
     pub names: Vec<String>,
     /// Names of the coefficients `sigma_j`, for reports.
     pub sigma_names: Vec<String>,
+    /// What the envelope is, in words.
+    pub envelope_statement: String,
     /// The behavior's proved decay rate without disturbance (its error-rate claim), whose
     /// `P~` may differ: the dissipation inequality trades part of the rate for its gain.
     pub decay: Option<Decay>,
@@ -500,6 +502,30 @@ pub struct Evaluation {
     channels: Vec<String>,
 }
 
+/// For each behavior, the first of its certificates in `sets` (nested envelopes, narrowest
+/// first) whose envelope holds the coefficients at every row of every activation of that
+/// behavior in `trace`; the narrowest when none does (the checks then say where the run
+/// left it); `None` for a behavior with none.
+pub fn narrowest_holding<S: Structured>(m: &Mission<S>, trace: &Trace, sets: &[Vec<RobustCertificate>]) -> Vec<Option<RobustCertificate>> {
+    let mut sigma = Vec::new();
+    sets.iter()
+        .enumerate()
+        .map(|(b, set)| {
+            let beh = crate::system::behavior::<S>(b);
+            let mut holds = |c: &RobustCertificate| {
+                let env = c.envelope();
+                trace.activations.iter().filter(|a| a.behavior == b).all(|a| {
+                    (a.row_start..a.row_end).all(|k| {
+                        m.system.sigma_into(beh, trace.state(k), &mut sigma);
+                        env.outside(&sigma).is_none()
+                    })
+                })
+            };
+            set.iter().find(|c| holds(c)).or(set.first()).cloned()
+        })
+        .collect()
+}
+
 /// Evaluates every activation of `trace` whose behavior has a certificate in `certs`.
 pub fn evaluate<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Evaluation {
     let nominal = m.system.nominal();
@@ -670,10 +696,11 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
     let passed = worst.0 <= 1.0;
     let summary = if passed {
         format!(
-            "V~ within its ISS bound over {} activations of {name} (alpha {:.4}, gamma {:.4}; largest |d| from the departures {d_max:.3e}): at most {:.1}% of the bound",
+            "V~ within its ISS bound over {} activations of {name} (alpha {:.4}, gamma {:.4} on the envelope {}; largest |d| from the departures {d_max:.3e}): at most {:.1}% of the bound",
             acts.len(),
             c.alpha,
             c.gamma,
+            c.envelope_statement,
             100.0 * worst.0
         )
     } else {
@@ -699,6 +726,8 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
             ("max_disturbance", num(d_max)),
             ("alpha", num(c.alpha)),
             ("gamma", num(c.gamma)),
+            ("gamma_integral", num(c.gamma_integral)),
+            ("envelope", Value::from(c.envelope_statement.clone())),
             ("left_envelope_t", num(left.map_or(f64::NAN, |l| l.0))),
             (
                 "disturbance_by_departure",
@@ -826,6 +855,7 @@ mod tests {
             boxes: Vec::new(),
             names: ["nu_u", "e_u", "e", "nu_e"].map(String::from).to_vec(),
             sigma_names: Vec::new(),
+            envelope_statement: String::new(),
             decay: None,
         };
         assert_eq!(c.weighted_d2(&[1.0, 0.0, 0.0, 3.0]), 2.0 * 10.0);

@@ -320,6 +320,7 @@ pub fn toy_certificate(b: usize, k: f64, alpha: f64) -> cfbs_core::checks::robus
         boxes: vec![(0.0, 10.0)],
         names: vec!["nu".into()],
         sigma_names: vec!["x".into()],
+        envelope_statement: "test".into(),
         decay: None,
     }
 }
