@@ -36,12 +36,17 @@ fn missing() -> Option<String> {
     (uid.as_deref().ok() != Some("0")).then(|| "slurmd must run as root".to_string())
 }
 
-/// Stops the cluster however the test ends.
-struct Cluster(PathBuf);
+/// Stops the cluster (its daemons find their pid files in `cluster`), then removes the
+/// test's folder `root`, however the test ends.
+struct Cluster {
+    root: PathBuf,
+    cluster: PathBuf,
+}
 
 impl Drop for Cluster {
     fn drop(&mut self) {
-        bash(&[".ci/slurm-cluster", "stop", self.0.to_str().unwrap()], &[]);
+        bash(&[".ci/slurm-cluster", "stop", self.cluster.to_str().unwrap()], &[]);
+        let _ = std::fs::remove_dir_all(&self.root);
     }
 }
 
@@ -63,7 +68,10 @@ fn a_campaign_runs_as_a_slurm_job_array_and_merges_to_the_unsharded_result() {
     let cluster = root.join("cluster");
     let port = (20000 + 2 * (pid % 20000)).to_string();
     let started = bash(&[".ci/slurm-cluster", "start", cluster.to_str().unwrap(), &port], &[]);
-    let _guard = Cluster(cluster.clone());
+    let _guard = Cluster {
+        root: root.clone(),
+        cluster: cluster.clone(),
+    };
     assert!(
         started.status.success(),
         "the cluster did not start: {}",
@@ -152,7 +160,6 @@ fn a_campaign_runs_as_a_slurm_job_array_and_merges_to_the_unsharded_result() {
     let verdicts = |d: &Path| serde_json::from_str::<serde_json::Value>(&read(&d.join("summary.json"))).unwrap()["verdicts"].clone();
     assert_eq!(verdicts(&merged), verdicts(&whole));
     assert_eq!(read(&merged.join("summary.md")), read(&whole.join("summary.md")));
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 /// The Kubernetes Indexed Job runs the same binary with the same arguments as the Slurm
