@@ -84,3 +84,22 @@ fn zeno_check_catches_a_dwell_violation() {
     let c = zeno::check(&trace, 1.0, 10.0);
     assert!(!c.passed, "{}", c.summary);
 }
+
+/// Every mutant of the project's own list (`.ci/mutants.toml`) applies to the code as it is:
+/// its `from` text occurs exactly once in its file, so no mutant silently stops mutating.
+#[test]
+fn the_mutant_list_applies_to_the_code() {
+    let list: toml::Table = toml::from_str(&std::fs::read_to_string(".ci/mutants.toml").unwrap()).unwrap();
+    let mutants = list["mutant"].as_array().unwrap();
+    assert!(mutants.len() >= 40, "{} mutants", mutants.len());
+    for m in mutants {
+        let (name, file, from) = (
+            m["name"].as_str().unwrap(),
+            m["file"].as_str().unwrap(),
+            m["from"].as_str().unwrap(),
+        );
+        let text = std::fs::read_to_string(file).unwrap_or_else(|e| panic!("{name}: {file}: {e}"));
+        assert_eq!(text.matches(from).count(), 1, "{name}: `from` in {file}");
+        assert_ne!(from, m["to"].as_str().unwrap(), "{name}: changes nothing");
+    }
+}
