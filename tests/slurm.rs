@@ -104,8 +104,9 @@ fn a_campaign_runs_as_a_slurm_job_array_and_merges_to_the_unsharded_result() {
     // wait until the queue is empty (the merge runs last)
     let start = Instant::now();
     loop {
+        // job, state and reason of each queued job
         let q = Command::new("squeue")
-            .args(["--noheader", "--format=%i %T"])
+            .args(["--noheader", "--format=%i %T %r"])
             .env("SLURM_CONF", &conf)
             .output()
             .unwrap();
@@ -113,15 +114,9 @@ fn a_campaign_runs_as_a_slurm_job_array_and_merges_to_the_unsharded_result() {
         if q.status.success() && queue.trim().is_empty() {
             break;
         }
-        let reasons = Command::new("squeue")
-            .args(["--noheader", "--format=%i %r"])
-            .env("SLURM_CONF", &conf)
-            .output()
-            .unwrap();
-        let reasons = String::from_utf8_lossy(&reasons.stdout).to_string();
         assert!(
-            !reasons.contains("DependencyNeverSatisfied"),
-            "a shard task failed, so the merge cannot run: {reasons}; task logs: {}",
+            !queue.contains("DependencyNeverSatisfied"),
+            "a shard task failed, so the merge cannot run: {queue}; task logs: {}",
             (1..=4)
                 .map(|k| std::fs::read_to_string(root.join(format!("shards.logs/shard-{k}.log"))).unwrap_or_default())
                 .collect::<Vec<_>>()

@@ -232,7 +232,7 @@ impl RobustParts {
             }
         }
         let top = schur_top(&q, &pd)?;
-        let (_, low) = least_gamma(&q, &pt)?;
+        let low = lambda_min(&pt).filter(|l| *l > 0.0)?;
         Some((top, low))
     }
 
@@ -333,12 +333,18 @@ const DISSIPATION_FRACTIONS: [f64; 9] = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8,
 /// the least `gamma` with `[[-Q, P], [P, -gamma I]] <= 0`, and the scale of `V`.
 fn least_gamma(q: &Mat<f64>, p: &Mat<f64>) -> Option<(f64, f64)> {
     let top = schur_top(q, p)?;
-    let low = p
-        .self_adjoint_eigenvalues(Side::Lower)
-        .ok()?
-        .into_iter()
-        .fold(f64::INFINITY, f64::min);
+    let low = lambda_min(p)?;
     (low > 0.0).then_some((top, low))
+}
+
+/// The smallest eigenvalue of the symmetric `p`.
+fn lambda_min(p: &Mat<f64>) -> Option<f64> {
+    Some(
+        p.self_adjoint_eigenvalues(Side::Lower)
+            .ok()?
+            .into_iter()
+            .fold(f64::INFINITY, f64::min),
+    )
 }
 
 /// `lambda_max(X^T X)` for `X = L^-1 B`, `Q = L L^T`: the least `gamma` with
