@@ -2,14 +2,15 @@
 //! check, for the second-order example, the AUV and the BlueROV2.
 
 use cfbs::checks::lyapunov_derivative::derivative_at;
-use cfbs::scenario::{parse, SECOND_ORDER_PAPER};
+use cfbs::parse_scenario;
+use cfbs::scenario::SECOND_ORDER_PAPER;
 use cfbs::sim::rk4::Rk4;
 use cfbs::system::ClosedLoop;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
 fn paper() -> cfbs::vehicles::second_order::scenario::SecondOrderScenario {
-    let scn = parse(SECOND_ORDER_PAPER, "paper").expect("the embedded scenario reads");
+    let scn = parse_scenario(SECOND_ORDER_PAPER, "paper").expect("the embedded scenario reads");
     scn.get::<cfbs::vehicles::second_order::scenario::SecondOrderScenario>()
         .expect("the embedded scenario is the second-order paper mission")
         .clone()
@@ -32,7 +33,7 @@ fn benches(c: &mut Criterion) {
 }
 
 fn auv_benches(c: &mut Criterion) {
-    let scn_s = cfbs::scenario::load(std::path::Path::new("scenarios/auv_triangle.toml")).expect("the scenario reads");
+    let scn_s = cfbs::load_scenario(std::path::Path::new("scenarios/auv_triangle.toml")).expect("the scenario reads");
     let Some(s) = scn_s.get::<cfbs::vehicles::auv::scenario::AuvScenario>() else {
         unreachable!("the triangle scenario is an AUV mission")
     };
@@ -60,7 +61,7 @@ fn auv_benches(c: &mut Criterion) {
     });
     // the robust checks alone on the field-like triangle's trace, with its certificates
     // found once (they depend on the gains only)
-    let scn_field = cfbs::scenario::load(std::path::Path::new("scenarios/auv_triangle_field.toml")).expect("the scenario reads");
+    let scn_field = cfbs::load_scenario(std::path::Path::new("scenarios/auv_triangle_field.toml")).expect("the scenario reads");
     let Some(field) = scn_field.get::<cfbs::vehicles::auv::scenario::AuvScenario>() else {
         unreachable!("the field triangle is an AUV mission")
     };
@@ -77,7 +78,7 @@ fn auv_benches(c: &mut Criterion) {
 }
 
 fn bluerov2_benches(c: &mut Criterion) {
-    let scn = cfbs::scenario::load(std::path::Path::new("scenarios/bluerov2_survey.toml")).expect("the scenario reads");
+    let scn = cfbs::load_scenario(std::path::Path::new("scenarios/bluerov2_survey.toml")).expect("the scenario reads");
     let Some(s) = scn.get::<cfbs::vehicles::bluerov2::scenario::RovScenario>() else {
         unreachable!("the survey is a BlueROV2 mission")
     };

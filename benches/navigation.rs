@@ -64,7 +64,7 @@ fn benches(c: &mut Criterion) {
 
 fn mission(c: &mut Criterion) {
     let file = "scenarios/auv_triangle_nav.toml";
-    let scn = cfbs::scenario::load(std::path::Path::new(file)).expect("the scenario reads");
+    let scn = cfbs::load_scenario(std::path::Path::new(file)).expect("the scenario reads");
     let Some(s) = scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>() else {
         unreachable!("an AUV mission")
     };

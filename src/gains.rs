@@ -7,10 +7,8 @@ use crate::filter::{CommandFilter, FilterLimits};
 use crate::kernel::gains as exact;
 use crate::kernel::rational::to_f64;
 use crate::kernel::FieldError;
-use crate::vehicles::auv::controller::AuvFilters;
-use crate::vehicles::second_order::controller::{B1Gains, B2Gains};
 
-pub use exact::{GainSet, RawSoB1, RawSoB2};
+pub use exact::GainSet;
 
 /// Parses a gains file's text.
 pub fn parse(text: &str) -> Result<GainSet, FieldError> {
@@ -45,45 +43,4 @@ pub fn filter(f: &exact::Filter) -> CommandFilter {
             rate: f.rate.as_ref().map(to_f64),
         },
     )
-}
-
-/// The AUV's command filters for the simulator.
-pub fn auv_filters(f: &exact::AuvFilters) -> AuvFilters {
-    AuvFilters {
-        ne: filter(&f.ne),
-        d: filter(&f.d),
-        a: filter(&f.a),
-        att: f.att.each_ref().map(filter),
-        vel: f.vel.each_ref().map(filter),
-        rate: f.rate.each_ref().map(filter),
-    }
-}
-
-/// The second-order example's B1 for the simulator.
-pub fn b1_gains(g: &exact::SoB1Gains) -> B1Gains {
-    B1Gains {
-        k1: to_f64(&g.k1),
-        k2: to_f64(&g.k2),
-        ki: to_f64(&g.ki),
-        p2: to_f64(&g.p2),
-        x1c_filter: filter(&g.x1c_filter),
-        x2c_filter: filter(&g.x2c_filter),
-    }
-}
-
-/// The second-order example's B2 for the simulator.
-pub fn b2_gains(g: &exact::SoB2Gains) -> B2Gains {
-    B2Gains {
-        k2: to_f64(&g.k2),
-        ki: to_f64(&g.ki),
-        p2: to_f64(&g.p2),
-        x2c_filter: filter(&g.x2c_filter),
-    }
-}
-
-/// Builds and checks B1's and B2's gains as written in a scenario; `prefix` starts every
-/// field name in errors.
-pub fn second_order_gains(b1: &RawSoB1, b2: &RawSoB2, prefix: &str) -> Result<(B1Gains, B2Gains), FieldError> {
-    let (g1, g2) = exact::second_order(b1, b2, prefix)?;
-    Ok((b1_gains(&g1), b2_gains(&g2)))
 }

@@ -1,21 +1,22 @@
 //! # cfbs: checked stability for behavior-based command-filtered backstepping
 //!
-//! Data flows one way: each of the [`vehicles`] (one folder each, listed in
-//! [`vehicles::REGISTRY`]) composes its plant and controller (behaviors, command filters,
-//! Lyapunov functions) into a hybrid closed loop ([`system`]); the [`planner`] decides the
-//! switches; the [`sim`]ulator integrates the loop; the [`checks`] evaluate the same
-//! closed-loop and Lyapunov code on the states and the trace; [`report`] writes the results.
-//! [`scenario`] reads a mission file into all of these, [`campaign`] runs thousands, and
-//! [`cli`] is the `cfbs` binary.
-//! [`certify`] turns a gain set ([`gains`]) into claims re-verified in exact arithmetic
-//! ([`kernel`], the trusted base), with floating-point search on clarabel ([`sdp`], [`sos`]).
+//! Imports run one way, lowest layer first (docs/ARCHITECTURE.md; `tests/architecture.rs`
+//! holds it): the trusted [`kernel`] and the [`cfbs_core`] crate (the closed-loop traits
+//! [`system`], the [`planner`], the [`sim`]ulator and the [`checks`], which evaluate the
+//! same closed-loop and Lyapunov code on the states and the trace); the schema pieces
+//! ([`scenario`], [`gains`], [`filter`]); the mission [`outcome`] and the [`report`]; the
+//! certificate search ([`mod@certify`], on clarabel through [`sdp`] and [`sos`]); the [`run`]
+//! engine and the [`campaign`] engine, which take the system they work on; the [`vehicle`]
+//! traits and the [`vehicles`] cfbs ships (one folder each); then the application: the
+//! [`registry`] that finds a vehicle by name, [`mod@regress`], and [`cli`], the `cfbs` binary,
+//! which takes a registry so that a downstream crate ships its own with its vehicles added.
 //!
 //! For a user's own tests:
 //!
 //! ```no_run
 //! let gains = cfbs::gains::parse(&std::fs::read_to_string("scenarios/gains/paper.toml").unwrap()).unwrap();
 //! cfbs::certify(&gains).assert_proved();
-//! let scenario = cfbs::scenario::load(std::path::Path::new("scenarios/auv_triangle.toml")).unwrap();
+//! let scenario = cfbs::load_scenario(std::path::Path::new("scenarios/auv_triangle.toml")).unwrap();
 //! let report = cfbs::run_scenario(&scenario, "auv_triangle.toml", &[], None).unwrap();
 //! assert_eq!(report.verdict, cfbs::report::RunVerdict::Passed); // not `not-verified`
 //! ```
@@ -31,16 +32,36 @@ pub mod linsolve;
 pub mod navigation;
 pub mod outcome;
 pub mod poly;
+pub mod registry;
+pub mod regress;
 pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod sdp;
 pub mod sos;
+pub mod vehicle;
 pub mod vehicles;
 
 pub use cfbs_core::{checks, planner, real, seeded, sim, system};
 pub use cfbs_kernel as kernel;
 
 pub use certify::certify;
-pub use certify::regress::regress;
-pub use run::run_scenario;
+pub use registry::Registry;
+pub use regress::regress;
+pub use vehicle::scenario::{run_scenario, Scenario};
+
+/// Reads the scenario at `path` with the vehicles cfbs ships ([`Registry::builtin`]).
+pub fn load_scenario(path: &std::path::Path) -> Result<Scenario, scenario::ScenarioError> {
+    Registry::builtin().load_scenario(path)
+}
+
+/// Parses scenario `text` (`file` names it in errors), its referenced files in the current
+/// folder, with the vehicles cfbs ships.
+pub fn parse_scenario(text: &str, file: &str) -> Result<Scenario, scenario::ScenarioError> {
+    parse_scenario_with(text, file, scenario::Files::Folder(std::path::Path::new(".")))
+}
+
+/// Parses scenario `text`, its referenced files from `files`, with the vehicles cfbs ships.
+pub fn parse_scenario_with(text: &str, file: &str, files: scenario::Files<'_>) -> Result<Scenario, scenario::ScenarioError> {
+    Registry::builtin().parse_scenario(text, file, files)
+}

@@ -2,5 +2,5 @@ use clap::Parser;
 
 fn main() -> std::process::ExitCode {
     cfbs::campaign::memory::retain_freed_memory();
-    cfbs::cli::main(cfbs::cli::Cli::parse())
+    cfbs::cli::main(&cfbs::registry::Registry::builtin(), cfbs::cli::Cli::parse())
 }

@@ -9,9 +9,9 @@
 //! decided by comparing values), each with and without a model error (a plant whose drag
 //! and buoyancy are not the controller's model's).
 
+use cfbs::load_scenario;
 use cfbs::navigation::columns as nav;
 use cfbs::real::Real;
-use cfbs::scenario::load;
 use cfbs::system::ClosedLoop;
 use cfbs::vehicles::auv::attitude::Rotation;
 use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvMode, DIM};
@@ -27,7 +27,7 @@ const FILES: [&str; 3] = [
 ];
 
 fn mission(file: &str) -> (AuvLoop, AuvMode, Vec<f64>) {
-    let scn = load(Path::new(file)).expect("the scenario reads");
+    let scn = load_scenario(Path::new(file)).expect("the scenario reads");
     let s = scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().expect("an AUV scenario");
     let m = &s.mission;
     (m.system.clone(), m.planner.segments[0].mode.clone(), m.initial.clone())

@@ -3,16 +3,16 @@
 //! domain (perfect model, no saturation); and the faults that break it are caught.
 
 use cfbs::checks::lyapunov_derivative::{derivative_at, sample_holds};
+use cfbs::load_scenario;
 use cfbs::planner::leg::Leg;
 use cfbs::planner::signal::Signal;
-use cfbs::scenario::load;
 use cfbs::vehicles::auv::closed_loop::{AuvLoop, AuvMode, Following, Sensing, DIM};
 use cfbs::vehicles::auv::surface::{Bowl, Surface};
 use proptest::prelude::*;
 use std::path::Path;
 
 fn vehicle() -> AuvLoop {
-    let scn_s = load(Path::new("scenarios/auv_triangle.toml")).expect("the scenario reads");
+    let scn_s = load_scenario(Path::new("scenarios/auv_triangle.toml")).expect("the scenario reads");
     let Some(s) = scn_s.get::<cfbs::vehicles::auv::scenario::AuvScenario>() else {
         panic!("triangle")
     };

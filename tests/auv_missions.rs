@@ -3,14 +3,15 @@
 
 use cfbs::checks::Status;
 use cfbs::fault::Fault;
+use cfbs::load_scenario;
 use cfbs::report::RunReport;
-use cfbs::run::run_scenario;
-use cfbs::scenario::{load, Files};
+use cfbs::run_scenario;
+use cfbs::scenario::Files;
 use std::path::Path;
 
 fn run(name: &str, faults: &[Fault]) -> RunReport {
     let file = format!("scenarios/{name}.toml");
-    let scn = load(Path::new(&file)).unwrap_or_else(|e| panic!("{e}"));
+    let scn = load_scenario(Path::new(&file)).unwrap_or_else(|e| panic!("{e}"));
     run_scenario(&scn, &file, faults, None).unwrap()
 }
 
@@ -132,7 +133,7 @@ fn a_pitch_command_at_the_singularity_is_rejected_by_name() {
         "attitude = [0.0, -90.0]",
         1,
     );
-    let parse = |t: &str| cfbs::scenario::parse_with(t, "singular.toml", Files::Folder(Path::new("scenarios")));
+    let parse = |t: &str| cfbs::parse_scenario_with(t, "singular.toml", Files::Folder(Path::new("scenarios")));
     let err = parse(&text).unwrap_err();
     assert_eq!(err.field, "segment[1].attitude[1]");
     assert!(err.reason.contains("singularity"), "{}", err.reason);
@@ -150,7 +151,7 @@ fn a_pitch_command_at_the_singularity_is_rejected_by_name() {
 fn noise_current_and_model_error_are_judged_by_the_robust_checks() {
     let text = std::fs::read_to_string("scenarios/auv_switching.toml").unwrap()
         + "\n[environment]\nmodel_error = 1.2\ncurrent = { constant = [0.03, -0.02, 0.0], tau = 20.0, sigma = 0.02, seed = 3 }\nnoise = { position = 0.02, attitude = 0.2, velocity = 0.01, rate = 0.2, seed = 5 }\n";
-    let scn = cfbs::scenario::parse_with(&text, "noisy.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+    let scn = cfbs::parse_scenario_with(&text, "noisy.toml", Files::Folder(Path::new("scenarios"))).unwrap();
     let r = run_scenario(&scn, "noisy.toml", &[], None).unwrap();
     // the stability claims hold; the certified bounds are wider than the default
     // tolerances, so the mission is not verified (exit 3), never passed
@@ -232,7 +233,7 @@ duration = 10.0
 depth = 4.33
 attitude = [0.0, 0.0, 0.0]
 "#;
-    let scn = cfbs::scenario::parse_with(text, "hull.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+    let scn = cfbs::parse_scenario_with(text, "hull.toml", Files::Folder(Path::new("scenarios"))).unwrap();
     let r = run_scenario(&scn, "hull.toml", &[], None).unwrap();
     for c in &r.checks {
         assert_eq!(c.status, Status::Passed, "{} [{:?}]: {}", c.name, c.behavior, c.summary);

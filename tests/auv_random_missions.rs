@@ -6,8 +6,9 @@
 //! judge the run and never fail. Nothing panics, no NaN appears.
 
 use cfbs::checks::Status;
-use cfbs::run::run_scenario;
-use cfbs::scenario::{parse_with, Files};
+use cfbs::parse_scenario_with;
+use cfbs::run_scenario;
+use cfbs::scenario::Files;
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -94,7 +95,7 @@ proptest! {
         std::fs::copy("scenarios/vehicles/cetus2.toml", dir.join("vehicles/cetus2.toml")).unwrap();
         std::fs::write(dir.join("random-gains.toml"), gains_text(scale)).unwrap();
         let text = mission_text(&legs, [start.0, start.1, start.2, start.3], current.map(|c| [c.0, c.1]));
-        let scn = parse_with(&text, "random.toml", Files::Folder(Path::new(&dir))).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let scn = parse_scenario_with(&text, "random.toml", Files::Folder(Path::new(&dir))).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let r = run_scenario(&scn, "random.toml", &[], None).map_err(|e| TestCaseError::fail(e.to_string()))?;
         for c in &r.checks {
             // what happened to the vehicle may fail (a random mission may tumble it past the

@@ -4,8 +4,8 @@
 //! thrusts reproduces the next logged state.
 #![allow(clippy::disallowed_methods)] // (the platform's functions are a reference or a test input here)
 
-use cfbs::run::run_scenario;
-use cfbs::scenario::load;
+use cfbs::load_scenario;
+use cfbs::run_scenario;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -61,7 +61,7 @@ fn plant(x: &[f64; 12], t: &[f64; 5], roll_sign: f64) -> [f64; 12] {
 #[test]
 fn the_logged_plant_is_the_documented_plant() {
     let dir = std::env::temp_dir().join(format!("cfbs-contract-{}", std::process::id()));
-    let scn = load(Path::new("scenarios/auv_attitude_legs.toml")).unwrap();
+    let scn = load_scenario(Path::new("scenarios/auv_attitude_legs.toml")).unwrap();
     run_scenario(&scn, "auv_attitude_legs.toml", &[], Some(&dir)).unwrap();
     let mut rdr = csv::Reader::from_path(dir.join("trace.csv")).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();

@@ -7,10 +7,11 @@
 use cfbs::checks::Status;
 use cfbs::fault::Fault;
 use cfbs::report::RunVerdict;
-use cfbs::scenario::{load, parse_with, Files};
+use cfbs::scenario::Files;
 use cfbs::system::{Behavior, ClosedLoop, Structured};
 use cfbs::vehicles::bluerov2::closed_loop::{RovBehavior, RovLoop, DIM};
 use cfbs::vehicles::bluerov2::scenario::RovScenario;
+use cfbs::{load_scenario, parse_scenario_with};
 use num_dual::Dual64;
 use std::path::Path;
 
@@ -18,13 +19,13 @@ const SURVEY: &str = "scenarios/bluerov2_survey.toml";
 const FIELD: &str = "scenarios/bluerov2_survey_current.toml";
 
 fn survey(file: &str) -> RovScenario {
-    let scn = load(Path::new(file)).expect("the scenario reads");
+    let scn = load_scenario(Path::new(file)).expect("the scenario reads");
     scn.get::<RovScenario>().expect("a BlueROV2 scenario").clone()
 }
 
 #[test]
 fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
-    let scn = load(Path::new(SURVEY)).unwrap();
+    let scn = load_scenario(Path::new(SURVEY)).unwrap();
     let r = cfbs::run_scenario(&scn, SURVEY, &[], None).unwrap();
     assert_eq!(r.verdict, RunVerdict::Passed, "{}", r.markdown());
     assert_eq!(
@@ -48,7 +49,7 @@ fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
 
 #[test]
 fn in_a_current_with_a_model_error_the_robust_checks_judge_it() {
-    let scn = load(Path::new(FIELD)).unwrap();
+    let scn = load_scenario(Path::new(FIELD)).unwrap();
     let r = cfbs::run_scenario(&scn, FIELD, &[], None).unwrap();
     // every stability claim holds, but the certified bounds are wider than the mission's
     // default tolerances: not verified, and mission_outcome says by how much
@@ -74,7 +75,7 @@ fn in_a_current_with_a_model_error_the_robust_checks_judge_it() {
 
 #[test]
 fn each_fault_is_caught_by_the_check_it_names() {
-    let scn = load(Path::new(SURVEY)).unwrap();
+    let scn = load_scenario(Path::new(SURVEY)).unwrap();
     for f in Fault::ALL {
         if matches!(f, Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam) {
             // defects of a navigation filter: this vehicle runs on its true state
@@ -95,7 +96,9 @@ fn each_fault_is_caught_by_the_check_it_names() {
 
 #[test]
 fn the_certificate_proves_every_claim_and_is_rechecked_exactly() {
-    let gains = cfbs::certify::read_gains(Path::new("scenarios/gains/bluerov2.toml")).unwrap();
+    let gains = cfbs::Registry::builtin()
+        .read_gains(Path::new("scenarios/gains/bluerov2.toml"))
+        .unwrap();
     let cert = cfbs::certify::certify_gains(&gains);
     cert.assert_proved();
     assert_eq!(
@@ -103,7 +106,7 @@ fn the_certificate_proves_every_claim_and_is_rechecked_exactly() {
         20,
         "per behavior: structure, six integral loops, error rate, dissipation; switching; zeno"
     );
-    let report = cfbs::certify::check_registered(&cert, Some(&gains));
+    let report = cfbs::Registry::builtin().check(&cert, Some(&gains));
     assert!(report.passed(), "{:?}", report.problems);
     // the kernel alone does not know the vehicle: it says which table it cannot read
     let r = cfbs::certify::check(&cert, None);
@@ -112,7 +115,7 @@ fn the_certificate_proves_every_claim_and_is_rechecked_exactly() {
     let mut tampered = cert.clone();
     tampered.gains["bluerov2"]["track"]["k2"][0] = serde_json::json!("9");
     tampered.gains_sha256 = cfbs::kernel::gains::sha256_hex(&tampered.gains);
-    let r = cfbs::certify::check_registered(&tampered, None);
+    let r = cfbs::Registry::builtin().check(&tampered, None);
     assert!(r.problems.iter().any(|p| p.reason.contains("derived")), "{:?}", r.problems);
     // the run's robust certificates are the same inequalities, from the loop it flies
     let sys = &survey(SURVEY).mission.system;
@@ -212,7 +215,7 @@ fn the_vehicle_s_allocation_spans_every_wrench_and_the_plant_is_fossen_s() {
 fn bad_bluerov2_files_name_their_field() {
     let dir = Path::new("scenarios");
     let text = std::fs::read_to_string(SURVEY).unwrap();
-    let parse = |t: &str| parse_with(t, "bad.toml", Files::Folder(dir)).map(|_| ()).unwrap_err();
+    let parse = |t: &str| parse_scenario_with(t, "bad.toml", Files::Folder(dir)).map(|_| ()).unwrap_err();
     let e = parse(&text.replace("speed = 0.3", "speed = -0.3"));
     assert_eq!(e.field, "segment[1].speed");
     let e = parse(&text.replace(
@@ -233,12 +236,13 @@ fn bad_bluerov2_files_name_their_field() {
     let e = parse(&text.replace("dt = 0.01", "dt = nan"));
     assert!(e.field == "dt" || e.reason.contains("nan"), "{e:?}");
     // a gains file with a gain that is not positive
-    let g = cfbs::certify::parse_gains(
-        &std::fs::read_to_string("scenarios/gains/bluerov2.toml")
-            .unwrap()
-            .replace("ki = [1.0, 1.0, 1.0, 2.0, 2.0, 1.5]", "ki = [1.0, 0.0, 1.0, 2.0, 2.0, 1.5]"),
-    )
-    .unwrap_err();
+    let g = cfbs::Registry::builtin()
+        .parse_gains(
+            &std::fs::read_to_string("scenarios/gains/bluerov2.toml")
+                .unwrap()
+                .replace("ki = [1.0, 1.0, 1.0, 2.0, 2.0, 1.5]", "ki = [1.0, 0.0, 1.0, 2.0, 2.0, 1.5]"),
+        )
+        .unwrap_err();
     assert_eq!(g.field, "bluerov2.ki[1]");
 }
 
@@ -268,14 +272,14 @@ proptest::proptest! {
             ("vehicles/bluerov2_heavy.toml".to_string(), vehicle),
             ("gains/bluerov2.toml".to_string(), gains.clone()),
         ];
-        match parse_with(&scn, "fuzz.toml", Files::Memory(&files)) {
+        match parse_scenario_with(&scn, "fuzz.toml", Files::Memory(&files)) {
             Err(e) => proptest::prop_assert!(!e.field.is_empty() && !e.reason.is_empty(), "{e:?}"),
             Ok(s) => {
                 let r = cfbs::run_scenario(&s, "fuzz.toml", &[], None).unwrap();
                 proptest::prop_assert!(!r.checks.is_empty());
             }
         }
-        if let Err(e) = cfbs::certify::parse_gains(&gains) {
+        if let Err(e) = cfbs::Registry::builtin().parse_gains(&gains) {
             proptest::prop_assert!(!e.field.is_empty() && !e.reason.is_empty(), "{e:?}");
         }
     }
@@ -302,7 +306,7 @@ fn a_vehicle_that_cannot_push_every_way_is_refused() {
             std::fs::read_to_string("scenarios/gains/bluerov2.toml").unwrap(),
         ),
     ];
-    let e = parse_with(&scn, "flat.toml", Files::Memory(&files)).unwrap_err();
+    let e = parse_scenario_with(&scn, "flat.toml", Files::Memory(&files)).unwrap_err();
     assert_eq!(e.field, "vehicle.thrusters");
     assert!(e.reason.contains("rank"), "{e:?}");
     // a direction that is not a unit vector
@@ -316,7 +320,7 @@ fn a_vehicle_that_cannot_push_every_way_is_refused() {
             std::fs::read_to_string("scenarios/gains/bluerov2.toml").unwrap(),
         ),
     ];
-    let e = parse_with(&scn, "long.toml", Files::Memory(&files)).unwrap_err();
+    let e = parse_scenario_with(&scn, "long.toml", Files::Memory(&files)).unwrap_err();
     assert_eq!(e.field, "vehicle.thrusters[4].direction");
 }
 
@@ -329,7 +333,9 @@ fn campaign_text(missions: u64) -> String {
 #[test]
 fn a_bluerov2_campaign_runs_through_the_registry_and_catches_its_faults() {
     let dir = Path::new("scenarios/campaigns");
-    let c = cfbs::campaign::parse(&campaign_text(24), Files::Folder(dir)).unwrap();
+    let c = cfbs::Registry::builtin()
+        .parse_campaign(&campaign_text(24), Files::Folder(dir))
+        .unwrap();
     let outcome = c.run(&cfbs::campaign::Options::default()).unwrap();
     let v = &outcome.summary.verdicts;
     assert_eq!(outcome.summary.missions, 24);
@@ -350,7 +356,8 @@ fn a_bluerov2_campaign_runs_through_the_registry_and_catches_its_faults() {
     let d = f.summary.detection.as_ref().unwrap();
     assert!(d.affected > 0 && d.caught == d.affected, "{d:?}");
     // the same file's missions are the same missions
-    let again = cfbs::campaign::parse(&campaign_text(24), Files::Folder(dir))
+    let again = cfbs::Registry::builtin()
+        .parse_campaign(&campaign_text(24), Files::Folder(dir))
         .unwrap()
         .run(&Default::default())
         .unwrap();
@@ -363,7 +370,12 @@ fn a_bluerov2_campaign_runs_through_the_registry_and_catches_its_faults() {
 #[test]
 fn a_bad_bluerov2_campaign_file_names_its_field() {
     let dir = Path::new("scenarios/campaigns");
-    let parse = |t: String| cfbs::campaign::parse(&t, Files::Folder(dir)).map(|_| ()).unwrap_err();
+    let parse = |t: String| {
+        cfbs::Registry::builtin()
+            .parse_campaign(&t, Files::Folder(dir))
+            .map(|_| ())
+            .unwrap_err()
+    };
     let text = campaign_text(10);
     assert_eq!(parse(text.replace("count = [1, 5]", "count = [0, 5]")).field, "legs.count");
     assert_eq!(parse(text.replace("station = 1.0", "station = 1e308")).field, "legs.station");

@@ -82,7 +82,7 @@ fn a_mission_depends_on_the_seed_and_its_index_alone() {
     let text = d.scenario_text(&s, &[], "header");
     assert!(text.starts_with("# header\n"));
     let files = d.files(&s).unwrap();
-    let a = cfbs::scenario::parse_with(&text, "a.toml", Files::Memory(&files)).unwrap();
+    let a = cfbs::parse_scenario_with(&text, "a.toml", Files::Memory(&files)).unwrap();
     let b = d.scenario(&s, &[]).unwrap();
     let Some(a) = a.get::<cfbs::vehicles::auv::scenario::AuvScenario>() else {
         panic!("an AUV scenario")
@@ -1177,9 +1177,9 @@ fn a_campaign_killed_and_resumed_ends_as_one_never_killed() {
 fn the_first_missions_of_a_file_are_the_campaign_of_that_many() {
     let file = Path::new("scenarios/campaigns").join(format!("cfbs-test-{}-first.toml", std::process::id()));
     std::fs::write(&file, spec_text(10, 5.0, "")).unwrap();
-    let first = campaign::load_first(&file, Some(3)).unwrap();
-    let whole = campaign::load_first(&file, None).unwrap();
-    let e = campaign::load_first(&file, Some(11)).err().unwrap();
+    let first = cfbs::Registry::builtin().load_campaign(&file, Some(3)).unwrap();
+    let whole = cfbs::Registry::builtin().load_campaign(&file, None).unwrap();
+    let e = cfbs::Registry::builtin().load_campaign(&file, Some(11)).err().unwrap();
     let _ = std::fs::remove_file(&file);
     assert_eq!(e.field, "--missions", "{e}");
     assert_eq!(first.settings().missions, 3);

@@ -72,7 +72,7 @@ proptest! {
 /// guard allows, and every check passes.
 #[test]
 fn short_holds_and_legs_wait_for_the_dwell() {
-    let scn = cfbs::scenario::load(std::path::Path::new("scenarios/auv_short_holds.toml")).unwrap();
+    let scn = cfbs::load_scenario(std::path::Path::new("scenarios/auv_short_holds.toml")).unwrap();
     let r = cfbs::run_scenario(&scn, "auv_short_holds.toml", &[], None).unwrap();
     assert_eq!(r.verdict, cfbs::report::RunVerdict::Passed, "{:#?}", r.checks);
     let t: Vec<(f64, &str, &str)> = r.switches.iter().map(|s| (s.t, s.from.as_str(), s.to.as_str())).collect();

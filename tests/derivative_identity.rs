@@ -42,11 +42,11 @@ proptest! {
     /// Yaw BS and CFBS: the same identity, including BS's explicit time dependence.
     #[test]
     fn yaw_identity_holds(z in prop::collection::vec(-2.0f64..2.0, cfbs::vehicles::yaw::closed_loop::DIM - 1), t in 0.0f64..30.0, k in 0.2f64..5.0, wn in 1.0f64..80.0) {
-        use cfbs::scenario::parse;
+        use cfbs::parse_scenario;
         let text = std::fs::read_to_string("scenarios/yaw_wn_sweep.toml").unwrap()
             .replace("k_psi = 1.0", &format!("k_psi = {k}"))
             .replace("wn = [5.0, 10.0, 20.0, 40.0, 80.0]", &format!("wn = [{wn}, {}]", 2.0 * wn));
-        let scn_s = parse(&text, "yaw").expect("the scenario reads");
+        let scn_s = parse_scenario(&text, "yaw").expect("the scenario reads");
     let Some(s) = scn_s.get::<cfbs::vehicles::yaw::scenario::YawScenario>() else { panic!("yaw scenario") };
         let mut zz = z.clone();
         zz.push(t);

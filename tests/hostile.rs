@@ -2,7 +2,8 @@
 //! file kind (scenarios of each example, the vehicle, gains, certificates, SOS problems).
 //! Each is read as cfbs reads it: no panic, and every refusal names a field.
 
-use cfbs::scenario::{parse_with, Files};
+use cfbs::parse_scenario_with;
+use cfbs::scenario::Files;
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -11,7 +12,7 @@ mod mutate;
 use mutate::mutate;
 
 fn scenario(text: &str) -> Result<(), String> {
-    match parse_with(text, "fuzz.toml", Files::Folder(Path::new("scenarios"))) {
+    match parse_scenario_with(text, "fuzz.toml", Files::Folder(Path::new("scenarios"))) {
         Ok(_) => Ok(()),
         Err(e) if !e.field.is_empty() && !e.reason.is_empty() => Err(e.field),
         Err(e) => panic!("an error that names no field: {e:?}"),
@@ -23,8 +24,8 @@ fn read(file: &str) -> String {
 }
 
 /// Parses `text` as a scenario whose referenced files are in `scenarios/`.
-fn parse(text: &str) -> Result<cfbs::scenario::Scenario, cfbs::scenario::ScenarioError> {
-    parse_with(text, "v.toml", Files::Folder(Path::new("scenarios")))
+fn parse(text: &str) -> Result<cfbs::Scenario, cfbs::scenario::ScenarioError> {
+    parse_scenario_with(text, "v.toml", Files::Folder(Path::new("scenarios")))
 }
 
 fn files() -> Vec<String> {
@@ -57,7 +58,7 @@ proptest! {
         std::fs::write(dir.path().join("g.toml"), std::fs::read_to_string("scenarios/gains/paper.toml").unwrap()).unwrap();
         let scn = std::fs::read_to_string("scenarios/auv_triangle.toml").unwrap()
             .replace("vehicles/cetus2.toml", "v.toml").replace("gains/paper.toml", "g.toml");
-        if let Err(e) = parse_with(&scn, "fuzz.toml", Files::Folder(dir.path())) {
+        if let Err(e) = parse_scenario_with(&scn, "fuzz.toml", Files::Folder(dir.path())) {
             prop_assert!(e.field.starts_with("vehicle"), "{e}");
         }
     }
@@ -141,7 +142,7 @@ fn physical_meaning_is_checked() {
             .unwrap()
             .replace("vehicles/cetus2.toml", "v.toml")
             .replace("gains/paper.toml", "g.toml");
-        let e = parse_with(&scn, "t.toml", Files::Folder(dir.path())).unwrap_err();
+        let e = parse_scenario_with(&scn, "t.toml", Files::Folder(dir.path())).unwrap_err();
         assert_eq!(e.field, field, "{to}: {e}");
     }
     // a plant polynomial that would make every step expensive is refused before the run
@@ -156,7 +157,7 @@ fn physical_meaning_is_checked() {
     }
     // a deep dotted key does not make a huge message; a CR-only file is named by line
     let dotted = format!("example = \"second-order\"\n{} = 1\n", vec!["a"; 100_000].join("."));
-    let e = parse_with(&dotted, "d.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
+    let e = parse_scenario_with(&dotted, "d.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
     assert!(e.to_string().len() < 1000, "{} bytes", e.to_string().len());
 }
 
@@ -210,7 +211,7 @@ fn huge_physical_numbers_are_refused_by_name() {
     ];
     for (text, field) in refused {
         assert_ne!(text, triangle, "{field}: the mutation must apply");
-        let e = parse_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
+        let e = parse_scenario_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
         assert_eq!(e.field, field, "{e}");
     }
     for text in [
@@ -218,14 +219,14 @@ fn huge_physical_numbers_are_refused_by_name() {
         env("[environment.current]\nsigma = 10.0\ntau = 0.01"),
         env("[environment]\nmodel_error = 10.0"),
     ] {
-        parse_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+        parse_scenario_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap();
     }
     let rov = std::fs::read_to_string("scenarios/bluerov2_survey.toml").unwrap();
     for (from, to, field) in [
         ("t_end", "model_error = 1e300\nt_end", "model_error"),
         ("t_end", "current = [0.0, 1e300, 0.0]\nt_end", "current[1]"),
     ] {
-        let e = parse_with(&rov.replacen(from, to, 1), "r.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
+        let e = parse_scenario_with(&rov.replacen(from, to, 1), "r.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
         assert_eq!(e.field, field, "{e}");
     }
 }
@@ -280,7 +281,7 @@ fn huge_numbers_of_the_examples_and_the_surfaces_are_refused_by_name() {
         (hull("beam = 1e300"), "surfaces.pool.beam"),
     ];
     for (text, field) in cases {
-        let e = parse_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
+        let e = parse_scenario_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
         assert_eq!(e.field, field, "{e}");
         assert!(e.reason.contains("beyond the physical bound"), "{e}");
     }
@@ -290,7 +291,7 @@ fn huge_numbers_of_the_examples_and_the_surfaces_are_refused_by_name() {
         pool.replace("centre_depth = 11.58", "centre_depth = 11000.0"),
         hull("draft = 4.5"),
     ] {
-        parse_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+        parse_scenario_with(&text, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap();
     }
 }
 
@@ -307,7 +308,7 @@ fn huge_vehicle_numbers_are_refused_by_name() {
             ("gains/paper.toml".to_string(), read("gains/paper.toml")),
             ("gains/bluerov2.toml".to_string(), read("gains/bluerov2.toml")),
         ];
-        parse_with(&read(scenario), "v.toml", Files::Memory(&files))
+        parse_scenario_with(&read(scenario), "v.toml", Files::Memory(&files))
     };
     let (auv, rov) = (read("vehicles/cetus2.toml"), read("vehicles/bluerov2_heavy.toml"));
     let auv_case = |from: &str, to: &str| load("auv_b2_attitude.toml", "vehicles/cetus2.toml", auv.replacen(from, to, 1));
@@ -348,16 +349,16 @@ fn a_named_pipe_is_refused_not_waited_on() {
     assert!(made.is_ok_and(|s| s.success()), "mkfifo");
     let e = cfbs::input::read_text(&pipe).unwrap_err();
     assert!(e.to_string().contains("named pipe"), "{e}");
-    let e = cfbs::scenario::load(&pipe).unwrap_err();
+    let e = cfbs::load_scenario(&pipe).unwrap_err();
     assert!(e.to_string().contains("named pipe"), "{e}");
     let text = std::fs::read_to_string("scenarios/auv_triangle.toml")
         .unwrap()
         .replace("vehicles/cetus2.toml", "vehicles/p.toml")
         .replace("gains/paper.toml", "../../scenarios/gains/paper.toml");
-    let e = parse_with(&text, "t.toml", Files::Folder(&dir)).unwrap_err();
+    let e = parse_scenario_with(&text, "t.toml", Files::Folder(&dir)).unwrap_err();
     assert_eq!(e.field, "vehicle", "{e}");
     assert!(e.reason.contains("named pipe"), "{e}");
-    let e = cfbs::certify::read_gains(&pipe).unwrap_err();
+    let e = cfbs::Registry::builtin().read_gains(&pipe).unwrap_err();
     assert!(e.to_string().contains("named pipe"), "{e}");
     let e = cfbs::input::read_bytes(&dir).unwrap_err();
     assert!(e.to_string().contains("folder") || e.to_string().contains("directory"), "{e}");
@@ -398,7 +399,7 @@ fn a_vector_of_the_wrong_length_is_refused_not_cut() {
         ("vehicles/bluerov2_heavy.toml".to_string(), vehicle),
         ("gains/bluerov2.toml".to_string(), read("scenarios/gains/bluerov2.toml")),
     ];
-    let e = parse_with(&rov, "v.toml", Files::Memory(&files)).unwrap_err();
+    let e = parse_scenario_with(&rov, "v.toml", Files::Memory(&files)).unwrap_err();
     assert!(e.field.contains("inertia"), "{e}");
     // the right lengths read as before
     assert!(parse(&auv).is_ok() && parse(&nav).is_ok() && parse(&rov).is_ok());
@@ -465,7 +466,7 @@ fn a_table_given_as_an_array_is_refused_by_name() {
                 let mut bad = doc.clone();
                 replace(&mut bad, &path, with.clone());
                 let body = toml::to_string(&bad).unwrap();
-                let e = parse_with(&body, "t.toml", Files::Folder(Path::new("scenarios")))
+                let e = parse_scenario_with(&body, "t.toml", Files::Folder(Path::new("scenarios")))
                     .err()
                     .unwrap_or_else(|| panic!("{file}: {path} = {with} was accepted"));
                 assert!(e.field.starts_with(&path), "{file}: {path} = {with}: {e}");

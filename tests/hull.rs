@@ -5,8 +5,9 @@
 
 use cfbs::checks::CheckId;
 use cfbs::report::RunVerdict;
-use cfbs::scenario::{load, parse_with, Files};
+use cfbs::scenario::Files;
 use cfbs::vehicles::auv::hull::{stl_bytes, wigley_triangles, MeshHull, TriMesh};
+use cfbs::{load_scenario, parse_scenario_with};
 use nalgebra::Vector3;
 use std::path::Path;
 
@@ -75,7 +76,7 @@ fn the_mesh_and_its_rays_agree_with_the_analytic_hull() {
 
 #[test]
 fn b3_follows_the_stl_hull_at_its_standoff_on_the_range_sensors() {
-    let scn = load(Path::new(SCENARIO)).unwrap();
+    let scn = load_scenario(Path::new(SCENARIO)).unwrap();
     let r = cfbs::run_scenario(&scn, SCENARIO, &[], None).unwrap();
     // every stability claim holds; the certified bounds are wider than the default
     // tolerances (docs/CHECKS.md, mission_outcome)
@@ -94,7 +95,7 @@ fn b3_follows_the_stl_hull_at_its_standoff_on_the_range_sensors() {
     assert!(nav.passed, "{}", nav.summary);
 }
 
-fn scenario_with_file(dir: &Path, bytes: &[u8]) -> Result<cfbs::scenario::Scenario, cfbs::scenario::ScenarioError> {
+fn scenario_with_file(dir: &Path, bytes: &[u8]) -> Result<cfbs::Scenario, cfbs::scenario::ScenarioError> {
     std::fs::write(dir.join("hull.stl"), bytes).unwrap();
     for f in ["vehicles/cetus2.toml", "gains/paper.toml"] {
         std::fs::create_dir_all(dir.join(f).parent().unwrap()).unwrap();
@@ -103,7 +104,7 @@ fn scenario_with_file(dir: &Path, bytes: &[u8]) -> Result<cfbs::scenario::Scenar
     let text = std::fs::read_to_string(SCENARIO)
         .unwrap()
         .replace("hulls/wigley_30m.stl", "hull.stl");
-    parse_with(&text, "t.toml", Files::Folder(dir))
+    parse_scenario_with(&text, "t.toml", Files::Folder(dir))
 }
 
 #[test]
@@ -147,7 +148,7 @@ fn hostile_stl_files_are_refused_with_the_field_named() {
     let text = std::fs::read_to_string(SCENARIO)
         .unwrap()
         .replace("hulls/wigley_30m.stl", "missing.stl");
-    let e = parse_with(&text, "t.toml", Files::Folder(dir.path())).unwrap_err();
+    let e = parse_scenario_with(&text, "t.toml", Files::Folder(dir.path())).unwrap_err();
     assert_eq!(e.field, "surfaces.hull.file", "{}", e.reason);
     for origin in [[f64::NAN, 0.0, 0.0], [1e9, 0.0, 0.0]] {
         let mut unread = MeshHull {
@@ -165,6 +166,6 @@ fn ranges_need_the_navigation_system() {
     let start = text.find("[navigation]").unwrap();
     let end = text.find("[[segment]]").unwrap();
     let without = format!("{}{}", &text[..start], &text[end..]);
-    let e = parse_with(&without, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
+    let e = parse_scenario_with(&without, "t.toml", Files::Folder(Path::new("scenarios"))).unwrap_err();
     assert!(e.field.ends_with("sensing"), "{}: {}", e.field, e.reason);
 }

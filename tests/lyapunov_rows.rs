@@ -5,7 +5,7 @@
 //! the second-order example. And the states the AUV says `V` does not read
 //! (`ClosedLoop::lyapunov_ignores`) have a partial derivative of exactly 0 there.
 
-use cfbs::scenario::load;
+use cfbs::load_scenario;
 use cfbs::sim::trace::Trace;
 use cfbs::sim::Mission;
 use cfbs::system::{behavior, ClosedLoop};
@@ -37,7 +37,7 @@ fn auv_missions() -> Vec<(&'static str, Mission<AuvLoop>)> {
     ]
     .into_iter()
     .map(|file| {
-        let scn = load(Path::new(file)).expect("the scenario reads");
+        let scn = load_scenario(Path::new(file)).expect("the scenario reads");
         (file, scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone())
     })
     .collect()
@@ -53,11 +53,11 @@ fn the_recorded_v_of_every_behavior_is_its_lyapunov_function_bit_for_bit() {
         let trace = m.simulate().expect("the run finishes");
         recorded_is_each(&m, &trace);
     }
-    let scn = load(Path::new("scenarios/bluerov2_survey.toml")).expect("the scenario reads");
+    let scn = load_scenario(Path::new("scenarios/bluerov2_survey.toml")).expect("the scenario reads");
     let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
     m.config.t_end = 30.0;
     recorded_is_each(&m, &m.simulate().expect("the run finishes"));
-    let scn = load(Path::new("scenarios/second_order_paper.toml")).expect("the scenario reads");
+    let scn = load_scenario(Path::new("scenarios/second_order_paper.toml")).expect("the scenario reads");
     let m = scn.get::<SecondOrderScenario>().expect("a second-order scenario").mission.clone();
     recorded_is_each(&m, &m.simulate().expect("the run finishes"));
 }

@@ -15,7 +15,8 @@ use cfbs::navigation::lbl::Lbl;
 use cfbs::navigation::pressure::Pressure;
 use cfbs::navigation::sensor::{Aiding, Reading};
 use cfbs::report::{RunReport, RunVerdict};
-use cfbs::scenario::{load, parse_with, Files};
+use cfbs::scenario::Files;
+use cfbs::{load_scenario, parse_scenario_with};
 use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use std::path::Path;
@@ -24,7 +25,7 @@ const TRIANGLE: &str = "scenarios/auv_triangle_nav.toml";
 const SURFACE: &str = "scenarios/auv_surface_nav.toml";
 
 fn run(file: &str, faults: &[Fault]) -> RunReport {
-    let scn = load(Path::new(file)).expect("the scenario reads");
+    let scn = load_scenario(Path::new(file)).expect("the scenario reads");
     cfbs::run_scenario(&scn, file, faults, None).expect("the run completes")
 }
 
@@ -110,7 +111,7 @@ fn a_run_too_short_for_the_nees_test_is_not_verified() {
 
 #[test]
 fn navigation_faults_need_a_navigation_table() {
-    let scn = load(Path::new("scenarios/auv_triangle.toml")).unwrap();
+    let scn = load_scenario(Path::new("scenarios/auv_triangle.toml")).unwrap();
     let e = cfbs::run_scenario(&scn, "t.toml", &[Fault::NavFlipDvlBeam], None).unwrap_err();
     assert!(e.to_string().contains("[navigation]"), "{e}");
 }
@@ -224,8 +225,8 @@ fn the_chi_square_test_rejects_overconfident_and_overcautious_filters() {
     assert!(ChiSquareTest::new(0.0, 0.0, 0, 0.01).is_none(), "no samples, no verdict");
 }
 
-fn parse(text: &str) -> Result<cfbs::scenario::Scenario, cfbs::scenario::ScenarioError> {
-    parse_with(text, "t.toml", Files::Folder(Path::new("scenarios")))
+fn parse(text: &str) -> Result<cfbs::Scenario, cfbs::scenario::ScenarioError> {
+    parse_scenario_with(text, "t.toml", Files::Folder(Path::new("scenarios")))
 }
 
 #[test]
@@ -301,7 +302,7 @@ fn a_bad_navigation_table_is_refused_with_its_field_named() {
 
 #[test]
 fn the_trace_holds_truth_estimate_and_three_sigma() {
-    let scn = load(Path::new(TRIANGLE)).unwrap();
+    let scn = load_scenario(Path::new(TRIANGLE)).unwrap();
     let s = scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap();
     let trace = s.mission.simulate().unwrap();
     let err = trace.state_index("nav_err_n").unwrap();

@@ -4,11 +4,11 @@
 
 use cfbs::checks::{CheckId, CheckResult, Status};
 use cfbs::fault::Fault;
-use cfbs::outcome::{self, Arrivals, Excursions, Extreme, Guarantee, Signal, Tolerances, Unreached};
-use cfbs::report::metrics::ErrorStat;
+use cfbs::outcome::{self, Arrivals, ErrorStat, Excursions, Extreme, Guarantee, Signal, Tolerances, Unreached};
+use cfbs::parse_scenario_with;
 use cfbs::report::{RunReport, RunVerdict};
-use cfbs::run::run_scenario;
-use cfbs::scenario::{parse_with, Files};
+use cfbs::run_scenario;
+use cfbs::scenario::Files;
 use std::path::Path;
 
 /// The triangle (sec. 5.2.1) with its thrusters limited to `thrust` percent, and `faults`.
@@ -16,7 +16,7 @@ fn triangle(thrust: f64, faults: &[Fault]) -> RunReport {
     let text = std::fs::read_to_string("scenarios/auv_triangle.toml").unwrap();
     assert!(text.contains("\nthrust_limit = 100.0\n"));
     let text = text.replacen("\nthrust_limit = 100.0\n", &format!("\nthrust_limit = {thrust:?}\n"), 1);
-    let scn = parse_with(&text, "variant.toml", Files::Folder(Path::new("scenarios"))).unwrap_or_else(|e| panic!("{e}"));
+    let scn = parse_scenario_with(&text, "variant.toml", Files::Folder(Path::new("scenarios"))).unwrap_or_else(|e| panic!("{e}"));
     run_scenario(&scn, "variant.toml", faults, None).unwrap()
 }
 
@@ -178,7 +178,7 @@ fn a_waypoint_never_reached_fails_unless_the_mission_allows_it() {
 fn a_bound_wider_than_the_tolerance_is_not_verified() {
     let text = std::fs::read_to_string("scenarios/bluerov2_survey_current.toml").unwrap();
     let run = |t: &str| {
-        let scn = parse_with(t, "rov.toml", Files::Folder(Path::new("scenarios"))).unwrap_or_else(|e| panic!("{e}"));
+        let scn = parse_scenario_with(t, "rov.toml", Files::Folder(Path::new("scenarios"))).unwrap_or_else(|e| panic!("{e}"));
         run_scenario(&scn, "rov.toml", &[], None).unwrap()
     };
     let r = run(&text);
@@ -200,7 +200,7 @@ fn a_bound_wider_than_the_tolerance_is_not_verified() {
 fn tolerances_are_checked_by_name() {
     let text = std::fs::read_to_string("scenarios/auv_triangle.toml").unwrap();
     let parse = |extra: &str| {
-        parse_with(
+        parse_scenario_with(
             &format!("{text}\n[tolerances]\n{extra}\n"),
             "t.toml",
             Files::Folder(Path::new("scenarios")),
@@ -226,7 +226,7 @@ fn tolerances_are_checked_by_name() {
 fn the_certified_rates_stand_beside_the_best_their_vertices_allow() {
     use cfbs::system::{Behavior, ClosedLoop, Structured};
     use cfbs::vehicles::auv::scenario::AuvScenario;
-    let scn = cfbs::scenario::load(Path::new("scenarios/auv_triangle_field.toml")).unwrap();
+    let scn = cfbs::load_scenario(Path::new("scenarios/auv_triangle_field.toml")).unwrap();
     let sys = &scn.get::<AuvScenario>().unwrap().mission.system;
     let certs = cfbs::certify::robust_certificates(sys);
     let mut rates = Vec::new();
@@ -282,7 +282,7 @@ fn no_passing_v_tilde_is_drawn_above_its_limit() {
         assert!(drawn > 1000);
         (above, above_bare)
     }
-    let scn = cfbs::scenario::load(Path::new("scenarios/auv_triangle.toml")).unwrap();
+    let scn = cfbs::load_scenario(Path::new("scenarios/auv_triangle.toml")).unwrap();
     let auv = &scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap().mission;
     let (above, above_bare) = case(auv);
     assert_eq!(above, 0);
@@ -290,7 +290,7 @@ fn no_passing_v_tilde_is_drawn_above_its_limit() {
         above_bare > 0,
         "the bare bound is crossed at the rounding level (the allowance decides)"
     );
-    let scn = cfbs::scenario::load(Path::new("scenarios/bluerov2_survey.toml")).unwrap();
+    let scn = cfbs::load_scenario(Path::new("scenarios/bluerov2_survey.toml")).unwrap();
     let rov = &scn.get::<cfbs::vehicles::bluerov2::scenario::RovScenario>().unwrap().mission;
     assert_eq!(case(rov).0, 0);
 }

@@ -7,7 +7,7 @@
 //! checks take the recorded field for the nominal one at unsaturated rows: there the
 //! nominal loop's own field is the recorded one, bit for bit.
 
-use cfbs::scenario::load;
+use cfbs::load_scenario;
 use cfbs::sim::trace::Trace;
 use cfbs::sim::Mission;
 use cfbs::system::{ClosedLoop, Structured};
@@ -41,7 +41,7 @@ fn recorded_against_fresh<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, saturate
 }
 
 fn auv(file: &str, thrust_limit_pct: f64) -> Mission<AuvLoop> {
-    let scn = load(Path::new(file)).expect("the scenario reads");
+    let scn = load_scenario(Path::new(file)).expect("the scenario reads");
     let mut m = scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone();
     m.system.plant.thrust_limit_pct = thrust_limit_pct;
     m.config.t_end = 60.0;
@@ -50,7 +50,7 @@ fn auv(file: &str, thrust_limit_pct: f64) -> Mission<AuvLoop> {
 
 /// The BlueROV2 scenario `file` for 60 s, at thrust limit `thrust_limit` (N) if given.
 fn rov(file: &str, thrust_limit: Option<f64>) -> Mission<RovLoop> {
-    let scn = load(Path::new(file)).expect("the scenario reads");
+    let scn = load_scenario(Path::new(file)).expect("the scenario reads");
     let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
     if let Some(l) = thrust_limit {
         m.system.plant.params.thrust_limit = l;
@@ -74,7 +74,7 @@ fn the_auv_records_the_readout_a_fresh_evaluation_gives() {
         let saturated = recorded_against_fresh(&m, &trace, |r| AuvReadout::read(r).saturated);
         assert_eq!(saturated > 0, saturates, "{file}: {saturated} of {} rows", trace.len());
         assert!(saturated < trace.len(), "{file}");
-        let metrics = <AuvLoop as cfbs::vehicles::Metrics>::metrics(&m, &trace).expect("metrics");
+        let metrics = <AuvLoop as cfbs::outcome::judge::Metrics>::metrics(&m, &trace).expect("metrics");
         assert_eq!(metrics.saturated_seconds > 0.0, saturated > 0, "{file}");
     }
 }
@@ -90,7 +90,7 @@ fn the_bluerov2_records_the_readout_a_fresh_evaluation_gives() {
         let saturated = recorded_against_fresh(&m, &trace, |r| RovReadout::read(r).saturated);
         assert_eq!(saturated > 0, limit.is_some(), "{file}: {saturated} saturated rows");
         assert!(saturated < trace.len(), "{file}");
-        let metrics = <RovLoop as cfbs::vehicles::Metrics>::metrics(&m, &trace).expect("metrics");
+        let metrics = <RovLoop as cfbs::outcome::judge::Metrics>::metrics(&m, &trace).expect("metrics");
         assert_eq!(metrics.saturated_seconds > 0.0, saturated > 0, "{file}");
     }
 }

@@ -3,10 +3,11 @@
 //! of each behavior's error vector `nu` equals `(-K + S(sigma)) nu` with the behavior's
 //! exposed matrices and the coefficients at that state.
 
-use cfbs::scenario::{load, parse, SECOND_ORDER_PAPER};
+use cfbs::scenario::SECOND_ORDER_PAPER;
 use cfbs::system::{Behavior, Structured};
 use cfbs::vehicles::auv::controller::AuvBehavior;
 use cfbs::vehicles::second_order::closed_loop::SecondOrderBehavior;
+use cfbs::{load_scenario, parse_scenario};
 use num_dual::Dual64;
 use std::path::Path;
 
@@ -33,7 +34,7 @@ fn lcg(seed: &mut u64) -> f64 {
 
 #[test]
 fn second_order_behaviors_have_their_exposed_structure() {
-    let scn_s = parse(SECOND_ORDER_PAPER, "paper").expect("the scenario reads");
+    let scn_s = parse_scenario(SECOND_ORDER_PAPER, "paper").expect("the scenario reads");
     let Some(s) = scn_s.get::<cfbs::vehicles::second_order::scenario::SecondOrderScenario>() else {
         panic!()
     };
@@ -55,7 +56,7 @@ fn auv_behaviors_have_their_exposed_structure() {
         ("scenarios/auv_triangle.toml", 0, AuvBehavior::B2),
         ("scenarios/auv_surface.toml", 1, AuvBehavior::B3),
     ] {
-        let scn_s = load(Path::new(file)).expect("the scenario reads");
+        let scn_s = load_scenario(Path::new(file)).expect("the scenario reads");
         let Some(s) = scn_s.get::<cfbs::vehicles::auv::scenario::AuvScenario>() else {
             panic!()
         };
@@ -83,7 +84,7 @@ fn auv_behaviors_have_their_exposed_structure() {
 fn the_auv_coefficients_lie_in_each_envelope_within_its_angles() {
     use cfbs::kernel::envelope;
     use cfbs::kernel::rational::to_f64;
-    let scn = load(Path::new("scenarios/auv_triangle.toml")).expect("the scenario reads");
+    let scn = load_scenario(Path::new("scenarios/auv_triangle.toml")).expect("the scenario reads");
     let sys = &scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap().mission.system;
     let outside = |b: AuvBehavior, env: &envelope::Envelope, z: &[f64]| -> Option<String> {
         let names = sys.structure(b).sigma;

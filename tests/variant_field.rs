@@ -8,7 +8,7 @@
 //! estimate nothing shares its control; a variant with another controller does not either,
 //! and taking its field from the row would be wrong.
 
-use cfbs::scenario::load;
+use cfbs::load_scenario;
 use cfbs::sim::trace::Trace;
 use cfbs::sim::Mission;
 use cfbs::system::Structured;
@@ -19,7 +19,7 @@ use cfbs::vehicles::bluerov2::scenario::RovScenario;
 use std::path::Path;
 
 fn auv(file: &str, thrust_limit_pct: f64, t_end: f64) -> Mission<AuvLoop> {
-    let scn = load(Path::new(file)).expect("the scenario reads");
+    let scn = load_scenario(Path::new(file)).expect("the scenario reads");
     let mut m = scn.get::<AuvScenario>().expect("an AUV scenario").mission.clone();
     m.system.plant.thrust_limit_pct = thrust_limit_pct;
     m.config.t_end = t_end;
@@ -126,7 +126,7 @@ fn the_bluerov2s_variants_share_its_control_under_current_model_error_and_satura
     // the survey under its current, with drag 1.2 times the model's and a thrust limit
     // of 1 N (it saturates): the nominal loop, the three channels and the model error's
     // two extremes, each from the row bit for bit
-    let scn = load(Path::new("scenarios/bluerov2_survey_current.toml")).expect("the scenario reads");
+    let scn = load_scenario(Path::new("scenarios/bluerov2_survey_current.toml")).expect("the scenario reads");
     let mut m = scn.get::<RovScenario>().expect("a BlueROV2 scenario").mission.clone();
     m.config.t_end = 40.0;
     let limit = 1.0;

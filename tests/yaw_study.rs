@@ -1,13 +1,13 @@
 //! Section 1.2.1: CFBS approaches conventional backstepping as 1/wn. The study runs
 //! through the library exactly as `cfbs run scenarios/yaw_wn_sweep.toml` does.
 
-use cfbs::run::run_scenario;
-use cfbs::scenario::{load, parse};
+use cfbs::run_scenario;
+use cfbs::{load_scenario, parse_scenario};
 use std::path::Path;
 
 #[test]
 fn cfbs_minus_bs_scales_like_one_over_wn() {
-    let scn = load(Path::new("scenarios/yaw_wn_sweep.toml")).unwrap();
+    let scn = load_scenario(Path::new("scenarios/yaw_wn_sweep.toml")).unwrap();
     let r = run_scenario(&scn, "yaw_wn_sweep.toml", &[], None).unwrap();
     let c = r.checks.iter().find(|c| c.name == "bs_cfbs_distance").unwrap();
     let slope = c.figures["fitted_slope"].as_f64().unwrap();
@@ -22,7 +22,7 @@ fn study_with(edits: &[(&str, &str)]) -> cfbs::report::RunReport {
         assert!(text.contains(from), "{from}");
         text = text.replacen(from, to, 1);
     }
-    let scn = parse(&text, "yaw-edited").unwrap();
+    let scn = parse_scenario(&text, "yaw-edited").unwrap();
     run_scenario(&scn, "yaw-edited", &[], None).unwrap()
 }
 
@@ -68,8 +68,8 @@ fn an_inconsistent_start_is_outside_the_claim_not_a_failure() {
 /// times BS's, does not: from a start without error both track with errors of O(1/wn).)
 #[test]
 fn cfbs_with_another_model_than_bs_fails_the_scaling() {
-    use cfbs::vehicles::VehicleScenario;
-    let scn = load(Path::new("scenarios/yaw_wn_sweep.toml")).unwrap();
+    use cfbs::vehicle::VehicleScenario;
+    let scn = load_scenario(Path::new("scenarios/yaw_wn_sweep.toml")).unwrap();
     let mut study = scn.get::<cfbs::vehicles::yaw::scenario::YawScenario>().unwrap().clone();
     let other = cfbs::poly::Poly::parse("-1.0*r - 0.1*r^3", &["r"]).unwrap();
     for (_, m) in &mut study.cfbs {
@@ -87,7 +87,7 @@ fn drop_backstepping_fails_the_yaw_identity() {
     let text = std::fs::read_to_string("scenarios/yaw_wn_sweep.toml")
         .unwrap()
         .replace("e_r = 0.0", "e_r = 0.5");
-    let scn = parse(&text, "yaw-excited").unwrap();
+    let scn = parse_scenario(&text, "yaw-excited").unwrap();
     let clean = run_scenario(&scn, "yaw-excited", &[], None).unwrap();
     assert!(clean.checks.iter().filter(|c| c.name == "lyapunov_derivative").all(|c| c.passed));
     let r = run_scenario(&scn, "yaw-excited", &[cfbs::fault::Fault::DropBackstepping], None).unwrap();

@@ -358,3 +358,9 @@ macro_rules! environment_schema {
     };
 }
 pub(crate) use environment_schema;
+
+/// The first 16 characters of a digest, for messages (a digest read from a file may be
+/// anything).
+pub fn short(digest: &str) -> String {
+    digest.chars().take(16).collect()
+}

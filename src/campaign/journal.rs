@@ -6,8 +6,10 @@
 //! faults and cfbs version it is of; a last line cut off by the kill is dropped (its mission
 //! runs again). The journal is removed once the output folder is written.
 
+use super::error::CampaignError;
+use super::generator::Case;
+use super::shard::Shard;
 use super::summary::MissionResult;
-use super::{CampaignError, Case, Shard};
 use crate::report::OutputError;
 use serde::{Deserialize, Serialize};
 use std::fs::File;
@@ -121,7 +123,7 @@ fn read(path: &Path, bytes: &[u8], header: &Header) -> Result<(Vec<Entry>, usize
     if theirs != *header {
         return Err(refuse(format!(
             "the journal is of another run (digest {}, shard {}, faults {:?}, shrink {}, cfbs {}); run without --resume to start again",
-            super::output::short(&theirs.digest),
+            super::common::short(&theirs.digest),
             theirs.shard,
             theirs.faults,
             theirs.shrink,

@@ -2,7 +2,7 @@
 //! its verdict is decided on, and the mission's tracking errors.
 
 use crate::checks::{CheckId, CheckResult};
-use crate::report::metrics::MissionMetrics;
+use crate::outcome::metrics::MissionMetrics;
 use serde::{Deserialize, Serialize};
 
 /// Which end of a figure is the bad one.

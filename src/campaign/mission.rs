@@ -7,7 +7,8 @@ use super::summary::{CheckEntry, MissionResult};
 use crate::checks::robust::RobustCertificate;
 use crate::checks::{CheckId, CheckResult, Status};
 use crate::kernel::structure::ErrorStructure;
-use crate::report::{metrics, RunVerdict};
+use crate::outcome::metrics;
+use crate::report::RunVerdict;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::{Behavior, Structured};
@@ -62,7 +63,7 @@ pub struct Checked {
 }
 
 /// Simulates `m` and runs every check, `mission_outcome` against `tol` among them.
-pub fn check<S: crate::vehicles::Metrics>(
+pub fn check<S: crate::outcome::judge::Metrics>(
     m: &Mission<S>,
     thin: usize,
     cache: &CertificateCache,
@@ -84,7 +85,7 @@ pub fn check<S: crate::vehicles::Metrics>(
     let (mut checks, evaluation) = crate::run::check_structured(m, &trace, &certs, thin);
     let metrics = S::metrics(m, &trace);
     if let Some(mm) = &metrics {
-        checks.push(crate::vehicles::outcome(m, &trace, &evaluation, &certs, tol, mm).0);
+        checks.push(crate::outcome::judge::judge(m, &trace, &evaluation, &certs, tol, mm).0);
     }
     Checked {
         verdict: RunVerdict::of(&checks),

@@ -3,10 +3,12 @@
 //! each failure's `scenario.toml` (and `shrunk.toml`) beside the vehicle and gains they
 //! read. Written in one step ([`crate::report::staging`]): all of it or nothing.
 
+use super::error::CampaignError;
+use super::generator::{failure_file, Campaign, Generator, Outcome};
 use super::margin::Margin;
 use super::records;
+use super::shard::Shard;
 use super::summary::{MissionResult, Summary};
-use super::{failure_file, CampaignError, Generator, Outcome, Shard};
 use crate::report::{plot, staging::Staging, write_atomic, OutputError};
 use serde::{Deserialize, Serialize};
 use std::fs;
@@ -137,18 +139,12 @@ pub fn write_mission<G: Generator>(
     let header = format!(
         "cfbs campaign \"{}\" (digest {}), seed {}, mission {index}\nreproduce: cfbs run scenario.toml",
         &spec.common().name,
-        short(&spec.common().digest),
+        super::common::short(&spec.common().digest),
         spec.common().seed
     );
     write(dir, "scenario.toml", spec.scenario_text(&draw, &all, &header).as_bytes())?;
     staging.commit()?;
     Ok("scenario.toml")
-}
-
-/// The first 16 characters of a digest, for messages (a digest read from a file may be
-/// anything).
-pub(crate) fn short(digest: &str) -> String {
-    digest.chars().take(16).collect()
 }
 
 fn merge_error(dir: &Path, reason: impl Into<String>) -> CampaignError {
@@ -194,7 +190,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, CampaignError> {
 /// of each shard to simulate again, drawn from `seed`.
 pub struct Audit<'a> {
     /// The campaign, read from the user's own file.
-    pub spec: &'a dyn super::Campaign,
+    pub spec: &'a dyn Campaign,
     /// Missions per shard.
     pub per_shard: usize,
     /// Seed of the draw of the missions.
@@ -217,7 +213,7 @@ pub fn merge_audited(dirs: &[PathBuf], out: &Path, audit: Option<Audit<'_>>) -> 
                 d,
                 format!(
                     "shard.json: cfbs_version: written by cfbs {}, this is {} (another version may judge a mission otherwise)",
-                    short(&info.cfbs_version),
+                    super::common::short(&info.cfbs_version),
                     env!("CARGO_PKG_VERSION")
                 ),
             ));
@@ -254,8 +250,8 @@ pub fn merge_audited(dirs: &[PathBuf], out: &Path, audit: Option<Audit<'_>>) -> 
                     d,
                     format!(
                         "a different campaign (digest {} against {} in {})",
-                        short(&info.digest),
-                        short(&i0.digest),
+                        super::common::short(&info.digest),
+                        super::common::short(&i0.digest),
                         first.display()
                     ),
                 ));
@@ -383,8 +379,8 @@ fn audit_shards(
                 d,
                 format!(
                     "shard.json: digest: {} where the campaign file's is {} (not a shard of that campaign)",
-                    short(&info.digest),
-                    short(&common.digest)
+                    super::common::short(&info.digest),
+                    super::common::short(&common.digest)
                 ),
             ));
         }
@@ -439,8 +435,8 @@ fn read_records(dir: &Path, info: &ShardInfo, summary: &Summary) -> Result<Vec<M
             dir,
             format!(
                 "{name}: its SHA-256 is {}, shard.json says {} (the file was altered, cut or replaced)",
-                short(&hash),
-                short(&info.records_sha256)
+                super::common::short(&hash),
+                super::common::short(&info.records_sha256)
             ),
         ));
     }

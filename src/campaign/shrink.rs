@@ -3,8 +3,9 @@
 //! a failure still fails one of the checks (of the same behaviors) it failed; a missed
 //! fault still changes the run without a check failing, on a baseline that passes.
 
+use super::error::CampaignError;
+use super::generator::Generator;
 use super::mission::{self, CertificateCache};
-use super::{CampaignError, Generator};
 use crate::checks::CheckResult;
 use crate::fault::Fault;
 use crate::report::RunVerdict;

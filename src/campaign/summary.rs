@@ -236,7 +236,7 @@ pub struct Summary {
     pub format: u32,
     /// The campaign's name.
     pub name: String,
-    /// [`super::Generator::digest`].
+    /// [`super::generator::Generator`].
     pub digest: String,
     /// Its seed.
     pub seed: u64,
@@ -268,7 +268,7 @@ pub struct CheckEntry {
     /// Not applicable, and judged by a counterpart.
     pub covered: bool,
     /// The figure its verdict is decided on, and the time it refers to.
-    #[serde(with = "super::records::figure_at")]
+    #[serde(with = "super::figure_json::figure_at")]
     pub figure: Option<(f64, Option<f64>)>,
 }
 
@@ -284,7 +284,7 @@ pub struct MissionResult {
     /// Its checks.
     pub checks: Vec<CheckEntry>,
     /// Per margin, its value.
-    #[serde(with = "super::records::margins")]
+    #[serde(with = "super::figure_json::margins")]
     pub margins: Vec<(Margin, f64)>,
     /// The mission to list, if any.
     pub failure: Option<Failure>,
@@ -385,7 +385,7 @@ impl Summary {
     /// `total`), each histogram has the fixed bins, and a faulted campaign's detection
     /// figures cover its missions once. `cfbs campaign merge` adds only summaries that
     /// pass, so that sums cannot overflow and no count is carried over unexamined.
-    pub fn validate(&self, shards: &[super::Shard], total: u64) -> Result<(), FieldError> {
+    pub fn validate(&self, shards: &[super::shard::Shard], total: u64) -> Result<(), FieldError> {
         let n = self.missions;
         let sum = |xs: &[u64]| xs.iter().try_fold(0u64, |a, &x| a.checked_add(x));
         let ours = |field: String, m: u64| -> Result<(), FieldError> {
@@ -549,7 +549,7 @@ impl Summary {
             "{} missions (seed {}, campaign digest `{}`).  \nVerdicts: **{} passed, {} failed, {} not verified**.\n",
             self.missions,
             self.seed,
-            super::output::short(&self.digest),
+            super::common::short(&self.digest),
             v.passed,
             v.failed,
             v.not_verified

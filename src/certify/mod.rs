@@ -6,7 +6,6 @@
 //! counter-witness) or `undecided`; nothing is `proved` on a floating tolerance.
 
 pub mod rates;
-pub mod regress;
 
 use crate::gains::GainSet;
 use crate::kernel::statement::{self, Statement, Subject};
@@ -16,7 +15,7 @@ use std::path::Path;
 use std::time::Instant;
 
 pub use crate::kernel::certificate::{check, check_with, read, Certificate, CheckReport, ClaimRecord};
-use crate::kernel::system::{Coefficients, SystemClaims};
+use crate::kernel::system::{Coefficients, Derivation, SystemClaims};
 pub use crate::kernel::verify::Verdict;
 
 /// The evidence for one claim, and how it was found (informative). A dissipation claim
@@ -134,38 +133,27 @@ pub struct Gains {
     pub systems: Vec<SystemClaims>,
 }
 
-/// Reads a gains file's text with every registered vehicle's derivations
-/// ([`crate::vehicles::derivations`]): a table no vehicle reads is refused by name.
-pub fn parse_gains(text: &str) -> Result<Gains, crate::kernel::FieldError> {
+/// Reads a gains file's text with `derivations` (each vehicle's): a table none of them
+/// reads is refused by name.
+pub fn parse_gains(text: &str, derivations: &[&dyn Derivation]) -> Result<Gains, crate::kernel::FieldError> {
     let canonical = crate::kernel::gains::canonical_toml(text)?;
-    let systems = crate::kernel::system::derive_all(&canonical, &crate::vehicles::derivations())?;
+    let systems = crate::kernel::system::derive_all(&canonical, derivations)?;
     Ok(Gains { canonical, systems })
 }
 
-/// Reads a gains file ([`parse_gains`]).
-pub fn read_gains(path: &Path) -> Result<Gains, CertifyError> {
+/// Reads the gains file at `path` ([`parse_gains`]).
+pub fn read_gains(path: &Path, derivations: &[&dyn Derivation]) -> Result<Gains, CertifyError> {
     let file = path.display().to_string();
     let text = crate::input::read_text(path).map_err(|e| CertifyError::Unreadable {
         file: file.clone(),
         reason: e.to_string(),
     })?;
-    parse_gains(&text).map_err(|error| CertifyError::Field { file, error })
+    parse_gains(&text, derivations).map_err(|error| CertifyError::Field { file, error })
 }
 
 /// Certifies a gains file read by [`read_gains`].
 pub fn certify_gains(g: &Gains) -> Certificate {
     certify_systems(&g.canonical, &g.systems)
-}
-
-/// Reads a gains file and certifies it.
-pub fn certify_file(path: &Path) -> Result<Certificate, CertifyError> {
-    Ok(certify_gains(&read_gains(path)?))
-}
-
-/// Re-checks a certificate with every registered vehicle's derivations, against the gains
-/// file `gains` when given.
-pub fn check_registered(cert: &Certificate, gains: Option<&Gains>) -> CheckReport {
-    check_with(cert, gains.map(|g| &g.canonical), &crate::vehicles::derivations())
 }
 
 /// Each behavior's dissipation inequality for the robust trace checks, certified from the

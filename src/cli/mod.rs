@@ -6,9 +6,11 @@
 
 use crate::checks::Status;
 use crate::fault::Fault;
+use crate::registry::Registry;
 use crate::report::RunReport;
-use crate::run::{run_scenario_with, RunError, RunOptions};
-use crate::scenario::{self, Files, DEFAULT_SCENARIO};
+use crate::run::{RunError, RunOptions};
+use crate::scenario::{Files, DEFAULT_SCENARIO};
+use crate::vehicle::scenario::run_scenario_with;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -188,28 +190,34 @@ pub enum CampaignCommand {
     },
 }
 
-/// Runs the CLI on parsed arguments.
-pub fn main(cli: Cli) -> ExitCode {
+/// Runs the CLI on parsed arguments, finding vehicles in `registry`.
+pub fn main(registry: &Registry, cli: Cli) -> ExitCode {
     let (parsed, file, out, faults, trace_period) = match cli.command {
-        Command::Certify { gains, output } => return certify_cmd(&gains, &output),
-        Command::Check { certificate, gains } => return check_cmd(&certificate, gains.as_deref()),
+        Command::Certify { gains, output } => return certify_cmd(registry, &gains, &output),
+        Command::Check { certificate, gains } => return check_cmd(registry, &certificate, gains.as_deref()),
         Command::Sos { problem } => return sos_cmd(&problem),
-        Command::Campaign(args) => return campaign_cmd(args),
+        Command::Campaign(args) => return campaign_cmd(registry, args),
         Command::Regress {
             baseline,
             candidate,
             scenarios,
             threshold,
             json,
-        } => return regress_cmd(&baseline, &candidate, &scenarios, threshold, json.as_deref()),
+        } => return regress_cmd(registry, &baseline, &candidate, &scenarios, threshold, json.as_deref()),
         Command::Run {
             scenario,
             out,
             faults,
             trace_period,
-        } => (scenario::load(&scenario), scenario.display().to_string(), out, faults, trace_period),
+        } => (
+            registry.load_scenario(&scenario),
+            scenario.display().to_string(),
+            out,
+            faults,
+            trace_period,
+        ),
         Command::Demo { out } => (
-            scenario::parse_with(DEFAULT_SCENARIO, "<embedded auv_triangle.toml>", Files::Embedded),
+            registry.parse_scenario(DEFAULT_SCENARIO, "<embedded auv_triangle.toml>", Files::Embedded),
             "<embedded auv_triangle.toml>".to_string(),
             out,
             Vec::new(),
@@ -260,7 +268,7 @@ fn campaign_exit(s: &crate::campaign::summary::Summary) -> ExitCode {
     ExitCode::from(code)
 }
 
-fn campaign_cmd(args: CampaignArgs) -> ExitCode {
+fn campaign_cmd(registry: &Registry, args: CampaignArgs) -> ExitCode {
     use crate::campaign::{self, output, progress, CampaignError};
     let report = |s: &campaign::summary::Summary, out: &std::path::Path| {
         let v = &s.verdicts;
@@ -306,7 +314,7 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
         audit_seed,
     }) = args.merge
     {
-        let spec = match spec.as_deref().map(campaign::load).transpose() {
+        let spec = match spec.as_deref().map(|p| registry.load_campaign(p, None)).transpose() {
             Ok(s) => s,
             Err(e) => {
                 let file = spec.map(|p| p.display().to_string()).unwrap_or_default();
@@ -343,7 +351,7 @@ fn campaign_cmd(args: CampaignArgs) -> ExitCode {
         eprintln!("cfbs: campaign: name a campaign file");
         return ExitCode::from(2);
     };
-    let spec = match campaign::load_first(&path, args.missions) {
+    let spec = match registry.load_campaign(&path, args.missions) {
         Ok(s) => s,
         Err(error) => {
             return fail(CampaignError::Spec {
@@ -419,13 +427,13 @@ fn print_summary(r: &RunReport, out: &std::path::Path) {
     println!("{} -> {}", r.verdict.headline(&r.checks), out.display());
 }
 
-fn certify_cmd(gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
+fn certify_cmd(registry: &Registry, gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
     let start = std::time::Instant::now();
     if let Err(e) = crate::report::check_destination(output) {
         eprintln!("cfbs: cannot write the certificate: {e}");
         return ExitCode::from(2);
     }
-    let cert = match crate::certify::certify_file(gains) {
+    let cert = match registry.certify_file(gains) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("cfbs: bad gains: {e}");
@@ -456,7 +464,7 @@ fn certify_cmd(gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
     ExitCode::from(if cert.all_proved() { 0 } else { 1 })
 }
 
-fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCode {
+fn check_cmd(registry: &Registry, path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCode {
     let start = std::time::Instant::now();
     let cert = match crate::input::read_bytes(path)
         .map_err(|e| e.to_string())
@@ -468,7 +476,7 @@ fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCod
             return ExitCode::from(2);
         }
     };
-    let gains = match gains.map(crate::certify::read_gains) {
+    let gains = match gains.map(|g| registry.read_gains(g)) {
         Some(Err(e)) => {
             eprintln!("cfbs: bad gains: {e}");
             return ExitCode::from(2);
@@ -476,7 +484,7 @@ fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCod
         Some(Ok(g)) => Some(g),
         None => None,
     };
-    let report = crate::certify::check_registered(&cert, gains.as_ref());
+    let report = registry.check(&cert, gains.as_ref());
     for c in &report.claims {
         let o = &c.outcome;
         let figure = |name: &str, x: &Option<crate::kernel::rational::Q>| {
@@ -511,6 +519,7 @@ fn check_cmd(path: &std::path::Path, gains: Option<&std::path::Path>) -> ExitCod
 }
 
 fn regress_cmd(
+    registry: &Registry,
     baseline: &std::path::Path,
     candidate: &std::path::Path,
     scenarios: &std::path::Path,
@@ -527,11 +536,11 @@ fn regress_cmd(
             return ExitCode::from(2);
         }
     }
-    let t = crate::certify::regress::Thresholds {
+    let t = crate::regress::Thresholds {
         relative: threshold,
         ..Default::default()
     };
-    match crate::certify::regress::regress(baseline, candidate, scenarios, t) {
+    match crate::regress::regress(registry, baseline, candidate, scenarios, t) {
         Err(e) => {
             eprintln!("cfbs: bad input: {e}");
             ExitCode::from(2)

@@ -61,6 +61,13 @@ pub struct Navigator {
 }
 
 impl Navigator {
+    /// The IMU's noise-free output where the step being integrated started, and the IMU
+    /// (for the vehicles' tests of the step's start).
+    #[cfg(test)]
+    pub(crate) fn step_start(&self) -> (Option<ImuSample>, &ImuTruth) {
+        (self.ideal, &self.imu)
+    }
+
     /// A navigator for `cfg` (already validated).
     pub fn new(cfg: &NavigationConfig) -> Self {
         let mut sensors: Vec<Box<dyn Aiding>> = vec![Box::new(cfg.pressure), Box::new(cfg.attitude), Box::new(cfg.dvl)];
@@ -282,41 +289,5 @@ impl<S: Navigated> Sampler<S> for Navigator {
     /// the end of the step before.
     fn starts_step(&mut self, sys: &S, mode: &S::Mode, t: f64, z: &[f64]) {
         self.ideal = Some(self.imu.ideal(&sys.truth(mode, t, z)));
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::vehicles::auv::scenario::AuvScenario;
-
-    /// The IMU's mean over a step starts from the motion the step integrates: after the
-    /// sample wrote its estimate (which the controller reads, so the thrust and the
-    /// acceleration change there), not the motion the sample saw before writing.
-    #[test]
-    fn the_imu_mean_starts_from_the_motion_after_the_sample() {
-        let scn = crate::scenario::load(std::path::Path::new("scenarios/auv_surface_nav.toml")).expect("reads");
-        let m = &scn.get::<AuvScenario>().expect("an AUV").mission;
-        let (sys, mode) = (&m.system, &m.planner.segments[0].mode);
-        let mut nav = Navigator::new(sys.navigation().expect("navigation"));
-        let mut z = m.initial.clone();
-        let before = sys.truth(mode, 0.0, &z);
-        nav.sample(sys, mode, 0.0, &mut z);
-        nav.starts_step(sys, mode, 0.0, &z);
-        let after = sys.truth(mode, 0.0, &z);
-        assert_ne!(before.accel, after.accel, "the estimate written changes the acceleration");
-        assert_eq!(nav.ideal, Some(nav.imu.ideal(&after)));
-        // and so at every step of a few: the start is the row the step leaves from
-        let mut rk = crate::sim::rk4::Rk4::new(z.len(), sys.readout_names().len());
-        let (mut t, h) = (0.0, m.config.dt);
-        let mut z1 = z.clone();
-        for _ in 0..5 {
-            rk.step(sys, mode, t, &z, h, &mut z1);
-            std::mem::swap(&mut z, &mut z1);
-            t += h;
-            nav.sample(sys, mode, t, &mut z);
-            nav.starts_step(sys, mode, t, &z);
-            assert_eq!(nav.ideal, Some(nav.imu.ideal(&sys.truth(mode, t, &z))), "t = {t}");
-        }
     }
 }

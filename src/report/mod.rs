@@ -3,7 +3,6 @@
 
 pub mod csv;
 pub mod figures;
-pub mod metrics;
 pub mod plot;
 pub mod staging;
 
@@ -136,7 +135,7 @@ pub struct RunReport {
     pub files: Vec<String>,
     /// Mission figures (AUV: tracking errors per behavior, saturation, arrivals).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub mission: Option<metrics::MissionMetrics>,
+    pub mission: Option<crate::outcome::metrics::MissionMetrics>,
 }
 
 /// Why an output could not be written.

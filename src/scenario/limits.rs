@@ -4,7 +4,7 @@
 //! nothing. Each bound below is generous for any underwater vehicle, and a file beyond one
 //! gets an error naming the field, the bound and its unit.
 
-use super::FieldError;
+use crate::kernel::FieldError;
 use crate::planner::signal::Signal;
 
 /// Positions, waypoints, standoffs and arrival radii (m): 100 km from the origin.
@@ -84,13 +84,13 @@ pub fn signal(field: &str, s: &Signal, scale: f64, max: f64, unit: &str) -> Resu
 
 /// `x` if finite, `> 0` and at most `max` (in `unit`), else an error on `field`.
 pub fn positive_at_most(field: &str, x: f64, max: f64, unit: &str) -> Result<f64, FieldError> {
-    super::positive(field, x)?;
+    positive(field, x)?;
     magnitude(field, x, max, unit)
 }
 
 /// `x` if finite, `>= 0` and at most `max` (in `unit`), else an error on `field`.
 pub fn nonnegative_at_most(field: &str, x: f64, max: f64, unit: &str) -> Result<f64, FieldError> {
-    super::nonnegative(field, x)?;
+    nonnegative(field, x)?;
     magnitude(field, x, max, unit)
 }
 
@@ -112,6 +112,33 @@ pub fn show(x: f64) -> String {
         format!("{x}")
     } else {
         format!("{x:e}")
+    }
+}
+
+/// `x` if finite and > 0, else an error on `field`.
+pub fn positive(field: &str, x: f64) -> Result<f64, FieldError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(FieldError::new(field, format!("must be a finite number > 0, got {x}")))
+    }
+}
+
+/// `x` if finite and >= 0, else an error on `field`.
+pub fn nonnegative(field: &str, x: f64) -> Result<f64, FieldError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(FieldError::new(field, format!("must be a finite number >= 0, got {x}")))
+    }
+}
+
+/// `x` if finite, else an error on `field`.
+pub fn finite(field: &str, x: f64) -> Result<f64, FieldError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(FieldError::new(field, format!("must be a finite number, got {x}")))
     }
 }
 

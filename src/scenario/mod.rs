@@ -5,7 +5,6 @@
 //! `b1.k1`) and the reason; nothing panics.
 
 use crate::fault::Fault;
-use crate::vehicles::{self, VehicleScenario};
 use std::fmt;
 use std::path::Path;
 
@@ -91,6 +90,7 @@ impl fmt::Display for ScenarioError {
 impl std::error::Error for ScenarioError {}
 
 pub use crate::kernel::FieldError;
+pub use limits::{finite, nonnegative, positive};
 
 pub mod exact;
 pub mod limits;
@@ -135,137 +135,8 @@ impl RawPlanner {
     }
 }
 
-/// Declares a vehicle's scenario schema: the fields every scenario file has (`example`,
-/// `name`, `description`, `t_end`, `dt`, `faults`), then the vehicle's own, every unknown
-/// field refused. The vehicle's fields keep their attributes and visibility.
-macro_rules! scenario_schema {
-    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$fmeta:meta])* $fvis:vis $field:ident : $ty:ty),* $(,)? }) => {
-        $(#[$meta])*
-        #[derive(Clone, Debug, serde::Deserialize)]
-        #[serde(deny_unknown_fields)]
-        pub struct $name {
-            /// The vehicle (the registry reads it).
-            pub example: String,
-            /// Display name.
-            #[serde(default)]
-            pub name: Option<String>,
-            /// Free text.
-            #[serde(default)]
-            pub description: Option<String>,
-            /// Mission length (s).
-            pub t_end: f64,
-            /// Integration step (s).
-            pub dt: f64,
-            /// Faults to inject.
-            #[serde(default)]
-            pub faults: Vec<$crate::fault::Fault>,
-            $($(#[$fmeta])* $fvis $field: $ty),*
-        }
-
-        impl $name {
-            /// The file's header: its name (or `default`), text and faults, and `notes`.
-            pub fn header(&self, default: &str, notes: Vec<String>) -> $crate::vehicles::Header {
-                $crate::vehicles::Header {
-                    name: self.name.clone().unwrap_or_else(|| default.into()),
-                    description: self.description.clone().unwrap_or_default(),
-                    faults: self.faults.clone(),
-                    notes,
-                    tolerances: $crate::outcome::Tolerances::default(),
-                }
-            }
-        }
-    };
-}
-pub(crate) use scenario_schema;
-
-/// Declares a vehicle's `[[segment]]` schema: the fields every segment has (`behavior`,
-/// the name of the behavior it runs, and `duration`, how long it runs when a time ends
-/// it), then the vehicle's own, every unknown field refused.
-macro_rules! segment_schema {
-    ($(#[$meta:meta])* $vis:vis struct $name:ident { $($(#[$fmeta:meta])* $fvis:vis $field:ident : $ty:ty),* $(,)? }) => {
-        $(#[$meta])*
-        #[derive(Clone, Debug, serde::Deserialize)]
-        #[serde(deny_unknown_fields)]
-        $vis struct $name {
-            /// The behavior it runs.
-            $vis behavior: String,
-            /// How long it runs (s), when a time ends it.
-            #[serde(default)]
-            $vis duration: Option<f64>,
-            $($(#[$fmeta])* $fvis $field: $ty),*
-        }
-    };
-}
-pub(crate) use segment_schema;
-
 /// Default of `planner.max_switches`.
 pub const DEFAULT_MAX_SWITCHES: usize = 10_000;
-
-/// A parsed scenario file: one of the registered vehicles' ([`crate::vehicles::REGISTRY`]).
-#[derive(Debug)]
-pub struct Scenario(Box<dyn VehicleScenario>);
-
-impl Scenario {
-    /// Its display name.
-    pub fn name(&self) -> &str {
-        self.0.name()
-    }
-
-    /// The vehicle's scenario.
-    pub fn vehicle(&self) -> &dyn VehicleScenario {
-        &*self.0
-    }
-
-    /// The vehicle's own scenario type, if it is `T`.
-    pub fn get<T: VehicleScenario>(&self) -> Option<&T> {
-        let any: &dyn std::any::Any = &*self.0;
-        any.downcast_ref()
-    }
-}
-
-/// Reads and checks the scenario at `path`.
-pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let file = path.display().to_string();
-    let text = crate::input::read_text(path).map_err(|e| ScenarioError {
-        file: file.clone(),
-        field: "(file)".into(),
-        reason: format!("cannot read the scenario: {e}"),
-    })?;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    parse_with(&text, &file, Files::Folder(dir))
-}
-
-/// Parses scenario `text` whose referenced files are in the current folder; `file` names
-/// it in errors.
-pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
-    parse_with(text, file, Files::Folder(Path::new(".")))
-}
-
-/// Parses scenario `text`, reading referenced files from `files`.
-pub fn parse_with(text: &str, file: &str, files: Files<'_>) -> Result<Scenario, ScenarioError> {
-    let at = |e: FieldError| ScenarioError {
-        file: file.to_string(),
-        field: e.field,
-        reason: e.reason,
-    };
-    let table: toml::Table = from_toml(text).map_err(at)?;
-    let known = || {
-        vehicles::examples()
-            .iter()
-            .map(|e| format!("\"{e}\""))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let example = table
-        .get("example")
-        .and_then(|v| v.as_str())
-        .ok_or_else(|| FieldError::new("example", format!("missing: say which vehicle ({})", known())))
-        .map_err(at)?;
-    let vehicle = vehicles::find(example)
-        .ok_or_else(|| FieldError::new("example", format!("unknown example \"{example}\" (expected one of {})", known())))
-        .map_err(at)?;
-    vehicle.scenario(text, files).map(Scenario).map_err(at)
-}
 
 /// Applies the faults named in the file and on the command line (each once).
 pub fn merge_faults(file_faults: &[Fault], extra: &[Fault]) -> Vec<Fault> {
@@ -351,15 +222,6 @@ pub fn in_file(field: &str, name: &str, e: FieldError) -> FieldError {
     }
 }
 
-/// `x` if finite and > 0, else an error on `field`.
-pub fn positive(field: &str, x: f64) -> Result<f64, FieldError> {
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(FieldError::new(field, format!("must be a finite number > 0, got {x}")))
-    }
-}
-
 /// The most integration steps (`t_end / dt`) a run may take: the trace keeps every step,
 /// so a run is bounded before it starts (2,000,000 steps of the AUV's 49 states are about
 /// 0.8 GB of trace).
@@ -382,22 +244,4 @@ pub fn sim_config(dt: f64, t_end: f64, max_switches: usize) -> Result<crate::sim
         ));
     }
     Ok(crate::sim::SimConfig { dt, t_end, max_switches })
-}
-
-/// `x` if finite and >= 0, else an error on `field`.
-pub fn nonnegative(field: &str, x: f64) -> Result<f64, FieldError> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(FieldError::new(field, format!("must be a finite number >= 0, got {x}")))
-    }
-}
-
-/// `x` if finite, else an error on `field`.
-pub fn finite(field: &str, x: f64) -> Result<f64, FieldError> {
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(FieldError::new(field, format!("must be a finite number, got {x}")))
-    }
 }

@@ -8,6 +8,7 @@ use crate::envelope::{self, Envelope};
 use crate::gains::{Dwell, GainSet};
 use crate::rational::{self, QMatrix, Q};
 use crate::structure::ErrorStructure;
+pub use crate::system::Coupling;
 use crate::system::{self, BehaviorClaims, Coefficients, SystemClaims};
 use num_traits::{One, Zero};
 use serde_json::{json, Value};
@@ -53,26 +54,6 @@ pub enum Subject {
     Zeno {
         /// The planner's dwell from the gains, if given.
         dwell: Option<Dwell>,
-    },
-}
-
-/// How the behaviors' `V_i` are tied together at a switch.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Coupling {
-    /// One integral error shared by all behaviors (second-order example), with each
-    /// behavior's weight `Ki p2` on it.
-    SharedIntegrator {
-        /// The integral error's coordinate name in every behavior's structure.
-        coordinate: String,
-        /// Its entry of `P` per behavior (`Ki p2`).
-        weights: Vec<Q>,
-    },
-    /// One integral error per inner loop, weighted `p2k Kik` in each behavior.
-    IntegralWeights {
-        /// The integral errors' coordinate names in every behavior's structure.
-        coordinates: Vec<String>,
-        /// Their entries of `P`, per behavior, per integral error.
-        weights: Vec<Vec<Q>>,
     },
 }
 

@@ -12,10 +12,29 @@ use crate::claim::{builtin, Name};
 use crate::envelope::{self, Envelope, Unbounded};
 use crate::gains::{self, Dwell, GainSet};
 use crate::rational::Q;
-use crate::statement::Coupling;
 use crate::structure::{self, ErrorStructure};
 use crate::FieldError;
 use serde_json::Value;
+
+/// How the behaviors' `V_i` are tied together at a switch.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Coupling {
+    /// One integral error shared by all behaviors (second-order example), with each
+    /// behavior's weight `Ki p2` on it.
+    SharedIntegrator {
+        /// The integral error's coordinate name in every behavior's structure.
+        coordinate: String,
+        /// Its entry of `P` per behavior (`Ki p2`).
+        weights: Vec<Q>,
+    },
+    /// One integral error per inner loop, weighted `p2k Kik` in each behavior.
+    IntegralWeights {
+        /// The integral errors' coordinate names in every behavior's structure.
+        coordinates: Vec<String>,
+        /// Their entries of `P`, per behavior, per integral error.
+        weights: Vec<Vec<Q>>,
+    },
+}
 
 /// One integral loop `e' = nu`, `nu' = -k nu - ki e` of a behavior.
 #[derive(Clone, Debug, PartialEq)]

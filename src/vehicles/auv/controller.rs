@@ -510,3 +510,15 @@ pub fn yaw_command<T: Real>(heading_c: &Rotation<T>, psi_c: T, v: T, u_ned_d: [T
     let ((sin_rel, cos_rel), body, _) = best.expect("two candidates");
     (psi_c + sin_rel.portable_atan2(cos_rel), body, clipped)
 }
+
+/// The AUV's command filters for the simulator.
+pub fn auv_filters(f: &crate::kernel::gains::AuvFilters) -> AuvFilters {
+    AuvFilters {
+        ne: crate::gains::filter(&f.ne),
+        d: crate::gains::filter(&f.d),
+        a: crate::gains::filter(&f.a),
+        att: f.att.each_ref().map(crate::gains::filter),
+        vel: f.vel.each_ref().map(crate::gains::filter),
+        rate: f.rate.each_ref().map(crate::gains::filter),
+    }
+}

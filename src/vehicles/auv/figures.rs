@@ -5,7 +5,7 @@ use crate::report::plot::{Panel, Series, Style};
 use crate::report::OutputError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
-use crate::vehicles::Figures;
+use crate::vehicle::Figures;
 use std::path::Path;
 
 impl Figures for crate::vehicles::auv::closed_loop::AuvLoop {

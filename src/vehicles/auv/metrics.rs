@@ -1,8 +1,9 @@
 //! An AUV run's mission metrics: tracking errors per behavior, thruster saturation,
 //! arrivals and surface standoff.
 
+use crate::outcome::metrics::{arrivals, MissionMetrics, SETTLE};
+use crate::outcome::ErrorStat;
 use crate::outcome::{Excursions, Signal};
-use crate::report::metrics::{arrivals, ErrorStat, MissionMetrics, SETTLE};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -12,7 +13,7 @@ use crate::vehicles::auv::controller::AuvBehavior;
 /// The tracking signals, in the order they are collected.
 const SIGNALS: [Signal; 5] = [Signal::Depth, Signal::Roll, Signal::Pitch, Signal::Yaw, Signal::Horizontal];
 
-impl crate::vehicles::Metrics for AuvLoop {
+impl crate::outcome::judge::Metrics for AuvLoop {
     /// Tracking errors, saturation, peak thrusts, arrivals and the final depth of run `trace`.
     fn metrics(m: &Mission<Self>, trace: &Trace) -> Option<MissionMetrics> {
         let mut out = MissionMetrics {
@@ -102,7 +103,7 @@ impl crate::vehicles::Metrics for AuvLoop {
 }
 
 /// With navigation in the loop: `navigation_consistency` and `bias_convergence`.
-impl crate::vehicles::OwnChecks for AuvLoop {
+impl crate::vehicle::OwnChecks for AuvLoop {
     fn own_checks(m: &Mission<Self>, trace: &Trace) -> Vec<crate::checks::CheckResult> {
         use crate::navigation::Navigated;
         match m.system.navigation() {

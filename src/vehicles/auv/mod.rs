@@ -16,7 +16,7 @@ pub mod surface;
 
 use crate::kernel::system::Derivation;
 use crate::scenario::{from_toml, FieldError, Files};
-use crate::vehicles::{Vehicle, VehicleScenario};
+use crate::vehicle::{Vehicle, VehicleScenario};
 
 /// The AUV, as the registry lists it (`example = "auv"`).
 pub struct Auv;

@@ -269,35 +269,3 @@ impl AuvPlant {
         out[11] = f[4] + wrench[4] / T::c(a.izz);
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_wrench_is_the_allocation_times_the_thrusts_bit_for_bit() {
-        let scn = crate::scenario::load(std::path::Path::new("scenarios/auv_triangle.toml")).expect("reads");
-        let mut a = scn
-            .get::<crate::vehicles::auv::scenario::AuvScenario>()
-            .expect("an AUV")
-            .mission
-            .system
-            .plant
-            .params
-            .clone();
-        for k in 0..2000i64 {
-            let g = |i: u64| crate::seeded::gaussian(41, k, i);
-            if k % 100 == 0 {
-                // other geometries too
-                (a.lrx, a.lry, a.lfx, a.lby) = (g(10).abs(), g(11).abs(), g(12).abs(), g(13).abs());
-            }
-            let scale = 10f64.powi((k % 7) as i32 - 3);
-            let t = Vector5::from_fn(|i, _| scale * g(i as u64));
-            let by_matrix = a.allocation() * t;
-            let w = a.wrench(&t);
-            for i in 0..5 {
-                assert_eq!(w[i].to_bits(), by_matrix[i].to_bits(), "thrusts {t:?}: row {i}");
-            }
-        }
-    }
-}

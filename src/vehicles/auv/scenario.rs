@@ -17,7 +17,7 @@ use crate::vehicles::auv::surface::Surface;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
-crate::scenario::scenario_schema! {
+crate::vehicle::schema::scenario_schema! {
     /// The file's fields, as written.
     pub struct Raw {
         vehicle: String,
@@ -133,7 +133,7 @@ impl<'de> Deserialize<'de> for Value {
     }
 }
 
-crate::scenario::segment_schema! {
+crate::vehicle::schema::segment_schema! {
     struct RawSegment {
         #[serde(default)]
         to: Option<Vec<f64>>,
@@ -155,11 +155,11 @@ crate::scenario::segment_schema! {
 }
 
 /// A checked AUV scenario.
-pub type AuvScenario = crate::vehicles::MissionFile<AuvLoop>;
+pub type AuvScenario = crate::vehicle::MissionFile<AuvLoop>;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
-impl crate::vehicles::Faults for AuvLoop {
+impl crate::vehicle::Faults for AuvLoop {
     fn inject(m: &mut Mission<Self>, f: Fault) -> Result<(), FieldError> {
         match f {
             Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
@@ -389,13 +389,22 @@ fn one_dwell(raw: &Raw, certified: Option<&crate::kernel::gains::Dwell>) -> Resu
     Ok((min_dwell, hysteresis, source))
 }
 
+/// The AUV scenario file at `path`, its files beside it (the AUV's own unit tests).
+#[cfg(test)]
+pub(crate) fn read(path: &str) -> AuvScenario {
+    let p = std::path::Path::new(path);
+    let text = crate::input::read_text(p).expect("reads");
+    let dir = p.parent().expect("a file in a folder");
+    build(crate::scenario::from_toml(&text).expect("TOML"), Files::Folder(dir)).expect("an AUV scenario")
+}
+
 /// Checks every field and builds the scenario, reading the vehicle and gains from `files`.
 pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     debug_assert_eq!(raw.example, "auv");
     let params = load_vehicle(files, &raw.vehicle)?;
     let exact = load_gains(files, &raw.gains)?;
     let gains = exact.behaviors.each_ref().map(|b| b.map(crate::kernel::rational::to_f64));
-    let filters = crate::gains::auv_filters(&exact.filters);
+    let filters = super::controller::auv_filters(&exact.filters);
     let thrust_limit = positive("thrust_limit", raw.thrust_limit)?;
     if thrust_limit > 100.0 {
         return Err(FieldError::new("thrust_limit", format!("{thrust_limit} % is above full thrust")));
@@ -544,7 +553,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         required_dwell: min_dwell,
         zeno_window,
     };
-    crate::vehicles::MissionFile::checked(header, mission)
+    crate::vehicle::MissionFile::checked(header, mission)
 }
 
 fn segment(
@@ -723,4 +732,64 @@ fn segment(
         (None, None) => return Err(FieldError::new("duration", "a B2 segment needs a duration (s)")),
     };
     Ok(Segment { mode, end })
+}
+
+#[cfg(test)]
+mod tests {
+    //! The AUV's unit tests that read a scenario file.
+    use super::read;
+    use crate::navigation::navigator::{Navigated, Navigator};
+    use crate::system::{ClosedLoop, Sampler};
+    use nalgebra::Vector5;
+
+    #[test]
+    fn the_wrench_is_the_allocation_times_the_thrusts_bit_for_bit() {
+        let mut a = read("scenarios/auv_triangle.toml").mission.system.plant.params.clone();
+        for k in 0..2000i64 {
+            let g = |i: u64| crate::seeded::gaussian(41, k, i);
+            if k % 100 == 0 {
+                // other geometries too
+                (a.lrx, a.lry, a.lfx, a.lby) = (g(10).abs(), g(11).abs(), g(12).abs(), g(13).abs());
+            }
+            let scale = 10f64.powi((k % 7) as i32 - 3);
+            let t = Vector5::from_fn(|i, _| scale * g(i as u64));
+            let by_matrix = a.allocation() * t;
+            let w = a.wrench(&t);
+            for i in 0..5 {
+                assert_eq!(w[i].to_bits(), by_matrix[i].to_bits(), "thrusts {t:?}: row {i}");
+            }
+        }
+    }
+
+    /// The IMU's mean over a step starts from the motion the step integrates: after the
+    /// sample wrote its estimate (which the controller reads, so the thrust and the
+    /// acceleration change there), not the motion the sample saw before writing.
+    #[test]
+    fn the_imu_mean_starts_from_the_motion_after_the_sample() {
+        let scn = read("scenarios/auv_surface_nav.toml");
+        let m = &scn.mission;
+        let (sys, mode) = (&m.system, &m.planner.segments[0].mode);
+        let mut nav = Navigator::new(sys.navigation().expect("navigation"));
+        let mut z = m.initial.clone();
+        let before = sys.truth(mode, 0.0, &z);
+        nav.sample(sys, mode, 0.0, &mut z);
+        nav.starts_step(sys, mode, 0.0, &z);
+        let after = sys.truth(mode, 0.0, &z);
+        assert_ne!(before.accel, after.accel, "the estimate written changes the acceleration");
+        let (ideal, imu) = nav.step_start();
+        assert_eq!(ideal, Some(imu.ideal(&after)));
+        // and so at every step of a few: the start is the row the step leaves from
+        let mut rk = crate::sim::rk4::Rk4::new(z.len(), sys.readout_names().len());
+        let (mut t, h) = (0.0, m.config.dt);
+        let mut z1 = z.clone();
+        for _ in 0..5 {
+            rk.step(sys, mode, t, &z, h, &mut z1);
+            std::mem::swap(&mut z, &mut z1);
+            t += h;
+            nav.sample(sys, mode, t, &mut z);
+            nav.starts_step(sys, mode, t, &z);
+            let (ideal, imu) = nav.step_start();
+            assert_eq!(ideal, Some(imu.ideal(&sys.truth(mode, t, &z))), "t = {t}");
+        }
+    }
 }

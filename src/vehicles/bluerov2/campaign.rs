@@ -193,12 +193,13 @@ impl RovCampaign {
     fn scenario(&self, d: &RovDraw, faults: &[Fault]) -> Result<RovScenario, ScenarioError> {
         let files = self.files(d)?;
         let file = format!("mission-{}.toml", d.index);
-        let scn = scenario::parse_with(&self.scenario_text(d, faults, ""), &file, Files::Memory(&files))?;
-        scn.get::<RovScenario>().cloned().ok_or_else(|| ScenarioError {
-            file,
-            field: "example".into(),
-            reason: "a drawn mission must be a BlueROV2 scenario".into(),
-        })
+        let at = |e: FieldError| ScenarioError {
+            file: file.clone(),
+            field: e.field,
+            reason: e.reason,
+        };
+        let raw = scenario::from_toml(&self.scenario_text(d, faults, "")).map_err(at)?;
+        super::scenario::build(raw, Files::Memory(&files)).map_err(at)
     }
 }
 

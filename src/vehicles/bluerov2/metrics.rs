@@ -2,8 +2,9 @@
 //! commands, thruster saturation, peak thrusts and arrivals.
 
 use super::closed_loop::{RovLoop, RovReadout, POSE_FILT};
+use crate::outcome::metrics::{arrivals, MissionMetrics, SETTLE};
+use crate::outcome::ErrorStat;
 use crate::outcome::{Excursions, Signal};
-use crate::report::metrics::{arrivals, ErrorStat, MissionMetrics, SETTLE};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -11,7 +12,7 @@ use crate::system::ClosedLoop;
 /// The tracking signals, in the order they are collected.
 const SIGNALS: [Signal; 5] = [Signal::Horizontal, Signal::Depth, Signal::Roll, Signal::Pitch, Signal::Yaw];
 
-impl crate::vehicles::Metrics for RovLoop {
+impl crate::outcome::judge::Metrics for RovLoop {
     /// Tracking errors, saturation, peak thrusts, arrivals and the final depth of run `trace`.
     fn metrics(m: &Mission<Self>, trace: &Trace) -> Option<MissionMetrics> {
         let mut out = MissionMetrics {
@@ -79,4 +80,4 @@ impl crate::vehicles::Metrics for RovLoop {
     }
 }
 
-impl crate::vehicles::OwnChecks for RovLoop {}
+impl crate::vehicle::OwnChecks for RovLoop {}

@@ -16,7 +16,7 @@ pub mod scenario;
 
 use crate::kernel::system::Derivation;
 use crate::scenario::{from_toml, FieldError, Files};
-use crate::vehicles::{Vehicle, VehicleScenario};
+use crate::vehicle::{Vehicle, VehicleScenario};
 
 /// The BlueROV2 Heavy, as the registry lists it (`example = "bluerov2"`).
 pub struct BlueRov2;

@@ -20,7 +20,7 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 /// Roll and pitch commands must stay inside the certified envelope (30 deg).
 const ATTITUDE_LIMIT_DEG: f64 = 30.0;
 
-crate::scenario::scenario_schema! {
+crate::vehicle::schema::scenario_schema! {
     /// A scenario file as written.
     pub struct Raw {
         /// The vehicle file (relative to the scenario's folder).
@@ -65,7 +65,7 @@ pub struct RawInitial {
     pub integral_errors: Option<[f64; 6]>,
 }
 
-crate::scenario::segment_schema! {
+crate::vehicle::schema::segment_schema! {
     /// One `[[segment]]`.
     pub struct RawSegment {
         /// Station: `[x, y, z, roll, pitch, yaw]` (m, deg).
@@ -86,7 +86,7 @@ crate::scenario::segment_schema! {
 }
 
 /// A parsed BlueROV2 scenario.
-pub type RovScenario = crate::vehicles::MissionFile<RovLoop>;
+pub type RovScenario = crate::vehicle::MissionFile<RovLoop>;
 
 /// Reads and checks the vehicle file `name`.
 pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<RovParams, FieldError> {
@@ -364,10 +364,10 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
         required_dwell: min_dwell,
         zeno_window,
     };
-    crate::vehicles::MissionFile::checked(header, mission)
+    crate::vehicle::MissionFile::checked(header, mission)
 }
 
-impl crate::vehicles::Faults for RovLoop {
+impl crate::vehicle::Faults for RovLoop {
     fn inject(m: &mut Mission<Self>, f: Fault) -> Result<(), FieldError> {
         let c = &mut m.system.controller;
         match f {

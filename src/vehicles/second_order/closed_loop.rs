@@ -39,7 +39,7 @@ pub struct SecondOrderLoop {
     pub controller: SecondOrderController,
 }
 
-crate::vehicles::state_layout!(X1, X2, E, X1C, X1C_D, X2C, X2C_D, XI1);
+crate::vehicle::state_layout!(X1, X2, E, X1C, X1C_D, X2C, X2C_D, XI1);
 
 fn unpack<T: Real>(z: &[T]) -> (T, T, ControllerState<T>) {
     (

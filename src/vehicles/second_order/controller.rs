@@ -13,6 +13,9 @@
 //! `P = diag(Ki p2, p2)` is Appendix C's choice, which makes `PA + A^T P = diag(0, -2 K2 p2)`.
 
 use crate::filter::CommandFilter;
+use crate::kernel::gains::{RawSoB1, RawSoB2};
+use crate::kernel::rational::to_f64;
+use crate::kernel::FieldError;
 use crate::poly::Poly;
 use crate::real::Real;
 
@@ -177,4 +180,33 @@ impl SecondOrderController {
         let nu2 = x2 - s.x2c.0;
         T::c(self.b2.k2 * self.b2.p2) * nu2 * nu2
     }
+}
+
+/// The second-order example's B1 for the simulator.
+pub fn b1_gains(g: &crate::kernel::gains::SoB1Gains) -> B1Gains {
+    B1Gains {
+        k1: to_f64(&g.k1),
+        k2: to_f64(&g.k2),
+        ki: to_f64(&g.ki),
+        p2: to_f64(&g.p2),
+        x1c_filter: crate::gains::filter(&g.x1c_filter),
+        x2c_filter: crate::gains::filter(&g.x2c_filter),
+    }
+}
+
+/// The second-order example's B2 for the simulator.
+pub fn b2_gains(g: &crate::kernel::gains::SoB2Gains) -> B2Gains {
+    B2Gains {
+        k2: to_f64(&g.k2),
+        ki: to_f64(&g.ki),
+        p2: to_f64(&g.p2),
+        x2c_filter: crate::gains::filter(&g.x2c_filter),
+    }
+}
+
+/// Builds and checks B1's and B2's gains as written in a scenario; `prefix` starts every
+/// field name in errors.
+pub fn second_order_gains(b1: &RawSoB1, b2: &RawSoB2, prefix: &str) -> Result<(B1Gains, B2Gains), FieldError> {
+    let (g1, g2) = crate::kernel::gains::second_order(b1, b2, prefix)?;
+    Ok((b1_gains(&g1), b2_gains(&g2)))
 }

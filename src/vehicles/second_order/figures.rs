@@ -6,7 +6,7 @@ use crate::report::plot::{draw, Panel, Style};
 use crate::report::OutputError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
-use crate::vehicles::Figures;
+use crate::vehicle::Figures;
 use std::path::Path;
 
 impl Figures for super::closed_loop::SecondOrderLoop {
@@ -88,5 +88,5 @@ impl Figures for super::closed_loop::SecondOrderLoop {
     }
 }
 
-impl crate::vehicles::Metrics for super::closed_loop::SecondOrderLoop {}
-impl crate::vehicles::OwnChecks for super::closed_loop::SecondOrderLoop {}
+impl crate::outcome::judge::Metrics for super::closed_loop::SecondOrderLoop {}
+impl crate::vehicle::OwnChecks for super::closed_loop::SecondOrderLoop {}

@@ -9,7 +9,7 @@ pub mod scenario;
 
 use crate::kernel::system::Derivation;
 use crate::scenario::{from_toml, FieldError, Files};
-use crate::vehicles::{Vehicle, VehicleScenario};
+use crate::vehicle::{Vehicle, VehicleScenario};
 
 /// The second-order example, as the registry lists it (`example = "second-order"`).
 pub struct SecondOrder;

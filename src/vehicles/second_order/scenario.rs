@@ -1,7 +1,8 @@
 //! The second-order example's scenario format (ch. 2). See `docs/SCENARIOS.md`.
 
+use super::controller::second_order_gains;
 use crate::fault::Fault;
-use crate::gains::{second_order_gains, RawSoB1, RawSoB2};
+use crate::kernel::gains::{RawSoB1, RawSoB2};
 use crate::planner::signal::Signal;
 use crate::planner::{Guard, Planner, Segment, SegmentEnd, Supervision};
 use crate::poly::Poly;
@@ -14,7 +15,7 @@ use crate::vehicles::second_order::controller::SecondOrderController;
 use crate::vehicles::second_order::plant::SecondOrderPlant;
 use serde::Deserialize;
 
-crate::scenario::scenario_schema! {
+crate::vehicle::schema::scenario_schema! {
     /// The file's fields, as written.
     pub struct Raw {
         plant: RawPlant,
@@ -56,7 +57,7 @@ struct RawInitial {
     e: f64,
 }
 
-crate::scenario::segment_schema! {
+crate::vehicle::schema::segment_schema! {
     struct RawSegment {
         #[serde(default)]
         until: Option<RawGuard>,
@@ -78,9 +79,9 @@ struct RawGuard {
 }
 
 /// A checked second-order scenario.
-pub type SecondOrderScenario = crate::vehicles::MissionFile<SecondOrderLoop>;
+pub type SecondOrderScenario = crate::vehicle::MissionFile<SecondOrderLoop>;
 
-impl crate::vehicles::Faults for SecondOrderLoop {
+impl crate::vehicle::Faults for SecondOrderLoop {
     fn inject(m: &mut Mission<Self>, f: Fault) -> Result<(), FieldError> {
         match f {
             Fault::DropBackstepping => m.system.controller.drop_backstepping = true,
@@ -214,7 +215,7 @@ pub fn build(raw: Raw) -> Result<SecondOrderScenario, FieldError> {
         required_dwell: min_dwell,
         zeno_window,
     };
-    crate::vehicles::MissionFile::checked(header, mission)
+    crate::vehicle::MissionFile::checked(header, mission)
 }
 
 fn segment(s: &RawSegment, names: &[String]) -> Result<Segment<SecondOrderMode>, FieldError> {

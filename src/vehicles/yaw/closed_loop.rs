@@ -36,7 +36,7 @@ pub struct YawLoop {
     pub command: Signal,
 }
 
-crate::vehicles::state_layout!(PSI, R, E, PSIC, PSIC_D, RC, RC_D, XI, CLOCK);
+crate::vehicle::state_layout!(PSI, R, E, PSIC, PSIC_D, RC, RC_D, XI, CLOCK);
 
 impl YawLoop {
     /// The heading and yaw rate `(psi, r)` of state `z`.

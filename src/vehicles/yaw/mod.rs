@@ -14,7 +14,7 @@ use crate::run::{diverged, empty_report, input, loglog_fit, simulate_timed, RunE
 use crate::scenario::{from_toml, FieldError, Files};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
-use crate::vehicles::{Vehicle, VehicleScenario};
+use crate::vehicle::{Vehicle, VehicleScenario};
 use scenario::YawScenario;
 use serde_json::json;
 use std::path::Path;

@@ -15,7 +15,7 @@ use crate::vehicles::yaw::controller::{YawController, YawGains};
 use crate::vehicles::yaw::plant::YawPlant;
 use serde::Deserialize;
 
-crate::scenario::scenario_schema! {
+crate::vehicle::schema::scenario_schema! {
     /// The file's fields, as written.
     pub struct Raw {
         wn: Vec<f64>,
@@ -65,7 +65,7 @@ struct RawInitial {
 #[derive(Clone, Debug)]
 pub struct YawScenario {
     /// Name, text, faults and notes.
-    pub header: crate::vehicles::Header,
+    pub header: crate::vehicle::schema::Header,
     /// The conventional-backstepping run.
     pub backstepping: Mission<YawLoop>,
     /// One CFBS run per natural frequency, in the order of `wn`.

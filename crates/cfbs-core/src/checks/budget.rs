@@ -15,9 +15,9 @@
 //! bound (noise, saturation) entering with its largest measured disturbance (the report
 //! names which).
 
+use super::result::{num, times, CheckId, CheckResult};
 use super::robust::{ErrorJet, RobustCertificate};
 use super::variant_field::VariantField;
-use super::{num, times, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::Structured;

@@ -18,7 +18,7 @@
 //! what the cancellation `x - x_c` amplifies), computed exactly with hyper-dual numbers. A sample
 //! holds when its residual is within 1e-9 relative or within that floor.
 
-use super::{num, CheckId, CheckResult, DERIVATIVE_TOLERANCE};
+use super::result::{num, CheckId, CheckResult, DERIVATIVE_TOLERANCE};
 use crate::system::ClosedLoop;
 use num_dual::{Dual64, HyperDual64};
 

@@ -32,8 +32,8 @@
 //!   with `c_ij = lambda_max(S_i^-1 P~_j,ee)` and `S_i` the Schur complement of `P~_i` on
 //!   its integral errors.
 
+use super::result::{num, times, CheckId, CheckResult};
 use super::variant_field::VariantField;
-use super::{num, times, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::Structured;
@@ -481,10 +481,10 @@ pub fn counterparts(name: CheckId) -> &'static [CheckId] {
 pub fn mark_covered(checks: &mut [CheckResult]) {
     let judged: Vec<(CheckId, Option<String>)> = checks
         .iter()
-        .filter(|c| c.status != super::Status::OutsideAssumptions)
+        .filter(|c| c.status != super::result::Status::OutsideAssumptions)
         .map(|c| (c.name, c.behavior.clone()))
         .collect();
-    for c in checks.iter_mut().filter(|c| c.status == super::Status::OutsideAssumptions) {
+    for c in checks.iter_mut().filter(|c| c.status == super::result::Status::OutsideAssumptions) {
         c.covered_by = counterparts(c.name)
             .iter()
             .find(|by| judged.iter().any(|(n, b)| n == *by && *b == c.behavior))

@@ -1,7 +1,7 @@
 //! Branicky's multiple-Lyapunov condition (Theorems 2 and 4): for each behavior, `V_i` at
 //! its successive activation starts (after the reset) is non-increasing.
 
-use super::{num, trace_tolerance, CheckId, CheckResult};
+use super::result::{num, trace_tolerance, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;

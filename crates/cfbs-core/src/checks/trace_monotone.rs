@@ -1,7 +1,7 @@
 //! Along a simulated trace, `V_i` of the active behavior never rises during an activation
 //! by more than the integration tolerance [`trace_tolerance`].
 
-use super::{num, times, trace_tolerance, CheckId, CheckResult};
+use super::result::{num, times, trace_tolerance, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 
 /// Largest rise of `V_b` above its running minimum over the rows `rows` of `trace`, and the

@@ -1,7 +1,7 @@
 //! No Zeno behavior: the planner's minimum dwell holds between switches, and any window of
 //! length `T` holds at most `1 + T/dwell` switches.
 
-use super::{num, CheckId, CheckResult};
+use super::result::{num, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 
 /// Times of the switches, with the mission start first.

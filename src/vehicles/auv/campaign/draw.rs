@@ -4,11 +4,12 @@
 //! reproduces any mission of a campaign.
 
 use super::spec::Spec;
-use crate::campaign::common::{round9, uniform, Range};
+use crate::campaign::common::{invalid_draw, round9, uniform, Range};
 use crate::fault::Fault;
-use crate::scenario::{self, Files, ScenarioError};
+use crate::scenario::{self, FieldError, Files, ScenarioError};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
+use std::path::Path;
 use toml::{Table, Value};
 
 /// A drawn segment.
@@ -308,15 +309,13 @@ impl Draw {
     pub fn scenario(&self, spec: &Spec, faults: &[Fault]) -> Result<crate::vehicles::auv::scenario::AuvScenario, ScenarioError> {
         let files = self.files(spec)?;
         let file = format!("mission-{}.toml", self.index);
-        let scn = scenario::parse_with(&self.scenario_text(spec, faults, ""), &file, Files::Memory(&files))?;
-        match scn.get::<crate::vehicles::auv::scenario::AuvScenario>() {
-            Some(s) => Ok(s.clone()),
-            None => Err(ScenarioError {
-                file,
-                field: "example".into(),
-                reason: "a drawn mission must be an AUV scenario".into(),
-            }),
-        }
+        let at = |e: scenario::FieldError| ScenarioError {
+            file: file.clone(),
+            field: e.field,
+            reason: e.reason,
+        };
+        let raw = scenario::from_toml(&self.scenario_text(spec, faults, "")).map_err(at)?;
+        crate::vehicles::auv::scenario::build(raw, Files::Memory(&files)).map_err(at)
     }
 
     /// This mission with its first leg replaced by a B3 leg (to check the surface table).
@@ -410,6 +409,34 @@ fn scale_gains(t: &mut Table, factor: f64) {
             }
             _ => {}
         }
+    }
+}
+
+impl Spec {
+    /// Reads the campaign at `path` (its vehicle and gains relative to its folder).
+    pub fn load(path: &Path) -> Result<Spec, FieldError> {
+        let text = crate::input::read_text(path)
+            .map_err(|e| FieldError::new("(file)", format!("cannot read the campaign {}: {e}", path.display())))?;
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        Spec::parse(&text, Files::Folder(dir))
+    }
+
+    /// Parses campaign `text`, reading its vehicle and gains from `files`.
+    pub fn parse(text: &str, files: Files<'_>) -> Result<Spec, FieldError> {
+        let spec = Spec::fields(text, files)?;
+        // every mission of the campaign parses as a scenario if the first does: the draws
+        // differ only in values the ranges above keep valid
+        let probe = |d: Draw| {
+            d.scenario(&spec, &spec.common.faults)
+                .map(|_| ())
+                .map_err(|e| invalid_draw(d.index, e))
+        };
+        probe(Draw::new(&spec, 0))?;
+        if spec.legs.b3 > 0.0 {
+            // the surface table, through a mission with a B3 leg whatever mission 0 drew
+            probe(Draw::new(&spec, 0).with_b3_leg(&spec))?;
+        }
+        Ok(spec)
     }
 }
 

@@ -1,10 +1,9 @@
 //! A campaign file (TOML): how many AUV missions, the seed, and the distributions the
 //! missions are drawn from ([`super::draw`]). Every field is checked; an error names it.
 
-use crate::campaign::common::{invalid_draw, leg_count, probability, within, Common, Range, Tables};
+use crate::campaign::common::{leg_count, probability, within, Common, Range, Tables};
 use crate::scenario::{limits, FieldError, Files};
 use serde::Deserialize;
-use std::path::Path;
 
 /// The `[legs]` table: what a mission's segments are drawn from.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -115,16 +114,9 @@ pub struct Spec {
 }
 
 impl Spec {
-    /// Reads the campaign at `path` (its vehicle and gains relative to its folder).
-    pub fn load(path: &Path) -> Result<Spec, FieldError> {
-        let text = crate::input::read_text(path)
-            .map_err(|e| FieldError::new("(file)", format!("cannot read the campaign {}: {e}", path.display())))?;
-        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        Spec::parse(&text, Files::Folder(dir))
-    }
-
-    /// Parses campaign `text`, reading its vehicle and gains from `files`.
-    pub fn parse(text: &str, files: Files<'_>) -> Result<Spec, FieldError> {
+    /// Reads campaign `text`'s fields, its vehicle and gains from `files`, each checked
+    /// (the draws are probed by [`Spec::parse`]).
+    pub(super) fn fields(text: &str, files: Files<'_>) -> Result<Spec, FieldError> {
         let (common, raw): (Common, Raw) = Common::read(text, files, "auv")?;
         leg_count(raw.legs.count)?;
         for (f, w) in [("legs.b1", raw.legs.b1), ("legs.b2", raw.legs.b2), ("legs.b3", raw.legs.b3)] {
@@ -185,25 +177,12 @@ impl Spec {
         if let Some(r) = env.thrust_limit {
             within("environment.thrust_limit", r, 1.0, 100.0, "%")?;
         }
-        let spec = Spec {
+        Ok(Spec {
             common,
             legs: raw.legs,
             initial: raw.initial,
             environment: raw.environment,
             surface: raw.surface,
-        };
-        // every mission of the campaign parses as a scenario if the first does: the draws
-        // differ only in values the ranges above keep valid
-        let probe = |d: super::draw::Draw| {
-            d.scenario(&spec, &spec.common.faults)
-                .map(|_| ())
-                .map_err(|e| invalid_draw(d.index, e))
-        };
-        probe(super::draw::Draw::new(&spec, 0))?;
-        if spec.legs.b3 > 0.0 {
-            // the surface table, through a mission with a B3 leg whatever mission 0 drew
-            probe(super::draw::Draw::new(&spec, 0).with_b3_leg(&spec))?;
-        }
-        Ok(spec)
+        })
     }
 }

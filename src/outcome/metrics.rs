@@ -2,51 +2,9 @@
 //! behavior, thruster saturation, arrivals and surface standoff. Each vehicle computes it
 //! from its own trace (`metrics` in its folder).
 
+use crate::outcome::ErrorStat;
 use serde::Serialize;
 use std::collections::BTreeMap;
-
-/// Largest and RMS absolute value of an error signal.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct ErrorStat {
-    /// Largest absolute value.
-    pub max: f64,
-    /// Root mean square.
-    pub rms: f64,
-    /// Rows counted.
-    pub samples: usize,
-    /// Time of the largest (s).
-    pub max_t: f64,
-}
-
-impl ErrorStat {
-    /// Adds the row at time `t` whose error is `x` (a NaN error counts as the largest).
-    pub fn add(&mut self, x: f64, t: f64) {
-        if larger(x.abs(), self.max) || self.samples == 0 {
-            (self.max, self.max_t) = (if x.is_nan() { f64::NAN } else { x.abs() }, t);
-        }
-        self.rms += x * x;
-        self.samples += 1;
-    }
-    /// Adds another's rows (before [`ErrorStat::finish`]).
-    pub fn merge(&mut self, o: &ErrorStat) {
-        if o.samples > 0 && (larger(o.max, self.max) || self.samples == 0) {
-            (self.max, self.max_t) = (o.max, o.max_t);
-        }
-        self.rms += o.rms;
-        self.samples += o.samples;
-    }
-    pub fn finish(&mut self) {
-        if self.samples > 0 {
-            self.rms = (self.rms / self.samples as f64).sqrt();
-        }
-    }
-}
-
-/// Whether `x` replaces `max` as the largest: it is larger, or NaN where `max` is not (a NaN
-/// error is the largest and stays: it never passes a tolerance).
-fn larger(x: f64, max: f64) -> bool {
-    !max.is_nan() && x.partial_cmp(&max).is_none_or(|o| o == std::cmp::Ordering::Greater)
-}
 
 /// An arrival at a waypoint: the segment, the time and the distance left.
 #[derive(Clone, Debug, PartialEq, Serialize)]

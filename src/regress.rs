@@ -1,9 +1,10 @@
 //! Regression check of a gain change: certify both gain sets, run a scenario set with each,
 //! and compare claim by claim and metric by metric.
 
-use super::{certify_gains, check_registered, read_gains, Certificate, Gains, Verdict};
-use crate::run::run_scenario;
-use crate::scenario::{parse_with, Files};
+use crate::certify::{certify_gains, Certificate, Gains, Verdict};
+use crate::registry::Registry;
+use crate::scenario::Files;
+use crate::vehicle::scenario::run_scenario;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -77,9 +78,10 @@ pub struct Regression {
 
 /// Compares two certificates claim by claim, with the verdicts and rates the kernel
 /// verifies (not the ones the files record).
-pub fn compare_claims(a: &Certificate, b: &Certificate) -> Vec<ClaimRow> {
+pub fn compare_claims(registry: &Registry, a: &Certificate, b: &Certificate) -> Vec<ClaimRow> {
     let verified = |c: &Certificate| {
-        check_registered(c, None)
+        registry
+            .check(c, None)
             .claims
             .into_iter()
             .map(|x| {
@@ -109,7 +111,7 @@ pub fn compare_claims(a: &Certificate, b: &Certificate) -> Vec<ClaimRow> {
 pub enum RegressError {
     /// A gains file is unreadable or wrong.
     #[error(transparent)]
-    Gains(#[from] super::CertifyError),
+    Gains(#[from] crate::certify::CertifyError),
     /// A file or folder could not be read.
     #[error("{path}: {reason}")]
     File {
@@ -141,10 +143,11 @@ fn file_error(path: &Path, e: impl std::fmt::Display) -> RegressError {
     }
 }
 
-/// The vehicles ([`crate::vehicles::REGISTRY`]) that fly a gains file and have a table in
+/// The vehicles of `registry` that fly a gains file and have a table in
 /// `g`, by their scenarios' `example`.
-pub fn vehicles_of(g: &Gains) -> Vec<&'static str> {
-    crate::vehicles::REGISTRY
+pub fn vehicles_of(registry: &Registry, g: &Gains) -> Vec<&'static str> {
+    registry
+        .vehicles()
         .iter()
         .filter(|v| v.flies_gains_file())
         .filter(|v| {
@@ -195,7 +198,7 @@ enum Unit {
 }
 
 /// Scenario metrics: failed checks, largest tracking errors, time in saturation.
-fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, Unit)>, RegressError> {
+fn metrics(registry: &Registry, scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, Unit)>, RegressError> {
     let text = crate::input::read_text(scenario).map_err(|e| file_error(scenario, e))?;
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| file_error(scenario, e.message().trim()))?;
     let abs = std::fs::canonicalize(gains_path).map_err(|e| file_error(gains_path, e))?;
@@ -203,7 +206,7 @@ fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, Unit)
     let dir = scenario.parent().unwrap_or(Path::new("."));
     let file = scenario.display().to_string();
     let text = toml::to_string(&table).map_err(|e| file_error(scenario, e))?;
-    let scn = parse_with(&text, &file, Files::Folder(dir))?;
+    let scn = registry.parse_scenario(&text, &file, Files::Folder(dir))?;
     let r = run_scenario(&scn, &file, &[], None)?;
     let mut out = vec![(
         "failed checks".to_string(),
@@ -232,14 +235,20 @@ fn metrics(scenario: &Path, gains_path: &Path) -> Result<Vec<(String, f64, Unit)
     Ok(out)
 }
 
-/// Certifies both gain files and runs every scenario in `scenarios` of the vehicles the
-/// baseline has tables for, with each.
-pub fn regress(baseline: &Path, candidate: &Path, scenarios: &Path, t: Thresholds) -> Result<Regression, RegressError> {
-    let (ga, gb) = (read_gains(baseline)?, read_gains(candidate)?);
-    let claims = compare_claims(&certify_gains(&ga), &certify_gains(&gb));
+/// Certifies both gain files and runs every scenario in `scenarios` of the vehicles of
+/// `registry` the baseline has tables for, with each.
+pub fn regress(
+    registry: &Registry,
+    baseline: &Path,
+    candidate: &Path,
+    scenarios: &Path,
+    t: Thresholds,
+) -> Result<Regression, RegressError> {
+    let (ga, gb) = (registry.read_gains(baseline)?, registry.read_gains(candidate)?);
+    let claims = compare_claims(registry, &certify_gains(&ga), &certify_gains(&gb));
     let mut rows = Vec::new();
-    for s in vehicle_scenarios(scenarios, &vehicles_of(&ga))? {
-        let (ma, mb) = (metrics(&s, baseline)?, metrics(&s, candidate)?);
+    for s in vehicle_scenarios(scenarios, &vehicles_of(registry, &ga))? {
+        let (ma, mb) = (metrics(registry, &s, baseline)?, metrics(registry, &s, candidate)?);
         for ((name, a, unit), (_, b, _)) in ma.into_iter().zip(mb) {
             let regressed = match unit {
                 Unit::Count => b > a,

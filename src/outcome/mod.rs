@@ -10,7 +10,7 @@
 //!   the floor, an arrival-guarded segment never reached, a compensated tracking error
 //!   (`nu`, the error the Lyapunov functions and certified bounds speak of: state minus
 //!   filtered command minus the filter compensation `xi`, after the first
-//!   [`crate::report::metrics::SETTLE`] s of each activation) beyond its tolerance, a
+//!   [`crate::outcome::metrics::SETTLE`] s of each activation) beyond its tolerance, a
 //!   state that is not a finite number;
 //! - **not verified** when the run met its tolerances but the guarantee the checks gave does
 //!   not imply them: under a departure from the theorem's assumptions (current, noise,
@@ -23,10 +23,55 @@
 //!   by the nominal convergence the Lyapunov checks verify, since `V' = -W` with `W`
 //!   positive definite drives every compensated error to 0).
 
+pub mod judge;
+pub mod metrics;
+
 use crate::checks::{CheckId, CheckResult, Status};
-use crate::report::metrics::ErrorStat;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
+
+/// Largest and RMS absolute value of an error signal.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ErrorStat {
+    /// Largest absolute value.
+    pub max: f64,
+    /// Root mean square.
+    pub rms: f64,
+    /// Rows counted.
+    pub samples: usize,
+    /// Time of the largest (s).
+    pub max_t: f64,
+}
+
+impl ErrorStat {
+    /// Adds the row at time `t` whose error is `x` (a NaN error counts as the largest).
+    pub fn add(&mut self, x: f64, t: f64) {
+        if larger(x.abs(), self.max) || self.samples == 0 {
+            (self.max, self.max_t) = (if x.is_nan() { f64::NAN } else { x.abs() }, t);
+        }
+        self.rms += x * x;
+        self.samples += 1;
+    }
+    /// Adds another's rows (before [`ErrorStat::finish`]).
+    pub fn merge(&mut self, o: &ErrorStat) {
+        if o.samples > 0 && (larger(o.max, self.max) || self.samples == 0) {
+            (self.max, self.max_t) = (o.max, o.max_t);
+        }
+        self.rms += o.rms;
+        self.samples += o.samples;
+    }
+    pub fn finish(&mut self) {
+        if self.samples > 0 {
+            self.rms = (self.rms / self.samples as f64).sqrt();
+        }
+    }
+}
+
+/// Whether `x` replaces `max` as the largest: it is larger, or NaN where `max` is not (a NaN
+/// error is the largest and stays: it never passes a tolerance).
+fn larger(x: f64, max: f64) -> bool {
+    !max.is_nan() && x.partial_cmp(&max).is_none_or(|o| o == std::cmp::Ordering::Greater)
+}
 
 /// A tracking signal the outcome check and the mission metrics share.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

@@ -1,0 +1,232 @@
+//! What a check gives: its name ([`CheckId`]), its status and figures ([`CheckResult`]),
+//! and the tolerances the checks share.
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+/// Largest relative residual `|V' + W| / scale` accepted as the identity `V' = -W`.
+pub const DERIVATIVE_TOLERANCE: f64 = 1e-9;
+
+/// Rise of `V` accepted along a trace, relative to the largest `V` of the activation
+/// (plus [`TRACE_ABS_TOLERANCE`]): the RK4 local error at the scenario's step, not slack
+/// in the theorem. See `docs/CHECKS.md` for how it was measured.
+pub const TRACE_REL_TOLERANCE: f64 = 1e-9;
+
+/// Absolute floor of the trace tolerance, for activations where `V` is ~0.
+pub const TRACE_ABS_TOLERANCE: f64 = 1e-12;
+
+/// Which check a result is from. Serializes (and displays) as its snake-case name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CheckId {
+    /// The run could not be simulated to its end.
+    Simulation,
+    /// [`super::lyapunov_derivative`].
+    LyapunovDerivative,
+    /// [`super::trace_monotone`].
+    LyapunovTrace,
+    /// [`super::switching`].
+    SwitchingNonincreasing,
+    /// [`super::zeno`].
+    NoZeno,
+    /// [`super::robust`]: `V~` within its ISS bound.
+    IssTrace,
+    /// [`super::robust`]: each error within its ultimate bound.
+    UltimateBound,
+    /// [`super::robust`]: each start within the reset gain of the bound before.
+    SwitchingIss,
+    /// [`super::budget`].
+    DisturbanceBudget,
+    /// The yaw study's BS-CFBS distance against `1/wn`.
+    BsCfbsDistance,
+    /// Navigation in the loop: the filter's NEES and each aiding sensor's NIS within their
+    /// chi-square bounds.
+    NavigationConsistency,
+    /// Navigation in the loop: every IMU bias estimate converged in the stated time.
+    BiasConvergence,
+    /// What happened to the vehicle against the mission's tolerances, and whether the
+    /// guarantee the other checks gave implies them.
+    MissionOutcome,
+}
+
+impl CheckId {
+    /// Every check.
+    pub const ALL: [CheckId; 13] = [
+        CheckId::Simulation,
+        CheckId::LyapunovDerivative,
+        CheckId::LyapunovTrace,
+        CheckId::SwitchingNonincreasing,
+        CheckId::NoZeno,
+        CheckId::IssTrace,
+        CheckId::UltimateBound,
+        CheckId::SwitchingIss,
+        CheckId::DisturbanceBudget,
+        CheckId::BsCfbsDistance,
+        CheckId::NavigationConsistency,
+        CheckId::BiasConvergence,
+        CheckId::MissionOutcome,
+    ];
+
+    /// The name in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CheckId::Simulation => "simulation",
+            CheckId::LyapunovDerivative => "lyapunov_derivative",
+            CheckId::LyapunovTrace => "lyapunov_trace",
+            CheckId::SwitchingNonincreasing => "switching_nonincreasing",
+            CheckId::NoZeno => "no_zeno",
+            CheckId::IssTrace => "iss_trace",
+            CheckId::UltimateBound => "ultimate_bound",
+            CheckId::SwitchingIss => "switching_iss",
+            CheckId::DisturbanceBudget => "disturbance_budget",
+            CheckId::BsCfbsDistance => "bs_cfbs_distance",
+            CheckId::NavigationConsistency => "navigation_consistency",
+            CheckId::BiasConvergence => "bias_convergence",
+            CheckId::MissionOutcome => "mission_outcome",
+        }
+    }
+}
+
+impl std::fmt::Display for CheckId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl PartialEq<&str> for CheckId {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+/// A check name that is not one of [`CheckId::ALL`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown check \"{0}\"")]
+pub struct UnknownCheck(pub String);
+
+impl std::str::FromStr for CheckId {
+    type Err = UnknownCheck;
+    fn from_str(s: &str) -> Result<Self, UnknownCheck> {
+        CheckId::ALL
+            .into_iter()
+            .find(|c| c.as_str() == s)
+            .ok_or_else(|| UnknownCheck(s.to_string()))
+    }
+}
+
+/// A check's verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Status {
+    /// The claim holds on what was checked.
+    Passed,
+    /// The claim fails.
+    Failed,
+    /// The run is outside the theorem's assumptions (noise, current, model error,
+    /// saturation): the figures are reported, not judged.
+    OutsideAssumptions,
+}
+
+/// Outcome of one check.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CheckResult {
+    /// Which check.
+    pub name: CheckId,
+    /// The behavior it is about, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub behavior: Option<String>,
+    /// Whether it passed (`status == passed`).
+    pub passed: bool,
+    /// The verdict.
+    pub status: Status,
+    /// One line a person reads.
+    pub summary: String,
+    /// For a check outside the theorem's assumptions: the robust check of the same behavior
+    /// that judged the run instead ([`super::robust::mark_covered`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub covered_by: Option<CheckId>,
+    /// The measured figures.
+    #[serde(flatten)]
+    pub figures: Map<String, Value>,
+}
+
+impl CheckResult {
+    /// A result with status from `passed`.
+    pub fn new(name: CheckId, behavior: Option<String>, passed: bool, summary: String, figures: Vec<(&str, Value)>) -> Self {
+        Self {
+            name,
+            behavior,
+            passed,
+            status: if passed { Status::Passed } else { Status::Failed },
+            summary,
+            covered_by: None,
+            figures: figures.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+        }
+    }
+
+    /// Fails the result because a value it compares is not a finite number (`what`: which,
+    /// where): a comparison with NaN is false and one of infinities is undecided, so the
+    /// check must not pass on them whatever its other figures say.
+    pub fn not_finite(mut self, what: &str) -> Self {
+        self.passed = false;
+        self.status = Status::Failed;
+        self.summary = format!(
+            "{what}, not a finite number the check can compare (the run left the range of f64): {}",
+            self.summary
+        );
+        self
+    }
+
+    /// Relabels the result as outside the theorem's assumptions, for `reason` (a result
+    /// already outside them keeps its first reason and notes the second).
+    pub fn outside(mut self, reason: &str) -> Self {
+        self.passed = false;
+        if self.status == Status::OutsideAssumptions {
+            self.summary += &format!(" (also: {reason})");
+        } else {
+            self.status = Status::OutsideAssumptions;
+            self.summary = format!("outside the theorem's assumptions ({reason}): {}", self.summary);
+        }
+        self
+    }
+
+    /// Whether this result makes a run fail.
+    pub fn fails(&self) -> bool {
+        self.status == Status::Failed
+    }
+}
+
+/// `V`-rise tolerance along a trace for an activation whose largest `V` is `v_max`.
+pub fn trace_tolerance(v_max: f64) -> f64 {
+    TRACE_REL_TOLERANCE * v_max.abs() + TRACE_ABS_TOLERANCE
+}
+
+/// A failing ratio for a summary, with `decimals` decimals up to 1e6 and in exponent form
+/// beyond: a run whose numbers grew towards the end of `f64`'s range gives ratios of 1e150,
+/// which are not printed as 151 digits.
+pub(super) fn times(x: f64, decimals: usize) -> String {
+    if x.is_finite() && x.abs() >= 1e6 {
+        format!("{x:.decimals$e}")
+    } else {
+        format!("{x:.decimals$}")
+    }
+}
+
+/// JSON number, or `null` for a non-finite value.
+pub(super) fn num(x: f64) -> Value {
+    serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
+}
+
+#[cfg(test)]
+mod tests {
+    /// Plain up to 1e6, exponent form beyond; infinities and NaN as they are.
+    #[test]
+    fn a_failing_ratio_is_short_however_large() {
+        assert_eq!(super::times(2.5, 3), "2.500");
+        assert_eq!(super::times(999_999.0, 1), "999999.0");
+        assert_eq!(super::times(1e6, 3), "1.000e6");
+        assert_eq!(super::times(3.3e150, 3), "3.300e150");
+        assert_eq!(super::times(f64::INFINITY, 3), "inf");
+        assert_eq!(super::times(f64::NAN, 1), "NaN");
+    }
+}

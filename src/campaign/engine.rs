@@ -1,0 +1,247 @@
+//! The campaign engine: every mission of a shard drawn, simulated and checked in parallel
+//! (rayon), folded into the summary as it finishes, journaled, and each failure shrunk.
+
+use super::error::CampaignError;
+use super::generator::{failure_file, Campaign, Case, Generator, Options, Outcome};
+use super::mission::CertificateCache;
+use super::summary::{self, Failure, Summary};
+use super::{common, journal, mission, output, progress, shrink, steal};
+use crate::fault::Fault;
+use crate::report::RunVerdict;
+use crate::scenario::FieldError;
+use rayon::prelude::*;
+
+impl<G: Generator> Campaign for G {
+    fn title(&self) -> &str {
+        &self.common().name
+    }
+
+    fn run(&self, opts: &Options) -> Result<Outcome, CampaignError> {
+        run(self, opts)
+    }
+
+    fn extract(&self, staging: crate::report::staging::Staging, index: u64, faults: &[Fault]) -> Result<&'static str, CampaignError> {
+        output::write_mission(staging, self, index, faults)
+    }
+
+    fn settings(&self) -> &common::Common {
+        self.common()
+    }
+
+    fn mission(&self, index: u64, faults: &[Fault], shrink: bool) -> Result<summary::MissionResult, CampaignError> {
+        one(self, faults, index, &CertificateCache::default(), shrink).map(|(r, _, _)| r)
+    }
+}
+
+struct Acc {
+    summary: Summary,
+    records: Vec<summary::MissionResult>,
+    cases: Vec<Case>,
+    steps: u64,
+}
+
+/// Runs the missions of `spec` in `opts.shard`.
+pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignError> {
+    let probed: Vec<Fault> = opts.faults.iter().filter(|f| !spec.common().faults.contains(f)).copied().collect();
+    let faults = crate::scenario::merge_faults(&spec.common().faults, &probed);
+    let names: Vec<String> = probed.iter().map(|f| f.name().to_string()).collect();
+    let cache = CertificateCache::default();
+    let start = std::time::Instant::now();
+    let ticks = steal::CpuTicks::now();
+    let header = journal::Header {
+        digest: spec.common().digest.clone(),
+        faults: names.clone(),
+        shard: opts.shard,
+        shrink: opts.shrink,
+        cfbs_version: env!("CARGO_PKG_VERSION").into(),
+    };
+    let (journal, done) = match &opts.journal {
+        Some(path) => {
+            let (j, done) = journal::Journal::open(path, &header, opts.resume)?;
+            (Some(j), done)
+        }
+        None => (None, Vec::new()),
+    };
+    let finished: std::collections::HashSet<u64> = done.iter().map(|e| e.record.index).collect();
+    let count = (0..spec.common().missions)
+        .filter(|&i| opts.shard.includes(i) && !finished.contains(&i))
+        .count() as u64;
+    let bar = progress::Progress::new(opts.progress, count);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| CampaignError::Spec {
+            file: "--jobs".into(),
+            error: FieldError::new("--jobs", e.to_string()),
+        })?;
+    let empty = || Acc {
+        summary: Summary::new(&spec.common().name, &spec.common().digest, spec.common().seed, names.clone()),
+        records: Vec::new(),
+        cases: Vec::new(),
+        steps: 0,
+    };
+    let acc = pool.install(|| {
+        (0..spec.common().missions)
+            .into_par_iter()
+            .filter(|&i| opts.shard.includes(i) && !finished.contains(&i))
+            .map(|i| {
+                let r = one(spec, &probed, i, &cache, opts.shrink);
+                if let (Some(j), Ok((record, case, steps))) = (&journal, &r) {
+                    j.append(&journal::Entry {
+                        record: record.clone(),
+                        case: case.clone(),
+                        steps: *steps,
+                    })?;
+                }
+                bar.tick();
+                r
+            })
+            .try_fold(empty, |mut acc, r| {
+                let (result, case, steps) = r?;
+                acc.records.push(result.clone());
+                acc.summary.add(result);
+                acc.cases.extend(case);
+                acc.steps += steps;
+                Ok::<Acc, CampaignError>(acc)
+            })
+            .try_reduce(empty, |mut a, b| {
+                a.summary.merge(b.summary);
+                a.records.extend(b.records);
+                a.cases.extend(b.cases);
+                a.steps += b.steps;
+                Ok(a)
+            })
+    })?;
+    bar.finish();
+    let mut acc = acc;
+    for e in done {
+        acc.records.push(e.record.clone());
+        acc.summary.add(e.record);
+        acc.cases.extend(e.case);
+        acc.steps += e.steps;
+    }
+    let mut cases = acc.cases;
+    cases.sort_by_key(|c| c.index);
+    let mut records = acc.records;
+    records.sort_by_key(|r| r.index);
+    Ok(Outcome {
+        summary: acc.summary,
+        records,
+        shrink: opts.shrink,
+        cases,
+        faults,
+        seconds: start.elapsed().as_secs_f64(),
+        steal: steal::CpuTicks::now().zip(ticks).and_then(|(now, then)| now.steal_since(&then)),
+        steps: acc.steps,
+        digest: spec.common().digest.clone(),
+    })
+}
+
+/// Mission `index` with the campaign file's faults and `probed`: its summary entry, the case
+/// to return if it is one, and the steps run.
+fn one<G: Generator>(
+    spec: &G,
+    probed: &[Fault],
+    index: u64,
+    cache: &CertificateCache,
+    shrink_it: bool,
+) -> Result<(summary::MissionResult, Option<Case>, u64), CampaignError> {
+    let draw = spec.draw(index);
+    let common = &spec.common().faults;
+    let with = |faults: &[Fault]| spec.build(&draw, &crate::scenario::merge_faults(common, faults));
+    // the probed faults this mission's shape admits: one that cannot be put into it does
+    // not keep the others out
+    let (m, probed) = match with(probed) {
+        Err(e) if !probed.is_empty() && e.field == "faults" => {
+            let admitted: Vec<Fault> = probed.iter().copied().filter(|f| with(&[*f]).is_ok()).collect();
+            match with(&admitted) {
+                Ok(m) if !admitted.is_empty() => (m, admitted),
+                Err(e) if e.field != "faults" => return Err(e.into()),
+                _ => {
+                    // no probed fault fits: nothing to detect, and nothing was run
+                    let result = summary::MissionResult {
+                        index,
+                        verdict: RunVerdict::NotVerified,
+                        checks: Vec::new(),
+                        margins: Vec::new(),
+                        failure: None,
+                        detection: Some(summary::Probe::Inapplicable),
+                    };
+                    return Ok((result, None, 0));
+                }
+            }
+        }
+        m => (m?, probed.to_vec()),
+    };
+    let probed = probed.as_slice();
+    let all = crate::scenario::merge_faults(common, probed);
+    let checked = mission::check(&m, spec.common().derivative_thin, cache, &spec.common().tolerances);
+    let mut steps = checked.trace.as_ref().map_or(0, |t| t.steps as u64);
+    let mut result = mission::result(index, &checked);
+    let reason = if probed.is_empty() {
+        mission::reason(&checked.checks, checked.verdict)
+    } else {
+        let base = mission::check(
+            &spec.build(&draw, &spec.common().faults)?,
+            spec.common().derivative_thin,
+            cache,
+            &spec.common().tolerances,
+        );
+        steps += base.trace.as_ref().map_or(0, |t| t.steps as u64);
+        let affected = match (&checked.trace, &base.trace) {
+            (Some(a), Some(b)) => mission::traces_differ(a, b),
+            _ => true,
+        };
+        let probe = if base.verdict != RunVerdict::Passed {
+            summary::Probe::NoBaseline
+        } else if !affected {
+            summary::Probe::Unaffected
+        } else if checked.verdict == RunVerdict::Failed {
+            summary::Probe::Caught
+        } else if checked.verdict == RunVerdict::NotVerified {
+            summary::Probe::NotVerified
+        } else {
+            summary::Probe::Missed
+        };
+        result.detection = Some(probe);
+        let names: Vec<&str> = probed.iter().map(|f| f.name()).collect();
+        match probe {
+            summary::Probe::Missed => Some(format!("{} changed the run, and it passed", names.join(", "))),
+            summary::Probe::NotVerified => Some(format!("{} changed the run, and no check failed (not verified)", names.join(", "))),
+            _ => None,
+        }
+    };
+    let case = match reason {
+        None => None,
+        Some(reason) => {
+            // a not-verified mission is listed, not shrunk: no check failed for the shrinker to keep
+            let shrunk = if shrink_it && (checked.verdict == RunVerdict::Failed || !probed.is_empty()) {
+                shrink::shrink(spec, probed, &draw, &checked.checks, cache)?
+            } else {
+                None
+            };
+            result.failure = Some(Failure {
+                mission: index,
+                reason: reason.clone(),
+                file: failure_file(index, false),
+                shrunk: shrunk.as_ref().map(|_| failure_file(index, true)),
+            });
+            let header = |what: &str, file: &str| {
+                format!(
+                    "cfbs campaign \"{}\" (digest {}), seed {}, mission {index}{what}\n{reason}\nreproduce: cfbs run {file}",
+                    &spec.common().name,
+                    common::short(&spec.common().digest),
+                    spec.common().seed
+                )
+            };
+            Some(Case {
+                index,
+                scenario: spec.scenario_text(&draw, &all, &header("", "scenario.toml")),
+                shrunk: shrunk.map(|d| spec.scenario_text(&d, &all, &header(", shrunk", "shrunk.toml"))),
+                files: spec.files(&draw)?,
+                reason,
+            })
+        }
+    };
+    Ok((result, case, steps))
+}
