@@ -23,6 +23,7 @@
 
 pub mod campaign;
 pub mod certify;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod fault;
 pub mod filter;
@@ -37,7 +38,9 @@ pub mod regress;
 pub mod report;
 pub mod run;
 pub mod scenario;
+#[cfg(feature = "sos")]
 pub mod sdp;
+#[cfg(feature = "sos")]
 pub mod sos;
 pub mod vehicle;
 pub mod vehicles;

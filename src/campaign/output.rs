@@ -56,6 +56,9 @@ fn json<T: Serialize>(name: &'static str, x: &T) -> Result<Vec<u8>, OutputError>
 fn write_summary(dir: &Path, summary: &Summary) -> Result<(), OutputError> {
     write(dir, "summary.json", &json("summary.json", summary)?)?;
     write(dir, "summary.md", summary.markdown().as_bytes())?;
+    if !plot::DRAWS {
+        return Ok(());
+    }
     fs::create_dir_all(dir.join("histograms")).map_err(|e| OutputError::io(&dir.join("histograms"), e))?;
     for m in Margin::ALL {
         if let Some(st) = summary.margins.get(m.name()) {

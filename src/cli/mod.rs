@@ -76,6 +76,7 @@ pub enum Command {
         json: Option<PathBuf>,
     },
     /// Search a polynomial Lyapunov function by SOS and prove it in exact arithmetic.
+    #[cfg(feature = "sos")]
     Sos {
         /// The problem file (TOML: variables, field, degree, epsilon?, strict?).
         problem: PathBuf,
@@ -195,6 +196,7 @@ pub fn main(registry: &Registry, cli: Cli) -> ExitCode {
     let (parsed, file, out, faults, trace_period) = match cli.command {
         Command::Certify { gains, output } => return certify_cmd(registry, &gains, &output),
         Command::Check { certificate, gains } => return check_cmd(registry, &certificate, gains.as_deref()),
+        #[cfg(feature = "sos")]
         Command::Sos { problem } => return sos_cmd(&problem),
         Command::Campaign(args) => return campaign_cmd(registry, args),
         Command::Regress {
@@ -559,6 +561,7 @@ fn regress_cmd(
     }
 }
 
+#[cfg(feature = "sos")]
 fn sos_cmd(path: &std::path::Path) -> ExitCode {
     let parsed = crate::input::read_text(path)
         .map_err(|e| format!("cannot read: {e}"))

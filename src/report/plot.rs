@@ -1,11 +1,18 @@
-//! Stacked time-series panels as PNG (plotters, with an embedded DejaVu font so that text
-//! renders on a machine without fonts).
+//! Figures as PNG: stacked time-series panels ([`draw`]) and histograms ([`histogram`]),
+//! drawn by plotters with an embedded DejaVu font (so that text renders on a machine
+//! without fonts) when cfbs is built with its `figures` feature (the default). Without it
+//! ([`DRAWS`] false) a run writes its trace and reports and says that it drew no figure.
 
-use super::{write_atomic, OutputError};
-use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
-use std::path::Path;
-use std::sync::Once;
+#[cfg(feature = "figures")]
+pub use backend::{draw, histogram};
+#[cfg(not(feature = "figures"))]
+pub use without::{draw, histogram};
+
+/// Whether this build draws figures (the `figures` feature).
+pub const DRAWS: bool = cfg!(feature = "figures");
+
+/// The note of a run that drew no figure because [`DRAWS`] is false.
+pub const NOT_DRAWN: &str = "figures not drawn: this cfbs was built without its `figures` feature";
 
 /// One curve.
 #[derive(Clone, Debug)]
@@ -47,197 +54,234 @@ pub struct Panel {
     pub series: Vec<Series>,
 }
 
-static FONT: Once = Once::new();
+/// The drawing, by plotters.
+#[cfg(feature = "figures")]
+mod backend {
+    use super::{Panel, Style};
+    use crate::report::{write_atomic, OutputError};
+    use plotters::prelude::*;
+    use plotters::style::{register_font, FontStyle};
+    use std::path::Path;
+    use std::sync::Once;
 
-fn ensure_font() {
-    FONT.call_once(|| {
-        // Registering the embedded font can only fail on malformed bytes; the DejaVu crate's are fixed.
-        let _ = register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
-    });
-}
+    static FONT: Once = Once::new();
 
-const EXTRA: [RGBColor; 5] = [
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-    RGBColor(140, 86, 75),
-    RGBColor(0, 0, 0),
-];
-
-fn color(s: Style) -> RGBColor {
-    match s {
-        Style::Actual => RGBColor(31, 119, 180),
-        Style::Command => RGBColor(44, 160, 44),
-        Style::Filtered => RGBColor(214, 39, 40),
-        Style::Other(k) => EXTRA[k % EXTRA.len()],
-        Style::Limit => RGBColor(120, 120, 120),
+    fn ensure_font() {
+        FONT.call_once(|| {
+            // Registering the embedded font can only fail on malformed bytes; the DejaVu crate's are fixed.
+            let _ = register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+        });
     }
-}
 
-/// Finite runs of a curve, so that NaN gaps are not bridged.
-fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
-    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-    for (&a, &b) in x.iter().zip(y) {
-        if a.is_finite() && b.is_finite() {
-            out.last_mut().expect("nonempty").push((a, b));
-        } else if !out.last().expect("nonempty").is_empty() {
-            out.push(Vec::new());
+    const EXTRA: [RGBColor; 5] = [
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(23, 190, 207),
+        RGBColor(140, 86, 75),
+        RGBColor(0, 0, 0),
+    ];
+
+    fn color(s: Style) -> RGBColor {
+        match s {
+            Style::Actual => RGBColor(31, 119, 180),
+            Style::Command => RGBColor(44, 160, 44),
+            Style::Filtered => RGBColor(214, 39, 40),
+            Style::Other(k) => EXTRA[k % EXTRA.len()],
+            Style::Limit => RGBColor(120, 120, 120),
         }
     }
-    out.retain(|r| !r.is_empty());
-    out
-}
 
-fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in vals.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
+    /// Finite runs of a curve, so that NaN gaps are not bridged.
+    fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+        let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for (&a, &b) in x.iter().zip(y) {
+            if a.is_finite() && b.is_finite() {
+                out.last_mut().expect("nonempty").push((a, b));
+            } else if !out.last().expect("nonempty").is_empty() {
+                out.push(Vec::new());
+            }
+        }
+        out.retain(|r| !r.is_empty());
+        out
     }
-    if !lo.is_finite() {
-        return (-1.0, 1.0);
-    }
-    let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
-    (lo - pad, hi + pad)
-}
 
-/// Draws `panels` stacked under `title` into the PNG `path`, with a vertical grey line at
-/// each time in `marks` (switch times).
-pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[f64]) -> Result<(), OutputError> {
-    ensure_font();
-    let height = 60 + 300 * panels.len() as u32;
-    let mut buf = vec![0u8; (1000 * height * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (1000, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
-        let root = root.titled(title, ("sans-serif", 26)).map_err(|e| draw_error(path, e))?;
-        let areas = root.split_evenly((panels.len(), 1));
-        for (area, p) in areas.iter().zip(panels) {
-            let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
-            let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
-            let mut chart = ChartBuilder::on(area)
-                .caption(&p.title, ("sans-serif", 20))
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(80)
-                .build_cartesian_2d(x0..x1, y0..y1)
+    fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for v in vals.filter(|v| v.is_finite()) {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if !lo.is_finite() {
+            return (-1.0, 1.0);
+        }
+        let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
+        (lo - pad, hi + pad)
+    }
+
+    /// Draws `panels` stacked under `title` into the PNG `path`, with a vertical grey line at
+    /// each time in `marks` (switch times).
+    pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[f64]) -> Result<(), OutputError> {
+        ensure_font();
+        let height = 60 + 300 * panels.len() as u32;
+        let mut buf = vec![0u8; (1000 * height * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (1000, height)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
+            let root = root.titled(title, ("sans-serif", 26)).map_err(|e| draw_error(path, e))?;
+            let areas = root.split_evenly((panels.len(), 1));
+            for (area, p) in areas.iter().zip(panels) {
+                let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
+                let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
+                let mut chart = ChartBuilder::on(area)
+                    .caption(&p.title, ("sans-serif", 20))
+                    .margin(10)
+                    .x_label_area_size(40)
+                    .y_label_area_size(80)
+                    .build_cartesian_2d(x0..x1, y0..y1)
+                    .map_err(|e| draw_error(path, e))?;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_label)
+                    .y_desc(&p.y_label)
+                    .label_style(("sans-serif", 15))
+                    .axis_desc_style(("sans-serif", 16))
+                    .draw()
+                    .map_err(|e| draw_error(path, e))?;
+                let switch_color = RGBColor(90, 90, 90);
+                for (k, &m) in marks.iter().filter(|m| (x0..=x1).contains(*m)).enumerate() {
+                    let anno = chart
+                        .draw_series(DashedLineSeries::new([(m, y0), (m, y1)], 6, 4, switch_color.stroke_width(1)))
+                        .map_err(|e| draw_error(path, e))?;
+                    if k == 0 {
+                        anno.label("switch")
+                            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], switch_color.stroke_width(1)));
+                    }
+                }
+                for s in &p.series {
+                    let c = color(s.style);
+                    let style = c.stroke_width(2);
+                    for (k, run) in runs(&s.x, &s.y).into_iter().enumerate() {
+                        let anno = match s.style {
+                            Style::Command => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
+                            Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
+                            Style::Limit => chart.draw_series(DashedLineSeries::new(run, 12, 6, c.stroke_width(1))),
+                            _ => chart.draw_series(LineSeries::new(run, style)),
+                        }
+                        .map_err(|e| draw_error(path, e))?;
+                        if k == 0 {
+                            anno.label(s.label.clone())
+                                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+                        }
+                    }
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 15))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(|e| draw_error(path, e))?;
+            }
+            root.present().map_err(|e| draw_error(path, e))?;
+        }
+        let img = image_png(&buf, 1000, height)?;
+        write_atomic(path, &img).map_err(|e| OutputError::io(path, e))
+    }
+
+    /// Encodes an RGB buffer as PNG.
+    fn image_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, OutputError> {
+        let mut out = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut out, w, h);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut writer = enc.write_header().map_err(|e| OutputError::encode("PNG", e))?;
+            writer.write_image_data(rgb).map_err(|e| OutputError::encode("PNG", e))?;
+        }
+        Ok(out)
+    }
+
+    fn draw_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
+        OutputError::Draw {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        }
+    }
+
+    /// A histogram over logarithmic bins as a PNG: each bar `(lower edge, upper edge, count)`,
+    /// drawn over `log10` of the edges; `limit`, if given, as a red vertical line (the value
+    /// at which the check fails).
+    pub fn histogram(path: &Path, title: &str, x_label: &str, bars: &[(f64, f64, u64)], limit: Option<f64>) -> Result<(), OutputError> {
+        ensure_font();
+        let (w, h) = (900u32, 500u32);
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
+            let lg = |x: f64| libm::log10(x);
+            let xs = bars.iter().flat_map(|b| [lg(b.0), lg(b.1)]).chain(limit.map(lg));
+            let (x0, x1) = range(xs);
+            let top = bars.iter().map(|b| b.2).max().unwrap_or(1) as f64 * 1.1;
+            // about 85 characters fit the width at size 20: a longer title gets a smaller font
+            let size = (1700.0 / title.chars().count().max(1) as f64).clamp(11.0, 20.0);
+            let mut chart = ChartBuilder::on(&root)
+                .caption(title, ("sans-serif", size))
+                .margin(12)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0..x1, 0.0..top)
                 .map_err(|e| draw_error(path, e))?;
             chart
                 .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(&p.y_label)
+                .x_desc(format!("log10 {x_label}"))
+                .y_desc("missions")
                 .label_style(("sans-serif", 15))
                 .axis_desc_style(("sans-serif", 16))
                 .draw()
                 .map_err(|e| draw_error(path, e))?;
-            let switch_color = RGBColor(90, 90, 90);
-            for (k, &m) in marks.iter().filter(|m| (x0..=x1).contains(*m)).enumerate() {
-                let anno = chart
-                    .draw_series(DashedLineSeries::new([(m, y0), (m, y1)], 6, 4, switch_color.stroke_width(1)))
-                    .map_err(|e| draw_error(path, e))?;
-                if k == 0 {
-                    anno.label("switch")
-                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], switch_color.stroke_width(1)));
-                }
-            }
-            for s in &p.series {
-                let c = color(s.style);
-                let style = c.stroke_width(2);
-                for (k, run) in runs(&s.x, &s.y).into_iter().enumerate() {
-                    let anno = match s.style {
-                        Style::Command => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
-                        Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
-                        Style::Limit => chart.draw_series(DashedLineSeries::new(run, 12, 6, c.stroke_width(1))),
-                        _ => chart.draw_series(LineSeries::new(run, style)),
-                    }
-                    .map_err(|e| draw_error(path, e))?;
-                    if k == 0 {
-                        anno.label(s.label.clone())
-                            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-                    }
-                }
-            }
+            let fill = color(Style::Actual).filled();
             chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 15))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
+                .draw_series(
+                    bars.iter()
+                        .map(|&(a, b, c)| Rectangle::new([(lg(a), 0.0), (lg(b), c as f64)], fill)),
+                )
                 .map_err(|e| draw_error(path, e))?;
+            if let Some(l) = limit {
+                let red = color(Style::Filtered).stroke_width(2);
+                chart
+                    .draw_series(LineSeries::new([(lg(l), 0.0), (lg(l), top)], red))
+                    .map_err(|e| draw_error(path, e))?;
+            }
+            root.present().map_err(|e| draw_error(path, e))?;
         }
-        root.present().map_err(|e| draw_error(path, e))?;
-    }
-    let img = image_png(&buf, 1000, height)?;
-    write_atomic(path, &img).map_err(|e| OutputError::io(path, e))
-}
-
-/// Encodes an RGB buffer as PNG.
-fn image_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, OutputError> {
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(|e| OutputError::encode("PNG", e))?;
-        writer.write_image_data(rgb).map_err(|e| OutputError::encode("PNG", e))?;
-    }
-    Ok(out)
-}
-
-fn draw_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
-    OutputError::Draw {
-        path: path.display().to_string(),
-        reason: e.to_string(),
+        let img = image_png(&buf, w, h)?;
+        write_atomic(path, &img).map_err(|e| OutputError::io(path, e))
     }
 }
 
-/// A histogram over logarithmic bins as a PNG: each bar `(lower edge, upper edge, count)`,
-/// drawn over `log10` of the edges; `limit`, if given, as a red vertical line (the value
-/// at which the check fails).
-pub fn histogram(path: &Path, title: &str, x_label: &str, bars: &[(f64, f64, u64)], limit: Option<f64>) -> Result<(), OutputError> {
-    ensure_font();
-    let (w, h) = (900u32, 500u32);
-    let mut buf = vec![0u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
-        let lg = |x: f64| libm::log10(x);
-        let xs = bars.iter().flat_map(|b| [lg(b.0), lg(b.1)]).chain(limit.map(lg));
-        let (x0, x1) = range(xs);
-        let top = bars.iter().map(|b| b.2).max().unwrap_or(1) as f64 * 1.1;
-        // about 85 characters fit the width at size 20: a longer title gets a smaller font
-        let size = (1700.0 / title.chars().count().max(1) as f64).clamp(11.0, 20.0);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", size))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, 0.0..top)
-            .map_err(|e| draw_error(path, e))?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("log10 {x_label}"))
-            .y_desc("missions")
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 16))
-            .draw()
-            .map_err(|e| draw_error(path, e))?;
-        let fill = color(Style::Actual).filled();
-        chart
-            .draw_series(
-                bars.iter()
-                    .map(|&(a, b, c)| Rectangle::new([(lg(a), 0.0), (lg(b), c as f64)], fill)),
-            )
-            .map_err(|e| draw_error(path, e))?;
-        if let Some(l) = limit {
-            let red = color(Style::Filtered).stroke_width(2);
-            chart
-                .draw_series(LineSeries::new([(lg(l), 0.0), (lg(l), top)], red))
-                .map_err(|e| draw_error(path, e))?;
+/// A build without figures: every figure asked is an error (callers check [`DRAWS`]
+/// first, so a run never meets it).
+#[cfg(not(feature = "figures"))]
+mod without {
+    use super::Panel;
+    use crate::report::OutputError;
+    use std::path::Path;
+
+    fn refused(path: &Path) -> OutputError {
+        OutputError::Draw {
+            path: path.display().to_string(),
+            reason: "cfbs was built without its `figures` feature".into(),
         }
-        root.present().map_err(|e| draw_error(path, e))?;
     }
-    let img = image_png(&buf, w, h)?;
-    write_atomic(path, &img).map_err(|e| OutputError::io(path, e))
+
+    /// No figure: see [`super::DRAWS`].
+    pub fn draw(path: &Path, _title: &str, _x_label: &str, _panels: &[Panel], _marks: &[f64]) -> Result<(), OutputError> {
+        Err(refused(path))
+    }
+
+    /// No figure: see [`super::DRAWS`].
+    pub fn histogram(path: &Path, _title: &str, _x_label: &str, _bars: &[(f64, f64, u64)], _limit: Option<f64>) -> Result<(), OutputError> {
+        Err(refused(path))
+    }
 }

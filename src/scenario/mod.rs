@@ -98,24 +98,24 @@ pub mod strict;
 pub mod tagged;
 
 /// The `[planner]` table of a mission file.
-#[derive(Clone, Debug, serde::Deserialize)]
+#[derive(Clone, Debug, Default, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawPlanner {
     /// Required minimum time between switches (s); AUV missions default to the gains
     /// file's certified `[auv.planner]`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_dwell: Option<f64>,
     /// Guard hysteresis.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hysteresis: Option<f64>,
     /// Arrival tolerance of waypoint guards (AUV missions).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub arrival_radius: Option<f64>,
     /// Window of the Zeno count (s).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zeno_window: Option<f64>,
     /// The run stops after this many switches.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_switches: Option<usize>,
 }
 

@@ -29,6 +29,7 @@ use crate::fault::Fault;
 use crate::kernel::system::Derivation;
 use crate::outcome::judge::{judge, Metrics};
 use crate::report::figures::RobustSeries;
+use crate::report::plot;
 use crate::report::{OutputError, RunReport};
 use crate::run::{input, run_mission, RunError};
 use crate::scenario::{FieldError, Files};
@@ -159,8 +160,12 @@ where
             }
             report.checks.extend(L::own_checks(&m, trace));
             if let Some(dir) = out {
-                let (v, bound) = robust.evaluation.limit_series(trace);
-                report.files.extend(L::figures(dir, &m, trace, &RobustSeries { v, bound })?);
+                if plot::DRAWS {
+                    let (v, bound) = robust.evaluation.limit_series(trace);
+                    report.files.extend(L::figures(dir, &m, trace, &RobustSeries { v, bound })?);
+                } else {
+                    report.notes.push(plot::NOT_DRAWN.into());
+                }
             }
             Ok(())
         })?;

@@ -127,7 +127,11 @@ fn run_study(s: &YawScenario, out: Option<&Path>, period: f64) -> Result<RunRepo
         let path = dir.join("trace.csv");
         report::write_atomic(&path, &bytes).map_err(|e| OutputError::io(&path, e))?;
         report.files.push("trace.csv".into());
-        report.files.extend(figures::figures(dir, &curves, &max_diff, slope, intercept)?);
+        if report::plot::DRAWS {
+            report.files.extend(figures::figures(dir, &curves, &max_diff, slope, intercept)?);
+        } else {
+            report.notes.push(report::plot::NOT_DRAWN.into());
+        }
     }
     Ok(report)
 }

@@ -1,15 +1,46 @@
-//! The examples/ vehicle (a heave vehicle its author wrote outside the crate, through the
-//! public traits only) gets every check and its certificates from the public API: on a
-//! perfect model every check passes; under a current the robust checks judge it; a planted
-//! defect (the backstepping term dropped) is caught.
+//! The heave vehicle (its author wrote it outside cfbs, through the public traits only)
+//! gets every check and its certificates from the public API: on a perfect model every
+//! check passes; under a current the robust checks judge it; a planted defect (the
+//! backstepping term dropped) is caught.
 
-#[allow(dead_code)]
-#[path = "../examples/depth_vehicle.rs"]
-mod depth_vehicle;
-
-use cfbs::checks::Status;
+use cfbs::checks::{self, robust, Status};
+use cfbs::scenario::Files;
+use cfbs::sim::Mission;
 use cfbs::system::{Behavior, Structured};
-use depth_vehicle::{mission, vehicle, verify, HeaveBehavior, HeaveVehicle};
+use cfbs_heave::closed_loop::{HeaveBehavior, HeaveVehicle};
+use cfbs_heave::gains::certificate;
+use std::path::Path;
+
+/// The gains file of the vehicle's scenarios.
+const GAINS: &str = include_str!("../scenarios/heave_gains.toml");
+
+/// The shipped dive's mission.
+fn mission(sys: HeaveVehicle) -> Mission<HeaveVehicle> {
+    let text = std::fs::read_to_string("scenarios/heave_dive.toml").unwrap();
+    let m = cfbs_heave::scenario::parse(&text, Files::Folder(Path::new("scenarios")))
+        .unwrap()
+        .mission;
+    Mission { system: sys, ..m }
+}
+
+/// The shipped vehicle.
+fn vehicle() -> HeaveVehicle {
+    let text = std::fs::read_to_string("scenarios/heave_dive.toml").unwrap();
+    cfbs_heave::scenario::parse(&text, Files::Folder(Path::new("scenarios")))
+        .unwrap()
+        .mission
+        .system
+}
+
+/// Every check of `m`, nominal and robust, with the counterparts marked.
+fn verify(m: &Mission<HeaveVehicle>) -> Vec<checks::CheckResult> {
+    let trace = m.simulate().expect("the mission simulates");
+    let mut results = checks::check_mission(m, &trace);
+    let certs = cfbs::certify::robust_certificates(&m.system);
+    results.extend(robust::check(m, &trace, &certs));
+    robust::mark_covered(&mut results);
+    results
+}
 
 #[test]
 fn the_users_vehicle_passes_every_check_and_is_certified() {
@@ -58,7 +89,7 @@ fn a_defect_in_the_users_controller_is_caught() {
 
 #[test]
 fn the_users_gains_file_gets_a_certificate_that_anyone_can_recheck() {
-    use depth_vehicle::{certificate, HeaveClaims, GAINS};
+    use cfbs_heave::gains::HeaveClaims;
     let cert = certificate(GAINS).unwrap();
     cert.assert_proved();
     assert_eq!(
@@ -105,7 +136,6 @@ fn the_users_gains_file_gets_a_certificate_that_anyone_can_recheck() {
 
 #[test]
 fn a_bad_heave_gains_file_names_its_field() {
-    use depth_vehicle::certificate;
     let e = certificate("[heave]\nk1 = -1\nk2 = 2\nki = 0.5\np2 = 1\n[heave.planner]\nmin_dwell = 2\nhysteresis = 0\n").unwrap_err();
     assert_eq!(e.field, "heave.k1");
     let e = certificate("[heave]\nk1 = 1\nk2 = 2\nki = 0.5\np2 = 1\n[heave.planner]\nmin_dwell = 2\nhysteresis = -1\n").unwrap_err();
