@@ -10,7 +10,6 @@ use crate::kernel::system::Derivation;
 use crate::scenario::{from_toml, FieldError, Files, ScenarioError};
 use crate::vehicle::scenario::Scenario;
 use crate::vehicle::Vehicle;
-use crate::vehicles::{auv, bluerov2, second_order, yaw};
 use std::path::Path;
 
 /// A set of vehicles, each found by its scenarios' `example`.
@@ -39,7 +38,12 @@ impl Registry {
     /// The vehicles cfbs ships. Adding one: its folder under `src/vehicles`, and its line here.
     pub fn builtin() -> Self {
         Self {
-            vehicles: vec![&second_order::SecondOrder, &yaw::Yaw, &auv::Auv, &bluerov2::BlueRov2],
+            vehicles: vec![
+                &crate::vehicles::second_order::SecondOrder, // the second-order example (ch. 2)
+                &crate::vehicles::yaw::Yaw,                  // the yaw example (ch. 1)
+                &crate::vehicles::auv::Auv,                  // the hull-inspection AUV (chs. 3-5)
+                &crate::vehicles::bluerov2::BlueRov2,        // the BlueROV2 Heavy
+            ],
         }
     }
 
