@@ -35,7 +35,8 @@ impl Registry {
         Self { vehicles: Vec::new() }
     }
 
-    /// The vehicles cfbs ships. Adding one: its folder under `src/vehicles`, and its line here.
+    /// The vehicles cfbs ships. Adding one: its folder under `src/vehicles`, its `pub mod`
+    /// line in `src/vehicles/mod.rs`, and its line here.
     pub fn builtin() -> Self {
         Self {
             vehicles: vec![
