@@ -1,7 +1,7 @@
 //! The figures a campaign collects from each mission, named by type: per check the figure
 //! its verdict is decided on, and the mission's tracking errors.
 
-use crate::checks::{CheckId, CheckResult};
+use crate::checks::{CheckId, CheckResult, Figure};
 use crate::outcome::metrics::MissionMetrics;
 use serde::{Deserialize, Serialize};
 
@@ -133,19 +133,27 @@ impl Margin {
 
     /// The check it comes from, the figure's key and the key of the time it refers to, for
     /// the check margins.
-    fn check_figure(self) -> Option<(CheckId, &'static str, Option<&'static str>)> {
+    fn check_figure(self) -> Option<(CheckId, Figure, Option<Figure>)> {
         Some(match self {
-            Margin::DerivativeResidual => (CheckId::LyapunovDerivative, "max_relative_residual", None),
-            Margin::VRise => (CheckId::LyapunovTrace, "rise_over_tolerance", Some("max_rise_t")),
-            Margin::ResetDefect => (CheckId::SwitchingNonincreasing, "reset_defect", None),
-            Margin::Dwell => (CheckId::NoZeno, "min_time_between_switches", None),
-            Margin::IssRatio => (CheckId::IssTrace, "max_v_over_bound_later", Some("max_v_over_bound_later_t")),
-            Margin::ErrorBoundRatio => (CheckId::UltimateBound, "max_error_over_bound", None),
-            Margin::StartRatio => (CheckId::SwitchingIss, "max_start_over_allowed", Some("max_start_over_allowed_t")),
+            Margin::DerivativeResidual => (CheckId::LyapunovDerivative, Figure::MAX_RELATIVE_RESIDUAL, None),
+            Margin::VRise => (CheckId::LyapunovTrace, Figure::RISE_OVER_TOLERANCE, Some(Figure::MAX_RISE_T)),
+            Margin::ResetDefect => (CheckId::SwitchingNonincreasing, Figure::RESET_DEFECT, None),
+            Margin::Dwell => (CheckId::NoZeno, Figure::MIN_TIME_BETWEEN_SWITCHES, None),
+            Margin::IssRatio => (
+                CheckId::IssTrace,
+                Figure::MAX_V_OVER_BOUND_LATER,
+                Some(Figure::MAX_V_OVER_BOUND_LATER_T),
+            ),
+            Margin::ErrorBoundRatio => (CheckId::UltimateBound, Figure::MAX_ERROR_OVER_BOUND, None),
+            Margin::StartRatio => (
+                CheckId::SwitchingIss,
+                Figure::MAX_START_OVER_ALLOWED,
+                Some(Figure::MAX_START_OVER_ALLOWED_T),
+            ),
             Margin::BudgetRatio => (
                 CheckId::DisturbanceBudget,
-                "max_measured_over_budget",
-                Some("max_measured_over_budget_t"),
+                Figure::MAX_MEASURED_OVER_BUDGET,
+                Some(Figure::MAX_MEASURED_OVER_BUDGET_T),
             ),
             _ => return None,
         })
@@ -170,8 +178,8 @@ impl Margin {
         if c.name != check {
             return None;
         }
-        let v = c.figures.get(key)?.as_f64().filter(|v| v.is_finite())?;
-        let t = t_key.and_then(|k| c.figures.get(k)).and_then(|x| x.as_f64());
+        let v = c.figure(key)?.as_f64().filter(|v| v.is_finite())?;
+        let t = t_key.and_then(|k| c.figure(k)).and_then(|x| x.as_f64());
         Some((v, t))
     }
 

@@ -18,6 +18,7 @@
 use super::columns as col;
 use super::config::{ConsistencyConfig, NavigationConfig};
 use super::sensor::SensorId;
+use crate::checks::Figure;
 use crate::checks::{CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use serde_json::{json, Value};
@@ -211,7 +212,7 @@ pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors
         ..*cfg
     };
     let cfg = &each;
-    let mut figures: Vec<(&str, Value)> = vec![("significance_per_test", json!(cfg.significance))];
+    let mut figures: Vec<(Figure, Value)> = vec![(Figure::SIGNIFICANCE_PER_TEST, json!(cfg.significance))];
     let mut failed = Vec::new();
     let mut unverified = Vec::new();
     let nees = nees(trace, block, cfg);
@@ -220,7 +221,7 @@ pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors
             if !t.passed() {
                 failed.push(format!("NEES {:.3} outside [{:.3}, {:.3}]", t.normalized, t.lower, t.upper));
             }
-            figures.push(("nees", t.figures()));
+            figures.push((Figure::NEES, t.figures()));
         }
         None => unverified.push("NEES".to_string()),
     }
@@ -239,7 +240,7 @@ pub fn consistency(trace: &Trace, block: usize, cfg: &ConsistencyConfig, sensors
                 }
                 let mut f = t.figures();
                 f["gated"] = json!(rejected);
-                figures.push((s.name(), f));
+                figures.push((Figure::own(s.name()), f));
             }
             None => unverified.push(format!("{} (no innovations)", s.name())),
         }
@@ -324,9 +325,9 @@ pub fn bias_convergence(trace: &Trace, block: usize, cfg: &ConsistencyConfig) ->
         passed,
         summary,
         vec![
-            ("convergence_time", json!(worst.0)),
-            ("slowest", json!(names[worst.1])),
-            ("converge_within", json!(cfg.converge_within)),
+            (Figure::CONVERGENCE_TIME, json!(worst.0)),
+            (Figure::SLOWEST, json!(names[worst.1])),
+            (Figure::CONVERGE_WITHIN, json!(cfg.converge_within)),
         ],
     )
 }

@@ -7,9 +7,10 @@ use super::sensor::SensorId;
 use crate::report::figures::Columns;
 use crate::report::plot::{draw, Panel, Style};
 use crate::report::OutputError;
+use crate::system::Behavior;
 use std::path::Path;
 
-fn envelope(c: &Columns, title: &str, unit: &str, value: Vec<f64>, label: &str, sigma: &str, k: f64) -> Panel {
+fn envelope<B: Behavior>(c: &Columns<B>, title: &str, unit: &str, value: Vec<f64>, label: &str, sigma: &str, k: f64) -> Panel {
     let s = c.scaled(sigma, 3.0 * k);
     Panel {
         title: title.into(),
@@ -24,7 +25,7 @@ fn envelope(c: &Columns, title: &str, unit: &str, value: Vec<f64>, label: &str, 
 
 /// Draws `navigation_errors.png`, `navigation_innovations.png` and
 /// `navigation_biases.png` into `dir`; returns the file names.
-pub fn draw_navigation(dir: &Path, c: &Columns) -> Result<Vec<String>, OutputError> {
+pub fn draw_navigation<B: Behavior>(dir: &Path, c: &Columns<B>) -> Result<Vec<String>, OutputError> {
     let deg = 180.0 / std::f64::consts::PI;
     let units = ["m", "m", "m", "deg", "deg", "deg", "m/s", "m/s", "m/s", "deg/s", "deg/s", "deg/s"];
     let errors: Vec<Panel> = QUANTITIES
@@ -92,5 +93,6 @@ pub fn draw_navigation(dir: &Path, c: &Columns) -> Result<Vec<String>, OutputErr
         draw(&dir.join(name), title, "time (s)", panels, &c.marks)?;
         files.push(name.to_string());
     }
+    c.all_found(&files.join(", "))?;
     Ok(files)
 }

@@ -26,6 +26,7 @@
 pub mod judge;
 pub mod metrics;
 
+use crate::checks::Figure;
 use crate::checks::{CheckId, CheckResult, Status};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -474,11 +475,11 @@ pub fn check(tol: &Tolerances, measured: &Measured, excursions: &Excursions, gua
         }
     }
     let figures = vec![
-        ("tolerances", serde_json::to_value(tol).unwrap_or(Value::Null)),
-        ("excursions", serde_json::to_value(x).unwrap_or(Value::Null)),
-        ("measured", Value::Object(measured_figures)),
-        ("certified", Value::Object(certified)),
-        ("failures", json!(failures)),
+        (Figure::TOLERANCES, serde_json::to_value(tol).unwrap_or(Value::Null)),
+        (Figure::EXCURSIONS, serde_json::to_value(x).unwrap_or(Value::Null)),
+        (Figure::MEASURED, Value::Object(measured_figures)),
+        (Figure::CERTIFIED, Value::Object(certified)),
+        (Figure::FAILURES, json!(failures)),
     ];
     if !failures.is_empty() {
         let more = if failures.len() > 3 {

@@ -6,29 +6,35 @@ use super::plot::{draw, Panel, Series, Style};
 use super::OutputError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
-use crate::system::ClosedLoop;
+use crate::system::{Behavior, ClosedLoop};
+use std::cell::RefCell;
+use std::collections::BTreeSet;
 use std::collections::HashMap;
 
 /// Most points drawn per curve.
 const MAX_POINTS: usize = 6000;
 
-/// Every named signal (states, outputs, `V`) of a trace at a subset of its rows.
-pub struct Columns {
+/// Every named signal (states, outputs, `V`) of a trace at a subset of its rows, with the
+/// behavior active at each. A name the trace does not have is remembered, and the figures
+/// that asked for it fail ([`Columns::all_found`]) instead of drawing a gap.
+pub struct Columns<B> {
     /// Times.
     pub t: Vec<f64>,
     /// Active behavior of each row.
-    pub behavior: Vec<usize>,
+    behavior: Vec<B>,
     /// Signal name -> values.
     pub by_name: HashMap<String, Vec<f64>>,
     /// Switch times.
     pub marks: Vec<f64>,
     /// The trace rows sampled.
     pub rows: Vec<usize>,
+    /// The names asked for that the trace does not have.
+    unknown: RefCell<BTreeSet<String>>,
 }
 
-impl Columns {
+impl<B: Behavior> Columns<B> {
     /// Samples `trace` of mission `m` at no more than [`MAX_POINTS`] rows.
-    pub fn new<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Self {
+    pub fn new<S: ClosedLoop<Behavior = B>>(m: &Mission<S>, trace: &Trace) -> Self {
         let stride = trace.len().div_ceil(MAX_POINTS).max(1);
         let mut rows: Vec<usize> = (0..trace.len()).step_by(stride).collect();
         for a in &trace.activations {
@@ -42,7 +48,7 @@ impl Columns {
         let mut behavior = Vec::with_capacity(rows.len());
         for &k in &rows {
             let mode = &m.planner.segments[trace.segment[k]].mode;
-            behavior.push(crate::system::Behavior::index(m.system.behavior_of(mode)));
+            behavior.push(m.system.behavior_of(mode));
             for (name, v) in trace.state_names.iter().zip(trace.state(k)) {
                 by_name.entry(name.clone()).or_default().push(*v);
             }
@@ -59,7 +65,59 @@ impl Columns {
             by_name,
             marks: trace.switches.iter().map(|s| s.t).collect(),
             rows,
+            unknown: RefCell::new(BTreeSet::new()),
         }
+    }
+
+    /// Whether behavior `b` is active at drawn row `k`.
+    pub fn is(&self, k: usize, b: B) -> bool {
+        self.behavior[k] == b
+    }
+
+    /// Whether behavior `b` is active at any drawn row.
+    pub fn ran(&self, b: B) -> bool {
+        self.behavior.contains(&b)
+    }
+
+    /// The behavior active at drawn row `k`.
+    pub fn behavior_at(&self, k: usize) -> B {
+        self.behavior[k]
+    }
+
+    /// `values` with NaN where behavior `b` is active.
+    pub fn except_in(&self, values: Vec<f64>, b: B) -> Vec<f64> {
+        values
+            .into_iter()
+            .zip(&self.behavior)
+            .map(|(v, &bb)| if bb == b { f64::NAN } else { v })
+            .collect()
+    }
+
+    /// Signal `name` at drawn row `k` (NaN, and remembered, when the trace has no such signal).
+    pub fn at(&self, name: &str, k: usize) -> f64 {
+        match self.by_name.get(name) {
+            Some(v) => v[k],
+            None => {
+                self.unknown.borrow_mut().insert(name.to_string());
+                f64::NAN
+            }
+        }
+    }
+
+    /// `Ok` when every name asked for is a signal of the trace; else the error of the
+    /// figures `files`, naming the signals.
+    pub fn all_found(&self, files: &str) -> Result<(), OutputError> {
+        let unknown = self.unknown.borrow();
+        if unknown.is_empty() {
+            return Ok(());
+        }
+        Err(OutputError::Draw {
+            path: files.to_string(),
+            reason: format!(
+                "asks for {} the trace does not have",
+                unknown.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
+            ),
+        })
     }
 
     /// `per_row` (one value per trace row) at the sampled rows.
@@ -72,13 +130,19 @@ impl Columns {
         self.get(name).into_iter().map(|v| v * k).collect()
     }
 
-    /// The values of `name` (NaN when the trace has no such signal).
+    /// The values of `name` (NaN, and remembered, when the trace has no such signal).
     pub fn get(&self, name: &str) -> Vec<f64> {
-        self.by_name.get(name).cloned().unwrap_or_else(|| vec![f64::NAN; self.t.len()])
+        match self.by_name.get(name) {
+            Some(v) => v.clone(),
+            None => {
+                self.unknown.borrow_mut().insert(name.to_string());
+                vec![f64::NAN; self.t.len()]
+            }
+        }
     }
 
     /// The values of `name` where behavior `b` is active, NaN elsewhere.
-    pub fn only_in(&self, name: &str, b: usize) -> Vec<f64> {
+    pub fn only_in(&self, name: &str, b: B) -> Vec<f64> {
         self.get(name)
             .into_iter()
             .zip(&self.behavior)
@@ -107,7 +171,7 @@ pub struct RobustSeries {
 }
 
 /// The two horizontal lines `+limit` and `-limit` across a panel.
-pub fn limits(c: &Columns, label: &str, limit: f64) -> [Series; 2] {
+pub fn limits<B: Behavior>(c: &Columns<B>, label: &str, limit: f64) -> [Series; 2] {
     let line = |v: f64| vec![v; c.t.len()];
     [
         c.series(&format!("+{label}"), line(limit), Style::Limit),
@@ -126,9 +190,9 @@ pub fn log10_or_gap(x: f64) -> f64 {
 
 /// The two Lyapunov panels every structured vehicle draws: `V` of the active behavior, and
 /// `V~` against its certified ISS bound (both `log10`).
-pub fn lyapunov_panels(c: &Columns, trace: &Trace, robust: &RobustSeries) -> [Panel; 2] {
+pub fn lyapunov_panels<B: Behavior>(c: &Columns<B>, trace: &Trace, robust: &RobustSeries) -> [Panel; 2] {
     let active_v: Vec<f64> = (0..c.t.len())
-        .map(|k| c.by_name[&format!("V_{}", trace.behavior_names[c.behavior[k]])][k])
+        .map(|k| c.at(&format!("V_{}", trace.behavior_names[c.behavior[k].index()]), k))
         .collect();
     let log = |v: &[f64]| -> Vec<f64> { c.sample(v).into_iter().map(log10_or_gap).collect() };
     [
@@ -150,9 +214,9 @@ pub fn lyapunov_panels(c: &Columns, trace: &Trace, robust: &RobustSeries) -> [Pa
 
 /// Draws the plan view `(file, title, x label, panel)` and each `(file, title, panels)`
 /// against time, with the switch marks, into `dir`; returns the file names.
-pub fn draw_all(
+pub fn draw_all<B: Behavior>(
     dir: &std::path::Path,
-    c: &Columns,
+    c: &Columns<B>,
     plan: (&str, &str, &str, Panel),
     figures: &[(&str, &str, &[Panel])],
 ) -> Result<Vec<String>, OutputError> {
@@ -163,5 +227,6 @@ pub fn draw_all(
         draw(&dir.join(name), title, "time (s)", panels, &c.marks)?;
         files.push(name.to_string());
     }
+    c.all_found(&files.join(", "))?;
     Ok(files)
 }

@@ -3,7 +3,7 @@
 //! A scenario is a `cfbs::vehicle::MissionFile`: `cfbs run` simulates it, runs every check
 //! and writes its trace, report and figures.
 
-use crate::closed_loop::{HeaveMode, HeaveVehicle};
+use crate::closed_loop::{HeaveBehavior, HeaveMode, HeaveVehicle};
 use crate::gains::HeaveGains;
 use cfbs::fault::Fault;
 use cfbs::filter::{CommandFilter, FilterLimits};
@@ -240,7 +240,7 @@ impl Figures for HeaveVehicle {
                 y_label: "z (m)".into(),
                 series: vec![
                     c.series("z", c.get("z"), Style::Actual),
-                    c.series("z_c (filtered)", c.only_in("z_c", 0), Style::Filtered),
+                    c.series("z_c (filtered)", c.only_in("z_c", HeaveBehavior::Depth), Style::Filtered),
                 ],
             },
             Panel {
@@ -260,6 +260,7 @@ impl Figures for HeaveVehicle {
             &lyapunov_panels(&c, trace, robust),
             &c.marks,
         )?;
+        c.all_found("heave_states.png, heave_lyapunov.png")?;
         Ok(vec!["heave_states.png".into(), "heave_lyapunov.png".into()])
     }
 }

@@ -6,6 +6,7 @@ use crate::report::OutputError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::vehicle::Figures;
+use crate::vehicles::auv::controller::AuvBehavior;
 use std::path::Path;
 
 impl Figures for crate::vehicles::auv::closed_loop::AuvLoop {
@@ -13,13 +14,7 @@ impl Figures for crate::vehicles::auv::closed_loop::AuvLoop {
         let c = Columns::new(m, trace);
         let deg = 180.0 / std::f64::consts::PI;
         let scaled = |name: &str, k: f64| c.scaled(name, k);
-        let not_b2 = |name: &str, k: f64| -> Vec<f64> {
-            scaled(name, k)
-                .into_iter()
-                .zip(&c.behavior)
-                .map(|(v, &b)| if b == 1 { f64::NAN } else { v })
-                .collect()
-        };
+        let not_b2 = |name: &str, k: f64| -> Vec<f64> { c.except_in(scaled(name, k), AuvBehavior::B2) };
         let triple = |title: &str, unit: &str, state: &str, cmd: &str, filt: &str, k: f64, hide_in_b2: bool| Panel {
             title: title.to_string(),
             y_label: unit.to_string(),
@@ -66,11 +61,11 @@ impl Figures for crate::vehicles::auv::closed_loop::AuvLoop {
             triple("East", "m", "e", "e_c_o", "e_c", 1.0, true),
             triple("Depth (down positive)", "m", "d", "d_c_o", "d_c", 1.0, false),
         ];
-        if c.behavior.contains(&2) {
+        if c.ran(AuvBehavior::B3) {
             position.push(Panel {
                 title: "Standoff from the surface (B3)".into(),
                 y_label: "m".into(),
-                series: vec![c.series("standoff", c.only_in("standoff", 2), Style::Actual)],
+                series: vec![c.series("standoff", c.only_in("standoff", AuvBehavior::B3), Style::Actual)],
             });
         }
         let attitude = [
@@ -105,14 +100,14 @@ impl Figures for crate::vehicles::auv::closed_loop::AuvLoop {
                 .collect(),
         }];
         let errs = |k: usize| -> f64 {
-            let g = |n: &str| c.by_name[n][k];
+            let g = |n: &str| c.at(n, k);
             let att = (g("phi") - g("phi_c")).powi(2) + (g("theta") - g("theta_c")).powi(2) + (g("psi") - g("psi_c")).powi(2);
             let inner = (g("u") - g("u_c")).powi(2)
                 + (g("w") - g("w_c")).powi(2)
                 + (g("p") - g("p_c")).powi(2)
                 + (g("q") - g("q_c")).powi(2)
                 + (g("r") - g("r_c")).powi(2);
-            let pos = if c.behavior[k] == 1 {
+            let pos = if c.is(k, AuvBehavior::B2) {
                 (g("d") - g("d_c")).powi(2)
             } else {
                 (g("n") - g("n_c")).powi(2) + (g("e") - g("e_c")).powi(2) + (g("d") - g("d_c")).powi(2)

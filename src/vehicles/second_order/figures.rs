@@ -7,12 +7,13 @@ use crate::report::OutputError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::vehicle::Figures;
+use crate::vehicles::second_order::closed_loop::SecondOrderBehavior;
 use std::path::Path;
 
 impl Figures for super::closed_loop::SecondOrderLoop {
     fn figures(dir: &Path, m: &Mission<Self>, trace: &Trace, _robust: &RobustSeries) -> Result<Vec<String>, OutputError> {
         let c = Columns::new(m, trace);
-        let (b1, _b2) = (0, 1);
+        let b1 = SecondOrderBehavior::B1;
         let fig1 = [
             Panel {
                 title: "x1: state, command, filtered command (B1 only for the commands)".into(),
@@ -52,15 +53,21 @@ impl Figures for super::closed_loop::SecondOrderLoop {
             .get("V_B1")
             .iter()
             .zip(c.get("V_B2"))
-            .zip(&c.behavior)
-            .map(|((v1, v2), &b)| if b == 0 { *v1 } else { v2 })
+            .enumerate()
+            .map(|(k, (v1, v2))| if c.is(k, SecondOrderBehavior::B1) { *v1 } else { v2 })
             .collect();
         let err_norm: Vec<f64> = c
             .get("x1b")
             .iter()
             .zip(c.get("x2b"))
-            .zip(&c.behavior)
-            .map(|((e1, e2), &b)| if b == 0 { libm::hypot(*e1, e2) } else { e2.abs() })
+            .enumerate()
+            .map(|(k, (e1, e2))| {
+                if c.is(k, SecondOrderBehavior::B1) {
+                    libm::hypot(*e1, e2)
+                } else {
+                    e2.abs()
+                }
+            })
             .collect();
         let fig3 = [
             Panel {
@@ -84,6 +91,7 @@ impl Figures for super::closed_loop::SecondOrderLoop {
             draw(&dir.join(name), title, "time (s)", panels, &c.marks)?;
             files.push(name.to_string());
         }
+        c.all_found(&files.join(", "))?;
         Ok(files)
     }
 }

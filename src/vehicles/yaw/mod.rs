@@ -7,7 +7,7 @@ pub mod figures;
 pub mod plant;
 pub mod scenario;
 
-use crate::checks::{self, lyapunov_derivative, trace_monotone, CheckId, CheckResult};
+use crate::checks::{self, lyapunov_derivative, trace_monotone, CheckId, CheckResult, Figure};
 use crate::fault::Fault;
 use crate::report::{self, csv, OutputError, RunReport, SimStats};
 use crate::run::{diverged, empty_report, input, loglog_fit, simulate_timed, RunError};
@@ -99,19 +99,19 @@ fn run_study(s: &YawScenario, out: Option<&Path>, period: f64) -> Result<RunRepo
     let (slope, intercept) = loglog_fit(&wns, &max_diff);
     let [lo, hi] = s.slope_range;
     let passed = slope.is_finite() && (lo..=hi).contains(&slope);
-    let mut figures_map = serde_json::Map::new();
-    figures_map.insert("wn".into(), json!(wns));
-    figures_map.insert("max_abs_psi_difference".into(), json!(max_diff));
-    figures_map.insert("fitted_slope".into(), json!(slope));
-    figures_map.insert("slope_range".into(), json!(s.slope_range));
-    let mut distance = CheckResult::new(
+    let figures = vec![
+        (Figure::own("wn"), json!(wns)),
+        (Figure::own("max_abs_psi_difference"), json!(max_diff)),
+        (Figure::own("fitted_slope"), json!(slope)),
+        (Figure::own("slope_range"), json!(s.slope_range)),
+    ];
+    let distance = CheckResult::new(
         CheckId::BsCfbsDistance,
         None,
         passed,
         format!("max |psi_CFBS - psi_BS| against wn: fitted log-log slope {slope:.3} (accepted [{lo}, {hi}]; O(1/wn) means -1)"),
-        Vec::new(),
+        figures,
     );
-    distance.figures = figures_map;
     checks_out.push(match start_outside_claim(s) {
         Some(why) => distance.outside(&why),
         None => distance,

@@ -15,6 +15,7 @@
 //! bound (noise, saturation) entering with its largest measured disturbance (the report
 //! names which).
 
+use super::result::Figure;
 use super::result::{num, times, CheckId, CheckResult};
 use super::robust::{ErrorJet, RobustCertificate};
 use super::variant_field::VariantField;
@@ -183,10 +184,10 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             )
         };
         let mut figures = vec![
-            ("max_measured_over_budget", num(worst.0)),
-            ("max_measured_over_budget_t", num(worst.1)),
+            (Figure::MAX_MEASURED_OVER_BUDGET, num(worst.0)),
+            (Figure::MAX_MEASURED_OVER_BUDGET_T, num(worst.1)),
             (
-                "budgets",
+                Figure::BUDGETS,
                 Value::Array(
                     tally
                         .iter()
@@ -210,11 +211,11 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
             let bounds: Vec<Value> = (0..c.p.len())
                 .map(|i| json!({"error": c.names[i], "bound": num(pinv.as_ref().map_or(f64::NAN, |p| (p[(i, i)] * v).sqrt()))}))
                 .collect();
-            figures.push(("stated_v_bound", num(v)));
-            figures.push(("stated_error_bounds", Value::Array(bounds)));
-            figures.push(("measured_not_budgeted", json!(measured_only)));
+            figures.push((Figure::STATED_V_BOUND, num(v)));
+            figures.push((Figure::STATED_ERROR_BOUNDS, Value::Array(bounds)));
+            figures.push((Figure::MEASURED_NOT_BUDGETED, json!(measured_only)));
         }
-        figures.push(("left_envelope_t", num(left.as_ref().map_or(f64::NAN, |l| l.0))));
+        figures.push((Figure::LEFT_ENVELOPE_T, num(left.as_ref().map_or(f64::NAN, |l| l.0))));
         let result = CheckResult::new(CheckId::DisturbanceBudget, Some(name.clone()), passed, summary, figures);
         out.push(match (&non_finite, &left) {
             (Some(what), _) => result.not_finite(what),

@@ -18,6 +18,7 @@
 //! what the cancellation `x - x_c` amplifies), computed exactly with hyper-dual numbers. A sample
 //! holds when its residual is within 1e-9 relative or within that floor.
 
+use super::result::Figure;
 use super::result::{num, CheckId, CheckResult, DERIVATIVE_TOLERANCE};
 use crate::system::ClosedLoop;
 use num_dual::{Dual64, HyperDual64};
@@ -200,14 +201,14 @@ pub fn check(behavior: &str, samples: &[DerivativeSample], context: &str) -> Che
         passed,
         summary,
         vec![
-            ("samples", samples.len().into()),
-            ("failures", failures.len().into()),
-            ("rounding_level_samples", rounding.into()),
-            ("max_relative_residual", num(max_res)),
-            ("max_relative_residual_w_gt_1e-6", num(max_res_clear)),
-            ("max_vdot", num(max_vdot)),
-            ("first_failure_t", num(worst_t)),
-            ("tolerance", num(DERIVATIVE_TOLERANCE)),
+            (Figure::SAMPLES, samples.len().into()),
+            (Figure::FAILURES, failures.len().into()),
+            (Figure::ROUNDING_LEVEL_SAMPLES, rounding.into()),
+            (Figure::MAX_RELATIVE_RESIDUAL, num(max_res)),
+            (Figure::MAX_RELATIVE_RESIDUAL_W_GT_1E_6, num(max_res_clear)),
+            (Figure::MAX_VDOT, num(max_vdot)),
+            (Figure::FIRST_FAILURE_T, num(worst_t)),
+            (Figure::TOLERANCE, num(DERIVATIVE_TOLERANCE)),
         ],
     )
 }

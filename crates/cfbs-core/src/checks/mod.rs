@@ -27,7 +27,7 @@ use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::{ClosedLoop, Structured};
 pub use result::{
-    trace_tolerance, CheckId, CheckResult, Status, UnknownCheck, DERIVATIVE_TOLERANCE, TRACE_ABS_TOLERANCE, TRACE_REL_TOLERANCE,
+    trace_tolerance, CheckId, CheckResult, Figure, Status, UnknownCheck, DERIVATIVE_TOLERANCE, TRACE_ABS_TOLERANCE, TRACE_REL_TOLERANCE,
 };
 
 /// The state the derivative check adds beside row `row`'s state `z`: entries `2j` and
@@ -160,16 +160,16 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
         let mut derivative = lyapunov_derivative::check(&trace.behavior_names[b], &samples[b], context);
         if excluded[b] > 0 {
             derivative.summary += &format!(" ({} saturated states left out)", excluded[b]);
-            derivative.figures.insert("saturated_states_left_out".into(), excluded[b].into());
+            derivative.set(Figure::SATURATED_STATES_LEFT_OUT, excluded[b].into());
         }
         let mut trace_check = trace_monotone::check(trace, b);
         let mut switch_check = switching::check(m, trace, b);
         // a skipped reset is a planner defect, judged whatever the run's conditions
-        let reset_applied = switch_check.figures.get("reset_applied") == Some(&serde_json::Value::Bool(true));
+        let reset_applied = switch_check.figure(Figure::RESET_APPLIED) == Some(&serde_json::Value::Bool(true));
         if identity_on.is_some() {
             derivative.summary +=
                 " (on the nominal loop: the controller's own model, no current, noise or thrust limit, at the states this run visited)";
-            derivative.figures.insert("evaluated_on".into(), "nominal loop".into());
+            derivative.set(Figure::EVALUATED_ON, "nominal loop".into());
         }
         if !departures.is_empty() {
             if identity_on.is_none() {

@@ -150,9 +150,104 @@ pub struct CheckResult {
     pub figures: Map<String, Value>,
 }
 
+/// The name of a figure a check reports (its key in `report.json`): what the checks write
+/// and what the campaign's margins, the outcome rules and the reports read, so that a
+/// misspelt name does not compile. The built-in checks' figures are the constants; a
+/// vehicle's own check names its own ([`Figure::own`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Figure(&'static str);
+
+/// The built-in figures, each `NAME = "key"`.
+macro_rules! figures {
+    ($($name:ident = $key:literal;)+) => {
+        impl Figure {
+            $(
+                #[doc = concat!("`", $key, "`.")]
+                pub const $name: Figure = Figure($key);
+            )+
+            /// Every built-in figure.
+            pub const BUILT_IN: &'static [Figure] = &[$(Figure::$name),+];
+        }
+    };
+}
+
+figures! {
+    ACTIVATIONS = "activations";
+    ALPHA = "alpha";
+    BUDGETS = "budgets";
+    DISTURBANCE_BY_DEPARTURE = "disturbance_by_departure";
+    MAX_RELATIVE_RESIDUAL_W_GT_1E_6 = "max_relative_residual_w_gt_1e-6";
+    CERTIFIED = "certified";
+    CONVERGE_WITHIN = "converge_within";
+    CONVERGENCE_TIME = "convergence_time";
+    COORDINATES = "coordinates";
+    ENVELOPE = "envelope";
+    EVALUATED_ON = "evaluated_on";
+    EXCURSIONS = "excursions";
+    FAILURES = "failures";
+    FIRST_FAILURE_T = "first_failure_t";
+    GAMMA = "gamma";
+    GAMMA_INTEGRAL = "gamma_integral";
+    LEFT_ENVELOPE_T = "left_envelope_t";
+    MAX_DISTURBANCE = "max_disturbance";
+    MAX_ERROR_OVER_BOUND = "max_error_over_bound";
+    MAX_MEASURED_OVER_BUDGET = "max_measured_over_budget";
+    MAX_MEASURED_OVER_BUDGET_T = "max_measured_over_budget_t";
+    MAX_RELATIVE_RESIDUAL = "max_relative_residual";
+    MAX_RISE = "max_rise";
+    MAX_RISE_T = "max_rise_t";
+    MAX_START_OVER_ALLOWED = "max_start_over_allowed";
+    MAX_START_OVER_ALLOWED_T = "max_start_over_allowed_t";
+    MAX_SWITCHES_IN_WINDOW = "max_switches_in_window";
+    MAX_V_OVER_BOUND = "max_v_over_bound";
+    MAX_V_OVER_BOUND_LATER = "max_v_over_bound_later";
+    MAX_V_OVER_BOUND_LATER_T = "max_v_over_bound_later_t";
+    MAX_V_OVER_BOUND_T = "max_v_over_bound_t";
+    MAX_VDOT = "max_vdot";
+    MEASURED = "measured";
+    MEASURED_NOT_BUDGETED = "measured_not_budgeted";
+    MIN_DWELL = "min_dwell";
+    MIN_TIME_BETWEEN_SWITCHES = "min_time_between_switches";
+    NEES = "nees";
+    RESET_APPLIED = "reset_applied";
+    RESET_DEFECT = "reset_defect";
+    RISE_OVER_TOLERANCE = "rise_over_tolerance";
+    ROUNDING_LEVEL_SAMPLES = "rounding_level_samples";
+    SAMPLES = "samples";
+    SATURATED_STATES_LEFT_OUT = "saturated_states_left_out";
+    SIGNIFICANCE_PER_TEST = "significance_per_test";
+    SLOWEST = "slowest";
+    STARTS = "starts";
+    STATED_ERROR_BOUNDS = "stated_error_bounds";
+    STATED_V_BOUND = "stated_v_bound";
+    SWITCHES = "switches";
+    TOLERANCE = "tolerance";
+    TOLERANCES = "tolerances";
+    WINDOW = "window";
+    WINDOW_BOUND = "window_bound";
+}
+
+impl Figure {
+    /// A figure of a vehicle's own check (a sensor's NIS, say), named `key`.
+    pub const fn own(key: &'static str) -> Figure {
+        Figure(key)
+    }
+
+    /// Its key in `report.json`.
+    pub const fn key(self) -> &'static str {
+        self.0
+    }
+}
+
+impl std::fmt::Display for Figure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
 impl CheckResult {
     /// A result with status from `passed`.
-    pub fn new(name: CheckId, behavior: Option<String>, passed: bool, summary: String, figures: Vec<(&str, Value)>) -> Self {
+    pub fn new(name: CheckId, behavior: Option<String>, passed: bool, summary: String, figures: Vec<(Figure, Value)>) -> Self {
         Self {
             name,
             behavior,
@@ -160,8 +255,18 @@ impl CheckResult {
             status: if passed { Status::Passed } else { Status::Failed },
             summary,
             covered_by: None,
-            figures: figures.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+            figures: figures.into_iter().map(|(k, v)| (k.key().to_string(), v)).collect(),
         }
+    }
+
+    /// Figure `f`, if the result has it.
+    pub fn figure(&self, f: Figure) -> Option<&Value> {
+        self.figures.get(f.key())
+    }
+
+    /// Sets figure `f` to `v`.
+    pub fn set(&mut self, f: Figure, v: Value) {
+        self.figures.insert(f.key().to_string(), v);
     }
 
     /// Fails the result because a value it compares is not a finite number (`what`: which,
@@ -228,5 +333,18 @@ mod tests {
         assert_eq!(super::times(3.3e150, 3), "3.300e150");
         assert_eq!(super::times(f64::INFINITY, 3), "inf");
         assert_eq!(super::times(f64::NAN, 1), "NaN");
+    }
+
+    /// Each built-in figure has its own key, and a key is a name `report.json` can hold.
+    #[test]
+    fn every_built_in_figure_has_its_own_key() {
+        let mut keys: Vec<&str> = super::Figure::BUILT_IN.iter().map(|f| f.key()).collect();
+        keys.sort_unstable();
+        let n = keys.len();
+        keys.dedup();
+        assert_eq!(keys.len(), n, "two figures share a key");
+        assert!(keys
+            .iter()
+            .all(|k| !k.is_empty() && k.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || "_-".contains(c))));
     }
 }

@@ -32,6 +32,7 @@
 //!   with `c_ij = lambda_max(S_i^-1 P~_j,ee)` and `S_i` the Schur complement of `P~_i` on
 //!   its integral errors.
 
+use super::result::Figure;
 use super::result::{num, times, CheckId, CheckResult};
 use super::variant_field::VariantField;
 use crate::sim::trace::Trace;
@@ -718,19 +719,19 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
         passed,
         summary,
         vec![
-            ("activations", acts.len().into()),
-            ("max_v_over_bound", num(worst.0)),
-            ("max_v_over_bound_t", num(worst.1)),
-            ("max_v_over_bound_later", num(later.0)),
-            ("max_v_over_bound_later_t", num(later.1)),
-            ("max_disturbance", num(d_max)),
-            ("alpha", num(c.alpha)),
-            ("gamma", num(c.gamma)),
-            ("gamma_integral", num(c.gamma_integral)),
-            ("envelope", Value::from(c.envelope_statement.clone())),
-            ("left_envelope_t", num(left.map_or(f64::NAN, |l| l.0))),
+            (Figure::ACTIVATIONS, acts.len().into()),
+            (Figure::MAX_V_OVER_BOUND, num(worst.0)),
+            (Figure::MAX_V_OVER_BOUND_T, num(worst.1)),
+            (Figure::MAX_V_OVER_BOUND_LATER, num(later.0)),
+            (Figure::MAX_V_OVER_BOUND_LATER_T, num(later.1)),
+            (Figure::MAX_DISTURBANCE, num(d_max)),
+            (Figure::ALPHA, num(c.alpha)),
+            (Figure::GAMMA, num(c.gamma)),
+            (Figure::GAMMA_INTEGRAL, num(c.gamma_integral)),
+            (Figure::ENVELOPE, Value::from(c.envelope_statement.clone())),
+            (Figure::LEFT_ENVELOPE_T, num(left.map_or(f64::NAN, |l| l.0))),
             (
-                "disturbance_by_departure",
+                Figure::DISTURBANCE_BY_DEPARTURE,
                 Value::Array(
                     channels
                         .iter()
@@ -781,7 +782,10 @@ fn ultimate_bound(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)
         Some(name.to_string()),
         passed,
         summary,
-        vec![("max_error_over_bound", num(worst.0)), ("coordinates", Value::Array(coords))],
+        vec![
+            (Figure::MAX_ERROR_OVER_BOUND, num(worst.0)),
+            (Figure::COORDINATES, Value::Array(coords)),
+        ],
     )
 }
 
@@ -833,9 +837,9 @@ fn switching_iss(
         passed,
         summary,
         vec![
-            ("starts", starts.into()),
-            ("max_start_over_allowed", num(worst.0)),
-            ("max_start_over_allowed_t", num(worst.1)),
+            (Figure::STARTS, starts.into()),
+            (Figure::MAX_START_OVER_ALLOWED, num(worst.0)),
+            (Figure::MAX_START_OVER_ALLOWED_T, num(worst.1)),
         ],
     )
 }

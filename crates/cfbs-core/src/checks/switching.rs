@@ -1,6 +1,7 @@
 //! Branicky's multiple-Lyapunov condition (Theorems 2 and 4): for each behavior, `V_i` at
 //! its successive activation starts (after the reset) is non-increasing.
 
+use super::result::Figure;
 use super::result::{num, trace_tolerance, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
@@ -94,9 +95,9 @@ pub fn check<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, b: usize) -> CheckRes
         passed,
         summary,
         vec![
-            ("starts", Value::Array(values)),
-            ("reset_applied", reset_ok.into()),
-            ("reset_defect", num(defect)),
+            (Figure::STARTS, Value::Array(values)),
+            (Figure::RESET_APPLIED, reset_ok.into()),
+            (Figure::RESET_DEFECT, num(defect)),
         ],
     );
     if let Some((t, v)) = s.iter().find(|(_, v)| !v.is_finite()) {

@@ -1,6 +1,7 @@
 //! Along a simulated trace, `V_i` of the active behavior never rises during an activation
 //! by more than the integration tolerance [`trace_tolerance`].
 
+use super::result::Figure;
 use super::result::{num, times, trace_tolerance, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 
@@ -61,10 +62,10 @@ pub fn check(trace: &Trace, b: usize) -> CheckResult {
         passed,
         summary,
         vec![
-            ("activations", count.into()),
-            ("max_rise", num(worst_rise)),
-            ("max_rise_t", num(worst_t)),
-            ("rise_over_tolerance", num(worst_ratio)),
+            (Figure::ACTIVATIONS, count.into()),
+            (Figure::MAX_RISE, num(worst_rise)),
+            (Figure::MAX_RISE_T, num(worst_t)),
+            (Figure::RISE_OVER_TOLERANCE, num(worst_ratio)),
         ],
     );
     match non_finite {

@@ -1,6 +1,7 @@
 //! No Zeno behavior: the planner's minimum dwell holds between switches, and any window of
 //! length `T` holds at most `1 + T/dwell` switches.
 
+use super::result::Figure;
 use super::result::{num, CheckId, CheckResult};
 use crate::sim::trace::Trace;
 
@@ -58,12 +59,12 @@ pub fn check(trace: &Trace, dwell: f64, window: f64) -> CheckResult {
         passed,
         summary,
         vec![
-            ("switches", times.len().into()),
-            ("min_time_between_switches", num(min_gap)),
-            ("min_dwell", num(dwell)),
-            ("window", num(window)),
-            ("max_switches_in_window", in_window.into()),
-            ("window_bound", num(bound)),
+            (Figure::SWITCHES, times.len().into()),
+            (Figure::MIN_TIME_BETWEEN_SWITCHES, num(min_gap)),
+            (Figure::MIN_DWELL, num(dwell)),
+            (Figure::WINDOW, num(window)),
+            (Figure::MAX_SWITCHES_IN_WINDOW, in_window.into()),
+            (Figure::WINDOW_BOUND, num(bound)),
         ],
     )
 }
