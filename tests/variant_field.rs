@@ -29,7 +29,7 @@ fn auv(file: &str, thrust_limit_pct: f64, t_end: f64) -> Mission<AuvLoop> {
 /// Every variant of `m`'s loop: the nominal one, the channels', the budgets'.
 fn variants<S: Structured + Clone>(m: &Mission<S>) -> Vec<(String, S)> {
     let mut out = vec![("nominal".to_string(), m.system.nominal())];
-    out.extend(m.system.departure_channels());
+    out.extend(m.system.departure_channels().into_iter().map(|(c, v)| (c.to_string(), v)));
     for b in m.system.departure_budgets() {
         for (g, group) in b.groups.into_iter().enumerate() {
             out.extend(group.into_iter().map(|v| (format!("{} budget {g}", b.channel), v)));

@@ -289,7 +289,7 @@ pub trait Structured: ClosedLoop {
     /// must be every way the loop's field differs from the nominal one: with one channel,
     /// that channel is the loop itself (and the checks use the loop's own disturbance for
     /// it). Empty by default.
-    fn departure_channels(&self) -> Vec<(String, Self)>
+    fn departure_channels(&self) -> Vec<(Channel, Self)>
     where
         Self: Sized,
     {
@@ -307,6 +307,41 @@ pub trait Structured: ClosedLoop {
     }
 }
 
+/// The name of a departure channel: what [`Structured::departure_channels`] and
+/// [`Structured::departure_budgets`] agree on and the robust checks report by. The shared
+/// departures are the constants; a vehicle's own names its own ([`Channel::own`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+pub struct Channel(&'static str);
+
+impl Channel {
+    /// A current in the water.
+    pub const CURRENT: Channel = Channel("ocean current");
+    /// Noise on the measurements the controller reads.
+    pub const NOISE: Channel = Channel("measurement noise");
+    /// The controller reads a navigation filter's estimate, not the state.
+    pub const NAVIGATION: Channel = Channel("navigation error");
+    /// The plant's parameters differ from the controller's model.
+    pub const MODEL_ERROR: Channel = Channel("model error");
+    /// A thruster at its limit.
+    pub const SATURATION: Channel = Channel("thruster saturation");
+
+    /// A channel of a vehicle's own, named `name`.
+    pub const fn own(name: &'static str) -> Channel {
+        Channel(name)
+    }
+
+    /// Its name in reports.
+    pub const fn name(self) -> &'static str {
+        self.0
+    }
+}
+
+impl std::fmt::Display for Channel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
 /// A departure's stated worst case. At a state `z` the budget is
 /// `sqrt(sum over groups of max over the group's loops of |J_nu(z) (F_loop(z) - F_nom(z))|^2)`:
 /// a group per independent direction of the departure (a current's three axes), the loops
@@ -316,7 +351,7 @@ pub trait Structured: ClosedLoop {
 #[derive(Clone, Debug)]
 pub struct DepartureBudget<S> {
     /// The departure channel it bounds (a name from [`Structured::departure_channels`]).
-    pub channel: String,
+    pub channel: Channel,
     /// How the worst case was derived from the scenario, for the report.
     pub how: String,
     /// The loops under the stated worst case, grouped by direction.
@@ -326,18 +361,14 @@ pub struct DepartureBudget<S> {
 impl<S> DepartureBudget<S> {
     /// A departure of magnitude at most `size` in any direction of three axes (a current):
     /// one group per axis, the loops `at(+size e_i)` and `at(-size e_i)`.
-    pub fn along_axes(channel: &str, how: String, size: f64, at: impl Fn([f64; 3]) -> S) -> Self {
+    pub fn along_axes(channel: Channel, how: String, size: f64, at: impl Fn([f64; 3]) -> S) -> Self {
         let groups = (0..3)
             .map(|i| {
                 let axis = |s: f64| std::array::from_fn(|k| if k == i { s * size } else { 0.0 });
                 vec![at(axis(1.0)), at(axis(-1.0))]
             })
             .collect();
-        DepartureBudget {
-            channel: channel.into(),
-            how,
-            groups,
-        }
+        DepartureBudget { channel, how, groups }
     }
 
     /// A model error stated as a factor `f` (the plant's `what` within `1/f` and `f` times
@@ -346,7 +377,7 @@ impl<S> DepartureBudget<S> {
     pub fn within_factor(stated: Option<f64>, what: &str, at: impl Fn(f64) -> S) -> Self {
         let f = stated.unwrap_or(1.0);
         DepartureBudget {
-            channel: "model error".into(),
+            channel: Channel::MODEL_ERROR,
             how: match stated {
                 Some(f) => format!("plant {what} between 1/{f} and {f} times the model's"),
                 None => "no model error stated: the plant is the controller's model".into(),

@@ -17,7 +17,7 @@ use crate::planner::leg::Leg;
 use crate::planner::signal::Signal;
 use crate::real::Real;
 use crate::seeded::gaussian;
-use crate::system::ClosedLoop;
+use crate::system::{Channel, ClosedLoop};
 use crate::vehicles::auv::attitude::{Rotation, Tilt};
 use crate::vehicles::auv::controller::{AuvBehavior, AuvControl, AuvController, AuvCtlState, OuterLoop};
 use crate::vehicles::auv::plant::{AuvPlant, AuvState};
@@ -904,7 +904,7 @@ impl crate::system::Structured for AuvLoop {
                 ..base.clone()
             };
             out.push(cfbs_core::system::DepartureBudget::along_axes(
-                "ocean current",
+                Channel::CURRENT,
                 format!(
                     "|c| <= {mean:.4} + 3 x {:.4} x sqrt(3) = {cbar:.4} m/s",
                     if c.tau.is_some() { c.sigma } else { 0.0 }
@@ -933,7 +933,7 @@ impl crate::system::Structured for AuvLoop {
                 })
                 .collect();
             out.push(cfbs_core::system::DepartureBudget {
-                channel: "measurement noise".into(),
+                channel: Channel::NOISE,
                 how: format!(
                     "standardized measurement errors within radius {NOISE_BUDGET_RADIUS} (P(chi2_12 > 64) ~ 1e-8 per sample): position {:.3} m, attitude {:.3} deg, velocity {:.4} m/s, rate {:.3} deg/s per sigma",
                     n.position,
@@ -961,7 +961,7 @@ impl crate::system::Structured for AuvLoop {
                 })
                 .collect();
             out.push(cfbs_core::system::DepartureBudget {
-                channel: "navigation error".into(),
+                channel: Channel::NAVIGATION,
                 how: format!(
                     "the filter's own standard deviations of what the controller reads, its errors standardized by them within radius {NOISE_BUDGET_RADIUS} (navigation_consistency tests those standard deviations)"
                 ),
@@ -985,21 +985,21 @@ impl crate::system::Structured for AuvLoop {
         out
     }
 
-    fn departure_channels(&self) -> Vec<(String, Self)> {
+    fn departure_channels(&self) -> Vec<(Channel, Self)> {
         let base = self.nominal();
         let mut out = Vec::new();
         if self.current.is_some() {
             let current = self.current.clone();
-            out.push(("ocean current".to_string(), AuvLoop { current, ..base.clone() }));
+            out.push((Channel::CURRENT, AuvLoop { current, ..base.clone() }));
         }
         if self.noise.is_some() {
             let noise = self.noise.clone();
-            out.push(("measurement noise".to_string(), AuvLoop { noise, ..base.clone() }));
+            out.push((Channel::NOISE, AuvLoop { noise, ..base.clone() }));
         }
         if self.navigation.as_ref().is_some_and(|n| n.reads == Reads::Estimate) {
             let navigation = self.navigation.clone();
             out.push((
-                "navigation error".to_string(),
+                Channel::NAVIGATION,
                 AuvLoop {
                     navigation,
                     ..base.clone()
@@ -1011,13 +1011,13 @@ impl crate::system::Structured for AuvLoop {
                 params: self.plant.params.clone(),
                 ..base.plant.clone()
             };
-            out.push(("model error".to_string(), AuvLoop { plant, ..base.clone() }));
+            out.push((Channel::MODEL_ERROR, AuvLoop { plant, ..base.clone() }));
         }
         let plant = AuvPlant {
             thrust_limit_pct: self.plant.thrust_limit_pct,
             ..base.plant.clone()
         };
-        out.push(("thruster saturation".to_string(), AuvLoop { plant, ..base }));
+        out.push((Channel::SATURATION, AuvLoop { plant, ..base }));
         out
     }
 }

@@ -8,7 +8,7 @@ use super::plant::{angular, kinematics, rotation, RovParams, RovPlant};
 use crate::kernel::structure::ErrorStructure;
 use crate::planner::leg::Leg;
 use crate::real::Real;
-use crate::system::{Behavior, ClosedLoop, Coefficients, Structured};
+use crate::system::{Behavior, Channel, ClosedLoop, Coefficients, Structured};
 use cfbs_core::system::DepartureBudget;
 
 /// `eta` (6), `nu` (6), pose filters (6 x 2), velocity filters (6 x 2), `xi` (6), `e` (6), clock.
@@ -419,7 +419,7 @@ impl Structured for RovLoop {
 
     /// Each departure alone on the nominal loop: the current, the plant's own parameters,
     /// the thrust limit.
-    fn departure_channels(&self) -> Vec<(String, Self)> {
+    fn departure_channels(&self) -> Vec<(Channel, Self)> {
         let base = self.nominal();
         let plant = |params: RovParams| RovLoop {
             plant: RovPlant::new(params),
@@ -440,12 +440,12 @@ impl Structured for RovLoop {
             ..self.controller.model.clone()
         });
         [
-            ("ocean current", current),
-            ("model error", model),
-            ("thruster saturation", Some(saturation)),
+            (Channel::CURRENT, current),
+            (Channel::MODEL_ERROR, model),
+            (Channel::SATURATION, Some(saturation)),
         ]
         .into_iter()
-        .filter_map(|(name, l)| l.map(|l| (name.to_string(), l)))
+        .filter_map(|(name, l)| l.map(|l| (name, l)))
         .collect()
     }
 }

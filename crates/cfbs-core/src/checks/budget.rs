@@ -158,7 +158,7 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
         }
         let worst = tally.iter().zip(&budgets).fold((0.0f64, f64::NAN, ""), |w, (tl, bd)| {
             if tl.ratio > w.0 {
-                (tl.ratio, tl.ratio_t, bd.channel.as_str())
+                (tl.ratio, tl.ratio_t, bd.channel.name())
             } else {
                 w
             }
@@ -202,7 +202,7 @@ pub fn check<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Robus
                 .iter()
                 .zip(&unbounded)
                 .filter(|((ch, _), _)| !budgets.iter().any(|bd| &bd.channel == ch))
-                .map(|((ch, _), _)| ch.as_str())
+                .map(|((ch, _), _)| ch.name())
                 .collect();
             let d2 = tally.iter().map(|t| t.budget * t.budget).sum::<f64>() + unbounded.iter().map(|x| x * x).sum::<f64>();
             // (the budgets bound |d|, not its parts: the larger gain weighs all of it)

@@ -37,7 +37,7 @@ use super::result::{num, times, CheckId, CheckResult};
 use super::variant_field::VariantField;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
-use crate::system::Structured;
+use crate::system::{Channel, Structured};
 use nalgebra::DMatrix;
 use num_dual::Dual64;
 use serde_json::{json, Value};
@@ -500,7 +500,7 @@ pub struct Evaluation {
     /// Per behavior, `(activation index, what it gave)`.
     per: Vec<Vec<(usize, Activation)>>,
     /// Names of the departure channels ([`Structured::departure_channels`]).
-    channels: Vec<String>,
+    channels: Vec<Channel>,
 }
 
 /// For each behavior, the first of its certificates in `sets` (nested envelopes, narrowest
@@ -631,7 +631,7 @@ impl Evaluation {
     /// The three robust checks of every behavior that ran.
     pub fn checks(&self, trace: &Trace, certs: &[Option<RobustCertificate>]) -> Vec<CheckResult> {
         let per = &self.per;
-        let channel_names: Vec<&str> = self.channels.iter().map(String::as_str).collect();
+        let channel_names: Vec<&str> = self.channels.iter().map(|c| c.name()).collect();
         let mut out = Vec::new();
         for b in 0..trace.behavior_names.len() {
             let name = &trace.behavior_names[b];

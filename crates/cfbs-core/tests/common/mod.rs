@@ -279,7 +279,7 @@ impl Structured for Toy {
         let at = |bias: f64| Toy { bias, ..self.nominal() };
         self.budget
             .map(|b| cfbs_core::system::DepartureBudget {
-                channel: "push".into(),
+                channel: cfbs_core::system::Channel::own("push"),
                 how: format!("|push| <= {b}"),
                 groups: vec![vec![at(b), at(-b)]],
             })
@@ -287,9 +287,9 @@ impl Structured for Toy {
             .collect()
     }
 
-    fn departure_channels(&self) -> Vec<(String, Self)> {
+    fn departure_channels(&self) -> Vec<(cfbs_core::system::Channel, Self)> {
         let mut out = vec![(
-            "push".into(),
+            cfbs_core::system::Channel::own("push"),
             Toy {
                 bias: self.bias,
                 ..self.nominal()
@@ -297,7 +297,7 @@ impl Structured for Toy {
         )];
         if self.drift != 0.0 {
             out.push((
-                "drift".into(),
+                cfbs_core::system::Channel::own("drift"),
                 Toy {
                     drift: self.drift,
                     ..self.nominal()
