@@ -270,44 +270,48 @@ fn campaign_exit(s: &crate::campaign::summary::Summary) -> ExitCode {
     ExitCode::from(code)
 }
 
+/// Prints a campaign's summary: its verdicts, its faults' detection, its first failures.
+fn print_campaign(s: &crate::campaign::summary::Summary, out: &std::path::Path) {
+    let v = &s.verdicts;
+    println!(
+        "campaign {}: {} missions: {} passed, {} failed, {} not verified -> {}",
+        s.name,
+        s.missions,
+        v.passed,
+        v.failed,
+        v.not_verified,
+        out.display()
+    );
+    if let Some(d) = &s.detection {
+        println!(
+            "faults {}: caught in {} of {} missions they changed ({} more not verified); {} unchanged, {} without a passing baseline",
+            s.faults.join(", "),
+            d.caught,
+            d.affected,
+            d.not_verified,
+            d.unaffected,
+            d.baseline_not_passed
+        );
+        if d.affected == 0 {
+            println!(
+                "  not verified: the faults changed no mission ({} could not take them, {} ran unchanged, {} had no passing baseline), so nothing was tested",
+                d.inapplicable, d.unaffected, d.baseline_not_passed
+            );
+        }
+    }
+    for f in s.failures.iter().take(10) {
+        println!("  mission {}: {} ({})", f.mission, f.reason, f.shrunk.as_ref().unwrap_or(&f.file));
+    }
+}
+
+/// A campaign that could not be carried out: exit 2.
+fn campaign_failed(e: crate::campaign::CampaignError) -> ExitCode {
+    eprintln!("cfbs: {e}");
+    ExitCode::from(2)
+}
+
 fn campaign_cmd(registry: &Registry, args: CampaignArgs) -> ExitCode {
     use crate::campaign::{self, output, progress, CampaignError};
-    let report = |s: &campaign::summary::Summary, out: &std::path::Path| {
-        let v = &s.verdicts;
-        println!(
-            "campaign {}: {} missions: {} passed, {} failed, {} not verified -> {}",
-            s.name,
-            s.missions,
-            v.passed,
-            v.failed,
-            v.not_verified,
-            out.display()
-        );
-        if let Some(d) = &s.detection {
-            println!(
-                "faults {}: caught in {} of {} missions they changed ({} more not verified); {} unchanged, {} without a passing baseline",
-                s.faults.join(", "),
-                d.caught,
-                d.affected,
-                d.not_verified,
-                d.unaffected,
-                d.baseline_not_passed
-            );
-            if d.affected == 0 {
-                println!(
-                    "  not verified: the faults changed no mission ({} could not take them, {} ran unchanged, {} had no passing baseline), so nothing was tested",
-                    d.inapplicable, d.unaffected, d.baseline_not_passed
-                );
-            }
-        }
-        for f in s.failures.iter().take(10) {
-            println!("  mission {}: {} ({})", f.mission, f.reason, f.shrunk.as_ref().unwrap_or(&f.file));
-        }
-    };
-    let fail = |e: CampaignError| {
-        eprintln!("cfbs: {e}");
-        ExitCode::from(2)
-    };
     if let Some(CampaignCommand::Merge {
         dirs,
         out,
@@ -316,38 +320,7 @@ fn campaign_cmd(registry: &Registry, args: CampaignArgs) -> ExitCode {
         audit_seed,
     }) = args.merge
     {
-        let spec = match spec.as_deref().map(|p| registry.load_campaign(p, None)).transpose() {
-            Ok(s) => s,
-            Err(e) => {
-                let file = spec.map(|p| p.display().to_string()).unwrap_or_default();
-                return fail(CampaignError::Spec { file, error: e });
-            }
-        };
-        let seed = audit_seed.unwrap_or_else(|| {
-            std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(0, |d| d.as_nanos() as u64)
-        });
-        // with --spec alone the shards are held to its digest and count, none simulated
-        let audit = spec.as_ref().map(|s| {
-            let k = audit.unwrap_or(0);
-            println!(
-                "checking the shards against {} and simulating {k} missions of each again (--audit-seed {seed})",
-                s.title()
-            );
-            output::Audit {
-                spec: s.as_ref(),
-                per_shard: k,
-                seed,
-            }
-        });
-        return match output::merge_audited(&dirs, &out, audit) {
-            Ok(s) => {
-                report(&s, &out);
-                campaign_exit(&s)
-            }
-            Err(e) => fail(e),
-        };
+        return merge_cmd(registry, &dirs, &out, spec.as_deref(), audit, audit_seed);
     }
     let Some(path) = args.spec else {
         eprintln!("cfbs: campaign: name a campaign file");
@@ -356,7 +329,7 @@ fn campaign_cmd(registry: &Registry, args: CampaignArgs) -> ExitCode {
     let spec = match registry.load_campaign(&path, args.missions) {
         Ok(s) => s,
         Err(error) => {
-            return fail(CampaignError::Spec {
+            return campaign_failed(CampaignError::Spec {
                 file: path.display().to_string(),
                 error,
             })
@@ -364,7 +337,7 @@ fn campaign_cmd(registry: &Registry, args: CampaignArgs) -> ExitCode {
     };
     let staging = match crate::report::staging::Staging::begin(&args.out) {
         Ok(s) => s,
-        Err(e) => return fail(e.into()),
+        Err(e) => return campaign_failed(e.into()),
     };
     if let Some(index) = args.extract {
         return match spec.extract(staging, index, &args.faults) {
@@ -372,7 +345,7 @@ fn campaign_cmd(registry: &Registry, args: CampaignArgs) -> ExitCode {
                 println!("mission {index} of {} -> {}", spec.title(), args.out.join(file).display());
                 ExitCode::SUCCESS
             }
-            Err(e) => fail(e),
+            Err(e) => campaign_failed(e),
         };
     }
     let opts = campaign::Options {
@@ -386,12 +359,12 @@ fn campaign_cmd(registry: &Registry, args: CampaignArgs) -> ExitCode {
     };
     let outcome = match spec.run(&opts) {
         Ok(o) => o,
-        Err(e) => return fail(e),
+        Err(e) => return campaign_failed(e),
     };
     if let Err(e) = output::write_campaign(staging, opts.shard, &outcome) {
-        return fail(e);
+        return campaign_failed(e);
     }
-    report(&outcome.summary, &args.out);
+    print_campaign(&outcome.summary, &args.out);
     println!(
         "  {:.1} s, {:.1} missions/s, {:.3e} checked steps/s{}",
         outcome.seconds,
@@ -403,6 +376,51 @@ fn campaign_cmd(registry: &Registry, args: CampaignArgs) -> ExitCode {
             .unwrap_or_default()
     );
     campaign_exit(&outcome.summary)
+}
+
+/// `cfbs campaign merge`: the shards `dirs` into `out`, held to the campaign file `spec`
+/// and `audit` of each shard's missions simulated again when given.
+fn merge_cmd(
+    registry: &Registry,
+    dirs: &[std::path::PathBuf],
+    out: &std::path::Path,
+    spec: Option<&std::path::Path>,
+    audit: Option<usize>,
+    audit_seed: Option<u64>,
+) -> ExitCode {
+    use crate::campaign::{output, CampaignError};
+    let spec = match spec.map(|p| registry.load_campaign(p, None)).transpose() {
+        Ok(s) => s,
+        Err(e) => {
+            let file = spec.map(|p| p.display().to_string()).unwrap_or_default();
+            return campaign_failed(CampaignError::Spec { file, error: e });
+        }
+    };
+    let seed = audit_seed.unwrap_or_else(|| {
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64)
+    });
+    // with --spec alone the shards are held to its digest and count, none simulated
+    let audit = spec.as_ref().map(|s| {
+        let k = audit.unwrap_or(0);
+        println!(
+            "checking the shards against {} and simulating {k} missions of each again (--audit-seed {seed})",
+            s.title()
+        );
+        output::Audit {
+            spec: s.as_ref(),
+            per_shard: k,
+            seed,
+        }
+    });
+    match output::merge_audited(dirs, out, audit) {
+        Ok(s) => {
+            print_campaign(&s, out);
+            campaign_exit(&s)
+        }
+        Err(e) => campaign_failed(e),
+    }
 }
 
 fn print_summary(r: &RunReport, out: &std::path::Path) {
