@@ -209,71 +209,96 @@ pub fn merge_audited(dirs: &[PathBuf], out: &Path, audit: Option<Audit<'_>>) -> 
         .ok_or_else(|| merge_error(Path::new("(none)"), "name at least one shard folder"))?;
     let mut parts: Vec<(PathBuf, ShardInfo, Summary)> = Vec::new();
     for d in dirs {
-        let info: ShardInfo = read_json(d, "shard.json")?;
-        let summary: Summary = read_json(d, "summary.json")?;
-        if info.cfbs_version != env!("CARGO_PKG_VERSION") {
-            return Err(merge_error(
-                d,
-                format!(
-                    "shard.json: cfbs_version: written by cfbs {}, this is {} (another version may judge a mission otherwise)",
-                    super::common::short(&info.cfbs_version),
-                    env!("CARGO_PKG_VERSION")
-                ),
-            ));
-        }
-
-        if summary.format != super::summary::FORMAT {
-            return Err(merge_error(
-                d,
-                format!(
-                    "summary.json format {} (this cfbs reads {})",
-                    summary.format,
-                    super::summary::FORMAT
-                ),
-            ));
-        }
-        if summary.digest != info.digest || summary.faults != info.faults || summary.missions != info.missions {
-            return Err(merge_error(d, "shard.json and summary.json disagree"));
-        }
-        if !(info.seconds >= 0.0 && info.seconds.is_finite()) {
-            return Err(merge_error(d, format!("shard.json: seconds: {} is not a duration", info.seconds)));
-        }
-        if info.shards.is_empty() {
-            return Err(merge_error(d, "shard.json: shards: names no shard"));
-        }
-        if let Some(s) = info.shards.iter().find(|s| s.index == 0 || s.index > s.of) {
-            return Err(merge_error(
-                d,
-                format!("shard.json: shards: {}/{} is not K/N with 1 <= K <= N", s.index, s.of),
-            ));
-        }
+        let (info, summary) = read_shard(d)?;
         if let Some((_, i0, _)) = parts.first() {
-            if info.digest != i0.digest {
-                return Err(merge_error(
-                    d,
-                    format!(
-                        "a different campaign (digest {} against {} in {})",
-                        super::common::short(&info.digest),
-                        super::common::short(&i0.digest),
-                        first.display()
-                    ),
-                ));
-            }
-            if info.faults != i0.faults {
-                return Err(merge_error(d, format!("faults {:?} against {:?}", info.faults, i0.faults)));
-            }
-            if info.shrink != i0.shrink {
-                return Err(merge_error(
-                    d,
-                    "shard.json: shrink: failures shrunk in one shard and not in another",
-                ));
-            }
+            same_campaign(d, &info, i0, first)?;
         }
         parts.push((d.clone(), info, summary));
     }
     if parts.iter().try_fold(0u64, |a, (_, i, _)| a.checked_add(i.missions)).is_none() {
         return Err(merge_error(first, "the shards' mission counts overflow"));
     }
+    let shards = shard_set(&parts, first)?;
+    let total: u64 = parts.iter().map(|(_, i, _)| i.missions).sum();
+    counts_add_up(&parts, total)?;
+    let records = shard_records(&parts, total)?;
+    if let Some(a) = &audit {
+        audit_shards(a, &parts, &records, total)?;
+    }
+    write_merged(out, parts, shards, records)
+}
+
+/// A shard folder's `shard.json` and `summary.json`, each checked on its own.
+fn read_shard(d: &Path) -> Result<(ShardInfo, Summary), CampaignError> {
+    let info: ShardInfo = read_json(d, "shard.json")?;
+    let summary: Summary = read_json(d, "summary.json")?;
+    if info.cfbs_version != env!("CARGO_PKG_VERSION") {
+        return Err(merge_error(
+            d,
+            format!(
+                "shard.json: cfbs_version: written by cfbs {}, this is {} (another version may judge a mission otherwise)",
+                super::common::short(&info.cfbs_version),
+                env!("CARGO_PKG_VERSION")
+            ),
+        ));
+    }
+
+    if summary.format != super::summary::FORMAT {
+        return Err(merge_error(
+            d,
+            format!(
+                "summary.json format {} (this cfbs reads {})",
+                summary.format,
+                super::summary::FORMAT
+            ),
+        ));
+    }
+    if summary.digest != info.digest || summary.faults != info.faults || summary.missions != info.missions {
+        return Err(merge_error(d, "shard.json and summary.json disagree"));
+    }
+    if !(info.seconds >= 0.0 && info.seconds.is_finite()) {
+        return Err(merge_error(d, format!("shard.json: seconds: {} is not a duration", info.seconds)));
+    }
+    if info.shards.is_empty() {
+        return Err(merge_error(d, "shard.json: shards: names no shard"));
+    }
+    if let Some(s) = info.shards.iter().find(|s| s.index == 0 || s.index > s.of) {
+        return Err(merge_error(
+            d,
+            format!("shard.json: shards: {}/{} is not K/N with 1 <= K <= N", s.index, s.of),
+        ));
+    }
+    Ok((info, summary))
+}
+
+/// Refuses shard `d` (its `info`) unless it is of the campaign of `i0` (read from folder
+/// `first`): the same digest, faults and shrinking.
+fn same_campaign(d: &Path, info: &ShardInfo, i0: &ShardInfo, first: &Path) -> Result<(), CampaignError> {
+    if info.digest != i0.digest {
+        return Err(merge_error(
+            d,
+            format!(
+                "a different campaign (digest {} against {} in {})",
+                super::common::short(&info.digest),
+                super::common::short(&i0.digest),
+                first.display()
+            ),
+        ));
+    }
+    if info.faults != i0.faults {
+        return Err(merge_error(d, format!("faults {:?} against {:?}", info.faults, i0.faults)));
+    }
+    if info.shrink != i0.shrink {
+        return Err(merge_error(
+            d,
+            "shard.json: shrink: failures shrunk in one shard and not in another",
+        ));
+    }
+    Ok(())
+}
+
+/// The shards the folders hold, each once and all of them: `1/N` to `N/N`.
+fn shard_set(parts: &[(PathBuf, ShardInfo, Summary)], first: &Path) -> Result<Vec<Shard>, CampaignError> {
     // each shard with the folder that holds it, so an error names the folder at fault
     let mut shards: Vec<(Shard, &Path)> = parts
         .iter()
@@ -297,10 +322,14 @@ pub fn merge_audited(dirs: &[PathBuf], out: &Path, audit: Option<Audit<'_>>) -> 
     if let Some(k) = (1..=of).find(|k| !shards.iter().any(|s| s.index == *k)) {
         return Err(merge_error(first, format!("shard {k}/{of} is missing")));
     }
-    // every shard present, the campaign's count is the sum, each shard's own count
+    Ok(shards)
+}
+
+/// Refuses a shard whose mission count does not follow from the campaign's `total`, or
+/// whose summary names missions outside its shards.
+fn counts_add_up(parts: &[(PathBuf, ShardInfo, Summary)], total: u64) -> Result<(), CampaignError> {
     // follows from it, and each summary names only its shards' missions of that campaign
-    let total: u64 = parts.iter().map(|(_, i, _)| i.missions).sum();
-    for (d, i, summary) in &parts {
+    for (d, i, summary) in parts {
         let expected: u64 = i.shards.iter().map(|s| s.count_of(total)).sum();
         if i.missions != expected {
             return Err(merge_error(
@@ -315,12 +344,16 @@ pub fn merge_audited(dirs: &[PathBuf], out: &Path, audit: Option<Audit<'_>>) -> 
             .validate(&i.shards, total)
             .map_err(|e| merge_error(d, format!("summary.json: {}: {}", e.field, e.reason)))?;
     }
-    // then each summary against its missions, every one of them the shard's
+    Ok(())
+}
+
+/// Each shard's records, held to its summary, every one a mission of the shard.
+fn shard_records(parts: &[(PathBuf, ShardInfo, Summary)], total: u64) -> Result<Vec<(PathBuf, Vec<MissionResult>)>, CampaignError> {
     let mut records: Vec<(PathBuf, Vec<MissionResult>)> = Vec::new();
-    for (d, i, summary) in &parts {
+    for (d, i, summary) in parts {
         records.push((d.clone(), read_records(d, i, summary)?));
     }
-    for ((d, rs), (_, i, _)) in records.iter().zip(&parts) {
+    for ((d, rs), (_, i, _)) in records.iter().zip(parts) {
         if let Some(r) = rs
             .iter()
             .find(|r| r.index >= total || !i.shards.iter().any(|s| s.includes(r.index)))
@@ -335,9 +368,17 @@ pub fn merge_audited(dirs: &[PathBuf], out: &Path, audit: Option<Audit<'_>>) -> 
             ));
         }
     }
-    if let Some(a) = &audit {
-        audit_shards(a, &parts, &records, total)?;
-    }
+    Ok(records)
+}
+
+/// The merged folder at `out`: every shard's failures, their summaries merged, their
+/// records in mission order, one `shard.json` for the whole; written in one step.
+fn write_merged(
+    out: &Path,
+    parts: Vec<(PathBuf, ShardInfo, Summary)>,
+    shards: Vec<Shard>,
+    records: Vec<(PathBuf, Vec<MissionResult>)>,
+) -> Result<Summary, CampaignError> {
     let staging = Staging::begin(out)?;
     let dir = staging.path();
     let mut parts = parts.into_iter();
