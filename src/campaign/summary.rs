@@ -151,6 +151,74 @@ pub struct MarginStats {
     pub histogram: Histogram,
 }
 
+impl MarginStats {
+    /// Checks margin `key` of a summary of `n` missions: a margin it knows, of at most `n`
+    /// missions, its histogram of this cfbs's bins adding up to them, its worst and best
+    /// each a mission `ours` accepts.
+    fn validate(&self, key: &str, n: u64, ours: &dyn Fn(String, u64) -> Result<(), FieldError>) -> Result<(), FieldError> {
+        let k = shown(key);
+        if !Margin::ALL.iter().any(|x| x.name() == key) {
+            return Err(FieldError::new("margins", format!("\"{k}\" is not a margin")));
+        }
+        let why = match self.missions {
+            0 => Some("no mission: a summary has a margin only for the missions that gave it".to_string()),
+            x if x > n => Some(format!("{x} missions of its {n}")),
+            _ => None,
+        };
+        if let Some(why) = why {
+            return Err(FieldError::new(format!("margins.{k}"), why));
+        }
+        let h = &self.histogram;
+        let bins = Histogram::default().counts.len();
+        if h.counts.len() != bins {
+            return Err(FieldError::new(
+                format!("margins.{k}.histogram"),
+                format!("{} bins, not the {bins} this cfbs writes", h.counts.len()),
+            ));
+        }
+        let counted = sum(&h.counts).and_then(|c| sum(&[c, h.zeros, h.below, h.above]));
+        if counted != Some(self.missions) {
+            return Err(FieldError::new(
+                format!("margins.{k}.histogram"),
+                format!("its counts do not add up to its {} missions", self.missions),
+            ));
+        }
+        for (end, e) in [("worst", &self.worst), ("best", &self.best)] {
+            let Some(e) = e else {
+                return Err(FieldError::new(
+                    format!("margins.{k}.{end}"),
+                    format!("missing over {} missions", self.missions),
+                ));
+            };
+            ours(format!("margins.{k}.{end}"), e.mission)?;
+        }
+        Ok(())
+    }
+}
+
+/// The sum of `xs`, `None` when it overflows.
+fn sum(xs: &[u64]) -> Option<u64> {
+    xs.iter().try_fold(0u64, |a, &x| a.checked_add(x))
+}
+
+/// Refuses mission `m` (named in `field`) unless it is one of the `total` missions of the
+/// campaign and in one of `shards`.
+fn mission_of(shards: &[super::shard::Shard], total: u64, field: String, m: u64) -> Result<(), FieldError> {
+    if m >= total {
+        Err(FieldError::new(
+            field,
+            format!(
+                "mission {m} is beyond the campaign's {total} missions (0 to {})",
+                total.saturating_sub(1)
+            ),
+        ))
+    } else if shards.iter().any(|s| s.includes(m)) {
+        Ok(())
+    } else {
+        Err(FieldError::new(field, format!("mission {m} is not one of this folder's shards")))
+    }
+}
+
 /// One check (of one behavior) over the campaign.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CheckStats {
@@ -386,23 +454,8 @@ impl Summary {
     /// figures cover its missions once. `cfbs campaign merge` adds only summaries that
     /// pass, so that sums cannot overflow and no count is carried over unexamined.
     pub fn validate(&self, shards: &[super::shard::Shard], total: u64) -> Result<(), FieldError> {
+        let ours = |field: String, m: u64| mission_of(shards, total, field, m);
         let n = self.missions;
-        let sum = |xs: &[u64]| xs.iter().try_fold(0u64, |a, &x| a.checked_add(x));
-        let ours = |field: String, m: u64| -> Result<(), FieldError> {
-            if m >= total {
-                Err(FieldError::new(
-                    field,
-                    format!(
-                        "mission {m} is beyond the campaign's {total} missions (0 to {})",
-                        total.saturating_sub(1)
-                    ),
-                ))
-            } else if shards.iter().any(|s| s.includes(m)) {
-                Ok(())
-            } else {
-                Err(FieldError::new(field, format!("mission {m} is not one of this folder's shards")))
-            }
-        };
         let v = &self.verdicts;
         if sum(&[v.passed, v.failed, v.not_verified]) != Some(n) {
             return Err(FieldError::new(
@@ -433,42 +486,7 @@ impl Summary {
             }
         }
         for (key, m) in &self.margins {
-            let k = shown(key);
-            if !Margin::ALL.iter().any(|x| x.name() == key) {
-                return Err(FieldError::new("margins", format!("\"{k}\" is not a margin")));
-            }
-            let why = match m.missions {
-                0 => Some("no mission: a summary has a margin only for the missions that gave it".to_string()),
-                x if x > n => Some(format!("{x} missions of its {n}")),
-                _ => None,
-            };
-            if let Some(why) = why {
-                return Err(FieldError::new(format!("margins.{k}"), why));
-            }
-            let h = &m.histogram;
-            let bins = Histogram::default().counts.len();
-            if h.counts.len() != bins {
-                return Err(FieldError::new(
-                    format!("margins.{k}.histogram"),
-                    format!("{} bins, not the {bins} this cfbs writes", h.counts.len()),
-                ));
-            }
-            let counted = sum(&h.counts).and_then(|c| sum(&[c, h.zeros, h.below, h.above]));
-            if counted != Some(m.missions) {
-                return Err(FieldError::new(
-                    format!("margins.{k}.histogram"),
-                    format!("its counts do not add up to its {} missions", m.missions),
-                ));
-            }
-            for (end, e) in [("worst", &m.worst), ("best", &m.best)] {
-                let Some(e) = e else {
-                    return Err(FieldError::new(
-                        format!("margins.{k}.{end}"),
-                        format!("missing over {} missions", m.missions),
-                    ));
-                };
-                ours(format!("margins.{k}.{end}"), e.mission)?;
-            }
+            m.validate(key, n, &ours)?;
         }
         if self.failures.len() as u64 > n || self.failures.windows(2).any(|w| w[0].mission >= w[1].mission) {
             return Err(FieldError::new(
