@@ -22,7 +22,8 @@ pub struct Header {
 
 /// Declares a vehicle's scenario schema: the fields every scenario file has (`example`,
 /// `name`, `description`, `t_end`, `dt`, `faults`), then the vehicle's own, every unknown
-/// field refused. The vehicle's fields keep their attributes and visibility.
+/// field refused. The vehicle's fields keep their attributes and visibility; a vehicle
+/// whose campaign writes its drawn missions' files derives `serde::Serialize` on it too.
 macro_rules! scenario_schema {
     ($(#[$meta:meta])* pub struct $name:ident { $($(#[$fmeta:meta])* $fvis:vis $field:ident : $ty:ty),* $(,)? }) => {
         $(#[$meta])*
@@ -32,17 +33,17 @@ macro_rules! scenario_schema {
             /// The vehicle (the registry reads it).
             pub example: String,
             /// Display name.
-            #[serde(default)]
+            #[serde(default, skip_serializing_if = "Option::is_none")]
             pub name: Option<String>,
             /// Free text.
-            #[serde(default)]
+            #[serde(default, skip_serializing_if = "Option::is_none")]
             pub description: Option<String>,
             /// Mission length (s).
             pub t_end: f64,
             /// Integration step (s).
             pub dt: f64,
             /// Faults to inject.
-            #[serde(default)]
+            #[serde(default, skip_serializing_if = "Vec::is_empty")]
             pub faults: Vec<$crate::fault::Fault>,
             $($(#[$fmeta])* $fvis $field: $ty),*
         }
@@ -75,7 +76,7 @@ macro_rules! segment_schema {
             /// The behavior it runs.
             $vis behavior: String,
             /// How long it runs (s), when a time ends it.
-            #[serde(default)]
+            #[serde(default, skip_serializing_if = "Option::is_none")]
             $vis duration: Option<f64>,
             $($(#[$fmeta])* $fvis $field: $ty),*
         }

@@ -5,11 +5,11 @@
 
 use super::claims::SYSTEM;
 use super::closed_loop::RovLoop;
-use super::scenario::RovScenario;
+use super::scenario::{Raw as RawScenario, RawInitial, RawSegment, RovScenario};
 use crate::campaign::common::{invalid_draw, leg_count, round9, uniform, within, Common, Range, Tables};
 use crate::campaign::Generator;
 use crate::fault::Fault;
-use crate::scenario::{self, limits, nonnegative, FieldError, Files, ScenarioError};
+use crate::scenario::{limits, nonnegative, FieldError, Files, RawPlanner, ScenarioError};
 use crate::sim::Mission;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -189,17 +189,67 @@ impl RovCampaign {
         Ok(toml::to_string(&t).expect("a parsed table serializes"))
     }
 
-    /// The mission with `faults`, as a parsed scenario.
+    /// The mission with `faults`, as a parsed scenario: its scenario file's schema, built
+    /// by the vehicle's own builder.
     fn scenario(&self, d: &RovDraw, faults: &[Fault]) -> Result<RovScenario, ScenarioError> {
         let files = self.files(d)?;
-        let file = format!("mission-{}.toml", d.index);
         let at = |e: FieldError| ScenarioError {
-            file: file.clone(),
+            file: format!("mission-{}.toml", d.index),
             field: e.field,
             reason: e.reason,
         };
-        let raw = scenario::from_toml(&self.scenario_text(d, faults, "")).map_err(at)?;
-        super::scenario::build(raw, Files::Memory(&files)).map_err(at)
+        super::scenario::build(self.raw(d, faults).map_err(at)?, Files::Memory(&files)).map_err(at)
+    }
+
+    /// Draw `d` with `faults` as a scenario file's schema.
+    fn raw(&self, d: &RovDraw, faults: &[Fault]) -> Result<RawScenario, FieldError> {
+        let planner: RawPlanner = self
+            .common
+            .planner
+            .clone()
+            .try_into()
+            .map_err(|e: toml::de::Error| FieldError::new("planner", e.message().trim().to_string()))?;
+        let start = [d.start[0], d.start[1], d.start[2], 0.0, 0.0, d.start[3]];
+        let station = |pose: [f64; 6], hold: f64| RawSegment {
+            behavior: "station".into(),
+            duration: Some(hold),
+            pose: Some(pose),
+            to: None,
+            speed: None,
+            heading: None,
+        };
+        let mut segment = vec![station(start, self.legs.hold.hi.max(1.0))];
+        segment.extend(d.legs.iter().map(|leg| match leg {
+            Leg::Station { at, yaw, hold } => station([at[0], at[1], at[2], 0.0, 0.0, *yaw], hold.max(1.0)),
+            Leg::Track { to, speed } => RawSegment {
+                behavior: "track".into(),
+                duration: None,
+                pose: None,
+                to: Some(*to),
+                speed: Some(*speed),
+                heading: None,
+            },
+        }));
+        Ok(RawScenario {
+            example: "bluerov2".into(),
+            name: Some(format!("{} mission {}", self.common.name, d.index)),
+            description: None,
+            t_end: self.common.t_end,
+            dt: self.common.dt,
+            faults: faults.to_vec(),
+            vehicle: "vehicle.toml".into(),
+            gains: "gains.toml".into(),
+            initial: RawInitial {
+                pose: Some(start),
+                velocity: None,
+                integral_errors: Some(d.integral_errors),
+            },
+            current: d.current.map(|c| [c[0], c[1], 0.0]),
+            model_error: d.model_error,
+            planner,
+            tolerances: self.common.tolerances.clone(),
+            segment,
+        })
     }
 }
 
@@ -320,59 +370,13 @@ impl Generator for RovCampaign {
     }
 
     fn scenario_text(&self, d: &RovDraw, faults: &[Fault], header: &str) -> String {
-        let f = Value::Float;
-        let arr = |xs: &[f64]| Value::Array(xs.iter().map(|&x| Value::Float(x)).collect());
-        let mut t = Table::new();
-        t.insert("example".into(), "bluerov2".into());
-        t.insert("name".into(), format!("{} mission {}", self.common.name, d.index).into());
-        t.insert("vehicle".into(), "vehicle.toml".into());
-        t.insert("gains".into(), "gains.toml".into());
-        t.insert("t_end".into(), f(self.common.t_end));
-        t.insert("dt".into(), f(self.common.dt));
-        if !faults.is_empty() {
-            t.insert("faults".into(), Value::Array(faults.iter().map(|x| x.name().into()).collect()));
-        }
-        if let Some(c) = d.current {
-            t.insert("current".into(), arr(&[c[0], c[1], 0.0]));
-        }
-        if let Some(m) = d.model_error {
-            t.insert("model_error".into(), f(m));
-        }
-        let start = [d.start[0], d.start[1], d.start[2], 0.0, 0.0, d.start[3]];
-        let mut initial = Table::new();
-        initial.insert("pose".into(), arr(&start));
-        initial.insert("integral_errors".into(), arr(&d.integral_errors));
-        t.insert("initial".into(), Value::Table(initial));
-        t.insert("planner".into(), Value::Table(self.common.planner.clone()));
-        if let Ok(Value::Table(tol)) = Value::try_from(&self.common.tolerances) {
-            t.insert("tolerances".into(), Value::Table(tol));
-        }
-        let mut segments = vec![{
-            let mut s = Table::new();
-            s.insert("behavior".into(), "station".into());
-            s.insert("duration".into(), f(self.legs.hold.hi.max(1.0)));
-            s.insert("pose".into(), arr(&start));
-            Value::Table(s)
-        }];
-        for leg in &d.legs {
-            let mut s = Table::new();
-            match leg {
-                Leg::Station { at, yaw, hold } => {
-                    s.insert("behavior".into(), "station".into());
-                    s.insert("duration".into(), f(hold.max(1.0)));
-                    s.insert("pose".into(), arr(&[at[0], at[1], at[2], 0.0, 0.0, *yaw]));
-                }
-                Leg::Track { to, speed } => {
-                    s.insert("behavior".into(), "track".into());
-                    s.insert("to".into(), arr(to));
-                    s.insert("speed".into(), f(*speed));
-                }
-            }
-            segments.push(Value::Table(s));
-        }
-        t.insert("segment".into(), Value::Array(segments));
         let comments: String = header.lines().map(|l| format!("# {l}\n")).collect();
-        format!("{comments}{}", toml::to_string(&t).expect("a table serializes"))
+        let body = self
+            .raw(d, faults)
+            .map_err(|e| e.to_string())
+            .and_then(|raw| toml::to_string(&raw).map_err(|e| e.to_string()))
+            .unwrap_or_else(|e| format!("# this mission cannot be written as a scenario: {e}\n"));
+        format!("{comments}{body}")
     }
 
     fn files(&self, d: &RovDraw) -> Result<Vec<(String, String)>, ScenarioError> {

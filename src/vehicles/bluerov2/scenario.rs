@@ -21,7 +21,8 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 const ATTITUDE_LIMIT_DEG: f64 = 30.0;
 
 crate::vehicle::schema::scenario_schema! {
-    /// A scenario file as written.
+    /// A scenario file as written (and as a campaign writes a drawn mission's).
+    #[derive(serde::Serialize)]
     pub struct Raw {
         /// The vehicle file (relative to the scenario's folder).
         pub vehicle: String,
@@ -48,7 +49,7 @@ crate::vehicle::schema::scenario_schema! {
 }
 
 /// `[initial]`.
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawInitial {
     /// `[x, y, z, roll, pitch, yaw]` (m, deg).
@@ -67,6 +68,7 @@ pub struct RawInitial {
 
 crate::vehicle::schema::segment_schema! {
     /// One `[[segment]]`.
+    #[derive(serde::Serialize)]
     pub struct RawSegment {
         /// Station: `[x, y, z, roll, pitch, yaw]` (m, deg).
         #[serde(default)]
