@@ -9,6 +9,7 @@ use super::{common, journal, mission, output, progress, shrink, steal};
 use crate::fault::Fault;
 use crate::report::RunVerdict;
 use crate::scenario::FieldError;
+use crate::sim::Mission;
 use rayon::prelude::*;
 
 impl<G: Generator> Campaign for G {
@@ -147,62 +148,27 @@ fn one<G: Generator>(
     shrink_it: bool,
 ) -> Result<(summary::MissionResult, Option<Case>, u64), CampaignError> {
     let draw = spec.draw(index);
-    let common = &spec.common().faults;
-    let with = |faults: &[Fault]| spec.build(&draw, &crate::scenario::merge_faults(common, faults));
-    // the probed faults this mission's shape admits: one that cannot be put into it does
-    // not keep the others out
-    let (m, probed) = match with(probed) {
-        Err(e) if !probed.is_empty() && e.field == "faults" => {
-            let admitted: Vec<Fault> = probed.iter().copied().filter(|f| with(&[*f]).is_ok()).collect();
-            match with(&admitted) {
-                Ok(m) if !admitted.is_empty() => (m, admitted),
-                Err(e) if e.field != "faults" => return Err(e.into()),
-                _ => {
-                    // no probed fault fits: nothing to detect, and nothing was run
-                    let result = summary::MissionResult {
-                        index,
-                        verdict: RunVerdict::NotVerified,
-                        checks: Vec::new(),
-                        margins: Vec::new(),
-                        failure: None,
-                        detection: Some(summary::Probe::Inapplicable),
-                    };
-                    return Ok((result, None, 0));
-                }
-            }
-        }
-        m => (m?, probed.to_vec()),
+    let Some((m, probed)) = admitted(spec, &draw, probed)? else {
+        // no probed fault fits: nothing to detect, and nothing was run
+        let result = summary::MissionResult {
+            index,
+            verdict: RunVerdict::NotVerified,
+            checks: Vec::new(),
+            margins: Vec::new(),
+            failure: None,
+            detection: Some(summary::Probe::Inapplicable),
+        };
+        return Ok((result, None, 0));
     };
     let probed = probed.as_slice();
-    let all = crate::scenario::merge_faults(common, probed);
     let checked = mission::check(&m, spec.common().derivative_thin, cache, &spec.common().tolerances);
     let mut steps = checked.trace.as_ref().map_or(0, |t| t.steps as u64);
     let mut result = mission::result(index, &checked);
     let reason = if probed.is_empty() {
         mission::reason(&checked.checks, checked.verdict)
     } else {
-        let base = mission::check(
-            &spec.build(&draw, &spec.common().faults)?,
-            spec.common().derivative_thin,
-            cache,
-            &spec.common().tolerances,
-        );
-        steps += base.trace.as_ref().map_or(0, |t| t.steps as u64);
-        let affected = match (&checked.trace, &base.trace) {
-            (Some(a), Some(b)) => mission::traces_differ(a, b),
-            _ => true,
-        };
-        let probe = if base.verdict != RunVerdict::Passed {
-            summary::Probe::NoBaseline
-        } else if !affected {
-            summary::Probe::Unaffected
-        } else if checked.verdict == RunVerdict::Failed {
-            summary::Probe::Caught
-        } else if checked.verdict == RunVerdict::NotVerified {
-            summary::Probe::NotVerified
-        } else {
-            summary::Probe::Missed
-        };
+        let (probe, base_steps) = detection(spec, &draw, &checked, cache)?;
+        steps += base_steps;
         result.detection = Some(probe);
         let names: Vec<&str> = probed.iter().map(|f| f.name()).collect();
         match probe {
@@ -226,22 +192,90 @@ fn one<G: Generator>(
                 file: failure_file(index, false),
                 shrunk: shrunk.as_ref().map(|_| failure_file(index, true)),
             });
-            let header = |what: &str, file: &str| {
-                format!(
-                    "cfbs campaign \"{}\" (digest {}), seed {}, mission {index}{what}\n{reason}\nreproduce: cfbs run {file}",
-                    &spec.common().name,
-                    common::short(&spec.common().digest),
-                    spec.common().seed
-                )
-            };
-            Some(Case {
-                index,
-                scenario: spec.scenario_text(&draw, &all, &header("", "scenario.toml")),
-                shrunk: shrunk.map(|d| spec.scenario_text(&d, &all, &header(", shrunk", "shrunk.toml"))),
-                files: spec.files(&draw)?,
-                reason,
-            })
+            Some(case_of(spec, (index, &draw), probed, shrunk, reason)?)
         }
     };
     Ok((result, case, steps))
+}
+
+/// A mission built with the faults it admits, and the probed faults among them.
+type Admitted<G> = (Mission<<G as Generator>::Loop>, Vec<Fault>);
+
+/// Mission `draw` built with the campaign file's faults and as many of `probed` as its
+/// shape admits (one that cannot be put into it does not keep the others out), and those
+/// admitted; `None` when the probe is of faults none of which fits.
+fn admitted<G: Generator>(spec: &G, draw: &G::Draw, probed: &[Fault]) -> Result<Option<Admitted<G>>, CampaignError> {
+    let common = &spec.common().faults;
+    let with = |faults: &[Fault]| spec.build(draw, &crate::scenario::merge_faults(common, faults));
+    match with(probed) {
+        Err(e) if !probed.is_empty() && e.field == "faults" => {
+            let admitted: Vec<Fault> = probed.iter().copied().filter(|f| with(&[*f]).is_ok()).collect();
+            match with(&admitted) {
+                Ok(m) if !admitted.is_empty() => Ok(Some((m, admitted))),
+                Err(e) if e.field != "faults" => Err(e.into()),
+                _ => Ok(None),
+            }
+        }
+        m => Ok(Some((m?, probed.to_vec()))),
+    }
+}
+
+/// What a probe of faults did to mission `draw` (its run with them `checked`), against the
+/// mission without them; and the steps that baseline ran.
+fn detection<G: Generator>(
+    spec: &G,
+    draw: &G::Draw,
+    checked: &mission::Checked,
+    cache: &CertificateCache,
+) -> Result<(summary::Probe, u64), CampaignError> {
+    let base = mission::check(
+        &spec.build(draw, &spec.common().faults)?,
+        spec.common().derivative_thin,
+        cache,
+        &spec.common().tolerances,
+    );
+    let steps = base.trace.as_ref().map_or(0, |t| t.steps as u64);
+    let affected = match (&checked.trace, &base.trace) {
+        (Some(a), Some(b)) => mission::traces_differ(a, b),
+        _ => true,
+    };
+    let probe = if base.verdict != RunVerdict::Passed {
+        summary::Probe::NoBaseline
+    } else if !affected {
+        summary::Probe::Unaffected
+    } else if checked.verdict == RunVerdict::Failed {
+        summary::Probe::Caught
+    } else if checked.verdict == RunVerdict::NotVerified {
+        summary::Probe::NotVerified
+    } else {
+        summary::Probe::Missed
+    };
+    Ok((probe, steps))
+}
+
+/// The files that reproduce mission `index` (its `draw`, and its `shrunk` form), each headed
+/// by the campaign, the mission and `reason`.
+fn case_of<G: Generator>(
+    spec: &G,
+    (index, draw): (u64, &G::Draw),
+    probed: &[Fault],
+    shrunk: Option<G::Draw>,
+    reason: String,
+) -> Result<Case, CampaignError> {
+    let all = crate::scenario::merge_faults(&spec.common().faults, probed);
+    let header = |what: &str, file: &str| {
+        format!(
+            "cfbs campaign \"{}\" (digest {}), seed {}, mission {index}{what}\n{reason}\nreproduce: cfbs run {file}",
+            &spec.common().name,
+            common::short(&spec.common().digest),
+            spec.common().seed
+        )
+    };
+    Ok(Case {
+        index,
+        scenario: spec.scenario_text(draw, &all, &header("", "scenario.toml")),
+        shrunk: shrunk.map(|d| spec.scenario_text(&d, &all, &header(", shrunk", "shrunk.toml"))),
+        files: spec.files(draw)?,
+        reason,
+    })
 }
