@@ -390,90 +390,10 @@ pub type Measured = std::collections::BTreeMap<String, std::collections::BTreeMa
 /// the mission holds each behavior to, and the run's `excursions`, against `tol`, and
 /// `guarantees` (see the module's rules).
 pub fn check(tol: &Tolerances, measured: &Measured, excursions: &Excursions, guarantees: &Guarantees) -> CheckResult {
-    let mut failures: Vec<String> = Vec::new();
     let x = excursions;
-    if let Some(t) = x.non_finite_t {
-        failures.push(format!("the state is not a finite number from t = {t:.3} s (the vehicle was lost)"));
-    }
-    if x.max_tilt_deg.value > tol.tilt_limit_deg || x.max_tilt_deg.value.is_nan() {
-        failures.push(format!(
-            "the vehicle tumbled: tilt {:.1} deg at t = {:.3} s, past the limit {} deg",
-            x.max_tilt_deg.value, x.max_tilt_deg.t, tol.tilt_limit_deg
-        ));
-    }
-    if x.min_depth_m.value < tol.min_depth_m {
-        failures.push(format!(
-            "the vehicle left the water: depth {:.3} m at t = {:.3} s, above the limit {} m",
-            x.min_depth_m.value, x.min_depth_m.t, tol.min_depth_m
-        ));
-    }
-    if let Some(floor) = tol.max_depth_m.filter(|f| x.max_depth_m.value > *f) {
-        failures.push(format!(
-            "the vehicle went below the floor: depth {:.3} m at t = {:.3} s, below {floor} m",
-            x.max_depth_m.value, x.max_depth_m.t
-        ));
-    }
-    for u in x.unreached.iter().filter(|_| tol.arrivals == Arrivals::Every) {
-        failures.push(if u.underway {
-            format!(
-                "the waypoint of segment {} was not reached: {:.3} m left at the end ({:.3} m when it started)",
-                u.segment, u.distance_end, u.distance_start
-            )
-        } else {
-            format!(
-                "the waypoint of segment {} was never reached (the segment never started)",
-                u.segment
-            )
-        });
-    }
-    let mut measured_figures = serde_json::Map::new();
-    for (b, stats) in measured {
-        let mut row = serde_json::Map::new();
-        for (s, e) in stats {
-            let limit = tol.tracking(*s);
-            row.insert(s.to_string(), json!({"max": num(e.max), "t": num(e.max_t), "tolerance": limit}));
-            if !within(e.max, limit) {
-                failures.push(format!(
-                    "{b}'s compensated {s} error is {:.4} {} at t = {:.3} s, beyond the tolerance {limit} {}",
-                    e.max,
-                    s.unit(),
-                    e.max_t,
-                    s.unit()
-                ));
-            }
-        }
-        measured_figures.insert(b.clone(), Value::Object(row));
-    }
-    let mut wide: Vec<String> = Vec::new();
-    let mut certified = serde_json::Map::new();
-    if let Some(gs) = guarantees {
-        for (b, s, g) in gs {
-            // a signal the run measured nothing of (no row past the settle time) needs nothing
-            let measured_here = measured.get(b).is_some_and(|m| m.contains_key(s));
-            if !measured_here {
-                continue;
-            }
-            let limit = tol.tracking(*s);
-            let entry = certified.entry(b.clone()).or_insert_with(|| Value::Object(Default::default()));
-            match g {
-                Guarantee::Bound(v) => {
-                    entry[s.as_str()] = json!({"bound": num(*v), "tolerance": limit, "bound_over_tolerance": num(v / limit)});
-                    if !within(*v, limit) {
-                        wide.push(format!(
-                            "{b} {s}: certified bound {} {} is {} x the tolerance {limit}",
-                            short(*v),
-                            s.unit(),
-                            short(v / limit)
-                        ));
-                    }
-                }
-                Guarantee::None(why) => {
-                    entry[s.as_str()] = json!({"bound": Value::Null, "tolerance": limit, "why": why});
-                    wide.push(format!("{b} {s}: no certified bound ({why})"));
-                }
-            }
-        }
-    }
+    let mut failures = lost_control(tol, x);
+    let measured_figures = beyond_tolerance(tol, measured, &mut failures);
+    let (certified, wide) = too_wide(tol, measured, guarantees);
     let figures = vec![
         (Figure::TOLERANCES, serde_json::to_value(tol).unwrap_or(Value::Null)),
         (Figure::EXCURSIONS, serde_json::to_value(x).unwrap_or(Value::Null)),
@@ -514,6 +434,108 @@ pub fn check(tol: &Tolerances, measured: &Measured, excursions: &Excursions, gua
         x.max_tilt_deg.value, x.min_depth_m.value, x.max_depth_m.value
     );
     CheckResult::new(CheckId::MissionOutcome, None, true, summary, figures)
+}
+
+/// The ways the run lost the vehicle or its mission: a state that is not a number, a
+/// tumble, leaving the water, going below the floor, a waypoint not reached (if every
+/// arrival is required).
+fn lost_control(tol: &Tolerances, x: &Excursions) -> Vec<String> {
+    let mut failures: Vec<String> = Vec::new();
+    if let Some(t) = x.non_finite_t {
+        failures.push(format!("the state is not a finite number from t = {t:.3} s (the vehicle was lost)"));
+    }
+    if x.max_tilt_deg.value > tol.tilt_limit_deg || x.max_tilt_deg.value.is_nan() {
+        failures.push(format!(
+            "the vehicle tumbled: tilt {:.1} deg at t = {:.3} s, past the limit {} deg",
+            x.max_tilt_deg.value, x.max_tilt_deg.t, tol.tilt_limit_deg
+        ));
+    }
+    if x.min_depth_m.value < tol.min_depth_m {
+        failures.push(format!(
+            "the vehicle left the water: depth {:.3} m at t = {:.3} s, above the limit {} m",
+            x.min_depth_m.value, x.min_depth_m.t, tol.min_depth_m
+        ));
+    }
+    if let Some(floor) = tol.max_depth_m.filter(|f| x.max_depth_m.value > *f) {
+        failures.push(format!(
+            "the vehicle went below the floor: depth {:.3} m at t = {:.3} s, below {floor} m",
+            x.max_depth_m.value, x.max_depth_m.t
+        ));
+    }
+    for u in x.unreached.iter().filter(|_| tol.arrivals == Arrivals::Every) {
+        failures.push(if u.underway {
+            format!(
+                "the waypoint of segment {} was not reached: {:.3} m left at the end ({:.3} m when it started)",
+                u.segment, u.distance_end, u.distance_start
+            )
+        } else {
+            format!(
+                "the waypoint of segment {} was never reached (the segment never started)",
+                u.segment
+            )
+        });
+    }
+    failures
+}
+
+/// Each behavior's measured compensated errors against their tolerances: the figures, and
+/// a failure in `failures` for each beyond its tolerance.
+fn beyond_tolerance(tol: &Tolerances, measured: &Measured, failures: &mut Vec<String>) -> serde_json::Map<String, Value> {
+    let mut measured_figures = serde_json::Map::new();
+    for (b, stats) in measured {
+        let mut row = serde_json::Map::new();
+        for (s, e) in stats {
+            let limit = tol.tracking(*s);
+            row.insert(s.to_string(), json!({"max": num(e.max), "t": num(e.max_t), "tolerance": limit}));
+            if !within(e.max, limit) {
+                failures.push(format!(
+                    "{b}'s compensated {s} error is {:.4} {} at t = {:.3} s, beyond the tolerance {limit} {}",
+                    e.max,
+                    s.unit(),
+                    e.max_t,
+                    s.unit()
+                ));
+            }
+        }
+        measured_figures.insert(b.clone(), Value::Object(row));
+    }
+    measured_figures
+}
+
+/// The certified bounds against the tolerances of the signals the run measured: the
+/// figures, and each bound wider than its tolerance (or missing).
+fn too_wide(tol: &Tolerances, measured: &Measured, guarantees: &Guarantees) -> (serde_json::Map<String, Value>, Vec<String>) {
+    let mut wide: Vec<String> = Vec::new();
+    let mut certified = serde_json::Map::new();
+    if let Some(gs) = guarantees {
+        for (b, s, g) in gs {
+            // a signal the run measured nothing of (no row past the settle time) needs nothing
+            let measured_here = measured.get(b).is_some_and(|m| m.contains_key(s));
+            if !measured_here {
+                continue;
+            }
+            let limit = tol.tracking(*s);
+            let entry = certified.entry(b.clone()).or_insert_with(|| Value::Object(Default::default()));
+            match g {
+                Guarantee::Bound(v) => {
+                    entry[s.as_str()] = json!({"bound": num(*v), "tolerance": limit, "bound_over_tolerance": num(v / limit)});
+                    if !within(*v, limit) {
+                        wide.push(format!(
+                            "{b} {s}: certified bound {} {} is {} x the tolerance {limit}",
+                            short(*v),
+                            s.unit(),
+                            short(v / limit)
+                        ));
+                    }
+                }
+                Guarantee::None(why) => {
+                    entry[s.as_str()] = json!({"bound": Value::Null, "tolerance": limit, "why": why});
+                    wide.push(format!("{b} {s}: no certified bound ({why})"));
+                }
+            }
+        }
+    }
+    (certified, wide)
 }
 
 /// One signal of one behavior as the report lists it: the measured worst compensated error,
