@@ -413,12 +413,79 @@ fn exact_check(
     solves: usize,
 ) -> SosResult {
     let vars: Vec<&str> = problem.variables.iter().map(|s| s.as_str()).collect();
-    // V's coefficients, rounded; then corrected (least norm, exactly) so that every
-    // coefficient no Gram entry can produce comes out as required: those of V - eps|x|^2
-    // outside the V basis's products, and those of -V' outside the -V' basis's.
+    let sizes = (v.0.len(), dv.0.len());
+    let Some(cq) = corrected_coefficients(problem, v_monos, x, c, (v.0, dv.0), f, eps_sq) else {
+        return SosResult {
+            proved: false,
+            v: None,
+            detail: "the coefficient constraints no Gram entry can meet are inconsistent".into(),
+            conclusion: String::new(),
+            gram_sizes: sizes,
+            solves,
+        };
+    };
+    let mut vp = P::new();
+    for (m, q) in v_monos.iter().zip(cq) {
+        if !q.is_zero() {
+            vp.insert(m.clone(), q);
+        }
+    }
+    let v_poly = Poly::from_terms_exact(&vars, vp.clone());
+    let (target_v, target_d) = targets(problem, &vp, f, eps_sq);
+    let label_d = if problem.strict { "-V' - eps|x|^2" } else { "-V'" };
+    match (
+        gram_holds("V - eps|x|^2", v.0, v.1, &target_v),
+        gram_holds(label_d, dv.0, dv.1, &target_d),
+    ) {
+        (Ok(a), Ok(b)) => SosResult {
+            proved: true,
+            v: Some(v_poly),
+            detail: format!("{a}; {b}"),
+            conclusion: if problem.strict {
+                format!(
+                    "the origin is globally asymptotically stable: V >= eps |x|^2 and V' <= -eps |x|^2 with eps = {}",
+                    exact::to_string(&eps_of(eps_sq))
+                )
+            } else {
+                format!(
+                    "the origin is stable (Lyapunov), NOT shown asymptotically stable: V >= eps |x|^2 with eps = {} and V' <= 0 only (a center satisfies this; set strict = true to certify decay)",
+                    exact::to_string(&eps_of(eps_sq))
+                )
+            },
+            gram_sizes: sizes,
+            solves,
+        },
+        (a, b) => SosResult {
+            proved: false,
+            v: Some(v_poly),
+            detail: [a, b]
+                .into_iter()
+                .filter_map(|r| r.err().map(|e| e.reason))
+                .collect::<Vec<_>>()
+                .join("; "),
+            conclusion: String::new(),
+            gram_sizes: sizes,
+            solves,
+        },
+    }
+}
+
+/// `V`'s coefficients `x[c]` rounded, then corrected (least norm, exactly) so that every
+/// coefficient no Gram entry can produce comes out as required: those of `V - eps|x|^2`
+/// outside the products of the `V` basis `bases.0`, and those of `-V'` outside the `-V'`
+/// basis's `bases.1`; `None` when those constraints are inconsistent.
+fn corrected_coefficients(
+    problem: &Problem,
+    v_monos: &[Vec<u32>],
+    x: &[f64],
+    c: &[usize],
+    bases: (&[Vec<u32>], &[Vec<u32>]),
+    f: &[P],
+    eps_sq: &P,
+) -> Option<Vec<Q>> {
     let mut cq: Vec<Q> = c.iter().map(|&k| exact::round(x[k], 12)).collect();
     let lie_of: Vec<P> = v_monos.iter().map(|m| lie(m, f)).collect();
-    let (pv, pd) = (products(v.0), products(dv.0));
+    let (pv, pd) = (products(bases.0), products(bases.1));
     let mut rows: Vec<Vec<Q>> = Vec::new();
     let mut rhs: Vec<Q> = Vec::new();
     for (k, m) in v_monos.iter().enumerate() {
@@ -451,25 +518,15 @@ fn exact_check(
             .collect();
         match least_norm(&rows, &resid) {
             Some(d) => cq.iter_mut().zip(d).for_each(|(x, dx)| *x += dx),
-            None => {
-                return SosResult {
-                    proved: false,
-                    v: None,
-                    detail: "the coefficient constraints no Gram entry can meet are inconsistent".into(),
-                    conclusion: String::new(),
-                    gram_sizes: (v.0.len(), dv.0.len()),
-                    solves,
-                }
-            }
+            None => return None,
         }
     }
-    let mut vp = P::new();
-    for (m, q) in v_monos.iter().zip(cq) {
-        if !q.is_zero() {
-            vp.insert(m.clone(), q);
-        }
-    }
-    let v_poly = Poly::from_terms_exact(&vars, vp.clone());
+    Some(cq)
+}
+
+/// What the two Gram matrices must equal exactly: `V - eps|x|^2`, and `-V'` along `f`
+/// (less `eps|x|^2` when the problem is strict).
+fn targets(problem: &Problem, vp: &P, f: &[P], eps_sq: &P) -> (P, P) {
     let mut target_v = vp.clone();
     for (m, e) in eps_sq {
         *target_v.entry(m.clone()).or_insert_with(Q::zero) -= e;
@@ -477,7 +534,7 @@ fn exact_check(
     target_v.retain(|_, c| !c.is_zero());
     let mut target_d = P::new();
     for (i, fi) in f.iter().enumerate() {
-        for (m, a) in mul(&derivative(&vp, i), fi) {
+        for (m, a) in mul(&derivative(vp, i), fi) {
             *target_d.entry(m).or_insert_with(Q::zero) -= a;
         }
     }
@@ -487,58 +544,28 @@ fn exact_check(
         }
     }
     target_d.retain(|_, c| !c.is_zero());
-    let sizes = (v.0.len(), dv.0.len());
-    let check = |name: &str, basis: &[Vec<u32>], g: &Vec<Vec<f64>>, target: &P| -> Result<String, NotShown> {
-        let q = round_and_project(g, basis, target).map_err(|e| NotShown::new(format!("{name}: {e}")))?;
-        match definiteness(&q) {
-            Definiteness::PositiveDefinite { min_pivot } => Ok(format!(
-                "{name}: exact Gram matrix {}x{} positive definite (smallest pivot {:.3e})",
-                basis.len(),
-                basis.len(),
-                exact::to_f64(&min_pivot)
-            )),
-            Definiteness::PositiveSemidefinite => Ok(format!(
-                "{name}: exact Gram matrix {}x{} positive semidefinite",
-                basis.len(),
-                basis.len()
-            )),
-            other => Err(NotShown::new(format!(
-                "{name}: the rounded, projected Gram matrix is not PSD ({})",
-                crate::kernel::rate::describe(&other)
-            ))),
-        }
-    };
-    let label_d = if problem.strict { "-V' - eps|x|^2" } else { "-V'" };
-    match (check("V - eps|x|^2", v.0, v.1, &target_v), check(label_d, dv.0, dv.1, &target_d)) {
-        (Ok(a), Ok(b)) => SosResult {
-            proved: true,
-            v: Some(v_poly),
-            detail: format!("{a}; {b}"),
-            conclusion: if problem.strict {
-                format!(
-                    "the origin is globally asymptotically stable: V >= eps |x|^2 and V' <= -eps |x|^2 with eps = {}",
-                    exact::to_string(&eps_of(eps_sq))
-                )
-            } else {
-                format!(
-                    "the origin is stable (Lyapunov), NOT shown asymptotically stable: V >= eps |x|^2 with eps = {} and V' <= 0 only (a center satisfies this; set strict = true to certify decay)",
-                    exact::to_string(&eps_of(eps_sq))
-                )
-            },
-            gram_sizes: sizes,
-            solves,
-        },
-        (a, b) => SosResult {
-            proved: false,
-            v: Some(v_poly),
-            detail: [a, b]
-                .into_iter()
-                .filter_map(|r| r.err().map(|e| e.reason))
-                .collect::<Vec<_>>()
-                .join("; "),
-            conclusion: String::new(),
-            gram_sizes: sizes,
-            solves,
-        },
+    (target_v, target_d)
+}
+
+/// Whether the Gram matrix `g` over `basis`, rounded and projected exactly onto
+/// `target`'s coefficients, is positive semidefinite (exact LDL^T); `name` heads the text.
+fn gram_holds(name: &str, basis: &[Vec<u32>], g: &[Vec<f64>], target: &P) -> Result<String, NotShown> {
+    let q = round_and_project(g, basis, target).map_err(|e| NotShown::new(format!("{name}: {e}")))?;
+    match definiteness(&q) {
+        Definiteness::PositiveDefinite { min_pivot } => Ok(format!(
+            "{name}: exact Gram matrix {}x{} positive definite (smallest pivot {:.3e})",
+            basis.len(),
+            basis.len(),
+            exact::to_f64(&min_pivot)
+        )),
+        Definiteness::PositiveSemidefinite => Ok(format!(
+            "{name}: exact Gram matrix {}x{} positive semidefinite",
+            basis.len(),
+            basis.len()
+        )),
+        other => Err(NotShown::new(format!(
+            "{name}: the rounded, projected Gram matrix is not PSD ({})",
+            crate::kernel::rate::describe(&other)
+        ))),
     }
 }
