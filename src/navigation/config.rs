@@ -12,7 +12,7 @@ use serde::Deserialize;
 
 /// `[navigation.initial]`: standard deviations of the filter's initial error (the start
 /// estimate is drawn from them, and the initial covariance is made of them).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialError {
     /// Position (m).
@@ -35,7 +35,7 @@ impl Default for InitialError {
 
 /// `[navigation.checks]`: what `navigation_consistency` and `bias_convergence` hold the
 /// filter to.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ConsistencyConfig {
     /// Significance of `navigation_consistency`: the probability that a consistent filter
@@ -67,7 +67,7 @@ impl Default for ConsistencyConfig {
 }
 
 /// The navigation system of a scenario.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NavigationConfig {
     /// Seed of every sensor's noise and dropouts.

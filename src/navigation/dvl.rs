@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Deserialize;
 
 /// `[navigation.dvl]`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Dvl {
     /// Sample rate (Hz).

@@ -13,7 +13,7 @@ use serde::Deserialize;
 
 /// `[navigation.imu]`: the IMU's error model (the truth's and, unless a fault changes it,
 /// the filter's).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImuConfig {
     /// Accelerometer noise density (m/s^2/sqrt(Hz)).

@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Deserialize;
 
 /// `[navigation.lbl]`.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Lbl {
     /// Transponder positions (NED, m).

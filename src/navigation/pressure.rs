@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 
 /// `[navigation.pressure]`.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Pressure {
     /// Sample rate (Hz).

@@ -13,7 +13,7 @@ use serde::Deserialize;
 pub const NO_RETURN: f64 = -1.0;
 
 /// `[navigation.altimeters]`: three upward-looking altimeters.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Altimeters {
     /// Sample rate (Hz).

@@ -204,6 +204,28 @@ pub fn from_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, FieldE
     })
 }
 
+/// Deserializes a parsed table (a campaign file's `[planner]`, say) into `T` as
+/// [`from_toml`] reads a file's, every struct from a table; an error names the field's
+/// path under `field`.
+pub fn from_table<T: serde::de::DeserializeOwned>(table: toml::Table, field: &str) -> Result<T, FieldError> {
+    serde_path_to_error::deserialize(strict::Strict(toml::Value::Table(table))).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let message = inner.message().trim().replace('\n', " ");
+        let at = |p: &str| {
+            if p == "." || p == "?" || p.is_empty() {
+                field.to_string()
+            } else {
+                format!("{field}.{p}")
+            }
+        };
+        match tagged::split(&message) {
+            Some((inner_path, reason)) => FieldError::new(format!("{}.{inner_path}", at(&path)), reason),
+            None => FieldError::new(at(&path), message.clone()),
+        }
+    })
+}
+
 /// Reads the TOML file `name` (a vehicle file, say) from `files` into `T`; an error is on
 /// `field` and names the file and the path inside it ([`in_file`]).
 pub fn read_toml<T: serde::de::DeserializeOwned>(files: Files<'_>, name: &str, field: &str) -> Result<T, FieldError> {

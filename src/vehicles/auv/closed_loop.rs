@@ -81,7 +81,7 @@ pub struct Following {
 }
 
 /// How B3 knows where its surface is (a segment's `sensing`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Sensing {
     /// From the surface's map at the measured position.

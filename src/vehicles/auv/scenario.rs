@@ -18,24 +18,35 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 
 crate::vehicle::schema::scenario_schema! {
-    /// The file's fields, as written.
+    /// The file's fields, as written (and as a campaign writes a drawn mission's).
+    #[derive(serde::Serialize)]
     pub struct Raw {
-        vehicle: String,
-        gains: String,
+        /// The vehicle file.
+        pub vehicle: String,
+        /// The gains file.
+        pub gains: String,
+        /// Thrust limit (% of full).
         #[serde(default = "hundred")]
-        thrust_limit: f64,
+        pub thrust_limit: f64,
+        /// The start.
         #[serde(default)]
-        initial: RawInitial,
-        planner: RawPlanner,
+        pub initial: RawInitial,
+        /// The planner.
+        pub planner: RawPlanner,
+        /// Current, noise, model error.
         #[serde(default)]
-        environment: RawEnvironment,
+        pub environment: RawEnvironment,
+        /// The surfaces B3 follows, by name.
+        #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+        pub surfaces: BTreeMap<String, Surface>,
+        /// Navigation in the loop.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub navigation: Option<crate::navigation::NavigationConfig>,
+        /// What the mission needs.
         #[serde(default)]
-        surfaces: BTreeMap<String, Surface>,
-        #[serde(default)]
-        navigation: Option<crate::navigation::NavigationConfig>,
-        #[serde(default)]
-        tolerances: crate::outcome::Tolerances,
-        segment: Vec<RawSegment>
+        pub tolerances: crate::outcome::Tolerances,
+        /// The segments.
+        pub segment: Vec<RawSegment>
     }
 }
 
@@ -43,78 +54,86 @@ fn hundred() -> f64 {
     100.0
 }
 
-#[derive(Clone, Debug, Default, Deserialize)]
+/// `[initial]`: position (m), attitude (deg), body velocity (m/s), rates (deg/s), the
+/// integral errors.
+#[derive(Clone, Debug, Default, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
-struct RawInitial {
+pub struct RawInitial {
     #[serde(default)]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
-    position: [f64; 3],
+    pub position: [f64; 3],
     #[serde(default)]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
-    attitude: [f64; 3],
+    pub attitude: [f64; 3],
     #[serde(default)]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
-    velocity: [f64; 3],
+    pub velocity: [f64; 3],
     #[serde(default)]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
-    rates: [f64; 3],
+    pub rates: [f64; 3],
     #[serde(default)]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
-    integral_errors: [f64; 5],
+    pub integral_errors: [f64; 5],
 }
 
-#[derive(Clone, Debug, Default, Deserialize)]
+/// `[environment]`.
+#[derive(Clone, Debug, Default, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
-struct RawEnvironment {
-    #[serde(default)]
-    current: Option<RawCurrent>,
-    #[serde(default)]
-    noise: Option<RawNoise>,
-    #[serde(default)]
-    model_error: Option<f64>,
+pub struct RawEnvironment {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current: Option<RawCurrent>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<RawNoise>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_error: Option<f64>,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+/// `[environment.current]`.
+#[derive(Clone, Debug, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
-struct RawCurrent {
+pub struct RawCurrent {
     #[serde(default)]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
-    constant: [f64; 3],
+    pub constant: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau: Option<f64>,
     #[serde(default)]
-    tau: Option<f64>,
-    #[serde(default)]
-    sigma: f64,
+    pub sigma: f64,
     #[serde(default = "tenth")]
-    period: f64,
+    pub period: f64,
     #[serde(default)]
-    seed: u64,
+    pub seed: u64,
 }
 
 fn tenth() -> f64 {
     0.1
 }
 
-#[derive(Clone, Debug, Deserialize)]
+/// `[environment.noise]`.
+#[derive(Clone, Debug, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
-struct RawNoise {
+pub struct RawNoise {
     #[serde(default)]
-    position: f64,
+    pub position: f64,
     #[serde(default)]
-    attitude: f64,
+    pub attitude: f64,
     #[serde(default)]
-    velocity: f64,
+    pub velocity: f64,
     #[serde(default)]
-    rate: f64,
+    pub rate: f64,
     #[serde(default = "tenth")]
-    period: f64,
+    pub period: f64,
     #[serde(default)]
-    seed: u64,
+    pub seed: u64,
 }
 
 /// A number or a signal (angles in degrees).
-#[derive(Clone, Debug)]
-enum Value {
+#[derive(Clone, Debug, serde::Serialize)]
+#[serde(untagged)]
+pub enum Value {
+    /// A constant.
     Number(f64),
+    /// A signal of time.
     Signal(Signal),
 }
 
@@ -134,23 +153,25 @@ impl<'de> Deserialize<'de> for Value {
 }
 
 crate::vehicle::schema::segment_schema! {
-    struct RawSegment {
-        #[serde(default)]
-        to: Option<Vec<f64>>,
-        #[serde(default)]
-        speed: Option<Value>,
-        #[serde(default)]
-        depth: Option<Value>,
-        #[serde(default)]
-        attitude: Option<Vec<Value>>,
-        #[serde(default)]
-        reverse: bool,
-        #[serde(default)]
-        standoff: Option<f64>,
-        #[serde(default)]
-        surface: Option<String>,
-        #[serde(default)]
-        sensing: Option<Sensing>,
+    /// One `[[segment]]`.
+    #[derive(serde::Serialize)]
+    pub struct RawSegment {
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub to: Option<Vec<f64>>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub speed: Option<Value>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub depth: Option<Value>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub attitude: Option<Vec<Value>>,
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        pub reverse: bool,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub standoff: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub surface: Option<String>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub sensing: Option<Sensing>,
     }
 }
 

@@ -203,12 +203,7 @@ impl RovCampaign {
 
     /// Draw `d` with `faults` as a scenario file's schema.
     fn raw(&self, d: &RovDraw, faults: &[Fault]) -> Result<RawScenario, FieldError> {
-        let planner: RawPlanner = self
-            .common
-            .planner
-            .clone()
-            .try_into()
-            .map_err(|e: toml::de::Error| FieldError::new("planner", e.message().trim().to_string()))?;
+        let planner: RawPlanner = crate::scenario::from_table(self.common.planner.clone(), "planner")?;
         let start = [d.start[0], d.start[1], d.start[2], 0.0, 0.0, d.start[3]];
         let station = |pose: [f64; 6], hold: f64| RawSegment {
             behavior: "station".into(),

@@ -6,9 +6,12 @@
 use super::spec::Spec;
 use crate::campaign::common::{invalid_draw, round9, uniform, Range};
 use crate::fault::Fault;
-use crate::scenario::{self, FieldError, Files, ScenarioError};
+use crate::scenario::{self, FieldError, Files, RawPlanner, ScenarioError};
+use crate::vehicles::auv::scenario::{Raw, RawCurrent, RawEnvironment, RawInitial, RawNoise, RawSegment, Value as RawValue};
+use crate::vehicles::auv::surface::Surface;
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
+use std::collections::BTreeMap;
 use std::path::Path;
 use toml::{Table, Value};
 
@@ -172,100 +175,106 @@ impl Draw {
         self
     }
 
-    /// The scenario file with `faults` (its vehicle is `vehicle.toml`, its gains
-    /// `gains.toml` beside it), each line of `header` as a comment on top.
-    pub fn scenario_text(&self, spec: &Spec, faults: &[Fault], header: &str) -> String {
-        let f = |x: f64| Value::Float(x);
-        let arr = |xs: &[f64]| Value::Array(xs.iter().map(|&x| Value::Float(x)).collect());
-        let mut t = Table::new();
-        t.insert("example".into(), "auv".into());
-        t.insert("name".into(), format!("{} mission {}", spec.common.name, self.index).into());
-        t.insert("vehicle".into(), "vehicle.toml".into());
-        t.insert("gains".into(), "gains.toml".into());
-        t.insert("t_end".into(), f(spec.common.t_end));
-        t.insert("dt".into(), f(spec.common.dt));
-        t.insert("thrust_limit".into(), f(self.thrust_limit));
-        if !faults.is_empty() {
-            let faults = faults.iter().map(|x| Value::String(x.name().into())).collect();
-            t.insert("faults".into(), Value::Array(faults));
-        }
-        let mut initial = Table::new();
-        initial.insert("position".into(), arr(&self.start[..3]));
-        initial.insert("attitude".into(), arr(&[0.0, 0.0, self.start[3]]));
-        initial.insert("integral_errors".into(), arr(&self.integral_errors));
-        t.insert("initial".into(), Value::Table(initial));
-        t.insert("planner".into(), Value::Table(spec.common.planner.clone()));
-        if let Ok(Value::Table(tol)) = Value::try_from(&spec.common.tolerances) {
-            t.insert("tolerances".into(), Value::Table(tol));
-        }
-        let mut env = Table::new();
+    /// The mission with `faults` as its scenario file's schema (its vehicle is
+    /// `vehicle.toml`, its gains `gains.toml` beside it).
+    pub fn raw(&self, spec: &Spec, faults: &[Fault]) -> Result<Raw, FieldError> {
+        let planner: RawPlanner = scenario::from_table(spec.common.planner.clone(), "planner")?;
         let e = &spec.environment;
-        if let Some([n, east]) = self.current {
-            let mut c = Table::new();
-            c.insert("constant".into(), arr(&[n, east, 0.0]));
-            if let Some(tau) = e.current_tau {
-                c.insert("tau".into(), f(tau));
-                c.insert("sigma".into(), f(e.current_sigma));
-            }
-            c.insert("seed".into(), Value::Integer((self.index % (1 << 62)) as i64));
-            env.insert("current".into(), Value::Table(c));
-        }
-        if let (true, Some(n)) = (self.noise, e.noise_levels) {
-            let mut c = Table::new();
-            c.insert("position".into(), f(n.position));
-            c.insert("attitude".into(), f(n.attitude));
-            c.insert("velocity".into(), f(n.velocity));
-            c.insert("rate".into(), f(n.rate));
-            c.insert("seed".into(), Value::Integer((self.index % (1 << 62)) as i64 + 1));
-            env.insert("noise".into(), Value::Table(c));
-        }
-        if let Some(m) = self.model_error {
-            env.insert("model_error".into(), f(m));
-        }
-        if !env.is_empty() {
-            t.insert("environment".into(), Value::Table(env));
-        }
-        let segments = self
+        let seed = self.index % (1 << 62);
+        let environment = RawEnvironment {
+            current: self.current.map(|[n, east]| RawCurrent {
+                constant: [n, east, 0.0],
+                tau: e.current_tau,
+                sigma: if e.current_tau.is_some() { e.current_sigma } else { 0.0 },
+                period: 0.1,
+                seed,
+            }),
+            noise: e.noise_levels.filter(|_| self.noise).map(|n| RawNoise {
+                position: n.position,
+                attitude: n.attitude,
+                velocity: n.velocity,
+                rate: n.rate,
+                period: 0.1,
+                seed: seed + 1,
+            }),
+            model_error: self.model_error,
+        };
+        let numbers = |xs: &[f64]| Some(xs.iter().map(|&x| RawValue::Number(x)).collect());
+        let segment = self
             .legs
             .iter()
             .map(|leg| {
-                let mut s = Table::new();
+                let mut s = RawSegment {
+                    behavior: String::new(),
+                    duration: None,
+                    to: None,
+                    speed: None,
+                    depth: None,
+                    attitude: None,
+                    reverse: false,
+                    standoff: None,
+                    surface: None,
+                    sensing: None,
+                };
                 match leg {
                     Leg::B1 { to, speed, attitude } => {
-                        s.insert("behavior".into(), "B1".into());
-                        s.insert("to".into(), arr(to));
-                        s.insert("speed".into(), f(*speed));
-                        s.insert("attitude".into(), arr(attitude));
+                        s.behavior = "B1".into();
+                        (s.to, s.speed, s.attitude) = (Some(to.to_vec()), Some(RawValue::Number(*speed)), numbers(attitude));
                     }
                     Leg::B2 { depth, attitude, hold } => {
-                        s.insert("behavior".into(), "B2".into());
-                        s.insert("duration".into(), f(*hold));
-                        s.insert("depth".into(), f(*depth));
-                        s.insert("attitude".into(), arr(attitude));
+                        s.behavior = "B2".into();
+                        (s.duration, s.depth, s.attitude) = (Some(*hold), Some(RawValue::Number(*depth)), numbers(attitude));
                     }
                     Leg::B3 { to, speed, standoff } => {
-                        s.insert("behavior".into(), "B3".into());
-                        s.insert("to".into(), arr(to));
-                        s.insert("speed".into(), f(*speed));
-                        s.insert("standoff".into(), f(*standoff));
-                        s.insert("surface".into(), SURFACE.into());
+                        s.behavior = "B3".into();
+                        (s.to, s.speed) = (Some(to.to_vec()), Some(RawValue::Number(*speed)));
+                        (s.standoff, s.surface) = (Some(*standoff), Some(SURFACE.into()));
                     }
                 }
-                Value::Table(s)
+                s
             })
             .collect();
-        t.insert("segment".into(), Value::Array(segments));
+        let mut surfaces = BTreeMap::new();
         if let (Some(surface), true) = (&spec.surface, self.legs.iter().any(|l| matches!(l, Leg::B3 { .. }))) {
-            let mut surfaces = Table::new();
-            surfaces.insert(SURFACE.into(), Value::Table(surface.clone()));
-            t.insert("surfaces".into(), Value::Table(surfaces));
+            let s: Surface = scenario::from_table(surface.clone(), &format!("surfaces.{SURFACE}"))?;
+            surfaces.insert(SURFACE.to_string(), s);
         }
-        let body = toml::to_string(&t).expect("a table of strings, numbers and tables serializes");
-        let mut out = String::new();
-        for line in header.lines() {
-            out += &format!("# {line}\n");
-        }
-        out + &body
+        Ok(Raw {
+            example: "auv".into(),
+            name: Some(format!("{} mission {}", spec.common.name, self.index)),
+            description: None,
+            t_end: spec.common.t_end,
+            dt: spec.common.dt,
+            faults: faults.to_vec(),
+            vehicle: "vehicle.toml".into(),
+            gains: "gains.toml".into(),
+            thrust_limit: self.thrust_limit,
+            initial: RawInitial {
+                position: [self.start[0], self.start[1], self.start[2]],
+                attitude: [0.0, 0.0, self.start[3]],
+                velocity: [0.0; 3],
+                rates: [0.0; 3],
+                integral_errors: self.integral_errors,
+            },
+            planner,
+            environment,
+            surfaces,
+            navigation: None,
+            tolerances: spec.common.tolerances.clone(),
+            segment,
+        })
+    }
+
+    /// The scenario file with `faults` ([`Draw::raw`]), each line of `header` as a comment
+    /// on top.
+    pub fn scenario_text(&self, spec: &Spec, faults: &[Fault], header: &str) -> String {
+        let comments: String = header.lines().map(|l| format!("# {l}\n")).collect();
+        let body = self
+            .raw(spec, faults)
+            .map_err(|e| e.to_string())
+            .and_then(|raw| toml::to_string(&raw).map_err(|e| e.to_string()))
+            .unwrap_or_else(|e| format!("# this mission cannot be written as a scenario: {e}\n"));
+        comments + &body
     }
 
     /// The gains file: the campaign's, with every feedback gain `k_*` (in `[auv]` and its
@@ -314,8 +323,7 @@ impl Draw {
             field: e.field,
             reason: e.reason,
         };
-        let raw = scenario::from_toml(&self.scenario_text(spec, faults, "")).map_err(at)?;
-        crate::vehicles::auv::scenario::build(raw, Files::Memory(&files)).map_err(at)
+        crate::vehicles::auv::scenario::build(self.raw(spec, faults).map_err(at)?, Files::Memory(&files)).map_err(at)
     }
 
     /// This mission with its first leg replaced by a B3 leg (to check the surface table).
