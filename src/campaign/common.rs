@@ -115,6 +115,15 @@ pub fn invalid_draw(index: u64, e: crate::scenario::ScenarioError) -> FieldError
     )
 }
 
+/// The random stream mission `index` of a campaign seeded `seed` is drawn from: the same
+/// for the same pair on every machine, whatever other missions run.
+pub fn mission_rng(seed: u64, index: u64) -> ChaCha8Rng {
+    use rand::SeedableRng;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index);
+    rng
+}
+
 /// A value drawn uniformly from `r`.
 pub fn uniform(rng: &mut ChaCha8Rng, r: Range) -> f64 {
     r.lo + (r.hi - r.lo) * rng.random::<f64>()

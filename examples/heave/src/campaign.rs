@@ -4,13 +4,12 @@
 
 use crate::closed_loop::HeaveVehicle;
 use crate::scenario::{build, Raw, RawBehavior, RawSegment};
-use cfbs::campaign::common::{leg_count, round9, uniform, within, Common, Range};
+use cfbs::campaign::common::{leg_count, mission_rng, round9, uniform, within, Common, Range};
 use cfbs::campaign::Generator;
 use cfbs::fault::Fault;
 use cfbs::scenario::{FieldError, Files, ScenarioError};
 use cfbs::sim::Mission;
-use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use serde::Deserialize;
 
 /// What a campaign file's own fields draw from.
@@ -151,8 +150,7 @@ impl Generator for HeaveCampaign {
     }
 
     fn draw(&self, index: u64) -> Draw {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.common.seed);
-        rng.set_stream(index);
+        let mut rng = mission_rng(self.common.seed, index);
         let w = &self.draws;
         let n = rng.random_range(w.segments[0]..=w.segments[1]);
         let mut segments = Vec::new();

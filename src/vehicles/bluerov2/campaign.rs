@@ -6,13 +6,12 @@
 use super::claims::SYSTEM;
 use super::closed_loop::RovLoop;
 use super::scenario::{Raw as RawScenario, RawInitial, RawSegment, RovScenario};
-use crate::campaign::common::{invalid_draw, leg_count, round9, uniform, within, Common, Range, Tables};
+use crate::campaign::common::{invalid_draw, leg_count, mission_rng, round9, uniform, within, Common, Range, Tables};
 use crate::campaign::Generator;
 use crate::fault::Fault;
 use crate::scenario::{limits, nonnegative, FieldError, Files, RawPlanner, ScenarioError};
 use crate::sim::Mission;
-use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use serde::Deserialize;
 use toml::{Table, Value};
 
@@ -257,8 +256,7 @@ impl Generator for RovCampaign {
     }
 
     fn draw(&self, index: u64) -> RovDraw {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.common.seed);
-        rng.set_stream(index);
+        let mut rng = mission_rng(self.common.seed, index);
         let (l, i) = (&self.legs, &self.initial);
         let start = [
             uniform(&mut rng, i.x),

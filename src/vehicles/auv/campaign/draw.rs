@@ -4,13 +4,12 @@
 //! reproduces any mission of a campaign.
 
 use super::spec::Spec;
-use crate::campaign::common::{invalid_draw, round9, uniform, Range};
+use crate::campaign::common::{invalid_draw, mission_rng, round9, uniform, Range};
 use crate::fault::Fault;
 use crate::scenario::{self, FieldError, Files, RawPlanner, ScenarioError};
 use crate::vehicles::auv::scenario::{Raw, RawCurrent, RawEnvironment, RawInitial, RawNoise, RawSegment, Value as RawValue};
 use crate::vehicles::auv::surface::Surface;
-use rand::rngs::ChaCha8Rng;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use std::collections::BTreeMap;
 use std::path::Path;
 use toml::{Table, Value};
@@ -73,8 +72,7 @@ pub struct Draw {
 impl Draw {
     /// Mission `index` of `spec`.
     pub fn new(spec: &Spec, index: u64) -> Draw {
-        let mut rng = ChaCha8Rng::seed_from_u64(spec.common.seed);
-        rng.set_stream(index);
+        let mut rng = mission_rng(spec.common.seed, index);
         let l = &spec.legs;
         let i = &spec.initial;
         let start = [
