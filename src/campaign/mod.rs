@@ -3,12 +3,13 @@
 //! campaign file gives the distributions; mission `i` is drawn from `(seed, i)` alone,
 //! simulated and checked by the same code as `cfbs run` ([`mission`]), in parallel on every
 //! core (rayon),
-//! and folded into a [`summary::Summary`] as it finishes: memory does not grow with the
-//! number of missions, only with the number of failures. Each failure comes back as a
-//! scenario file `cfbs run` reproduces, and shrunk ([`shrink`]).
+//! and folded into a [`summary::Summary`] as it finishes; each mission's record and each
+//! failure's files are held until the folder is written (about 1.7 KB and 4 KB). Each
+//! failure comes back as a scenario file `cfbs run` reproduces, and shrunk ([`shrink`]).
 //!
-//! `--shard K/N` runs missions `i` with `i mod N = K - 1`; `cfbs campaign merge` ([`output`]) adds shards' summaries
-//! into exactly the summary of the whole campaign (docs/CAMPAIGNS.md).
+//! `--shard K/N` runs missions `i` with `i mod N = K - 1`; `cfbs campaign merge`
+//! ([`output`]) adds shards' summaries into exactly the summary of the whole campaign
+//! (docs/CAMPAIGNS.md).
 
 pub mod common;
 pub mod engine;
