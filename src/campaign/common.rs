@@ -368,6 +368,19 @@ macro_rules! environment_schema {
 }
 pub(crate) use environment_schema;
 
+/// A drawn mission's scenario file: each line of `header` as a comment, then the mission's
+/// scenario schema `raw` (a generator builds it for the vehicle's builder too), or, where
+/// it cannot be had, why (a campaign file is probed on its first mission, so this is a
+/// defect, said in the file rather than hidden).
+pub fn scenario_file<T: serde::Serialize>(header: &str, raw: Result<T, FieldError>) -> String {
+    let comments: String = header.lines().map(|l| format!("# {l}\n")).collect();
+    let body = raw
+        .map_err(|e| e.to_string())
+        .and_then(|raw| toml::to_string(&raw).map_err(|e| e.to_string()))
+        .unwrap_or_else(|e| format!("# this mission cannot be written as a scenario: {e}\n"));
+    comments + &body
+}
+
 /// The first 16 characters of a digest, for messages (a digest read from a file may be
 /// anything).
 pub fn short(digest: &str) -> String {

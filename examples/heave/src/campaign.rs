@@ -4,7 +4,7 @@
 
 use crate::closed_loop::HeaveVehicle;
 use crate::scenario::{build, Raw, RawBehavior, RawSegment};
-use cfbs::campaign::common::{leg_count, mission_rng, round9, uniform, within, Common, Range};
+use cfbs::campaign::common::{leg_count, mission_rng, round9, scenario_file, uniform, within, Common, Range};
 use cfbs::campaign::Generator;
 use cfbs::fault::Fault;
 use cfbs::scenario::{FieldError, Files, ScenarioError};
@@ -203,9 +203,7 @@ impl Generator for HeaveCampaign {
     }
 
     fn scenario_text(&self, draw: &Draw, faults: &[Fault], header: &str) -> String {
-        let comments: String = header.lines().map(|l| format!("# {l}\n")).collect();
-        let body = toml::to_string(&self.raw(draw, faults)).unwrap_or_else(|e| format!("# cannot write the mission: {e}\n"));
-        comments + &body
+        scenario_file(header, Ok(self.raw(draw, faults)))
     }
 
     fn files(&self, _draw: &Draw) -> Result<Vec<(String, String)>, ScenarioError> {

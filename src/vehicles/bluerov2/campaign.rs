@@ -6,7 +6,7 @@
 use super::claims::SYSTEM;
 use super::closed_loop::RovLoop;
 use super::scenario::{Raw as RawScenario, RawInitial, RawSegment, RovScenario};
-use crate::campaign::common::{invalid_draw, leg_count, mission_rng, round9, uniform, within, Common, Range, Tables};
+use crate::campaign::common::{invalid_draw, leg_count, mission_rng, round9, scenario_file, uniform, within, Common, Range, Tables};
 use crate::campaign::Generator;
 use crate::fault::Fault;
 use crate::scenario::{limits, nonnegative, FieldError, Files, RawPlanner, ScenarioError};
@@ -363,13 +363,7 @@ impl Generator for RovCampaign {
     }
 
     fn scenario_text(&self, d: &RovDraw, faults: &[Fault], header: &str) -> String {
-        let comments: String = header.lines().map(|l| format!("# {l}\n")).collect();
-        let body = self
-            .raw(d, faults)
-            .map_err(|e| e.to_string())
-            .and_then(|raw| toml::to_string(&raw).map_err(|e| e.to_string()))
-            .unwrap_or_else(|e| format!("# this mission cannot be written as a scenario: {e}\n"));
-        format!("{comments}{body}")
+        scenario_file(header, self.raw(d, faults))
     }
 
     fn files(&self, d: &RovDraw) -> Result<Vec<(String, String)>, ScenarioError> {

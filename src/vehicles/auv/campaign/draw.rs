@@ -4,7 +4,7 @@
 //! reproduces any mission of a campaign.
 
 use super::spec::Spec;
-use crate::campaign::common::{invalid_draw, mission_rng, round9, uniform, Range};
+use crate::campaign::common::{invalid_draw, mission_rng, round9, scenario_file, uniform, Range};
 use crate::fault::Fault;
 use crate::scenario::{self, FieldError, Files, RawPlanner, ScenarioError};
 use crate::vehicles::auv::scenario::{Raw, RawCurrent, RawEnvironment, RawInitial, RawNoise, RawSegment, Value as RawValue};
@@ -266,13 +266,7 @@ impl Draw {
     /// The scenario file with `faults` ([`Draw::raw`]), each line of `header` as a comment
     /// on top.
     pub fn scenario_text(&self, spec: &Spec, faults: &[Fault], header: &str) -> String {
-        let comments: String = header.lines().map(|l| format!("# {l}\n")).collect();
-        let body = self
-            .raw(spec, faults)
-            .map_err(|e| e.to_string())
-            .and_then(|raw| toml::to_string(&raw).map_err(|e| e.to_string()))
-            .unwrap_or_else(|e| format!("# this mission cannot be written as a scenario: {e}\n"));
-        comments + &body
+        scenario_file(header, self.raw(spec, faults))
     }
 
     /// The gains file: the campaign's, with every feedback gain `k_*` (in `[auv]` and its
