@@ -294,3 +294,66 @@ fn no_passing_v_tilde_is_drawn_above_its_limit() {
     let rov = &scn.get::<cfbs::vehicles::bluerov2::scenario::RovScenario>().unwrap().mission;
     assert_eq!(case(rov).0, 0);
 }
+
+/// The saturation defect carried through the certified error dynamics as a known input
+/// (`zeta`, docs/CHECKS.md): at 60 % thrust the triangle saturates and passes with bounds a
+/// user can use; at 40 % the vehicle is lost and the bounds still bound its errors; a
+/// control-law fault under the same saturation is not carried away with the defect
+/// (`iss_trace` fails on it, not only the identity).
+#[test]
+fn a_saturation_defect_is_carried_as_a_known_input() {
+    fn bounds_hold(r: &RunReport) -> usize {
+        let m = r.mission.as_ref().expect("mission metrics");
+        let mut held = 0;
+        for g in &m.guarantees {
+            if let Some(b) = g.bound {
+                assert!(
+                    g.measured <= b,
+                    "{} {:?}: measured {} above its certified bound {b}",
+                    g.behavior,
+                    g.signal,
+                    g.measured
+                );
+                held += 1;
+            }
+        }
+        held
+    }
+    let r = triangle(60.0, &[]);
+    let m = r.mission.as_ref().unwrap();
+    assert!(m.saturated_seconds > 0.5, "{}", m.saturated_seconds);
+    assert_eq!(r.verdict, RunVerdict::Passed, "{:#?}", r.checks);
+    assert!(bounds_hold(&r) >= 6);
+    let b1 = m
+        .guarantees
+        .iter()
+        .find(|g| g.behavior == "B1" && g.signal == Signal::Horizontal)
+        .and_then(|g| g.bound)
+        .unwrap();
+    assert!(b1 < 0.01, "B1's horizontal bound {b1} m: the defect widened it");
+
+    let r = triangle(40.0, &[]);
+    assert_eq!(outcome_of(&r).status, Status::Failed);
+    assert!(bounds_hold(&r) >= 6);
+    // the vehicle is lost in B1 and its bound follows it (155 m against 98 m); the defect
+    // admitted as disturbance as well would widen it many times
+    let g = r
+        .mission
+        .as_ref()
+        .unwrap()
+        .guarantees
+        .iter()
+        .find(|g| g.behavior == "B1" && g.signal == Signal::Horizontal)
+        .unwrap();
+    assert!(g.bound.unwrap() < 3.0 * g.measured, "{g:?}");
+    for c in r.checks.iter().filter(|c| c.name == CheckId::IssTrace) {
+        assert_eq!(c.status, Status::Passed, "{}", c.summary);
+    }
+
+    let r = triangle(60.0, &[Fault::DropIntegral]);
+    let iss: Vec<&CheckResult> = r.checks.iter().filter(|c| c.name == CheckId::IssTrace).collect();
+    assert!(!iss.is_empty());
+    for c in iss {
+        assert_eq!(c.status, Status::Failed, "{}", c.summary);
+    }
+}

@@ -262,6 +262,19 @@ pub trait Structured: ClosedLoop {
     where
         Self: Sized;
 
+    /// This loop with its actuators unlimited, if they have a limit: the departure whose
+    /// effect the run knows exactly at every state (the thrust delivered beside the thrust
+    /// requested). The robust checks carry its defect through the certified error dynamics
+    /// as a known input (the response `zeta`, docs/CHECKS.md) instead of admitting it as a
+    /// disturbance of unknown direction. `None` by default: a saturation defect then counts
+    /// as disturbance.
+    fn without_actuator_limits(&self) -> Option<Self>
+    where
+        Self: Sized,
+    {
+        None
+    }
+
     /// Whether this loop is its nominal form ([`Structured::nominal`]) but for what its
     /// readout shows (a saturated actuator): then, at a state whose readout shows the
     /// theorem's assumptions holding ([`ClosedLoop::outside_assumptions_in`] none), the

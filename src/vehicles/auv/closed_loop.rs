@@ -902,6 +902,17 @@ impl crate::system::Structured for AuvLoop {
         self.plant_field(t, z, &x, &Rotation::new(x.att), &Vector5::from_column_slice(&r.applied), out);
     }
 
+    /// The same loop with thrusters that deliver what is requested.
+    fn without_actuator_limits(&self) -> Option<Self> {
+        (self.plant.thrust_limit_pct != f64::INFINITY).then(|| AuvLoop {
+            plant: AuvPlant {
+                thrust_limit_pct: f64::INFINITY,
+                ..self.plant.clone()
+            },
+            ..self.clone()
+        })
+    }
+
     fn nominal(&self) -> Self {
         AuvLoop {
             plant: AuvPlant {

@@ -384,6 +384,18 @@ impl Structured for RovLoop {
         self.plant_field(z, &nalgebra::SVector::<f64, 8>::from_column_slice(&r.applied), out);
     }
 
+    /// The same loop with thrusters that deliver what is requested.
+    fn without_actuator_limits(&self) -> Option<Self> {
+        let mut params = self.plant.params.clone();
+        (params.thrust_limit != f64::INFINITY).then(|| {
+            params.thrust_limit = f64::INFINITY;
+            RovLoop {
+                plant: RovPlant::new(params),
+                ..self.clone()
+            }
+        })
+    }
+
     fn nominal(&self) -> Self {
         let mut params = self.controller.model.clone();
         params.thrust_limit = f64::INFINITY;

@@ -15,6 +15,7 @@
 //!   window.
 
 pub mod budget;
+mod known_input;
 pub mod lyapunov_derivative;
 pub mod result;
 pub mod robust;

@@ -32,6 +32,7 @@
 //!   with `c_ij = lambda_max(S_i^-1 P~_j,ee)` and `S_i` the Schur complement of `P~_i` on
 //!   its integral errors.
 
+use super::known_input::{self, ErrorField};
 use super::result::Figure;
 use super::result::{num, times, CheckId, CheckResult};
 use super::variant_field::VariantField;
@@ -216,6 +217,11 @@ struct Activation {
     nu_start: Vec<f64>,
     /// The first row where `V~` or `B` is not a finite number: time and the two values.
     non_finite: Option<(f64, f64, f64)>,
+    /// Largest `|d_sat|`, the defect carried as a known input ([`super::known_input`]).
+    d_sat_max: f64,
+    /// The response `zeta` to it at each row (the errors' count per row; empty where the
+    /// activation had none).
+    zeta: Vec<f64>,
 }
 
 /// The error map's value and directional derivative at a state, in buffers that are
@@ -300,10 +306,12 @@ impl QuadraticForm {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn activation<S: Structured>(
     m: &Mission<S>,
     nominal: &VariantField<S>,
     channels: &[VariantField<S>],
+    unlimited: Option<&VariantField<S>>,
     trace: &Trace,
     a: &crate::sim::trace::Activation,
     c: &RobustCertificate,
@@ -339,6 +347,8 @@ fn activation<S: Structured>(
         reset_residual: m.system.reset_residual(mode, t0, trace.state(a.row_start)),
         nu_start: nu0.clone(),
         non_finite: None,
+        d_sat_max: 0.0,
+        zeta: Vec::new(),
     };
     let mut f_channel = vec![0.0; n];
     let (mut jet, mut jet_channel) = (ErrorJet::default(), ErrorJet::default());
@@ -352,6 +362,18 @@ fn activation<S: Structured>(
     // gamma |d_nu|^2 + gamma_integral |d_e|^2 per row: the bound's forcing
     let mut w2s: Vec<f64> = Vec::with_capacity(rows_len);
     let nominal_but_for_readout = m.system.nominal_but_for_readout();
+    // the saturation defect as a known input, where the loop can say what it is and its
+    // declared structure is in the certificate's coordinates
+    let structure = unlimited.map(|_| m.system.structure(b));
+    let known = unlimited.zip(
+        structure
+            .as_ref()
+            .filter(|s| s.names == c.names && s.p.len() == dim)
+            .map(ErrorField::new),
+    );
+    let (mut f_unlimited, mut jet_sat) = (vec![0.0; n], ErrorJet::default());
+    let (mut d_sats, mut sigmas): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let mut rest = vec![0.0; dim];
     for k in a.row_start..a.row_end {
         let (t, z) = (trace.t[k], trace.state(k));
         let f_run = match trace.field_at(k) {
@@ -387,22 +409,56 @@ fn activation<S: Structured>(
             jet_channel.at(&m.system, b, z, &f_channel, f_nom);
             out.channels[j] = out.channels[j].max(jet_channel.d2().sqrt());
         }
-        if out.left_envelope.is_none() {
+        if out.left_envelope.is_none() || known.is_some() {
             m.system.sigma_into(b, z, &mut sigma);
-            if let Some((j, s)) = envelope.outside(&sigma) {
-                out.left_envelope = Some((t, j, s));
+            if out.left_envelope.is_none() {
+                if let Some((j, s)) = envelope.outside(&sigma) {
+                    out.left_envelope = Some((t, j, s));
+                }
             }
+        }
+        rest.copy_from_slice(&jet.d);
+        if let Some((unlimited, _)) = &known {
+            unlimited.at(trace, k, mode, t, z, &mut f_unlimited);
+            if f_unlimited.as_slice() == f_run {
+                d_sats.extend(std::iter::repeat_n(0.0, dim));
+            } else {
+                jet_sat.at(&m.system, b, z, f_run, &f_unlimited);
+                out.d_sat_max = out.d_sat_max.max(jet_sat.d2().sqrt());
+                for (r, x) in rest.iter_mut().zip(&jet_sat.d) {
+                    *r -= x;
+                }
+                d_sats.extend_from_slice(&jet_sat.d);
+            }
+            sigmas.extend_from_slice(&sigma);
         }
         nus.extend_from_slice(&jet.nu);
         d2s.push(d2);
-        w2s.push(c.weighted_d2(&jet.d));
+        w2s.push(c.weighted_d2(&rest));
     }
+    let response = known.as_ref().filter(|_| out.d_sat_max > 0.0).map(|(_, field)| {
+        let weight = known_input::Weight {
+            abs: c.p.iter().map(|row| row.iter().map(|x| x.abs()).collect()).collect(),
+            max_eigenvalue: c.matrix().symmetric_eigenvalues().max(),
+        };
+        known_input::respond(
+            field,
+            &trace.t[a.row_start..a.row_end],
+            &sigmas,
+            sigma.len(),
+            &d_sats,
+            c.alpha,
+            &weight,
+        )
+    });
+    let zero = vec![0.0; dim];
+    let mut w = vec![0.0; dim];
     let d2_max = d2s.iter().copied().fold(0.0f64, f64::max);
     let (mut forced, mut t_prev) = (0.0f64, t0);
     // the step `h` last seen and `exp(-2 alpha h)` (none yet)
     let mut step = (f64::NAN, f64::NAN);
     // per coordinate, over the settled rows: the largest (P~^-1)_ii B, whose root is the bound
-    let mut settled_bound2 = vec![f64::NAN; dim];
+    let mut settled_bound = vec![f64::NAN; dim];
     let pinv_diag: Vec<f64> = (0..dim).map(|i| pinv[(i, i)]).collect();
     for (i, nu) in nus.chunks_exact(dim).enumerate() {
         let (k, t) = (a.row_start + i, trace.t[a.row_start + i]);
@@ -424,8 +480,27 @@ fn activation<S: Structured>(
         forced = forced * step + w2_step * (1.0 - step) / (2.0 * c.alpha);
         t_prev = t;
         let decay = libm::exp(-2.0 * c.alpha * (t - t0));
-        let bound = v_start * decay + forced;
-        let v = form.value(nu);
+        // V~ of w = nu - zeta against (sqrt(B) + E)^2: the bound on the rest, widened by
+        // what the integration of zeta cannot know (without a known input, zeta = E = 0)
+        let (zeta, slack) = response
+            .as_ref()
+            .map_or((&zero[..], 0.0), |r| (&r.zeta[i * dim..(i + 1) * dim], r.slack[i]));
+        for ((w, x), z) in w.iter_mut().zip(nu).zip(zeta) {
+            *w = x - z;
+        }
+        let rest_bound = v_start * decay + forced;
+        let bound = if slack > 0.0 {
+            let root = libm::sqrt(rest_bound.max(0.0)) + slack;
+            root * root
+        } else {
+            rest_bound
+        };
+        let v = form.value(&w);
+        let carried = if response.is_some() {
+            libm::sqrt(form.value(zeta).max(0.0))
+        } else {
+            0.0
+        };
         out.values.push((v, bound));
         if !(v.is_finite() && bound.is_finite()) && out.non_finite.is_none() {
             out.non_finite = Some((t, v, bound));
@@ -439,14 +514,14 @@ fn activation<S: Structured>(
         if t - t0 >= MARGIN_AFTER && ratio > out.worst_later.0 {
             out.worst_later = (ratio, t);
         }
-        let settled = v_start * decay <= SETTLED * forced;
+        let settled = v_start * decay <= SETTLED * (forced + (carried + slack) * (carried + slack));
         // |nu_i| / sqrt((P~^-1)_ii allowed), compared squared: the root only for a new worst;
         // the quotient itself only where a product test within a relative 1e-12 (far above
         // the rounding of either side) says it may exceed the worst, or where the worst is
         // so small that the product's rounding is no longer relative
         let worst2 = out.worst_coordinate.0 * out.worst_coordinate.0;
         let within = worst2 * (1.0 - 1e-12);
-        for ((i, x), &p_ii) in nu.iter().enumerate().zip(&pinv_diag) {
+        for ((i, x), &p_ii) in w.iter().enumerate().zip(&pinv_diag) {
             let x2 = x * x;
             let q = p_ii * allowed;
             if x2 >= within * q || worst2 < 1e-200 {
@@ -456,16 +531,24 @@ fn activation<S: Structured>(
                 }
             }
             if settled {
-                out.settled[i].0 = out.settled[i].0.max(x.abs());
-                settled_bound2[i] = settled_bound2[i].max(p_ii * bound);
+                out.settled[i].0 = out.settled[i].0.max(nu[i].abs());
+                settled_bound[i] = settled_bound[i].max(zeta[i].abs() + libm::sqrt(p_ii * bound));
             }
         }
-        out.bound_end = bound;
+        // the bound on V~(nu) itself: sqrt(V~) is a norm, and nu = zeta + w
+        out.bound_end = if carried > 0.0 {
+            (carried + libm::sqrt(bound.max(0.0))) * (carried + libm::sqrt(bound.max(0.0)))
+        } else {
+            bound
+        };
     }
-    for (s, b2) in out.settled.iter_mut().zip(settled_bound2) {
-        s.1 = b2.sqrt();
+    for (s, b) in out.settled.iter_mut().zip(settled_bound) {
+        s.1 = b;
     }
     out.d_max = d2_max.sqrt();
+    if let Some(r) = response {
+        out.zeta = r.zeta;
+    }
     out
 }
 
@@ -540,10 +623,12 @@ pub fn evaluate<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Ro
     let channels = m.system.departure_channels();
     let fields: Vec<VariantField<S>> = channels.iter().map(|(_, sys)| VariantField::new(&m.system, sys)).collect();
     let nominal_field = VariantField::new(&m.system, &nominal);
+    let unlimited = m.system.without_actuator_limits();
+    let unlimited_field = unlimited.as_ref().map(|u| VariantField::new(&m.system, u));
     let mut per: Vec<Vec<(usize, Activation)>> = (0..trace.behavior_names.len()).map(|_| Vec::new()).collect();
     for (ia, a) in trace.activations.iter().enumerate() {
         if let Some(Some(c)) = certs.get(a.behavior) {
-            per[a.behavior].push((ia, activation(m, &nominal_field, &fields, trace, a, c)));
+            per[a.behavior].push((ia, activation(m, &nominal_field, &fields, unlimited_field.as_ref(), trace, a, c)));
         }
     }
     Evaluation {
@@ -595,7 +680,9 @@ impl Evaluation {
     /// Behavior `b`'s certified bound on `|(nu_i)_{i in coords}|` (the Euclidean norm of
     /// those coordinates, times `scale`) over the rows of its activations at least `settle`
     /// seconds after their starts: the largest `scale sqrt(B(t) sum_i (P~^-1)_ii)` there
-    /// (each `nu_i^2 <= (P~^-1)_ii V~ <= (P~^-1)_ii B`). `Err` says why there is none: `b`
+    /// (each `nu_i^2 <= (P~^-1)_ii V~ <= (P~^-1)_ii B`), plus `scale |zeta_S(t)|` where a
+    /// saturation defect was carried as a known input (`nu = zeta + w`, `B` bounding
+    /// `V~(w)`). `Err` says why there is none: `b`
     /// has no certificate, or an activation left its envelope, or its bound is not finite.
     /// `Ok(None)`: no row is that late.
     pub fn bound_after(
@@ -621,11 +708,18 @@ impl Evaluation {
             if let Some((t, _, _)) = act.left_envelope {
                 return Err(format!("it left the certified envelope at t = {t:.3} s"));
             }
-            for (k, (_, bound)) in (a.row_start..a.row_end).zip(&act.values) {
+            let dim = c.p.len();
+            for (row, (k, (_, bound))) in (a.row_start..a.row_end).zip(&act.values).enumerate() {
                 if trace.t[k] - a.t_start < settle {
                     continue;
                 }
-                let v = scale * (bound.max(0.0) * sum).sqrt();
+                // |nu_S| <= |zeta_S| + |w_S|, the response to the known input beside the
+                // bound on the rest
+                let carried = act
+                    .zeta
+                    .get(row * dim..(row + 1) * dim)
+                    .map_or(0.0, |zeta| libm::sqrt(coords.iter().map(|&i| zeta[i] * zeta[i]).sum()));
+                let v = scale * (carried + (bound.max(0.0) * sum).sqrt());
                 if !v.is_finite() {
                     return Err(format!("its bound is not finite at t = {:.3} s", trace.t[k]));
                 }
