@@ -102,7 +102,8 @@ pub fn failed_checks(checks: &[CheckResult]) -> String {
 }
 
 /// Why a mission that did not pass is listed: the failed checks and the first one's
-/// summary, or the first check nothing judged and its summary; `None` for a passed one.
+/// summary, or a check nothing judged and its summary (`mission_outcome`'s first, then a
+/// robust check's, then the first); `None` for a passed one.
 pub fn reason(checks: &[CheckResult], verdict: RunVerdict) -> Option<String> {
     let first = |c: &CheckResult| {
         let mut s: String = c.summary.chars().take(240).collect();
@@ -118,9 +119,17 @@ pub fn reason(checks: &[CheckResult], verdict: RunVerdict) -> Option<String> {
             Some(format!("failed {} ({})", failed_checks(checks), first(c)))
         }
         RunVerdict::NotVerified => {
+            // the mission's answer says most (a bound too wide, or none since the run left
+            // the envelope), then a robust check's (where the run left it), then the first
+            let rank = |c: &&CheckResult| match c.name {
+                CheckId::MissionOutcome => 0,
+                CheckId::IssTrace | CheckId::UltimateBound | CheckId::SwitchingIss => 1,
+                _ => 2,
+            };
             let c = checks
                 .iter()
-                .find(|c| c.status == Status::OutsideAssumptions && c.covered_by.is_none())?;
+                .filter(|c| c.status == Status::OutsideAssumptions && c.covered_by.is_none())
+                .min_by_key(rank)?;
             Some(format!("not verified ({})", first(c)))
         }
     }

@@ -202,7 +202,7 @@ pub fn lyapunov_panels<B: Behavior>(c: &Columns<B>, trace: &Trace, robust: &Robu
             series: vec![c.series("V (active)", active_v.into_iter().map(log10_or_gap).collect(), Style::Actual)],
         },
         Panel {
-            title: "V~ = nu^T P~ nu of the active behavior and its certified ISS bound (log10)".into(),
+            title: "V~ of the active behavior (less any saturation response) and its ISS bound (log10)".into(),
             y_label: "log10 V~".into(),
             series: vec![
                 c.series("V~", log(&robust.v), Style::Actual),

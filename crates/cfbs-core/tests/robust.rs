@@ -552,3 +552,33 @@ fn the_narrowest_envelope_that_holds_a_run_is_the_one_judged() {
     // a behavior with no certificate has none
     assert!(robust::narrowest_holding(&m, &trace, &[Vec::new(), sets[1].clone()])[0].is_none());
 }
+
+/// The errors at the start carried through the declared dynamics (docs/CHECKS.md): under a
+/// push the bound on what is left is the push's alone, and a loop that is not the declared
+/// one fails that comparison even where it is faster than declared (its `V~` stays within
+/// the certified decay, so the bound of the start alone would let it pass).
+#[test]
+fn a_loop_faster_than_its_declaration_fails_once_the_start_is_carried() {
+    let (m, trace) = pushed();
+    let r = robust::check(&m, &trace, &certs(2.0, 1.0));
+    let iss = named(&r, "iss_trace", "B1");
+    assert_eq!(iss.status, Status::Passed, "{}", iss.summary);
+    // nu - e^(-2 t) nu(0) obeys w' = -2 w + 0.3 from 0: the bound gamma d^2 (1 - e^(-2t)) / 2
+    // is met with room only for the integration's slack
+    let carried = figure(iss, "max_carried_over_bound");
+    assert!(carried > 0.5 && carried <= 1.0, "{carried}");
+
+    let mut sys = Toy {
+        k_claimed: 1.5,
+        ..Toy::new(2.0)
+    };
+    sys.bias = 0.3;
+    sys.departures = vec!["a constant push".into()];
+    let m = legs(sys);
+    let trace = m.simulate().unwrap();
+    let r = robust::check(&m, &trace, &certs(1.5, 0.5));
+    let iss = named(&r, "iss_trace", "B1");
+    assert!(figure(iss, "max_v_over_bound") <= 1.0, "{}", iss.summary);
+    assert_eq!(iss.status, Status::Failed, "{}", iss.summary);
+    assert!(iss.summary.contains("known response"), "{}", iss.summary);
+}

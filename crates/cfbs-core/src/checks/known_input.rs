@@ -11,7 +11,8 @@
 //! The integration is RK4 with `A` and `d_sat` linear between rows. What it cannot know
 //! (the defect between two rows, where a thruster may start to saturate) is bounded in
 //! `P~`'s norm: `||zeta_exact - zeta||_P~ <= E`, with
-//! `E' = -alpha E + ||eta||_P~`, `eta` per coordinate the largest second difference of
+//! `E' = -alpha E + ||eta||_P~` (bounded from `eta`'s entries, [`Weight`]), `eta` per
+//! coordinate the largest second difference of
 //! the input at the step's rows and their neighbours (how far it can be from its chord),
 //! and the RK4 remainder: a look-ahead of the same kind as the ISS bound's step integral. `E` decays at the certified rate because
 //! `A^T P~ + P~ A <= -2 alpha P~` on the envelope (the dissipation inequality at `d = 0`).
@@ -23,8 +24,12 @@ use cfbs_kernel::structure::ErrorStructure;
 /// of its terms fills (the matrices are sparse).
 pub(crate) struct ErrorField {
     n: usize,
-    /// `(row, column)` of each entry that may be nonzero.
+    /// `(row, column)` of each entry that may be nonzero, by rows.
     pattern: Vec<(usize, usize)>,
+    /// Where each row's entries start in `pattern` (and one past the last row's).
+    row_start: Vec<usize>,
+    /// The column of each entry.
+    cols: Vec<usize>,
     /// `-K + S_0` at those entries.
     base: Vec<f64>,
     /// `S_j` as `(entry, value)`.
@@ -58,7 +63,16 @@ impl ErrorField {
                     .collect()
             })
             .collect();
-        ErrorField { n, pattern, base, terms }
+        let row_start = (0..=n).map(|i| pattern.iter().filter(|&&(r, _)| r < i).count()).collect();
+        let cols = pattern.iter().map(|&(_, j)| j).collect();
+        ErrorField {
+            n,
+            pattern,
+            row_start,
+            cols,
+            base,
+            terms,
+        }
     }
 
     /// `A(sigma)` at the entries of the pattern, into `out`.
@@ -74,9 +88,8 @@ impl ErrorField {
 
     /// `out = A x` for `A` at the entries of the pattern (from [`ErrorField::at`]).
     fn apply(&self, a: &[f64], x: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-        for (&(i, j), v) in self.pattern.iter().zip(a) {
-            out[i] += v * x[j];
+        for (o, w) in out.iter_mut().zip(self.row_start.windows(2)) {
+            *o = a[w[0]..w[1]].iter().zip(&self.cols[w[0]..w[1]]).map(|(v, &j)| v * x[j]).sum();
         }
     }
 
@@ -119,43 +132,75 @@ pub(crate) struct Response {
     pub slack: Vec<f64>,
 }
 
-/// `P~` as the integration's error bound reads it: the entries' magnitudes (`x^T P~ x <=
-/// |x|^T |P~| |x|`, which bounds a vector known only entry by entry) and the largest
-/// eigenvalue (for a vector known by its length).
+/// `P~` as the integration's bounds read it, for a vector known entry by entry (`|x_i| <=
+/// e_i`): `x^T P~ x <= |x|^T |P~| |x| <= sum_i r_i e_i^2` with `r_i` the row sums of `|P~|`
+/// (`2 |x_i x_j| <= x_i^2 + x_j^2`), and `x^T P~ x <= lambda_max |e|^2`; the smaller.
 pub(crate) struct Weight {
-    pub abs: Vec<Vec<f64>>,
-    pub max_eigenvalue: f64,
+    row_sums: Vec<f64>,
+    sqrt_max_eigenvalue: f64,
 }
 
 impl Weight {
-    fn of_entries(&self, x: &[f64]) -> f64 {
-        let q: f64 = self
-            .abs
-            .iter()
-            .zip(x)
-            .map(|(row, xi)| xi * row.iter().zip(x).map(|(p, xj)| p * xj).sum::<f64>())
-            .sum();
-        libm::sqrt(q.max(0.0))
+    pub(crate) fn new(p: &[Vec<f64>], max_eigenvalue: f64) -> Self {
+        Weight {
+            row_sums: p.iter().map(|row| row.iter().map(|x| x.abs()).sum()).collect(),
+            sqrt_max_eigenvalue: libm::sqrt(max_eigenvalue.max(0.0)),
+        }
+    }
+
+    /// A bound on `||x||_P~` for `|x_i| <= e_i`.
+    fn of(&self, e: &[f64]) -> f64 {
+        let rows = libm::sqrt(self.row_sums.iter().zip(e).map(|(r, x)| r * x * x).sum());
+        rows.min(self.sqrt_max_eigenvalue * norm(e.iter().copied()))
     }
 }
 
-/// The response at the rows `t` of an activation to the input `d` (`n` per row) under the
-/// coefficients `sigma` (`m` per row), with `alpha` the certified rate and `p` the weight
-/// of `P~`: integrated from [`MARGIN`] rows before the first row with an input.
-pub(crate) fn respond(field: &ErrorField, t: &[f64], sigma: &[f64], m: usize, d: &[f64], alpha: f64, p: &Weight) -> Response {
+/// The response at the rows `t` of an activation to the input `d` (`n` per row; none: no
+/// input) under the coefficients `sigma` (`m` per row), from `start` at the first row (none:
+/// zero), with `alpha` the certified rate and `p` the weight of `P~`, over
+/// the first `rows` rows (zero after). From zero it is integrated from [`MARGIN`] rows
+/// before the first row with an input (it is zero before).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn respond(
+    field: &ErrorField,
+    t: &[f64],
+    sigma: &[f64],
+    m: usize,
+    d: Option<&[f64]>,
+    start: Option<&[f64]>,
+    alpha: f64,
+    p: &Weight,
+    rows: usize,
+) -> Response {
     let n = field.n;
-    let rows = t.len();
+    let zeros;
+    let d = match d {
+        Some(d) => d,
+        None => {
+            zeros = vec![0.0; rows * n];
+            &zeros[..]
+        }
+    };
     let mut out = Response {
         zeta: vec![0.0; rows * n],
         slack: vec![0.0; rows],
     };
-    if let Some(first) = (0..rows).find(|&r| d[r * n..(r + 1) * n].iter().any(|&x| x != 0.0)) {
-        stretch(field, t, sigma, m, d, alpha, p, first.saturating_sub(MARGIN), rows, &mut out);
+    let first = match start {
+        Some(z0) => {
+            out.zeta[..n].copy_from_slice(z0);
+            Some(0)
+        }
+        None => (0..rows)
+            .find(|&r| d[r * n..(r + 1) * n].iter().any(|&x| x != 0.0))
+            .map(|r| r.saturating_sub(MARGIN)),
+    };
+    if let Some(first) = first {
+        stretch(field, t, sigma, m, d, alpha, p, first, rows, &mut out);
     }
     out
 }
 
-/// [`respond`] over the rows `[start, end)`, from `zeta = 0` and `E = 0` at `start`.
+/// [`respond`] over the rows `[start, end)`, from `zeta` as it is at `start` and `E = 0`.
 #[allow(clippy::too_many_arguments)]
 fn stretch(
     field: &ErrorField,
@@ -170,7 +215,8 @@ fn stretch(
     out: &mut Response,
 ) {
     let n = field.n;
-    let (mut a0, mut a1) = (Vec::new(), Vec::new());
+    let (mut a0, mut a1, mut a_mid) = (Vec::new(), Vec::new(), vec![0.0; field.base.len()]);
+    let (mut z0, mut x) = (vec![0.0; n], vec![0.0; n]);
     let (mut y0, mut y1, mut yp, mut stage) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
     // how far the input bends at each row, per coordinate:
@@ -178,49 +224,70 @@ fn stretch(
     let mut bend = vec![0.0; (end - start) * n];
     // RK4's own remainder on each step, per unit of time
     let mut remainder = vec![0.0; end - start];
-    let sqrt_p = libm::sqrt(p.max_eigenvalue.max(0.0));
+    let sqrt_p = p.sqrt_max_eigenvalue;
     field.at(&sigma[start * m..(start + 1) * m], &mut a0);
+    // |A_r|, and the step and e^(h |A|) last computed (mostly the same step again)
+    let mut norm_a0 = norm(a0.iter().copied());
+    let mut exp_cache = (f64::NAN, f64::NAN);
     for r in start..end.saturating_sub(1) {
         let h = t[r + 1] - t[r];
         field.at(&sigma[(r + 1) * m..(r + 2) * m], &mut a1);
         let (d0, d1) = (&d[r * n..(r + 1) * n], &d[(r + 1) * n..(r + 2) * n]);
-        let z0: Vec<f64> = out.zeta[r * n..(r + 1) * n].to_vec();
+        z0.copy_from_slice(&out.zeta[r * n..(r + 1) * n]);
         // the step in `q` RK4 substeps of `h|A|/q <= SUBSTEP`
-        let norm_a = norm(a0.iter().copied()).max(norm(a1.iter().copied()));
+        let norm_a1 = norm(a1.iter().copied());
+        let norm_a = norm_a0.max(norm_a1);
+        norm_a0 = norm_a1;
         let q = ((h * norm_a / SUBSTEP).ceil() as usize).clamp(1, MAX_SUBSTEPS);
         let hs = h / q as f64;
-        // g(theta, x) = (1 - theta) (A_r x + d_r) + theta (A_{r+1} x + d_{r+1})
-        let g = |theta: f64, x: &[f64], out: &mut [f64], y0: &mut [f64], y1: &mut [f64]| {
-            if theta != 1.0 {
-                field.apply(&a0, x, y0);
-            }
-            if theta != 0.0 {
-                field.apply(&a1, x, y1);
-            }
-            for i in 0..n {
-                let (lo, hi) = (
-                    if theta != 1.0 { y0[i] + d0[i] } else { 0.0 },
-                    if theta != 0.0 { y1[i] + d1[i] } else { 0.0 },
-                );
-                out[i] = (1.0 - theta) * lo + theta * hi;
-            }
-        };
-        let mut x = z0.clone();
+        // the stages' right-hand side at `theta` of the step: `A_theta x + d_theta`, both
+        // linear between the rows (so `A_theta x = (1 - theta) A_r x + theta A_(r+1) x`)
+        for ((m, a), b) in a_mid.iter_mut().zip(&a0).zip(&a1) {
+            *m = 0.5 * (a + b);
+        }
+        x.copy_from_slice(&z0);
         for j in 0..q {
-            let (th0, thh, th1) = (j as f64 / q as f64, (j as f64 + 0.5) / q as f64, (j + 1) as f64 / q as f64);
-            g(th0, &x, &mut k[0], &mut y0, &mut y1);
+            let (th0, th1) = (j as f64 / q as f64, (j + 1) as f64 / q as f64);
+            let thh = 0.5 * (th0 + th1);
+            let stage_matrix = |theta: f64| -> &[f64] {
+                if theta == 0.0 {
+                    &a0
+                } else if theta == 1.0 {
+                    &a1
+                } else if theta == 0.5 {
+                    &a_mid
+                } else {
+                    &[]
+                }
+            };
+            let mut g = |theta: f64, x: &[f64], out: &mut [f64]| {
+                match stage_matrix(theta) {
+                    m if !m.is_empty() => field.apply(m, x, out),
+                    _ => {
+                        field.apply(&a0, x, &mut y0);
+                        field.apply(&a1, x, &mut y1);
+                        for i in 0..n {
+                            out[i] = (1.0 - theta) * y0[i] + theta * y1[i];
+                        }
+                    }
+                }
+                for i in 0..n {
+                    out[i] += (1.0 - theta) * d0[i] + theta * d1[i];
+                }
+            };
+            g(th0, &x, &mut k[0]);
             for i in 0..n {
                 stage[i] = x[i] + 0.5 * hs * k[0][i];
             }
-            g(thh, &stage, &mut k[1], &mut y0, &mut y1);
+            g(thh, &stage, &mut k[1]);
             for i in 0..n {
                 stage[i] = x[i] + 0.5 * hs * k[1][i];
             }
-            g(thh, &stage, &mut k[2], &mut y0, &mut y1);
+            g(thh, &stage, &mut k[2]);
             for i in 0..n {
                 stage[i] = x[i] + hs * k[2][i];
             }
-            g(th1, &stage, &mut k[3], &mut y0, &mut y1);
+            g(th1, &stage, &mut k[3]);
             for i in 0..n {
                 x[i] += hs / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
             }
@@ -250,7 +317,10 @@ fn stretch(
         let x0 = norm(z0.iter().copied()).max(norm(x.iter().copied()));
         let dd = norm(d0.iter().copied()).max(norm(d1.iter().copied()));
         let slope = norm(d1.iter().zip(d0).map(|(a, b)| a - b)) / h;
-        let e = libm::exp(z);
+        if exp_cache.0 != z {
+            exp_cache = (z, libm::exp(z));
+        }
+        let e = exp_cache.1;
         remainder[r - start] = if q == 1 {
             // (Z^5 zeta + h Z^4 d + h^2 Z^3 d') / 120 by Horner, then the tails from the sixth,
             // fifth and fourth powers on
@@ -271,14 +341,16 @@ fn stretch(
                 std::mem::swap(&mut y0, &mut y1);
             }
             y1.iter_mut().for_each(|v| *v = v.abs() / 120.0);
+            let lead = p.of(&y1);
             let tail = e * (z.powi(6) * x0 / 720.0 + hs * z.powi(5) * dd / 720.0 + hs * hs * z.powi(4) * slope / 720.0);
-            (p.of_entries(&y1) + sqrt_p * tail) / hs
+            (lead + sqrt_p * tail) / hs
         } else {
             sqrt_p * e * (z.powi(5) * x0 + hs * z.powi(4) * dd + hs * hs * z.powi(3) * slope) / 120.0 / hs
         };
         std::mem::swap(&mut a0, &mut a1);
     }
     let mut eta = vec![0.0; n];
+    let mut decay_cache = (f64::NAN, f64::NAN);
     for r in start..end.saturating_sub(1) {
         let h = t[r + 1] - t[r];
         // the input's distance from its chord over the step: at most h^2/8 |d''| where it is
@@ -289,15 +361,22 @@ fn stretch(
         for (i, e) in eta.iter_mut().enumerate() {
             *e = window.clone().map(|j| bend[(j - start) * n + i]).fold(0.0f64, f64::max);
         }
-        let decay = libm::exp(-alpha * h);
+        if decay_cache.0 != h {
+            decay_cache = (h, libm::exp(-alpha * h));
+        }
+        let decay = decay_cache.1;
         let gain = if alpha > 0.0 { (1.0 - decay) / alpha } else { h };
-        out.slack[r + 1] = out.slack[r] * decay + gain * (p.of_entries(&eta) + remainder[r - start]);
+        out.slack[r + 1] = out.slack[r] * decay + gain * (p.of(&eta) + remainder[r - start]);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::{respond, ErrorField, Weight};
+
+    fn one() -> Weight {
+        Weight::new(&[vec![1.0]], 1.0)
+    }
     use cfbs_kernel::rational::Q;
     use cfbs_kernel::structure::ErrorStructure;
 
@@ -311,13 +390,6 @@ mod tests {
         })
     }
 
-    fn one() -> Weight {
-        Weight {
-            abs: vec![vec![1.0]],
-            max_eigenvalue: 1.0,
-        }
-    }
-
     #[test]
     fn the_response_to_a_step_is_the_exact_one_within_its_slack() {
         // zeta' = (-2 + s) zeta + 1 with s = 0.5: zeta = (1 - e^(-1.5 t)) / 1.5
@@ -325,7 +397,7 @@ mod tests {
         let t: Vec<f64> = (0..=200).map(|i| 0.01 * i as f64).collect();
         let sigma = vec![0.5; t.len()];
         let d = vec![1.0; t.len()];
-        let r = respond(&f, &t, &sigma, 1, &d, 1.0, &one());
+        let r = respond(&f, &t, &sigma, 1, Some(&d), None, 1.0, &one(), t.len());
         for (i, ti) in t.iter().enumerate() {
             let exact = (1.0 - libm::exp(-1.5 * ti)) / 1.5;
             assert!(
@@ -343,12 +415,36 @@ mod tests {
     }
 
     #[test]
+    fn the_response_from_a_start_is_the_free_one() {
+        // zeta' = (-2 + s(t)) zeta with s = 0.5 t / 2 on [0, 2], from 1:
+        // zeta = exp(-2 t + t^2 / 8)
+        let f = scalar(2);
+        let t: Vec<f64> = (0..=200).map(|i| 0.01 * i as f64).collect();
+        let sigma: Vec<f64> = t.iter().map(|t| 0.25 * t).collect();
+        let d = vec![0.0; t.len()];
+        let r = respond(&f, &t, &sigma, 1, Some(&d), Some(&[1.0]), 1.0, &one(), t.len());
+        for (i, ti) in t.iter().enumerate() {
+            let exact = libm::exp(-2.0 * ti + ti * ti / 8.0);
+            assert!(
+                (r.zeta[i] - exact).abs() <= r.slack[i] + 1e-15,
+                "row {i}: {} vs {exact}, slack {}",
+                r.zeta[i],
+                r.slack[i]
+            );
+        }
+        assert!(r.slack[200] < 1e-6 && r.slack[200] > 0.0, "{}", r.slack[200]);
+        // without a start nothing is carried
+        let r = respond(&f, &t, &sigma, 1, Some(&d), None, 1.0, &one(), t.len());
+        assert!(r.zeta.iter().chain(&r.slack).all(|&x| x == 0.0));
+    }
+
+    #[test]
     fn a_jump_in_the_input_widens_the_slack_by_its_size() {
         let f = scalar(2);
         let t: Vec<f64> = (0..=100).map(|i| 0.01 * i as f64).collect();
         let sigma = vec![0.0; t.len()];
         let d: Vec<f64> = (0..t.len()).map(|i| if i >= 50 { 3.0 } else { 0.0 }).collect();
-        let r = respond(&f, &t, &sigma, 1, &d, 2.0, &one());
+        let r = respond(&f, &t, &sigma, 1, Some(&d), None, 2.0, &one(), t.len());
         // the jump happens somewhere in the step before row 50; the exact response to a jump
         // at either end of that step is within the slack of the computed one
         for jump in [0.49, 0.50] {

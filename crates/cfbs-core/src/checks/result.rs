@@ -189,6 +189,8 @@ figures! {
     GAMMA = "gamma";
     GAMMA_INTEGRAL = "gamma_integral";
     LEFT_ENVELOPE_T = "left_envelope_t";
+    MAX_CARRIED_OVER_BOUND = "max_carried_over_bound";
+    MAX_CARRIED_OVER_BOUND_T = "max_carried_over_bound_t";
     MAX_DISTURBANCE = "max_disturbance";
     MAX_ERROR_OVER_BOUND = "max_error_over_bound";
     MAX_MEASURED_OVER_BUDGET = "max_measured_over_budget";
@@ -196,6 +198,7 @@ figures! {
     MAX_RELATIVE_RESIDUAL = "max_relative_residual";
     MAX_RESET_RESIDUAL = "max_reset_residual";
     MAX_RISE = "max_rise";
+    MAX_SATURATION_DEFECT = "max_saturation_defect";
     MAX_RISE_T = "max_rise_t";
     MAX_START_OVER_ALLOWED = "max_start_over_allowed";
     MAX_START_OVER_ALLOWED_T = "max_start_over_allowed_t";

@@ -11,6 +11,14 @@
 //! coordinates `nu(z)` by a dual number. A defect of the controller is in both fields,
 //! so it is never admitted as disturbance: it shows as `V~` leaving its bound.
 //!
+//! What the run knows exactly is carried, not admitted (`checks::known_input`, docs/CHECKS.md): the
+//! saturation defect `d_sat = J_nu (F - F_unlimited)` where the loop has an unlimited form
+//! ([`Structured::without_actuator_limits`]), and the errors at the start. Their responses
+//! `zeta` (from 0) and `zeta_0` (from `nu(t0)`) through the declared structure are taken
+//! from the errors, and what is left is judged against the inequality with the rest of the
+//! disturbance: `V~(nu - zeta) <= (sqrt(B) + E)^2`, and `V~(nu - zeta - zeta_0) <=
+//! (sqrt(B_rest) + E + E_0)^2` with `B_rest` the forced part alone.
+//!
 //! `iss_trace` also reports the largest `|d|` each departure makes alone
 //! ([`Structured::departure_channels`], at every [`CHANNEL_STRIDE`]-th row); they need not
 //! add up to the total, since the departures interact (saturation depends on what the noise
@@ -69,6 +77,10 @@ pub const MARGIN_AFTER: f64 = 1.0;
 /// With more than one departure, each one's own disturbance (`disturbance_by_departure`, a
 /// figure for the report) is evaluated at every this-many rows of an activation.
 pub const CHANNEL_STRIDE: usize = 10;
+
+/// The start's decaying part of the bound, over its forced part, above which the errors at
+/// the start are carried as a known input (below, carrying them gains nothing).
+const CARRIED_ABOVE: f64 = 0.01;
 
 /// A behavior's proved dissipation inequality, in floating point for the trace checks.
 #[derive(Clone, Debug, PartialEq)]
@@ -222,6 +234,20 @@ struct Activation {
     /// The response `zeta` to it at each row (the errors' count per row; empty where the
     /// activation had none).
     zeta: Vec<f64>,
+    /// With the errors at the start carried too: the whole known response and the bound on
+    /// the rest at each row.
+    carried: Option<Carried>,
+    /// Largest `V~(nu - zeta - zeta_free)` over its bound (with the check's allowance), and
+    /// where.
+    worst_carried: (f64, f64),
+}
+
+/// The response to everything the run knows (the start's errors and the saturation defect)
+/// at each of the activation's first rows (as many as the start is carried over), and
+/// `(sqrt(B_rest) + E)^2`, the bound on `V~` of what is left.
+struct Carried {
+    zeta: Vec<f64>,
+    bound: Vec<f64>,
 }
 
 /// The error map's value and directional derivative at a state, in buffers that are
@@ -349,6 +375,8 @@ fn activation<S: Structured>(
         non_finite: None,
         d_sat_max: 0.0,
         zeta: Vec::new(),
+        carried: None,
+        worst_carried: (0.0, f64::NAN),
     };
     let mut f_channel = vec![0.0; n];
     let (mut jet, mut jet_channel) = (ErrorJet::default(), ErrorJet::default());
@@ -362,15 +390,13 @@ fn activation<S: Structured>(
     // gamma |d_nu|^2 + gamma_integral |d_e|^2 per row: the bound's forcing
     let mut w2s: Vec<f64> = Vec::with_capacity(rows_len);
     let nominal_but_for_readout = m.system.nominal_but_for_readout();
-    // the saturation defect as a known input, where the loop can say what it is and its
-    // declared structure is in the certificate's coordinates
-    let structure = unlimited.map(|_| m.system.structure(b));
-    let known = unlimited.zip(
-        structure
-            .as_ref()
-            .filter(|s| s.names == c.names && s.p.len() == dim)
-            .map(ErrorField::new),
-    );
+    // what the run knows exactly (the errors at the start, and the saturation defect where
+    // the loop can say what it is) is carried through the certified error dynamics, where
+    // the declared structure is in the certificate's coordinates
+    let field = Some(m.system.structure(b))
+        .filter(|s| s.names == c.names && s.p.len() == dim)
+        .map(|s| ErrorField::new(&s));
+    let known = unlimited.filter(|_| field.is_some());
     let (mut f_unlimited, mut jet_sat) = (vec![0.0; n], ErrorJet::default());
     let (mut d_sats, mut sigmas): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     let mut rest = vec![0.0; dim];
@@ -409,7 +435,7 @@ fn activation<S: Structured>(
             jet_channel.at(&m.system, b, z, &f_channel, f_nom);
             out.channels[j] = out.channels[j].max(jet_channel.d2().sqrt());
         }
-        if out.left_envelope.is_none() || known.is_some() {
+        if out.left_envelope.is_none() || field.is_some() {
             m.system.sigma_into(b, z, &mut sigma);
             if out.left_envelope.is_none() {
                 if let Some((j, s)) = envelope.outside(&sigma) {
@@ -418,17 +444,22 @@ fn activation<S: Structured>(
             }
         }
         rest.copy_from_slice(&jet.d);
-        if let Some((unlimited, _)) = &known {
-            unlimited.at(trace, k, mode, t, z, &mut f_unlimited);
-            if f_unlimited.as_slice() == f_run {
-                d_sats.extend(std::iter::repeat_n(0.0, dim));
-            } else {
-                jet_sat.at(&m.system, b, z, f_run, &f_unlimited);
-                out.d_sat_max = out.d_sat_max.max(jet_sat.d2().sqrt());
-                for (r, x) in rest.iter_mut().zip(&jet_sat.d) {
-                    *r -= x;
+        if field.is_some() {
+            match known {
+                Some(unlimited) if d2 > 0.0 => {
+                    unlimited.at(trace, k, mode, t, z, &mut f_unlimited);
+                    if f_unlimited.as_slice() == f_run {
+                        d_sats.extend(std::iter::repeat_n(0.0, dim));
+                    } else {
+                        jet_sat.at(&m.system, b, z, f_run, &f_unlimited);
+                        out.d_sat_max = out.d_sat_max.max(jet_sat.d2().sqrt());
+                        for (r, x) in rest.iter_mut().zip(&jet_sat.d) {
+                            *r -= x;
+                        }
+                        d_sats.extend_from_slice(&jet_sat.d);
+                    }
                 }
-                d_sats.extend_from_slice(&jet_sat.d);
+                _ => d_sats.extend(std::iter::repeat_n(0.0, dim)),
             }
             sigmas.extend_from_slice(&sigma);
         }
@@ -436,24 +467,57 @@ fn activation<S: Structured>(
         d2s.push(d2);
         w2s.push(c.weighted_d2(&rest));
     }
-    let response = known.as_ref().filter(|_| out.d_sat_max > 0.0).map(|(_, field)| {
-        let weight = known_input::Weight {
-            abs: c.p.iter().map(|row| row.iter().map(|x| x.abs()).collect()).collect(),
-            max_eigenvalue: c.matrix().symmetric_eigenvalues().max(),
-        };
+    // under the theorem's assumptions (no disturbance anywhere) the bound is the certified
+    // decay itself, and nothing needs carrying
+    let d2_max = d2s.iter().copied().fold(0.0f64, f64::max);
+    let weight = known_input::Weight::new(&c.p, c.matrix().symmetric_eigenvalues().max());
+    let rows_t = &trace.t[a.row_start..a.row_end];
+    // the response to the saturation defect, from zero
+    let response = field
+        .as_ref()
+        .filter(|_| out.d_sat_max > 0.0)
+        .map(|field| known_input::respond(field, rows_t, &sigmas, sigma.len(), Some(&d_sats), None, c.alpha, &weight, rows_len));
+    // the free response from the errors at the start, over the rows where the start's
+    // decaying part of the bound is more than a hundredth of its forced part (a disturbance
+    // makes it worth separating; under the theorem's assumptions the bound is that decay
+    // alone, and past those rows carrying it gains nothing)
+    let carried_rows = if d2_max > 0.0 && v_start > 0.0 {
+        let mut forced = 0.0f64;
+        let mut last = 0;
+        for i in 1..rows_len {
+            let h = rows_t[i] - rows_t[i - 1];
+            let step = libm::exp(-2.0 * c.alpha * h);
+            let w2_step = w2s[i - 1..(i + 2).min(rows_len)].iter().copied().fold(0.0f64, f64::max);
+            forced = forced * step + w2_step * (1.0 - step) / (2.0 * c.alpha);
+            if v_start * libm::exp(-2.0 * c.alpha * (rows_t[i] - t0)) > CARRIED_ABOVE * forced {
+                last = i;
+            }
+        }
+        last + 1
+    } else {
+        0
+    };
+    let free = field.as_ref().filter(|_| carried_rows > 1).map(|field| {
         known_input::respond(
             field,
-            &trace.t[a.row_start..a.row_end],
+            rows_t,
             &sigmas,
             sigma.len(),
-            &d_sats,
+            None,
+            Some(&nu0),
             c.alpha,
             &weight,
+            carried_rows,
         )
     });
     let zero = vec![0.0; dim];
-    let mut w = vec![0.0; dim];
-    let d2_max = d2s.iter().copied().fold(0.0f64, f64::max);
+    let (mut w, mut w_rest, mut carried_zeta) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
+    if free.is_some() {
+        out.carried = Some(Carried {
+            zeta: Vec::with_capacity(rows_len * dim),
+            bound: Vec::with_capacity(rows_len),
+        });
+    }
     let (mut forced, mut t_prev) = (0.0f64, t0);
     // the step `h` last seen and `exp(-2 alpha h)` (none yet)
     let mut step = (f64::NAN, f64::NAN);
@@ -505,6 +569,22 @@ fn activation<S: Structured>(
         if !(v.is_finite() && bound.is_finite()) && out.non_finite.is_none() {
             out.non_finite = Some((t, v, bound));
         }
+        // with the start carried too: V~ of nu - zeta - zeta_free against the rest alone
+        if let (Some(f), Some(carry)) = (free.as_ref().filter(|_| i < carried_rows), &mut out.carried) {
+            let zf = &f.zeta[i * dim..(i + 1) * dim];
+            for j in 0..dim {
+                w_rest[j] = w[j] - zf[j];
+                carried_zeta[j] = zeta[j] + zf[j];
+            }
+            let root = libm::sqrt(forced.max(0.0)) + slack + f.slack[i];
+            let bound_rest = root * root;
+            let ratio = form.value(&w_rest) / (bound_rest * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start));
+            if ratio > out.worst_carried.0 {
+                out.worst_carried = (ratio, t);
+            }
+            carry.zeta.extend_from_slice(&carried_zeta);
+            carry.bound.push(bound_rest);
+        }
         let allowed = bound * (1.0 + ROBUST_REL_TOLERANCE) + ROBUST_ABS_TOLERANCE * (1.0 + v_start);
         let ratio = v / allowed;
         // (at the first row V~ = B: the figure is about what follows)
@@ -535,12 +615,17 @@ fn activation<S: Structured>(
                 settled_bound[i] = settled_bound[i].max(zeta[i].abs() + libm::sqrt(p_ii * bound));
             }
         }
-        // the bound on V~(nu) itself: sqrt(V~) is a norm, and nu = zeta + w
+        // the bound on V~(nu) itself: sqrt(V~) is a norm, and nu = zeta + w (the smaller of
+        // the two forms where the start is carried too)
         out.bound_end = if carried > 0.0 {
             (carried + libm::sqrt(bound.max(0.0))) * (carried + libm::sqrt(bound.max(0.0)))
         } else {
             bound
         };
+        if let Some(carry) = out.carried.as_ref().filter(|_| i < carried_rows) {
+            let full = libm::sqrt(form.value(&carried_zeta).max(0.0)) + libm::sqrt(carry.bound[i].max(0.0));
+            out.bound_end = out.bound_end.min(full * full);
+        }
     }
     for (s, b) in out.settled.iter_mut().zip(settled_bound) {
         s.1 = b;
@@ -705,8 +790,9 @@ impl Evaluation {
         let mut worst: Option<f64> = None;
         for (ia, act) in self.per.get(b).into_iter().flatten() {
             let a = &trace.activations[*ia];
-            if let Some((t, _, _)) = act.left_envelope {
-                return Err(format!("it left the certified envelope at t = {t:.3} s"));
+            if let Some((t, j, s)) = act.left_envelope {
+                let what = c.sigma_names.get(j).map_or("a coefficient", String::as_str);
+                return Err(format!("it left the certified envelope at t = {t:.3} s ({what} = {s:.4})"));
             }
             let dim = c.p.len();
             for (row, (k, (_, bound))) in (a.row_start..a.row_end).zip(&act.values).enumerate() {
@@ -714,12 +800,13 @@ impl Evaluation {
                     continue;
                 }
                 // |nu_S| <= |zeta_S| + |w_S|, the response to the known input beside the
-                // bound on the rest
-                let carried = act
-                    .zeta
-                    .get(row * dim..(row + 1) * dim)
-                    .map_or(0.0, |zeta| libm::sqrt(coords.iter().map(|&i| zeta[i] * zeta[i]).sum()));
-                let v = scale * (carried + (bound.max(0.0) * sum).sqrt());
+                // bound on the rest; where the start is carried too, the smaller of the two
+                let part = |zeta: &[f64]| libm::sqrt(coords.iter().map(|&i| zeta[i] * zeta[i]).sum());
+                let carried = act.zeta.get(row * dim..(row + 1) * dim).map_or(0.0, part);
+                let mut v = scale * (carried + (bound.max(0.0) * sum).sqrt());
+                if let Some(c) = act.carried.as_ref().filter(|c| row < c.bound.len()) {
+                    v = v.min(scale * (part(&c.zeta[row * dim..(row + 1) * dim]) + (c.bound[row].max(0.0) * sum).sqrt()));
+                }
                 if !v.is_finite() {
                     return Err(format!("its bound is not finite at t = {:.3} s", trace.t[k]));
                 }
@@ -802,7 +889,12 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
         .fold((0.0, f64::NAN), |w, r| if r.0 > w.0 { r } else { w });
     let left = acts.iter().find_map(|(_, a)| a.left_envelope);
     let d_max = acts.iter().map(|(_, a)| a.d_max).fold(0.0, f64::max);
-    let passed = worst.0 <= 1.0;
+    let d_sat_max = acts.iter().map(|(_, a)| a.d_sat_max).fold(0.0, f64::max);
+    let carried = acts
+        .iter()
+        .map(|(_, a)| a.worst_carried)
+        .fold((0.0, f64::NAN), |w, r| if r.0 > w.0 { r } else { w });
+    let passed = worst.0 <= 1.0 && carried.0 <= 1.0;
     let summary = if passed {
         format!(
             "V~ within its ISS bound over {} activations of {name} (alpha {:.4}, gamma {:.4} on the envelope {}; largest |d| from the departures {d_max:.3e}): at most {:.1}% of the bound",
@@ -812,7 +904,7 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
             c.envelope_statement,
             100.0 * worst.0
         )
-    } else {
+    } else if worst.0 > 1.0 {
         format!(
             "V~ of {name} exceeds its ISS bound by {} x at t = {:.3} s (alpha {:.4}, gamma {:.4}, largest |d| from the departures {d_max:.3e}): the loop is not the certified one",
             times(worst.0, 3),
@@ -820,6 +912,19 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
             c.alpha,
             c.gamma
         )
+    } else {
+        format!(
+            "V~ of {name}'s errors less their known response (to the start and the saturation defect) exceeds its bound from the rest of the disturbance by {} x at t = {:.3} s: the loop is not the certified one",
+            times(carried.0, 3),
+            carried.1
+        )
+    };
+    let summary = if d_sat_max > 0.0 {
+        format!(
+            "{summary}; the thrust-saturation defect (largest |d_sat| {d_sat_max:.3e}) carried through the error dynamics as a known input"
+        )
+    } else {
+        summary
     };
     CheckResult::new(
         CheckId::IssTrace,
@@ -833,6 +938,9 @@ fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], ch
             (Figure::MAX_V_OVER_BOUND_LATER, num(later.0)),
             (Figure::MAX_V_OVER_BOUND_LATER_T, num(later.1)),
             (Figure::MAX_DISTURBANCE, num(d_max)),
+            (Figure::MAX_SATURATION_DEFECT, num(d_sat_max)),
+            (Figure::MAX_CARRIED_OVER_BOUND, num(carried.0)),
+            (Figure::MAX_CARRIED_OVER_BOUND_T, num(carried.1)),
             (Figure::ALPHA, num(c.alpha)),
             (Figure::GAMMA, num(c.gamma)),
             (Figure::GAMMA_INTEGRAL, num(c.gamma_integral)),
