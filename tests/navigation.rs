@@ -318,6 +318,30 @@ fn the_trace_holds_truth_estimate_and_three_sigma() {
     assert!(trace.state_index("nav_bg_z_hat").is_some() && trace.state_index("nav_nis_dvl").is_some());
 }
 
+/// The body rates the controller reads are the gyro's step mean less the bias estimate,
+/// compared with the step's end: the sigma the trace states for them (and the navigation
+/// budget reads) includes the mean's lag of half the rate's change over the step, so their
+/// errors standardized by it have a mean square of 1 (without the lag: 1.44-1.80 for `r`).
+#[test]
+fn the_rate_sigma_holds_the_step_means_lag() {
+    let scn = load_scenario(Path::new(TRIANGLE)).unwrap();
+    let s = scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap();
+    let trace = s.mission.simulate().unwrap();
+    for q in ["p", "q", "r"] {
+        let (err, sd) = (
+            trace.state_index(&format!("nav_err_{q}")).unwrap(),
+            trace.state_index(&format!("nav_sigma_{q}")).unwrap(),
+        );
+        let ratios: Vec<f64> = (0..trace.len())
+            .map(|k| trace.state(k))
+            .filter(|z| z[sd] > 0.0)
+            .map(|z| (z[err] / z[sd]).powi(2))
+            .collect();
+        let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+        assert!((0.9..=1.1).contains(&mean), "{q}: e^2/sigma^2 = {mean}");
+    }
+}
+
 /// A trace holding only a navigation block (at offset 0), `rows` rows 1 s apart, with the
 /// NEES of row `k` given by `nees(k)`.
 fn nees_trace(rows: usize, nees: impl Fn(usize) -> f64) -> cfbs::sim::trace::Trace {

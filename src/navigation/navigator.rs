@@ -48,6 +48,10 @@ pub struct Navigator {
     ideal: Option<ImuSample>,
     /// Its last output (what the filter propagated with, and the rate the controller reads).
     held: Option<ImuSample>,
+    /// Half the noise-free rate's change over the last step: the held rate is the step's
+    /// mean, the truth it is compared with the step's end, so the controller's rate lags by
+    /// this much (rad/s).
+    lag: Vector3<f64>,
     t_prev: f64,
     k: i64,
     last_epoch: [i64; 4],
@@ -91,6 +95,7 @@ impl Navigator {
             imu: ImuTruth::new(&cfg.imu, cfg.seed),
             ideal: None,
             held: None,
+            lag: Vector3::zeros(),
             t_prev: 0.0,
             k: 0,
             last_epoch: [-1; 4],
@@ -232,7 +237,9 @@ impl Navigator {
             z[b + col::SIGMA + i] = sd(DP + i);
             z[b + col::SIGMA + 3 + i] = patt[(i, i)].max(0.0).sqrt();
             z[b + col::SIGMA + 6 + i] = pv[(i, i)].max(0.0).sqrt();
-            z[b + col::SIGMA + 9 + i] = (p[(DBG + i, DBG + i)].max(0.0) + gyro_sample * gyro_sample).sqrt();
+            // the rate the controller reads: the filter's bias, the gyro's sample noise and
+            // the step mean's lag behind the step's end
+            z[b + col::SIGMA + 9 + i] = (p[(DBG + i, DBG + i)].max(0.0) + gyro_sample * gyro_sample + self.lag[i] * self.lag[i]).sqrt();
         }
         let state = truth.state(self.imu.ba, self.imu.bg);
         z[b + col::NEES] = filter.nees(&state).filter(|v| v.is_finite()).unwrap_or(f64::MAX);
@@ -271,6 +278,7 @@ impl<S: Navigated> Sampler<S> for Navigator {
                         .imu
                         .output(self.ideal.as_ref().unwrap_or(&ideal), &ideal, self.k, sys.imu_period());
                     f.predict(&out.force, &out.rate, h);
+                    self.lag = 0.5 * (ideal.rate - self.ideal.as_ref().unwrap_or(&ideal).rate);
                     self.held = Some(out);
                 }
                 f

@@ -2,7 +2,7 @@
 //! the robust checks' `V~` against its bound ([`RobustSeries`]). The figures themselves are
 //! the vehicles' own (`figures` in each vehicle's folder).
 
-use super::plot::{draw, Panel, Series, Style};
+use super::plot::{draw, draw_plan, Panel, Series, Style};
 use super::OutputError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
@@ -221,7 +221,7 @@ pub fn draw_all<B: Behavior>(
     figures: &[(&str, &str, &[Panel])],
 ) -> Result<Vec<String>, OutputError> {
     let (name, title, x_label, panel) = plan;
-    draw(&dir.join(name), title, x_label, &[panel], &[])?;
+    draw_plan(&dir.join(name), title, x_label, &panel)?;
     let mut files = vec![name.to_string()];
     for (name, title, panels) in figures {
         draw(&dir.join(name), title, "time (s)", panels, &c.marks)?;

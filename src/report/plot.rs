@@ -4,9 +4,9 @@
 //! ([`DRAWS`] false) a run writes its trace and reports and says that it drew no figure.
 
 #[cfg(feature = "figures")]
-pub use backend::{draw, histogram};
+pub use backend::{draw, draw_plan, histogram};
 #[cfg(not(feature = "figures"))]
-pub use without::{draw, histogram};
+pub use without::{draw, draw_plan, histogram};
 
 /// Whether this build draws figures (the `figures` feature).
 pub const DRAWS: bool = cfg!(feature = "figures");
@@ -73,12 +73,18 @@ mod backend {
         });
     }
 
-    const EXTRA: [RGBColor; 5] = [
-        RGBColor(148, 103, 189),
+    /// Eight colours apart from the three of the paper's styles and the limits' grey (the
+    /// rest of Tableau's ten but its grey, then black and navy): a figure with up to eight
+    /// `Other` curves gives each its own.
+    const EXTRA: [RGBColor; 8] = [
         RGBColor(255, 127, 14),
-        RGBColor(23, 190, 207),
+        RGBColor(148, 103, 189),
         RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(23, 190, 207),
+        RGBColor(188, 189, 34),
         RGBColor(0, 0, 0),
+        RGBColor(0, 0, 128),
     ];
 
     fn color(s: Style) -> RGBColor {
@@ -105,6 +111,26 @@ mod backend {
         out
     }
 
+    /// A tick label with as many decimals as an axis spanning `span` needs to tell its
+    /// ticks (about ten) apart, with no `-0` (a value that rounds to zero reads `0`); one
+    /// that needs more than four in scientific notation.
+    pub(super) fn tick(v: f64, span: f64) -> String {
+        let step = (span / 10.0).abs();
+        if !(step > 0.0 && step.is_finite()) {
+            return format!("{v}");
+        }
+        let decimals = (-libm::floor(libm::log10(step))).max(0.0) as usize;
+        if decimals > 4 {
+            return format!("{v:.2e}");
+        }
+        let text = format!("{v:.decimals$}");
+        if text.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            "0".into()
+        } else {
+            text
+        }
+    }
+
     fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for v in vals.filter(|v| v.is_finite()) {
@@ -116,6 +142,32 @@ mod backend {
         }
         let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
         (lo - pad, hi + pad)
+    }
+
+    /// A panel's curves in their styles, each labelled once in the legend.
+    fn curves<DB: DrawingBackend>(
+        chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+        p: &Panel,
+        path: &Path,
+    ) -> Result<(), OutputError> {
+        for s in &p.series {
+            let c = color(s.style);
+            let style = c.stroke_width(2);
+            for (k, run) in runs(&s.x, &s.y).into_iter().enumerate() {
+                let anno = match s.style {
+                    Style::Command => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
+                    Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
+                    Style::Limit => chart.draw_series(DashedLineSeries::new(run, 12, 6, c.stroke_width(1))),
+                    _ => chart.draw_series(LineSeries::new(run, style)),
+                }
+                .map_err(|e| draw_error(path, e))?;
+                if k == 0 {
+                    anno.label(s.label.clone())
+                        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Draws `panels` stacked under `title` into the PNG `path`, with a vertical grey line at
@@ -131,7 +183,16 @@ mod backend {
             let areas = root.split_evenly((panels.len(), 1));
             for (area, p) in areas.iter().zip(panels) {
                 let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
-                let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
+                // the vertical range is the curves' other than the raw commands (a raw command
+                // can jump far beyond what the filter passes on and flatten the rest; it is
+                // clipped at the panel's edge)
+                let ranged = p.series.iter().filter(|s| s.style != Style::Command).count() > 0;
+                let (y0, y1) = range(
+                    p.series
+                        .iter()
+                        .filter(|s| !ranged || s.style != Style::Command)
+                        .flat_map(|s| s.y.iter().copied()),
+                );
                 let mut chart = ChartBuilder::on(area)
                     .caption(&p.title, ("sans-serif", 20))
                     .margin(10)
@@ -139,10 +200,12 @@ mod backend {
                     .y_label_area_size(80)
                     .build_cartesian_2d(x0..x1, y0..y1)
                     .map_err(|e| draw_error(path, e))?;
+                let y_tick = |v: &f64| tick(*v, y1 - y0);
                 chart
                     .configure_mesh()
                     .x_desc(x_label)
                     .y_desc(&p.y_label)
+                    .y_label_formatter(&y_tick)
                     .label_style(("sans-serif", 15))
                     .axis_desc_style(("sans-serif", 16))
                     .draw()
@@ -157,23 +220,7 @@ mod backend {
                             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], switch_color.stroke_width(1)));
                     }
                 }
-                for s in &p.series {
-                    let c = color(s.style);
-                    let style = c.stroke_width(2);
-                    for (k, run) in runs(&s.x, &s.y).into_iter().enumerate() {
-                        let anno = match s.style {
-                            Style::Command => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
-                            Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
-                            Style::Limit => chart.draw_series(DashedLineSeries::new(run, 12, 6, c.stroke_width(1))),
-                            _ => chart.draw_series(LineSeries::new(run, style)),
-                        }
-                        .map_err(|e| draw_error(path, e))?;
-                        if k == 0 {
-                            anno.label(s.label.clone())
-                                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-                        }
-                    }
-                }
+                curves(&mut chart, p, path)?;
                 chart
                     .configure_series_labels()
                     .background_style(WHITE.mix(0.85))
@@ -186,6 +233,77 @@ mod backend {
             root.present().map_err(|e| draw_error(path, e))?;
         }
         let img = image_png(&buf, 1000, height)?;
+        write_atomic(path, &img).map_err(|e| OutputError::io(path, e))
+    }
+
+    /// Draws one plan view (`panel`'s x against its y, both in the same unit) into the PNG
+    /// `path`: square, at equal scale on both axes (the shorter span widened about its
+    /// middle), with the first curve's start (a circle) and end (a cross) marked.
+    pub fn draw_plan(path: &Path, title: &str, x_label: &str, panel: &Panel) -> Result<(), OutputError> {
+        ensure_font();
+        let (width, height) = (900u32, 900u32);
+        let mut buf = vec![0u8; (width * height * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
+            let root = root.titled(title, ("sans-serif", 26)).map_err(|e| draw_error(path, e))?;
+            let root = root.titled(&panel.title, ("sans-serif", 20)).map_err(|e| draw_error(path, e))?;
+            let (x0, x1) = range(panel.series.iter().flat_map(|s| s.x.iter().copied()));
+            let (y0, y1) = range(panel.series.iter().flat_map(|s| s.y.iter().copied()));
+            let build = |xs: std::ops::Range<f64>, ys: std::ops::Range<f64>| {
+                ChartBuilder::on(&root)
+                    .margin(20)
+                    .x_label_area_size(40)
+                    .y_label_area_size(80)
+                    .build_cartesian_2d(xs, ys)
+            };
+            // the plotting area's pixels, then the spans widened to the same metres per pixel
+            let (w, h) = build(x0..x1, y0..y1)
+                .map_err(|e| draw_error(path, e))?
+                .plotting_area()
+                .dim_in_pixel();
+            let per_pixel = ((x1 - x0) / f64::from(w.max(1))).max((y1 - y0) / f64::from(h.max(1)));
+            let widen = |lo: f64, hi: f64, pixels: u32| {
+                let (mid, half) = (0.5 * (lo + hi), 0.5 * per_pixel * f64::from(pixels.max(1)));
+                (mid - half)..(mid + half)
+            };
+            let mut chart = build(widen(x0, x1, w), widen(y0, y1, h)).map_err(|e| draw_error(path, e))?;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(&panel.y_label)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 16))
+                .draw()
+                .map_err(|e| draw_error(path, e))?;
+            curves(&mut chart, panel, path)?;
+            if let Some(first) = panel.series.first() {
+                let points: Vec<(f64, f64)> = runs(&first.x, &first.y).into_iter().flatten().collect();
+                if let (Some(&start), Some(&end)) = (points.first(), points.last()) {
+                    let black = BLACK.stroke_width(2);
+                    chart
+                        .draw_series([Circle::new(start, 8, black)])
+                        .map_err(|e| draw_error(path, e))?
+                        .label("start")
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 5, black));
+                    chart
+                        .draw_series([Cross::new(end, 8, black)])
+                        .map_err(|e| draw_error(path, e))?
+                        .label("end")
+                        .legend(move |(x, y)| Cross::new((x + 10, y), 5, black));
+                }
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 15))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| draw_error(path, e))?;
+            root.present().map_err(|e| draw_error(path, e))?;
+        }
+        let img = image_png(&buf, width, height)?;
         write_atomic(path, &img).map_err(|e| OutputError::io(path, e))
     }
 
@@ -281,7 +399,28 @@ mod without {
     }
 
     /// No figure: see [`super::DRAWS`].
+    pub fn draw_plan(path: &Path, _title: &str, _x_label: &str, _panel: &Panel) -> Result<(), OutputError> {
+        Err(refused(path))
+    }
+
+    /// No figure: see [`super::DRAWS`].
     pub fn histogram(path: &Path, _title: &str, _x_label: &str, _bars: &[(f64, f64, u64)], _limit: Option<f64>) -> Result<(), OutputError> {
         Err(refused(path))
+    }
+}
+
+#[cfg(all(test, feature = "figures"))]
+mod tests {
+    #[test]
+    fn ticks_tell_their_axis_apart_and_never_read_minus_zero() {
+        use super::backend::tick;
+        // a sway velocity of micrometres per second: the ticks are not all "-0.0"
+        assert_eq!(tick(-2e-6, 1.2e-5), "-2.00e-6");
+        assert_eq!(tick(-1e-18, 1.2e-5), "-1.00e-18");
+        assert_eq!(tick(0.25, 0.5), "0.25");
+        assert_eq!(tick(-0.001, 0.5), "0");
+        assert_eq!(tick(100.0, 200.0), "100");
+        assert_eq!(tick(10.0, 40.0), "10");
+        assert_eq!(tick(12.5, 4.0), "12.5");
     }
 }

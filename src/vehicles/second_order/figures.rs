@@ -1,7 +1,7 @@
 //! Figs 2.1-2.3 of the second-order example.
 
-use crate::report::figures::Columns;
 use crate::report::figures::RobustSeries;
+use crate::report::figures::{log10_or_gap, Columns};
 use crate::report::plot::{draw, Panel, Style};
 use crate::report::OutputError;
 use crate::sim::trace::Trace;
@@ -71,14 +71,18 @@ impl Figures for super::closed_loop::SecondOrderLoop {
             .collect();
         let fig3 = [
             Panel {
-                title: "Lyapunov function of the active behavior".into(),
-                y_label: "V".into(),
-                series: vec![c.series("V (active behavior)", active_v, Style::Actual)],
+                title: "Lyapunov function of the active behavior (log10)".into(),
+                y_label: "log10 V".into(),
+                series: vec![c.series(
+                    "V (active behavior)",
+                    active_v.into_iter().map(log10_or_gap).collect(),
+                    Style::Actual,
+                )],
             },
             Panel {
-                title: "Tracking-error norm ||[x1b, x2b]|| (|x2b| in B2)".into(),
-                y_label: "norm".into(),
-                series: vec![c.series("||[x1b, x2b]||", err_norm, Style::Other(1))],
+                title: "Tracking-error norm ||[x1b, x2b]|| (|x2b| in B2) (log10)".into(),
+                y_label: "log10 norm".into(),
+                series: vec![c.series("||[x1b, x2b]||", err_norm.into_iter().map(log10_or_gap).collect(), Style::Other(1))],
             },
         ];
         let figs: [(&str, &str, &[Panel]); 3] = [
