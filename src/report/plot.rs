@@ -144,6 +144,34 @@ mod backend {
         (lo - pad, hi + pad)
     }
 
+    /// The corner of a panel whose box (the outer 30 % of its width, 40 % of its height) the
+    /// fewest points of its curves fall in, upper right when no corner has fewer: where the
+    /// legend covers the least.
+    fn legend_corner(p: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+        let (wx, wy) = (0.3 * (x1 - x0), 0.4 * (y1 - y0));
+        let corners = [
+            (SeriesLabelPosition::UpperRight, x1 - wx..=x1, y1 - wy..=y1),
+            (SeriesLabelPosition::UpperLeft, x0..=x0 + wx, y1 - wy..=y1),
+            (SeriesLabelPosition::LowerRight, x1 - wx..=x1, y0..=y0 + wy),
+            (SeriesLabelPosition::LowerLeft, x0..=x0 + wx, y0..=y0 + wy),
+        ];
+        let inside = |xs: &std::ops::RangeInclusive<f64>, ys: &std::ops::RangeInclusive<f64>| {
+            p.series
+                .iter()
+                .flat_map(|s| s.x.iter().zip(&s.y))
+                .filter(|(x, y)| xs.contains(x) && ys.contains(y))
+                .count()
+        };
+        let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+        for (corner, xs, ys) in corners {
+            let n = inside(&xs, &ys);
+            if n < best.0 {
+                best = (n, corner);
+            }
+        }
+        best.1
+    }
+
     /// A panel's curves in their styles, each labelled once in the legend.
     fn curves<DB: DrawingBackend>(
         chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
@@ -226,7 +254,7 @@ mod backend {
                     .background_style(WHITE.mix(0.85))
                     .border_style(BLACK)
                     .label_font(("sans-serif", 15))
-                    .position(SeriesLabelPosition::UpperRight)
+                    .position(legend_corner(p, (x0, x1), (y0, y1)))
                     .draw()
                     .map_err(|e| draw_error(path, e))?;
             }
@@ -267,7 +295,9 @@ mod backend {
                 let (mid, half) = (0.5 * (lo + hi), 0.5 * per_pixel * f64::from(pixels.max(1)));
                 (mid - half)..(mid + half)
             };
-            let mut chart = build(widen(x0, x1, w), widen(y0, y1, h)).map_err(|e| draw_error(path, e))?;
+            let (xs, ys) = (widen(x0, x1, w), widen(y0, y1, h));
+            let shown = ((xs.start, xs.end), (ys.start, ys.end));
+            let mut chart = build(xs, ys).map_err(|e| draw_error(path, e))?;
             chart
                 .configure_mesh()
                 .x_desc(x_label)
@@ -298,7 +328,7 @@ mod backend {
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
                 .label_font(("sans-serif", 15))
-                .position(SeriesLabelPosition::UpperRight)
+                .position(legend_corner(panel, shown.0, shown.1))
                 .draw()
                 .map_err(|e| draw_error(path, e))?;
             root.present().map_err(|e| draw_error(path, e))?;

@@ -29,8 +29,13 @@ impl Figures for AuvLoop {
         ];
         let (position, attitude, velocity, rates) = (position(&c), attitude(&c), velocity(&c), rates(&c));
         let thrust = [thrust(&c, limit)];
+        let position_title = if c.ran(AuvBehavior::B3) {
+            "Position and standoff"
+        } else {
+            "Position"
+        };
         let figs: [(&str, &str, &[Panel]); 6] = [
-            ("auv_position.png", "Position (and standoff)", &position),
+            ("auv_position.png", position_title, &position),
             ("auv_attitude.png", "Attitude", &attitude),
             ("auv_velocity.png", "Body velocities", &velocity),
             ("auv_rates.png", "Angular rates", &rates),
