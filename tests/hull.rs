@@ -93,6 +93,16 @@ fn b3_follows_the_stl_hull_at_its_standoff_on_the_range_sensors() {
     assert!(m.standoff_errors.iter().all(|e| *e < 0.35), "{:?}", m.standoff_errors);
     let nav = r.checks.iter().find(|c| c.name == CheckId::NavigationConsistency).unwrap();
     assert!(nav.passed, "{}", nav.summary);
+    // the hull blocks the paths to the transponders hung beside it from the far side of the
+    // keel, and the filter stays consistent through the gaps
+    let paths = &nav.figures["lbl_paths"];
+    let (blocked, all) = (paths["blocked"].as_u64().unwrap(), paths["paths"].as_u64().unwrap());
+    assert!(blocked > 100 && blocked < all / 2, "{paths}");
+    assert!(
+        nav.summary.contains(&format!("LBL: {blocked} of the {all} acoustic paths")),
+        "{}",
+        nav.summary
+    );
 }
 
 fn scenario_with_file(dir: &Path, bytes: &[u8]) -> Result<cfbs::Scenario, cfbs::scenario::ScenarioError> {

@@ -31,6 +31,9 @@ fn b2_kiu_change_loses_the_switching_claim() {
     assert!(lost.iter().any(|l| l.contains("auv/switching")), "{text}");
 }
 
+/// A stiffer horizontal position gain keeps every certified claim, but in the field it
+/// saturates the thrusters longer (19.1 s against 21.4 s) and under the hull, where the
+/// navigation has LBL gaps, it rolls the vehicle further (16.8 deg against 22.1 deg).
 #[test]
 fn kne_025_everywhere_keeps_every_claim_but_saturates_longer_in_the_field() {
     let c = variant("kne", |t| t.replace("k_ne = 0.2\n", "k_ne = 0.25\n"));
@@ -38,8 +41,17 @@ fn kne_025_everywhere_keeps_every_claim_but_saturates_longer_in_the_field() {
     assert_eq!(code, 1, "{text}");
     assert!(!text.contains("**LOST**"), "{text}");
     let regressed: Vec<&str> = text.lines().filter(|l| l.ends_with("**REGRESSED** |")).collect();
-    assert_eq!(regressed.len(), 1, "{text}");
-    assert!(regressed[0].starts_with("| auv_triangle_field.toml | saturated seconds"), "{text}");
+    assert_eq!(regressed.len(), 2, "{text}");
+    assert!(
+        regressed
+            .iter()
+            .any(|l| l.starts_with("| auv_triangle_field.toml | saturated seconds")),
+        "{text}"
+    );
+    assert!(
+        regressed.iter().any(|l| l.starts_with("| auv_hull_stl.toml | max roll_deg")),
+        "{text}"
+    );
 }
 
 /// A scenario that cannot be run is listed with its error and the rest are still compared

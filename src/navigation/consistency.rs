@@ -338,8 +338,35 @@ pub fn checks(trace: &Trace, block: usize, nav: &NavigationConfig) -> Vec<CheckR
     if trace.is_empty() {
         return Vec::new();
     }
-    vec![
-        consistency(trace, block, &nav.checks, &nav.sensors()),
-        bias_convergence(trace, block, &nav.checks),
-    ]
+    let mut consistency = consistency(trace, block, &nav.checks, &nav.sensors());
+    if let Some(lbl) = &nav.lbl {
+        let (heard, paths) = lbl_paths(trace, block, lbl.transponders.len());
+        consistency.summary.push_str(&format!(
+            "; LBL: {} of the {paths} acoustic paths of its {} updates blocked by the scene",
+            paths - heard,
+            paths / lbl.transponders.len().max(1)
+        ));
+        consistency.figures.insert(
+            Figure::LBL_PATHS.key().into(),
+            json!({"paths": paths, "heard": heard, "blocked": paths - heard}),
+        );
+    }
+    vec![consistency, bias_convergence(trace, block, &nav.checks)]
+}
+
+/// The LBL's acoustic paths over its updates, `(heard, all)`: each update's innovation has
+/// one degree of freedom per transponder heard, of `transponders` (a path the scene blocks
+/// is not heard; an epoch that hears none makes no update and is not counted).
+pub fn lbl_paths(trace: &Trace, block: usize, transponders: usize) -> (usize, usize) {
+    let o = block + col::sensor(SensorId::Lbl);
+    let (mut heard, mut updates, mut count) = (0usize, 0usize, 0.0);
+    for k in 0..trace.len() {
+        let row = &trace.state(k)[o..o + col::PER_SENSOR];
+        if row[2] > count {
+            count = row[2];
+            heard += row[1] as usize;
+            updates += 1;
+        }
+    }
+    (heard, updates * transponders)
 }

@@ -188,6 +188,7 @@ figures! {
     FIRST_FAILURE_T = "first_failure_t";
     GAMMA = "gamma";
     GAMMA_INTEGRAL = "gamma_integral";
+    LBL_PATHS = "lbl_paths";
     LEFT_ENVELOPE_T = "left_envelope_t";
     MAX_CARRIED_OVER_BOUND = "max_carried_over_bound";
     MAX_CARRIED_OVER_BOUND_T = "max_carried_over_bound_t";
