@@ -31,8 +31,10 @@ pub struct ImuConfig {
 }
 
 impl Default for ImuConfig {
-    /// A tactical-grade FOG IMU: gyro noise 0.006 deg/s/sqrt(Hz) (0.35 deg/sqrt(h)), bias
-    /// 0.05 deg/s; accelerometer noise 1 mg/sqrt(Hz), bias 5 mg.
+    /// A MEMS IMU of the class of Xsens's MTi (not a tactical-grade one): gyro noise 0.006
+    /// deg/s/sqrt(Hz) (0.35 deg/sqrt(h); the MTi-1 datasheet states 0.007), bias 0.05 deg/s
+    /// at the start; accelerometer noise 0.01 m/s^2/sqrt(Hz) (1 mg/sqrt(Hz), on the safe side
+    /// of the MTi-1's 120 ug/sqrt(Hz) and the first MTi's 0.004 m/s^2/sqrt(Hz)), bias 5 mg.
     fn default() -> Self {
         ImuConfig {
             accel_noise: 0.01,
