@@ -127,13 +127,15 @@ pub enum Status {
     OutsideAssumptions,
 }
 
-/// Outcome of one check.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// Outcome of one check. In JSON (`report.json`) its `passed` is `true` or `false` for a
+/// check that concluded and `null` for one outside its assumptions (which neither passed
+/// nor failed: its counterpart, `covered_by`, judged the run, or nothing did), beside
+/// `status`; then its figures, flattened.
+#[derive(Clone, Debug, PartialEq)]
 pub struct CheckResult {
     /// Which check.
     pub name: CheckId,
     /// The behavior it is about, if any.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub behavior: Option<String>,
     /// Whether it passed (`status == passed`).
     pub passed: bool,
@@ -143,11 +145,31 @@ pub struct CheckResult {
     pub summary: String,
     /// For a check outside the theorem's assumptions: the robust check of the same behavior
     /// that judged the run instead ([`super::robust::mark_covered`]).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub covered_by: Option<CheckId>,
     /// The measured figures.
-    #[serde(flatten)]
     pub figures: Map<String, Value>,
+}
+
+impl Serialize for CheckResult {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(None)?;
+        map.serialize_entry("name", &self.name)?;
+        if let Some(b) = &self.behavior {
+            map.serialize_entry("behavior", b)?;
+        }
+        let concluded = (self.status != Status::OutsideAssumptions).then_some(self.passed);
+        map.serialize_entry("passed", &concluded)?;
+        map.serialize_entry("status", &self.status)?;
+        map.serialize_entry("summary", &self.summary)?;
+        if let Some(c) = &self.covered_by {
+            map.serialize_entry("covered_by", c)?;
+        }
+        for (k, v) in &self.figures {
+            map.serialize_entry(k, v)?;
+        }
+        map.end()
+    }
 }
 
 /// The name of a figure a check reports (its key in `report.json`): what the checks write
@@ -338,6 +360,33 @@ mod tests {
         assert_eq!(super::times(3.3e150, 3), "3.300e150");
         assert_eq!(super::times(f64::INFINITY, 3), "inf");
         assert_eq!(super::times(f64::NAN, 1), "NaN");
+    }
+
+    /// In JSON a check that concluded says whether it passed; one outside its assumptions
+    /// says neither (`null`), so that a passing run's report holds no `"passed": false`.
+    #[test]
+    fn a_check_outside_its_assumptions_neither_passed_nor_failed_in_json() {
+        use super::{CheckId, CheckResult, Figure};
+        let make = |passed| {
+            CheckResult::new(
+                CheckId::IssTrace,
+                Some("B1".into()),
+                passed,
+                "s".into(),
+                vec![(Figure::ALPHA, 0.5.into())],
+            )
+        };
+        let json = |c: &CheckResult| serde_json::to_value(c).unwrap();
+        let passed = json(&make(true));
+        assert_eq!(passed["passed"], true);
+        assert_eq!(passed["status"], "passed");
+        assert_eq!(passed["alpha"], 0.5);
+        assert_eq!(passed["behavior"], "B1");
+        assert_eq!(json(&make(false))["passed"], false);
+        let outside = json(&make(true).outside("left the envelope"));
+        assert!(outside["passed"].is_null(), "{outside}");
+        assert_eq!(outside["status"], "outside-assumptions");
+        assert!(outside.get("covered_by").is_none());
     }
 
     /// Each built-in figure has its own key, and a key is a name `report.json` can hold.
