@@ -111,6 +111,15 @@ mod backend {
         out
     }
 
+    /// A count's tick label: whole numbers only (no tick at half a mission).
+    pub(super) fn whole(v: &f64) -> String {
+        if v.fract() == 0.0 {
+            format!("{v:.0}")
+        } else {
+            String::new()
+        }
+    }
+
     /// A tick label with as many decimals as an axis spanning `span` needs to tell its
     /// ticks (about ten) apart, with no `-0` (a value that rounds to zero reads `0`); one
     /// that needs more than four in scientific notation.
@@ -384,6 +393,7 @@ mod backend {
                 .configure_mesh()
                 .x_desc(format!("log10 {x_label}"))
                 .y_desc("missions")
+                .y_label_formatter(&whole)
                 .label_style(("sans-serif", 15))
                 .axis_desc_style(("sans-serif", 16))
                 .draw()
@@ -452,5 +462,8 @@ mod tests {
         assert_eq!(tick(100.0, 200.0), "100");
         assert_eq!(tick(10.0, 40.0), "10");
         assert_eq!(tick(12.5, 4.0), "12.5");
+        // a histogram's counts: whole missions only
+        assert_eq!(super::backend::whole(&3.0), "3");
+        assert_eq!(super::backend::whole(&2.5), "");
     }
 }
