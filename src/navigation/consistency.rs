@@ -177,15 +177,11 @@ impl NeesTest {
 /// The NIS test of sensor `s`, with the number of innovations the gate rejected.
 pub fn nis(trace: &Trace, block: usize, s: SensorId, cfg: &ConsistencyConfig) -> (Option<ChiSquareTest>, f64) {
     let o = col::sensor(s);
-    let (mut sum, mut dof, mut n, mut count) = (0.0, 0.0, 0usize, 0.0);
-    for k in 0..trace.len() {
-        let row = &trace.state(k)[block + o..block + o + col::PER_SENSOR];
-        if row[2] > count {
-            count = row[2];
-            sum += row[0];
-            dof += row[1];
-            n += 1;
-        }
+    let (mut sum, mut dof, mut n) = (0.0, 0.0, 0usize);
+    for row in updates(trace, block, s) {
+        sum += row[0];
+        dof += row[1];
+        n += 1;
     }
     let rejected = trace
         .state(trace.len().saturating_sub(1))
@@ -358,15 +354,24 @@ pub fn checks(trace: &Trace, block: usize, nav: &NavigationConfig) -> Vec<CheckR
 /// one degree of freedom per transponder heard, of `transponders` (a path the scene blocks
 /// is not heard; an epoch that hears none makes no update and is not counted).
 pub fn lbl_paths(trace: &Trace, block: usize, transponders: usize) -> (usize, usize) {
-    let o = block + col::sensor(SensorId::Lbl);
-    let (mut heard, mut updates, mut count) = (0usize, 0usize, 0.0);
-    for k in 0..trace.len() {
-        let row = &trace.state(k)[o..o + col::PER_SENSOR];
-        if row[2] > count {
-            count = row[2];
-            heard += row[1] as usize;
-            updates += 1;
-        }
+    let (mut heard, mut n) = (0usize, 0usize);
+    for row in updates(trace, block, SensorId::Lbl) {
+        heard += row[1] as usize;
+        n += 1;
     }
-    (heard, updates * transponders)
+    (heard, n * transponders)
+}
+
+/// Sensor `s`'s entries at each row where it made an update (its count rose): the
+/// innovation's NIS and degrees of freedom, the count, the gated count.
+fn updates(trace: &Trace, block: usize, s: SensorId) -> impl Iterator<Item = &[f64]> + '_ {
+    let o = block + col::sensor(s);
+    let mut count = 0.0;
+    (0..trace.len()).filter_map(move |k| {
+        let row = &trace.state(k)[o..o + col::PER_SENSOR];
+        (row[2] > count).then(|| {
+            count = row[2];
+            row
+        })
+    })
 }

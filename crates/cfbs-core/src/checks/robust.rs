@@ -481,19 +481,11 @@ fn activation<S: Structured>(
     // decaying part of the bound is more than a hundredth of its forced part (a disturbance
     // makes it worth separating; under the theorem's assumptions the bound is that decay
     // alone, and past those rows carrying it gains nothing)
+    let forced_rows = forced_part(rows_t, &w2s, c.alpha);
     let carried_rows = if d2_max > 0.0 && v_start > 0.0 {
-        let mut forced = 0.0f64;
-        let mut last = 0;
-        for i in 1..rows_len {
-            let h = rows_t[i] - rows_t[i - 1];
-            let step = libm::exp(-2.0 * c.alpha * h);
-            let w2_step = w2s[i - 1..(i + 2).min(rows_len)].iter().copied().fold(0.0f64, f64::max);
-            forced = forced * step + w2_step * (1.0 - step) / (2.0 * c.alpha);
-            if v_start * libm::exp(-2.0 * c.alpha * (rows_t[i] - t0)) > CARRIED_ABOVE * forced {
-                last = i;
-            }
-        }
-        last + 1
+        1 + (0..rows_len)
+            .rfind(|&i| v_start * libm::exp(-2.0 * c.alpha * (rows_t[i] - t0)) > CARRIED_ABOVE * forced_rows[i])
+            .unwrap_or(0)
     } else {
         0
     };
@@ -518,31 +510,12 @@ fn activation<S: Structured>(
             bound: Vec::with_capacity(rows_len),
         });
     }
-    let (mut forced, mut t_prev) = (0.0f64, t0);
-    // the step `h` last seen and `exp(-2 alpha h)` (none yet)
-    let mut step = (f64::NAN, f64::NAN);
     // per coordinate, over the settled rows: the largest (P~^-1)_ii B, whose root is the bound
     let mut settled_bound = vec![f64::NAN; dim];
     let pinv_diag: Vec<f64> = (0..dim).map(|i| pinv[(i, i)]).collect();
     for (i, nu) in nus.chunks_exact(dim).enumerate() {
         let (k, t) = (a.row_start + i, trace.t[a.row_start + i]);
-        // forced(t) = int_t0^t e^(-2 alpha (t - s)) w(s) ds, w = gamma |d_nu|^2 +
-        // gamma_integral |d_e|^2, with w over each step taken as the largest at its two rows
-        // and the next: the integrator's stages
-        // reach states the rows do not show, and where a thruster starts to saturate just
-        // after a row a stage is already saturated (docs/CHECKS.md)
-        let w2_step = w2s[i.saturating_sub(1)..(i + 2).min(rows_len)]
-            .iter()
-            .copied()
-            .fold(0.0f64, f64::max);
-        // (the rows are mostly one step apart: the factor of the last step again)
-        let h = t - t_prev;
-        if h != step.0 {
-            step = (h, libm::exp(-2.0 * c.alpha * h));
-        }
-        let step = step.1;
-        forced = forced * step + w2_step * (1.0 - step) / (2.0 * c.alpha);
-        t_prev = t;
+        let forced = forced_rows[i];
         let decay = libm::exp(-2.0 * c.alpha * (t - t0));
         // V~ of w = nu - zeta against (sqrt(B) + E)^2: the bound on the rest, widened by
         // what the integration of zeta cannot know (without a known input, zeta = E = 0)
@@ -635,6 +608,30 @@ fn activation<S: Structured>(
         out.zeta = r.zeta;
     }
     out
+}
+
+/// The forced part of the ISS bound at each row of an activation (times `t`, from its first):
+/// `forced(t) = int_t0^t e^(-2 alpha (t - s)) w(s) ds` with `w = gamma |d_nu|^2 +
+/// gamma_integral |d_e|^2` (`w2` per row), `w` over each step taken as the largest at its two
+/// rows and the next: the integrator's stages reach states the rows do not show, and where a
+/// thruster starts to saturate just after a row a stage is already saturated
+/// (docs/CHECKS.md).
+fn forced_part(t: &[f64], w2: &[f64], alpha: f64) -> Vec<f64> {
+    let (mut forced, mut t_prev) = (0.0f64, t.first().copied().unwrap_or(0.0));
+    // the step `h` last seen and `exp(-2 alpha h)` (the rows are mostly one step apart)
+    let mut step = (f64::NAN, f64::NAN);
+    (0..t.len())
+        .map(|i| {
+            let w2_step = w2[i.saturating_sub(1)..(i + 2).min(t.len())].iter().copied().fold(0.0f64, f64::max);
+            let h = t[i] - t_prev;
+            if h != step.0 {
+                step = (h, libm::exp(-2.0 * alpha * h));
+            }
+            forced = forced * step.1 + w2_step * (1.0 - step.1) / (2.0 * alpha);
+            t_prev = t[i];
+            forced
+        })
+        .collect()
 }
 
 /// The checks of the same behavior that judge what check `name` claims when it is not
