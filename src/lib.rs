@@ -46,7 +46,7 @@ pub mod sos;
 pub mod vehicle;
 pub mod vehicles;
 
-pub use cfbs_core::{checks, planner, real, seeded, sim, system};
+pub use cfbs_core::{checks, planner, proof, real, seeded, sim, system};
 pub use cfbs_derivations as derivations;
 pub use cfbs_kernel as kernel;
 

@@ -8,6 +8,7 @@
 
 pub mod checks;
 pub mod planner;
+pub mod proof;
 pub mod real;
 pub mod seeded;
 pub mod sim;

@@ -221,8 +221,10 @@ pub trait Structured: ClosedLoop {
         out.extend(self.errors(behavior, z));
     }
 
-    /// The coefficients `sigma` of `behavior` at `z`, in the structure's order.
-    fn sigma(&self, behavior: Self::Behavior, z: &[f64]) -> Vec<f64>;
+    /// The coefficients `sigma` of `behavior` at `z`, in the structure's order: generic, so
+    /// that the proofs through the code ([`crate::proof`]) evaluate the same function the
+    /// robust checks bound.
+    fn sigma<T: Real>(&self, behavior: Self::Behavior, z: &[T]) -> Vec<T>;
 
     /// [`Structured::sigma`] written into `out` (cleared first), as
     /// [`Structured::errors_into`]. By default, [`Structured::sigma`] copied.

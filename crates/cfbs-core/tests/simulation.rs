@@ -147,7 +147,7 @@ impl Structured for Plain {
         self.0.errors(behavior, z)
     }
 
-    fn sigma(&self, behavior: ToyBehavior, z: &[f64]) -> Vec<f64> {
+    fn sigma<T: Real>(&self, behavior: ToyBehavior, z: &[T]) -> Vec<T> {
         self.0.sigma(behavior, z)
     }
 

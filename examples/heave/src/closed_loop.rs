@@ -198,7 +198,7 @@ impl Structured for HeaveVehicle {
         }
     }
 
-    fn sigma(&self, _behavior: HeaveBehavior, _z: &[f64]) -> Vec<f64> {
+    fn sigma<T: Real>(&self, _behavior: HeaveBehavior, _z: &[T]) -> Vec<T> {
         Vec::new()
     }
 

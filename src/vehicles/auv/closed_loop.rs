@@ -840,30 +840,14 @@ impl crate::system::Structured for AuvLoop {
         v.extend((0..5).map(|k| z[EI + k] - T::c(self.e_star[k])));
     }
 
-    fn sigma(&self, behavior: AuvBehavior, z: &[f64]) -> Vec<f64> {
+    fn sigma<T: Real>(&self, behavior: AuvBehavior, z: &[T]) -> Vec<T> {
         let mut s = Vec::with_capacity(17);
-        self.sigma_into(behavior, z, &mut s);
+        sigma_into(behavior, z, &mut s);
         s
     }
 
     fn sigma_into(&self, behavior: AuvBehavior, z: &[f64], s: &mut Vec<f64>) {
-        let x = AuvState::from_slice(z);
-        let tilt = Tilt::new(x.att[0], x.att[1]);
-        let Tilt { sf, cf, ct, tt, sec, .. } = tilt;
-        let omega = [1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf * sec, cf * sec];
-        s.clear();
-        if behavior == AuvBehavior::B2 {
-            s.push(ct * cf);
-        } else {
-            let psi_c = z[FILT + 10];
-            let heading_c = Rotation::with_heading(tilt, psi_c);
-            let att = Rotation::with_heading(tilt, x.att[2]);
-            let (cg, a, b) = crate::vehicles::auv::controller::position_coupling(&heading_c, &att, x.att[2] - psi_c, x.vel);
-            s.extend([cg[0], cg[1]]);
-            s.extend(a);
-            s.extend(b);
-        }
-        s.extend(omega);
+        sigma_into(behavior, z, s);
     }
 
     /// Without current, noise, the navigation estimate or a model error the loop is its
@@ -1115,4 +1099,27 @@ impl Navigated for AuvLoop {
     fn controller_truth(&self, z: &[f64]) -> [f64; 12] {
         std::array::from_fn(|i| z[i])
     }
+}
+
+/// The coefficients `sigma` of `behavior` at `z` into `s` (cleared first): the structure's
+/// order, `C g`, `A`, `B` (B1, B3) or `c(theta) c(phi)` (B2), then `Omega` row by row.
+fn sigma_into<T: Real>(behavior: AuvBehavior, z: &[T], s: &mut Vec<T>) {
+    let x = AuvState::from_slice(z);
+    let tilt = Tilt::new(x.att[0], x.att[1]);
+    let Tilt { sf, cf, ct, tt, sec, .. } = tilt;
+    let (zero, one) = (T::zero(), T::one());
+    let omega = [one, sf * tt, cf * tt, zero, cf, -sf, zero, sf * sec, cf * sec];
+    s.clear();
+    if behavior == AuvBehavior::B2 {
+        s.push(ct * cf);
+    } else {
+        let psi_c = z[FILT + 10];
+        let heading_c = Rotation::with_heading(tilt, psi_c);
+        let att = Rotation::with_heading(tilt, x.att[2]);
+        let (cg, a, b) = crate::vehicles::auv::controller::position_coupling(&heading_c, &att, x.att[2] - psi_c, x.vel);
+        s.extend([cg[0], cg[1]]);
+        s.extend(a);
+        s.extend(b);
+    }
+    s.extend(omega);
 }

@@ -347,10 +347,10 @@ impl Structured for RovLoop {
         v
     }
 
-    fn sigma(&self, _behavior: RovBehavior, z: &[f64]) -> Vec<f64> {
+    fn sigma<T: Real>(&self, _behavior: RovBehavior, z: &[T]) -> Vec<T> {
         let r = rotation(z[3], z[4], z[5]);
         let t = angular(z[3], z[4]);
-        let mut s: Vec<f64> = r.iter().flatten().copied().collect();
+        let mut s: Vec<T> = r.iter().flatten().copied().collect();
         s.extend(claims::ANGULAR_COEFFICIENTS.iter().map(|&(i, j)| t[i][j]));
         s
     }

@@ -209,7 +209,7 @@ impl crate::system::Structured for SecondOrderLoop {
         }
     }
 
-    fn sigma(&self, _behavior: SecondOrderBehavior, _z: &[f64]) -> Vec<f64> {
+    fn sigma<T: Real>(&self, _behavior: SecondOrderBehavior, _z: &[T]) -> Vec<T> {
         Vec::new()
     }
 

@@ -240,7 +240,7 @@ impl Structured for Toy {
         vec![z[0] - z[1]]
     }
 
-    fn sigma(&self, _behavior: ToyBehavior, z: &[f64]) -> Vec<f64> {
+    fn sigma<T: Real>(&self, _behavior: ToyBehavior, z: &[T]) -> Vec<T> {
         vec![z[0]]
     }
 
