@@ -30,8 +30,8 @@ fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
     assert_eq!(r.verdict, RunVerdict::Passed, "{}", r.markdown());
     assert_eq!(
         r.checks.len(),
-        14,
-        "every nominal and robust check, for both behaviors, and mission_outcome"
+        18,
+        "every nominal and robust check and both proofs through the code, for both behaviors, and mission_outcome"
     );
     assert!(r.checks.iter().all(|c| c.status == Status::Passed));
     assert_eq!(r.switches.len(), 8, "five station keeps and four lines");
@@ -178,7 +178,16 @@ fn the_vehicle_s_allocation_spans_every_wrench_and_the_plant_is_fossen_s() {
     let p = &s.mission.system.plant.params;
     let b = p.allocation();
     let inv = cfbs::vehicles::bluerov2::controller::allocation_inverse(&b).unwrap();
-    assert!(((b * inv) - nalgebra::SMatrix::<f64, 6, 6>::identity()).amax() < 1e-12);
+    assert!(((b * inv.rounded) - nalgebra::SMatrix::<f64, 6, 6>::identity()).amax() < 1e-12);
+    // exactly: the pseudo-inverse of the rationals the entries stand for
+    for i in 0..6 {
+        for k in 0..6 {
+            let e: cfbs::kernel::rational::Q = (0..8)
+                .map(|j| cfbs::proof::constant::reading(b[(i, j)]).unwrap() * &inv.exact[j + 8 * k])
+                .sum();
+            assert_eq!(e, cfbs::kernel::rational::Q::from_integer(i32::from(i == k).into()), "({i}, {k})");
+        }
+    }
     // at rest and level, with W > B, the vehicle sinks: z'' = (W - B) / (m + Z_w')
     let mut z = vec![0.0; DIM];
     let mut out = [0.0; 12];

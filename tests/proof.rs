@@ -66,6 +66,51 @@ fn auv_behaviors_are_proved_from_their_code() {
     }
 }
 
+/// A proof point of mission `m`'s segment `seg`: the initial state with the segment's reset
+/// applied, moved by a hundredth of the loop's perturbation scale (off the zero-error states,
+/// where a series branch is taken).
+fn proof_point<S: ClosedLoop>(sys: &S, m: &cfbs::sim::Mission<S>, seg: usize, t: f64) -> Vec<f64> {
+    let mut z = m.initial.clone();
+    sys.reset(&m.planner.segments[seg].mode, t, &mut z);
+    let scale: Vec<f64> = sys.perturbation_scale().iter().map(|s| 0.01 * s).collect();
+    cfbs::checks::perturbed_state(&z, &scale, 3)
+}
+
+#[test]
+fn bluerov2_behaviors_are_proved_from_their_code_and_its_faults_refused() {
+    use cfbs::fault::Fault;
+    let scn = load_scenario(Path::new("scenarios/bluerov2_survey.toml")).expect("the scenario reads");
+    let s = scn.get::<cfbs::vehicles::bluerov2::scenario::RovScenario>().unwrap();
+    for faults in [&[][..], &[Fault::DropBackstepping], &[Fault::DropIntegral], &[Fault::FlipRollSign]] {
+        let m = s.with_faults(faults).unwrap();
+        let sys = m.system.nominal();
+        for seg in [0, 1] {
+            let z = proof_point(&sys, &m, seg, 2.0);
+            let p = prove(&sys, &m.planner.segments[seg].mode, 2.0, &z, 5);
+            eprintln!("{faults:?} {}", show(&p));
+            let proved = p.identity.proved() && p.structure.as_ref().is_some_and(|s| s.proved());
+            assert_eq!(proved, faults.is_empty(), "{faults:?}: {}", show(&p));
+        }
+    }
+}
+
+#[test]
+fn the_yaw_loops_identity_is_proved_from_their_code() {
+    use cfbs::fault::Fault;
+    let scn = load_scenario(Path::new("scenarios/yaw_wn_sweep.toml")).expect("the scenario reads");
+    let study = scn.get::<cfbs::vehicles::yaw::scenario::YawScenario>().unwrap();
+    for (faults, holds) in [(&[][..], true), (&[Fault::DropBackstepping][..], false)] {
+        let study = study.with_faults(faults).unwrap();
+        for m in [&study.backstepping, &study.cfbs[0].1] {
+            let z = proof_point(&m.system, m, 0, 0.5);
+            let p = cfbs::proof::prove_identity(&m.system, &m.planner.segments[0].mode, 0.5, &z, 9);
+            eprintln!("yaw {:?} {faults:?}: {}", m.system.variant, show(&p));
+            assert_eq!(p.identity.proved(), holds, "{:?} {faults:?}: {}", m.system.variant, show(&p));
+            assert!(holds || matches!(p.identity, cfbs::proof::Outcome::Refuted(_)), "{}", show(&p));
+        }
+    }
+}
+
 /// Each planted control-law fault a vehicle takes is refused by the proof alone: the
 /// identity (and, where the law no longer has the declared structure, the structure),
 /// without a mission run.
@@ -99,5 +144,171 @@ fn planted_control_law_faults_are_refused_by_the_proof() {
         let p = prove(&sys, mode, 3.0, &z, 11);
         eprintln!("{file} {fault:?}: {}", show(&p));
         assert!(!p.identity.proved(), "{file} {fault:?}: {}", show(&p));
+    }
+}
+
+/// A user's surge loop, written through the public traits only: speed `u` of a vehicle of
+/// mass `m` with quadratic drag, one behavior tracking a filtered speed command with
+/// integral action, and a `structure()` that declares the gain `k_declared` where the
+/// controller flies `k`.
+mod surge {
+    use cfbs::filter::{CommandFilter, FilterLimits};
+    use cfbs::kernel::rational::from_f64;
+    use cfbs::kernel::structure::ErrorStructure;
+    use cfbs::planner::{Planner, Segment, SegmentEnd, Supervision};
+    use cfbs::real::Real;
+    use cfbs::sim::{Mission, SimConfig};
+    use cfbs::system::{Behavior, ClosedLoop, Structured};
+    use num_traits::Zero;
+
+    #[derive(Clone, Debug)]
+    pub struct Surge {
+        pub m: f64,
+        pub drag: f64,
+        pub k: f64,
+        pub k_declared: f64,
+        pub ki: f64,
+        pub filter: CommandFilter,
+    }
+
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub struct Speed;
+
+    impl Behavior for Speed {
+        const ALL: &'static [Self] = &[Speed];
+        fn name(self) -> &'static str {
+            "speed"
+        }
+        fn index(self) -> usize {
+            0
+        }
+    }
+
+    // state: [u, u_c, u_c', e]
+    impl ClosedLoop for Surge {
+        type Mode = f64;
+        type Behavior = Speed;
+        fn state_names(&self) -> Vec<String> {
+            ["u", "u_c", "u_c_dot", "e"].map(String::from).to_vec()
+        }
+        fn behavior_of(&self, _: &f64) -> Speed {
+            Speed
+        }
+        fn field<T: Real>(&self, target: &f64, _t: f64, z: &[T], dz: &mut [T]) {
+            let (u, uc, uc_d, e) = (z[0], z[1], z[2], z[3]);
+            let nu = u - uc;
+            let drag = T::c(self.drag) * u * u.abs();
+            let tau = T::c(self.m) * (-T::c(self.k) * nu - T::c(self.ki) * e + uc_d) + drag;
+            dz[0] = (tau - drag) / T::c(self.m);
+            (dz[1], dz[2]) = self.filter.derivative(uc, uc_d, T::c(*target));
+            dz[3] = nu;
+        }
+        fn reset(&self, _: &f64, _t: f64, z: &mut [f64]) {
+            (z[1], z[2]) = self.filter.reset_state(z[0], 0.0);
+        }
+        fn lyapunov<T: Real>(&self, _: Speed, z: &[T]) -> T {
+            let nu = z[0] - z[1];
+            T::c(0.5) * nu * nu + T::c(0.5 * self.ki) * z[3] * z[3]
+        }
+        fn decrease<T: Real>(&self, _: Speed, z: &[T]) -> T {
+            let nu = z[0] - z[1];
+            T::c(self.k) * nu * nu
+        }
+        fn outputs(&self, _: &f64, _t: f64, _z: &[f64]) -> Vec<f64> {
+            Vec::new()
+        }
+        fn output_names(&self) -> Vec<String> {
+            Vec::new()
+        }
+    }
+
+    impl Structured for Surge {
+        fn structure(&self, _: Speed) -> ErrorStructure {
+            let q = from_f64;
+            let zero = || cfbs::kernel::rational::Q::zero();
+            ErrorStructure {
+                names: vec!["nu".into(), "e".into()],
+                p: vec![q(1.0), q(self.ki)],
+                k: vec![q(self.k_declared), zero()],
+                constant: vec![vec![zero(), -q(self.ki)], vec![q(1.0), zero()]],
+                sigma: Vec::new(),
+            }
+        }
+        fn errors<T: Real>(&self, _: Speed, z: &[T]) -> Vec<T> {
+            vec![z[0] - z[1], z[3]]
+        }
+        fn sigma<T: Real>(&self, _: Speed, _z: &[T]) -> Vec<T> {
+            Vec::new()
+        }
+        fn nominal(&self) -> Self {
+            self.clone()
+        }
+    }
+
+    pub fn mission(k_declared: f64) -> Mission<Surge> {
+        let filter = CommandFilter::new(20.0, 1.0, FilterLimits::NONE).unwrap();
+        let system = Surge {
+            m: 30.48,
+            drag: 13.5,
+            k: 2.0,
+            k_declared,
+            ki: 0.3,
+            filter,
+        };
+        Mission {
+            system,
+            planner: Planner {
+                segments: vec![Segment {
+                    mode: 1.0,
+                    end: SegmentEnd::Duration(20.0),
+                }],
+                min_dwell: 1.0,
+                hysteresis: 0.0,
+                reset_on_switch: true,
+                supervision: Supervision::Sequence,
+            },
+            initial: vec![0.2, 0.0, 0.0, 0.0],
+            config: SimConfig {
+                dt: 0.01,
+                t_end: 20.0,
+                max_switches: 10,
+            },
+            required_dwell: 1.0,
+            zeno_window: 10.0,
+        }
+    }
+}
+
+/// The user's surge loop that declares `K = 8` and flies `K = 2`: its run's
+/// `structure_proof` fails naming the entry and both values (the identity, which its `W`
+/// states with the flown gain, is proved); declared right, both are proved.
+#[test]
+fn a_users_declaration_that_differs_from_its_code_is_refused() {
+    use cfbs::checks::{check_mission, robust, CheckId, Status};
+    for (declared, holds) in [(8.0, false), (2.0, true)] {
+        let m = surge::mission(declared);
+        let trace = m.simulate().unwrap();
+        let mut r = check_mission(&m, &trace);
+        r.extend(robust::check(&m, &trace, &cfbs::certify::robust_certificates(&m.system)));
+        let get = |id: CheckId| r.iter().find(|c| c.name == id).unwrap_or_else(|| panic!("{id}: {r:#?}"));
+        assert_eq!(
+            get(CheckId::IdentityProof).status,
+            Status::Passed,
+            "{}",
+            get(CheckId::IdentityProof).summary
+        );
+        let s = get(CheckId::StructureProof);
+        if holds {
+            assert_eq!(s.status, Status::Passed, "{}", s.summary);
+        } else {
+            assert_eq!(s.status, Status::Failed, "{}", s.summary);
+            assert!(
+                s.summary.contains("entry (nu, nu)")
+                    && s.summary.contains("declared -8.000000")
+                    && s.summary.contains("the code's -2.000000"),
+                "{}",
+                s.summary
+            );
+        }
     }
 }

@@ -22,6 +22,25 @@ pub trait Real: RealField + Copy {
     /// pick another code path by CPU or by its version), a dual number's other parts those
     /// of [`nalgebra::RealField::atan2`], which are algebraic in the real parts.
     fn portable_atan2(self, x: Self) -> Self;
+
+    /// Marks the branch the code is on as an approximation of what the theorem computes
+    /// (a series near a removable singularity): the proofs through the code
+    /// ([`crate::proof`]) do not cover a path through it, and say so. Nothing for `f64` and
+    /// the dual numbers.
+    ///
+    /// The other contract the proofs rest on: [`Real::value`] is for deciding a branch (and
+    /// for logging); a value the loop's arithmetic needs stays in the scalar, since a value
+    /// read out and fed back as a constant is a different function of the state.
+    #[track_caller]
+    fn approximation(_what: &'static str) {}
+
+    /// A constant `x` that stands for the exact rational `q` (of which it is the rounding):
+    /// a constant derived from others exactly (a matrix inverse), so that the proofs through
+    /// the code read it as `q` rather than as the fraction `x` itself rounds
+    /// ([`crate::proof::constant`]). [`Real::c`]`(x)` for `f64` and the dual numbers.
+    fn exactly(x: f64, _q: &cfbs_kernel::rational::Q) -> Self {
+        Self::c(x)
+    }
 }
 
 impl Real for f64 {
@@ -102,6 +121,7 @@ impl Real for num_dual::HyperDual64 {
 /// `x` clipped to `[lo, hi]`, written with comparisons on the real part so that a dual
 /// number's derivative is that of the active branch (0 when clipped).
 #[inline]
+#[track_caller] // (the proofs through the code record the caller's site as the branch)
 pub fn clip<T: Real>(x: T, lo: f64, hi: f64) -> T {
     if x.value() > hi {
         T::c(hi)

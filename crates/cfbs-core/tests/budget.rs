@@ -156,6 +156,10 @@ fn variants_sharing_the_control_give_the_same_checks_from_the_recorded_rows() {
         calls >= rows + 5 * (rows / budget::BUDGET_STRIDE),
         "{calls} fields from {rows} rows"
     );
-    assert_eq!(evaluated.len(), 8);
+    assert_eq!(
+        evaluated.len(),
+        10,
+        "per behavior: structure_proof, iss_trace, ultimate_bound, switching_iss; and the budget"
+    );
     assert_eq!(from_rows, evaluated);
 }

@@ -40,9 +40,11 @@ fn a_mission_inside_the_assumptions_passes_every_check() {
             ("lyapunov_derivative", Some("B1")),
             ("lyapunov_trace", Some("B1")),
             ("switching_nonincreasing", Some("B1")),
+            ("identity_proof", Some("B1")),
             ("lyapunov_derivative", Some("B2")),
             ("lyapunov_trace", Some("B2")),
             ("switching_nonincreasing", Some("B2")),
+            ("identity_proof", Some("B2")),
             ("no_zeno", None),
         ]
     );
@@ -205,7 +207,7 @@ fn departures_put_every_lyapunov_check_outside_the_assumptions() {
     let m = back_and_forth(sys);
     let trace = m.simulate().unwrap();
     let results = check_mission(&m, &trace);
-    for r in &results[..6] {
+    for r in &results[..8] {
         assert_eq!(r.status, Status::OutsideAssumptions, "{}: {}", r.name, r.summary);
         assert!(!r.passed && !r.fails());
         assert!(
@@ -215,7 +217,7 @@ fn departures_put_every_lyapunov_check_outside_the_assumptions() {
             r.summary
         );
     }
-    assert_eq!(results[6].status, Status::Passed, "Zeno is a planner property");
+    assert_eq!(results[8].status, Status::Passed, "Zeno is a planner property");
     // so is the reset: skipped, it fails whatever the conditions
     let mut m = m;
     m.planner.reset_on_switch = false;
@@ -295,7 +297,7 @@ fn long_traces_are_sampled_at_a_stride() {
     let stride = trace.len().div_ceil(MAX_DERIVATIVE_SAMPLES / 2);
     assert_eq!(samples, 2 * trace.len().div_ceil(stride));
     assert!(samples <= MAX_DERIVATIVE_SAMPLES, "{samples}");
-    assert_eq!(results.len(), 4, "one behavior active, and Zeno");
+    assert_eq!(results.len(), 5, "one behavior active (four checks), and Zeno");
 }
 
 #[test]

@@ -42,7 +42,11 @@ fn pushed() -> (cfbs_core::sim::Mission<Toy>, cfbs_core::sim::trace::Trace) {
 fn a_departure_within_the_certificate_passes_with_its_measured_disturbance() {
     let (m, trace) = pushed();
     let r = robust::check(&m, &trace, &certs(2.0, 1.0));
-    assert_eq!(r.len(), 6);
+    assert_eq!(
+        r.len(),
+        8,
+        "per behavior: structure_proof, iss_trace, ultimate_bound, switching_iss"
+    );
     for c in r.iter().filter(|c| c.name != "switching_iss") {
         assert_eq!(c.status, Status::Passed, "{}: {}", c.name, c.summary);
     }
@@ -88,9 +92,18 @@ fn a_loop_slower_than_its_certificate_fails_iss_trace() {
         "no departure: no disturbance admitted"
     );
     assert_eq!(named(&r, "ultimate_bound", "B1").status, Status::Failed);
-    // at a rate it does have, the same run passes
+    // the proof through the code finds the declaration (K = 3) is not the loop (K = 2)
+    let st = named(&r, "structure_proof", "B1");
+    assert_eq!(st.status, Status::Failed, "{}", st.summary);
+    assert!(st.summary.contains("declared -3.000000, the code's -2.000000"), "{}", st.summary);
+    // at a rate it does have, the same run's bounds hold
     let r = robust::check(&m, &trace, &certs(3.0, 1.9));
-    assert!(r.iter().filter(|c| c.name != "switching_iss").all(|c| c.passed), "{r:#?}");
+    assert!(
+        r.iter()
+            .filter(|c| c.name != "switching_iss" && c.name != "structure_proof")
+            .all(|c| c.passed),
+        "{r:#?}"
+    );
 }
 
 #[test]
@@ -312,6 +325,7 @@ fn behaviors_that_never_ran_get_no_robust_checks() {
     assert_eq!(
         names,
         [
+            ("structure_proof", Some("B1")),
             ("iss_trace", Some("B1")),
             ("ultimate_bound", Some("B1")),
             ("switching_iss", Some("B1"))
@@ -489,8 +503,8 @@ fn a_v_tilde_that_is_not_finite_fails_every_robust_check() {
     let m = common::mission(Toy::new(2.0), &[(0, 0.0, 5.0), (1, 1.0, 5.0), (0, 0.0, 5.0)], 1e200, 2.0);
     let trace = m.simulate().unwrap();
     let r = robust::check(&m, &trace, &certs(2.0, 1.0));
-    assert_eq!(r.len(), 6);
-    for c in &r {
+    assert_eq!(r.len(), 8);
+    for c in r.iter().filter(|c| c.name != "structure_proof") {
         assert_eq!(c.status, Status::Failed, "{}: {}", c.name, c.summary);
         assert!(c.summary.contains("not a finite number"), "{}", c.summary);
     }

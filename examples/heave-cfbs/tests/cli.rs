@@ -29,7 +29,7 @@ fn run_passes_the_dive_and_a_planted_defect_fails_it() {
     assert_eq!(code, 0, "{text}");
     let r = report(&tmp.path().join("ok"));
     assert_eq!(r["verdict"], "passed", "{text}");
-    assert_eq!(r["checks"].as_array().unwrap().len(), 13, "{text}");
+    assert_eq!(r["checks"].as_array().unwrap().len(), 17, "{text}");
     let (code, text) = heave_cfbs(&[
         "run",
         dive.to_str().unwrap(),

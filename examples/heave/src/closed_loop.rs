@@ -9,8 +9,8 @@
 //! structure, which is why its certificate needs nothing new.
 
 use cfbs::filter::CommandFilter;
-use cfbs::kernel::rational::from_f64;
 use cfbs::kernel::structure::ErrorStructure;
+use cfbs::proof::constant::read;
 use cfbs::real::{clip, Real};
 use cfbs::system::{Behavior, ClosedLoop, Structured};
 
@@ -61,7 +61,7 @@ const XI: usize = 7;
 impl HeaveVehicle {
     /// Thrust per unit mass the controller asks for, and the raw speed command.
     fn control<T: Real>(&self, mode: &HeaveMode, z: &[T]) -> (T, T) {
-        let drag = |w: T| -T::c(self.model_drag / self.mass) * w * w.abs();
+        let drag = |w: T| -T::c(self.model_drag) / T::c(self.mass) * w * w.abs();
         let (wc, wc_d) = (z[WC], z[WC_D]);
         let nu2 = z[W] - wc;
         match mode {
@@ -142,18 +142,21 @@ impl ClosedLoop for HeaveVehicle {
 
     fn lyapunov<T: Real>(&self, behavior: HeaveBehavior, z: &[T]) -> T {
         let nu = self.errors(behavior, z);
+        // (products of gains formed in the scalar, so that the proofs through the code read
+        // them as the products of the gains, cfbs::proof::constant)
+        let (p2, ki_p2) = (T::c(self.p2), T::c(self.ki) * T::c(self.p2));
         let p = match behavior {
-            HeaveBehavior::Depth => vec![1.0, self.p2, self.ki * self.p2],
-            HeaveBehavior::Speed => vec![self.p2, self.ki * self.p2],
+            HeaveBehavior::Depth => vec![T::one(), p2, ki_p2],
+            HeaveBehavior::Speed => vec![p2, ki_p2],
         };
-        nu.iter().zip(p).fold(T::zero(), |v, (x, pi)| v + *x * *x * T::c(0.5 * pi))
+        nu.iter().zip(p).fold(T::zero(), |v, (x, pi)| v + *x * *x * pi * T::c(0.5))
     }
 
     fn decrease<T: Real>(&self, behavior: HeaveBehavior, z: &[T]) -> T {
         let nu = self.errors(behavior, z);
         match behavior {
-            HeaveBehavior::Depth => nu[0] * nu[0] * T::c(self.k1) + nu[1] * nu[1] * T::c(self.k2 * self.p2),
-            HeaveBehavior::Speed => nu[0] * nu[0] * T::c(self.k2 * self.p2),
+            HeaveBehavior::Depth => nu[0] * nu[0] * T::c(self.k1) + nu[1] * nu[1] * T::c(self.k2) * T::c(self.p2),
+            HeaveBehavior::Speed => nu[0] * nu[0] * T::c(self.k2) * T::c(self.p2),
         }
     }
 
@@ -187,7 +190,7 @@ impl ClosedLoop for HeaveVehicle {
 
 impl Structured for HeaveVehicle {
     fn structure(&self, behavior: HeaveBehavior) -> ErrorStructure {
-        crate::gains::structure_of(behavior, &[self.k1, self.k2, self.ki, self.p2].map(from_f64))
+        crate::gains::structure_of(behavior, &[self.k1, self.k2, self.ki, self.p2].map(read))
     }
 
     fn errors<T: Real>(&self, behavior: HeaveBehavior, z: &[T]) -> Vec<T> {

@@ -51,7 +51,7 @@ fn the_users_vehicle_passes_every_check_and_is_certified() {
     let certs = cfbs::certify::robust_certificates(&sys);
     assert!(certs.iter().all(Option::is_some), "both dissipation inequalities proved");
     let r = verify(&mission(vehicle()));
-    assert_eq!(r.len(), 13, "{r:#?}");
+    assert_eq!(r.len(), 17, "{r:#?}");
     for c in &r {
         assert_eq!(c.status, Status::Passed, "{}: {}", c.name, c.summary);
     }

@@ -797,7 +797,7 @@ impl ClosedLoop for AuvLoop {
 
 impl crate::system::Structured for AuvLoop {
     fn structure(&self, behavior: AuvBehavior) -> ErrorStructure {
-        let g = self.controller.gains[behavior as usize].map(|x| crate::kernel::rational::from_f64(*x));
+        let g = self.controller.gains[behavior as usize].map(|x| crate::proof::constant::read(*x));
         match behavior {
             AuvBehavior::B2 => crate::derivations::auv::structure::depth(&g),
             b => crate::derivations::auv::structure::trajectory(&g, b == AuvBehavior::B3),

@@ -174,6 +174,7 @@ pub struct AuvController {
 /// `(s, c)`, with its series near 0.
 pub fn g_of<T: Real>(x: T, (s, c): (T, T)) -> [T; 2] {
     if x.value().abs() < 1e-4 {
+        T::approximation("the series of g(psib) for |psib| < 1e-4");
         let x2 = x * x;
         [
             -x / T::c(2.0) + x * x2 / T::c(24.0),
@@ -205,9 +206,9 @@ impl AuvController {
         let two = T::c(2.0);
         let roll_sign = if self.flip_roll_sign { -1.0 } else { 1.0 };
         let [fu, fw, tp, tq, tr] = [wrench[0], wrench[1], wrench[2], wrench[3], wrench[4]];
-        let t4 = (tq + T::c(a.lrx) * fw) / T::c(a.lrx + a.lfx);
+        let t4 = (tq + T::c(a.lrx) * fw) / (T::c(a.lrx) + T::c(a.lfx));
         let pair = fw - t4; // T1 + T3
-        let diff = tp * T::c(roll_sign / a.lry); // T1 - T3
+        let diff = tp * T::c(roll_sign) / T::c(a.lry); // T1 - T3
         let horizontal = tr / T::c(a.lby); // T0 - T2
         Vector5::new(
             (fu + horizontal) / two,
@@ -419,7 +420,7 @@ impl AuvController {
         }
         let k = [g.k_vel[0], g.k_vel[1], g.k_rate[0], g.k_rate[1], g.k_rate[2]];
         for i in 0..5 {
-            w += T::c(k[i] * g.p2[i]) * nu_k[i] * nu_k[i];
+            w += T::c(k[i]) * T::c(g.p2[i]) * nu_k[i] * nu_k[i];
         }
         w
     }

@@ -215,7 +215,7 @@ pub fn drift<T: Real>(a: &AuvParams, s: &AuvState<T>, tilt: &Tilt<T>) -> ([T; 5]
     let [u, v, w] = s.vel;
     let [p, q, r] = s.rate;
     let Tilt { sf, cf, st, ct, .. } = *tilt;
-    let wb = T::c(a.weight - a.buoyancy);
+    let wb = T::c(a.weight) - T::c(a.buoyancy);
     let b = T::c(a.buoyancy);
     let m = T::c(a.m);
     let fu = (-T::c(a.xu) * u - T::c(a.xuu) * sq_abs(u) - wb * st) / m;

@@ -332,7 +332,7 @@ impl ClosedLoop for RovLoop {
 
 impl Structured for RovLoop {
     fn structure(&self, behavior: RovBehavior) -> ErrorStructure {
-        claims::structure(&self.controller.gains[behavior.index()].map(|x| crate::kernel::rational::from_f64(*x)))
+        claims::structure(&self.controller.gains[behavior.index()].map(|x| crate::proof::constant::read(*x)))
     }
 
     fn coefficients(&self, behavior: RovBehavior) -> Coefficients {

@@ -94,19 +94,66 @@ pub struct RovController {
     /// The vehicle as the controller believes it is.
     pub model: RovParams,
     /// `B^+ = B^T (B B^T)^-1` of the model's allocation (R11).
-    pub allocation_inverse: SMatrix<f64, 8, 6>,
+    pub allocation_inverse: AllocationInverse,
     /// Defect: the backstepping term `-P2^-1 J^T nub` left out of (R10).
     pub drop_backstepping: bool,
     /// Defect: the integral action `-Ki e` left out of (R10).
     pub drop_integral: bool,
 }
 
+/// `B^+` of an allocation, exactly and rounded: the exact pseudo-inverse of the rationals
+/// the allocation's entries stand for ([`crate::proof::constant::reading`]), so that
+/// `B B^+ = I` holds in the code's exact reading (the proofs through the code,
+/// [`crate::real::Real::exactly`]), and its `f64` rounding, which the simulation flies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AllocationInverse {
+    /// Rounded.
+    pub rounded: SMatrix<f64, 8, 6>,
+    /// Exact, column-major as `rounded`.
+    pub exact: Vec<crate::kernel::rational::Q>,
+}
+
+impl AllocationInverse {
+    /// `B^+ tau`.
+    pub fn times<T: Real>(&self, tau: &[T; 6]) -> SVector<T, 8> {
+        SVector::<T, 8>::from_fn(|i, _| {
+            (0..6).fold(T::zero(), |acc, j| {
+                acc + T::exactly(self.rounded[(i, j)], &self.exact[i + 8 * j]) * tau[j]
+            })
+        })
+    }
+}
+
 /// `B^+` of allocation `b` (full row rank: six independent wrench directions), or `None`.
-pub fn allocation_inverse(b: &SMatrix<f64, 6, 8>) -> Option<SMatrix<f64, 8, 6>> {
-    let bbt = b * b.transpose();
-    let inv = bbt.try_inverse()?;
-    let out = b.transpose() * inv;
-    out.iter().all(|x| x.is_finite()).then_some(out)
+pub fn allocation_inverse(b: &SMatrix<f64, 6, 8>) -> Option<AllocationInverse> {
+    use crate::kernel::rational::{to_f64, Q};
+    let read: Vec<Vec<Q>> = (0..6)
+        .map(|i| {
+            (0..8)
+                .map(|j| crate::proof::constant::reading(b[(i, j)]))
+                .collect::<Option<Vec<Q>>>()
+        })
+        .collect::<Option<_>>()?;
+    let gram: Vec<Vec<Q>> = (0..6)
+        .map(|i| (0..6).map(|k| (0..8).map(|j| &read[i][j] * &read[k][j]).sum()).collect())
+        .collect();
+    // (B B^T)^-1 column by column, then B^T times it
+    let columns: Vec<Vec<Q>> = (0..6)
+        .map(|c| crate::linsolve::solve(gram.clone(), (0..6).map(|r| Q::from_integer((i32::from(r == c)).into())).collect()))
+        .collect::<Option<_>>()?;
+    let exact: Vec<Q> = columns
+        .iter()
+        .flat_map(|col| {
+            (0..8)
+                .map(|j| read.iter().zip(col).map(|(row, x)| &row[j] * x).sum::<Q>())
+                .collect::<Vec<Q>>()
+        })
+        .collect();
+    let rounded = SMatrix::<f64, 8, 6>::from_column_slice(&exact.iter().map(to_f64).collect::<Vec<_>>());
+    rounded
+        .iter()
+        .all(|x| x.is_finite())
+        .then_some(AllocationInverse { rounded, exact })
 }
 
 impl RovController {
@@ -138,7 +185,7 @@ impl RovController {
             }
             T::c(md[i]) * a + h[i]
         });
-        let thrust = self.allocation_inverse.map(T::c) * SVector::<T, 6>::from_column_slice(&tau);
+        let thrust = self.allocation_inverse.times(&tau);
         Control {
             tau,
             thrust,
@@ -154,7 +201,7 @@ impl RovController {
         let (nub, z2) = errors(eta, nu, c);
         let half = T::c(0.5);
         (0..6).fold(T::zero(), |acc, i| {
-            acc + half * (nub[i] * nub[i] + T::c(g.p2[i]) * z2[i] * z2[i] + T::c(g.p2[i] * g.ki[i]) * c.e[i] * c.e[i])
+            acc + half * (nub[i] * nub[i] + T::c(g.p2[i]) * z2[i] * z2[i] + T::c(g.p2[i]) * T::c(g.ki[i]) * c.e[i] * c.e[i])
         })
     }
 
@@ -163,7 +210,7 @@ impl RovController {
         let g = &self.gains[b];
         let (nub, z2) = errors(eta, nu, c);
         (0..6).fold(T::zero(), |acc, i| {
-            acc + T::c(g.k1[i]) * nub[i] * nub[i] + T::c(g.p2[i] * g.k2[i]) * z2[i] * z2[i]
+            acc + T::c(g.k1[i]) * nub[i] * nub[i] + T::c(g.p2[i]) * T::c(g.k2[i]) * z2[i] * z2[i]
         })
     }
 }

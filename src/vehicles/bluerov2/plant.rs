@@ -173,8 +173,8 @@ pub fn hydrodynamics<T: Real>(a: &RovParams, eta: &[T], nu: &[T]) -> [T; 6] {
     let (weight, buoyancy) = a.weight_buoyancy();
     let (phi, theta) = (eta[3], eta[4]);
     let ((sf, cf), (st, ct)) = (phi.sincos(), theta.sincos());
-    let wb = T::c(weight - buoyancy);
-    let rb = a.buoyancy_centre.map(|x| T::c(x * buoyancy));
+    let wb = T::c(weight) - T::c(buoyancy);
+    let rb = a.buoyancy_centre.map(|x| T::c(x) * T::c(buoyancy));
     // g(eta) with r_g = 0, r_b = (xb, yb, zb) (Fossen 2021, eq. 4.6)
     let g = [
         wb * st,

@@ -7,9 +7,9 @@
 //! `x2c_o = x2c` at the switch), `x2c = x2`, `x2c' = 0` (x2' would need the control),
 //! `xi1 = 0`, and keeps `e`: then `nu1 = nu2 = 0` and `V = 1/2 Ki p2 e^2` at every start.
 
-use crate::kernel::rational::from_f64;
 use crate::kernel::structure::ErrorStructure;
 use crate::planner::signal::Signal;
+use crate::proof::constant::read;
 use crate::real::Real;
 use crate::system::ClosedLoop;
 use crate::vehicles::second_order::controller::{ControlOutput, ControllerState, SecondOrderController};
@@ -81,12 +81,12 @@ impl crate::system::Behavior for SecondOrderBehavior {
 impl SecondOrderLoop {
     /// The integral-error equilibrium `e* = A / Ki` of a behavior under Remark 2's model
     /// error `A` (0 for a perfect model).
-    pub fn integral_equilibrium(&self, behavior: SecondOrderBehavior) -> f64 {
+    pub fn integral_equilibrium<T: Real>(&self, behavior: SecondOrderBehavior) -> T {
         let ki = match behavior {
             SecondOrderBehavior::B1 => self.controller.b1.ki,
             SecondOrderBehavior::B2 => self.controller.b2.ki,
         };
-        self.plant.model_error / ki
+        T::c(self.plant.model_error) / T::c(ki)
     }
 
     fn control<T: Real>(&self, mode: &SecondOrderMode, t: f64, z: &[T]) -> ControlOutput<T> {
@@ -144,7 +144,7 @@ impl ClosedLoop for SecondOrderLoop {
 
     fn lyapunov<T: Real>(&self, behavior: SecondOrderBehavior, z: &[T]) -> T {
         let (x1, x2, s) = unpack(z);
-        let e_star = self.integral_equilibrium(behavior);
+        let e_star = self.integral_equilibrium::<T>(behavior);
         match behavior {
             SecondOrderBehavior::B1 => self.controller.v_b1(x1, x2, &s, e_star),
             SecondOrderBehavior::B2 => self.controller.v_b2(x2, &s, e_star),
@@ -178,8 +178,8 @@ impl ClosedLoop for SecondOrderLoop {
         (self.plant.model_error != 0.0).then(|| {
             format!(
                 "V is evaluated in the shifted integral coordinate e - e* (Remark 2), e* = A/Ki = {:.6} (B1), {:.6} (B2), with model error A = {}",
-                self.integral_equilibrium(SecondOrderBehavior::B1),
-                self.integral_equilibrium(SecondOrderBehavior::B2),
+                self.integral_equilibrium::<f64>(SecondOrderBehavior::B1),
+                self.integral_equilibrium::<f64>(SecondOrderBehavior::B2),
                 self.plant.model_error
             )
         })
@@ -191,17 +191,17 @@ impl crate::system::Structured for SecondOrderLoop {
         match behavior {
             SecondOrderBehavior::B1 => {
                 let g = &self.controller.b1;
-                crate::derivations::second_order::b1(&from_f64(g.k1), &from_f64(g.k2), &from_f64(g.ki), &from_f64(g.p2))
+                crate::derivations::second_order::b1(&read(g.k1), &read(g.k2), &read(g.ki), &read(g.p2))
             }
             SecondOrderBehavior::B2 => {
                 let g = &self.controller.b2;
-                crate::derivations::second_order::b2(&from_f64(g.k2), &from_f64(g.ki), &from_f64(g.p2))
+                crate::derivations::second_order::b2(&read(g.k2), &read(g.ki), &read(g.p2))
             }
         }
     }
 
     fn errors<T: Real>(&self, behavior: SecondOrderBehavior, z: &[T]) -> Vec<T> {
-        let e = z[E] - T::c(self.integral_equilibrium(behavior));
+        let e = z[E] - self.integral_equilibrium::<T>(behavior);
         let nu2 = z[X2] - z[X2C];
         match behavior {
             SecondOrderBehavior::B1 => vec![z[X1] - z[X1C] - z[XI1], nu2, e],

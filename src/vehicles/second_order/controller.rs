@@ -151,12 +151,12 @@ impl SecondOrderController {
     }
 
     /// `V_b1` (sec. 2.3, proof B1), with the integral error shifted by `e_star`.
-    pub fn v_b1<T: Real>(&self, x1: T, x2: T, s: &ControllerState<T>, e_star: f64) -> T {
+    pub fn v_b1<T: Real>(&self, x1: T, x2: T, s: &ControllerState<T>, e_star: T) -> T {
         let g = &self.b1;
         let nu1 = x1 - s.x1c.0 - s.xi1;
         let nu2 = x2 - s.x2c.0;
-        let e = s.e - T::c(e_star);
-        T::c(0.5) * nu1 * nu1 + T::c(0.5 * g.ki * g.p2) * e * e + T::c(0.5 * g.p2) * nu2 * nu2
+        let e = s.e - e_star;
+        T::c(0.5) * (nu1 * nu1 + T::c(g.ki) * T::c(g.p2) * e * e + T::c(g.p2) * nu2 * nu2)
     }
 
     /// `W_b1 = K1 nu1^2 + K2 p2 nu2^2` (2.24).
@@ -164,21 +164,21 @@ impl SecondOrderController {
         let g = &self.b1;
         let nu1 = x1 - s.x1c.0 - s.xi1;
         let nu2 = x2 - s.x2c.0;
-        T::c(g.k1) * nu1 * nu1 + T::c(g.k2 * g.p2) * nu2 * nu2
+        T::c(g.k1) * nu1 * nu1 + T::c(g.k2) * T::c(g.p2) * nu2 * nu2
     }
 
     /// `V_b2` (sec. 2.3, proof B2), with the integral error shifted by `e_star`.
-    pub fn v_b2<T: Real>(&self, x2: T, s: &ControllerState<T>, e_star: f64) -> T {
+    pub fn v_b2<T: Real>(&self, x2: T, s: &ControllerState<T>, e_star: T) -> T {
         let g = &self.b2;
         let nu2 = x2 - s.x2c.0;
-        let e = s.e - T::c(e_star);
-        T::c(0.5 * g.ki * g.p2) * e * e + T::c(0.5 * g.p2) * nu2 * nu2
+        let e = s.e - e_star;
+        T::c(0.5) * (T::c(g.ki) * T::c(g.p2) * e * e + T::c(g.p2) * nu2 * nu2)
     }
 
     /// `W_b2 = K2 p2 nu2^2` (2.25).
     pub fn w_b2<T: Real>(&self, x2: T, s: &ControllerState<T>) -> T {
         let nu2 = x2 - s.x2c.0;
-        T::c(self.b2.k2 * self.b2.p2) * nu2 * nu2
+        T::c(self.b2.k2) * T::c(self.b2.p2) * nu2 * nu2
     }
 }
 

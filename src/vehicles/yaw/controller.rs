@@ -118,8 +118,8 @@ impl YawController {
     /// `W = K_psi nu_psi^2 + K_r p2r nu_r^2` (1.16), for either version (BS: `nu = tilde`).
     pub fn lyapunov_and_decrease<T: Real>(&self, nu_psi: T, nu_r: T, e_r: T) -> (T, T) {
         let g = &self.gains;
-        let v = T::c(0.5) * nu_psi * nu_psi + T::c(0.5 * g.ki_r * g.p2r) * e_r * e_r + T::c(0.5 * g.p2r) * nu_r * nu_r;
-        let w = T::c(g.k_psi) * nu_psi * nu_psi + T::c(g.k_r * g.p2r) * nu_r * nu_r;
+        let v = T::c(0.5) * (nu_psi * nu_psi + T::c(g.ki_r) * T::c(g.p2r) * e_r * e_r + T::c(g.p2r) * nu_r * nu_r);
+        let w = T::c(g.k_psi) * nu_psi * nu_psi + T::c(g.k_r) * T::c(g.p2r) * nu_r * nu_r;
         (v, w)
     }
 }

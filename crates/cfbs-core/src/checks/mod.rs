@@ -15,6 +15,9 @@
 //!   window.
 
 pub mod budget;
+pub mod perturbation;
+pub use perturbation::perturbed_state;
+pub mod code_proof;
 mod known_input;
 pub mod lyapunov_derivative;
 pub mod result;
@@ -30,19 +33,6 @@ use crate::system::{ClosedLoop, Structured};
 pub use result::{
     trace_tolerance, CheckId, CheckResult, Figure, Status, UnknownCheck, DERIVATIVE_TOLERANCE, TRACE_ABS_TOLERANCE, TRACE_REL_TOLERANCE,
 };
-
-/// The state the derivative check adds beside row `row`'s state `z`: entries `2j` and
-/// `2j + 1` moved by their `scale` times the two standard normals of
-/// [`crate::seeded::gaussian_pair`] seeded by `(0x5eed, row, j)`, so that a run's checks
-/// draw the same perturbations every time.
-pub fn perturbed_state(z: &[f64], scale: &[f64], row: usize) -> Vec<f64> {
-    let mut out = Vec::with_capacity(z.len());
-    for (j, (x, s)) in z.chunks(2).zip(scale.chunks(2)).enumerate() {
-        let g = crate::seeded::gaussian_pair(0x5eed, row as i64, j as u64);
-        out.extend(x.iter().zip(s).zip(g).map(|((x, s), g)| x + s * g));
-    }
-    out
-}
 
 /// Most states at which [`check_mission`] evaluates the exact derivative along a trace.
 pub const MAX_DERIVATIVE_SAMPLES: usize = 20_000;
@@ -67,7 +57,26 @@ pub fn check_mission<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> Vec<CheckR
 /// finds, [`check_mission`] finds too. Everything else is as in [`check_mission`]. For
 /// campaigns of many missions, where the derivative checks dominate the cost.
 pub fn check_mission_sparse<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize) -> Vec<CheckResult> {
-    check_mission_on(m, trace, thin, None)
+    let departures = m.system.departures().join(", ");
+    let prover = |mode: &S::Mode, t: f64, z: &[f64], seed: u64| crate::proof::prove_identity(&m.system, mode, t, z, seed);
+    let proofs = Proofs {
+        prover: &prover,
+        on: &m.system,
+        outside: (!departures.is_empty()).then_some(departures),
+    };
+    check_mission_on(m, trace, thin, None, &proofs)
+}
+
+/// A proof through the code at `(mode, t, z)` from a seed.
+type Prover<'a, S> = dyn Fn(&<S as ClosedLoop>::Mode, f64, &[f64], u64) -> crate::proof::CodeProof + 'a;
+
+/// How a run's proofs through the code are made: the prover, the loop whose proof points
+/// are taken, and why a refuted identity is not judged (a loop run with departures that has
+/// no nominal form), if it is not.
+struct Proofs<'a, S: ClosedLoop> {
+    prover: &'a Prover<'a, S>,
+    on: &'a S,
+    outside: Option<String>,
 }
 
 /// [`check_mission_sparse`] for a loop with a nominal form ([`Structured::nominal`]): under
@@ -81,12 +90,19 @@ pub fn check_mission_sparse<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: 
 /// one, so a saturated state says nothing about the control law on the run's own loop,
 /// while the nominal loop (no thrust limit) evaluates the law itself there. A control-law
 /// defect cannot hide behind a thrust limit.
+///
+/// The identity's proofs through the code ([`code_proof`]) are of the nominal loop (its
+/// structure's, of the same loop, are among the robust checks, [`robust::check`]).
 pub fn check_structured_mission<S: Structured>(m: &Mission<S>, trace: &Trace, thin: usize) -> Vec<CheckResult> {
-    if m.system.departures().is_empty() && !saturated_anywhere(m, trace) {
-        return check_mission_sparse(m, trace, thin);
-    }
     let nominal = m.system.nominal();
-    check_mission_on(m, trace, thin, Some(&nominal))
+    let prover = |mode: &S::Mode, t: f64, z: &[f64], seed: u64| crate::proof::prove_identity(&nominal, mode, t, z, seed);
+    let proofs = Proofs {
+        prover: &prover,
+        on: &nominal,
+        outside: None,
+    };
+    let own = m.system.departures().is_empty() && !saturated_anywhere(m, trace);
+    check_mission_on(m, trace, thin, (!own).then_some(&nominal), &proofs)
 }
 
 /// Whether the theorem's assumptions fail at some row of `trace` (a thruster at its
@@ -103,7 +119,13 @@ pub fn saturated_anywhere<S: ClosedLoop>(m: &Mission<S>, trace: &Trace) -> bool 
 
 /// The checks, with the derivative identity evaluated on `identity_on` (the nominal loop)
 /// when given, else on the run's own loop.
-fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, identity_on: Option<&S>) -> Vec<CheckResult> {
+fn check_mission_on<S: ClosedLoop>(
+    m: &Mission<S>,
+    trace: &Trace,
+    thin: usize,
+    identity_on: Option<&S>,
+    proofs: &Proofs<S>,
+) -> Vec<CheckResult> {
     let nb = trace.behavior_names.len();
     let stride = trace.len().div_ceil(MAX_DERIVATIVE_SAMPLES / 2).max(1);
     let derivative_every = stride * thin.max(1);
@@ -152,6 +174,9 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
     }
     let departures = m.system.departures().join(", ");
     let anywhere = saturated.iter().flatten().next().cloned();
+    // one proof point per behavior where the derivative checks are thinned (a campaign)
+    let per_behavior = if thin > 1 { 1 } else { code_proof::MAX_PROOF_POINTS };
+    let points = code_proof::proof_points(m, trace, proofs.on, per_behavior);
     let mut out = Vec::new();
     for b in 0..nb {
         if !active[b] {
@@ -192,6 +217,25 @@ fn check_mission_on<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, thin: usize, i
             }
         }
         out.extend([derivative, trace_check, switch_check]);
+        let proved: Vec<crate::proof::CodeProof> = points[b]
+            .iter()
+            .enumerate()
+            .filter_map(|(j, candidates)| {
+                code_proof::prove_activation(candidates, |(segment, t, z)| {
+                    (proofs.prover)(
+                        &m.planner.segments[*segment].mode,
+                        *t,
+                        z,
+                        crate::proof::seed_of(&[b as u64, j as u64]),
+                    )
+                })
+            })
+            .collect();
+        out.extend(code_proof::identity_check(
+            &trace.behavior_names[b],
+            &proved,
+            proofs.outside.as_deref(),
+        ));
     }
     out.push(zeno::check(trace, m.required_dwell, m.zeno_window));
     out

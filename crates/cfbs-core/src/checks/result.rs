@@ -47,11 +47,16 @@ pub enum CheckId {
     /// What happened to the vehicle against the mission's tolerances, and whether the
     /// guarantee the other checks gave implies them.
     MissionOutcome,
+    /// [`super::code_proof`]: `V' + W = 0` proved through the code for every state on the
+    /// path it takes at the run's proof points.
+    IdentityProof,
+    /// [`super::code_proof`]: the declared structure proved through the code.
+    StructureProof,
 }
 
 impl CheckId {
     /// Every check.
-    pub const ALL: [CheckId; 13] = [
+    pub const ALL: [CheckId; 15] = [
         CheckId::Simulation,
         CheckId::LyapunovDerivative,
         CheckId::LyapunovTrace,
@@ -65,6 +70,8 @@ impl CheckId {
         CheckId::NavigationConsistency,
         CheckId::BiasConvergence,
         CheckId::MissionOutcome,
+        CheckId::IdentityProof,
+        CheckId::StructureProof,
     ];
 
     /// The name in reports.
@@ -83,6 +90,8 @@ impl CheckId {
             CheckId::NavigationConsistency => "navigation_consistency",
             CheckId::BiasConvergence => "bias_convergence",
             CheckId::MissionOutcome => "mission_outcome",
+            CheckId::IdentityProof => "identity_proof",
+            CheckId::StructureProof => "structure_proof",
         }
     }
 }
@@ -194,6 +203,10 @@ macro_rules! figures {
 }
 
 figures! {
+    PROOF_POINTS = "proof_points";
+    FAILURE_PROBABILITY = "failure_probability";
+    DEGREE_BOUND = "degree_bound";
+    DECISION_SITES = "decision_sites";
     ACTIVATIONS = "activations";
     ALPHA = "alpha";
     BUDGETS = "budgets";

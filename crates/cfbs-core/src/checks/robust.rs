@@ -645,6 +645,8 @@ pub fn counterparts(name: CheckId) -> &'static [CheckId] {
         CheckId::SwitchingNonincreasing => &[CheckId::SwitchingIss],
         CheckId::IssTrace | CheckId::UltimateBound => &[CheckId::LyapunovTrace],
         CheckId::SwitchingIss => &[CheckId::SwitchingNonincreasing],
+        // the structure's proof is of the nominal loop, and holds its identity too
+        CheckId::IdentityProof => &[CheckId::StructureProof],
         _ => &[],
     }
 }
@@ -673,6 +675,9 @@ pub struct Evaluation {
     per: Vec<Vec<(usize, Activation)>>,
     /// Names of the departure channels ([`Structured::departure_channels`]).
     channels: Vec<Channel>,
+    /// Per behavior, the proof through the code of its declared structure (the one the
+    /// certificates are about) at its first activation ([`super::code_proof`]).
+    structure: Vec<Vec<crate::proof::CodeProof>>,
 }
 
 /// For each behavior, the first of its certificates in `sets` (nested envelopes, narrowest
@@ -713,9 +718,29 @@ pub fn evaluate<S: Structured>(m: &Mission<S>, trace: &Trace, certs: &[Option<Ro
             per[a.behavior].push((ia, activation(m, &nominal_field, &fields, unlimited_field.as_ref(), trace, a, c)));
         }
     }
+    let structure = super::code_proof::proof_points(m, trace, &nominal, 1)
+        .iter()
+        .enumerate()
+        .map(|(b, acts)| {
+            acts.iter()
+                .filter_map(|candidates| {
+                    super::code_proof::prove_activation(candidates, |(segment, t, z)| {
+                        crate::proof::prove(
+                            &nominal,
+                            &m.planner.segments[*segment].mode,
+                            *t,
+                            z,
+                            crate::proof::seed_of(&[b as u64, 0x5354]),
+                        )
+                    })
+                })
+                .collect()
+        })
+        .collect();
     Evaluation {
         per,
         channels: channels.into_iter().map(|(n, _)| n).collect(),
+        structure,
     }
 }
 
@@ -823,6 +848,7 @@ impl Evaluation {
             if !trace.activations.iter().any(|a| a.behavior == b) {
                 continue;
             }
+            out.extend(super::code_proof::structure_check(name, &self.structure[b]));
             let Some(Some(c)) = certs.get(b) else {
                 for check in [CheckId::IssTrace, CheckId::UltimateBound, CheckId::SwitchingIss] {
                     out.push(

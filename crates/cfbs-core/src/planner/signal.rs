@@ -59,9 +59,17 @@ impl Signal {
                 phase,
                 offset,
             } => {
-                // d^k/dt^k sin(w t + p) = w^k sin(w t + p + k pi/2)
-                let arg = t * T::c(omega) + T::c(phase + f64::from(order) * std::f64::consts::FRAC_PI_2);
-                let base = T::c(amplitude * omega.powi(order as i32)) * arg.sincos().0;
+                // d^k/dt^k sin(w t + p) = w^k sin(w t + p + k pi/2): the sine or cosine of the
+                // one angle, signed, times w^k formed in the scalar (so that the proofs through
+                // the code see each derivative as the derivative of the one before)
+                let (s, c) = (t * T::c(omega) + T::c(phase)).sincos();
+                let turned = match order % 4 {
+                    0 => s,
+                    1 => c,
+                    2 => -s,
+                    _ => -c,
+                };
+                let base = (0..order).fold(T::c(amplitude), |a, _| a * T::c(omega)) * turned;
                 if order == 0 {
                     base + T::c(offset)
                 } else {

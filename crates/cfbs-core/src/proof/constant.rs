@@ -25,8 +25,10 @@ pub const SHORT_DIGITS: usize = 12;
 /// The half-width, in units in the last place, of the window a fraction is sought in.
 pub const WINDOW_ULPS: f64 = 4.0;
 
-/// The largest denominator of a fraction read from the window.
-pub const MAX_DENOMINATOR: u64 = 1 << 24;
+/// The largest denominator of a fraction read from the window: small enough that a
+/// constant of seventeen random digits has one within its window with probability about
+/// `1e-6`, large enough for the products and quotients of short decimals.
+pub const MAX_DENOMINATOR: u64 = 1 << 16;
 
 /// The rational `x` stands for (see the module docs); `None` for a value that is not
 /// finite.
@@ -48,6 +50,14 @@ pub fn reading(x: f64) -> Option<Q> {
         return Some(if x < 0.0 { -q } else { q });
     }
     Some(printed)
+}
+
+/// [`reading`] of a finite `x` (0 for one that is not): what a declared structure builds
+/// its entries from (`Structured::structure`), so that it states the gains as the code's
+/// constants read them. A declaration from [`cfbs_kernel::rational::from_f64`] (the shortest
+/// decimal) agrees with it for every gain of at most [`SHORT_DIGITS`] digits.
+pub fn read(x: f64) -> Q {
+    reading(x).unwrap_or_else(Q::zero)
 }
 
 /// Significant digits of `x`'s shortest round-trip text.

@@ -786,4 +786,17 @@ impl Real for Exact {
     fn portable_atan2(self, x: Self) -> Self {
         Exact::atan2_exact(self, x)
     }
+    fn exactly(x: f64, q: &cfbs_kernel::rational::Q) -> Self {
+        Exact {
+            v: tape::rational(x, q),
+            t: 0,
+            shadow: x,
+            dv: Degree::CONSTANT,
+            dt: Degree::CONSTANT,
+        }
+    }
+    #[track_caller]
+    fn approximation(what: &'static str) {
+        tape::approximation(Site::of(Location::caller()), what);
+    }
 }

@@ -115,6 +115,9 @@ pub struct CodeProof {
     pub points: Vec<PointValues>,
     /// The proof point (the state the shadow ran at).
     pub at: Vec<f64>,
+    /// Where the code's path approximates, if it does ([`crate::real::Real::approximation`]):
+    /// then neither identity is proved there, and a run looks for another proof point.
+    pub approximation: Option<String>,
 }
 
 /// A 64-bit hash of `words` (SplitMix64 folded): seeds from a behavior and a point.
@@ -148,13 +151,7 @@ struct FieldStructure {
 
 #[allow(clippy::needless_range_loop)] // (a matrix's entries by row and column)
 fn field_structure(st: &ErrorStructure, p: u64) -> Option<FieldStructure> {
-    let q = |x: &cfbs_kernel::rational::Q| -> Option<u64> {
-        let r = |n: &num_bigint::BigInt| -> u64 {
-            let m = ((n % num_bigint::BigInt::from(p)) + num_bigint::BigInt::from(p)) % num_bigint::BigInt::from(p);
-            u64::try_from(m).unwrap_or(0)
-        };
-        modp::inv(r(x.denom()), p).map(|d| modp::mul(r(x.numer()), d, p))
-    };
+    let q = |x: &cfbs_kernel::rational::Q| tape::field_element(x, p);
     let n = st.p.len();
     let mut base = vec![vec![0; n]; n];
     for i in 0..n {
@@ -352,6 +349,12 @@ fn judge_identity<S: ClosedLoop>(
     let d = proof.identity_degree.max(proof.structure_degree) as f64;
     proof.failure_probability = (d / proof.prime as f64).min(1.0).powi(TRIALS as i32);
     proof.points = trials.iter().map(|t| t.values.clone()).collect();
+    if let Some((site, what)) = first.tape.approximations.iter().next() {
+        let why = format!("the code approximates on this path ({what}, at {site})");
+        proof.identity = Outcome::NotProved(why.clone());
+        proof.approximation = Some(why);
+        return false;
+    }
     if let Some((site, name)) = first.tape.unmodelled.iter().next() {
         proof.identity = Outcome::NotProved(format!("the code calls {name} at {site}, which the proof does not model"));
         return false;
@@ -366,7 +369,10 @@ fn judge_identity<S: ClosedLoop>(
     proof.identity = if trials.iter().all(|t| t.identity.0 == 0) {
         Outcome::Proved
     } else {
-        Outcome::Refuted(naming::identity_failure(sys, mode, t, at))
+        match naming::identity_failure(sys, mode, t, at) {
+            (why, true) => Outcome::NotProved(why),
+            (why, false) => Outcome::Refuted(why),
+        }
     };
     true
 }
@@ -384,6 +390,7 @@ fn blank(behavior: &str, p: u64, at: &[f64]) -> CodeProof {
         fresh: 0,
         points: Vec::new(),
         at: at.to_vec(),
+        approximation: None,
     }
 }
 
@@ -430,7 +437,13 @@ pub fn prove<S: Structured>(sys: &S, mode: &S::Mode, t: f64, at: &[f64], seed: u
             st.sigma.len()
         ))
     } else if let Some(i) = (0..st.names.len()).find(|&i| trials.iter().any(|t| t.rows[i].0 != 0)) {
-        Outcome::Refuted(naming::structure_failure(sys, mode, t, at, &st, i))
+        match naming::structure_at_rounding(sys, mode, t, at, &st) {
+            Some(worst) => Outcome::NotProved(format!(
+                "the code's {}' differs from the declared row, but by at most {worst:.1e} relative at the proof point and around it: the size of rounding. A constant the structure needs exactly is formed in f64 (for example T::c(a * b)), or the declaration builds an entry from a gain other than as the code reads it (cfbs::proof::constant::read)",
+                st.names[i]
+            )),
+            None => Outcome::Refuted(naming::structure_failure(sys, mode, t, at, &st, i)),
+        }
     } else if trials.iter().any(|t| t.quadratic.0 != 0) {
         Outcome::Refuted("V is not the declared 1/2 nu^T P nu".into())
     } else {

@@ -8,13 +8,76 @@ use cfbs_kernel::structure::ErrorStructure;
 use nalgebra::{DMatrix, DVector};
 use num_dual::{Dual64, HyperDual64};
 
-/// The reason a refuted identity gives.
-pub fn identity_failure<S: crate::system::ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, at: &[f64]) -> String {
+/// Relative residuals at or below this, at the proof point and around it, are the size
+/// of the rounding of a constant formed in `f64`, not of a defect (the sampled derivative
+/// check's tolerance is ten times larger).
+pub const ROUNDING_LEVEL: f64 = 1e-10;
+
+/// The states around a proof point that the rounding-level test also evaluates: the point
+/// moved by a tenth of the loop's perturbation scale, three seeded draws.
+fn around<S: crate::system::ClosedLoop>(sys: &S, at: &[f64]) -> Vec<Vec<f64>> {
+    let scale: Vec<f64> = sys.perturbation_scale().iter().map(|s| 0.1 * s).collect();
+    (0..3)
+        .map(|k| crate::checks::perturbation::perturbed_state(at, &scale, 0x726f_756e + k))
+        .collect()
+}
+
+/// A refuted identity's reason, and whether the refutation is at the size of rounding
+/// (the `f64` residual at the proof point and around it within [`ROUNDING_LEVEL`]).
+pub fn identity_failure<S: crate::system::ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, at: &[f64]) -> (String, bool) {
     let s = derivative_at(sys, mode, t, at);
-    format!(
-        "V' + W is not identically 0 on this path (exactly, at a random point); at the proof point V' = {:.6e}, -W = {:.6e}, relative residual {:.2e}",
-        s.vdot, -s.w, s.residual
-    )
+    // (around the point only: at a visited state the errors may be at the rounding level of
+    // the state itself, and so their relative residual)
+    let worst = around(sys, at)
+        .iter()
+        .map(|z| derivative_at(sys, mode, t, z).residual)
+        .fold(0.0, f64::max);
+    let rounding = worst <= ROUNDING_LEVEL;
+    let why = if rounding {
+        format!(
+            "V' + W is not identically 0 on this path, but by at most {worst:.1e} relative at the proof point and around it: the size of rounding. A constant the identity needs exactly is formed in f64 (for example T::c(a * b)); formed in the scalar (T::c(a) * T::c(b)) it proves"
+        )
+    } else {
+        format!(
+            "V' + W is not identically 0 on this path (exactly, at a random point); at the proof point V' = {:.6e}, -W = {:.6e}, relative residual {:.2e}",
+            s.vdot, -s.w, s.residual
+        )
+    };
+    (why, rounding)
+}
+
+/// The largest relative residual of `nu' = A(sigma) nu` in `f64` at `z`, row by row
+/// against the row's own scale.
+fn structure_residual<S: Structured>(sys: &S, mode: &S::Mode, t: f64, z: &[f64], st: &ErrorStructure) -> f64 {
+    let b = sys.behavior_of(mode);
+    let mut f = vec![0.0; z.len()];
+    sys.field(mode, t, z, &mut f);
+    let zd: Vec<Dual64> = z.iter().zip(&f).map(|(&x, &dx)| Dual64::new(x, dx)).collect();
+    let nu_dot: Vec<f64> = sys.errors(b, &zd).iter().map(|d| d.eps).collect();
+    let nu = sys.errors(b, z);
+    let a = st.matrix_at(&sys.sigma(b, z));
+    a.iter()
+        .zip(&nu_dot)
+        .map(|(row, d)| {
+            let predicted: f64 = row.iter().zip(&nu).map(|(x, v)| x * v).sum();
+            let scale = d.abs() + row.iter().zip(&nu).map(|(x, v)| (x * v).abs()).sum::<f64>();
+            if scale > 0.0 {
+                (predicted - d).abs() / scale
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Whether a refuted structure is refuted at the size of rounding only (see
+/// [`identity_failure`]).
+pub fn structure_at_rounding<S: Structured>(sys: &S, mode: &S::Mode, t: f64, at: &[f64], st: &ErrorStructure) -> Option<f64> {
+    let worst = around(sys, at)
+        .iter()
+        .map(|z| structure_residual(sys, mode, t, z, st))
+        .fold(0.0, f64::max);
+    (worst <= ROUNDING_LEVEL).then_some(worst)
 }
 
 /// `nu` and its Jacobian `N = d nu / dz` at `z`.

@@ -92,12 +92,15 @@ pub struct Tape {
     state: u64,
     fresh: HashMap<(Fresh, u64, u64), u64>,
     constants: HashMap<u64, Option<u64>>,
+    rationals: HashMap<u64, u64>,
     /// Where the code read a value to decide, and what it read.
     pub reads: BTreeMap<Site, Reads>,
     /// Where it divided by a value that is 0 at the point (the point is then drawn again).
     pub zero_divisions: Vec<Site>,
     /// Functions the proof does not model, and where the code called them.
     pub unmodelled: BTreeMap<Site, &'static str>,
+    /// Where the code said it approximates (see [`crate::real::Real::approximation`]).
+    pub approximations: BTreeMap<Site, &'static str>,
     /// How many fresh indeterminates it drew.
     pub fresh_count: usize,
 }
@@ -186,6 +189,27 @@ pub fn constant(x: f64) -> Option<u64> {
     })
 }
 
+/// `q mod p`, `None` where `p` divides its denominator.
+pub fn field_element(q: &cfbs_kernel::rational::Q, p: u64) -> Option<u64> {
+    use num_bigint::BigInt;
+    let r = |n: &BigInt| -> u64 { u64::try_from(((n % BigInt::from(p)) + BigInt::from(p)) % BigInt::from(p)).unwrap_or(0) };
+    modp::inv(r(q.denom()), p).map(|d| modp::mul(r(q.numer()), d, p))
+}
+
+/// The field element of the rational `q` that the constant `x` stands for
+/// ([`crate::real::Real::exactly`]), cached by `x`; 0 outside an evaluation.
+pub fn rational(x: f64, q: &cfbs_kernel::rational::Q) -> u64 {
+    TAPE.with(|t| {
+        let mut t = t.borrow_mut();
+        let Some(tape) = t.as_mut() else { return 0 };
+        let p = tape.prime;
+        *tape
+            .rationals
+            .entry(x.to_bits())
+            .or_insert_with(|| field_element(q, p).unwrap_or(0))
+    })
+}
+
 /// Notes that the code read `value` at `site` to decide.
 pub fn read(site: Site, value: f64) {
     TAPE.with(|t| {
@@ -216,6 +240,15 @@ pub fn unmodelled(site: Site, name: &'static str) {
     TAPE.with(|t| {
         if let Some(tape) = t.borrow_mut().as_mut() {
             tape.unmodelled.insert(site, name);
+        }
+    });
+}
+
+/// Notes that the code takes a branch it says approximates.
+pub fn approximation(site: Site, what: &'static str) {
+    TAPE.with(|t| {
+        if let Some(tape) = t.borrow_mut().as_mut() {
+            tape.approximations.insert(site, what);
         }
     });
 }
