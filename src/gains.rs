@@ -15,6 +15,28 @@ pub fn parse(text: &str) -> Result<GainSet, FieldError> {
     crate::derivations::from_toml(text)
 }
 
+/// A gains file's text from its canonical form (every exact decimal written as a number):
+/// what a vehicle flies a certificate's gains as ([`crate::vehicle::Vehicle::code_proofs`]).
+pub fn canonical_text(canonical: &serde_json::Value) -> String {
+    fn value(v: &serde_json::Value) -> Option<toml::Value> {
+        Some(match v {
+            serde_json::Value::String(s) => match crate::kernel::rational::parse(s) {
+                Some(q) if !s.contains('/') => toml::Value::Float(to_f64(&q)),
+                _ => toml::Value::String(s.clone()),
+            },
+            serde_json::Value::Bool(b) => toml::Value::Boolean(*b),
+            serde_json::Value::Number(n) => toml::Value::Float(n.as_f64()?),
+            serde_json::Value::Array(a) => toml::Value::Array(a.iter().filter_map(value).collect()),
+            serde_json::Value::Object(o) => toml::Value::Table(o.iter().filter_map(|(k, x)| Some((k.clone(), value(x)?))).collect()),
+            serde_json::Value::Null => return None,
+        })
+    }
+    match value(canonical) {
+        Some(toml::Value::Table(t)) => toml::to_string(&t).unwrap_or_default(),
+        _ => String::new(),
+    }
+}
+
 /// The planner's dwell in seconds, for the simulator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DwellSpec {

@@ -203,15 +203,58 @@ impl Registry {
         certify::read_gains(path, &self.derivations())
     }
 
-    /// Reads the gains file at `path` and certifies it.
+    /// Reads the gains file at `path` and certifies it, with the claims proved through the
+    /// code of every vehicle that has a table there ([`Vehicle::code_proofs`]).
     pub fn certify_file(&self, path: &Path) -> Result<Certificate, CertifyError> {
-        Ok(certify::certify_gains(&self.read_gains(path)?))
+        let g = self.read_gains(path)?;
+        Ok(self.certify(&g))
+    }
+
+    /// Certifies gains read by [`Registry::read_gains`], with the claims proved through the
+    /// code of every vehicle that has a table there.
+    pub fn certify(&self, g: &Gains) -> Certificate {
+        let proofs = self.code_proofs(&g.canonical);
+        let code = |system: &str, behavior: &str| {
+            proofs
+                .iter()
+                .find(|c| c.system == system && c.behavior == behavior)
+                .and_then(crate::vehicle::CodeClaimProof::evidence)
+        };
+        certify::certify_with_code(&g.canonical, &g.systems, &code)
+    }
+
+    /// Every vehicle's proofs through the code under the gains `canonical` (canonical form).
+    fn code_proofs(&self, canonical: &serde_json::Value) -> Vec<crate::vehicle::CodeClaimProof> {
+        let text = crate::gains::canonical_text(canonical);
+        self.vehicles.iter().flat_map(|v| v.code_proofs(&text)).collect()
     }
 
     /// Re-checks a certificate with every vehicle's derivations, against the gains file
-    /// `gains` when given.
+    /// `gains` when given; and, for each behavior a vehicle proves through its code, runs
+    /// that code again: the certificate must hold its code claims, with the evidence the
+    /// code gives (the kernel checks the evidence; only the code can say it is the code's).
     pub fn check(&self, cert: &Certificate, gains: Option<&Gains>) -> CheckReport {
-        certify::check_with(cert, gains.map(|g| &g.canonical), &self.derivations())
+        let mut report = certify::check_with(cert, gains.map(|g| &g.canonical), &self.derivations());
+        if !report.problems.is_empty() {
+            return report;
+        }
+        for c in self.code_proofs(&cert.gains) {
+            let Some(ev) = c.evidence() else { continue };
+            let want = ev.to_json();
+            for kind in [
+                crate::kernel::claim::ClaimKind::CodeStructure,
+                crate::kernel::claim::ClaimKind::CodeIdentity,
+            ] {
+                let id = format!("{}/{}/{}", c.system, c.behavior, kind.name());
+                let reason = match cert.claim(&id) {
+                    None => "missing: the vehicle's code proves it (cfbs certify writes it)".to_string(),
+                    Some(r) if r.evidence != want => "the evidence is not what the vehicle's code gives at its proof points".to_string(),
+                    Some(_) => continue,
+                };
+                report.problems.push(crate::kernel::certificate::Problem { at: id, reason });
+            }
+        }
+        report
     }
 }
 

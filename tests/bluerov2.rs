@@ -99,12 +99,12 @@ fn the_certificate_proves_every_claim_and_is_rechecked_exactly() {
     let gains = cfbs::Registry::builtin()
         .read_gains(Path::new("scenarios/gains/bluerov2.toml"))
         .unwrap();
-    let cert = cfbs::certify::certify_gains(&gains);
+    let cert = cfbs::Registry::builtin().certify(&gains);
     cert.assert_proved();
     assert_eq!(
         cert.claims.len(),
-        20,
-        "per behavior: structure, six integral loops, error rate, dissipation; switching; zeno"
+        24,
+        "per behavior: structure, six integral loops, error rate, dissipation; switching; zeno; per behavior its two claims through the code"
     );
     let report = cfbs::Registry::builtin().check(&cert, Some(&gains));
     assert!(report.passed(), "{:?}", report.problems);

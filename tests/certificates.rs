@@ -77,7 +77,13 @@ fn the_committed_certificate_rechecks_and_regenerates_the_same() {
     let file: Certificate = read(&std::fs::read("proofs/certificates/paper.json").unwrap()).unwrap();
     let report = check(&file, Some(&paper()));
     assert!(report.passed(), "{:?}", report.problems);
-    let mut fresh = serde_json::to_value(certify(&paper())).unwrap();
+    // the registry's (cfbs certify's): with the claims proved through the code
+    let mut fresh = serde_json::to_value(
+        cfbs::Registry::builtin()
+            .certify_file(std::path::Path::new("scenarios/gains/paper.toml"))
+            .unwrap(),
+    )
+    .unwrap();
     let mut old = committed();
     // solver notes hold timings; everything else must be identical
     for v in [&mut fresh, &mut old] {

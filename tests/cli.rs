@@ -267,7 +267,11 @@ fn a_certificate_can_go_to_standard_output() {
     assert!(!dir.join("-").exists());
     assert!(String::from_utf8_lossy(&out.stderr).contains("claims proved"));
     let cert: Value = serde_json::from_slice(&out.stdout).expect("the certificate on standard output");
-    assert_eq!(cert["claims"].as_array().unwrap().len(), 36);
+    assert_eq!(
+        cert["claims"].as_array().unwrap().len(),
+        46,
+        "36, and two through the code per behavior"
+    );
     std::fs::write(dir.join("c.json"), &out.stdout).unwrap();
     let check = cfbs(&["check", dir.join("c.json").to_str().unwrap()]);
     assert_eq!(check.status.code(), Some(0), "{}", String::from_utf8_lossy(&check.stdout));
@@ -282,7 +286,7 @@ fn check_writes_its_verdicts_as_json() {
     assert_eq!(out.status.code(), Some(0));
     let v: Value = serde_json::from_slice(&out.stdout).expect("JSON on standard output");
     assert_eq!(v["passed"], true);
-    assert_eq!(v["proved"], 36);
+    assert_eq!(v["proved"], 46);
     let rate = v["claims"].as_array().unwrap().iter().find(|c| !c["rate"].is_null()).unwrap();
     let exact = rate["rate"]["exact"].as_str().unwrap();
     assert!(exact.contains('/'), "{exact}");

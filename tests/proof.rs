@@ -312,3 +312,89 @@ fn a_users_declaration_that_differs_from_its_code_is_refused() {
         }
     }
 }
+
+/// `cfbs certify` holds a proved code-structure and code-identity claim for every built-in
+/// behavior of the gains files; the kernel refuses values that break an identity and
+/// evidence that cannot decide; `cfbs check` runs the code again and refuses a certificate
+/// whose code claims are missing or whose values are not the code's.
+#[test]
+fn certificates_hold_the_proofs_through_the_code_and_check_them() {
+    use cfbs::kernel::verify::Verdict;
+    let registry = cfbs::Registry::builtin();
+    for (file, behaviors) in [
+        (
+            "scenarios/gains/paper.toml",
+            &["auv/B1", "auv/B2", "auv/B3", "second_order/B1", "second_order/B2"][..],
+        ),
+        ("scenarios/gains/bluerov2.toml", &["bluerov2/station", "bluerov2/track"][..]),
+    ] {
+        let t0 = std::time::Instant::now();
+        let cert = registry.certify_file(Path::new(file)).unwrap();
+        let made = t0.elapsed();
+        for b in behaviors {
+            for kind in ["code-structure", "code-identity"] {
+                let c = cert.claim(&format!("{b}/{kind}")).unwrap_or_else(|| panic!("{b}/{kind} missing"));
+                assert_eq!(c.verdict, Verdict::Proved, "{b}/{kind}: {}", c.detail);
+                assert!(c.detail.contains("modulo p ="), "{}", c.detail);
+            }
+        }
+        let t0 = std::time::Instant::now();
+        let report = registry.check(&cert, None);
+        eprintln!("{file}: certified in {made:?}, checked in {:?}", t0.elapsed());
+        assert!(report.passed(), "{:?}", report.problems);
+
+        let tampered = |edit: &dyn Fn(&mut serde_json::Value)| {
+            let mut v = serde_json::to_value(&cert).unwrap();
+            edit(&mut v);
+            let c: cfbs::certify::Certificate = serde_json::from_value(v).unwrap();
+            registry.check(&c, None)
+        };
+        let at =
+            |v: &mut serde_json::Value, id: &str| -> usize { v["claims"].as_array().unwrap().iter().position(|c| c["id"] == id).unwrap() };
+        let id = format!("{}/code-identity", behaviors[0]);
+        // a value off by one: the kernel refutes the claim
+        let r = tampered(&|v| {
+            let k = at(v, &id);
+            let w: u64 = v["claims"][k]["evidence"]["points"][0]["w"].as_str().unwrap().parse().unwrap();
+            v["claims"][k]["evidence"]["points"][0]["w"] = serde_json::Value::String((w ^ 1).to_string());
+        });
+        assert!(!r.passed() && r.problems.iter().any(|p| p.at == id), "{:?}", r.problems);
+        // self-consistent zeros: the kernel cannot decide on them
+        let r = tampered(&|v| {
+            let k = at(v, &id);
+            for p in v["claims"][k]["evidence"]["points"].as_array_mut().unwrap() {
+                for key in ["nu", "nu_dot", "sigma"] {
+                    for x in p[key].as_array_mut().unwrap() {
+                        *x = "0".into();
+                    }
+                }
+                for key in ["v", "v_dot", "w"] {
+                    p[key] = "0".into();
+                }
+            }
+        });
+        assert!(!r.passed(), "{:?}", r.problems);
+        // a code claim left out: the kernel has nothing to check, cfbs check runs the code
+        let r = tampered(&|v| {
+            let k = at(v, &id);
+            v["claims"].as_array_mut().unwrap().remove(k);
+        });
+        assert!(
+            r.problems.iter().any(|p| p.at == id && p.reason.starts_with("missing")),
+            "{:?}",
+            r.problems
+        );
+        assert!(cfbs::certify::check_with(
+            &serde_json::from_value({
+                let mut v = serde_json::to_value(&cert).unwrap();
+                let k = at(&mut v, &id);
+                v["claims"].as_array_mut().unwrap().remove(k);
+                v
+            })
+            .unwrap(),
+            None,
+            &registry.derivations()
+        )
+        .passed());
+    }
+}

@@ -91,6 +91,18 @@ pub fn certify(g: &GainSet) -> Certificate {
 /// systems as well as the built-in ones. [`check_with`] re-checks the result given the
 /// same derivations.
 pub fn certify_systems(canonical: &Value, systems: &[SystemClaims]) -> Certificate {
+    certify_with_code(canonical, systems, &|_, _| None)
+}
+
+/// [`certify_systems`] with the claims proved through the code ([`crate::kernel::code`]) of
+/// each behavior `code` gives evidence for (its system's and behavior's names; the
+/// vehicle's code run by the caller, [`crate::vehicle::Vehicle::code_proofs`]), decided by
+/// the kernel like every other claim.
+pub fn certify_with_code(
+    canonical: &Value,
+    systems: &[SystemClaims],
+    code: &dyn Fn(&str, &str) -> Option<crate::kernel::code::CodeEvidence>,
+) -> Certificate {
     let mut evidence: Vec<(Evidence, Value)> = Vec::new();
     let mut rate: Option<Evidence> = None;
     for s in statement::derive_systems(systems) {
@@ -100,7 +112,15 @@ pub fn certify_systems(canonical: &Value, systems: &[SystemClaims]) -> Certifica
         }
         evidence.push(found);
     }
-    Certificate::assemble_systems(canonical, systems, evidence, env!("CARGO_PKG_VERSION"))
+    let through_code = |s: &Statement| {
+        let behavior = s.id.behavior.as_ref()?;
+        let ev = code(s.id.system.as_str(), behavior.as_str())?;
+        Some((
+            Evidence::Code(ev),
+            json!({"method": "the behavior's closed-loop code evaluated over F_p at random points (cfbs proof)"}),
+        ))
+    };
+    Certificate::assemble_with_code(canonical, systems, evidence, through_code, env!("CARGO_PKG_VERSION"))
 }
 
 /// Why a gains file could not be certified.

@@ -14,11 +14,33 @@ pub const SECOND_ORDER_PAPER: &str = include_str!("../../scenarios/second_order_
 /// The default scenario `cfbs demo` runs: the AUV's triangle in the pool (sec. 5.2.1).
 pub const DEFAULT_SCENARIO: &str = include_str!("../../scenarios/auv_triangle.toml");
 
+/// The AUV's B3 over the pool bottom (sec. 5.3.1): where the certificates' proofs through
+/// the code find B3.
+pub const AUV_SURFACE: &str = include_str!("../../scenarios/auv_surface.toml");
+
+/// The BlueROV2 Heavy's lawn-mower survey: where the certificates' proofs through the code
+/// find the BlueROV2's behaviors.
+pub const BLUEROV2_SURVEY: &str = include_str!("../../scenarios/bluerov2_survey.toml");
+
 /// Files the embedded scenarios refer to, by their path relative to `scenarios/`.
-pub const EMBEDDED_FILES: [(&str, &str); 2] = [
+pub const EMBEDDED_FILES: [(&str, &str); 4] = [
     ("vehicles/cetus2.toml", include_str!("../../scenarios/vehicles/cetus2.toml")),
     ("gains/paper.toml", include_str!("../../scenarios/gains/paper.toml")),
+    (
+        "vehicles/bluerov2_heavy.toml",
+        include_str!("../../scenarios/vehicles/bluerov2_heavy.toml"),
+    ),
+    ("gains/bluerov2.toml", include_str!("../../scenarios/gains/bluerov2.toml")),
 ];
+
+/// The embedded files with `name` read as `text` instead: the files a built-in scenario
+/// flies another gains file with ([`Files::Memory`] of them).
+pub fn embedded_with(name: &str, text: &str) -> Vec<(String, String)> {
+    EMBEDDED_FILES
+        .iter()
+        .map(|(n, t)| (n.to_string(), if *n == name { text.to_string() } else { t.to_string() }))
+        .collect()
+}
 
 /// Where a scenario's referenced files (vehicle, gains) are read from.
 #[derive(Clone, Copy, Debug)]

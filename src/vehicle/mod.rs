@@ -55,6 +55,14 @@ pub trait Vehicle: Sync {
         Vec::new()
     }
 
+    /// The proofs through the code ([`crate::proof`]) of its behaviors flying the gains
+    /// file `gains` (its text), for the certificate's code claims: each behavior's nominal
+    /// loop at a proof point of the vehicle's own choosing. Empty by default, and for gains
+    /// without the vehicle's table.
+    fn code_proofs(&self, _gains: &str) -> Vec<CodeClaimProof> {
+        Vec::new()
+    }
+
     /// Whether its scenarios fly a gains file (`gains = "..."`), so that `cfbs regress` can
     /// fly them with another.
     fn flies_gains_file(&self) -> bool {
@@ -94,6 +102,92 @@ pub trait OwnChecks: Structured + Sized {
     fn own_checks(_m: &Mission<Self>, _trace: &Trace) -> Vec<crate::checks::CheckResult> {
         Vec::new()
     }
+}
+
+/// A behavior's proof through the code, for a certificate: which system (the gains table)
+/// and behavior it is of.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CodeClaimProof {
+    /// The system.
+    pub system: String,
+    /// The behavior.
+    pub behavior: String,
+    /// The proof.
+    pub proof: crate::proof::CodeProof,
+}
+
+impl CodeClaimProof {
+    /// The evidence a certificate carries for it ([`crate::kernel::code`]), or `None` for a
+    /// proof whose path the proof does not cover (an approximation, a function it does not
+    /// model: nothing to certify there).
+    pub fn evidence(&self) -> Option<crate::kernel::code::CodeEvidence> {
+        use crate::proof::Outcome;
+        let p = &self.proof;
+        let covered = |o: &Outcome| !matches!(o, Outcome::NotProved(_));
+        if p.points.is_empty() || !covered(&p.identity) || !p.structure.as_ref().is_some_and(covered) {
+            return None;
+        }
+        Some(crate::kernel::code::CodeEvidence {
+            prime: p.prime,
+            degree: u64::from(p.identity_degree.max(p.structure_degree)),
+            points: p
+                .points
+                .iter()
+                .map(|x| crate::kernel::code::PointValues {
+                    nu: x.nu.clone(),
+                    nu_dot: x.nu_dot.clone(),
+                    sigma: x.sigma.clone(),
+                    v: x.v,
+                    v_dot: x.v_dot,
+                    w: x.w,
+                })
+                .collect(),
+            decisions: p
+                .sites
+                .iter()
+                .map(|(s, r)| format!("{s} ({} reads, {} to {})", r.count, r.least, r.greatest))
+                .collect(),
+        })
+    }
+}
+
+/// The proofs through the code of each behavior of mission `m` (of system `system`) that
+/// one of its segments runs, for a certificate: the nominal loop at the mission's initial
+/// state with the segment's reset applied, moved by a tenth of the loop's perturbation
+/// scale (the first of a few seeded moves whose path the proof covers), from a seed of the
+/// system's and the behavior's names, so that `cfbs check` derives the same again.
+pub fn code_proofs<L: crate::system::Structured>(m: &Mission<L>, system: &str) -> Vec<CodeClaimProof> {
+    use crate::system::Behavior;
+    let nominal = m.system.nominal();
+    let scale: Vec<f64> = nominal.perturbation_scale().iter().map(|s| 0.1 * s).collect();
+    let name_seed = |s: &str| {
+        s.bytes()
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3))
+    };
+    let mut out: Vec<CodeClaimProof> = Vec::new();
+    for (k, seg) in m.planner.segments.iter().enumerate() {
+        let b = nominal.behavior_of(&seg.mode);
+        if out.iter().any(|c| c.behavior == b.name()) {
+            continue;
+        }
+        let t = 0.0;
+        let mut z = m.initial.clone();
+        nominal.reset(&seg.mode, t, &mut z);
+        let seed = crate::proof::seed_of(&[name_seed(system), name_seed(b.name())]);
+        let candidates: Vec<Vec<f64>> = (0..4).map(|j| crate::checks::perturbed_state(&z, &scale, 7 * k + j)).collect();
+        let proof = candidates
+            .iter()
+            .map(|at| crate::proof::prove(&nominal, &seg.mode, t, at, seed))
+            .find(|p| p.approximation.is_none());
+        if let Some(proof) = proof {
+            out.push(CodeClaimProof {
+                system: system.to_string(),
+                behavior: b.name().to_string(),
+                proof,
+            });
+        }
+    }
+    out
 }
 
 /// The built-in faults a vehicle's loop can take ([`Fault`]).

@@ -111,7 +111,37 @@ impl Certificate {
         evidence: Vec<(Evidence, Value)>,
         cfbs_version: &str,
     ) -> Certificate {
-        let statements = statement::derive_systems(systems);
+        Certificate::assemble(statement::derive_systems(systems), canonical, evidence, cfbs_version)
+    }
+
+    /// [`Certificate::assemble_systems`], then the claims proved through the code
+    /// ([`statement::derive_code`]) of each behavior `code` gives evidence for, with the
+    /// kernel's verdicts: a claim without evidence is left out (only the tool that runs a
+    /// vehicle's code can make it).
+    pub fn assemble_with_code(
+        canonical: &Value,
+        systems: &[SystemClaims],
+        evidence: Vec<(Evidence, Value)>,
+        code: impl Fn(&statement::Statement) -> Option<(Evidence, Value)>,
+        cfbs_version: &str,
+    ) -> Certificate {
+        let mut statements = statement::derive_systems(systems);
+        let mut evidence = evidence;
+        for s in systems.iter().flat_map(statement::derive_code) {
+            if let Some(e) = code(&s) {
+                statements.push(s);
+                evidence.push(e);
+            }
+        }
+        Certificate::assemble(statements, canonical, evidence, cfbs_version)
+    }
+
+    fn assemble(
+        statements: Vec<statement::Statement>,
+        canonical: &Value,
+        evidence: Vec<(Evidence, Value)>,
+        cfbs_version: &str,
+    ) -> Certificate {
         let (ev, notes): (Vec<Evidence>, Vec<Value>) = evidence.into_iter().unzip();
         let outcomes = verify::evaluate(&statements, &ev);
         let claims = statements
@@ -338,7 +368,15 @@ pub fn check_with(cert: &Certificate, gains_file: Option<&Value>, derivations: &
             ));
         }
     }
-    let statements = statement::derive_systems(&systems);
+    // the claims through the code are checked where the certificate holds them
+    let mut statements = statement::derive_systems(&systems);
+    let held: HashSet<&str> = cert.claims.iter().map(|c| c.id.as_str()).collect();
+    statements.extend(
+        systems
+            .iter()
+            .flat_map(statement::derive_code)
+            .filter(|s| held.contains(s.id.to_string().as_str())),
+    );
     let mut by_id: HashMap<&str, &ClaimRecord> = HashMap::with_capacity(cert.claims.len());
     for (k, r) in cert.claims.iter().enumerate() {
         if by_id.insert(r.id.as_str(), r).is_some() {

@@ -73,6 +73,10 @@ pub enum ClaimKind {
     Switching,
     /// No Zeno switching under the planner's dwell.
     Zeno,
+    /// The behavior's code has the declared structure ([`crate::code`]).
+    CodeStructure,
+    /// The behavior's code satisfies `V' + W = 0` ([`crate::code`]).
+    CodeIdentity,
 }
 
 impl ClaimKind {
@@ -90,6 +94,8 @@ impl ClaimKind {
             ClaimKind::Dissipation => "dissipation",
             ClaimKind::Switching => "switching",
             ClaimKind::Zeno => "zeno",
+            ClaimKind::CodeStructure => "code-structure",
+            ClaimKind::CodeIdentity => "code-identity",
         }
     }
 
@@ -102,6 +108,8 @@ impl ClaimKind {
             ClaimKind::Dissipation,
             ClaimKind::Switching,
             ClaimKind::Zeno,
+            ClaimKind::CodeStructure,
+            ClaimKind::CodeIdentity,
         ]
         .into_iter()
         .find(|k| k.name() == s)

@@ -22,8 +22,10 @@
 
 pub mod certificate;
 pub mod claim;
+pub mod code;
 pub mod envelope;
 pub mod gains;
+pub mod modp;
 pub mod rate;
 pub mod rational;
 pub mod statement;

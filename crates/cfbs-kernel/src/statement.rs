@@ -55,6 +55,14 @@ pub enum Subject {
         /// The planner's dwell from the gains, if given.
         dwell: Option<Dwell>,
     },
+    /// A behavior's code against its structure ([`crate::code`]): the structure itself
+    /// (code-structure) or `V' + W = 0` (code-identity).
+    Code {
+        /// The behavior's structure.
+        structure: ErrorStructure,
+        /// Which claim: the identity, else the structure.
+        identity: bool,
+    },
 }
 
 /// One derived claim.
@@ -141,6 +149,7 @@ impl Subject {
                 Some(d) => json!({ "min_dwell": q(&d.min_dwell), "hysteresis": q(&d.hysteresis) }),
                 None => json!({ "min_dwell": Value::Null }),
             },
+            Subject::Code { structure, .. } => structure_json(structure),
         }
     }
 }
@@ -266,4 +275,26 @@ pub fn derive_system(s: &SystemClaims) -> Vec<Statement> {
 /// Every claim about the systems, in their order.
 pub fn derive_systems(systems: &[SystemClaims]) -> Vec<Statement> {
     systems.iter().flat_map(derive_system).collect()
+}
+
+/// The claims proved through the code of one system's behaviors: per behavior its
+/// code-structure and code-identity claims ([`crate::code`]). Only the tool that runs the
+/// code makes them (`cfbs certify`), so a certificate may hold them or not: the kernel
+/// checks each it holds.
+pub fn derive_code(s: &SystemClaims) -> Vec<Statement> {
+    let mut out = Vec::new();
+    for b in &s.behaviors {
+        let name = b.behavior.as_str();
+        out.push(Statement {
+            id: ClaimId::of(&s.system, &b.behavior, ClaimKind::CodeStructure),
+            text: format!("{name}'s own code (its closed loop's field, errors and coefficients) has this structure: nu' = (-K + S(sigma)) nu and V = 1/2 nu^T P nu for every state on the path the code takes at its proof point, proved by evaluating the code over F_p"),
+            subject: Subject::Code { structure: b.structure.clone(), identity: false },
+        });
+        out.push(Statement {
+            id: ClaimId::of(&s.system, &b.behavior, ClaimKind::CodeIdentity),
+            text: format!("{name}'s own code satisfies V' + W = 0 (V' = nu^T P nu' along its field) for every state on the path the code takes at its proof point, proved by evaluating the code over F_p"),
+            subject: Subject::Code { structure: b.structure.clone(), identity: true },
+        });
+    }
+    out
 }

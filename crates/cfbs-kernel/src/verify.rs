@@ -69,6 +69,8 @@ pub enum Evidence {
         /// The gain on `|d_e|^2` (the integral errors).
         gamma_e: Q,
     },
+    /// The code's values at random points of `F_p` ([`crate::code`]).
+    Code(crate::code::CodeEvidence),
 }
 
 fn matrix_of(p: &QMatrix) -> Value {
@@ -91,6 +93,7 @@ impl Evidence {
             } => {
                 json!({"alpha": q(alpha), "eps": list(&aug.eps), "tau": list(&aug.tau), "gamma": q(gamma), "gamma_integral": q(gamma_e)})
             }
+            Evidence::Code(ev) => ev.to_json(),
         }
     }
 
@@ -100,6 +103,9 @@ impl Evidence {
         let obj = v.as_object().ok_or_else(|| FieldError::new("evidence", "must be an object"))?;
         if obj.is_empty() {
             return Ok(Evidence::None);
+        }
+        if let Subject::Code { structure, .. } = subject {
+            return crate::code::CodeEvidence::from_json(obj, structure).map(Evidence::Code);
         }
         let keys: &[&str] = match subject {
             Subject::LinearRate { .. } => &["alpha", "p"],
@@ -474,6 +480,22 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                     .find(|(x, _)| x.id.system == s.id.system && x.id.kind == ClaimKind::Switching)
                     .map(|(_, o)| o);
                 zeno(dwell.as_ref(), s.id.system.as_str(), sw)
+            }
+            (Subject::Code { .. }, Evidence::None) => {
+                Outcome::undecided("the certificate offers no values of the code (only running the code gives them: cfbs certify)")
+            }
+            (Subject::Code { structure, identity }, Evidence::Code(ev)) => {
+                let (verdict, detail) = match crate::code::verdict(structure, ev, *identity) {
+                    crate::code::Decided::Proved(d) => (Verdict::Proved, d),
+                    crate::code::Decided::Refuted(d) => (Verdict::Refuted, d),
+                    crate::code::Decided::Undecided(d) => (Verdict::Undecided, d),
+                };
+                Outcome {
+                    verdict,
+                    detail,
+                    rate: None,
+                    gain: None,
+                }
             }
             (_, _) => Outcome::undecided("the evidence is not of the kind this claim takes"),
         };

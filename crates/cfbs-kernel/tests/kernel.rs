@@ -712,7 +712,11 @@ fn the_reader_has_limits_and_the_report_counts() {
     assert_eq!(check(&many, None).problems.len(), certificate::MAX_CLAIMS - 1 + 35);
     let c = committed();
     let r = check(&c, None);
-    assert_eq!((r.proved(), r.claims.len(), r.problems.len()), (36, 36, 0));
+    assert_eq!(
+        (r.proved(), r.claims.len(), r.problems.len()),
+        (46, 46, 0),
+        "36, and two through the code per behavior"
+    );
     assert!(r.passed());
     assert!(c.all_proved());
     c.assert_proved();
@@ -723,7 +727,7 @@ fn the_reader_has_limits_and_the_report_counts() {
     assert!(!bad.all_proved());
     assert!(std::panic::catch_unwind(|| bad.assert_proved()).is_err());
     let r = check(&bad, None);
-    assert_eq!(r.proved(), 36);
+    assert_eq!(r.proved(), 46);
     assert!(!r.passed());
     assert!(r.problems[0].reason.starts_with("recorded as Refuted, the kernel finds Proved"));
     let mut unreadable = c.clone();

@@ -71,7 +71,7 @@ fn rescaled(f: &str) -> Value {
                     gamma,
                     gamma_e,
                 },
-                Evidence::None => Evidence::None,
+                other => other,
             };
             (e, Value::Null)
         })
@@ -121,9 +121,13 @@ fn tampered_certificates_never_check() {
                 });
             }
         }
-        push(format!("{id} missing"), &|v| {
-            claims(v).remove(i);
-        });
+        // (a claim through the code is only made by a tool that runs the code: the kernel
+        // checks those a certificate holds, and cfbs check asks for them, tests/proof.rs)
+        if !id.contains("/code-") {
+            push(format!("{id} missing"), &|v| {
+                claims(v).remove(i);
+            });
+        }
         push(format!("{id} duplicated"), &|v| {
             let c = claims(v)[i].clone();
             claims(v).push(c);

@@ -34,6 +34,23 @@ impl Vehicle for Auv {
         vec![&crate::derivations::auv::Auv]
     }
 
+    /// B1 and B2 in the default triangle, B3 over the pool bottom, flying `gains`.
+    fn code_proofs(&self, gains: &str) -> Vec<crate::vehicle::CodeClaimProof> {
+        let files = crate::scenario::embedded_with("gains/paper.toml", gains);
+        let mut out: Vec<crate::vehicle::CodeClaimProof> = Vec::new();
+        for text in [crate::scenario::DEFAULT_SCENARIO, crate::scenario::AUV_SURFACE] {
+            let Ok(s) = from_toml(text).and_then(|raw| scenario::build(raw, Files::Memory(&files))) else {
+                return Vec::new();
+            };
+            for c in crate::vehicle::code_proofs(&s.mission, crate::derivations::auv::Auv.system()) {
+                if !out.iter().any(|o| o.behavior == c.behavior) {
+                    out.push(c);
+                }
+            }
+        }
+        out
+    }
+
     fn flies_gains_file(&self) -> bool {
         true
     }

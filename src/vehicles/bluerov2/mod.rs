@@ -33,6 +33,15 @@ impl Vehicle for BlueRov2 {
         vec![&claims::Claims]
     }
 
+    /// Both behaviors in the shipped survey, flying `gains`.
+    fn code_proofs(&self, gains: &str) -> Vec<crate::vehicle::CodeClaimProof> {
+        let files = crate::scenario::embedded_with("gains/bluerov2.toml", gains);
+        match from_toml(crate::scenario::BLUEROV2_SURVEY).and_then(|raw| scenario::build(raw, Files::Memory(&files))) {
+            Ok(s) => crate::vehicle::code_proofs(&s.mission, claims::Claims.system()),
+            Err(_) => Vec::new(),
+        }
+    }
+
     fn flies_gains_file(&self) -> bool {
         true
     }

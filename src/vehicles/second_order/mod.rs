@@ -26,4 +26,32 @@ impl Vehicle for SecondOrder {
     fn derivations(&self) -> Vec<&'static dyn Derivation> {
         vec![&crate::derivations::second_order::SecondOrder]
     }
+
+    /// Both behaviors in the paper's mission, with its `[b1]` and `[b2]` tables those of
+    /// the gains' `[second_order]`.
+    fn code_proofs(&self, gains: &str) -> Vec<crate::vehicle::CodeClaimProof> {
+        let system = crate::derivations::second_order::SecondOrder.system();
+        let (Ok(g), Ok(mut paper)) = (
+            gains.parse::<toml::Table>(),
+            crate::scenario::SECOND_ORDER_PAPER.parse::<toml::Table>(),
+        ) else {
+            return Vec::new();
+        };
+        let Some(table) = g.get(system).and_then(toml::Value::as_table) else {
+            return Vec::new();
+        };
+        for b in ["b1", "b2"] {
+            if let Some(x) = table.get(b) {
+                paper.insert(b.into(), x.clone());
+            }
+        }
+        match toml::to_string(&paper)
+            .map_err(|e| FieldError::new("(gains)", e.to_string()))
+            .and_then(|t| from_toml(&t))
+            .and_then(scenario::build)
+        {
+            Ok(s) => crate::vehicle::code_proofs(&s.mission, system),
+            Err(_) => Vec::new(),
+        }
+    }
 }

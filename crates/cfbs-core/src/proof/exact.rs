@@ -22,9 +22,9 @@
 //! the proof does not model is recorded, and the proof then fails.
 
 use super::degree::Degree;
-use super::modp;
 use super::tape::{self, Fresh, Site};
 use crate::real::Real;
+use cfbs_kernel::modp;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign};
 use std::panic::Location;
 

@@ -33,7 +33,7 @@
 pub mod constant;
 pub mod degree;
 pub mod exact;
-pub mod modp;
+pub use cfbs_kernel::modp;
 mod naming;
 pub mod tape;
 
@@ -151,7 +151,7 @@ struct FieldStructure {
 
 #[allow(clippy::needless_range_loop)] // (a matrix's entries by row and column)
 fn field_structure(st: &ErrorStructure, p: u64) -> Option<FieldStructure> {
-    let q = |x: &cfbs_kernel::rational::Q| tape::field_element(x, p);
+    let q = |x: &cfbs_kernel::rational::Q| modp::of_rational(x, p);
     let n = st.p.len();
     let mut base = vec![vec![0; n]; n];
     for i in 0..n {

@@ -4,7 +4,7 @@
 //! model. Thread-local, so that the scalar stays `Copy`; [`record`] sets one up around an
 //! evaluation and returns what it recorded.
 
-use super::modp;
+use cfbs_kernel::modp;
 use std::cell::{Cell, RefCell};
 use std::collections::{BTreeMap, HashMap};
 use std::panic::Location;
@@ -189,13 +189,6 @@ pub fn constant(x: f64) -> Option<u64> {
     })
 }
 
-/// `q mod p`, `None` where `p` divides its denominator.
-pub fn field_element(q: &cfbs_kernel::rational::Q, p: u64) -> Option<u64> {
-    use num_bigint::BigInt;
-    let r = |n: &BigInt| -> u64 { u64::try_from(((n % BigInt::from(p)) + BigInt::from(p)) % BigInt::from(p)).unwrap_or(0) };
-    modp::inv(r(q.denom()), p).map(|d| modp::mul(r(q.numer()), d, p))
-}
-
 /// The field element of the rational `q` that the constant `x` stands for
 /// ([`crate::real::Real::exactly`]), cached by `x`; 0 outside an evaluation.
 pub fn rational(x: f64, q: &cfbs_kernel::rational::Q) -> u64 {
@@ -206,7 +199,7 @@ pub fn rational(x: f64, q: &cfbs_kernel::rational::Q) -> u64 {
         *tape
             .rationals
             .entry(x.to_bits())
-            .or_insert_with(|| field_element(q, p).unwrap_or(0))
+            .or_insert_with(|| modp::of_rational(q, p).unwrap_or(0))
     })
 }
 

@@ -1,7 +1,12 @@
-//! Arithmetic modulo a prime below `2^62`: the field the code is evaluated over.
+//! Arithmetic modulo a prime below `2^62`: the field cfbs's proofs through the code
+//! evaluate the code over, and in which the kernel re-checks their evidence
+//! ([`crate::code`]).
 //!
 //! The prime is drawn per proof ([`prime_at_least`] of a hashed seed), so that no fixed
 //! modulus can divide every coefficient of a polynomial that is not zero.
+
+use crate::rational::Q;
+use num_bigint::BigInt;
 
 /// `a + b mod p` (`a, b < p < 2^62`).
 #[inline]
@@ -71,6 +76,13 @@ pub fn inv(a: u64, p: u64) -> Option<u64> {
 /// `x mod p` of a signed integer.
 pub fn from_i128(x: i128, p: u64) -> u64 {
     x.rem_euclid(p as i128) as u64
+}
+
+/// `q mod p`, `None` where `p` divides its denominator.
+pub fn of_rational(q: &Q, p: u64) -> Option<u64> {
+    let m = BigInt::from(p);
+    let r = |n: &BigInt| -> u64 { u64::try_from(((n % &m) + &m) % &m).unwrap_or(0) };
+    inv(r(q.denom()), p).map(|d| mul(r(q.numer()), d, p))
 }
 
 /// Whether `n < 2^64` is prime: Miller-Rabin with the first twelve primes as bases, which
