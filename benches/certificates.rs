@@ -15,9 +15,13 @@ fn benches(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("certify_paper_gains", |b| b.iter(|| certify(&gains).claims.len()));
     g.bench_function("check_paper_certificate", |b| b.iter(|| check(&cert, Some(&gains)).proved()));
-    g.bench_function("code_proofs_second_order", |b| b.iter(|| cfbs::vehicles::second_order::SecondOrder.code_proofs(&text).len()));
+    g.bench_function("code_proofs_second_order", |b| {
+        b.iter(|| cfbs::vehicles::second_order::SecondOrder.code_proofs(&text).len())
+    });
     g.bench_function("code_proofs_auv", |b| b.iter(|| cfbs::vehicles::auv::Auv.code_proofs(&text).len()));
-    g.bench_function("code_proofs_bluerov2", |b| b.iter(|| cfbs::vehicles::bluerov2::BlueRov2.code_proofs(&rov).len()));
+    g.bench_function("code_proofs_bluerov2", |b| {
+        b.iter(|| cfbs::vehicles::bluerov2::BlueRov2.code_proofs(&rov).len())
+    });
     g.finish();
 }
 

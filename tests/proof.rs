@@ -398,3 +398,39 @@ fn certificates_hold_the_proofs_through_the_code_and_check_them() {
         .passed());
     }
 }
+
+/// A loop that declares nothing can have its structure derived from its code: the user's
+/// surge loop gives `K = diag(2, 0)`, `S_0 = [[0, -Ki], [1, 0]]`, `P = diag(1, Ki)` exactly,
+/// and the second-order example's B1 gives what its derivation declares.
+#[test]
+fn a_structure_is_derived_from_the_code() {
+    use cfbs::kernel::rational::parse;
+    let q = |s: &str| parse(s).unwrap();
+    let m = surge::mission(99.0);
+    let mut z = m.initial.clone();
+    m.system.reset(&m.planner.segments[0].mode, 0.0, &mut z);
+    let z = cfbs::checks::perturbed_state(&z, &[0.1; 4], 1);
+    let st = cfbs::proof::derive_structure(&m.system, &m.planner.segments[0].mode, 0.0, &z, &["nu", "e"]).unwrap();
+    assert_eq!(st.k, vec![q("2"), q("0")]);
+    assert_eq!(st.constant, vec![vec![q("0"), q("-3/10")], vec![q("1"), q("0")]]);
+    assert_eq!(st.p, vec![q("1"), q("3/10")]);
+    assert!(cfbs::kernel::verify::structure_holds(&st).is_ok());
+
+    let scn = parse_scenario(SECOND_ORDER_PAPER, "paper").expect("the scenario reads");
+    let s = scn.get::<cfbs::vehicles::second_order::scenario::SecondOrderScenario>().unwrap();
+    let sys = s.mission.system.nominal();
+    let z = [0.3, -0.2, 0.1, 0.25, 0.05, -0.1, 0.02, 0.01];
+    let mode = &s.mission.planner.segments[0].mode;
+    let st = cfbs::proof::derive_structure(&sys, mode, 1.0, &z, &["nu1", "nu2", "e"]).unwrap();
+    assert_eq!(st, sys.structure(SecondOrderBehavior::B1));
+    // the wrong number of names, and a loop whose matrix depends on the state, are refused
+    assert!(cfbs::proof::derive_structure(&sys, mode, 1.0, &z, &["nu1"]).is_err());
+    let scn = load_scenario(Path::new("scenarios/auv_triangle.toml")).unwrap();
+    let a = scn.get::<cfbs::vehicles::auv::scenario::AuvScenario>().unwrap();
+    let auv = a.mission.system.nominal();
+    let z = proof_point(&auv, &a.mission, 1, 3.0);
+    let names: Vec<String> = auv.structure(cfbs::vehicles::auv::controller::AuvBehavior::B1).names;
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let e = cfbs::proof::derive_structure(&auv, &a.mission.planner.segments[1].mode, 3.0, &z, &names).unwrap_err();
+    assert!(e.contains("depends on the state"), "{e}");
+}

@@ -96,14 +96,16 @@ fn a_loop_slower_than_its_certificate_fails_iss_trace() {
     let st = named(&r, "structure_proof", "B1");
     assert_eq!(st.status, Status::Failed, "{}", st.summary);
     assert!(st.summary.contains("declared -3.000000, the code's -2.000000"), "{}", st.summary);
-    // at a rate it does have, the same run's bounds hold
+    // at a rate it does have, the same run's bounds hold, but the certificate stays refused:
+    // it is about the declared loop
     let r = robust::check(&m, &trace, &certs(3.0, 1.9));
+    let iss = named(&r, "iss_trace", "B1");
     assert!(
-        r.iter()
-            .filter(|c| c.name != "switching_iss" && c.name != "structure_proof")
-            .all(|c| c.passed),
-        "{r:#?}"
+        iss.summary.starts_with("the certificate is refused") && iss.summary.contains("within its ISS bound"),
+        "{}",
+        iss.summary
     );
+    assert_eq!(iss.status, Status::Failed);
 }
 
 #[test]

@@ -68,6 +68,17 @@ fn run_study(s: &YawScenario, out: Option<&Path>, period: f64) -> Result<RunRepo
             .map(|k| lyapunov_derivative::derivative_at(&m.system, mode, trace.t[k], trace.state(k)))
             .collect();
         checks_out.push(lyapunov_derivative::check(label, &samples, "states along the trace"));
+        // V' + W = 0 proved through the code at the run's middle (the one activation)
+        let seed = label.bytes().fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(u64::from(b)));
+        let proofs: Vec<_> = checks::code_proof::proof_points(m, &trace, &m.system, 1)[0]
+            .iter()
+            .filter_map(|candidates| {
+                checks::code_proof::prove_activation(candidates, |(segment, t, z)| {
+                    crate::proof::prove_identity(&m.system, &m.planner.segments[*segment].mode, *t, z, seed)
+                })
+            })
+            .collect();
+        checks_out.extend(checks::code_proof::identity_check(label, &proofs, None));
         let mut mono = trace_monotone::check(&trace, 0);
         mono.behavior = Some(label.to_string());
         checks_out.push(mono);

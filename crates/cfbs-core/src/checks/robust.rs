@@ -897,8 +897,38 @@ impl Evaluation {
                 }
             }
         }
-        out
+        refuse_where_the_code_differs(out)
     }
+}
+
+/// A behavior whose code does not have its declared structure (its `structure_proof`
+/// refuted) has no certificate: the dissipation inequality is about the declared loop, not
+/// the one that runs. Its robust checks fail, saying so, whatever they found.
+fn refuse_where_the_code_differs(out: Vec<CheckResult>) -> Vec<CheckResult> {
+    let refuted: Vec<(Option<String>, String)> = out
+        .iter()
+        .filter(|c| c.name == CheckId::StructureProof && c.fails())
+        .map(|c| (c.behavior.clone(), c.summary.clone()))
+        .collect();
+    out.into_iter()
+        .map(|r| match refuted.iter().find(|(b, _)| *b == r.behavior) {
+            Some((_, why)) if matches!(r.name, CheckId::IssTrace | CheckId::UltimateBound | CheckId::SwitchingIss) => {
+                let mut refused = CheckResult::new(
+                    r.name,
+                    r.behavior.clone(),
+                    false,
+                    format!(
+                        "the certificate is refused, since {why} (what this check found with it: {})",
+                        r.summary
+                    ),
+                    Vec::new(),
+                );
+                refused.figures = r.figures;
+                refused
+            }
+            _ => r,
+        })
+        .collect()
 }
 
 fn iss_trace(name: &str, c: &RobustCertificate, acts: &[(usize, Activation)], channels: &[&str]) -> CheckResult {

@@ -92,7 +92,7 @@ fn exact(x: f64) -> Q {
 
 /// The fraction of least denominator in `[lo, hi]` (`0 <= lo <= hi`), by continued
 /// fractions.
-fn simplest(lo: &Q, hi: &Q) -> Q {
+pub(super) fn simplest(lo: &Q, hi: &Q) -> Q {
     let fl = lo.floor();
     if &fl == lo {
         return fl;

@@ -32,6 +32,7 @@
 
 pub mod constant;
 pub mod degree;
+mod derive;
 pub mod exact;
 pub use cfbs_kernel::modp;
 mod naming;
@@ -411,8 +412,14 @@ pub fn prove_identity<S: ClosedLoop>(sys: &S, mode: &S::Mode, t: f64, at: &[f64]
 /// `nu' = (-K + S(sigma)) nu` and `V = 1/2 nu^T P nu` with the code's `nu` and `sigma`, on
 /// the same path. A refuted structure names the entry that differs and both values.
 pub fn prove<S: Structured>(sys: &S, mode: &S::Mode, t: f64, at: &[f64], seed: u64) -> CodeProof {
+    prove_against(sys, mode, t, at, seed, &sys.structure(sys.behavior_of(mode)))
+}
+
+/// [`prove`] against the structure `st` instead of the one the loop declares (a derived one,
+/// [`derive_structure`]).
+pub fn prove_against<S: Structured>(sys: &S, mode: &S::Mode, t: f64, at: &[f64], seed: u64, st: &ErrorStructure) -> CodeProof {
     let behavior = sys.behavior_of(mode);
-    let st = sys.structure(behavior);
+    let st = st.clone();
     let p = modp::prime_at_least(seed_of(&[seed, 0x5052_494d]));
     let mut proof = blank(behavior.name(), p, at);
     let Some(fs) = field_structure(&st, p) else {
@@ -460,4 +467,22 @@ pub fn prove_all<S: Structured>(sys: &S, points: &[(S::Mode, f64, Vec<f64>)], se
         .enumerate()
         .map(|(k, (mode, t, z))| prove(sys, mode, *t, z, seed_of(&[seed, k as u64])))
         .collect()
+}
+
+/// The structure of the behavior `mode` runs, derived from its code at the proof point
+/// `(t, at)`, for a loop that declares none: coordinates named `names` (as many as
+/// [`Structured::errors`] gives), `-K + S_0` the code's `nu'`-matrix at the state nearest
+/// `at` with `nu = 0` (its negated diagonal `K`), `P` from the code's `V` along each
+/// coordinate, every entry the simplest fraction within `1e-9` of what `f64` reads, and no
+/// state-dependent coefficients; returned only once proved exactly through the code
+/// ([`prove_against`]). `Err` says why there is none: the code's matrix depends on the state
+/// (declare its coefficients `sigma`), or the candidate is not the code's.
+pub fn derive_structure<S: Structured>(sys: &S, mode: &S::Mode, t: f64, at: &[f64], names: &[&str]) -> Result<ErrorStructure, String> {
+    let st = derive::candidate(sys, mode, t, at, names)?;
+    let proof = prove_against(sys, mode, t, at, seed_of(&[0x00de_717e, names.len() as u64]), &st);
+    match proof.structure {
+        Some(Outcome::Proved) => Ok(st),
+        Some(Outcome::Refuted(why) | Outcome::NotProved(why)) => Err(format!("the derived structure is not the code's: {why}")),
+        None => Err("not proved".into()),
+    }
 }

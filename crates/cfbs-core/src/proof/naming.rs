@@ -81,7 +81,7 @@ pub fn structure_at_rounding<S: Structured>(sys: &S, mode: &S::Mode, t: f64, at:
 }
 
 /// `nu` and its Jacobian `N = d nu / dz` at `z`.
-fn errors_jacobian<S: Structured>(sys: &S, b: S::Behavior, z: &[f64]) -> (DVector<f64>, DMatrix<f64>) {
+pub(super) fn errors_jacobian<S: Structured>(sys: &S, b: S::Behavior, z: &[f64]) -> (DVector<f64>, DMatrix<f64>) {
     let n = z.len();
     let nu = sys.errors(b, z);
     let mut jac = DMatrix::zeros(nu.len(), n);
@@ -100,7 +100,7 @@ fn errors_jacobian<S: Structured>(sys: &S, b: S::Behavior, z: &[f64]) -> (DVecto
 /// `nu(z0) = 0` (Gauss-Newton), `d nu' / dz = A N`, so `A = (d nu'/dz) N^T (N N^T)^-1`.
 /// Returns `A` and `sigma(z0)`, or `None` where `N` is not of full row rank or no such
 /// state is found.
-fn code_matrix<S: Structured>(sys: &S, mode: &S::Mode, t: f64, at: &[f64]) -> Option<(DMatrix<f64>, Vec<f64>)> {
+pub(super) fn code_matrix<S: Structured>(sys: &S, mode: &S::Mode, t: f64, at: &[f64]) -> Option<(DMatrix<f64>, Vec<f64>)> {
     let b = sys.behavior_of(mode);
     let mut z = at.to_vec();
     let (mut nu, mut jac) = errors_jacobian(sys, b, &z);
