@@ -353,6 +353,10 @@ mod backend {
             let mut enc = png::Encoder::new(&mut out, w, h);
             enc.set_color(png::ColorType::Rgb);
             enc.set_depth(png::BitDepth::Eight);
+            // a figure is white with a few colours: per-row filters and the best deflate level
+            // make it several times smaller than the defaults
+            enc.set_compression(png::Compression::Best);
+            enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
             let mut writer = enc.write_header().map_err(|e| OutputError::encode("PNG", e))?;
             writer.write_image_data(rgb).map_err(|e| OutputError::encode("PNG", e))?;
         }

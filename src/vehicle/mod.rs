@@ -130,18 +130,7 @@ impl CodeClaimProof {
         Some(crate::kernel::code::CodeEvidence {
             prime: p.prime,
             degree: u64::from(p.identity_degree.max(p.structure_degree)),
-            points: p
-                .points
-                .iter()
-                .map(|x| crate::kernel::code::PointValues {
-                    nu: x.nu.clone(),
-                    nu_dot: x.nu_dot.clone(),
-                    sigma: x.sigma.clone(),
-                    v: x.v,
-                    v_dot: x.v_dot,
-                    w: x.w,
-                })
-                .collect(),
+            points: p.points.clone(),
             decisions: p
                 .sites
                 .iter()

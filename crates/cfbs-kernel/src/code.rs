@@ -37,8 +37,8 @@ pub const MAX_SITES: usize = 512;
 /// Largest probability that a false claim passes every point, for the claim to be proved.
 pub const MAX_FAILURE_PROBABILITY: f64 = 1e-18;
 
-/// The code's values at one point, modulo the prime.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// The code's values at one point, modulo the prime (each the code's own, at the point).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct PointValues {
     /// `nu`.
     pub nu: Vec<u64>,

@@ -93,8 +93,8 @@ impl Exact {
         Exact::value_only(self.t, f64::NAN, self.dt)
     }
 
-    /// A fresh indeterminate `y` standing for `f(x)` with shadow `shadow` and derivative
-    /// `dy = slope * dx`, where `slope` is computed from `y` by `slope_of`.
+    /// A fresh indeterminate `y` standing for `f(x)` (the same argument `key`, the same `y`)
+    /// with shadow `shadow`, and the tangent `tangent(y)`: the chain rule of `f`.
     fn fresh_of(kind: Fresh, key: (u64, u64), shadow: f64, tangent: impl FnOnce(Exact) -> Exact) -> Exact {
         let y = tape::fresh(kind, key, |_| true);
         let base = Exact::value_only(y, shadow, Degree::INDETERMINATE);
@@ -106,11 +106,6 @@ impl Exact {
             dv: Degree::INDETERMINATE,
             dt: t.dv,
         }
-    }
-
-    /// `x * dx`-style tangent helper: `self`'s tangent as an expression.
-    fn dx(self) -> Exact {
-        self.tangent()
     }
 
     /// Records that the code read this value to decide, at the caller's site.
@@ -129,21 +124,21 @@ impl Exact {
     /// `e^x`: a fresh `y` with `dy = y dx`.
     fn exp_exact(self) -> Exact {
         let x = self;
-        Exact::fresh_of(Fresh::Exp, (x.v, 0), libm::exp(x.shadow), |y| y * x.dx())
+        Exact::fresh_of(Fresh::Exp, (x.v, 0), libm::exp(x.shadow), |y| y * x.tangent())
     }
 
     /// `ln x`: a fresh `y` with `dy = dx / x`.
     #[track_caller]
     fn ln_exact(self) -> Exact {
         let x = self;
-        Exact::fresh_of(Fresh::Ln, (x.v, 0), libm::log(x.shadow), |_| x.dx() / x)
+        Exact::fresh_of(Fresh::Ln, (x.v, 0), libm::log(x.shadow), |_| x.tangent() / x)
     }
 
     /// `sqrt x`: a fresh `y` with `dy = dx / 2y`.
     #[track_caller]
     fn sqrt_exact(self) -> Exact {
         let x = self;
-        Exact::fresh_of(Fresh::Sqrt, (x.v, 0), x.shadow.sqrt(), |y| x.dx() / (y + y))
+        Exact::fresh_of(Fresh::Sqrt, (x.v, 0), x.shadow.sqrt(), |y| x.tangent() / (y + y))
     }
 
     /// `atan2(self, x)`: a fresh `a` with `da = (x dy - y dx) / (x^2 + y^2)`.
@@ -151,7 +146,7 @@ impl Exact {
     fn atan2_exact(self, x: Exact) -> Exact {
         let y = self;
         Exact::fresh_of(Fresh::Atan2, (y.v, x.v), libm::atan2(y.shadow, x.shadow), |_| {
-            (x * y.dx() - y * x.dx()) / (x * x + y * y)
+            (x * y.tangent() - y * x.tangent()) / (x * x + y * y)
         })
     }
 
@@ -162,7 +157,7 @@ impl Exact {
             return self.unmodelled("powf with a varying exponent");
         }
         let x = self;
-        Exact::fresh_of(Fresh::Power, (x.v, n.v), libm::pow(x.shadow, n.shadow), |y| n * y * x.dx() / x)
+        Exact::fresh_of(Fresh::Power, (x.v, n.v), libm::pow(x.shadow, n.shadow), |y| n * y * x.tangent() / x)
     }
 
     fn one() -> Exact {
@@ -179,7 +174,7 @@ impl Exact {
         let (ss, cs) = libm::sincos(self.shadow);
         let sv = Exact::value_only(s, ss, Degree { num: 1, den: 2 });
         let cv = Exact::value_only(c, cs, Degree { num: 2, den: 2 });
-        let dx = self.dx();
+        let dx = self.tangent();
         let ds = cv * dx;
         let dc = -(sv * dx);
         (Exact { t: ds.v, dt: ds.dv, ..sv }, Exact { t: dc.v, dt: dc.dv, ..cv })

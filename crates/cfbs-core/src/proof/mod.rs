@@ -70,23 +70,7 @@ impl Outcome {
     }
 }
 
-/// What one trial point gives, modulo the prime: the numbers the kernel re-checks against
-/// the declared structure (each the code's own, at the point).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PointValues {
-    /// `nu` at the point.
-    pub nu: Vec<u64>,
-    /// `nu'` along the field.
-    pub nu_dot: Vec<u64>,
-    /// `sigma` at the point.
-    pub sigma: Vec<u64>,
-    /// `V`.
-    pub v: u64,
-    /// `V'` along the field.
-    pub v_dot: u64,
-    /// `W`.
-    pub w: u64,
-}
+pub use cfbs_kernel::code::PointValues;
 
 /// The proofs of one behavior at one proof point.
 #[derive(Clone, Debug, PartialEq, Serialize)]

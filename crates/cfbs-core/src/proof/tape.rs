@@ -80,8 +80,6 @@ pub enum Fresh {
     Ln,
     /// `x^n` for a non-integer constant `n`.
     Power,
-    /// An input of the loop the proof holds for every value of.
-    Input,
 }
 
 /// What an evaluation recorded.
