@@ -8,6 +8,7 @@ use crate::report::figures::Columns;
 use crate::report::plot::{draw, Panel, Style};
 use crate::report::OutputError;
 use crate::system::Behavior;
+use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::path::Path;
 
 fn envelope<B: Behavior>(c: &Columns<B>, title: &str, unit: &str, value: Vec<f64>, label: &str, sigma: &str, k: f64) -> Panel {
@@ -22,6 +23,10 @@ fn envelope<B: Behavior>(c: &Columns<B>, title: &str, unit: &str, value: Vec<f64
         ],
     }
 }
+
+/// The most degrees of freedom of one sensor's innovation (the LBL's four ranges, the DVL's
+/// four beams, and room).
+const MAX_DOF: usize = 16;
 
 /// Draws `navigation_errors.png`, `navigation_innovations.png` and
 /// `navigation_biases.png` into `dir`; returns the file names.
@@ -56,10 +61,35 @@ pub fn draw_navigation<B: Behavior>(dir: &Path, c: &Columns<B>) -> Result<Vec<St
                 .map(|v| if v < 1e300 { v } else { f64::NAN })
                 .collect();
             let dof = c.get(&format!("nav_dof_{}", s.name()));
+            // the 95 % point of chi-square at each row's degrees of freedom: a consistent
+            // filter's NIS lies under it at 95 % of its updates
+            let points: Vec<f64> = (0..=MAX_DOF)
+                .map(|m| match m {
+                    0 => f64::NAN,
+                    m => ChiSquared::new(m as f64).map_or(f64::NAN, |x| x.inverse_cdf(0.95)),
+                })
+                .collect();
+            let bound: Vec<f64> = dof
+                .iter()
+                .map(|&m| {
+                    if m >= 1.0 && m <= MAX_DOF as f64 {
+                        points[m as usize]
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
             Panel {
-                title: format!("{}: NIS of the last innovation, and its degrees of freedom", s.name()),
+                title: format!(
+                    "{}: NIS of the last innovation, its degrees of freedom, and chi-square's 95 % point",
+                    s.name()
+                ),
                 y_label: "NIS".into(),
-                series: vec![c.series("NIS", nis, Style::Actual), c.series("dof", dof, Style::Command)],
+                series: vec![
+                    c.series("NIS", nis, Style::Actual),
+                    c.series("dof", dof, Style::Command),
+                    c.series("chi-square 95 %", bound, Style::Limit),
+                ],
             }
         })
         .collect();
