@@ -68,7 +68,7 @@ pub fn prove_activation(candidates: &[ProofPoint], prove: impl Fn(&ProofPoint) -
 /// behavior without a proof point. `outside`: why a refuted identity is not the control
 /// law's (a loop judged with its departures, which has no nominal form), else `None`.
 pub fn identity_check(behavior: &str, proofs: &[CodeProof], outside: Option<&str>) -> Option<CheckResult> {
-    let c = judged(one(CheckId::IdentityProof, behavior, proofs, |p| Some(&p.identity))?);
+    let c = one(CheckId::IdentityProof, behavior, proofs, |p| Some(&p.identity))?;
     Some(match outside {
         Some(why) => c.outside(why),
         None => c,
@@ -87,18 +87,6 @@ pub fn structure_check(behavior: &str, proofs: &[CodeProof]) -> Option<CheckResu
         (Some(Outcome::Refuted(_)), _) | (_, Outcome::Proved | Outcome::NotProved(_)) => p.structure.as_ref(),
         (_, Outcome::Refuted(_)) => Some(&p.identity),
     })
-    .map(judged)
-}
-
-/// A proof that neither held nor was refuted (an approximating path at every candidate, a
-/// function the proof does not model) is reported, not judged: it is not a defect found.
-fn judged(c: CheckResult) -> CheckResult {
-    if c.passed || c.summary.contains("is refuted") {
-        c
-    } else {
-        let why = c.summary.clone();
-        c.outside(&why)
-    }
 }
 
 fn one(id: CheckId, behavior: &str, proofs: &[CodeProof], outcome: impl Fn(&CodeProof) -> Option<&Outcome>) -> Option<CheckResult> {
@@ -132,7 +120,7 @@ fn one(id: CheckId, behavior: &str, proofs: &[CodeProof], outcome: impl Fn(&Code
             ),
         ),
     };
-    Some(CheckResult::new(
+    let result = CheckResult::new(
         id,
         Some(behavior.to_string()),
         passed,
@@ -143,5 +131,11 @@ fn one(id: CheckId, behavior: &str, proofs: &[CodeProof], outcome: impl Fn(&Code
             (Figure::DEGREE_BOUND, degree.into()),
             (Figure::DECISION_SITES, sites.into()),
         ],
-    ))
+    );
+    // a proof that neither held nor was refuted (an approximating path at every candidate, a
+    // function the proof does not model) is reported, not judged: it is no defect found
+    Some(match (&refuted, &unproved) {
+        (None, Some(why)) => result.outside(why),
+        _ => result,
+    })
 }
