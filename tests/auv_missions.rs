@@ -129,13 +129,13 @@ fn stability(r: &RunReport) -> cfbs::report::RunVerdict {
 #[test]
 fn a_pitch_command_at_the_singularity_is_rejected_by_name() {
     let text = std::fs::read_to_string("scenarios/auv_attitude_legs.toml").unwrap().replacen(
-        "attitude = [0.0, -60.0]",
-        "attitude = [0.0, -90.0]",
+        "attitude_deg = [0.0, -60.0]",
+        "attitude_deg = [0.0, -90.0]",
         1,
     );
     let parse = |t: &str| cfbs::parse_scenario_with(t, "singular.toml", Files::Folder(Path::new("scenarios")));
     let err = parse(&text).unwrap_err();
-    assert_eq!(err.field, "segment[1].attitude[1]");
+    assert_eq!(err.field, "segment[1].attitude_deg[1]");
     assert!(err.reason.contains("singularity"), "{}", err.reason);
     let ok = std::fs::read_to_string("scenarios/auv_attitude_legs.toml").unwrap();
     let err = parse(&ok.replacen("speed = 0.3", "speed = -0.3", 1)).unwrap_err();

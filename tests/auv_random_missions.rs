@@ -43,7 +43,7 @@ fn leg() -> impl Strategy<Value = Leg> {
 fn mission_text(legs: &[Leg], start: [f64; 4], current: Option<[f64; 2]>) -> String {
     let mut s = format!(
         "example = \"auv\"\nvehicle = \"vehicles/cetus2.toml\"\ngains = \"random-gains.toml\"\nt_end = 150.0\ndt = 0.01\n\
-         [initial]\nposition = [{}, {}, {}]\nattitude = [0.0, 0.0, {}]\nintegral_errors = [0.01, 0.01, 0.002, 0.002, 0.002]\n\
+         [initial]\nposition = [{}, {}, {}]\nattitude_deg = [0.0, 0.0, {}]\nintegral_errors = [0.01, 0.01, 0.002, 0.002, 0.002]\n\
          [planner]\nmin_dwell = 2.0\nhysteresis = 0.2\n",
         start[0], start[1], start[2], start[3]
     );
@@ -54,13 +54,13 @@ fn mission_text(legs: &[Leg], start: [f64; 4], current: Option<[f64; 2]>) -> Str
         match l {
             Leg::B1 { to, speed, roll, pitch } => {
                 s += &format!(
-                    "[[segment]]\nbehavior = \"B1\"\nto = [{}, {}, {}]\nspeed = {speed}\nattitude = [{roll}, {pitch}]\n",
+                    "[[segment]]\nbehavior = \"B1\"\nto = [{}, {}, {}]\nspeed = {speed}\nattitude_deg = [{roll}, {pitch}]\n",
                     to[0], to[1], to[2]
                 )
             }
             Leg::B2 { depth, att, hold } => {
                 s += &format!(
-                    "[[segment]]\nbehavior = \"B2\"\nduration = {hold}\ndepth = {depth}\nattitude = [{}, {}, {}]\n",
+                    "[[segment]]\nbehavior = \"B2\"\nduration = {hold}\ndepth = {depth}\nattitude_deg = [{}, {}, {}]\n",
                     att[0], att[1], att[2]
                 )
             }

@@ -230,10 +230,10 @@ fn bad_bluerov2_files_name_their_field() {
     let e = parse(&text.replace("speed = 0.3", "speed = -0.3"));
     assert_eq!(e.field, "segment[1].speed");
     let e = parse(&text.replace(
-        "[initial]\npose = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]",
-        "[initial]\npose = [0.0, 0.0, 2.0, 45.0, 0.0, 0.0]",
+        "[initial]\npose_deg = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]",
+        "[initial]\npose_deg = [0.0, 0.0, 2.0, 45.0, 0.0, 0.0]",
     ));
-    assert_eq!(e.field, "initial.pose[3]");
+    assert_eq!(e.field, "initial.pose_deg[3]");
     assert!(e.reason.contains("envelope"));
     let e = parse(&text.replace(
         "behavior = \"track\"\nto = [20.0, 0.0, 2.0]",

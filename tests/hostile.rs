@@ -169,6 +169,7 @@ fn impossible_or_mis_united_values_are_refused_by_name() {
     let auv = read("scenarios/auv_triangle.toml");
     let rov = read("scenarios/bluerov2_survey.toml");
     let second = read("scenarios/second_order_paper.toml");
+    let field = read("scenarios/auv_triangle_field.toml");
     let sine = "depth = { kind = \"sine\", offset = 1.0, amplitude = 1.5, omega = 0.1 }";
     for (text, from, to, field, why) in [
         (&auv, "depth = 1.5", "depth = -1.5", "segment[0].depth", "above the water surface"),
@@ -197,16 +198,16 @@ fn impossible_or_mis_united_values_are_refused_by_name() {
         (&auv, "dt = 0.01", "dt = 0.1", "dt", "give dt <= 0.0833 s"),
         (
             &rov,
-            "pose = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\nintegral",
-            "pose = [0.0, 0.0, -2.0, 0.0, 0.0, 0.0]\nintegral",
-            "initial.pose[2]",
+            "pose_deg = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]\nintegral",
+            "pose_deg = [0.0, 0.0, -2.0, 0.0, 0.0, 0.0]\nintegral",
+            "initial.pose_deg[2]",
             "above the water",
         ),
         (
             &rov,
-            "duration = 10.0\npose = [0.0, 0.0, 2.0",
-            "duration = 10.0\npose = [0.0, 0.0, -0.1",
-            "segment[0].pose[2]",
+            "duration = 10.0\npose_deg = [0.0, 0.0, 2.0",
+            "duration = 10.0\npose_deg = [0.0, 0.0, -0.1",
+            "segment[0].pose_deg[2]",
             "above the water",
         ),
         (
@@ -218,12 +219,75 @@ fn impossible_or_mis_united_values_are_refused_by_name() {
         ),
         (&rov, "dt = 0.01", "dt = 0.2", "dt", "wn = 8 rad/s"),
         (&second, "dt = 1e-3", "dt = 0.05", "dt", "wn = 100 rad/s"),
+        (&auv, "thrust_limit = 100.0", "thrust_limit = 0.8", "thrust_limit", "not a fraction"),
+        (
+            &field,
+            "attitude_deg = 0.2",
+            "attitude_deg = 50.0",
+            "environment.noise.attitude_deg",
+            "<= 30 deg",
+        ),
+        (
+            &field,
+            "rate_deg = 0.1",
+            "rate_deg = 100.0",
+            "environment.noise.rate_deg",
+            "<= 90 deg/s",
+        ),
     ] {
         assert!(text.contains(from), "{from}");
         let e = parse(&text.replacen(from, to, 1)).unwrap_err();
         assert_eq!(e.field, field, "{to}: {e}");
         assert!(e.reason.contains(why), "{to}: {e}");
     }
+    // the referenced files in another unit: a rate limit in deg/s where rad/s is read, a
+    // mass in g, a displaced volume in litres
+    let in_files = |text: &str, name: &str, from: &str, to: &str| {
+        let original = cfbs::scenario::EMBEDDED_FILES.iter().find(|(n, _)| *n == name).unwrap().1;
+        assert!(original.contains(from), "{from}");
+        let files = cfbs::scenario::embedded_with(name, &original.replacen(from, to, 1));
+        parse_scenario_with(text, "v.toml", Files::Memory(&files)).unwrap_err()
+    };
+    for (text, name, from, to, field, why) in [
+        (
+            &auv,
+            "gains/paper.toml",
+            "limit = 0.17453292519943295",
+            "limit = 10.0",
+            "gains.auv.filters.rate[0].limit",
+            "10 deg/s is 0.174533 rad/s",
+        ),
+        (
+            &auv,
+            "vehicles/cetus2.toml",
+            "m = 117.02",
+            "m = 117020.0",
+            "vehicle.weight",
+            "a mass in g",
+        ),
+        (
+            &auv,
+            "vehicles/cetus2.toml",
+            "buoyancy = 1152.4437",
+            "buoyancy = 117.5",
+            "vehicle.buoyancy",
+            "0.102 times the weight",
+        ),
+        (
+            &rov,
+            "vehicles/bluerov2_heavy.toml",
+            "volume = 0.0134",
+            "volume = 13.4",
+            "vehicle.volume",
+            "litres",
+        ),
+    ] {
+        let e = in_files(text, name, from, to);
+        assert_eq!(e.field, field, "{to}: {e}");
+        assert!(e.reason.contains(why), "{to}: {e}");
+    }
+    let e = in_files(&rov, "gains/bluerov2.toml", "limit = 0.6, rate = 1.0", "limit = 30.0, rate = 1.0");
+    assert_eq!(e.field, "gains.bluerov2.filters.velocity[5].limit", "{e}");
     // within the bounds: at the surface, and a step under 1 / wn
     for (text, from, to) in [
         (&auv, "depth = 1.5", "depth = 0.0"),
@@ -252,8 +316,8 @@ fn huge_physical_numbers_are_refused_by_name() {
     let refused = [
         (start("position = [1e300, 0.0, 1.0]"), "initial.position[0]"),
         (start("velocity = [0.0, 0.0, 25.0]"), "initial.velocity[2]"),
-        (start("rates = [0.0, 1e10, 0.0]"), "initial.rates[1]"),
-        (start("attitude = [0.0, 0.0, 1e10]"), "initial.attitude[2]"),
+        (start("rates = [0.0, 1e10, 0.0]"), "initial.rates_deg[1]"),
+        (start("attitude = [0.0, 0.0, 1e10]"), "initial.attitude_deg[2]"),
         (
             triangle.replace(ints, "integral_errors = [1e300, 0.02, 0.005, 0.005, 0.005]"),
             "initial.integral_errors[0]",
@@ -281,11 +345,11 @@ fn huge_physical_numbers_are_refused_by_name() {
         (triangle.replace("t_end = 400.0\ndt = 0.01", "t_end = 1e300\ndt = 1e299"), "t_end"),
         (
             triangle.replacen(
-                "attitude = [0.0, 0.0, 0.0]",
-                "attitude = [0.0, 0.0, { kind = \"sine\", amplitude = 10.0, omega = 1e300 }]",
+                "attitude_deg = [0.0, 0.0, 0.0]",
+                "attitude_deg = [0.0, 0.0, { kind = \"sine\", amplitude = 10.0, omega = 1e300 }]",
                 1,
             ),
-            "segment[0].attitude[2].omega",
+            "segment[0].attitude_deg[2].omega",
         ),
     ];
     for (text, field) in refused {
@@ -466,12 +530,12 @@ fn a_vector_of_the_wrong_length_is_refused_not_cut() {
     assert!(e.field.contains("transponders"), "{e}");
     let rov = read("scenarios/bluerov2_survey.toml");
     let e = parse(&rov.replacen(
-        "pose = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]",
-        "pose = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0]",
+        "pose_deg = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]",
+        "pose_deg = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0]",
         1,
     ))
     .unwrap_err();
-    assert!(e.field.ends_with("pose"), "{e}");
+    assert!(e.field.ends_with("pose_deg"), "{e}");
     let vehicle =
         read("scenarios/vehicles/bluerov2_heavy.toml").replacen("inertia = [0.26, 0.23, 0.37]", "inertia = [0.26, 0.23, 0.37, 1.0]", 1);
     let files = vec![

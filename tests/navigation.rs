@@ -243,12 +243,12 @@ fn a_bad_navigation_table_is_refused_with_its_field_named() {
         (
             "seed = 5",
             "seed = 5\n[navigation.imu]\ngyro_bias = inf",
-            "navigation.imu.gyro_bias",
+            "navigation.imu.gyro_bias_deg",
         ),
         (
             "seed = 5",
             "seed = 5\n[navigation.dvl]\nbeam_angle = 95.0",
-            "navigation.dvl.beam_angle",
+            "navigation.dvl.beam_angle_deg",
         ),
         (
             "seed = 5",

@@ -14,8 +14,10 @@ pub struct Attitude {
     /// Sample rate (Hz).
     pub rate: f64,
     /// Roll and pitch noise (deg).
+    #[serde(rename = "roll_pitch_deg", alias = "roll_pitch")]
     pub roll_pitch: f64,
     /// Heading noise (deg).
+    #[serde(rename = "heading_deg", alias = "heading")]
     pub heading: f64,
     /// Probability a sample is lost.
     pub dropout: f64,
@@ -36,8 +38,8 @@ impl Attitude {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), FieldError> {
         super::sensor::positive_at_most("rate", self.rate, 1e4)?;
-        super::sensor::positive_at_most("roll_pitch", self.roll_pitch, 180.0)?;
-        super::sensor::positive_at_most("heading", self.heading, 180.0)?;
+        super::sensor::positive_at_most("roll_pitch_deg", self.roll_pitch, 180.0)?;
+        super::sensor::positive_at_most("heading_deg", self.heading, 180.0)?;
         super::sensor::probability("dropout", self.dropout)
     }
 

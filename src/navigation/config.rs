@@ -20,6 +20,7 @@ pub struct InitialError {
     /// Velocity (m/s).
     pub velocity: f64,
     /// Attitude (deg).
+    #[serde(rename = "attitude_deg", alias = "attitude")]
     pub attitude: f64,
 }
 
@@ -49,6 +50,7 @@ pub struct ConsistencyConfig {
     /// about 500 s (sec. 4.6).
     pub converge_within: f64,
     /// A gyro bias has converged once its estimate stays this close (deg/s).
+    #[serde(rename = "gyro_bias_tolerance_deg", alias = "gyro_bias_tolerance")]
     pub gyro_bias_tolerance: f64,
     /// An accelerometer bias has converged once its estimate stays this close (m/s^2).
     pub accel_bias_tolerance: f64,
@@ -128,7 +130,7 @@ impl NavigationConfig {
             l.validate().map_err(|e| within(e, "lbl"))?;
         }
         let i = &self.initial;
-        for (f, x) in [("position", i.position), ("velocity", i.velocity), ("attitude", i.attitude)] {
+        for (f, x) in [("position", i.position), ("velocity", i.velocity), ("attitude_deg", i.attitude)] {
             super::sensor::positive_at_most(f, x, 1e4).map_err(|e| within(e, "initial"))?;
         }
         if let Some(d) = self.seafloor_depth {
@@ -155,7 +157,7 @@ impl NavigationConfig {
         }
         for (f, x) in [
             ("converge_within", c.converge_within),
-            ("gyro_bias_tolerance", c.gyro_bias_tolerance),
+            ("gyro_bias_tolerance_deg", c.gyro_bias_tolerance),
             ("accel_bias_tolerance", c.accel_bias_tolerance),
         ] {
             super::sensor::positive_at_most(f, x, 1e9).map_err(|e| within(e, "checks"))?;

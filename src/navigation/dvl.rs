@@ -19,10 +19,12 @@ pub struct Dvl {
     /// Noise of each beam's velocity (m/s).
     pub sigma: f64,
     /// Angle of each beam from the body's down axis (deg).
+    #[serde(rename = "beam_angle_deg", alias = "beam_angle")]
     pub beam_angle: f64,
     /// Largest range along a beam with bottom lock (m).
     pub max_range: f64,
     /// Largest angle between a beam and the bottom's normal with bottom lock (deg).
+    #[serde(rename = "incidence_limit_deg", alias = "incidence_limit")]
     pub incidence_limit: f64,
     /// Probability a sample is lost.
     pub dropout: f64,
@@ -59,13 +61,13 @@ impl Dvl {
         super::sensor::positive_at_most("range_sigma", self.range_sigma, 1e3)?;
         if !(self.beam_angle > 0.0 && self.beam_angle < 90.0) {
             return Err(FieldError::new(
-                "beam_angle",
+                "beam_angle_deg",
                 format!("must be in (0, 90) deg, got {}", self.beam_angle),
             ));
         }
         if !(self.incidence_limit > 0.0 && self.incidence_limit <= 90.0) {
             return Err(FieldError::new(
-                "incidence_limit",
+                "incidence_limit_deg",
                 format!("must be in (0, 90] deg, got {}", self.incidence_limit),
             ));
         }

@@ -19,14 +19,17 @@ pub struct ImuConfig {
     /// Accelerometer noise density (m/s^2/sqrt(Hz)).
     pub accel_noise: f64,
     /// Gyro noise density (deg/s/sqrt(Hz)).
+    #[serde(rename = "gyro_noise_deg", alias = "gyro_noise")]
     pub gyro_noise: f64,
     /// Accelerometer bias random walk (m/s^2/sqrt(s)).
     pub accel_walk: f64,
     /// Gyro bias random walk (deg/s/sqrt(s)).
+    #[serde(rename = "gyro_walk_deg", alias = "gyro_walk")]
     pub gyro_walk: f64,
     /// Standard deviation of each accelerometer bias at the start (m/s^2).
     pub accel_bias: f64,
     /// Standard deviation of each gyro bias at the start (deg/s).
+    #[serde(rename = "gyro_bias_deg", alias = "gyro_bias")]
     pub gyro_bias: f64,
 }
 
@@ -52,11 +55,11 @@ impl ImuConfig {
     pub fn validate(&self) -> Result<(), FieldError> {
         for (field, x) in [
             ("accel_noise", self.accel_noise),
-            ("gyro_noise", self.gyro_noise),
+            ("gyro_noise_deg", self.gyro_noise),
             ("accel_walk", self.accel_walk),
-            ("gyro_walk", self.gyro_walk),
+            ("gyro_walk_deg", self.gyro_walk),
             ("accel_bias", self.accel_bias),
-            ("gyro_bias", self.gyro_bias),
+            ("gyro_bias_deg", self.gyro_bias),
         ] {
             nonnegative(field, x)?;
             if x > 1e3 {

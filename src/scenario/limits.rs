@@ -20,6 +20,14 @@ pub const MAX_CURRENT: f64 = 10.0;
 pub const MAX_ANGLE_DEG: f64 = 360.0;
 /// Angular rates (deg/s).
 pub const MAX_RATE_DEG: f64 = 720.0;
+/// The standard deviation of an attitude measurement's noise (deg): a compass or an
+/// attitude sensor worse than this measures nothing the controller could use.
+pub const MAX_ANGLE_NOISE_DEG: f64 = 30.0;
+/// The standard deviation of a rate measurement's noise (deg/s).
+pub const MAX_RATE_NOISE_DEG: f64 = 90.0;
+/// The least thrust limit (% of full): below it the vehicle has nothing to steer with,
+/// and a value such as `0.8` is a fraction written where a percentage is read.
+pub const MIN_THRUST_PERCENT: f64 = 1.0;
 /// Times: a run, a segment, a dwell, a window, a time constant (s): about 115 days.
 pub const MAX_TIME: f64 = 1e7;
 /// Angular frequencies of command signals (rad/s).
@@ -70,6 +78,51 @@ pub fn below_surface(field: &str, lowest: f64) -> Result<(), FieldError> {
     }
     Ok(())
 }
+
+/// A thrust limit (% of full thrust) within [`MIN_THRUST_PERCENT`, 100], else an error on
+/// `field` that says which side it left and what it looks like.
+pub fn thrust_percent(field: &str, x: f64) -> Result<f64, FieldError> {
+    let x = positive(field, x)?;
+    if x > 100.0 {
+        return Err(FieldError::new(field, format!("{} % is above full thrust", show(x))));
+    }
+    if x < MIN_THRUST_PERCENT {
+        return Err(FieldError::new(
+            field,
+            format!(
+                "{} % of full thrust leaves the vehicle nothing to steer with: it is a percentage (80 for 80 %), not a fraction",
+                show(x)
+            ),
+        ));
+    }
+    Ok(x)
+}
+
+/// How far a vehicle's buoyancy may be from its weight, and its weight from its mass
+/// times standard gravity: a factor of 2 either way. Underwater vehicles are trimmed near
+/// neutral; beyond it, a number is in another unit (a mass in g, a weight in kgf).
+pub const WEIGHT_FACTOR: (f64, f64) = (0.5, 2.0);
+
+/// Refuses `value` on `field` unless `value / reference` lies within [`WEIGHT_FACTOR`];
+/// the error names `reference` as `what` and ends with `hint`.
+pub fn near_weight(field: &str, value: f64, reference: f64, what: &str, hint: &str) -> Result<(), FieldError> {
+    let ratio = value / reference;
+    if !(ratio >= WEIGHT_FACTOR.0 && ratio <= WEIGHT_FACTOR.1) {
+        return Err(FieldError::new(
+            field,
+            format!(
+                "{} is {ratio:.3} times {what} ({}): a vehicle is trimmed within a factor of {} of it ({hint})",
+                show(value),
+                show(reference),
+                WEIGHT_FACTOR.1
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Standard gravity (m/s^2), the reference of a vehicle file's weight.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// The most `dt wn` a run may take for its fastest command filter of natural frequency
 /// `wn`: at least `2 pi` steps per filter period. RK4 is stable to `dt wn = 2.79`, but long

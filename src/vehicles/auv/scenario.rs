@@ -63,13 +63,13 @@ pub struct RawInitial {
     #[serde(default)]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub position: [f64; 3],
-    #[serde(default)]
+    #[serde(default, rename = "attitude_deg", alias = "attitude")]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub attitude: [f64; 3],
     #[serde(default)]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub velocity: [f64; 3],
-    #[serde(default)]
+    #[serde(default, rename = "rates_deg", alias = "rates")]
     #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub rates: [f64; 3],
     #[serde(default)]
@@ -116,11 +116,11 @@ fn tenth() -> f64 {
 pub struct RawNoise {
     #[serde(default)]
     pub position: f64,
-    #[serde(default)]
+    #[serde(default, rename = "attitude_deg", alias = "attitude")]
     pub attitude: f64,
     #[serde(default)]
     pub velocity: f64,
-    #[serde(default)]
+    #[serde(default, rename = "rate_deg", alias = "rate")]
     pub rate: f64,
     #[serde(default = "tenth")]
     pub period: f64,
@@ -163,7 +163,7 @@ crate::vehicle::schema::segment_schema! {
         pub speed: Option<Value>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         pub depth: Option<Value>,
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(default, rename = "attitude_deg", alias = "attitude", skip_serializing_if = "Option::is_none")]
         pub attitude: Option<Vec<Value>>,
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         pub reverse: bool,
@@ -263,6 +263,14 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<AuvParams, FieldErro
         nonnegative(&format!("vehicle.{f}"), v)?;
     }
     vehicle_bounds(&p)?;
+    limits::near_weight(
+        "vehicle.weight",
+        p.weight,
+        p.m * limits::STANDARD_GRAVITY,
+        "m g",
+        "a mass in g, or a weight in kgf?",
+    )?;
+    limits::near_weight("vehicle.buoyancy", p.buoyancy, p.weight, "the weight", "a force in kgf or lbf?")?;
     if p.allocation().try_inverse().is_none() {
         return Err(FieldError::new(
             "vehicle",
@@ -427,10 +435,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     let exact = load_gains(files, &raw.gains)?;
     let gains = exact.behaviors.each_ref().map(|b| b.map(crate::kernel::rational::to_f64));
     let filters = super::controller::auv_filters(&exact.filters);
-    let thrust_limit = positive("thrust_limit", raw.thrust_limit)?;
-    if thrust_limit > 100.0 {
-        return Err(FieldError::new("thrust_limit", format!("{thrust_limit} % is above full thrust")));
-    }
+    let thrust_limit = limits::thrust_percent("thrust_limit", raw.thrust_limit)?;
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let f = &filters;
     let all = [&f.ne, &f.d, &f.a].into_iter().chain(&f.att).chain(&f.vel).chain(&f.rate);
@@ -465,9 +470,9 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         None => None,
         Some(n) => Some(Noise {
             position: nonnegative_at_most("environment.noise.position", n.position, limits::MAX_DISTANCE, "m")?,
-            attitude: nonnegative_at_most("environment.noise.attitude", n.attitude, limits::MAX_ANGLE_DEG, "deg")? * DEG,
+            attitude: nonnegative_at_most("environment.noise.attitude_deg", n.attitude, limits::MAX_ANGLE_NOISE_DEG, "deg")? * DEG,
             velocity: nonnegative_at_most("environment.noise.velocity", n.velocity, limits::MAX_SPEED, "m/s")?,
-            rate: nonnegative_at_most("environment.noise.rate", n.rate, limits::MAX_RATE_DEG, "deg/s")? * DEG,
+            rate: nonnegative_at_most("environment.noise.rate_deg", n.rate, limits::MAX_RATE_NOISE_DEG, "deg/s")? * DEG,
             period: positive_at_most("environment.noise.period", n.period, limits::MAX_TIME, "s")?,
             seed: n.seed,
             offset: None,
@@ -522,13 +527,13 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
         if i == 2 {
             limits::below_surface("initial.position[2]", z0[2])?;
         }
-        z0[3 + i] = magnitude(&format!("initial.attitude[{i}]"), ini.attitude[i], limits::MAX_ANGLE_DEG, "deg")? * DEG;
+        z0[3 + i] = magnitude(&format!("initial.attitude_deg[{i}]"), ini.attitude[i], limits::MAX_ANGLE_DEG, "deg")? * DEG;
         z0[6 + i] = magnitude(&format!("initial.velocity[{i}]"), ini.velocity[i], limits::MAX_SPEED, "m/s")?;
-        z0[9 + i] = magnitude(&format!("initial.rates[{i}]"), ini.rates[i], limits::MAX_RATE_DEG, "deg/s")? * DEG;
+        z0[9 + i] = magnitude(&format!("initial.rates_deg[{i}]"), ini.rates[i], limits::MAX_RATE_DEG, "deg/s")? * DEG;
     }
     if z0[4].abs() >= 90.0 * DEG {
         return Err(FieldError::new(
-            "initial.attitude[1]",
+            "initial.attitude_deg[1]",
             "pitch at or beyond the singularity of Omega (3.8)",
         ));
     }
@@ -618,19 +623,19 @@ fn segment(
             let att = s.attitude.clone().unwrap_or_else(|| vec![Value::Number(0.0), Value::Number(0.0)]);
             if att.len() != 2 {
                 return Err(FieldError::new(
-                    "attitude",
+                    "attitude_deg",
                     "a B1 leg takes [roll, pitch] (deg); yaw follows from the leg",
                 ));
             }
             let mut a = [0.0; 2];
             for i in 0..2 {
-                let sig = value(&format!("attitude[{i}]"), &att[i], DEG, limits::MAX_ANGLE_DEG, "deg")?;
-                below_singularity(&format!("attitude[{i}]"), &sig)?;
+                let sig = value(&format!("attitude_deg[{i}]"), &att[i], DEG, limits::MAX_ANGLE_DEG, "deg")?;
+                below_singularity(&format!("attitude_deg[{i}]"), &sig)?;
                 match sig {
                     Signal::Constant { value } => a[i] = value,
                     _ => {
                         return Err(FieldError::new(
-                            format!("attitude[{i}]"),
+                            format!("attitude_deg[{i}]"),
                             "a B1 leg's roll and pitch are numbers (deg)",
                         ))
                     }
@@ -666,17 +671,17 @@ fn segment(
             let att = s
                 .attitude
                 .clone()
-                .ok_or_else(|| FieldError::new("attitude", "B2 needs [roll, pitch, yaw] (deg)"))?;
+                .ok_or_else(|| FieldError::new("attitude_deg", "B2 needs [roll, pitch, yaw] (deg)"))?;
             if att.len() != 3 {
-                return Err(FieldError::new("attitude", "B2 takes [roll, pitch, yaw] (deg)"));
+                return Err(FieldError::new("attitude_deg", "B2 takes [roll, pitch, yaw] (deg)"));
             }
             let sig: Vec<Signal> = att
                 .iter()
                 .enumerate()
-                .map(|(i, v)| value(&format!("attitude[{i}]"), v, DEG, limits::MAX_ANGLE_DEG, "deg"))
+                .map(|(i, v)| value(&format!("attitude_deg[{i}]"), v, DEG, limits::MAX_ANGLE_DEG, "deg"))
                 .collect::<Result<_, _>>()?;
-            below_singularity("attitude[0]", &sig[0])?;
-            below_singularity("attitude[1]", &sig[1])?;
+            below_singularity("attitude_deg[0]", &sig[0])?;
+            below_singularity("attitude_deg[1]", &sig[1])?;
             let speed = match &s.speed {
                 Some(v) => value("speed", v, 1.0, limits::MAX_SPEED, "m/s")?,
                 None => Signal::Constant { value: 0.0 },

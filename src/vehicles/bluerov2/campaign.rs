@@ -36,6 +36,7 @@ pub struct Legs {
     /// Station keeping time (s).
     pub hold: Range,
     /// Heading of a station keep (deg).
+    #[serde(rename = "yaw_deg", alias = "yaw")]
     pub yaw: Range,
 }
 
@@ -50,6 +51,7 @@ pub struct Initial {
     /// Depth (m).
     pub z: Range,
     /// Heading (deg).
+    #[serde(rename = "yaw_deg", alias = "yaw")]
     pub yaw: Range,
     /// Largest `|e_k|` of each integral error at the start.
     #[serde(deserialize_with = "crate::scenario::exact::array")]

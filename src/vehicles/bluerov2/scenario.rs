@@ -54,11 +54,11 @@ crate::vehicle::schema::scenario_schema! {
 #[serde(deny_unknown_fields)]
 pub struct RawInitial {
     /// `[x, y, z, roll, pitch, yaw]` (m, deg).
-    #[serde(default)]
+    #[serde(default, rename = "pose_deg", alias = "pose")]
     #[serde(deserialize_with = "crate::scenario::exact::option")]
     pub pose: Option<[f64; 6]>,
     /// Body velocity `[u, v, w, p, q, r]` (m/s, deg/s).
-    #[serde(default)]
+    #[serde(default, rename = "velocity_deg", alias = "velocity")]
     #[serde(deserialize_with = "crate::scenario::exact::option")]
     pub velocity: Option<[f64; 6]>,
     /// Integral errors `e_u .. e_r`.
@@ -72,7 +72,7 @@ crate::vehicle::schema::segment_schema! {
     #[derive(serde::Serialize)]
     pub struct RawSegment {
         /// Station: `[x, y, z, roll, pitch, yaw]` (m, deg).
-        #[serde(default)]
+        #[serde(default, rename = "pose_deg", alias = "pose")]
         #[serde(deserialize_with = "crate::scenario::exact::option")]
         pub pose: Option<[f64; 6]>,
         /// Track: the leg's end (m); it starts where the previous segment's reference ended.
@@ -83,7 +83,7 @@ crate::vehicle::schema::segment_schema! {
         #[serde(default)]
         pub speed: Option<f64>,
         /// Track: heading held (deg); default along the leg's horizontal direction.
-        #[serde(default)]
+        #[serde(default, rename = "heading_deg", alias = "heading")]
         pub heading: Option<f64>,
     }
 }
@@ -122,6 +122,13 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<RovParams, FieldErro
         }
     }
     vehicle_bounds(&p)?;
+    limits::near_weight(
+        "vehicle.volume",
+        p.density * p.volume,
+        p.mass,
+        "the mass",
+        "the displaced mass density x volume; a volume in litres?",
+    )?;
     if allocation_inverse(&p.allocation()).is_none() {
         return Err(FieldError::new(
             "vehicle.thrusters",
@@ -218,10 +225,10 @@ fn segments(raw: &Raw, start: [f64; 6], radius: f64) -> Result<Vec<Segment<RovMo
         let (mode, end) = match s.behavior.as_str() {
             "station" => {
                 if s.to.is_some() || s.speed.is_some() || s.heading.is_some() {
-                    return Err(FieldError::new(f("behavior"), "a station segment takes pose and duration only"));
+                    return Err(FieldError::new(f("behavior"), "a station segment takes pose_deg and duration only"));
                 }
-                let pose = angles(&f("pose"), s.pose.ok_or_else(|| FieldError::new(f("pose"), "missing"))?)?;
-                limits::below_surface(&format!("{}[2]", f("pose")), pose[2])?;
+                let pose = angles(&f("pose_deg"), s.pose.ok_or_else(|| FieldError::new(f("pose_deg"), "missing"))?)?;
+                limits::below_surface(&format!("{}[2]", f("pose_deg")), pose[2])?;
                 let d = positive_at_most(
                     &f("duration"),
                     s.duration.ok_or_else(|| FieldError::new(f("duration"), "missing"))?,
@@ -234,7 +241,10 @@ fn segments(raw: &Raw, start: [f64; 6], radius: f64) -> Result<Vec<Segment<RovMo
             }
             "track" => {
                 if s.pose.is_some() || s.duration.is_some() {
-                    return Err(FieldError::new(f("behavior"), "a track segment takes to, speed and heading only"));
+                    return Err(FieldError::new(
+                        f("behavior"),
+                        "a track segment takes to, speed and heading_deg only",
+                    ));
                 }
                 let to = s.to.ok_or_else(|| FieldError::new(f("to"), "missing"))?;
                 for (k, x) in to.iter().enumerate() {
@@ -249,7 +259,7 @@ fn segments(raw: &Raw, start: [f64; 6], radius: f64) -> Result<Vec<Segment<RovMo
                 )?;
                 let (dx, dy) = (to[0] - at[0], to[1] - at[1]);
                 heading = match s.heading {
-                    Some(h) => magnitude(&f("heading"), h, limits::MAX_ANGLE_DEG, "deg")? * DEG,
+                    Some(h) => magnitude(&f("heading_deg"), h, limits::MAX_ANGLE_DEG, "deg")? * DEG,
                     None if libm::hypot(dx, dy) > 1e-9 => libm::atan2(dy, dx),
                     None => heading,
                 };
@@ -307,8 +317,8 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let filters = super::claims::command_filters(&gains);
     limits::step_resolves(config.dt, filters.pose.iter().chain(&filters.velocity).map(|x| x.wn()))?;
-    let start = angles("initial.pose", raw.initial.pose.unwrap_or([0.0; 6]))?;
-    limits::below_surface("initial.pose[2]", start[2])?;
+    let start = angles("initial.pose_deg", raw.initial.pose.unwrap_or([0.0; 6]))?;
+    limits::below_surface("initial.pose_deg[2]", start[2])?;
     let velocity = raw.initial.velocity.unwrap_or([0.0; 6]);
     for (k, x) in velocity.iter().enumerate() {
         let (max, unit) = if k < 3 {
@@ -316,7 +326,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
         } else {
             (limits::MAX_RATE_DEG, "deg/s")
         };
-        magnitude(&format!("initial.velocity[{k}]"), *x, max, unit)?;
+        magnitude(&format!("initial.velocity_deg[{k}]"), *x, max, unit)?;
     }
     let integral = raw.initial.integral_errors.unwrap_or([0.0; 6]);
     for (k, x) in integral.iter().enumerate() {

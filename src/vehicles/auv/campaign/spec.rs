@@ -32,8 +32,10 @@ pub struct Legs {
     /// B1 leg speed (m/s).
     pub speed: Range,
     /// Roll and pitch commands (deg), each drawn from this.
+    #[serde(rename = "attitude_deg", alias = "attitude")]
     pub attitude: Range,
     /// B2 heading command (deg).
+    #[serde(rename = "yaw_deg", alias = "yaw")]
     pub yaw: Range,
     /// B2 hold duration (s).
     pub hold: Range,
@@ -54,6 +56,7 @@ pub struct Initial {
     /// Depth (m).
     pub depth: Range,
     /// Heading (deg).
+    #[serde(rename = "yaw_deg", alias = "yaw")]
     pub yaw: Range,
     /// Integral errors `e_u, e_w, e_p, e_q, e_r`: each drawn from `[-x, x]`.
     #[serde(default)]
@@ -89,10 +92,12 @@ pub struct NoiseLevels {
     /// Position (m).
     pub position: f64,
     /// Attitude (deg).
+    #[serde(rename = "attitude_deg", alias = "attitude")]
     pub attitude: f64,
     /// Velocity (m/s).
     pub velocity: f64,
     /// Rates (deg/s).
+    #[serde(rename = "rate_deg", alias = "rate")]
     pub rate: f64,
 }
 
@@ -140,7 +145,7 @@ impl Spec {
         }
         within("legs.depth", raw.legs.depth, 0.0, 1000.0, "m")?;
         within("legs.speed", raw.legs.speed, 0.0, 5.0, "m/s")?;
-        within("legs.attitude", raw.legs.attitude, -89.0, 89.0, "deg")?;
+        within("legs.attitude_deg", raw.legs.attitude, -89.0, 89.0, "deg")?;
         within("legs.hold", raw.legs.hold, 0.0, 1e5, "s")?;
         if raw.legs.hold.lo <= 0.0 {
             return Err(FieldError::new("legs.hold", "holds must be longer than 0 s"));
@@ -167,9 +172,9 @@ impl Spec {
                 .ok_or_else(|| FieldError::new("environment.noise_levels", "missing: noise has probability > 0"))?;
             for (f, x, max, unit) in [
                 ("position", n.position, limits::MAX_DISTANCE, "m"),
-                ("attitude", n.attitude, limits::MAX_ANGLE_DEG, "deg"),
+                ("attitude_deg", n.attitude, limits::MAX_ANGLE_NOISE_DEG, "deg"),
                 ("velocity", n.velocity, limits::MAX_SPEED, "m/s"),
-                ("rate", n.rate, limits::MAX_RATE_DEG, "deg/s"),
+                ("rate_deg", n.rate, limits::MAX_RATE_NOISE_DEG, "deg/s"),
             ] {
                 limits::nonnegative_at_most(&format!("environment.noise_levels.{f}"), x, max, unit)?;
             }
