@@ -41,6 +41,9 @@ pub enum Margin {
     ResetDefect,
     /// `no_zeno`: smallest time between switches (s; fails below the dwell).
     Dwell,
+    /// `no_zeno`: the dwell the mission's planner keeps and the check holds it to (s): the
+    /// limit of [`Margin::Dwell`], one mission's or another's.
+    RequiredDwell,
     /// `iss_trace`: largest `V~ / B` (fails above 1).
     IssRatio,
     /// `ultimate_bound`: largest `|nu_i| / bound_i` (fails above 1).
@@ -62,11 +65,12 @@ pub enum Margin {
 
 impl Margin {
     /// Every margin.
-    pub const ALL: [Margin; 12] = [
+    pub const ALL: [Margin; 13] = [
         Margin::DerivativeResidual,
         Margin::VRise,
         Margin::ResetDefect,
         Margin::Dwell,
+        Margin::RequiredDwell,
         Margin::IssRatio,
         Margin::ErrorBoundRatio,
         Margin::StartRatio,
@@ -84,6 +88,7 @@ impl Margin {
             Margin::VRise => "v_rise_over_tolerance",
             Margin::ResetDefect => "reset_defect",
             Margin::Dwell => "time_between_switches",
+            Margin::RequiredDwell => "required_dwell",
             Margin::IssRatio => "v_over_iss_bound",
             Margin::ErrorBoundRatio => "error_over_ultimate_bound",
             Margin::StartRatio => "start_over_reset_allowance",
@@ -102,6 +107,7 @@ impl Margin {
             Margin::VRise => "lyapunov_trace: rise of V over its tolerance (limit 1)",
             Margin::ResetDefect => "switching_nonincreasing: V at a start against V after the reset (relative)",
             Margin::Dwell => "no_zeno: smallest time between switches (s; limit: the dwell)",
+            Margin::RequiredDwell => "no_zeno: the dwell the planner keeps (s)",
             Margin::IssRatio => "iss_trace: V~ over its ISS bound, 1 s or more into each activation (limit 1)",
             Margin::ErrorBoundRatio => "ultimate_bound: |nu_i| over its bound (limit 1)",
             Margin::StartRatio => "switching_iss: V~ at a start over the reset allowance (limit 1)",
@@ -139,6 +145,7 @@ impl Margin {
             Margin::VRise => (CheckId::LyapunovTrace, Figure::RISE_OVER_TOLERANCE, Some(Figure::MAX_RISE_T)),
             Margin::ResetDefect => (CheckId::SwitchingNonincreasing, Figure::RESET_DEFECT, None),
             Margin::Dwell => (CheckId::NoZeno, Figure::MIN_TIME_BETWEEN_SWITCHES, None),
+            Margin::RequiredDwell => (CheckId::NoZeno, Figure::MIN_DWELL, None),
             Margin::IssRatio => (
                 CheckId::IssTrace,
                 Figure::MAX_V_OVER_BOUND_LATER,

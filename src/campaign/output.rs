@@ -82,7 +82,20 @@ fn write_summary(dir: &Path, summary: &Summary) -> Result<(), OutputError> {
                 let lo = 10f64.powi(super::summary::LOWEST_DECADE);
                 bars.insert(0, (lo / libm::pow(10.0, 0.25), lo, st.histogram.below));
             }
-            plot::histogram(&path, &title, m.name(), &bars, m.limit())?;
+            let mut limit = m.limit();
+            if m == Margin::Dwell {
+                // the dwell each mission is held to: one line at the largest, the range named
+                if let Some(d) = summary.margins.get(Margin::RequiredDwell.name()) {
+                    let (lo, hi) = (d.best.as_ref().map(|e| e.value), d.worst.as_ref().map(|e| e.value));
+                    limit = hi;
+                    title += &match (lo, hi) {
+                        (Some(lo), Some(hi)) if lo < hi => format!("; the red line: the largest dwell, {hi} s (from {lo} s)"),
+                        (_, Some(hi)) => format!("; the red line: the dwell, {hi} s"),
+                        _ => String::new(),
+                    };
+                }
+            }
+            plot::histogram(&path, &title, m.name(), &bars, limit)?;
         }
     }
     Ok(())

@@ -1,5 +1,5 @@
-//! The navigation figures of a run with navigation in the loop: each estimated quantity's
-//! error with its +-3 sigma envelope, each aiding sensor's NIS, and the bias estimates
+//! The navigation figures of a run with navigation in the loop: the NEES of the error
+//! state, each estimated quantity's error with its +-3 sigma envelope, each aiding sensor's NIS, and the bias estimates
 //! against the true biases with their +-3 sigma envelopes.
 
 use super::columns::QUANTITIES;
@@ -24,6 +24,47 @@ fn envelope<B: Behavior>(c: &Columns<B>, title: &str, unit: &str, value: Vec<f64
     }
 }
 
+/// The error states whose NEES the trace holds (position, velocity, attitude, both biases).
+const NEES_DOF: f64 = 15.0;
+
+/// The NEES of the 15 error states at each row, its running mean, its expected value 15
+/// and chi-square(15)'s 2.5 % and 97.5 % points: a consistent filter's NEES lies between
+/// them at 95 % of its rows, and its running mean settles at 15 (the run's test,
+/// `navigation_consistency`, holds the mean over the run).
+fn nees_panel<B: Behavior>(c: &Columns<B>) -> Panel {
+    let nees = c.get("nav_nees");
+    let mut sum = 0.0;
+    let mut rows = 0.0;
+    let mean: Vec<f64> = nees
+        .iter()
+        .map(|&x| {
+            if x.is_finite() {
+                sum += x;
+                rows += 1.0;
+            }
+            if rows > 0.0 {
+                sum / rows
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let chi = ChiSquared::new(NEES_DOF).ok();
+    let point = |p: f64| chi.as_ref().map_or(f64::NAN, |x| x.inverse_cdf(p));
+    let constant = |v: f64| vec![v; nees.len()];
+    Panel {
+        title: "NEES of the 15 error states, its running mean, and chi-square(15)'s 95 % band".into(),
+        y_label: "NEES".into(),
+        series: vec![
+            c.series("NEES", nees.clone(), Style::Actual),
+            c.series("running mean", mean, Style::Other(0)),
+            c.series("expected (15)", constant(NEES_DOF), Style::Command),
+            c.series("2.5 % / 97.5 %", constant(point(0.975)), Style::Limit),
+            c.series("", constant(point(0.025)), Style::Limit),
+        ],
+    }
+}
+
 /// The most degrees of freedom of one sensor's innovation (the LBL's four ranges, the DVL's
 /// four beams, and room).
 const MAX_DOF: usize = 16;
@@ -33,7 +74,7 @@ const MAX_DOF: usize = 16;
 pub fn draw_navigation<B: Behavior>(dir: &Path, c: &Columns<B>) -> Result<Vec<String>, OutputError> {
     let deg = 180.0 / std::f64::consts::PI;
     let units = ["m", "m", "m", "deg", "deg", "deg", "m/s", "m/s", "m/s", "deg/s", "deg/s", "deg/s"];
-    let errors: Vec<Panel> = QUANTITIES
+    let mut errors: Vec<Panel> = QUANTITIES
         .iter()
         .enumerate()
         .filter(|(i, _)| *i < 9)
@@ -50,6 +91,7 @@ pub fn draw_navigation<B: Behavior>(dir: &Path, c: &Columns<B>) -> Result<Vec<St
             )
         })
         .collect();
+    errors.insert(0, nees_panel(c));
     let innovations: Vec<Panel> = SensorId::ALL
         .iter()
         .map(|s| {
@@ -114,7 +156,7 @@ pub fn draw_navigation<B: Behavior>(dir: &Path, c: &Columns<B>) -> Result<Vec<St
         })
         .collect();
     let figs: [(&str, &str, &[Panel]); 3] = [
-        ("navigation_errors.png", "Navigation: estimation errors and +-3 sigma", &errors),
+        ("navigation_errors.png", "Navigation: NEES, estimation errors and +-3 sigma", &errors),
         ("navigation_innovations.png", "Navigation: normalized innovations", &innovations),
         ("navigation_biases.png", "Navigation: IMU bias estimates", &biases),
     ];

@@ -181,16 +181,54 @@ mod backend {
         best.1
     }
 
-    /// A panel's curves in their styles, each labelled once in the legend.
+    /// A run of more points than the panel has pixel columns, thinned to what the columns
+    /// can show: in each column its first, lowest, highest and last points, in their order
+    /// (the curve's envelope, every peak kept); and whether it was that dense. Drawn whole,
+    /// a noisy curve of 60,000 points zigzags through each pixel many times, and the wide
+    /// pen's joins at those turns spike far outside its panel.
+    pub(super) fn thinned(run: Vec<(f64, f64)>, (x0, x1): (f64, f64), columns: usize) -> (Vec<(f64, f64)>, bool) {
+        if run.len() <= columns || columns == 0 || !(x1 > x0) {
+            return (run, false);
+        }
+        let column = |x: f64| (((x - x0) / (x1 - x0) * columns as f64).max(0.0) as usize).min(columns - 1);
+        let mut out = Vec::with_capacity(4 * columns);
+        let mut start = 0;
+        while start < run.len() {
+            let c = column(run[start].0);
+            let end = (start..run.len()).find(|&i| column(run[i].0) != c).unwrap_or(run.len());
+            let cell = &run[start..end];
+            let by_y = |a: &&(f64, f64), b: &&(f64, f64)| a.1.total_cmp(&b.1);
+            let lo = cell.iter().enumerate().min_by(|a, b| by_y(&a.1, &b.1)).map_or(0, |(i, _)| i);
+            let hi = cell.iter().enumerate().max_by(|a, b| by_y(&a.1, &b.1)).map_or(0, |(i, _)| i);
+            let mut keep = [0, lo, hi, cell.len() - 1];
+            keep.sort_unstable();
+            let mut last = usize::MAX;
+            for i in keep {
+                if i != last {
+                    out.push(cell[i]);
+                    last = i;
+                }
+            }
+            start = end;
+        }
+        (out, true)
+    }
+
+    /// A panel's curves in their styles, each labelled once in the legend (a curve with an
+    /// empty label not at all: the second line of a band); a dense curve
+    /// is thinned to the plotting area's columns and drawn with a one-pixel pen.
     fn curves<DB: DrawingBackend>(
         chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
         p: &Panel,
         path: &Path,
     ) -> Result<(), OutputError> {
+        let columns = chart.plotting_area().dim_in_pixel().0 as usize;
+        let xs = chart.x_range();
         for s in &p.series {
             let c = color(s.style);
-            let style = c.stroke_width(2);
             for (k, run) in runs(&s.x, &s.y).into_iter().enumerate() {
+                let (run, dense) = thinned(run, (xs.start, xs.end), columns);
+                let style = c.stroke_width(if dense { 1 } else { 2 });
                 let anno = match s.style {
                     Style::Command => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
                     Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
@@ -198,7 +236,7 @@ mod backend {
                     _ => chart.draw_series(LineSeries::new(run, style)),
                 }
                 .map_err(|e| draw_error(path, e))?;
-                if k == 0 {
+                if k == 0 && !s.label.is_empty() {
                     anno.label(s.label.clone())
                         .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
                 }
