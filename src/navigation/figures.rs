@@ -156,7 +156,11 @@ pub fn draw_navigation<B: Behavior>(dir: &Path, c: &Columns<B>) -> Result<Vec<St
         })
         .collect();
     let figs: [(&str, &str, &[Panel]); 3] = [
-        ("navigation_errors.png", "Navigation: NEES, estimation errors and +-3 sigma", &errors),
+        (
+            "navigation_errors.png",
+            "Navigation: NEES, estimation errors and +-3 sigma",
+            &errors,
+        ),
         ("navigation_innovations.png", "Navigation: normalized innovations", &innovations),
         ("navigation_biases.png", "Navigation: IMU bias estimates", &biases),
     ];

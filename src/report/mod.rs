@@ -1,8 +1,9 @@
-//! Writing a run's results: `trace.csv`, `report.json`, `report.md` and PNG figures, each
+//! Writing a run's results: `trace.csv`, `report.json`, `report.md`, `report.html` and PNG figures, each
 //! written to a temporary file and renamed into place, so that no output is half-written.
 
 pub mod csv;
 pub mod figures;
+pub mod html;
 pub mod plot;
 pub mod staging;
 

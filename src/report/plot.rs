@@ -508,4 +508,32 @@ mod tests {
         assert_eq!(super::backend::whole(&3.0), "3");
         assert_eq!(super::backend::whole(&2.5), "");
     }
+
+    #[test]
+    fn a_dense_curve_is_thinned_to_its_columns_with_every_peak_kept() {
+        use super::backend::thinned;
+        // a zigzag of 10,000 points with one spike, over 100 columns
+        let run: Vec<(f64, f64)> = (0..10_000)
+            .map(|i| {
+                (
+                    i as f64,
+                    if i == 4321 {
+                        50.0
+                    } else if i % 2 == 0 {
+                        1.0
+                    } else {
+                        -1.0
+                    },
+                )
+            })
+            .collect();
+        let (thin, dense) = thinned(run.clone(), (0.0, 10_000.0), 100);
+        assert!(dense && thin.len() <= 400, "{} points", thin.len());
+        assert!(thin.windows(2).all(|w| w[0].0 < w[1].0), "order kept");
+        assert!(thin.contains(&(4321.0, 50.0)), "the spike kept");
+        assert_eq!(thin.iter().map(|p| p.1).fold(f64::INFINITY, f64::min), -1.0);
+        // a sparse curve is drawn as it is
+        let (same, dense) = thinned(run[..50].to_vec(), (0.0, 50.0), 100);
+        assert!(!dense && same == run[..50]);
+    }
 }

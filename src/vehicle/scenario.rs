@@ -80,11 +80,18 @@ pub fn run_scenario_with(
     report.verdict = report::RunVerdict::of(&report.checks);
     if let Some(dir) = out {
         report.files.push("report.md".into());
+        report.files.push("report.html".into());
         let json = serde_json::to_vec_pretty(&report).map_err(|e| OutputError::encode("report.json", e))?;
         let write =
             |name: &str, bytes: &[u8]| report::write_atomic(&dir.join(name), bytes).map_err(|e| OutputError::io(&dir.join(name), e));
         write("report.json", &json)?;
-        write("report.md", report.markdown().as_bytes())?;
+        let markdown = report.markdown();
+        write("report.md", markdown.as_bytes())?;
+        let figures: Vec<String> = report.files.iter().filter(|f| f.ends_with(".png")).cloned().collect();
+        let page = report::html::page(&format!("cfbs report: {}", report.scenario), &markdown, &figures, |name| {
+            std::fs::read(dir.join(name)).ok()
+        });
+        write("report.html", page.as_bytes())?;
     }
     if let Some(s) = staging {
         s.commit()?;
