@@ -202,7 +202,7 @@ impl ExactGains {
             behaviors: [behavior("station", &raw.station)?, behavior("track", &raw.track)?],
             filters: [filters("pose", &raw.filters.pose)?, {
                 let [u, v, w, p, q, r] = filters("velocity", &raw.filters.velocity)?;
-                let turn = |k: usize, f| crate::turn_rate(&format!("{SYSTEM}.filters.velocity[{k}]"), f);
+                let turn = |k: usize, f| crate::units::turn_rate(&format!("{SYSTEM}.filters.velocity[{k}]"), f);
                 [u, v, w, turn(3, p)?, turn(4, q)?, turn(5, r)?]
             }],
             dwell,

@@ -17,10 +17,11 @@ pub mod bluerov2;
 pub mod names;
 pub mod second_order;
 pub mod table;
+pub mod units;
 
 use auv::gains::{AuvGains, RawAuv};
 use cfbs_kernel::certificate::{self, Certificate, CheckReport};
-use cfbs_kernel::gains::{self, Filter};
+use cfbs_kernel::gains;
 use cfbs_kernel::statement::{self, Statement};
 use cfbs_kernel::structure::ErrorStructure;
 use cfbs_kernel::system::{Derivation, SystemClaims};
@@ -29,30 +30,6 @@ use cfbs_kernel::FieldError;
 use second_order::{RawSecondOrder, SecondOrderGains};
 use serde::Deserialize;
 use serde_json::Value;
-
-/// The most an angular-rate command filter's magnitude limit may be (rad/s): one turn a
-/// second, beyond any underwater vehicle's turn rate. A limit above it is a rate in deg/s
-/// written where the file reads rad/s more often than a choice.
-pub const MAX_TURN_RATE: f64 = std::f64::consts::TAU;
-
-/// `f`, an angular-rate command filter on `field`, if its magnitude limit is at most
-/// [`MAX_TURN_RATE`]; else an error on `field.limit` that says what the number looks like.
-pub(crate) fn turn_rate(field: &str, f: Filter) -> Result<Filter, FieldError> {
-    if let Some((_, max)) = &f.magnitude {
-        let l = cfbs_kernel::rational::to_f64(max);
-        if l > MAX_TURN_RATE {
-            return Err(FieldError::new(
-                format!("{field}.limit"),
-                format!(
-                    "{l} rad/s ({:.0} deg/s) is beyond one turn a second ({MAX_TURN_RATE:.4} rad/s): a rate limit is in rad/s, and {l} deg/s is {:.6} rad/s",
-                    l.to_degrees(),
-                    l.to_radians()
-                ),
-            ));
-        }
-    }
-    Ok(f)
-}
 
 /// Every built-in system's derivation: the second-order example, the AUV, the BlueROV2.
 pub const BUILT_IN: [&dyn Derivation; 3] = [&second_order::SecondOrder, &auv::Auv, &bluerov2::Claims];

@@ -151,7 +151,7 @@ pub(crate) fn read(raw: &RawAuv) -> Result<AuvGains, FieldError> {
     };
     let (att, vel, rate) = (arr("att", &fl.att)?, arr("vel", &fl.vel)?, arr("rate", &fl.rate)?);
     let rate = (rate.into_iter().enumerate())
-        .map(|(k, f)| crate::turn_rate(&format!("auv.filters.rate[{k}]"), f))
+        .map(|(k, f)| crate::units::turn_rate(&format!("auv.filters.rate[{k}]"), f))
         .collect::<Result<Vec<_>, _>>()?;
     let three = |v: Vec<Filter>| -> [Filter; 3] { v.try_into().unwrap_or_else(|_| unreachable!("3 filters")) };
     let two = |v: Vec<Filter>| -> [Filter; 2] { v.try_into().unwrap_or_else(|_| unreachable!("2 filters")) };
