@@ -38,12 +38,16 @@ pub struct RunOptions {
     /// Time between `trace.csv` rows (s), besides the first and last row of every
     /// activation; at least one row per integration step is never exceeded.
     pub trace_period: f64,
+    /// Keep the trace's rows at that period in the report ([`RunReport::table`]), for a
+    /// caller that reads them in memory (the Python package) rather than from `trace.csv`.
+    pub table: bool,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
         Self {
             trace_period: csv::OUTPUT_PERIOD,
+            table: false,
         }
     }
 }
@@ -68,6 +72,7 @@ pub fn empty_report(checks: Vec<CheckResult>, steps: usize, seconds: f64) -> Run
         },
         files: Vec::new(),
         mission: None,
+        table: None,
     }
 }
 
@@ -117,7 +122,7 @@ pub fn run_mission<S: crate::system::Structured>(
     description: &str,
     m: &Mission<S>,
     out: Option<&Path>,
-    period: f64,
+    opts: &RunOptions,
     extra: impl FnOnce(&Trace, &Robust, &mut RunReport, Option<&Path>) -> Result<(), OutputError>,
 ) -> Result<RunReport, RunError> {
     let (trace, seconds) = simulate_timed(m);
@@ -136,8 +141,11 @@ pub fn run_mission<S: crate::system::Structured>(
         report.notes.push(description.trim().replace('\n', " "));
     }
     if let Some(dir) = out {
-        csv::write_trace(&dir.join("trace.csv"), m, &trace, period)?;
+        csv::write_trace(&dir.join("trace.csv"), m, &trace, opts.trace_period)?;
         report.files.push("trace.csv".into());
+    }
+    if opts.table {
+        report.table = Some(csv::trace_table(m, &trace, opts.trace_period));
     }
     extra(&trace, &Robust { evaluation, certs }, &mut report, out)?;
     Ok(report)

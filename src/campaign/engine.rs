@@ -83,7 +83,7 @@ pub fn run<G: Generator>(spec: &G, opts: &Options) -> Result<Outcome, CampaignEr
         .indices()
         .filter(|&i| span.in_shard(opts.shard, i) && !finished.contains(&i))
         .count() as u64;
-    let bar = progress::Progress::new(opts.progress, count);
+    let bar = progress::Progress::new(opts.progress.clone(), count);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.unwrap_or(0))
         .build()

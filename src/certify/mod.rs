@@ -363,3 +363,40 @@ fn robust_certificate(
         decay: Some(decay),
     })
 }
+
+/// The report of re-checking the certificate `certificate` (`cfbs check --json`, the
+/// Python package's `check`): every claim's verdict and detail, every exact number as its
+/// rational text beside its float, and the problems.
+pub fn check_json(certificate: &str, gains_sha256: &str, report: &CheckReport) -> serde_json::Value {
+    use crate::kernel::rational::{to_f64, to_string};
+    let number = |x: &Option<crate::kernel::rational::Q>| match x {
+        Some(q) => serde_json::json!({"exact": to_string(q), "float": to_f64(q)}),
+        None => serde_json::Value::Null,
+    };
+    let claims: Vec<serde_json::Value> = report
+        .claims
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "id": c.id.to_string(),
+                "verdict": c.outcome.verdict,
+                "detail": c.outcome.detail,
+                "rate": number(&c.outcome.rate),
+                "gamma": number(&c.outcome.gain),
+            })
+        })
+        .collect();
+    let problems: Vec<serde_json::Value> = report
+        .problems
+        .iter()
+        .map(|p| serde_json::json!({"at": p.at, "reason": p.reason}))
+        .collect();
+    serde_json::json!({
+        "certificate": certificate,
+        "gains_sha256": gains_sha256,
+        "passed": report.passed(),
+        "proved": report.proved(),
+        "claims": claims,
+        "problems": problems,
+    })
+}

@@ -258,7 +258,7 @@ pub fn main(registry: &Registry, cli: Cli) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match run_scenario_with(&scn, &file, &faults, Some(&out), &RunOptions { trace_period }) {
+    match run_scenario_with(&scn, &file, &faults, Some(&out), &RunOptions { trace_period, table: false }) {
         Ok(report) => {
             print_summary(&report, &out);
             ExitCode::from(report.verdict.exit_code())
@@ -574,48 +574,12 @@ fn check_cmd(registry: &Registry, path: &std::path::Path, gains: Option<&std::pa
         cert.gains_sha256
     ));
     if let Some(out) = json {
-        if let Err(e) = write_json(out, &check_json(path, &cert.gains_sha256, &report)) {
+        if let Err(e) = write_json(out, &crate::certify::check_json(&path.display().to_string(), &cert.gains_sha256, &report)) {
             eprintln!("cfbs: cannot write {}: {e}", out.display());
             return ExitCode::from(2);
         }
     }
     ExitCode::from(if report.passed() { 0 } else { 1 })
-}
-
-/// `check --json`: the report of re-checking `path`, every exact number as its rational
-/// text beside its float.
-fn check_json(path: &std::path::Path, gains_sha256: &str, report: &crate::certify::CheckReport) -> serde_json::Value {
-    use crate::kernel::rational::{to_f64, to_string};
-    let number = |x: &Option<crate::kernel::rational::Q>| match x {
-        Some(q) => serde_json::json!({"exact": to_string(q), "float": to_f64(q)}),
-        None => serde_json::Value::Null,
-    };
-    let claims: Vec<serde_json::Value> = report
-        .claims
-        .iter()
-        .map(|c| {
-            serde_json::json!({
-                "id": c.id.to_string(),
-                "verdict": c.outcome.verdict,
-                "detail": c.outcome.detail,
-                "rate": number(&c.outcome.rate),
-                "gamma": number(&c.outcome.gain),
-            })
-        })
-        .collect();
-    let problems: Vec<serde_json::Value> = report
-        .problems
-        .iter()
-        .map(|p| serde_json::json!({"at": p.at, "reason": p.reason}))
-        .collect();
-    serde_json::json!({
-        "certificate": path.display().to_string(),
-        "gains_sha256": gains_sha256,
-        "passed": report.passed(),
-        "proved": report.proved(),
-        "claims": claims,
-        "problems": problems,
-    })
 }
 
 fn regress_cmd(

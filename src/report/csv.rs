@@ -33,25 +33,55 @@ pub fn output_rows(trace: &Trace, period: f64) -> Vec<usize> {
     (0..trace.len()).filter(|&k| keep[k]).collect()
 }
 
-/// The CSV text of `trace` of mission `m`, a row every `period` seconds.
-pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, period: f64) -> Result<Vec<u8>, OutputError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec!["t".to_string(), "behavior".into(), "segment".into()];
-    header.extend(trace.state_names.iter().cloned());
-    header.extend(m.system.output_names());
-    header.extend(trace.behavior_names.iter().map(|b| format!("V_{b}")));
-    w.write_record(&header).map_err(|e| OutputError::encode("trace.csv", e))?;
-    for k in output_rows(trace, period) {
+/// The rows `trace.csv` holds, by column: the behavior active at each row, then every
+/// numeric column (`t`, `segment`, the states, the outputs, `V` of every behavior).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceTable {
+    /// The active behavior's name at each row.
+    pub behavior: Vec<String>,
+    /// The numeric columns' names, in `trace.csv`'s order (without `behavior`).
+    pub names: Vec<String>,
+    /// Each numeric column's values, one per row.
+    pub columns: Vec<Vec<f64>>,
+}
+
+/// The rows of `trace` of mission `m` at `period` ([`output_rows`]), by column.
+pub fn trace_table<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, period: f64) -> TraceTable {
+    let mut names = vec!["t".to_string(), "segment".into()];
+    names.extend(trace.state_names.iter().cloned());
+    names.extend(m.system.output_names());
+    names.extend(trace.behavior_names.iter().map(|b| format!("V_{b}")));
+    let rows = output_rows(trace, period);
+    let mut columns = vec![Vec::with_capacity(rows.len()); names.len()];
+    let mut behavior = Vec::with_capacity(rows.len());
+    for k in rows {
         let seg = trace.segment[k];
         let mode = &m.planner.segments[seg].mode;
-        let mut rec = vec![
-            format!("{}", trace.t[k]),
-            trace.behavior_names[crate::system::Behavior::index(m.system.behavior_of(mode))].clone(),
-            seg.to_string(),
-        ];
-        rec.extend(trace.state(k).iter().map(|v| format!("{v}")));
-        rec.extend(m.system.outputs(mode, trace.t[k], trace.state(k)).iter().map(|v| format!("{v}")));
-        rec.extend((0..trace.behavior_names.len()).map(|b| format!("{}", trace.v(k, b))));
+        behavior.push(trace.behavior_names[crate::system::Behavior::index(m.system.behavior_of(mode))].clone());
+        let outputs = m.system.outputs(mode, trace.t[k], trace.state(k));
+        let values = [trace.t[k], seg as f64]
+            .into_iter()
+            .chain(trace.state(k).iter().copied())
+            .chain(outputs)
+            .chain((0..trace.behavior_names.len()).map(|b| trace.v(k, b)));
+        for (column, v) in columns.iter_mut().zip(values) {
+            column.push(v);
+        }
+    }
+    TraceTable { behavior, names, columns }
+}
+
+/// The CSV text of `trace` of mission `m`, a row every `period` seconds.
+pub fn trace_csv<S: ClosedLoop>(m: &Mission<S>, trace: &Trace, period: f64) -> Result<Vec<u8>, OutputError> {
+    let table = trace_table(m, trace, period);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec![table.names[0].clone(), "behavior".into()];
+    header.extend(table.names[1..].iter().cloned());
+    w.write_record(&header).map_err(|e| OutputError::encode("trace.csv", e))?;
+    for (k, behavior) in table.behavior.iter().enumerate() {
+        let cell = |c: &Vec<f64>| format!("{}", c[k]);
+        let mut rec = vec![cell(&table.columns[0]), behavior.clone()];
+        rec.extend(table.columns[1..].iter().map(cell));
         w.write_record(&rec).map_err(|e| OutputError::encode("trace.csv", e))?;
     }
     w.into_inner().map_err(|e| OutputError::encode("trace.csv", e))

@@ -137,6 +137,10 @@ pub struct RunReport {
     /// Mission figures (AUV: tracking errors per behavior, saturation, arrivals).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mission: Option<crate::outcome::metrics::MissionMetrics>,
+    /// The trace's rows, when the run was asked to keep them
+    /// ([`crate::run::RunOptions::table`]); never in `report.json`.
+    #[serde(skip)]
+    pub table: Option<csv::TraceTable>,
 }
 
 /// Why an output could not be written.

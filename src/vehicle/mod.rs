@@ -86,7 +86,7 @@ pub trait VehicleScenario: Any + Debug + Send + Sync {
     /// Simulates it with `faults` (the file's and the caller's, each once), runs every
     /// check, writes the trace and figures into `out` when given, and returns the report
     /// (without its verdict, scenario and file fields, which [`scenario::run_scenario`] fills in).
-    fn run(&self, faults: &[Fault], out: Option<&Path>, period: f64) -> Result<RunReport, RunError>;
+    fn run(&self, faults: &[Fault], out: Option<&Path>, opts: &crate::run::RunOptions) -> Result<RunReport, RunError>;
 }
 
 /// A vehicle's figures of a run (each vehicle's `figures`).
@@ -227,9 +227,9 @@ where
         &self.header.faults
     }
 
-    fn run(&self, faults: &[Fault], out: Option<&Path>, period: f64) -> Result<RunReport, RunError> {
+    fn run(&self, faults: &[Fault], out: Option<&Path>, opts: &crate::run::RunOptions) -> Result<RunReport, RunError> {
         let m = self.with_faults(faults).map_err(input)?;
-        let mut report = run_mission(&self.header.description, &m, out, period, |trace, robust, report, out| {
+        let mut report = run_mission(&self.header.description, &m, out, opts, |trace, robust, report, out| {
             report.mission = L::metrics(&m, trace);
             if let Some(metrics) = &mut report.mission {
                 let tol = &self.header.tolerances;

@@ -57,11 +57,10 @@ pub fn run_scenario_with(
             reason: format!("must be a finite number of seconds > 0, got {}", opts.trace_period),
         }));
     }
-    let period = opts.trace_period;
     let staging = out.map(report::staging::Staging::begin).transpose()?;
     let out = staging.as_ref().map(|s| s.path());
     let faults = scenario::merge_faults(scn.vehicle().faults(), faults);
-    let mut report = scn.vehicle().run(&faults, out, period).map_err(|e| match e {
+    let mut report = scn.vehicle().run(&faults, out, opts).map_err(|e| match e {
         RunError::Input(e) => RunError::Input(ScenarioError {
             file: file.to_string(),
             ..e

@@ -41,8 +41,9 @@ impl VehicleScenario for YawScenario {
         &self.header.faults
     }
 
-    fn run(&self, faults: &[Fault], out: Option<&Path>, period: f64) -> Result<RunReport, RunError> {
-        run_study(&self.with_faults(faults).map_err(input)?, out, period)
+    fn run(&self, faults: &[Fault], out: Option<&Path>, opts: &crate::run::RunOptions) -> Result<RunReport, RunError> {
+        // a study of several runs: its rows are in its trace files, no table is kept
+        run_study(&self.with_faults(faults).map_err(input)?, out, opts.trace_period)
     }
 }
 
