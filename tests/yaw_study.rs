@@ -75,7 +75,16 @@ fn cfbs_with_another_model_than_bs_fails_the_scaling() {
     for (_, m) in &mut study.cfbs {
         m.system.controller.f = other.clone();
     }
-    let r = study.run(&[], None, &cfbs::run::RunOptions { trace_period: 0.1, table: false }).unwrap();
+    let r = study
+        .run(
+            &[],
+            None,
+            &cfbs::run::RunOptions {
+                trace_period: 0.1,
+                table: false,
+            },
+        )
+        .unwrap();
     let c = distance(&r);
     assert_eq!(c.status, cfbs::checks::Status::Failed, "{}", c.summary);
 }

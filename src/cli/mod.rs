@@ -258,7 +258,16 @@ pub fn main(registry: &Registry, cli: Cli) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match run_scenario_with(&scn, &file, &faults, Some(&out), &RunOptions { trace_period, table: false }) {
+    match run_scenario_with(
+        &scn,
+        &file,
+        &faults,
+        Some(&out),
+        &RunOptions {
+            trace_period,
+            table: false,
+        },
+    ) {
         Ok(report) => {
             print_summary(&report, &out);
             ExitCode::from(report.verdict.exit_code())
@@ -574,7 +583,10 @@ fn check_cmd(registry: &Registry, path: &std::path::Path, gains: Option<&std::pa
         cert.gains_sha256
     ));
     if let Some(out) = json {
-        if let Err(e) = write_json(out, &crate::certify::check_json(&path.display().to_string(), &cert.gains_sha256, &report)) {
+        if let Err(e) = write_json(
+            out,
+            &crate::certify::check_json(&path.display().to_string(), &cert.gains_sha256, &report),
+        ) {
             eprintln!("cfbs: cannot write {}: {e}", out.display());
             return ExitCode::from(2);
         }
@@ -671,16 +683,7 @@ fn sos_cmd(path: &std::path::Path, json: Option<&std::path::Path>) -> ExitCode {
         start.elapsed().as_secs_f64()
     ));
     if let Some(out) = json {
-        let v = serde_json::json!({
-            "problem": path.display().to_string(),
-            "proved": r.proved,
-            "v": r.v.as_ref().map(|v| v.to_string()),
-            "detail": r.detail,
-            "conclusion": if r.proved { Some(&r.conclusion) } else { None },
-            "sdp_solves": r.solves,
-            "gram_sizes": [r.gram_sizes.0, r.gram_sizes.1],
-        });
-        if let Err(e) = write_json(out, &v) {
+        if let Err(e) = write_json(out, &r.to_json(&path.display().to_string())) {
             eprintln!("cfbs: cannot write {}: {e}", out.display());
             return ExitCode::from(2);
         }

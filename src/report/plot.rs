@@ -187,7 +187,7 @@ mod backend {
     /// a noisy curve of 60,000 points zigzags through each pixel many times, and the wide
     /// pen's joins at those turns spike far outside its panel.
     pub(super) fn thinned(run: Vec<(f64, f64)>, (x0, x1): (f64, f64), columns: usize) -> (Vec<(f64, f64)>, bool) {
-        if run.len() <= columns || columns == 0 || !(x1 > x0) {
+        if run.len() <= columns || columns == 0 || x1.partial_cmp(&x0) != Some(std::cmp::Ordering::Greater) {
             return (run, false);
         }
         let column = |x: f64| (((x - x0) / (x1 - x0) * columns as f64).max(0.0) as usize).min(columns - 1);

@@ -62,6 +62,21 @@ pub struct SosResult {
     pub solves: usize,
 }
 
+impl SosResult {
+    /// The result as `cfbs sos --json` writes it, for the problem named `problem`.
+    pub fn to_json(&self, problem: &str) -> serde_json::Value {
+        serde_json::json!({
+            "problem": problem,
+            "proved": self.proved,
+            "v": self.v.as_ref().map(|v| v.to_string()),
+            "detail": self.detail,
+            "conclusion": if self.proved { Some(&self.conclusion) } else { None },
+            "sdp_solves": self.solves,
+            "gram_sizes": [self.gram_sizes.0, self.gram_sizes.1],
+        })
+    }
+}
+
 fn monomials(n: usize, lo: u32, hi: u32) -> Vec<Vec<u32>> {
     let mut out = Vec::new();
     fn rec(n: usize, i: usize, left: u32, cur: &mut Vec<u32>, out: &mut Vec<Vec<u32>>) {
