@@ -2,6 +2,7 @@
 //! written to a temporary file and renamed into place, so that no output is half-written.
 
 pub mod csv;
+pub mod envelope;
 pub mod figures;
 pub mod html;
 pub mod plot;

@@ -246,6 +246,9 @@ where
                 if plot::DRAWS {
                     let (v, bound) = robust.evaluation.limit_series(trace);
                     report.files.extend(L::figures(dir, &m, trace, &RobustSeries { v, bound })?);
+                    report
+                        .files
+                        .extend(crate::report::envelope::draw_envelope(dir, &m, trace, &robust.certs)?);
                 } else {
                     report.notes.push(plot::NOT_DRAWN.into());
                 }
