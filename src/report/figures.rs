@@ -195,19 +195,30 @@ pub fn lyapunov_panels<B: Behavior>(c: &Columns<B>, trace: &Trace, robust: &Robu
         .map(|k| c.at(&format!("V_{}", trace.behavior_names[c.behavior[k].index()]), k))
         .collect();
     let log = |v: &[f64]| -> Vec<f64> { c.sample(v).into_iter().map(log10_or_gap).collect() };
+    // one curve per behavior that ran, in its own colour: the panel says which is active
+    let by_behavior = |label: &str, v: &[f64]| -> Vec<Series> {
+        B::ALL
+            .iter()
+            .filter(|&&b| c.ran(b))
+            .map(|&b| {
+                let only = (0..c.t.len()).map(|k| if c.is(k, b) { v[k] } else { f64::NAN }).collect();
+                c.series(&format!("{label} ({})", b.name()), only, Style::Other(b.index()))
+            })
+            .collect()
+    };
+    let v_log: Vec<f64> = active_v.into_iter().map(log10_or_gap).collect();
+    let mut tilde = by_behavior("V~", &log(&robust.v));
+    tilde.push(c.series("certified bound B(t) + the check's allowance", log(&robust.bound), Style::Filtered));
     [
         Panel {
-            title: "Lyapunov function of the active behavior (log10)".into(),
+            title: "Lyapunov function of the active behavior (log10), coloured by behavior".into(),
             y_label: "log10 V".into(),
-            series: vec![c.series("V (active)", active_v.into_iter().map(log10_or_gap).collect(), Style::Actual)],
+            series: by_behavior("V", &v_log),
         },
         Panel {
             title: "V~ of the active behavior (less any saturation response) and its ISS bound (log10)".into(),
             y_label: "log10 V~".into(),
-            series: vec![
-                c.series("V~", log(&robust.v), Style::Actual),
-                c.series("certified bound B(t) + the check's allowance", log(&robust.bound), Style::Filtered),
-            ],
+            series: tilde,
         },
     ]
 }

@@ -28,7 +28,7 @@ impl Figures for AuvLoop {
             },
         ];
         let (position, attitude, velocity, rates) = (position(&c), attitude(&c), velocity(&c), rates(&c));
-        let thrust = [thrust(&c, limit)];
+        let thrust = thrust(&c, limit);
         let position_title = if c.ran(AuvBehavior::B3) {
             "Position and standoff"
         } else {
@@ -137,16 +137,23 @@ fn rates(c: &Columns<AuvBehavior>) -> [Panel; 3] {
     ]
 }
 
-/// The five thrusts in percent of full, with the plant's limit (`limit` %).
-fn thrust(c: &Columns<AuvBehavior>, limit: f64) -> Panel {
-    Panel {
-        title: format!("Thrust, percent of full (limit {limit} %)"),
+/// The five thrusts in percent of full, with the plant's limit (`limit` %): the horizontal
+/// thrusters T0 and T2 (Table 3.1's 1/2 HP) in one panel, the vertical T1, T3 and T4 in
+/// another, so that no thruster's curve hides another's.
+fn thrust(c: &Columns<AuvBehavior>, limit: f64) -> [Panel; 2] {
+    let panel = |title: &str, ks: &[usize]| Panel {
+        title: format!("{title}, percent of full (limit {limit} %)"),
         y_label: "%".into(),
-        series: (0..5)
-            .map(|k| c.series(&format!("T{k}"), c.get(&format!("T{k}_pct")), Style::Other(k)))
+        series: ks
+            .iter()
+            .map(|&k| c.series(&format!("T{k}"), c.get(&format!("T{k}_pct")), Style::Other(k)))
             .chain(crate::report::figures::limits(c, "thrust limit", limit.min(100.0)))
             .collect(),
-    }
+    };
+    [
+        panel("Horizontal thrusters T0, T2", &[0, 2]),
+        panel("Vertical thrusters T1, T3, T4", &[1, 3, 4]),
+    ]
 }
 
 /// The norm of the active behavior's tracking errors at drawn row `k`: position (depth
