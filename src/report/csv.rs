@@ -2,6 +2,7 @@
 //! (commands, control) and `V` of every behavior. Units are documented in
 //! `docs/TRACE.md`.
 
+use super::table::TraceTable;
 use super::{write_atomic, OutputError};
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
@@ -31,18 +32,6 @@ pub fn output_rows(trace: &Trace, period: f64) -> Vec<usize> {
         }
     }
     (0..trace.len()).filter(|&k| keep[k]).collect()
-}
-
-/// The rows `trace.csv` holds, by column: the behavior active at each row, then every
-/// numeric column (`t`, `segment`, the states, the outputs, `V` of every behavior).
-#[derive(Clone, Debug, PartialEq)]
-pub struct TraceTable {
-    /// The active behavior's name at each row.
-    pub behavior: Vec<String>,
-    /// The numeric columns' names, in `trace.csv`'s order (without `behavior`).
-    pub names: Vec<String>,
-    /// Each numeric column's values, one per row.
-    pub columns: Vec<Vec<f64>>,
 }
 
 /// The rows of `trace` of mission `m` at `period` ([`output_rows`]), by column.

@@ -7,6 +7,7 @@ pub mod figures;
 pub mod html;
 pub mod plot;
 pub mod staging;
+pub mod table;
 
 use crate::checks::CheckResult;
 use crate::sim::trace::Switch;
@@ -141,7 +142,7 @@ pub struct RunReport {
     /// The trace's rows, when the run was asked to keep them
     /// ([`crate::run::RunOptions::table`]); never in `report.json`.
     #[serde(skip)]
-    pub table: Option<csv::TraceTable>,
+    pub table: Option<table::TraceTable>,
 }
 
 /// Why an output could not be written.

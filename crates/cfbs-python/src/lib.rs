@@ -102,7 +102,7 @@ fn run<'py>(
             other => output_error(other),
         })?;
     let text = json(&report)?;
-    let table = report.table.unwrap_or_else(|| cfbs::report::csv::TraceTable {
+    let table = report.table.unwrap_or_else(|| cfbs::report::table::TraceTable {
         behavior: Vec::new(),
         names: Vec::new(),
         columns: Vec::new(),
