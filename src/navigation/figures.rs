@@ -11,14 +11,31 @@ use crate::system::Behavior;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::path::Path;
 
+/// Rows per pixel column of a figure (about 900 columns wide).
+const COLUMNS: usize = 900;
+
+/// The largest of `v` over each window of rows one pixel column wide, centred on each row:
+/// a standard deviation that grows between aiding updates and falls at each (a saw-tooth
+/// many times per pixel) drawn as its widest, the band the error is held to between
+/// updates.
+fn widest(v: &[f64]) -> Vec<f64> {
+    let half = v.len().div_ceil(COLUMNS) / 2;
+    (0..v.len())
+        .map(|k| {
+            let window = &v[k.saturating_sub(half)..(k + half + 1).min(v.len())];
+            window.iter().copied().filter(|x| x.is_finite()).fold(f64::NAN, f64::max)
+        })
+        .collect()
+}
+
 fn envelope<B: Behavior>(c: &Columns<B>, title: &str, unit: &str, value: Vec<f64>, label: &str, sigma: &str, k: f64) -> Panel {
-    let s = c.scaled(sigma, 3.0 * k);
+    let s = widest(&c.scaled(sigma, 3.0 * k));
     Panel {
         title: title.into(),
         y_label: unit.into(),
         series: vec![
             c.series(label, value, Style::Actual),
-            c.series("+3 sigma", s.clone(), Style::Filtered),
+            c.series("+3 sigma (widest per pixel)", s.clone(), Style::Filtered),
             c.series("-3 sigma", s.into_iter().map(|x| -x).collect(), Style::Filtered),
         ],
     }

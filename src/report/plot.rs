@@ -4,9 +4,9 @@
 //! ([`DRAWS`] false) a run writes its trace and reports and says that it drew no figure.
 
 #[cfg(feature = "figures")]
-pub use backend::{draw, draw_plan, histogram};
+pub use backend::{draw, draw_labelled, draw_plan, histogram};
 #[cfg(not(feature = "figures"))]
-pub use without::{draw, draw_plan, histogram};
+pub use without::{draw, draw_labelled, draw_plan, histogram};
 
 /// Whether this build draws figures (the `figures` feature).
 pub const DRAWS: bool = cfg!(feature = "figures");
@@ -41,6 +41,9 @@ pub enum Style {
     Other(usize),
     /// A limit a check or the plant holds the curves to: long grey dashes.
     Limit,
+    /// Measured points: filled circles in the n-th extra colour, no line (drawn above
+    /// the lines).
+    Points(usize),
 }
 
 /// One panel: its title, y-axis label and curves.
@@ -92,7 +95,7 @@ mod backend {
             Style::Actual => RGBColor(31, 119, 180),
             Style::Command => RGBColor(44, 160, 44),
             Style::Filtered => RGBColor(214, 39, 40),
-            Style::Other(k) => EXTRA[k % EXTRA.len()],
+            Style::Other(k) | Style::Points(k) => EXTRA[k % EXTRA.len()],
             Style::Limit => RGBColor(120, 120, 120),
         }
     }
@@ -224,7 +227,22 @@ mod backend {
     ) -> Result<(), OutputError> {
         let columns = chart.plotting_area().dim_in_pixel().0 as usize;
         let xs = chart.x_range();
-        for s in &p.series {
+        // points above every line
+        let mut series: Vec<&super::Series> = p.series.iter().collect();
+        series.sort_by_key(|s| matches!(s.style, Style::Points(_)));
+        for s in series {
+            if let Style::Points(_) = s.style {
+                let c = color(s.style);
+                let points = s.x.iter().zip(&s.y).filter(|(x, y)| x.is_finite() && y.is_finite());
+                let anno = chart
+                    .draw_series(points.map(|(&x, &y)| Circle::new((x, y), 5, c.filled())))
+                    .map_err(|e| draw_error(path, e))?;
+                if !s.label.is_empty() {
+                    anno.label(s.label.clone())
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+                }
+                continue;
+            }
             let c = color(s.style);
             for (k, run) in runs(&s.x, &s.y).into_iter().enumerate() {
                 let (run, dense) = thinned(run, (xs.start, xs.end), columns);
@@ -245,9 +263,15 @@ mod backend {
         Ok(())
     }
 
-    /// Draws `panels` stacked under `title` into the PNG `path`, with a vertical grey line at
-    /// each time in `marks` (switch times).
+    /// Draws `panels` stacked under `title` into the PNG `path`, each with the x-axis label
+    /// `x_label`, with a vertical grey line at each time in `marks` (switch times).
     pub fn draw(path: &Path, title: &str, x_label: &str, panels: &[Panel], marks: &[f64]) -> Result<(), OutputError> {
+        let labelled: Vec<(&str, &Panel)> = panels.iter().map(|p| (x_label, p)).collect();
+        draw_labelled(path, title, &labelled, marks)
+    }
+
+    /// [`draw`] with each panel's own x-axis label: `(label, panel)`.
+    pub fn draw_labelled(path: &Path, title: &str, panels: &[(&str, &Panel)], marks: &[f64]) -> Result<(), OutputError> {
         ensure_font();
         let height = 60 + 300 * panels.len() as u32;
         let mut buf = vec![0u8; (1000 * height * 3) as usize];
@@ -256,7 +280,7 @@ mod backend {
             root.fill(&WHITE).map_err(|e| draw_error(path, e))?;
             let root = root.titled(title, ("sans-serif", 26)).map_err(|e| draw_error(path, e))?;
             let areas = root.split_evenly((panels.len(), 1));
-            for (area, p) in areas.iter().zip(panels) {
+            for (area, &(x_label, p)) in areas.iter().zip(panels) {
                 let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
                 // the vertical range is the curves' other than the raw commands (a raw command
                 // can jump far beyond what the filter passes on and flatten the rest; it is
@@ -477,6 +501,11 @@ mod without {
 
     /// No figure: see [`super::DRAWS`].
     pub fn draw(path: &Path, _title: &str, _x_label: &str, _panels: &[Panel], _marks: &[f64]) -> Result<(), OutputError> {
+        Err(refused(path))
+    }
+
+    /// No figure: see [`super::DRAWS`].
+    pub fn draw_labelled(path: &Path, _title: &str, _panels: &[(&str, &Panel)], _marks: &[f64]) -> Result<(), OutputError> {
         Err(refused(path))
     }
 

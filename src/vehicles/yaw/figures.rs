@@ -1,6 +1,6 @@
 //! The yaw study's figure: CFBS approaches BS as the filters' natural frequency grows.
 
-use crate::report::plot::{draw, Panel, Series, Style};
+use crate::report::plot::{draw_labelled, Panel, Series, Style};
 use crate::report::OutputError;
 use std::path::Path;
 
@@ -39,26 +39,25 @@ pub fn figures(dir: &Path, curves: &[YawCurve], max_diff: &[f64], slope: f64, in
             y_label: "log10 max |diff|".into(),
             series: vec![
                 Series {
-                    label: "measured".into(),
-                    x: lw.clone(),
-                    y: ld,
-                    style: Style::Actual,
-                },
-                Series {
                     label: format!("fit, slope {slope:.3}"),
-                    x: lw,
+                    x: lw.clone(),
                     y: fit,
                     style: Style::Command,
+                },
+                Series {
+                    label: format!("measured ({} runs)", curves.len()),
+                    x: lw,
+                    y: ld,
+                    style: Style::Points(1),
                 },
             ],
         },
     ];
     let name = "yaw_bs_vs_cfbs.png";
-    draw(
+    draw_labelled(
         &dir.join(name),
         "Yaw control: CFBS approaches BS as 1/wn (sec. 1.2.1)",
-        "time (s)  /  log10 wn (rad/s)",
-        &panels,
+        &[("time (s)", &panels[0]), ("log10 wn (wn in rad/s)", &panels[1])],
         &[],
     )?;
     Ok(vec![name.to_string()])
