@@ -47,6 +47,31 @@ fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
     );
 }
 
+/// The second parameter set, C. Wu's 2018 identification (`bluerov2_heavy_wu2018.toml`):
+/// the survey flies it with the same gains and passes every check, on a plant that is not
+/// von Benzon's (lighter, ten times less damped in heave, so it moves differently).
+#[test]
+fn the_survey_flies_wu_s_parameter_set_too() {
+    let text = std::fs::read_to_string(SURVEY)
+        .unwrap()
+        .replacen("vehicles/bluerov2_heavy.toml", "vehicles/bluerov2_heavy_wu2018.toml", 1);
+    assert!(text.contains("bluerov2_heavy_wu2018.toml"));
+    let wu = parse_scenario_with(&text, "wu.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+    let benzon = load_scenario(Path::new(SURVEY)).unwrap();
+    let params = |s: &cfbs::Scenario| s.get::<RovScenario>().unwrap().mission.system.plant.params.clone();
+    let (a, b) = (params(&wu), params(&benzon));
+    assert_eq!((a.mass, a.linear_drag[2], a.quadratic_drag[2]), (11.5, 5.18, 36.99));
+    assert!(b.linear_drag[2] / a.linear_drag[2] > 6.0);
+    let r = cfbs::run_scenario(&wu, "wu.toml", &[], None).unwrap();
+    assert_eq!(r.verdict, RunVerdict::Passed, "{}", r.markdown());
+    let v = |s: &cfbs::Scenario| {
+        let m = &s.get::<RovScenario>().unwrap().mission;
+        let t = m.simulate().unwrap();
+        t.state(t.len() / 3).to_vec()
+    };
+    assert_ne!(v(&wu), v(&benzon), "the two plants fly differently");
+}
+
 #[test]
 fn in_a_current_with_a_model_error_the_robust_checks_judge_it() {
     let scn = load_scenario(Path::new(FIELD)).unwrap();
