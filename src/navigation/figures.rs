@@ -165,9 +165,9 @@ pub fn draw_navigation<B: Behavior>(dir: &Path, c: &Columns<B>) -> Result<Vec<St
                 y_label: unit.into(),
                 series: vec![
                     c.series("estimate", hat.clone(), Style::Actual),
-                    c.series("truth", truth, Style::Command),
-                    c.series("+3 sigma", hat.iter().zip(&s).map(|(h, s)| h + s).collect(), Style::Filtered),
-                    c.series("-3 sigma", hat.iter().zip(&s).map(|(h, s)| h - s).collect(), Style::Filtered),
+                    c.series("truth", truth, Style::Other(1)),
+                    c.series("+3 sigma", hat.iter().zip(&s).map(|(h, s)| h + s).collect(), Style::Band),
+                    c.series("-3 sigma", hat.iter().zip(&s).map(|(h, s)| h - s).collect(), Style::Band),
                 ],
             }
         })

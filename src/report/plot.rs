@@ -41,6 +41,10 @@ pub enum Style {
     Other(usize),
     /// A limit a check or the plant holds the curves to: long grey dashes.
     Limit,
+    /// A band about another curve (an estimate's +-3 sigma) that does not set the panel's
+    /// vertical range: dotted red like [`Style::Filtered`], clipped at the panel's edge, so
+    /// that a wide start does not flatten the rest.
+    Band,
     /// Measured points: filled circles in the n-th extra colour, no line (drawn above
     /// the lines).
     Points(usize),
@@ -94,7 +98,7 @@ mod backend {
         match s {
             Style::Actual => RGBColor(31, 119, 180),
             Style::Command => RGBColor(44, 160, 44),
-            Style::Filtered => RGBColor(214, 39, 40),
+            Style::Filtered | Style::Band => RGBColor(214, 39, 40),
             Style::Other(k) | Style::Points(k) => EXTRA[k % EXTRA.len()],
             Style::Limit => RGBColor(120, 120, 120),
         }
@@ -249,7 +253,7 @@ mod backend {
                 let style = c.stroke_width(if dense { 1 } else { 2 });
                 let anno = match s.style {
                     Style::Command => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
-                    Style::Filtered => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
+                    Style::Filtered | Style::Band => chart.draw_series(DashedLineSeries::new(run, 2, 3, style)),
                     Style::Limit => chart.draw_series(DashedLineSeries::new(run, 12, 6, c.stroke_width(1))),
                     _ => chart.draw_series(LineSeries::new(run, style)),
                 }
@@ -282,14 +286,15 @@ mod backend {
             let areas = root.split_evenly((panels.len(), 1));
             for (area, &(x_label, p)) in areas.iter().zip(panels) {
                 let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
-                // the vertical range is the curves' other than the raw commands (a raw command
+                // the vertical range is the curves' other than the raw commands and the bands (a raw command
                 // can jump far beyond what the filter passes on and flatten the rest; it is
                 // clipped at the panel's edge)
-                let ranged = p.series.iter().filter(|s| s.style != Style::Command).count() > 0;
+                let unranged = |s: &super::Series| matches!(s.style, Style::Command | Style::Band);
+                let ranged = p.series.iter().filter(|s| !unranged(s)).count() > 0;
                 let (y0, y1) = range(
                     p.series
                         .iter()
-                        .filter(|s| !ranged || s.style != Style::Command)
+                        .filter(|s| !ranged || !unranged(s))
                         .flat_map(|s| s.y.iter().copied()),
                 );
                 let mut chart = ChartBuilder::on(area)
