@@ -6,7 +6,7 @@ use crate::report::OutputError;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::vehicle::Figures;
-use crate::vehicles::auv::closed_loop::AuvLoop;
+use crate::vehicles::auv::closed_loop::{AuvLoop, AuvMode};
 use crate::vehicles::auv::controller::AuvBehavior;
 use std::path::Path;
 
@@ -27,7 +27,12 @@ impl Figures for AuvLoop {
                 series: vec![c.series("||x_bar||", (0..c.t.len()).map(|k| error_norm(&c, k)).collect(), Style::Other(1))],
             },
         ];
-        let (position, attitude, velocity, rates) = (position(&c), attitude(&c), velocity(&c), rates(&c));
+        let (position, attitude, velocity, rates) = (
+            position(&c, commanded_standoff(&c, m, trace)),
+            attitude(&c),
+            velocity(&c),
+            rates(&c),
+        );
         let thrust = thrust(&c, limit);
         let position_title = if c.ran(AuvBehavior::B3) {
             "Position and standoff"
@@ -89,8 +94,19 @@ fn track(c: &Columns<AuvBehavior>) -> Panel {
     }
 }
 
-/// North, east and depth, and the standoff where B3 ran.
-fn position(c: &Columns<AuvBehavior>) -> Vec<Panel> {
+/// The commanded standoff of B3 at each drawn row (NaN where another behavior runs).
+fn commanded_standoff(c: &Columns<AuvBehavior>, m: &Mission<AuvLoop>, trace: &Trace) -> Vec<f64> {
+    c.rows
+        .iter()
+        .map(|&k| match &m.planner.segments[trace.segment[k]].mode {
+            AuvMode::B3 { follow, .. } => follow.standoff,
+            _ => f64::NAN,
+        })
+        .collect()
+}
+
+/// North, east and depth, and the standoff where B3 ran, with its command.
+fn position(c: &Columns<AuvBehavior>, commanded: Vec<f64>) -> Vec<Panel> {
     let mut out = vec![
         triple(c, ("North", "m"), ["n", "n_c_o", "n_c"], 1.0, true),
         triple(c, ("East", "m"), ["e", "e_c_o", "e_c"], 1.0, true),
@@ -98,9 +114,12 @@ fn position(c: &Columns<AuvBehavior>) -> Vec<Panel> {
     ];
     if c.ran(AuvBehavior::B3) {
         out.push(Panel {
-            title: "Standoff from the surface (B3)".into(),
+            title: "Standoff from the surface (B3) and its command".into(),
             y_label: "m".into(),
-            series: vec![c.series("standoff", c.only_in("standoff", AuvBehavior::B3), Style::Actual)],
+            series: vec![
+                c.series("standoff", c.only_in("standoff", AuvBehavior::B3), Style::Actual),
+                c.series("commanded standoff", commanded, Style::Command),
+            ],
         });
     }
     out
