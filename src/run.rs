@@ -140,13 +140,14 @@ pub fn run_mission<S: crate::system::Structured>(
     if !description.trim().is_empty() {
         report.notes.push(description.trim().replace('\n', " "));
     }
+    // the rows' outputs are evaluated once: into the table when the run keeps one, and the
+    // file written from it
+    let table = opts.table.then(|| csv::trace_table(m, &trace, opts.trace_period));
     if let Some(dir) = out {
-        csv::write_trace(&dir.join("trace.csv"), m, &trace, opts.trace_period)?;
+        csv::write_trace(&dir.join("trace.csv"), m, &trace, opts.trace_period, table.as_ref())?;
         report.files.push("trace.csv".into());
     }
-    if opts.table {
-        report.table = Some(csv::trace_table(m, &trace, opts.trace_period));
-    }
+    report.table = table;
     extra(&trace, &Robust { evaluation, certs }, &mut report, out)?;
     Ok(report)
 }

@@ -180,7 +180,7 @@ impl Spec {
             }
         }
         if let Some(r) = env.thrust_limit {
-            within("environment.thrust_limit", r, 1.0, 100.0, "%")?;
+            within("environment.thrust_limit", r, limits::MIN_THRUST_PERCENT, 100.0, "%")?;
         }
         Ok(Spec {
             common,
