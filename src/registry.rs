@@ -54,6 +54,7 @@ impl Registry {
                 &crate::vehicles::yaw::Yaw,                  // the yaw example (ch. 1)
                 &crate::vehicles::auv::Auv,                  // the hull-inspection AUV (chs. 3-5)
                 &crate::vehicles::bluerov2::BlueRov2,        // the BlueROV2 Heavy
+                &crate::vehicles::remus100::Remus100,        // the REMUS 100
             ],
         }
     }

@@ -22,8 +22,12 @@ pub const AUV_SURFACE: &str = include_str!("../../scenarios/auv_surface.toml");
 /// find the BlueROV2's behaviors.
 pub const BLUEROV2_SURVEY: &str = include_str!("../../scenarios/bluerov2_survey.toml");
 
+/// The REMUS 100's lawn-mower survey: where the certificates' proofs through the code find
+/// the REMUS 100's behaviors.
+pub const REMUS100_SURVEY: &str = include_str!("../../scenarios/remus100_survey.toml");
+
 /// Files the embedded scenarios refer to, by their path relative to `scenarios/`.
-pub const EMBEDDED_FILES: [(&str, &str); 4] = [
+pub const EMBEDDED_FILES: [(&str, &str); 6] = [
     ("vehicles/cetus2.toml", include_str!("../../scenarios/vehicles/cetus2.toml")),
     ("gains/paper.toml", include_str!("../../scenarios/gains/paper.toml")),
     (
@@ -31,6 +35,8 @@ pub const EMBEDDED_FILES: [(&str, &str); 4] = [
         include_str!("../../scenarios/vehicles/bluerov2_heavy.toml"),
     ),
     ("gains/bluerov2.toml", include_str!("../../scenarios/gains/bluerov2.toml")),
+    ("vehicles/remus100.toml", include_str!("../../scenarios/vehicles/remus100.toml")),
+    ("gains/remus100.toml", include_str!("../../scenarios/gains/remus100.toml")),
 ];
 
 /// The embedded files with `name` read as `text` instead: the files a built-in scenario

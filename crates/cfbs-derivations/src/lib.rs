@@ -6,7 +6,8 @@
 //! the derivations of the systems cfbs ships, each in its module, and nothing else:
 //! - [`second_order`]: the second-order example (ch. 2), `[second_order]`;
 //! - [`auv`]: the CETUS II AUV (ch. 3-5), `[auv]`;
-//! - [`bluerov2`]: the BlueROV2 Heavy, `[bluerov2]`.
+//! - [`bluerov2`]: the BlueROV2 Heavy, `[bluerov2]`;
+//! - [`remus100`]: the REMUS 100, `[remus100]`.
 //!
 //! Together with the kernel this is everything a reader must trust to believe a `cfbs check`
 //! verdict about these systems; its size is stated in docs/CERTIFICATE.md. A vehicle of a
@@ -15,6 +16,7 @@
 pub mod auv;
 pub mod bluerov2;
 pub mod names;
+pub mod remus100;
 pub mod second_order;
 pub mod table;
 pub mod units;
@@ -31,8 +33,9 @@ use second_order::{RawSecondOrder, SecondOrderGains};
 use serde::Deserialize;
 use serde_json::Value;
 
-/// Every built-in system's derivation: the second-order example, the AUV, the BlueROV2.
-pub const BUILT_IN: [&dyn Derivation; 3] = [&second_order::SecondOrder, &auv::Auv, &bluerov2::Claims];
+/// Every built-in system's derivation: the second-order example, the AUV, the BlueROV2,
+/// the REMUS 100.
+pub const BUILT_IN: [&dyn Derivation; 4] = [&second_order::SecondOrder, &auv::Auv, &bluerov2::Claims, &remus100::Claims];
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -84,6 +84,20 @@ pub struct Propeller {
     pub time_constant: f64,
 }
 
+/// The forces at a state, split by what moves them ([`RemusPlant::forces`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Forces<T> {
+    /// Everything but the actuators: lift and drag, cross-flow drag, `-C nu_r`, `-D nu_r`
+    /// and `-g(eta)`.
+    pub other: [T; 6],
+    /// The wrench of the rudder, the stern planes and the propeller per unit of each.
+    pub columns: [[T; 6]; 3],
+    /// `(delta_r, delta_s, n)`, clipped at their limits.
+    pub actuators: [T; 3],
+    /// `nu' - nu_r'` in surge and sway: the current's rate in the turning body frame (M3).
+    pub current_rate: [T; 2],
+}
+
 /// The model the parameters give (M4): masses, restoring forces and damping.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RemusPlant {
@@ -225,16 +239,43 @@ impl RemusPlant {
     /// `[delta_r_c, delta_s_c, n_c]` (rad, rad, rpm) and the current `(V_c, beta_c)`
     /// (m/s, rad), into `out` (M1)-(M8).
     pub fn derivative<T: Real>(&self, x: &[T], command: [T; 3], current: (f64, f64), out: &mut [T]) {
-        let p = &self.params;
-        let rho = p.density;
-        let (eta, nu) = (&x[..6], &x[6..12]);
         // M1
+        let (eta, nu) = (&x[..6], &x[6..12]);
         let rot = crate::vehicles::kinematics::rotation(eta[3], eta[4], eta[5]);
         let ang = crate::vehicles::kinematics::angular(eta[3], eta[4]);
         let lin = crate::vehicles::kinematics::times(&rot, [nu[0], nu[1], nu[2]]);
         let rates = crate::vehicles::kinematics::times(&ang, [nu[3], nu[4], nu[5]]);
         out[..3].copy_from_slice(&lin);
         out[3..6].copy_from_slice(&rates);
+        let f = self.forces(x, current);
+        // M8: the actuators' lags, from their values clipped where they act
+        let taus = [
+            self.params.fin_time_constant,
+            self.params.fin_time_constant,
+            self.params.propeller.time_constant,
+        ];
+        for j in 0..3 {
+            out[12 + j] = (command[j] - f.actuators[j]) / T::c(taus[j]);
+        }
+        let wrench: [T; 6] = std::array::from_fn(|i| (0..3).fold(f.other[i], |acc, j| acc + f.columns[j][i] * f.actuators[j]));
+        for i in 0..6 {
+            let mut acc = (0..6).fold(T::zero(), |acc, k| acc + T::c(self.m_inv[(i, k)]) * wrench[k]);
+            if i < 2 {
+                acc += f.current_rate[i];
+            }
+            out[6 + i] = acc;
+        }
+    }
+
+    /// The forces at `x` in the current `(V_c, beta_c)`, split as `M nu_r' = other + sum_j
+    /// columns_j a_j` with `a = (delta_r, delta_s, n)` the actuators clipped (M2-M8). Each
+    /// column is the wrench of its actuator per unit of it (a fin's drag and the
+    /// propeller's `n|n|` carry their own factor), so that a controller that inverts the
+    /// columns ([`RemusPlant::accelerations`]) reads the plant's own arithmetic.
+    pub fn forces<T: Real>(&self, x: &[T], current: (f64, f64)) -> Forces<T> {
+        let p = &self.params;
+        let rho = p.density;
+        let (eta, nu) = (&x[..6], &x[6..12]);
         // M3: the current in the body frame
         let (speed, from) = current;
         let (sc, cc) = (T::c(from) - eta[5]).sincos();
@@ -246,50 +287,46 @@ impl RemusPlant {
         // M8: the actuators, clipped where they act
         let fin = self.fin_limit();
         let pr = &p.propeller;
-        let (dr, ds, n) = (
+        let actuators = [
             crate::real::clip(x[12], -fin, fin),
             crate::real::clip(x[13], -fin, fin),
             crate::real::clip(x[14], -pr.max_rpm, pr.max_rpm),
-        );
-        out[12] = (command[0] - dr) / T::c(p.fin_time_constant);
-        out[13] = (command[1] - ds) / T::c(p.fin_time_constant);
-        out[14] = (command[2] - n) / T::c(pr.time_constant);
-        // M5: the propeller, K_T and K_Q linear in the advance number forward
-        let rps = n / T::c(60.0);
+        ];
+        let z = T::zero();
+        // M5: the propeller, K_T and K_Q linear in the advance number forward; thrust and
+        // torque per rpm
+        let rps = actuators[2] / T::c(60.0);
         let d = pr.diameter;
-        let (d4, d5) = (rho * d.powi(4), rho * d.powi(5));
+        let (d4, d5) = (rho * d.powi(4) / 60.0, rho * d.powi(5) / 60.0);
         let [kt0, kq0] = pr.kt_kq_zero;
         let [ktm, kqm] = pr.kt_kq_max;
-        let nn = rps.abs() * rps;
+        let revs = rps.abs();
         let (x_prop, k_prop) = if rps.value() > 0.0 {
-            let va = T::c(pr.advance_ratio) * u_over_ground;
-            let j = va / T::c(d) * rps.abs();
+            let va = T::c(pr.advance_ratio / d) * u_over_ground;
             (
-                T::c(d4) * (T::c(kt0) * nn + T::c((ktm - kt0) / pr.j_max) * j),
-                T::c(d5) * (T::c(kq0) * nn + T::c((kqm - kq0) / pr.j_max) * j),
+                T::c(d4) * (T::c(kt0) * revs + T::c((ktm - kt0) / pr.j_max) * va),
+                T::c(d5) * (T::c(kq0) * revs + T::c((kqm - kq0) / pr.j_max) * va),
             )
         } else {
-            (T::c(d4 * kt0) * nn, T::c(d5 * kq0) * nn)
+            (T::c(d4 * kt0) * revs, T::c(d5 * kq0) * revs)
         };
-        // M6: rudder and stern planes
+        let propeller = [
+            T::c(1.0 - pr.thrust_deduction) * x_prop,
+            z,
+            z,
+            T::c(pr.roll_moment_scale) * k_prop,
+            z,
+            z,
+        ];
+        // M6: rudder and stern planes, per radian (their drag with its own angle)
         let urh2 = nr[0] * nr[0] + nr[1] * nr[1];
         let urv2 = nr[0] * nr[0] + nr[2] * nr[2];
-        let (ar, as_) = (2.0 * p.fin_area, 2.0 * p.fin_area);
         let [clr, cls] = p.fin_lift;
-        let half = |a: f64, cl: f64| T::c(0.5 * rho * a * cl);
-        let x_r = -half(ar, clr) * urh2 * dr * dr;
-        let x_s = -half(as_, cls) * urv2 * ds * ds;
-        let y_r = -half(ar, clr) * urh2 * dr;
-        let z_s = -half(as_, cls) * urv2 * ds;
+        let y_r = -T::c(0.5 * rho * 2.0 * p.fin_area * clr) * urh2;
+        let z_s = -T::c(0.5 * rho * 2.0 * p.fin_area * cls) * urv2;
         let x_fin = -p.length / 2.0;
-        let tau = [
-            T::c(1.0 - pr.thrust_deduction) * x_prop + x_r + x_s,
-            y_r,
-            z_s,
-            T::c(pr.roll_moment_scale) * k_prop,
-            -T::c(x_fin) * z_s,
-            T::c(x_fin) * y_r,
-        ];
+        let rudder = [y_r * actuators[0], y_r, z, z, z, T::c(x_fin) * y_r];
+        let planes = [z_s * actuators[1], z, z_s, z, -T::c(x_fin) * z_s, z];
         // M7: the hull's lift and drag at the angle of attack, and cross-flow drag
         let ld = self.lift_drag(alpha, ur);
         let cf = self.cross_flow(nr[1], nr[5]);
@@ -300,15 +337,29 @@ impl RemusPlant {
         damp[0] *= decay;
         damp[1] *= decay;
         let g = self.restoring(eta[3], eta[4]);
-        let sum: [T; 6] = std::array::from_fn(|i| tau[i] + ld[i] + cf[i] - c[i] - damp[i] - g[i]);
-        let dnu_c = [nu[5] * vc, -nu[5] * uc];
-        for i in 0..6 {
-            let mut acc = (0..6).fold(T::zero(), |acc, j| acc + T::c(self.m_inv[(i, j)]) * sum[j]);
-            if i < 2 {
-                acc += dnu_c[i];
-            }
-            out[6 + i] = acc;
+        Forces {
+            other: std::array::from_fn(|i| ld[i] + cf[i] - c[i] - damp[i] - g[i]),
+            columns: [rudder, planes, propeller],
+            actuators,
+            current_rate: [nu[5] * vc, -nu[5] * uc],
         }
+    }
+
+    /// The body accelerations `rows` of `nu'` that forces `f` give (M2-M3), split as `a0 +
+    /// G a`: `a0` those of everything but the actuators (with the current's rate), `G[i][j]`
+    /// row `i`'s per unit of actuator `j` (the rudder, the stern planes, the propeller).
+    pub fn accelerations<T: Real>(&self, f: &Forces<T>, rows: [usize; 3]) -> ([T; 3], [[T; 3]; 3]) {
+        let row = |i: usize, w: &[T; 6]| (0..6).fold(T::zero(), |acc, k| acc + T::c(self.m_inv[(i, k)]) * w[k]);
+        let a0 = rows.map(|i| {
+            let a = row(i, &f.other);
+            if i < 2 {
+                a + f.current_rate[i]
+            } else {
+                a
+            }
+        });
+        let g = rows.map(|i| std::array::from_fn(|j| row(i, &f.columns[j])));
+        (a0, g)
     }
 
     /// `(C_RB(nu_r) + C_A(nu_r)) nu_r`, with `C_A`'s Munk moment and pitch terms taken out

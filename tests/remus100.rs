@@ -1,0 +1,229 @@
+//! The REMUS 100, added through its folder and one registry line: its lawn-mower survey
+//! passes every check, in a current too; its certificate proves every claim and is
+//! re-checked exactly; the structure the certificate is about is the one its closed loop
+//! has; each built-in fault is caught by the check it names; and its files are read with
+//! every field checked.
+
+use cfbs::checks::Status;
+use cfbs::fault::Fault;
+use cfbs::report::RunVerdict;
+use cfbs::scenario::Files;
+use cfbs::system::{Behavior, ClosedLoop, Structured};
+use cfbs::vehicles::remus100::closed_loop::{RemusBehavior, RemusLoop, ACT, DIM};
+use cfbs::vehicles::remus100::scenario::RemusScenario;
+use cfbs::{load_scenario, parse_scenario_with};
+use num_dual::Dual64;
+use std::path::Path;
+
+const SURVEY: &str = "scenarios/remus100_survey.toml";
+const FIELD: &str = "scenarios/remus100_survey_current.toml";
+
+fn survey(file: &str) -> RemusScenario {
+    let scn = load_scenario(Path::new(file)).expect("the scenario reads");
+    scn.get::<RemusScenario>().expect("a REMUS 100 scenario").clone()
+}
+
+#[test]
+fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
+    let scn = load_scenario(Path::new(SURVEY)).unwrap();
+    let r = cfbs::run_scenario(&scn, SURVEY, &[], None).unwrap();
+    assert_eq!(r.verdict, RunVerdict::Passed, "{}", r.markdown());
+    assert_eq!(
+        r.checks.len(),
+        18,
+        "every nominal and robust check and both proofs through the code, for both behaviors, and mission_outcome"
+    );
+    // the fins reach their limits in the turns: the nominal trace checks do not apply, and
+    // their robust counterparts judge the run
+    for c in &r.checks {
+        let judged = matches!(c.name.as_str(), "lyapunov_trace" | "switching_nonincreasing");
+        let want = if judged { Status::OutsideAssumptions } else { Status::Passed };
+        assert_eq!(c.status, want, "{} {:?}: {}", c.name, c.behavior, c.summary);
+    }
+    assert_eq!(r.switches.len(), 4, "three lines and two turns");
+    let m = r.mission.as_ref().unwrap();
+    assert_eq!(m.arrivals.len(), 4);
+    assert!(m.arrivals.iter().all(|a| a.distance <= 5.0), "{:?}", m.arrivals);
+    assert!((m.final_depth - 8.0).abs() < 0.05, "final depth {}", m.final_depth);
+    assert!(m.excursions.unreached.is_empty(), "{:?}", m.excursions.unreached);
+    assert!(m.peak_thrust_pct[0] < 100.0, "the propeller below its largest revolutions");
+    let line = &m.tracking["line"];
+    assert!(
+        line[&cfbs::outcome::Signal::Depth].max < 0.1,
+        "{:?}",
+        line[&cfbs::outcome::Signal::Depth]
+    );
+}
+
+#[test]
+fn in_a_current_the_robust_checks_judge_it_and_say_the_bounds_are_too_wide() {
+    let scn = load_scenario(Path::new(FIELD)).unwrap();
+    let r = cfbs::run_scenario(&scn, FIELD, &[], None).unwrap();
+    // every stability claim holds and the vehicle flies the survey, but the certified
+    // bounds are wider than the mission's tolerances: not verified, never passed
+    assert_eq!(r.verdict, RunVerdict::NotVerified, "{}", r.markdown());
+    let others: Vec<_> = r.checks.iter().filter(|c| c.name != "mission_outcome").cloned().collect();
+    assert_eq!(RunVerdict::of(&others), RunVerdict::Passed, "{}", r.markdown());
+    let outcome = r.checks.iter().find(|c| c.name == "mission_outcome").unwrap();
+    assert_eq!(outcome.status, Status::OutsideAssumptions, "{}", outcome.summary);
+    assert!(outcome.summary.contains("x the tolerance"), "{}", outcome.summary);
+    assert!(r.mission.as_ref().unwrap().excursions.unreached.is_empty());
+}
+
+#[test]
+fn each_fault_is_caught_by_the_check_it_names() {
+    let scn = load_scenario(Path::new(SURVEY)).unwrap();
+    for f in Fault::ALL {
+        if matches!(f, Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam) {
+            let e = cfbs::run_scenario(&scn, SURVEY, &[f], None).unwrap_err();
+            assert!(e.to_string().contains("navigation filter"), "{e}");
+            continue;
+        }
+        let r = cfbs::run_scenario(&scn, SURVEY, &[f], None).unwrap();
+        assert_eq!(r.verdict, RunVerdict::Failed, "{f}");
+        assert!(
+            r.checks.iter().any(|c| c.fails() && c.name == f.caught_by()),
+            "{f} must fail {}: {:?}",
+            f.caught_by(),
+            r.checks.iter().filter(|c| c.fails()).map(|c| c.name).collect::<Vec<_>>()
+        );
+    }
+}
+
+#[test]
+fn the_certificate_proves_every_claim_and_is_rechecked_exactly() {
+    let registry = cfbs::Registry::builtin();
+    let gains = registry.read_gains(Path::new("scenarios/gains/remus100.toml")).unwrap();
+    let cert = registry.certify(&gains);
+    cert.assert_proved();
+    assert_eq!(
+        cert.claims.len(),
+        18,
+        "per behavior: structure, three integral loops, error rate, dissipation; switching; zeno; per behavior its two claims through the code"
+    );
+    let report = registry.check(&cert, Some(&gains));
+    assert!(report.passed(), "{:?}", report.problems);
+    assert!(cfbs::certify::check(&cert, None).passed());
+    // the kernel with another vehicle's derivation alone cannot read it, and says which table
+    let r = cfbs::kernel::certificate::check_with(&cert, None, &[&cfbs::derivations::auv::Auv]);
+    assert!(r.problems.iter().any(|p| p.at == "gains.remus100"), "{:?}", r.problems);
+    // a gain changed with its hash recomputed: the claims derived from it are not these
+    let mut tampered = cert.clone();
+    tampered.gains["remus100"]["turn"]["k"][3] = serde_json::json!("9");
+    tampered.gains_sha256 = cfbs::kernel::gains::sha256_hex(&tampered.gains);
+    let r = registry.check(&tampered, None);
+    assert!(r.problems.iter().any(|p| p.reason.contains("derived")), "{:?}", r.problems);
+    // and so is a widened envelope: the box is part of what the claims are about
+    let mut wider = cert.clone();
+    wider.gains["remus100"]["envelope"]["u"][0] = serde_json::json!("1/10");
+    wider.gains_sha256 = cfbs::kernel::gains::sha256_hex(&wider.gains);
+    assert!(!registry.check(&wider, None).passed());
+    let sys = &survey(SURVEY).mission.system;
+    assert!(cfbs::certify::robust_certificates(sys).iter().all(Option::is_some));
+}
+
+/// `|d nu/dt - (-K + S(sigma)) nu|` at `z`, relative, with `d nu/dt` exact (dual numbers
+/// along the loop's field).
+fn structure_residual(sys: &RemusLoop, b: RemusBehavior, mode: &<RemusLoop as ClosedLoop>::Mode, z: &[f64]) -> f64 {
+    let mut f = vec![0.0; z.len()];
+    sys.field(mode, 0.0, z, &mut f);
+    let zd: Vec<Dual64> = z.iter().zip(&f).map(|(&x, &dx)| Dual64::new(x, dx)).collect();
+    let nu_dot: Vec<f64> = sys.errors(b, &zd).iter().map(|d| d.eps).collect();
+    let nu = sys.errors(b, z);
+    let a = sys.structure(b).matrix_at(&sys.sigma(b, z));
+    a.iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let predicted: f64 = row.iter().zip(&nu).map(|(x, v)| x * v).sum();
+            let scale = 1.0 + row.iter().zip(&nu).map(|(x, v)| (x * v).abs()).sum::<f64>();
+            (predicted - nu_dot[i]).abs() / scale
+        })
+        .fold(0.0, f64::max)
+}
+
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+/// A state about the start of the survey with every chain and filter state moved at random.
+fn random_state(s: &RemusScenario, seed: &mut u64) -> Vec<f64> {
+    let scale = s.mission.system.perturbation_scale();
+    let mut z = s.mission.initial.clone();
+    for k in 0..DIM {
+        z[k] += 3.0 * scale[k] * lcg(seed);
+    }
+    z[5] += 3.0 * lcg(seed); // any heading
+    z[ACT + 2] = 900.0 + 300.0 * lcg(seed); // the propeller turning ahead
+    z
+}
+
+#[test]
+fn both_behaviors_have_the_structure_their_certificate_is_about() {
+    let s = survey(SURVEY);
+    let sys = s.mission.system.nominal();
+    for (seg, b) in [(0, RemusBehavior::Line), (1, RemusBehavior::Turn)] {
+        let mode = &s.mission.planner.segments[seg].mode;
+        let mut seed = 17 + b.index() as u64;
+        for _ in 0..200 {
+            let z = random_state(&s, &mut seed);
+            let w = structure_residual(&sys, b, mode, &z);
+            assert!(w < 1e-9, "{b:?}: {w:e}");
+        }
+        // and a wrong structure is told apart: the backstepping terms dropped
+        let mut broken = sys.clone();
+        broken.controller.drop_backstepping = true;
+        let z = random_state(&s, &mut seed);
+        assert!(structure_residual(&broken, b, mode, &z) > 1e-6, "{b:?}");
+    }
+}
+
+#[test]
+fn bad_remus100_files_name_their_field() {
+    let dir = Path::new("scenarios");
+    let text = std::fs::read_to_string(SURVEY).unwrap();
+    let parse = |t: &str| parse_scenario_with(t, "bad.toml", Files::Folder(dir)).map(|_| ()).unwrap_err();
+    let e = parse(&text.replacen("behavior = \"turn\"", "behavior = \"loop\"", 1));
+    assert_eq!(e.field, "segment[1].behavior", "{e}");
+    let e = parse(&text.replacen("depth = 5.0", "depth = -5.0", 1));
+    assert_eq!(e.field, "segment[0].depth", "{e}");
+    let e = parse(&text.replacen("dt = 0.02", "dt = 0.2", 1));
+    assert_eq!(e.field, "dt", "{e}");
+    let e = parse(&text.replacen("to = [150.0, 80.0]", "to = [150.0, 4.0]", 1));
+    assert_eq!(e.field, "segment[1].to", "{e}");
+    let e = parse(&text.replacen("speed = 1.5\n", "speed = nan\n", 1));
+    assert!(e.field.starts_with("initial.speed") || e.reason.contains("nan"), "{e}");
+    // the vehicle file: each number by its field, in its file
+    let vehicle = std::fs::read_to_string("scenarios/vehicles/remus100.toml").unwrap();
+    let gains = std::fs::read_to_string("scenarios/gains/remus100.toml").unwrap();
+    let with = |v: &str, g: &str| {
+        let files = vec![
+            ("vehicles/remus100.toml".to_string(), v.to_string()),
+            ("gains/remus100.toml".to_string(), g.to_string()),
+        ];
+        parse_scenario_with(&text, "bad.toml", Files::Memory(&files))
+            .map(|_| ())
+            .unwrap_err()
+    };
+    let e = with(
+        &vehicle.replacen("fin_time_constant = 0.1", "fin_time_constant = 100.0e3", 1),
+        &gains,
+    );
+    assert!(e.field.contains("vehicle.fin_time_constant"), "{e}");
+    let e = with(
+        &vehicle.replacen("gravity_centre = [0.0, 0.0, 0.02]", "gravity_centre = [0.0, 0.0, -0.02]", 1),
+        &gains,
+    );
+    assert!(e.field.contains("gravity_centre[2]"), "{e}");
+    let e = with(&vehicle.replacen("max_rpm = 1525.0", "max_rpm = 1e308", 1), &gains);
+    assert!(e.field.contains("propeller.max_rpm"), "{e}");
+    // the gains file: the envelope's boxes
+    let e = with(&vehicle, &gains.replacen("u = [1.0, 2.0]", "u = [2.0, 1.0]", 1));
+    assert!(e.field.contains("remus100.envelope.u"), "{e}");
+    let e = with(&vehicle, &gains.replacen("u = [1.0, 2.0]", "u = [0, 2.0]", 1));
+    assert!(e.field.contains("remus100.envelope.u") && e.reason.contains("divides"), "{e}");
+    let e = with(&vehicle, &gains.replacen("G_u_n = [0.0002, 0.001]\n", "", 1));
+    assert!(e.field.contains("remus100.envelope.G_u_n") && e.reason.contains("missing"), "{e}");
+    let e = with(&vehicle, &gains.replacen("G_u_n =", "G_u_m =", 1));
+    assert!(e.field.contains("remus100.envelope.G_u_m"), "{e}");
+}
