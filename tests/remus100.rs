@@ -33,17 +33,25 @@ fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
         18,
         "every nominal and robust check and both proofs through the code, for both behaviors, and mission_outcome"
     );
-    // the fins reach their limits in the turns: the nominal trace checks do not apply, and
-    // their robust counterparts judge the run
+    // the rudder reaches its limit for a moment at the last corner: the nominal trace
+    // checks it touches do not apply, and their robust counterparts judge the run
     for c in &r.checks {
-        let judged = matches!(c.name.as_str(), "lyapunov_trace" | "switching_nonincreasing");
-        let want = if judged { Status::OutsideAssumptions } else { Status::Passed };
-        assert_eq!(c.status, want, "{} {:?}: {}", c.name, c.behavior, c.summary);
+        if c.status == Status::OutsideAssumptions {
+            assert!(
+                matches!(c.name.as_str(), "lyapunov_trace" | "switching_nonincreasing"),
+                "{}",
+                c.name
+            );
+            assert!(c.covered_by.is_some(), "{} {:?}", c.name, c.behavior);
+        } else {
+            assert_eq!(c.status, Status::Passed, "{} {:?}: {}", c.name, c.behavior, c.summary);
+        }
     }
+    assert!(r.mission.as_ref().unwrap().saturated_seconds < 2.0);
     assert_eq!(r.switches.len(), 4, "three lines and two turns");
     let m = r.mission.as_ref().unwrap();
     assert_eq!(m.arrivals.len(), 4);
-    assert!(m.arrivals.iter().all(|a| a.distance <= 5.0), "{:?}", m.arrivals);
+    assert!(m.arrivals.iter().all(|a| a.distance <= 10.0), "{:?}", m.arrivals);
     assert!((m.final_depth - 8.0).abs() < 0.05, "final depth {}", m.final_depth);
     assert!(m.excursions.unreached.is_empty(), "{:?}", m.excursions.unreached);
     assert!(m.peak_thrust_pct[0] < 100.0, "the propeller below its largest revolutions");
@@ -226,4 +234,85 @@ fn bad_remus100_files_name_their_field() {
     assert!(e.field.contains("remus100.envelope.G_u_n") && e.reason.contains("missing"), "{e}");
     let e = with(&vehicle, &gains.replacen("G_u_n =", "G_u_m =", 1));
     assert!(e.field.contains("remus100.envelope.G_u_m"), "{e}");
+}
+
+/// A lawn-mower survey drawn from `seed`: its text.
+fn drawn_survey(seed: &mut u64) -> String {
+    let u = |s: &mut u64| 0.5 * (1.0 + lcg(s));
+    let heading = std::f64::consts::TAU * u(seed);
+    let (length, spacing) = (100.0 + 150.0 * u(seed), 70.0 + 50.0 * u(seed));
+    let depth = 3.0 + 15.0 * u(seed);
+    let speed = 1.2 + 0.6 * u(seed);
+    let (s, c) = libm::sincos(heading);
+    let at = |along: f64, across: f64| [along * c - across * s, along * s + across * c];
+    let corners = [
+        at(length, 0.0),
+        at(length, spacing),
+        at(0.0, spacing),
+        at(0.0, 2.0 * spacing),
+        at(length, 2.0 * spacing),
+    ];
+    let mut text = format!(
+        "example = \"remus100\"\nvehicle = \"vehicles/remus100.toml\"\ngains = \"gains/remus100.toml\"\nt_end = {}\ndt = 0.02\n[initial]\npose_deg = [0.0, 0.0, {depth}, 0.0, 0.0, {}]\n",
+        (3.0 * length + 2.0 * spacing) / speed + 120.0,
+        heading.to_degrees()
+    );
+    for (k, p) in corners.iter().enumerate() {
+        let d = if k == 4 { depth + 4.0 * lcg(seed) } else { depth };
+        let b = if k % 2 == 1 { "turn" } else { "line" };
+        text += &format!(
+            "[[segment]]\nbehavior = \"{b}\"\nto = [{}, {}]\ndepth = {}\nspeed = {speed}\n",
+            p[0],
+            p[1],
+            d.max(2.0)
+        );
+    }
+    text
+}
+
+/// Drawn surveys' runs: its verdict, its unreached waypoints and its failed checks.
+fn fly_drawn(text: &str) -> (RunVerdict, usize, Vec<String>) {
+    let scn = parse_scenario_with(text, "drawn.toml", Files::Folder(Path::new("scenarios"))).unwrap();
+    let r = cfbs::run_scenario(&scn, "drawn.toml", &[], None).unwrap();
+    let failed = r
+        .checks
+        .iter()
+        .filter(|c| c.fails())
+        .map(|c| format!("{}: {}", c.name, c.summary))
+        .collect();
+    (r.verdict, r.mission.as_ref().unwrap().excursions.unreached.len(), failed)
+}
+
+/// Randomized missions: surveys of any direction, 100-250 m lines 70-120 m apart at 3-18 m
+/// depth and 1.2-1.8 m/s, the last line changing depth, each pass every check in still
+/// water.
+#[test]
+fn drawn_surveys_in_still_water_pass_every_check() {
+    let mut seed = 5;
+    for k in 0..8 {
+        let text = drawn_survey(&mut seed);
+        let (verdict, unreached, failed) = fly_drawn(&text);
+        assert_eq!(verdict, RunVerdict::Passed, "survey {k}: {failed:?}\n{text}");
+        assert_eq!(unreached, 0, "survey {k}");
+    }
+}
+
+/// In a current up to 0.3 m/s from any direction each drawn survey is flown to its end and
+/// every stability check holds; the verdict is never "passed" on a certified bound wider
+/// than the tolerances.
+#[test]
+fn drawn_surveys_in_a_current_are_flown_and_judged_by_their_bounds() {
+    let mut seed = 99;
+    for k in 0..6 {
+        let mut text = drawn_survey(&mut seed);
+        let current = 0.1 + 0.1 * (1.0 + lcg(&mut seed));
+        text += &format!("[current]\nspeed = {current}\ndirection_deg = {}\n", 180.0 * lcg(&mut seed));
+        let (verdict, unreached, failed) = fly_drawn(&text);
+        assert!(failed.is_empty(), "survey {k} ({current:.2} m/s): {failed:?}\n{text}");
+        assert_eq!(unreached, 0, "survey {k}");
+        assert!(
+            matches!(verdict, RunVerdict::NotVerified | RunVerdict::Passed),
+            "survey {k}: {verdict:?}"
+        );
+    }
 }

@@ -125,23 +125,25 @@ pub fn unlimited(p: &RemusPlant) -> RemusPlant {
 }
 
 impl RemusLoop {
-    /// The references `(psi, z, u)` in `mode` at the vehicle's position `(x, y)`: the
-    /// line-of-sight heading `chi - atan(e / lookahead)` (`chi` the line's direction, `e`
-    /// the cross-track error, to starboard), unwrapped to the filtered heading `psi_c`.
-    pub fn reference(&self, mode: &RemusMode, x: f64, y: f64, psi_c: f64) -> [f64; 3] {
+    /// The references `(psi, z, u)` in `mode` at the vehicle's position `(x, y)` and body
+    /// velocity over ground `(u, v)`: the line-of-sight course `chi - atan(e / lookahead)`
+    /// (`chi` the line's direction, `e` the cross-track error, to starboard) less the
+    /// crab angle `atan2(v, u)` the current and the turn give, unwrapped to the filtered
+    /// heading `psi_c`.
+    pub fn reference(&self, mode: &RemusMode, [x, y]: [f64; 2], [u, v]: [f64; 2], psi_c: f64) -> [f64; 3] {
         let leg = &mode.leg;
         let (dx, dy) = (leg.to[0] - leg.from[0], leg.to[1] - leg.from[1]);
         let chi = libm::atan2(dy, dx);
         let (s, c) = libm::sincos(chi);
         let cross = -(x - leg.from[0]) * s + (y - leg.from[1]) * c;
-        let psi = chi + libm::atan2(-cross, self.lookahead);
+        let psi = chi + libm::atan2(-cross, self.lookahead) - libm::atan2(v, u);
         [unwrap_near(psi, psi_c), leg.depth, leg.speed]
     }
 
     /// The control law at `z` in `mode`: the controller's output and the commands the
     /// actuators take (clipped at the plant's limits).
     pub fn control<T: Real>(&self, mode: &RemusMode, z: &[T]) -> (Control<T>, [T; 3]) {
-        let reference = self.reference(mode, z[0].value(), z[1].value(), z[FILT].value());
+        let reference = self.reference(mode, [z[0].value(), z[1].value()], [z[6].value(), z[7].value()], z[FILT].value());
         let out = self.controller.control(mode.behavior.index(), &z[..ACT + 3], &ctl(z), reference);
         let (fin, rpm) = (self.plant.fin_limit(), self.plant.params.propeller.max_rpm);
         let applied = [
@@ -324,7 +326,7 @@ impl ClosedLoop for RemusLoop {
         let (out, applied) = self.control(mode, z);
         let mut v = vec![0.0; RemusReadout::LEN];
         RemusReadout::of(&self.plant, &out, &applied, &z[ACT..ACT + 3]).write(&mut v);
-        v.extend(self.reference(mode, z[0], z[1], z[FILT]));
+        v.extend(self.reference(mode, [z[0], z[1]], [z[6], z[7]], z[FILT]));
         v.extend([
             z[ACT].to_degrees(),
             z[ACT + 1].to_degrees(),

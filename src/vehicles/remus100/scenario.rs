@@ -29,7 +29,7 @@ crate::vehicle::schema::scenario_schema! {
         /// A constant current.
         #[serde(default)]
         pub current: Option<RawCurrent>,
-        /// The line-of-sight guidance's look-ahead distance (m; default 10).
+        /// The line-of-sight guidance's look-ahead distance (m; default 20, about the turning diameter at full rudder).
         #[serde(default)]
         pub lookahead: Option<f64>,
         /// The planner.
@@ -240,7 +240,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RemusScenario, FieldError> {
             raw.gains, certified.min_dwell
         )
     };
-    let radius = raw.planner.arrival_radius_or(5.0)?;
+    let radius = raw.planner.arrival_radius_or(10.0)?;
     let zeno_window = raw.planner.zeno_window_or(60.0)?;
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
     let filters = super::claims::command_filters(&gains);
@@ -258,7 +258,7 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RemusScenario, FieldError> {
             ),
         ));
     }
-    let lookahead = positive_at_most("lookahead", raw.lookahead.unwrap_or(10.0), limits::MAX_DISTANCE, "m")?;
+    let lookahead = positive_at_most("lookahead", raw.lookahead.unwrap_or(20.0), limits::MAX_DISTANCE, "m")?;
     let first = &raw
         .segment
         .first()
