@@ -133,6 +133,27 @@ fn remus100_benches(c: &mut Criterion) {
     };
     c.bench_function("remus100/euler_step", |b| b.iter(|| euler(black_box(&x))));
     c.bench_function("remus100/rk4_step", |b| b.iter(|| rk4(black_box(&x))));
+    // the closed loop: one RK4 step, one exact V' check, the survey with every check
+    let scn = cfbs::load_scenario(std::path::Path::new("scenarios/remus100_survey.toml")).expect("the scenario reads");
+    let Some(s) = scn.get::<cfbs::vehicles::remus100::scenario::RemusScenario>() else {
+        unreachable!("the survey is a REMUS 100 mission")
+    };
+    let m = &s.mission;
+    let mode = &m.planner.segments[0].mode;
+    let trace = m.simulate().unwrap();
+    let z = trace.state(trace.len() / 10).to_vec();
+    let mut rk = Rk4::new(z.len(), m.system.readout_names().len());
+    let mut out = vec![0.0; z.len()];
+    c.bench_function("remus100/closed_loop_rk4_step", |b| {
+        b.iter(|| rk.step(&m.system, mode, black_box(1.0), black_box(&z), 2e-2, &mut out))
+    });
+    let nominal = m.system.nominal();
+    c.bench_function("remus100/exact_vdot_check", |b| {
+        b.iter(|| derivative_at(&nominal, mode, 1.0, black_box(&z)))
+    });
+    c.bench_function("remus100/survey_480s_every_check", |b| {
+        b.iter(|| cfbs::run_scenario(&scn, "remus100_survey.toml", &[], None).unwrap().checks.len())
+    });
 }
 
 criterion_group!(group, benches, auv_benches, bluerov2_benches, remus100_benches);
