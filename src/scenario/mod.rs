@@ -147,6 +147,57 @@ pub struct RawPlanner {
     pub max_switches: Option<usize>,
 }
 
+/// The dwell a scenario flies: its `[planner]`'s `min_dwell` and `hysteresis` where it sets
+/// them, else the certified `[<table>.planner]` of its gains file `gains`, with a line for
+/// the report that says which (a dwell other than the certified one is flown, and the
+/// certificate's zeno claim does not cover the run).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlownDwell {
+    /// Minimum time between switches (s).
+    pub min_dwell: f64,
+    /// Guard hysteresis.
+    pub hysteresis: f64,
+    /// Where they come from, in words.
+    pub source: String,
+}
+
+impl FlownDwell {
+    /// The dwell `planner` flies against the `certified` one of `table` in `gains`.
+    pub fn of(planner: &RawPlanner, certified: Option<&crate::kernel::gains::Dwell>, table: &str, gains: &str) -> Result<Self, FieldError> {
+        let certified = certified.map(crate::gains::DwellSpec::from);
+        let min_dwell = match (planner.min_dwell, certified) {
+            (Some(x), _) => limits::positive_at_most("planner.min_dwell", x, limits::MAX_TIME, "s")?,
+            (None, Some(c)) => c.min_dwell,
+            (None, None) => {
+                return Err(FieldError::new(
+                    "planner.min_dwell",
+                    format!("missing, and the gains file {gains} has no [{table}.planner] min_dwell"),
+                ))
+            }
+        };
+        let hysteresis = match (planner.hysteresis, certified) {
+            (Some(h), _) => limits::nonnegative_at_most("planner.hysteresis", h, limits::MAX_DISTANCE, "m")?,
+            (None, Some(c)) => c.hysteresis,
+            (None, None) => 0.0,
+        };
+        let source = match certified {
+            Some(c) if c.min_dwell == min_dwell && c.hysteresis == hysteresis => {
+                format!("planner dwell {min_dwell} s, hysteresis {hysteresis}: the certified [{table}.planner] of {gains}")
+            }
+            Some(c) => format!(
+                "planner dwell {min_dwell} s, hysteresis {hysteresis} from the scenario's [planner]: NOT the certified [{table}.planner] of {gains} (min_dwell {} s, hysteresis {}), so the certificate's zeno claim does not cover this run",
+                c.min_dwell, c.hysteresis
+            ),
+            None => format!("planner dwell {min_dwell} s from the scenario's [planner]; {gains} certifies no dwell"),
+        };
+        Ok(FlownDwell {
+            min_dwell,
+            hysteresis,
+            source,
+        })
+    }
+}
+
 impl RawPlanner {
     /// The arrival radius (m), `default` if absent: positive, within
     /// [`limits::MAX_DISTANCE`].

@@ -381,44 +381,6 @@ fn below_singularity(field: &str, s: &Signal) -> Result<(), FieldError> {
     Ok(())
 }
 
-/// The planner's dwell and hysteresis: one value with one source. The gains file's
-/// `[auv.planner]` is what `cfbs certify` certifies (the zeno claim), so a scenario flies
-/// its `min_dwell` and `hysteresis` unless its own `[planner]` sets them; one that sets a
-/// different value is flown, and the report says it is not the certified dwell.
-fn one_dwell(raw: &Raw, certified: Option<&crate::kernel::gains::Dwell>) -> Result<(f64, f64, String), FieldError> {
-    let certified = certified.map(crate::gains::DwellSpec::from);
-    let min_dwell = match (raw.planner.min_dwell, certified) {
-        (Some(x), _) => positive_at_most("planner.min_dwell", x, limits::MAX_TIME, "s")?,
-        (None, Some(c)) => c.min_dwell,
-        (None, None) => {
-            return Err(FieldError::new(
-                "planner.min_dwell",
-                format!("missing, and the gains file {} has no [auv.planner] min_dwell", raw.gains),
-            ))
-        }
-    };
-    let hysteresis = match (raw.planner.hysteresis, certified) {
-        (Some(h), _) => nonnegative_at_most("planner.hysteresis", h, limits::MAX_DISTANCE, "m")?,
-        (None, Some(c)) => c.hysteresis,
-        (None, None) => 0.0,
-    };
-    let source = match certified {
-        Some(c) if c.min_dwell == min_dwell && c.hysteresis == hysteresis => format!(
-            "planner dwell {min_dwell} s, hysteresis {hysteresis}: the certified [auv.planner] of {}",
-            raw.gains
-        ),
-        Some(c) => format!(
-            "planner dwell {min_dwell} s, hysteresis {hysteresis} from the scenario's [planner]: NOT the certified [auv.planner] of {} (min_dwell {} s, hysteresis {}), so the certificate's zeno claim does not cover this run",
-            raw.gains, c.min_dwell, c.hysteresis
-        ),
-        None => format!(
-            "planner dwell {min_dwell} s from the scenario's [planner]; {} certifies no dwell",
-            raw.gains
-        ),
-    };
-    Ok((min_dwell, hysteresis, source))
-}
-
 /// The AUV scenario file at `path`, its files beside it (the AUV's own unit tests).
 #[cfg(test)]
 pub(crate) fn read(path: &str) -> AuvScenario {
@@ -440,7 +402,12 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<AuvScenario, FieldError> {
     let f = &filters;
     let all = [&f.ne, &f.d, &f.a].into_iter().chain(&f.att).chain(&f.vel).chain(&f.rate);
     limits::step_resolves(config.dt, all.map(|x| x.wn()))?;
-    let (min_dwell, hysteresis, dwell_source) = one_dwell(&raw, exact.dwell.as_ref())?;
+    // `[auv.planner]` is what `cfbs certify` certifies (the zeno claim)
+    let crate::scenario::FlownDwell {
+        min_dwell,
+        hysteresis,
+        source: dwell_source,
+    } = crate::scenario::FlownDwell::of(&raw.planner, exact.dwell.as_ref(), "auv", &raw.gains)?;
     let radius = raw.planner.arrival_radius_or(1.0)?;
     let zeno_window = raw.planner.zeno_window_or(60.0)?;
 

@@ -220,26 +220,11 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RemusScenario, FieldError> {
     let plant = load_vehicle(files, &raw.vehicle)?;
     let text = files.read(&raw.gains).map_err(|e| FieldError::new("gains", e.to_string()))?;
     let gains = ExactGains::parse(&text).map_err(|e| crate::scenario::in_file("gains", &raw.gains, e))?;
-    let certified = crate::gains::DwellSpec::from(&gains.dwell);
-    let min_dwell = match raw.planner.min_dwell {
-        Some(x) => positive_at_most("planner.min_dwell", x, limits::MAX_TIME, "s")?,
-        None => certified.min_dwell,
-    };
-    let hysteresis = match raw.planner.hysteresis {
-        Some(h) => nonnegative_at_most("planner.hysteresis", h, limits::MAX_DISTANCE, "m")?,
-        None => certified.hysteresis,
-    };
-    let dwell_source = if min_dwell == certified.min_dwell && hysteresis == certified.hysteresis {
-        format!(
-            "planner dwell {min_dwell} s, hysteresis {hysteresis}: the certified [remus100.planner] of {}",
-            raw.gains
-        )
-    } else {
-        format!(
-            "planner dwell {min_dwell} s, hysteresis {hysteresis} from the scenario's [planner]: NOT the certified [remus100.planner] of {} (min_dwell {} s), so the certificate's zeno claim does not cover this run",
-            raw.gains, certified.min_dwell
-        )
-    };
+    let crate::scenario::FlownDwell {
+        min_dwell,
+        hysteresis,
+        source: dwell_source,
+    } = crate::scenario::FlownDwell::of(&raw.planner, Some(&gains.dwell), "remus100", &raw.gains)?;
     let radius = raw.planner.arrival_radius_or(10.0)?;
     let zeno_window = raw.planner.zeno_window_or(60.0)?;
     let config = crate::scenario::sim_config(raw.dt, raw.t_end, raw.planner.max_switches.unwrap_or(DEFAULT_MAX_SWITCHES))?;
