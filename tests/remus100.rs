@@ -9,11 +9,13 @@ use cfbs::fault::Fault;
 use cfbs::report::RunVerdict;
 use cfbs::scenario::Files;
 use cfbs::system::{Behavior, ClosedLoop, Structured};
-use cfbs::vehicles::remus100::closed_loop::{RemusBehavior, RemusLoop, ACT, DIM};
+use cfbs::vehicles::remus100::closed_loop::{RemusBehavior, ACT, DIM};
 use cfbs::vehicles::remus100::scenario::RemusScenario;
 use cfbs::{load_scenario, parse_scenario_with};
-use num_dual::Dual64;
 use std::path::Path;
+
+mod structured;
+use structured::{lcg, structure_residual};
 
 const SURVEY: &str = "scenarios/remus100_survey.toml";
 const FIELD: &str = "scenarios/remus100_survey_current.toml";
@@ -128,30 +130,6 @@ fn the_certificate_proves_every_claim_and_is_rechecked_exactly() {
     assert!(!registry.check(&wider, None).passed());
     let sys = &survey(SURVEY).mission.system;
     assert!(cfbs::certify::robust_certificates(sys).iter().all(Option::is_some));
-}
-
-/// `|d nu/dt - (-K + S(sigma)) nu|` at `z`, relative, with `d nu/dt` exact (dual numbers
-/// along the loop's field).
-fn structure_residual(sys: &RemusLoop, b: RemusBehavior, mode: &<RemusLoop as ClosedLoop>::Mode, z: &[f64]) -> f64 {
-    let mut f = vec![0.0; z.len()];
-    sys.field(mode, 0.0, z, &mut f);
-    let zd: Vec<Dual64> = z.iter().zip(&f).map(|(&x, &dx)| Dual64::new(x, dx)).collect();
-    let nu_dot: Vec<f64> = sys.errors(b, &zd).iter().map(|d| d.eps).collect();
-    let nu = sys.errors(b, z);
-    let a = sys.structure(b).matrix_at(&sys.sigma(b, z));
-    a.iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let predicted: f64 = row.iter().zip(&nu).map(|(x, v)| x * v).sum();
-            let scale = 1.0 + row.iter().zip(&nu).map(|(x, v)| (x * v).abs()).sum::<f64>();
-            (predicted - nu_dot[i]).abs() / scale
-        })
-        .fold(0.0, f64::max)
-}
-
-fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
 }
 
 /// A state about the start of the survey with every chain and filter state moved at random.
