@@ -81,6 +81,19 @@ def test_a_scenario_from_a_dict_with_the_built_in_files_or_a_folder():
     assert abs(np.degrees(built_in.trace["psi"][-1]) - 45.0) < 1.0  # the trace is in radians
 
 
+def test_the_remus100_survey_flies_from_a_dict_and_its_certificate_checks():
+    import tomllib
+
+    survey = tomllib.loads(Path("scenarios/remus100_survey.toml").read_text())
+    r = cfbs.run(survey, trace_period=5.0)
+    assert r.verdict == "passed" and r.exit_code == 0
+    assert [s.to_behavior for s in r.switches] == ["turn", "line", "turn", "line"]
+    assert abs(r.trace["z"][-1] - 8.0) < 0.1 and "delta_r" in r.trace
+    cert = cfbs.certify("scenarios/gains/remus100.toml")
+    checked = cfbs.check(cert, gains="scenarios/gains/remus100.toml")
+    assert checked.passed and checked.proved == 18 and not checked.problems
+
+
 def test_a_fault_fails_as_a_result_not_an_exception():
     r = cfbs.run(PAPER, faults=["drop-backstepping"])
     assert r.verdict == "failed" and r.exit_code == 1
