@@ -82,6 +82,15 @@ impl Fault {
     }
 }
 
+/// The error for `f`, a defect of the navigation filter, put into a vehicle that runs on
+/// its true state and has no navigation filter.
+pub fn no_navigation_filter(f: Fault) -> crate::kernel::FieldError {
+    crate::kernel::FieldError::new(
+        "faults",
+        format!("{f} is a defect of the navigation filter, which this vehicle has none of"),
+    )
+}
+
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())

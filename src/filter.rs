@@ -132,6 +132,16 @@ impl CommandFilter {
         };
         (v, r)
     }
+
+    /// Why the filter named `name` cannot start at `value` moving at `rate` (its limits
+    /// would clamp [`CommandFilter::reset_state`], so the filtered command would not equal
+    /// the state), if it cannot.
+    pub fn reset_clamped(&self, name: &str, value: f64, rate: f64) -> Option<String> {
+        let out_of_range = self.limits.magnitude.is_some_and(|(lo, hi)| value < lo || value > hi);
+        let too_fast = self.limits.rate.is_some_and(|r| rate.abs() > r);
+        (out_of_range || too_fast)
+            .then(|| format!("the {name} command filter cannot start at {value:.4} moving at {rate:.4} (its limits clamp the reset)"))
+    }
 }
 
 fn positive(field: &'static str, x: f64) -> Result<(), FilterError> {

@@ -212,6 +212,13 @@ fn bad_remus100_files_name_their_field() {
     assert!(e.field.contains("remus100.envelope.G_u_n") && e.reason.contains("missing"), "{e}");
     let e = with(&vehicle, &gains.replacen("G_u_n =", "G_u_m =", 1));
     assert!(e.field.contains("remus100.envelope.G_u_m"), "{e}");
+    // a box of G that holds a singular matrix: the controller could not invert it
+    let e = with(&vehicle, &gains.replacen("G_u_n = [0.0002, 0.001]", "G_u_n = [-0.0002, 0.001]", 1));
+    assert!(
+        e.field == "gains/remus100.toml: remus100.envelope" || e.field.ends_with("remus100.envelope"),
+        "{e}"
+    );
+    assert!(e.reason.contains("singular"), "{e}");
 }
 
 /// A lawn-mower survey drawn from `seed`: its text.

@@ -53,6 +53,40 @@ pub struct MissionMetrics {
 pub const SETTLE: f64 = 10.0;
 
 impl MissionMetrics {
+    /// Merges one activation's tracking errors `stats` (of `signals`, in order) into
+    /// `behavior`'s; a signal without samples is left out, and a behavior none of whose
+    /// signals has one gets no entry.
+    pub fn add_activation(&mut self, behavior: &str, signals: &[crate::outcome::Signal], stats: &[ErrorStat]) {
+        if stats.iter().all(|s| s.samples == 0) {
+            return;
+        }
+        let entry = self.tracking.entry(behavior.to_string()).or_default();
+        for (name, s) in signals.iter().zip(stats) {
+            if s.samples > 0 {
+                entry.entry(*name).or_default().merge(s);
+            }
+        }
+    }
+
+    /// The run's end: the tracking statistics finished, the arrivals, the final depth and
+    /// the excursions of `trace`, a run of `m` whose vehicle has its depth at state entry
+    /// `depth` and its roll and pitch at `roll` and `roll + 1`.
+    pub fn end_of_run<S: crate::system::ClosedLoop>(
+        mut self,
+        m: &crate::sim::Mission<S>,
+        trace: &crate::sim::trace::Trace,
+        depth: usize,
+        roll: usize,
+    ) -> Self {
+        for stats in self.tracking.values_mut() {
+            stats.values_mut().for_each(ErrorStat::finish);
+        }
+        self.arrivals = arrivals(m, trace);
+        self.final_depth = trace.state(trace.len() - 1)[depth];
+        self.excursions = crate::outcome::Excursions::of(m, trace, depth, roll);
+        self
+    }
+
     /// A Markdown section.
     pub fn markdown(&self) -> String {
         let mut s = format!("\n## Mission\n\nTracking errors against the filtered commands, after the first {} s of each activation:\n\n| behavior | signal | max | RMS |\n|---|---|---|---|\n", self.settle);

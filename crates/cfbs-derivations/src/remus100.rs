@@ -231,7 +231,7 @@ fn envelope(raw: &BTreeMap<String, [Num; 2]>) -> Result<StatedEnvelope, FieldErr
         .collect::<Result<_, _>>()?;
     let env = StatedEnvelope { boxes };
     // the inversions divide by u, cos(theta) cos(phi) and T_33: each box keeps its sign
-    for (n, lo, hi) in env.boxes.iter().take(3) {
+    for (n, lo, hi) in env.boxes.iter().filter(|(n, _, _)| DIVISORS.contains(&n.as_str())) {
         if !lo.is_positive() {
             return Err(FieldError::new(
                 format!("{SYSTEM}.envelope.{n}"),
@@ -243,7 +243,45 @@ fn envelope(raw: &BTreeMap<String, [Num; 2]>) -> Result<StatedEnvelope, FieldErr
             ));
         }
     }
+    effect_invertible(&env)?;
     Ok(env)
+}
+
+/// The coefficients the controller divides by (C2-C4).
+const DIVISORS: [&str; 3] = ["u", "cos_theta_cos_phi", "T_33"];
+
+/// `G`, which the controller inverts (C5), is invertible at every point of its box: its
+/// determinant is affine in each entry, so over the box it is least and greatest at the
+/// 2^9 corners, and it must have one strict sign at all of them (exactly).
+fn effect_invertible(env: &StatedEnvelope) -> Result<(), FieldError> {
+    let bounds: Vec<(&Q, &Q)> = (0..3)
+        .flat_map(|i| (0..3).map(move |j| effect(i, j)))
+        .map(|n| {
+            let (_, lo, hi) = env.boxes.iter().find(|(m, _, _)| *m == n).expect("every coefficient has its box");
+            (lo, hi)
+        })
+        .collect();
+    let det = |corner: usize| {
+        let g = |i: usize, j: usize| {
+            let (lo, hi) = bounds[3 * i + j];
+            if corner >> (3 * i + j) & 1 == 0 {
+                lo
+            } else {
+                hi
+            }
+        };
+        g(0, 0) * (g(1, 1) * g(2, 2) - g(1, 2) * g(2, 1)) - g(0, 1) * (g(1, 0) * g(2, 2) - g(1, 2) * g(2, 0))
+            + g(0, 2) * (g(1, 0) * g(2, 1) - g(1, 1) * g(2, 0))
+    };
+    let signs: Vec<Q> = (0..1usize << 9).map(det).collect();
+    if signs.iter().all(Q::is_positive) || signs.iter().all(Q::is_negative) {
+        Ok(())
+    } else {
+        Err(FieldError::new(
+            format!("{SYSTEM}.envelope"),
+            "the boxes of G_r_delta_r .. G_u_n admit a singular G (its determinant is not of one strict sign at every corner of the box), which the controller inverts",
+        ))
+    }
 }
 
 impl ExactGains {

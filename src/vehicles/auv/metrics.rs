@@ -1,9 +1,9 @@
 //! An AUV run's mission metrics: tracking errors per behavior, thruster saturation,
 //! arrivals and surface standoff.
 
-use crate::outcome::metrics::{arrivals, MissionMetrics, SETTLE};
+use crate::outcome::metrics::{MissionMetrics, SETTLE};
 use crate::outcome::ErrorStat;
-use crate::outcome::{Excursions, Signal};
+use crate::outcome::Signal;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -63,25 +63,12 @@ impl crate::outcome::judge::Metrics for AuvLoop {
                     stand_err = stand_err.max((AuvLoop::standoff(mode, z) - follow.standoff).abs());
                 }
             }
-            if stats[0].samples > 0 {
-                let entry = out.tracking.entry(b).or_default();
-                for (name, s) in SIGNALS.iter().zip(&stats) {
-                    if s.samples > 0 {
-                        entry.entry(*name).or_default().merge(s);
-                    }
-                }
-            }
+            out.add_activation(&b, &SIGNALS, &stats);
             if matches!(mode, AuvMode::B3 { .. }) {
                 out.standoff_errors.push(stand_err);
             }
         }
-        for stats in out.tracking.values_mut() {
-            stats.values_mut().for_each(ErrorStat::finish);
-        }
-        out.arrivals = arrivals(m, trace);
-        out.final_depth = trace.state(trace.len() - 1)[2];
-        out.excursions = Excursions::of(m, trace, 2, 3);
-        Some(out)
+        Some(out.end_of_run(m, trace, 2, 3))
     }
 
     /// B1/B3 are held to their path: `nu_n, nu_e` (horizontal) and `nu_d` (depth; B3's

@@ -302,13 +302,9 @@ impl ClosedLoop for RovLoop {
         let f = &self.controller.filters;
         (0..6).find_map(|k| {
             let checks = [(&f.pose[k], z[k], rates[k], POSE[k]), (&f.velocity[k], z[6 + k], 0.0, VEL[k])];
-            checks.into_iter().find_map(|(filter, value, rate, name)| {
-                let out_of_range = filter.limits().magnitude.is_some_and(|(lo, hi)| value < lo || value > hi);
-                let too_fast = filter.limits().rate.is_some_and(|r| rate.abs() > r);
-                (out_of_range || too_fast).then(|| {
-                    format!("the {name} command filter cannot start at {value:.4} moving at {rate:.4} (its limits clamp the reset)")
-                })
-            })
+            checks
+                .into_iter()
+                .find_map(|(filter, value, rate, name)| filter.reset_clamped(name, value, rate))
         })
     }
 

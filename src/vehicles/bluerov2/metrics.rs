@@ -2,9 +2,9 @@
 //! commands, thruster saturation (thrusts asked beyond the limits), peak thrusts (percent of the limit on their side) and arrivals.
 
 use super::closed_loop::{RovLoop, RovReadout, POSE_FILT};
-use crate::outcome::metrics::{arrivals, MissionMetrics, SETTLE};
+use crate::outcome::metrics::{MissionMetrics, SETTLE};
 use crate::outcome::ErrorStat;
-use crate::outcome::{Excursions, Signal};
+use crate::outcome::Signal;
 use crate::sim::trace::Trace;
 use crate::sim::Mission;
 use crate::system::ClosedLoop;
@@ -48,21 +48,9 @@ impl crate::outcome::judge::Metrics for RovLoop {
                     stats[2 + i].add((z[3 + i] - c(z, 3 + i)) * deg, t);
                 }
             }
-            let entry = out.tracking.entry(trace.behavior_names[a.behavior].clone()).or_default();
-            for (name, s) in SIGNALS.iter().zip(&stats) {
-                if s.samples > 0 {
-                    entry.entry(*name).or_default().merge(s);
-                }
-            }
+            out.add_activation(&trace.behavior_names[a.behavior], &SIGNALS, &stats);
         }
-        out.tracking.retain(|_, s| !s.is_empty());
-        for stats in out.tracking.values_mut() {
-            stats.values_mut().for_each(ErrorStat::finish);
-        }
-        out.arrivals = arrivals(m, trace);
-        out.final_depth = trace.state(trace.len() - 1)[2];
-        out.excursions = Excursions::of(m, trace, 2, 3);
-        Some(out)
+        Some(out.end_of_run(m, trace, 2, 3))
     }
 
     /// Every behavior: `nu_x, nu_y` (horizontal), `nu_z` (depth), `nu_phi`, `nu_theta`,

@@ -402,12 +402,7 @@ impl crate::vehicle::Faults for RovLoop {
             Fault::UnderestimatedDrag => c.model = c.model.drag_scaled(0.5),
             Fault::SkipFilterReset => m.planner.reset_on_switch = false,
             Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
-            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => {
-                return Err(FieldError::new(
-                    "faults",
-                    format!("{f} is a defect of the navigation filter, which this vehicle has none of"),
-                ))
-            }
+            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => return Err(crate::fault::no_navigation_filter(f)),
         }
         Ok(())
     }

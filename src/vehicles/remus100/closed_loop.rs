@@ -168,15 +168,23 @@ impl RemusLoop {
         (out, applied)
     }
 
-    /// The chain states' rates that follow from the kinematics alone: `psi'`, `z'` and
-    /// `zeta' = cos(theta) theta'` (the bumpless reset of the outer filters).
-    fn kinematic_rates(z: &[f64]) -> [f64; 3] {
-        let mut d = [0.0; 6];
+    /// Where Theorem 2's reset starts each chain filter at `z`: at its chain state, the
+    /// heading, depth and `zeta = sin(theta)` filters moving at the rates the kinematics
+    /// give (`psi'`, `z'`, `cos(theta) theta'`: the bumpless reset), the others at rest.
+    fn filter_starts(z: &[f64]) -> [(f64, f64); 9] {
+        let (s, a) = chain_states(&z[..ACT + 3]);
         let rot = crate::vehicles::kinematics::rotation(z[3], z[4], z[5]);
         let ang = crate::vehicles::kinematics::angular(z[3], z[4]);
-        d[..3].copy_from_slice(&crate::vehicles::kinematics::times(&rot, [z[6], z[7], z[8]]));
-        d[3..].copy_from_slice(&crate::vehicles::kinematics::times(&ang, [z[9], z[10], z[11]]));
-        [d[5], d[2], libm::cos(z[4]) * d[4]]
+        let lin = crate::vehicles::kinematics::times(&rot, [z[6], z[7], z[8]]);
+        let turn = crate::vehicles::kinematics::times(&ang, [z[9], z[10], z[11]]);
+        let rates = [turn[2], lin[2], libm::cos(z[4]) * turn[1]];
+        std::array::from_fn(|k| {
+            if k < 6 {
+                (s[k], if k < 3 { rates[k] } else { 0.0 })
+            } else {
+                (a[k - 6], 0.0)
+            }
+        })
     }
 }
 
@@ -277,12 +285,9 @@ impl ClosedLoop for RemusLoop {
     /// its kinematic rate, the others at the state at rest, `xi = 0`; the integral errors
     /// are kept.
     fn reset(&self, _mode: &RemusMode, _t: f64, z: &mut [f64]) {
-        let (s, a) = chain_states(&z[..ACT + 3]);
-        let rates = Self::kinematic_rates(z);
-        let values: Vec<f64> = s.iter().chain(&a).copied().collect();
+        let starts = Self::filter_starts(z);
         for (k, filter) in self.controller.filters.0.iter().enumerate() {
-            let rate = if k < 3 { rates[k] } else { 0.0 };
-            let (v, r) = filter.reset_state(values[k], rate);
+            let (v, r) = filter.reset_state(starts[k].0, starts[k].1);
             z[FILT + 2 * k] = v;
             z[FILT + 2 * k + 1] = r;
         }
@@ -290,20 +295,14 @@ impl ClosedLoop for RemusLoop {
     }
 
     fn reset_outside_assumptions(&self, _mode: &RemusMode, _t: f64, z: &[f64]) -> Option<String> {
-        let (s, a) = chain_states(&z[..ACT + 3]);
-        let rates = Self::kinematic_rates(z);
-        let values: Vec<f64> = s.iter().chain(&a).copied().collect();
-        self.controller.filters.0.iter().enumerate().find_map(|(k, f)| {
-            let (value, rate) = (values[k], if k < 3 { rates[k] } else { 0.0 });
-            let out_of_range = f.limits().magnitude.is_some_and(|(lo, hi)| value < lo || value > hi);
-            let too_fast = f.limits().rate.is_some_and(|r| rate.abs() > r);
-            (out_of_range || too_fast).then(|| {
-                format!(
-                    "the {} command filter cannot start at {value:.4} moving at {rate:.4} (its limits clamp the reset)",
-                    COORDINATES[k]
-                )
-            })
-        })
+        let starts = Self::filter_starts(z);
+        self.controller
+            .filters
+            .0
+            .iter()
+            .zip(starts)
+            .zip(COORDINATES)
+            .find_map(|((f, (value, rate)), name)| f.reset_clamped(name, value, rate))
     }
 
     fn lyapunov<T: Real>(&self, behavior: RemusBehavior, z: &[T]) -> T {

@@ -345,6 +345,21 @@ impl RemusPlant {
         }
     }
 
+    /// The propeller's thrust at `x` (N; M5) as the hull feels it, after the thrust
+    /// deduction: its column's surge force times its revolutions.
+    pub fn propeller_thrust(&self, x: &[f64]) -> f64 {
+        let f = self.forces(x, (0.0, 0.0));
+        f.columns[2][0] * f.actuators[2]
+    }
+
+    /// [`RemusPlant::propeller_thrust`] at `x` in percent of the thrust at the largest
+    /// revolutions at the same speed.
+    pub fn thrust_percent(&self, x: &[f64]) -> f64 {
+        let mut full = x[..15].to_vec();
+        full[14] = self.params.propeller.max_rpm;
+        100.0 * self.propeller_thrust(x) / self.propeller_thrust(&full)
+    }
+
     /// The body accelerations `rows` of `nu'` that forces `f` give (M2-M3), split as `a0 +
     /// G a`: `a0` those of everything but the actuators (with the current's rate), `G[i][j]`
     /// row `i`'s per unit of actuator `j` (the rudder, the stern planes, the propeller).

@@ -95,7 +95,7 @@ pub fn load_vehicle(files: Files<'_>, name: &str) -> Result<RemusPlant, FieldErr
 fn check_vehicle(p: &RemusParams) -> Result<(), FieldError> {
     let f = |name: &str| format!("vehicle.{name}");
     positive_at_most(&f("length"), p.length, limits::MAX_LENGTH, "m")?;
-    positive_at_most(&f("diameter"), p.diameter, p.length, "m (at most the length)")?;
+    positive_at_most(&f("diameter"), p.diameter, limits::MAX_LENGTH, "m")?;
     if p.diameter >= p.length {
         return Err(FieldError::new(f("diameter"), "must be below the length (a prolate spheroid)"));
     }
@@ -372,12 +372,7 @@ impl crate::vehicle::Faults for RemusLoop {
             }
             Fault::SkipFilterReset => m.planner.reset_on_switch = false,
             Fault::ZeroDwell => m.planner = zero_dwell(&m.planner)?,
-            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => {
-                return Err(FieldError::new(
-                    "faults",
-                    format!("{f} is a defect of the navigation filter, which this vehicle has none of"),
-                ))
-            }
+            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => return Err(crate::fault::no_navigation_filter(f)),
         }
         Ok(())
     }

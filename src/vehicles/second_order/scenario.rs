@@ -96,12 +96,7 @@ impl crate::vehicle::Faults for SecondOrderLoop {
                 ))
             }
             Fault::UnderestimatedDrag => return Err(FieldError::new("faults", "underestimated-drag applies to the AUV's model only")),
-            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => {
-                return Err(FieldError::new(
-                    "faults",
-                    format!("{f} is a defect of the navigation filter, which this vehicle has none of"),
-                ))
-            }
+            Fault::NavIgnoreGyroBias | Fault::NavFlipDvlBeam => return Err(crate::fault::no_navigation_filter(f)),
         }
         Ok(())
     }
