@@ -245,6 +245,34 @@ mod tests {
         assert_eq!(CommandFilter::new(1.0, 1.0, bad).unwrap_err().field, "magnitude");
     }
 
+    /// Under damped, the command overshoots its magnitude limit when it reaches it at the
+    /// rate limit: by a good part of `rate / (2 zeta wn)`, the bound the saturation margins
+    /// take (proofs/bluerov2.md), and by no more.
+    #[test]
+    fn an_underdamped_command_overshoots_its_limit_by_less_than_rate_over_2_zeta_wn() {
+        let (wn, zeta, rate) = (8.0, 0.3, 0.5);
+        let f = CommandFilter::new(
+            wn,
+            zeta,
+            FilterLimits {
+                magnitude: Some((-1.0, 1.0)),
+                rate: Some(rate),
+            },
+        )
+        .unwrap();
+        let (mut x1, mut x2, mut most) = (1.0, rate, 1.0_f64);
+        for _ in 0..20_000 {
+            (x1, x2) = rk4(&f, (x1, x2), 5.0, 1e-4);
+            most = most.max(x1);
+        }
+        let bound = rate / (2.0 * zeta * wn);
+        assert!(
+            most - 1.0 <= bound && most - 1.0 > 0.3 * bound,
+            "overshoot {} of {bound}",
+            most - 1.0
+        );
+    }
+
     proptest! {
         /// The rate limit holds at every step for any input sequence; the magnitude limit
         /// holds for the well-damped filter (zeta >= 1) started at rest within it.
@@ -263,6 +291,27 @@ mod tests {
                     (x1, x2) = rk4(&f, (x1, x2), u, dt);
                     prop_assert!(x2.abs() <= rate * (1.0 + 1e-12), "rate {x2} > {rate}");
                     prop_assert!((-1.0 - 1e-9..=3.0 + 1e-9).contains(&x1), "position {x1}");
+                }
+            }
+        }
+
+        /// At any damping, the command stays within its magnitude limits widened by
+        /// `rate / (2 zeta wn)` (past a limit the rate decays at `2 zeta wn` at least).
+        #[test]
+        fn the_overshoot_is_at_most_rate_over_2_zeta_wn(
+            wn in 0.5f64..50.0,
+            zeta in 0.2f64..2.0,
+            rate in 0.05f64..5.0,
+            inputs in prop::collection::vec(-20.0f64..20.0, 1..6),
+        ) {
+            let f = CommandFilter::new(wn, zeta, FilterLimits { magnitude: Some((-1.0, 3.0)), rate: Some(rate) }).unwrap();
+            let slack = rate / (2.0 * zeta * wn) + 1e-9;
+            let dt = 0.02 / wn;
+            let (mut x1, mut x2) = f.reset_state(0.0, 0.0);
+            for u in inputs {
+                for _ in 0..1000 {
+                    (x1, x2) = rk4(&f, (x1, x2), u, dt);
+                    prop_assert!((-1.0 - slack..=3.0 + slack).contains(&x1), "position {x1} beyond the limits by more than {slack}");
                 }
             }
         }

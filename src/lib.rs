@@ -30,7 +30,6 @@ pub mod fault;
 pub mod filter;
 pub mod gains;
 pub mod input;
-pub mod linsolve;
 pub mod navigation;
 pub mod outcome;
 pub mod poly;

@@ -204,6 +204,12 @@ impl Registry {
         certify::read_gains(path, &self.derivations())
     }
 
+    /// The gains `g` with the vehicle file at `path` written into their saturation margins'
+    /// table ([`certify::with_vehicle`]).
+    pub fn with_vehicle(&self, g: &Gains, path: &Path) -> Result<Gains, CertifyError> {
+        certify::with_vehicle(g, path, &self.derivations())
+    }
+
     /// Reads the gains file at `path` and certifies it, with the claims proved through the
     /// code of every vehicle that has a table there ([`Vehicle::code_proofs`]).
     pub fn certify_file(&self, path: &Path) -> Result<Certificate, CertifyError> {
@@ -221,7 +227,7 @@ impl Registry {
                 .find(|c| c.system == system && c.behavior == behavior)
                 .and_then(crate::vehicle::CodeClaimProof::evidence)
         };
-        certify::certify_with_code(&g.canonical, &g.systems, &code)
+        certify::certify_with_code(&g.canonical, &g.systems, &g.margins, &code)
     }
 
     /// Every vehicle's proofs through the code under the gains `canonical` (canonical form).

@@ -353,17 +353,7 @@ fn circles(g: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
 /// The `cfbs` crate's layers, lowest first (docs/ARCHITECTURE.md): a file's layer is that
 /// of the longest prefix of its path listed here.
 const LAYERS: [&[&str]; 12] = [
-    &[
-        "fault.rs",
-        "filter.rs",
-        "input.rs",
-        "linsolve.rs",
-        "poly.rs",
-        "sdp",
-        "sos",
-        "gains.rs",
-        "scenario",
-    ],
+    &["fault.rs", "filter.rs", "input.rs", "poly.rs", "sdp", "sos", "gains.rs", "scenario"],
     &["outcome"],
     &["report"],
     &["certify"],

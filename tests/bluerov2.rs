@@ -410,3 +410,174 @@ fn a_bad_bluerov2_campaign_file_names_its_field() {
         "environment.current_speed"
     );
 }
+
+const GAINS: &str = "scenarios/gains/bluerov2.toml";
+const VEHICLE: &str = "scenarios/vehicles/bluerov2_heavy.toml";
+
+/// The gains with the shipped vehicle written into their saturation margins, and the
+/// certificate of them.
+fn with_margins(gains_text: &str) -> (cfbs::certify::Gains, cfbs::certify::Certificate) {
+    let reg = cfbs::Registry::builtin();
+    let g = reg.with_vehicle(&reg.parse_gains(gains_text).unwrap(), Path::new(VEHICLE)).unwrap();
+    let cert = reg.certify(&g);
+    (g, cert)
+}
+
+#[test]
+fn the_saturation_margins_are_certified_with_the_vehicle_and_rechecked_exactly() {
+    let text = std::fs::read_to_string(GAINS).unwrap();
+    let (g, cert) = with_margins(&text);
+    cert.assert_proved();
+    assert_eq!(cert.claims.len(), 26, "the 24 claims and a saturation margin per behavior");
+    let reg = cfbs::Registry::builtin();
+    let report = reg.check(&cert, Some(&g));
+    assert!(report.passed(), "{:?}", report.problems);
+    for b in ["station", "track"] {
+        let c = cert.claim(&format!("bluerov2/{b}/saturation-margin")).expect("the margin claim");
+        assert!(c.detail.contains("the least room is"), "{}", c.detail);
+    }
+    // against the gains file alone, the certificate is about other gains (the vehicle is
+    // part of what is certified)
+    let alone = reg.read_gains(Path::new(GAINS)).unwrap();
+    assert!(!reg.check(&cert, Some(&alone)).passed());
+    // a vehicle number changed with the hash recomputed: the bounds derived are not these
+    let mut tampered = cert.clone();
+    tampered.gains["bluerov2"]["saturation"]["vehicle"]["propulsion"]["reverse"] = serde_json::json!("60");
+    tampered.gains_sha256 = cfbs::kernel::gains::sha256_hex(&tampered.gains);
+    let r = reg.check(&tampered, None);
+    assert!(
+        r.problems
+            .iter()
+            .any(|p| p.at.ends_with("saturation-margin") && p.reason.contains("derived")),
+        "{:?}",
+        r.problems
+    );
+    // a bound edited in the file: refused, the kernel derives its own
+    let mut edited = cert.clone();
+    let k = edited.claims.iter().position(|c| c.kind == "saturation-margin").unwrap();
+    edited.claims[k].derived["actuators"][0]["fixed"][1] = serde_json::json!("1");
+    assert!(reg.check(&edited, None).problems.iter().any(|p| p.reason.contains("derived")));
+    // the margin claims take no evidence
+    let mut padded = cert.clone();
+    padded.claims[k].evidence = serde_json::json!({"alpha": "1"});
+    assert!(!reg.check(&padded, None).passed());
+}
+
+#[test]
+fn velocity_limits_the_thrusters_cannot_realize_leave_the_margins_undecided() {
+    // 0.6 m/s in surge and sway together: quadratic drag alone asks about 54 N of a
+    // horizontal thruster, beyond its 51.5 N forward and 40.2 N reverse
+    let text = std::fs::read_to_string(GAINS).unwrap().replace(
+        "{ wn = 8.0, zeta = 0.9, limit = 0.35, rate = 0.3 }",
+        "{ wn = 8.0, zeta = 0.9, limit = 0.6, rate = 0.5 }",
+    );
+    let (_, cert) = with_margins(&text);
+    let c = cert.claim("bluerov2/track/saturation-margin").unwrap();
+    assert_eq!(c.verdict, cfbs::certify::Verdict::Undecided, "{}", c.detail);
+    assert!(c.detail.contains("may be asked") && c.detail.contains("T1"), "{}", c.detail);
+    // so does a velocity loop ten times as stiff, at the shipped limits
+    let stiff = std::fs::read_to_string(GAINS)
+        .unwrap()
+        .replace("k2 = [3.0, 3.0, 3.0, 4.0, 4.0, 4.0]", "k2 = [30.0, 30.0, 30.0, 40.0, 40.0, 40.0]");
+    let (_, cert) = with_margins(&stiff);
+    assert_eq!(
+        cert.claim("bluerov2/track/saturation-margin").unwrap().verdict,
+        cfbs::certify::Verdict::Undecided
+    );
+    assert_eq!(
+        cert.claim("bluerov2/station/saturation-margin").unwrap().verdict,
+        cfbs::certify::Verdict::Proved
+    );
+    // a velocity filter without a rate limit bounds no command: named
+    let unlimited = std::fs::read_to_string(GAINS).unwrap().replacen(
+        "{ wn = 8.0, zeta = 0.9, limit = 0.3, rate = 0.3 }",
+        "{ wn = 8.0, zeta = 0.9, limit = 0.3 }",
+        1,
+    );
+    let reg = cfbs::Registry::builtin();
+    let e = reg
+        .with_vehicle(&reg.parse_gains(&unlimited).unwrap(), Path::new(VEHICLE))
+        .unwrap_err();
+    assert!(e.to_string().contains("bluerov2.filters.velocity[2]"), "{e}");
+    // a vehicle with nowhere to go, or two
+    let none = std::fs::read_to_string(GAINS)
+        .unwrap()
+        .replace("[bluerov2.saturation]\nlevel = 0.001\n", "");
+    let e = reg.with_vehicle(&reg.parse_gains(&none).unwrap(), Path::new(VEHICLE)).unwrap_err();
+    assert!(e.to_string().contains("in 0 tables"), "{e}");
+    let e = reg
+        .with_vehicle(&reg.parse_gains(&text).unwrap(), Path::new("scenarios/vehicles/missing.toml"))
+        .unwrap_err();
+    assert!(e.to_string().contains("missing.toml"), "{e}");
+}
+
+/// The certified bounds hold the controller's own code: at states drawn on the level set's
+/// boundary, with every velocity command at a corner of its limits (overshoot included)
+/// moving at its rate limit and the attitude anywhere in the envelope, every thrust the
+/// code asks is within the bound the margin claim certifies.
+#[test]
+fn the_controller_s_own_thrusts_stay_within_the_certified_bounds() {
+    use cfbs::vehicles::bluerov2::controller::CtlState;
+    let text = std::fs::read_to_string(GAINS).unwrap();
+    let (_, cert) = with_margins(&text);
+    let ctl = &survey(SURVEY).mission.system.controller;
+    let f = |v: &serde_json::Value| cfbs::kernel::rational::to_f64(&cfbs::kernel::rational::parse(v.as_str().unwrap()).unwrap());
+    let mut seed = 0x5eed_u64;
+    let mut uniform = move || 0.5 * (lcg(&mut seed) + 1.0);
+    let mut closest = 0.0_f64;
+    for (b, name) in ["station", "track"].iter().enumerate() {
+        let claim = cert.claim(&format!("bluerov2/{name}/saturation-margin")).unwrap();
+        let level = f(&claim.derived["level"]);
+        let bounds: Vec<(f64, f64)> = claim.derived["actuators"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| {
+                let err = (2.0 * level * f(&a["gain"])).sqrt();
+                (f(&a["fixed"][0]) - err, f(&a["fixed"][1]) + err)
+            })
+            .collect();
+        let g = &ctl.gains[b];
+        for _ in 0..4000 {
+            let sign = |x: f64| if x < 0.5 { -1.0 } else { 1.0 };
+            let corner = |k: usize, u: f64| {
+                let fl = &ctl.filters.velocity[k];
+                let (limit, rate) = (fl.limits().magnitude.unwrap().1, fl.limits().rate.unwrap());
+                sign(u) * (limit + rate / (2.0 * fl.zeta() * fl.wn()))
+            };
+            let nu_c: [f64; 6] = std::array::from_fn(|k| corner(k, uniform()));
+            let nu_c_rate: [f64; 6] = std::array::from_fn(|k| sign(uniform()) * ctl.filters.velocity[k].limits().rate.unwrap());
+            // a direction of (nub, z2, e) scaled to V = level
+            let x: Vec<f64> = (0..18).map(|_| uniform() - 0.5).collect();
+            let v = 0.5
+                * (0..6)
+                    .map(|k| x[k] * x[k] + g.p2[k] * x[6 + k] * x[6 + k] + g.p2[k] * g.ki[k] * x[12 + k] * x[12 + k])
+                    .sum::<f64>();
+            let s = (level / v).sqrt();
+            let eta: [f64; 6] = std::array::from_fn(|k| match k {
+                3 | 4 => (uniform() - 0.5) * 2.0 * 29.9_f64.to_radians(),
+                5 => (uniform() - 0.5) * 6.0,
+                _ => uniform() * 10.0,
+            });
+            let xi: [f64; 6] = std::array::from_fn(|_| uniform() - 0.5);
+            let nu: [f64; 6] = std::array::from_fn(|k| nu_c[k] + s * x[6 + k]);
+            let c = CtlState {
+                eta_c: std::array::from_fn(|k| eta[k] - s * x[k] - xi[k]),
+                eta_c_rate: [0.0; 6],
+                nu_c,
+                nu_c_rate,
+                xi,
+                e: std::array::from_fn(|k| s * x[12 + k]),
+            };
+            assert!((ctl.lyapunov(b, &eta, &nu, &c) - level).abs() < 1e-12, "on the level set");
+            let thrust = ctl.control(b, &eta, &nu, &c).thrust;
+            for (i, (lo, hi)) in bounds.iter().enumerate() {
+                let t = thrust[i];
+                assert!(*lo - 1e-9 <= t && t <= hi + 1e-9, "{name} T{}: {t} outside [{lo}, {hi}]", i + 1);
+                closest = closest.max(if t > 0.0 { t / hi } else { t / lo });
+            }
+        }
+    }
+    // the bound is not far from what the code asks
+    assert!(closest > 0.7, "the commands reach {:.0} % of the bound", 100.0 * closest);
+}

@@ -286,7 +286,7 @@ fn impossible_or_mis_united_values_are_refused_by_name() {
         assert_eq!(e.field, field, "{to}: {e}");
         assert!(e.reason.contains(why), "{to}: {e}");
     }
-    let e = in_files(&rov, "gains/bluerov2.toml", "limit = 0.6, rate = 1.0", "limit = 30.0, rate = 1.0");
+    let e = in_files(&rov, "gains/bluerov2.toml", "limit = 0.6, rate = 0.5", "limit = 30.0, rate = 0.5");
     assert_eq!(e.field, "gains.bluerov2.filters.velocity[5].limit", "{e}");
     // within the bounds: at the surface, and a step under 1 / wn
     for (text, from, to) in [

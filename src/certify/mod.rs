@@ -77,6 +77,10 @@ fn search(s: &Statement, rate: Option<&Evidence>) -> (Evidence, Value) {
             },
             _ => none("the error-rate claim has no evidence, so there is no rate to trade for a gain"),
         },
+        Subject::Margins(_) => (
+            Evidence::None,
+            json!({"method": "none: the kernel decides the derived bounds exactly"}),
+        ),
         _ => (Evidence::None, Value::Null),
     }
 }
@@ -91,22 +95,27 @@ pub fn certify(g: &GainSet) -> Certificate {
 /// systems as well as the built-in ones. [`check_with`] re-checks the result given the
 /// same derivations.
 pub fn certify_systems(canonical: &Value, systems: &[SystemClaims]) -> Certificate {
-    certify_with_code(canonical, systems, &|_, _| None)
+    certify_with_code(canonical, systems, &[], &|_, _| None)
 }
 
 /// [`certify_systems`] with the claims proved through the code ([`crate::kernel::code`]) of
 /// each behavior `code` gives evidence for (its system's and behavior's names; the
 /// vehicle's code run by the caller, [`crate::vehicle::Vehicle::code_proofs`]), decided by
-/// the kernel like every other claim.
+/// the kernel like every other claim, and the saturation margins `margins` the gains give
+/// ([`crate::kernel::statement::derive_margins`]), which the kernel decides from their derived
+/// bounds alone.
 pub fn certify_with_code(
     canonical: &Value,
     systems: &[SystemClaims],
+    margins: &[Statement],
     code: &dyn Fn(&str, &str) -> Option<crate::kernel::code::CodeEvidence>,
 ) -> Certificate {
+    let mut statements = statement::derive_systems(systems);
+    statements.extend(margins.iter().cloned());
     let mut evidence: Vec<(Evidence, Value)> = Vec::new();
     let mut rate: Option<Evidence> = None;
-    for s in statement::derive_systems(systems) {
-        let found = search(&s, rate.as_ref());
+    for s in &statements {
+        let found = search(s, rate.as_ref());
         if s.id.kind == crate::kernel::claim::ClaimKind::ErrorRate {
             rate = Some(found.0.clone());
         }
@@ -120,7 +129,13 @@ pub fn certify_with_code(
             json!({"method": "the behavior's closed-loop code evaluated over F_p at random points (cfbs proof)"}),
         ))
     };
-    Certificate::assemble_with_code(canonical, systems, evidence, through_code, env!("CARGO_PKG_VERSION"))
+    for s in systems.iter().flat_map(statement::derive_code) {
+        if let Some(e) = through_code(&s) {
+            statements.push(s);
+            evidence.push(e);
+        }
+    }
+    Certificate::assemble(statements, canonical, evidence, env!("CARGO_PKG_VERSION"))
 }
 
 /// Why a gains file could not be certified.
@@ -152,14 +167,26 @@ pub struct Gains {
     pub canonical: Value,
     /// One entry per table, read by that vehicle's derivation.
     pub systems: Vec<SystemClaims>,
+    /// The saturation margins the tables give ([`crate::kernel::statement::derive_margins`]).
+    pub margins: Vec<Statement>,
 }
 
 /// Reads a gains file's text with `derivations` (each vehicle's): a table none of them
 /// reads is refused by name.
 pub fn parse_gains(text: &str, derivations: &[&dyn Derivation]) -> Result<Gains, crate::kernel::FieldError> {
     let canonical = crate::kernel::gains::canonical_toml(text)?;
+    of_canonical(canonical, derivations)
+}
+
+/// A gains file's canonical form read with `derivations` ([`parse_gains`]).
+pub fn of_canonical(canonical: Value, derivations: &[&dyn Derivation]) -> Result<Gains, crate::kernel::FieldError> {
     let systems = crate::kernel::system::derive_all(&canonical, derivations)?;
-    Ok(Gains { canonical, systems })
+    let margins = crate::kernel::statement::derive_margins(&canonical, derivations)?;
+    Ok(Gains {
+        canonical,
+        systems,
+        margins,
+    })
 }
 
 /// Reads the gains file at `path` ([`parse_gains`]).
@@ -174,7 +201,49 @@ pub fn read_gains(path: &Path, derivations: &[&dyn Derivation]) -> Result<Gains,
 
 /// Certifies a gains file read by [`read_gains`].
 pub fn certify_gains(g: &Gains) -> Certificate {
-    certify_systems(&g.canonical, &g.systems)
+    certify_with_code(&g.canonical, &g.systems, &g.margins, &|_, _| None)
+}
+
+/// The gains `g` with the vehicle file at `path` written into the one system table that
+/// states saturation margins (`[SYSTEM.saturation]`, whose claims need the vehicle's
+/// model), read again with `derivations`: what `cfbs certify --vehicle` certifies.
+pub fn with_vehicle(g: &Gains, path: &Path, derivations: &[&dyn Derivation]) -> Result<Gains, CertifyError> {
+    let file = path.display().to_string();
+    let text = crate::input::read_text(path).map_err(|e| CertifyError::Unreadable {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
+    let field = |error| CertifyError::Field { file: file.clone(), error };
+    let vehicle = crate::kernel::gains::canonical_toml(&text).map_err(field)?;
+    let mut canonical = g.canonical.clone();
+    let tables: Vec<String> = canonical
+        .as_object()
+        .map(|t| {
+            t.iter()
+                .filter(|(_, v)| v.get("saturation").is_some())
+                .map(|(k, _)| k.clone())
+                .collect()
+        })
+        .unwrap_or_default();
+    let [system] = tables.as_slice() else {
+        return Err(field(crate::kernel::FieldError::new(
+            "(vehicle file)",
+            format!(
+                "the gains state saturation margins ([SYSTEM.saturation] level = ...) in {} tables ({}), and a vehicle file goes with exactly one",
+                tables.len(),
+                tables.join(", ")
+            ),
+        )));
+    };
+    let saturation = &mut canonical[system.as_str()]["saturation"];
+    if saturation.get("vehicle").is_some() {
+        return Err(field(crate::kernel::FieldError::new(
+            "(vehicle file)",
+            format!("{system}.saturation already holds a vehicle"),
+        )));
+    }
+    saturation["vehicle"] = vehicle;
+    of_canonical(canonical, derivations).map_err(field)
 }
 
 /// Each behavior's dissipation inequality for the robust trace checks, certified from the

@@ -68,7 +68,7 @@ pub fn lyapunov_exact(a: &QMatrix, alpha: &Q) -> Option<QMatrix> {
             rhs[row] = -Q::one();
         }
     }
-    let x = crate::linsolve::solve(m, rhs)?;
+    let x = crate::kernel::rational::solve(m, rhs)?;
     let mut p = rational::zeros(n, n);
     for (v, &(i, j)) in x.into_iter().zip(&idx) {
         p[i][j] = v.clone();

@@ -45,6 +45,10 @@ pub enum Command {
     Certify {
         /// The gains file (TOML).
         gains: PathBuf,
+        /// The vehicle file the gains' saturation margins are about ([SYSTEM.saturation]):
+        /// written into the certified gains, so that the margins are derived and checked.
+        #[arg(long)]
+        vehicle: Option<PathBuf>,
         /// Where to write the certificate (JSON); `-` for standard output.
         #[arg(short, long, allow_hyphen_values = true)]
         output: PathBuf,
@@ -56,6 +60,9 @@ pub enum Command {
         /// A gains file the certificate must be for.
         #[arg(long)]
         gains: Option<PathBuf>,
+        /// The vehicle file the --gains file's saturation margins were certified with.
+        #[arg(long, requires = "gains")]
+        vehicle: Option<PathBuf>,
         /// Also write the verdicts as JSON here (`-` for standard output): every claim's
         /// verdict, its verified rate and gain exact and as floats, and every problem.
         #[arg(long, allow_hyphen_values = true)]
@@ -219,8 +226,13 @@ fn fault_names() -> impl clap::builder::TypedValueParser<Value = Fault> {
 /// Runs the CLI on parsed arguments, finding vehicles in `registry`.
 pub fn main(registry: &Registry, cli: Cli) -> ExitCode {
     let (parsed, file, out, faults, trace_period) = match cli.command {
-        Command::Certify { gains, output } => return certify_cmd(registry, &gains, &output),
-        Command::Check { certificate, gains, json } => return check_cmd(registry, &certificate, gains.as_deref(), json.as_deref()),
+        Command::Certify { gains, vehicle, output } => return certify_cmd(registry, &gains, vehicle.as_deref(), &output),
+        Command::Check {
+            certificate,
+            gains,
+            vehicle,
+            json,
+        } => return check_cmd(registry, &certificate, gains.as_deref(), vehicle.as_deref(), json.as_deref()),
         #[cfg(feature = "sos")]
         Command::Sos { problem, json } => return sos_cmd(&problem, json.as_deref()),
         Command::Campaign(args) => return campaign_cmd(registry, args),
@@ -490,15 +502,29 @@ fn print_summary(r: &RunReport, out: &std::path::Path) {
     println!("{} -> {}", r.verdict.headline(&r.checks), out.display());
 }
 
-fn certify_cmd(registry: &Registry, gains: &std::path::Path, output: &std::path::Path) -> ExitCode {
+/// The gains file at `gains`, with the vehicle file at `vehicle` written into its
+/// saturation margins when given.
+fn gains_with_vehicle(
+    registry: &Registry,
+    gains: &std::path::Path,
+    vehicle: Option<&std::path::Path>,
+) -> Result<crate::certify::Gains, crate::certify::CertifyError> {
+    let g = registry.read_gains(gains)?;
+    match vehicle {
+        Some(v) => registry.with_vehicle(&g, v),
+        None => Ok(g),
+    }
+}
+
+fn certify_cmd(registry: &Registry, gains: &std::path::Path, vehicle: Option<&std::path::Path>, output: &std::path::Path) -> ExitCode {
     let start = std::time::Instant::now();
     // `-o -`: the certificate on standard output, the claims' lines on standard error
     if let Err(e) = json_destination(Some(output)) {
         eprintln!("cfbs: cannot write the certificate: {e}");
         return ExitCode::from(2);
     }
-    let cert = match registry.certify_file(gains) {
-        Ok(c) => c,
+    let cert = match gains_with_vehicle(registry, gains, vehicle) {
+        Ok(g) => registry.certify(&g),
         Err(e) => {
             eprintln!("cfbs: bad gains: {e}");
             return ExitCode::from(2);
@@ -526,7 +552,13 @@ fn certify_cmd(registry: &Registry, gains: &std::path::Path, output: &std::path:
     ExitCode::from(if cert.all_proved() { 0 } else { 1 })
 }
 
-fn check_cmd(registry: &Registry, path: &std::path::Path, gains: Option<&std::path::Path>, json: Option<&std::path::Path>) -> ExitCode {
+fn check_cmd(
+    registry: &Registry,
+    path: &std::path::Path,
+    gains: Option<&std::path::Path>,
+    vehicle: Option<&std::path::Path>,
+    json: Option<&std::path::Path>,
+) -> ExitCode {
     let start = std::time::Instant::now();
     if let Err(e) = json_destination(json) {
         eprintln!("cfbs: cannot write the JSON: {e}");
@@ -542,7 +574,7 @@ fn check_cmd(registry: &Registry, path: &std::path::Path, gains: Option<&std::pa
             return ExitCode::from(2);
         }
     };
-    let gains = match gains.map(|g| registry.read_gains(g)) {
+    let gains = match gains.map(|g| gains_with_vehicle(registry, g, vehicle)) {
         Some(Err(e)) => {
             eprintln!("cfbs: bad gains: {e}");
             return ExitCode::from(2);

@@ -222,7 +222,7 @@ fn least_norm(a: &[Vec<Q>], r: &[Q]) -> Option<Vec<Q>> {
     let g: Vec<Vec<Q>> = (0..k)
         .map(|i| (0..k).map(|j| ak[i].iter().zip(ak[j].iter()).map(|(x, y)| x * y).sum()).collect())
         .collect();
-    let lambda = crate::linsolve::solve(g, rk)?;
+    let lambda = crate::kernel::rational::solve(g, rk)?;
     Some((0..n).map(|j| (0..k).map(|i| &ak[i][j] * &lambda[i]).sum()).collect())
 }
 

@@ -136,7 +136,10 @@ impl Certificate {
         Certificate::assemble(statements, canonical, evidence, cfbs_version)
     }
 
-    fn assemble(
+    /// The certificate of `statements` (as the kernel derives them: [`statement::derive_systems`],
+    /// then [`statement::derive_margins`], then any claims through the code) from `evidence`,
+    /// one per statement, with the kernel's own verdicts and texts.
+    pub fn assemble(
         statements: Vec<statement::Statement>,
         canonical: &Value,
         evidence: Vec<(Evidence, Value)>,
@@ -370,6 +373,10 @@ pub fn check_with(cert: &Certificate, gains_file: Option<&Value>, derivations: &
     }
     // the claims through the code are checked where the certificate holds them
     let mut statements = statement::derive_systems(&systems);
+    match statement::derive_margins(&canonical, derivations) {
+        Ok(m) => statements.extend(m),
+        Err(e) => problems.push(problem(format!("gains.{}", e.field), e.reason)),
+    }
     let held: HashSet<&str> = cert.claims.iter().map(|c| c.id.as_str()).collect();
     statements.extend(
         systems

@@ -77,6 +77,9 @@ pub enum ClaimKind {
     CodeStructure,
     /// The behavior's code satisfies `V' + W = 0` ([`crate::code`]).
     CodeIdentity,
+    /// On the behavior's level set every actuator command is within its limits
+    /// ([`crate::margin`]).
+    SaturationMargin,
 }
 
 impl ClaimKind {
@@ -96,6 +99,7 @@ impl ClaimKind {
             ClaimKind::Zeno => "zeno",
             ClaimKind::CodeStructure => "code-structure",
             ClaimKind::CodeIdentity => "code-identity",
+            ClaimKind::SaturationMargin => "saturation-margin",
         }
     }
 
@@ -110,6 +114,7 @@ impl ClaimKind {
             ClaimKind::Zeno,
             ClaimKind::CodeStructure,
             ClaimKind::CodeIdentity,
+            ClaimKind::SaturationMargin,
         ]
         .into_iter()
         .find(|k| k.name() == s)

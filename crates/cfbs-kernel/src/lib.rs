@@ -16,7 +16,8 @@
 //! - [`statement`]: the complete list of claims those gains give, with the exact objects
 //!   each is about ([`structure`] matrices, loop matrices, the [`envelope`]);
 //! - [`verify`]: a claim's verdict from the evidence a certificate offers (`P`, `alpha`,
-//!   `eps`, `tau`), decided by exact LDL^T ([`rational`], [`rate`]);
+//!   `eps`, `tau`), decided by exact LDL^T ([`rational`], [`rate`]), or from the derived
+//!   objects alone ([`margin`]: an actuator's commands within its limits);
 //! - [`certificate`]: the file format, and [`certificate::check_with`], which trusts
 //!   nothing in a file that it can derive itself.
 
@@ -25,6 +26,7 @@ pub mod claim;
 pub mod code;
 pub mod envelope;
 pub mod gains;
+pub mod margin;
 pub mod modp;
 pub mod rate;
 pub mod rational;

@@ -15,6 +15,28 @@ pub type Q = BigRational;
 /// A dense rational matrix, row-major.
 pub type QMatrix = Vec<Vec<Q>>;
 
+/// Solves `m x = b` exactly (Gaussian elimination with nonzero pivots); `None` if singular.
+pub fn solve(mut m: QMatrix, mut b: Vec<Q>) -> Option<Vec<Q>> {
+    let n = b.len();
+    for c in 0..n {
+        let r = (c..n).find(|&r| !m[r][c].is_zero())?;
+        m.swap(c, r);
+        b.swap(c, r);
+        for r in 0..n {
+            if r != c && !m[r][c].is_zero() {
+                let f = &m[r][c] / &m[c][c];
+                for k in c..n {
+                    let d = &f * &m[c][k];
+                    m[r][k] -= d;
+                }
+                let d = &f * &b[c];
+                b[r] -= d;
+            }
+        }
+    }
+    Some((0..n).map(|i| &b[i] / &m[i][i]).collect())
+}
+
 /// The rational whose decimal expansion is `x`'s shortest round-trip text (so `0.1` is
 /// exactly 1/10, as a user wrote it).
 pub fn from_f64(x: f64) -> Q {

@@ -6,10 +6,12 @@
 use crate::claim::{ClaimId, ClaimKind, Name};
 use crate::envelope::{self, Envelope};
 use crate::gains::Dwell;
+use crate::margin::BehaviorMargins;
 use crate::rational::{self, QMatrix, Q};
 use crate::structure::ErrorStructure;
 pub use crate::system::Coupling;
-use crate::system::{BehaviorClaims, Coefficients, SystemClaims};
+use crate::system::{BehaviorClaims, Coefficients, Derivation, SystemClaims};
+use crate::FieldError;
 use num_traits::{One, Zero};
 use serde_json::{json, Value};
 
@@ -63,6 +65,8 @@ pub enum Subject {
         /// Which claim: the identity, else the structure.
         identity: bool,
     },
+    /// A behavior's actuator commands on its level set ([`crate::margin`]).
+    Margins(BehaviorMargins),
 }
 
 /// One derived claim.
@@ -150,6 +154,7 @@ impl Subject {
                 None => json!({ "min_dwell": Value::Null }),
             },
             Subject::Code { structure, .. } => structure_json(structure),
+            Subject::Margins(m) => m.to_json(),
         }
     }
 }
@@ -297,4 +302,30 @@ pub fn derive_code(s: &SystemClaims) -> Vec<Statement> {
         });
     }
     out
+}
+
+/// The saturation-margin claim of one behavior of `system` ([`crate::margin`]).
+pub fn margin_statement(system: &Name, m: BehaviorMargins) -> Statement {
+    let name = m.behavior.as_str();
+    Statement {
+        id: ClaimId::of(system, &m.behavior, ClaimKind::SaturationMargin),
+        text: format!(
+            "on {name}'s level set V = 1/2 nu^T P nu <= level, with {}, every command the controller gives an actuator lies within the actuator's limits: each is a fixed part within its stated range plus a part l^T nu linear in the compensated errors with l^T P^-1 l <= its stated gain, and |l^T nu| <= sqrt(2 level gain)",
+            m.set
+        ),
+        subject: Subject::Margins(m),
+    }
+}
+
+/// Every system's saturation margins of a gain set in canonical form, each read by the
+/// derivation of its table ([`Derivation::margins`]), as statements in `derivations`' order.
+pub fn derive_margins(canonical: &Value, derivations: &[&dyn Derivation]) -> Result<Vec<Statement>, FieldError> {
+    let mut out = Vec::new();
+    for d in derivations {
+        if let Some(t) = canonical.get(d.system()) {
+            let system = Name::new(d.system()).map_err(|e| FieldError::new(d.system(), e.0))?;
+            out.extend(d.margins(t)?.into_iter().map(|m| margin_statement(&system, m)));
+        }
+    }
+    Ok(out)
 }

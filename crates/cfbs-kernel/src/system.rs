@@ -12,6 +12,7 @@
 use crate::claim::Name;
 use crate::envelope::{Envelope, Unbounded};
 use crate::gains::Dwell;
+use crate::margin::BehaviorMargins;
 use crate::rational::Q;
 use crate::structure::ErrorStructure;
 use crate::FieldError;
@@ -100,6 +101,13 @@ pub trait Derivation: Sync {
     /// claims' subjects, checking every field; an error's field is the path inside the
     /// gains file (starting with the table's name).
     fn derive(&self, table: &Value) -> Result<SystemClaims, FieldError>;
+
+    /// The saturation margins the table gives, per behavior ([`crate::margin`]): none
+    /// unless the system states them (the gains need the vehicle's model for them).
+    fn margins(&self, table: &Value) -> Result<Vec<BehaviorMargins>, FieldError> {
+        let _ = table;
+        Ok(Vec::new())
+    }
 }
 
 /// Every system of a gain set in canonical form, each read by the derivation of its table:

@@ -497,6 +497,15 @@ pub fn evaluate(statements: &[Statement], evidence: &[Evidence]) -> Vec<Outcome>
                     gain: None,
                 }
             }
+            (Subject::Margins(m), Evidence::None) => match crate::margin::decide(m) {
+                Ok(rooms) => Outcome {
+                    verdict: Verdict::Proved,
+                    detail: crate::margin::detail(m, &rooms),
+                    rate: None,
+                    gain: None,
+                },
+                Err(why) => Outcome::undecided(why),
+            },
             (_, _) => Outcome::undecided("the evidence is not of the kind this claim takes"),
         };
         out.push(outcome);

@@ -134,25 +134,46 @@ fn certify_error(file: &str, e: cfbs::certify::CertifyError) -> PyErr {
     }
 }
 
-/// Certifies a gains file (`path`) or document (`text`): the certificate's JSON, as
-/// `cfbs certify` writes it.
+/// The gains `g` with the vehicle file `vehicle` written into their saturation margins
+/// (`cfbs certify --vehicle`), when given.
+fn with_vehicle(registry: &Registry, g: cfbs::certify::Gains, vehicle: Option<String>) -> PyResult<cfbs::certify::Gains> {
+    match vehicle {
+        Some(v) => registry.with_vehicle(&g, Path::new(&v)).map_err(|e| certify_error(&v, e)),
+        None => Ok(g),
+    }
+}
+
+/// Certifies a gains file (`path`) or document (`text`), with the vehicle file `vehicle`
+/// its saturation margins are about when given: the certificate's JSON, as `cfbs certify`
+/// writes it.
 #[pyfunction]
-#[pyo3(signature = (path=None, text=None))]
-fn certify(py: Python<'_>, path: Option<String>, text: Option<String>) -> PyResult<String> {
+#[pyo3(signature = (path=None, text=None, vehicle=None))]
+fn certify(py: Python<'_>, path: Option<String>, text: Option<String>, vehicle: Option<String>) -> PyResult<String> {
     let registry = Registry::builtin();
     let g = gains(&registry, path, text)?.ok_or_else(|| input("(gains)", "gains", "give a file's path or a dict"))?;
+    let g = with_vehicle(&registry, g, vehicle)?;
     let cert = py.detach(|| registry.certify(&g));
     json(&cert)
 }
 
 /// Re-checks the certificate `certificate` (its JSON text; `name` in messages), against
-/// the gains file or document when given: `cfbs check --json`'s document.
+/// the gains file or document when given (with the vehicle file `vehicle` written into its
+/// saturation margins): `cfbs check --json`'s document.
 #[pyfunction]
-#[pyo3(signature = (certificate, name, gains_path=None, gains_text=None))]
-fn check(py: Python<'_>, certificate: String, name: String, gains_path: Option<String>, gains_text: Option<String>) -> PyResult<String> {
+#[pyo3(signature = (certificate, name, gains_path=None, gains_text=None, vehicle=None))]
+fn check(
+    py: Python<'_>,
+    certificate: String,
+    name: String,
+    gains_path: Option<String>,
+    gains_text: Option<String>,
+    vehicle: Option<String>,
+) -> PyResult<String> {
     let registry = Registry::builtin();
     let cert = cfbs::certify::read(certificate.as_bytes()).map_err(|e| input(&name, e.field, e.reason))?;
-    let g = gains(&registry, gains_path, gains_text)?;
+    let g = gains(&registry, gains_path, gains_text)?
+        .map(|g| with_vehicle(&registry, g, vehicle))
+        .transpose()?;
     let report = py.detach(|| registry.check(&cert, g.as_ref()));
     json(&cfbs::certify::check_json(&name, &cert.gains_sha256, &report))
 }

@@ -229,6 +229,19 @@ def test_certify_and_check_from_dicts():
     assert not cfbs.check(from_file, gains=gains).passed
 
 
+def test_the_bluerov2_saturation_margins_are_certified_with_its_vehicle():
+    gains, vehicle = "scenarios/gains/bluerov2.toml", "scenarios/vehicles/bluerov2_heavy.toml"
+    cert = cfbs.certify(gains, vehicle=vehicle)
+    margins = [c for c in cert.claims if c.kind == "saturation-margin"]
+    assert [c.verdict for c in margins] == ["proved", "proved"]
+    assert cfbs.check(cert, gains=gains, vehicle=vehicle).passed
+    # without the vehicle the gains are other gains, and there are no margins
+    assert not cfbs.check(cert, gains=gains).passed
+    assert not [c for c in cfbs.certify(gains).claims if c.kind == "saturation-margin"]
+    with pytest.raises(cfbs.InputError):
+        cfbs.certify(gains, vehicle="scenarios/vehicles/no_such_vehicle.toml")
+
+
 # ----------------------------------------------------- regress, campaign, sos
 
 

@@ -134,21 +134,8 @@ pub fn allocation_inverse(b: &SMatrix<f64, 6, 8>) -> Option<AllocationInverse> {
                 .collect::<Option<Vec<Q>>>()
         })
         .collect::<Option<_>>()?;
-    let gram: Vec<Vec<Q>> = (0..6)
-        .map(|i| (0..6).map(|k| (0..8).map(|j| &read[i][j] * &read[k][j]).sum()).collect())
-        .collect();
-    // (B B^T)^-1 column by column, then B^T times it
-    let columns: Vec<Vec<Q>> = (0..6)
-        .map(|c| crate::linsolve::solve(gram.clone(), (0..6).map(|r| Q::from_integer((i32::from(r == c)).into())).collect()))
-        .collect::<Option<_>>()?;
-    let exact: Vec<Q> = columns
-        .iter()
-        .flat_map(|col| {
-            (0..8)
-                .map(|j| read.iter().zip(col).map(|(row, x)| &row[j] * x).sum::<Q>())
-                .collect::<Vec<Q>>()
-        })
-        .collect();
+    let bp = crate::derivations::bluerov2::vehicle::pseudo_inverse(&read)?;
+    let exact: Vec<Q> = (0..6).flat_map(|j| bp.iter().map(move |row| row[j].clone())).collect();
     let rounded = SMatrix::<f64, 8, 6>::from_column_slice(&exact.iter().map(to_f64).collect::<Vec<_>>());
     rounded
         .iter()

@@ -409,23 +409,24 @@ impl crate::vehicle::Faults for RovLoop {
 }
 
 /// The `zero-dwell` mutant: a planner that picks, from one position coordinate alone and
-/// without memory, dwell or hysteresis, between a station keep and the leg tracked after
-/// it, switching at the leg's midpoint. The station pulls the vehicle back across it and
-/// the leg pushes it forward again: the guard chatters.
+/// without memory, dwell or hysteresis, between a leg and the station keep at its end,
+/// switching 1 % of the leg short of the end. Short of it the station pulls the vehicle on
+/// to the leg's end; past it the leg, its reference started again at the leg's start, pulls
+/// it back: both push the vehicle onto the guard, which chatters ever faster.
 fn zero_dwell(plan: &Planner<RovMode>) -> Result<Planner<RovMode>, FieldError> {
-    let line = |station: &RovMode, track: &RovMode| {
-        let (RovMode::Station { .. }, RovMode::Track { leg, .. }) = (station, track) else {
+    let line = |track: &RovMode, station: &RovMode| {
+        let (RovMode::Track { leg, .. }, RovMode::Station { .. }) = (track, station) else {
             return None;
         };
         let (from, to) = (leg.from, leg.to);
         let run = |a: usize| (to[a] - from[a]).abs();
         let axis = (0..3).max_by(|&a, &b| run(a).total_cmp(&run(b)))?;
-        (run(axis) > 0.5).then(|| Guard::midway(axis, ["x", "y", "z"][axis], from[axis], to[axis]))
+        (run(axis) > 0.5).then(|| Guard::midway(axis, ["x", "y", "z"][axis], to[axis] - 0.01 * (to[axis] - from[axis]), to[axis]))
     };
     plan.zero_dwell_between(line).ok_or_else(|| {
         FieldError::new(
             "faults",
-            "zero-dwell needs a track leg longer than 0.5 m right after a station segment",
+            "zero-dwell needs a track leg longer than 0.5 m with a station segment right after it",
         )
     })
 }

@@ -327,10 +327,16 @@ def _gains_args(gains: Union[PathLike, Mapping[str, Any], None], prefix: str = "
     return {prefix + "path": os.fspath(gains)}
 
 
-def certify(gains: Union[PathLike, Mapping[str, Any]]) -> Certificate:
-    """Certifies a gains file (its path) or a dict with a gains file's structure."""
+def _vehicle_args(vehicle: Optional[PathLike]) -> Dict[str, Any]:
+    return {} if vehicle is None else {"vehicle": os.fspath(vehicle)}
+
+
+def certify(gains: Union[PathLike, Mapping[str, Any]], vehicle: Optional[PathLike] = None) -> Certificate:
+    """Certifies a gains file (its path) or a dict with a gains file's structure; with
+    ``vehicle``, the vehicle file its saturation margins are about (``cfbs certify
+    --vehicle``), so that they are certified too."""
     name = "<dict>" if isinstance(gains, Mapping) else os.fspath(gains)
-    return Certificate(_call(_cfbs.certify, **_gains_args(gains)), name)
+    return Certificate(_call(_cfbs.certify, **_gains_args(gains), **_vehicle_args(vehicle)), name)
 
 
 def load_certificate(path: PathLike) -> Certificate:
@@ -374,9 +380,11 @@ def _number(x: Optional[Dict[str, Any]]):
 def check(
     certificate: Union[Certificate, PathLike, Mapping[str, Any]],
     gains: Union[PathLike, Mapping[str, Any], None] = None,
+    vehicle: Optional[PathLike] = None,
 ) -> CheckResult:
     """Re-checks a certificate (a :class:`Certificate`, a file's path or its JSON as a
-    dict) exactly, against the gains file or dict ``gains`` when given."""
+    dict) exactly, against the gains file or dict ``gains`` when given (with ``vehicle``,
+    the vehicle file its saturation margins were certified with)."""
     if isinstance(certificate, Certificate):
         text, name = certificate.text, certificate.name
     elif isinstance(certificate, Mapping):
@@ -388,7 +396,9 @@ def check(
                 text = f.read()
         except OSError as e:
             raise InputError(name, "(file)", f"cannot read the certificate: {e}") from None
-    doc = json.loads(_call(_cfbs.check, text, name, **_gains_args(gains, "gains_")))
+    if vehicle is not None and gains is None:
+        raise InputError(os.fspath(vehicle), "(vehicle)", "a vehicle goes with the gains it was certified with")
+    doc = json.loads(_call(_cfbs.check, text, name, **_gains_args(gains, "gains_"), **_vehicle_args(vehicle)))
     claims = []
     for c in doc["claims"]:
         (rate, rate_f), (gamma, gamma_f) = _number(c.get("rate")), _number(c.get("gamma"))

@@ -3,6 +3,9 @@
 //! loops, the envelope of its coefficients, the switching weights and the dwell. This is
 //! the vehicle's part of the trusted base: a [`Derivation`] the kernel calls.
 
+pub mod margins;
+pub mod vehicle;
+
 use cfbs_kernel::claim::Name;
 use cfbs_kernel::envelope::Envelope;
 use cfbs_kernel::gains::{self, Dwell, Filter, Num, RawFilter};
@@ -159,6 +162,26 @@ struct RawGains {
     track: RawBehavior,
     planner: gains::RawPlanner,
     filters: RawFilters,
+    #[serde(default)]
+    saturation: Option<RawSaturation>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSaturation {
+    level: Num,
+    #[serde(default)]
+    vehicle: Option<Value>,
+}
+
+/// `[bluerov2.saturation]`: the level of the saturation margins' claims and the vehicle
+/// they are about (a vehicle file's tables, which `cfbs certify --vehicle` writes in).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Saturation {
+    /// The level `c` of `V <= c`.
+    pub level: Q,
+    /// The vehicle, when the gains carry one (the claims are derived only then).
+    pub vehicle: Option<vehicle::ExactVehicle>,
 }
 
 /// The BlueROV2's gains, exact: per behavior (station, track), the filters and the dwell.
@@ -170,6 +193,8 @@ pub struct ExactGains {
     pub filters: [[Filter; 6]; 2],
     /// The planner's dwell.
     pub dwell: Dwell,
+    /// The saturation margins' level and vehicle, if stated.
+    pub saturation: Option<Saturation>,
 }
 
 fn positive6(field: &str, xs: &[Num; 6]) -> Result<[Q; 6], FieldError> {
@@ -198,6 +223,20 @@ impl ExactGains {
             Ok(std::array::from_fn(|k| v[k].clone()))
         };
         let dwell = gains::dwell(&format!("{SYSTEM}.planner"), &Some(raw.planner))?.expect("the planner is given");
+        let field = format!("{SYSTEM}.saturation");
+        let saturation = raw
+            .saturation
+            .map(|s| {
+                Ok::<_, FieldError>(Saturation {
+                    level: margins::level(&field, &s.level.0)?,
+                    vehicle: s
+                        .vehicle
+                        .as_ref()
+                        .map(|v| vehicle::ExactVehicle::read(&format!("{field}.vehicle"), v))
+                        .transpose()?,
+                })
+            })
+            .transpose()?;
         Ok(ExactGains {
             behaviors: [behavior("station", &raw.station)?, behavior("track", &raw.track)?],
             filters: [filters("pose", &raw.filters.pose)?, {
@@ -206,6 +245,7 @@ impl ExactGains {
                 [u, v, w, turn(3, p)?, turn(4, q)?, turn(5, r)?]
             }],
             dwell,
+            saturation,
         })
     }
 
@@ -259,5 +299,34 @@ impl Derivation for Claims {
             },
             dwell: Some(g.dwell),
         })
+    }
+
+    fn margins(&self, table: &Value) -> Result<Vec<cfbs_kernel::margin::BehaviorMargins>, FieldError> {
+        let g = ExactGains::read(table)?;
+        match &g.saturation {
+            Some(Saturation { level, vehicle: Some(v) }) => {
+                let loops: Vec<margins::Loops<'_>> = g
+                    .behaviors
+                    .iter()
+                    .zip(["station", "track"])
+                    .map(|(b, behavior)| margins::Loops {
+                        behavior,
+                        k2: &b.k2,
+                        ki: &b.ki,
+                        p2: &b.p2,
+                    })
+                    .collect();
+                let box_of = |name: &str| coefficient_box(name).expect("an envelope coefficient");
+                margins::margins(
+                    &loops,
+                    &g.filters[1],
+                    v,
+                    level,
+                    (ENVELOPE, &box_of),
+                    &format!("{SYSTEM}.saturation"),
+                )
+            }
+            _ => Ok(Vec::new()),
+        }
     }
 }
