@@ -66,6 +66,9 @@ fn abs(x: &Q) -> Q {
 /// The set the claims are about, in words (then the envelope's).
 pub const SET: &str = "every velocity command filter within its limits (|nu_c'| <= rate, |nu_c| <= limit + rate/(2 zeta wn)), the controller's model the gains' vehicle, and the attitude in the envelope";
 
+/// Each envelope coefficient's `(centre, radius)`, by name.
+pub type BoxOf<'a> = &'a dyn Fn(&str) -> (Q, Q);
+
 /// One behavior's velocity-loop gains and weights (order u, v, w, p, q, r).
 pub struct Loops<'a> {
     /// The behavior's name.
@@ -87,7 +90,7 @@ pub fn margins(
     velocity: &[Filter; 6],
     v: &ExactVehicle,
     level: &Q,
-    (envelope, box_of): (&str, &dyn Fn(&str) -> (Q, Q)),
+    (envelope, box_of): (&str, BoxOf<'_>),
     field: &str,
 ) -> Result<Vec<BehaviorMargins>, FieldError> {
     let bp = v
@@ -174,7 +177,7 @@ fn fixed_part(v: &ExactVehicle, row: &[Q], vmax: &[Q], bounds: &[(Q, Q)]) -> Q {
 
 /// The range of `sum_j B+_ij g_j(eta)` on the boxes of `(R_31, R_32, R_33)`:
 /// `g = [-(W-B) k; r_b B x k]` with `k` the rotation's third row.
-fn restoring(v: &ExactVehicle, row: &[Q], box_of: &dyn Fn(&str) -> (Q, Q)) -> (Q, Q) {
+fn restoring(v: &ExactVehicle, row: &[Q], box_of: BoxOf<'_>) -> (Q, Q) {
     let rb = &v.buoyancy_moment;
     // the coefficient of each k_m in sum_j row_j g_j
     let coefficient = |m: usize| {
@@ -193,7 +196,7 @@ fn restoring(v: &ExactVehicle, row: &[Q], box_of: &dyn Fn(&str) -> (Q, Q)) -> (Q
 }
 
 /// A bound on `l^T P^-1 l` of thrust `row`'s part linear in the errors.
-fn error_gain(v: &ExactVehicle, row: &[Q], b: &Loops<'_>, box_of: &dyn Fn(&str) -> (Q, Q)) -> Q {
+fn error_gain(v: &ExactVehicle, row: &[Q], b: &Loops<'_>, box_of: BoxOf<'_>) -> Q {
     let bm: Vec<Q> = (0..6).map(|j| &row[j] * &v.mass[j]).collect();
     let w: Vec<Q> = (0..6).map(|j| &bm[j] / &b.p2[j]).collect();
     let lin: Q = (0..3).map(|j| &w[j] * &w[j]).sum();
