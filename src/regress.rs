@@ -287,7 +287,29 @@ pub fn regress(
     t: Thresholds,
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<Regression, RegressError> {
-    let (ga, gb) = (registry.read_gains(baseline)?, registry.read_gains(candidate)?);
+    regress_with(registry, (baseline, candidate), None, scenarios, t, progress)
+}
+
+/// [`regress`], with the vehicle file at `vehicle` written into both gain sets' saturation
+/// margins ([`crate::certify::with_vehicle`]) when given, so that the margins are compared
+/// claim by claim too: a margin proved with the baseline and not with the candidate is a
+/// lost claim.
+pub fn regress_with(
+    registry: &Registry,
+    (baseline, candidate): (&Path, &Path),
+    vehicle: Option<&Path>,
+    scenarios: &Path,
+    t: Thresholds,
+    progress: &mut dyn FnMut(usize, usize, &str),
+) -> Result<Regression, RegressError> {
+    let read = |path: &Path| -> Result<Gains, RegressError> {
+        let g = registry.read_gains(path)?;
+        Ok(match vehicle {
+            Some(v) => registry.with_vehicle(&g, v)?,
+            None => g,
+        })
+    };
+    let (ga, gb) = (read(baseline)?, read(candidate)?);
     let claims = compare_claims(registry, &certify_gains(&ga), &certify_gains(&gb));
     let mut rows = Vec::new();
     let mut uncompared = Vec::new();

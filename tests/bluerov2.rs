@@ -581,3 +581,54 @@ fn the_controller_s_own_thrusts_stay_within_the_certified_bounds() {
     // the bound is not far from what the code asks
     assert!(closest > 0.7, "the commands reach {:.0} % of the bound", 100.0 * closest);
 }
+
+/// `cfbs regress --vehicle`: velocity limits the thrusters cannot realize lose both
+/// saturation margins, and that is a regression, though every other claim holds and the
+/// survey flies.
+#[test]
+fn a_gain_change_that_loses_the_saturation_margins_regresses() {
+    let dir = std::env::temp_dir().join(format!("cfbs-margins-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for sub in ["gains", "vehicles"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+    }
+    std::fs::copy(SURVEY, dir.join("bluerov2_survey.toml")).unwrap();
+    std::fs::copy(VEHICLE, dir.join("vehicles/bluerov2_heavy.toml")).unwrap();
+    let text = std::fs::read_to_string(GAINS).unwrap();
+    std::fs::write(dir.join("gains/bluerov2.toml"), &text).unwrap();
+    let wide = text.replace(
+        "{ wn = 8.0, zeta = 0.9, limit = 0.35, rate = 0.3 }",
+        "{ wn = 8.0, zeta = 0.9, limit = 0.6, rate = 0.5 }",
+    );
+    std::fs::write(dir.join("wide.toml"), wide).unwrap();
+    let reg = cfbs::Registry::builtin();
+    let r = cfbs::regress::regress_with(
+        &reg,
+        (&dir.join("gains/bluerov2.toml"), &dir.join("wide.toml")),
+        Some(Path::new(VEHICLE)),
+        &dir,
+        cfbs::regress::Thresholds::default(),
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let lost: Vec<&str> = r.claims.iter().filter(|c| c.lost).map(|c| c.id.as_str()).collect();
+    assert_eq!(
+        lost,
+        ["bluerov2/station/saturation-margin", "bluerov2/track/saturation-margin"],
+        "{}",
+        r.markdown()
+    );
+    assert!(r.regressed);
+    // without the vehicle there are no margins to lose
+    let r = cfbs::regress::regress(
+        &reg,
+        &dir.join("gains/bluerov2.toml"),
+        &dir.join("wide.toml"),
+        &dir,
+        cfbs::regress::Thresholds::default(),
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    assert!(r.claims.iter().all(|c| !c.lost), "{}", r.markdown());
+    let _ = std::fs::remove_dir_all(&dir);
+}

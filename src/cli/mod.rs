@@ -85,6 +85,9 @@ pub enum Command {
         /// Also write the comparison as JSON here.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// The vehicle file the gains' saturation margins are about: compared claim by claim too.
+        #[arg(long)]
+        vehicle: Option<PathBuf>,
     },
     /// Search a polynomial Lyapunov function by SOS and prove it in exact arithmetic.
     #[cfg(feature = "sos")]
@@ -242,7 +245,17 @@ pub fn main(registry: &Registry, cli: Cli) -> ExitCode {
             scenarios,
             threshold,
             json,
-        } => return regress_cmd(registry, &baseline, &candidate, &scenarios, threshold, json.as_deref()),
+            vehicle,
+        } => {
+            return regress_cmd(
+                registry,
+                (&baseline, &candidate),
+                vehicle.as_deref(),
+                &scenarios,
+                threshold,
+                json.as_deref(),
+            )
+        }
         Command::Run {
             scenario,
             out,
@@ -628,8 +641,8 @@ fn check_cmd(
 
 fn regress_cmd(
     registry: &Registry,
-    baseline: &std::path::Path,
-    candidate: &std::path::Path,
+    (baseline, candidate): (&std::path::Path, &std::path::Path),
+    vehicle: Option<&std::path::Path>,
     scenarios: &std::path::Path,
     threshold: f64,
     json: Option<&std::path::Path>,
@@ -649,7 +662,7 @@ fn regress_cmd(
         ..Default::default()
     };
     let mut progress = |k: usize, n: usize, name: &str| eprintln!("regress: scenario {k}/{n}: {name}, with each gain set");
-    match crate::regress::regress(registry, baseline, candidate, scenarios, t, &mut progress) {
+    match crate::regress::regress_with(registry, (baseline, candidate), vehicle, scenarios, t, &mut progress) {
         Err(e) => {
             eprintln!("cfbs: bad input: {e}");
             ExitCode::from(2)

@@ -179,10 +179,18 @@ fn check(
 }
 
 /// Compares the gains files `baseline` and `candidate` claim by claim and over the
-/// scenarios of the folder `scenarios`: `cfbs regress --json`'s document.
+/// scenarios of the folder `scenarios` (with the vehicle file `vehicle` written into both
+/// gain sets' saturation margins when given): `cfbs regress --json`'s document.
 #[pyfunction]
-#[pyo3(signature = (baseline, candidate, scenarios, threshold=None))]
-fn regress(py: Python<'_>, baseline: String, candidate: String, scenarios: String, threshold: Option<f64>) -> PyResult<String> {
+#[pyo3(signature = (baseline, candidate, scenarios, threshold=None, vehicle=None))]
+fn regress(
+    py: Python<'_>,
+    baseline: String,
+    candidate: String,
+    scenarios: String,
+    threshold: Option<f64>,
+    vehicle: Option<String>,
+) -> PyResult<String> {
     let registry = Registry::builtin();
     let relative = threshold.unwrap_or(cfbs::regress::Thresholds::default().relative);
     if !(relative.is_finite() && relative >= 0.0) {
@@ -197,10 +205,10 @@ fn regress(py: Python<'_>, baseline: String, candidate: String, scenarios: Strin
         ..Default::default()
     };
     let r = py.detach(|| {
-        cfbs::regress::regress(
+        cfbs::regress::regress_with(
             &registry,
-            Path::new(&baseline),
-            Path::new(&candidate),
+            (Path::new(&baseline), Path::new(&candidate)),
+            vehicle.as_deref().map(Path::new),
             Path::new(&scenarios),
             t,
             &mut |_, _, _| {},

@@ -410,13 +410,25 @@ def check(
 
 
 def regress(
-    baseline: PathLike, candidate: PathLike, scenarios: PathLike = "scenarios", threshold: Optional[float] = None
+    baseline: PathLike,
+    candidate: PathLike,
+    scenarios: PathLike = "scenarios",
+    threshold: Optional[float] = None,
+    vehicle: Optional[PathLike] = None,
 ) -> Dict[str, Any]:
     """Compares two gains files claim by claim and over the scenarios in the folder
-    ``scenarios`` (``cfbs regress``'s document: ``regressed``, ``claims``, ``rows``, ...)."""
+    ``scenarios`` (``cfbs regress``'s document: ``regressed``, ``claims``, ``rows``, ...);
+    with ``vehicle``, their saturation margins on that vehicle file too."""
     return exact(
         json.loads(
-            _call(_cfbs.regress, os.fspath(baseline), os.fspath(candidate), os.fspath(scenarios), threshold)
+            _call(
+                _cfbs.regress,
+                os.fspath(baseline),
+                os.fspath(candidate),
+                os.fspath(scenarios),
+                threshold,
+                None if vehicle is None else os.fspath(vehicle),
+            )
         )
     )
 
