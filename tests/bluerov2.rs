@@ -40,6 +40,14 @@ fn the_survey_passes_every_check_and_flies_the_lawn_mower() {
         assert_eq!(c.status, want, "{} {:?}: {}", c.name, c.behavior, c.summary);
     }
     assert_eq!(r.switches.len(), 8, "five station keeps and four lines");
+    // the gains' saturation margins, found from the scenario's vehicle file, cover it
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.contains("saturation margins") && n.contains("inside, so its nominal loop never asks")),
+        "{:?}",
+        r.notes
+    );
     let m = r.mission.as_ref().unwrap();
     assert_eq!(m.arrivals.len(), 4);
     assert!((m.final_depth - 3.0).abs() < 0.05, "final depth {}", m.final_depth);

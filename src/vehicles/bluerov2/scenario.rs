@@ -372,7 +372,21 @@ pub fn build(raw: Raw, files: Files<'_>) -> Result<RovScenario, FieldError> {
     system.reset(&segments[0].mode, 0.0, &mut initial);
     system.settle_propellers(&segments[0].mode, &mut initial);
     raw.tolerances.validate("tolerances")?;
-    let mut header = raw.header("BlueROV2 mission", vec![dwell_source]);
+    let vehicle = files
+        .read(&raw.vehicle)
+        .and_then(|t| crate::kernel::gains::canonical_toml(&t))
+        .map_err(|e| crate::scenario::in_file("vehicle", &raw.vehicle, e))?;
+    let canonical = crate::kernel::gains::canonical_toml(&text).map_err(|e| crate::scenario::in_file("gains", &raw.gains, e))?;
+    let start_v = {
+        use crate::system::ClosedLoop;
+        system.lyapunov(system.behavior_of(&segments[0].mode), &initial)
+    };
+    let mut notes = vec![dwell_source];
+    notes.extend(
+        super::claims::margins_note(&canonical, vehicle, start_v, raw.current.is_some() || raw.model_error.is_some())
+            .map_err(|e| crate::scenario::in_file("gains", &raw.gains, e))?,
+    );
+    let mut header = raw.header("BlueROV2 mission", notes);
     header.tolerances = raw.tolerances.clone();
     let mission = Mission {
         system,
