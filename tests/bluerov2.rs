@@ -640,3 +640,25 @@ fn a_gain_change_that_loses_the_saturation_margins_regresses() {
     assert!(r.claims.iter().all(|c| !c.lost), "{}", r.markdown());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `cfbs certify` of gains that state saturation margins, without their vehicle, says how
+/// to certify them; with it, proves them.
+#[test]
+fn certify_without_the_vehicle_says_how_to_certify_the_margins() {
+    let out = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_cfbs")).args(args).output().unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr),
+        )
+    };
+    let (code, text) = out(&["certify", GAINS, "-o", "-"]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(text.contains("--vehicle FILE") && !text.contains("saturation-margin:"), "{text}");
+    let (code, text) = out(&["certify", GAINS, "--vehicle", VEHICLE, "-o", "-"]);
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains("bluerov2/track/saturation-margin") && !text.contains("--vehicle FILE"),
+        "{text}"
+    );
+}

@@ -551,6 +551,19 @@ fn certify_cmd(registry: &Registry, gains: &std::path::Path, vehicle: Option<&st
     for c in &cert.claims {
         say(format!("  {:<9} {}: {}", format!("{:?}", c.verdict).to_uppercase(), c.id, c.detail));
     }
+    if vehicle.is_none() {
+        let stated = cert
+            .gains
+            .as_object()
+            .into_iter()
+            .flatten()
+            .filter(|(_, t)| t.get("saturation").is_some_and(|s| s.get("vehicle").is_none()));
+        for (system, _) in stated {
+            say(format!(
+                "  note: [{system}.saturation] states saturation margins, which need the vehicle's model: certify with --vehicle FILE to derive and prove them"
+            ));
+        }
+    }
     let proved = cert.claims.iter().filter(|c| c.verdict == crate::certify::Verdict::Proved).count();
     say(format!(
         "{proved} of {} claims proved in {:.3} s -> {}",
