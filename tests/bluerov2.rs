@@ -517,6 +517,15 @@ fn velocity_limits_the_thrusters_cannot_realize_leave_the_margins_undecided() {
         .with_vehicle(&reg.parse_gains(&text).unwrap(), Path::new("scenarios/vehicles/missing.toml"))
         .unwrap_err();
     assert!(e.to_string().contains("missing.toml"), "{e}");
+    // a vehicle the simulator would refuse is refused here too, by its field
+    let dir = std::env::temp_dir().join(format!("cfbs-margins-vehicle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("negative_added_mass.toml");
+    let vehicle = std::fs::read_to_string(VEHICLE).unwrap();
+    std::fs::write(&bad, vehicle.replace("added_mass = [6.36,", "added_mass = [-6.36,")).unwrap();
+    let e = reg.with_vehicle(&reg.parse_gains(&text).unwrap(), &bad).unwrap_err();
+    assert!(e.to_string().contains("saturation.vehicle.added_mass[0]"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The certified bounds hold the controller's own code: at states drawn on the level set's

@@ -220,7 +220,7 @@ pub fn with_vehicle(g: &Gains, path: &Path, derivations: &[&dyn Derivation]) -> 
         .as_object()
         .map(|t| {
             t.iter()
-                .filter(|(_, v)| v.get("saturation").is_some())
+                .filter(|(_, v)| v.get("saturation").is_some_and(Value::is_object))
                 .map(|(k, _)| k.clone())
                 .collect()
         })

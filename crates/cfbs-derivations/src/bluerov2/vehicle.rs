@@ -82,7 +82,15 @@ impl ExactVehicle {
     pub fn read(field: &str, v: &Value) -> Result<Self, FieldError> {
         let raw: RawVehicle = crate::table::read(field, v)?;
         let positive = |name: &str, x: &Num| cfbs_kernel::gains::positive(&format!("{field}.{name}"), x);
-        let (m, inertia, am) = (positive("mass", &raw.mass)?, three(&raw.inertia), six(&raw.added_mass));
+        // as the simulator's reader does: inertia > 0, added mass >= 0 (a magnitude)
+        let m = positive("mass", &raw.mass)?;
+        let inertia: Vec<Q> = (0..3)
+            .map(|k| positive(&format!("inertia[{k}]"), &raw.inertia[k]))
+            .collect::<Result<_, _>>()?;
+        let am = six(&raw.added_mass);
+        if let Some(k) = am.iter().position(Signed::is_negative) {
+            return Err(FieldError::new(format!("{field}.added_mass[{k}]"), "must be >= 0"));
+        }
         let mass = [
             &m + &am[0],
             &m + &am[1],
@@ -91,12 +99,6 @@ impl ExactVehicle {
             &inertia[1] + &am[4],
             &inertia[2] + &am[5],
         ];
-        if let Some(k) = mass.iter().position(|x| !x.is_positive()) {
-            return Err(FieldError::new(
-                format!("{field}.added_mass[{k}]"),
-                "leaves a mass or inertia that is not positive",
-            ));
-        }
         let drag = (six(&raw.linear_drag), six(&raw.quadratic_drag));
         for (name, d) in [("linear_drag", &drag.0), ("quadratic_drag", &drag.1)] {
             if let Some(k) = d.iter().position(Signed::is_negative) {
